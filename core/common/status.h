@@ -1,0 +1,78 @@
+#pragma once
+// Errors as values at module boundaries (STYLE.md, point 2). A Status is ok or carries a
+// code and a message; StatusOr<T> is a value or the Status that explains why there is none.
+// Thread-safety: plain values, safe to copy between threads.
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace heatmpc {
+
+enum class StatusCode {
+  kOk = 0,
+  kInvalidArgument,     // the caller passed something outside the documented domain
+  kNotFound,            // a named thing (room, house, file) does not exist
+  kFailedPrecondition,  // the object is not in a state that allows the call
+  kOutOfRange,          // a time or index outside what is stored or supported
+  kInternal,            // a bug or an unexpected failure of a library we call
+  kUnavailable,         // a resource (file, solver) could not be used right now
+};
+
+class Status {
+ public:
+  Status() = default;
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
+
+  static Status Ok() { return Status(); }
+  bool ok() const { return code_ == StatusCode::kOk; }
+  StatusCode code() const { return code_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  StatusCode code_ = StatusCode::kOk;
+  std::string message_;
+};
+
+inline Status InvalidArgument(std::string message) {
+  return Status(StatusCode::kInvalidArgument, std::move(message));
+}
+inline Status NotFound(std::string message) {
+  return Status(StatusCode::kNotFound, std::move(message));
+}
+inline Status FailedPrecondition(std::string message) {
+  return Status(StatusCode::kFailedPrecondition, std::move(message));
+}
+inline Status OutOfRange(std::string message) {
+  return Status(StatusCode::kOutOfRange, std::move(message));
+}
+inline Status Internal(std::string message) {
+  return Status(StatusCode::kInternal, std::move(message));
+}
+inline Status Unavailable(std::string message) {
+  return Status(StatusCode::kUnavailable, std::move(message));
+}
+
+template <typename T>
+class StatusOr {
+ public:
+  StatusOr(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  StatusOr(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
+
+  bool ok() const { return value_.has_value(); }
+  const Status& status() const { return status_; }
+  const T& value() const& { return *value_; }
+  T& value() & { return *value_; }
+  T&& value() && { return std::move(*value_); }
+  const T& operator*() const& { return *value_; }
+  T& operator*() & { return *value_; }
+  const T* operator->() const { return &*value_; }
+  T* operator->() { return &*value_; }
+
+ private:
+  std::optional<T> value_;
+  Status status_ = Status(StatusCode::kInternal, "StatusOr holds no value");
+};
+
+}  // namespace heatmpc

@@ -1,0 +1,22 @@
+#pragma once
+// Unit conversions and physical constants. Internally everything is SI and kelvin; people
+// and clients see degrees Celsius, watts, kWh and DKK (API.md). Names carry units.
+
+namespace heatmpc {
+
+inline constexpr double kZeroCelsiusInKelvin = 273.15;
+inline constexpr double kSecondsPerHour = 3600.0;
+inline constexpr double kWattHoursPerKilowattHour = 1000.0;
+
+constexpr double KelvinFromCelsius(double temperature_c) {
+  return temperature_c + kZeroCelsiusInKelvin;
+}
+constexpr double CelsiusFromKelvin(double temperature_k) {
+  return temperature_k - kZeroCelsiusInKelvin;
+}
+// Energy of a constant power held for a duration.
+constexpr double KilowattHoursFromWattSeconds(double energy_ws) {
+  return energy_ws / kSecondsPerHour / kWattHoursPerKilowattHour;
+}
+
+}  // namespace heatmpc

@@ -1,0 +1,22 @@
+#pragma once
+// Settings of the flex MPC (thesis chapter 9), as read from the house file's "flex_mpc"
+// section.
+
+namespace heatmpc {
+
+struct FlexMpcConfig {
+  // Control period of the upper layer, s (thesis: 3600 s).
+  double sample_time_s = 3600.0;
+  // Prediction horizon in steps (thesis: 24 h). Must work up to 96.
+  int horizon_steps = 24;
+  // Weight on the squared mean-room-temperature error, DKK per K^2 per step. The thesis
+  // tuned Bryson's rule by 1.5e9 without stating units (MODEL-NOTES.md); we state the
+  // cost in DKK so this weight reads as "DKK a 1 K error costs for one hour".
+  double tracking_weight_dkk_per_k2 = 2.0;
+  // Weight on the soft terminal constraint's slack, DKK per K^2.
+  double terminal_slack_weight_dkk_per_k2 = 100.0;
+  // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
+  double time_budget_ms = 5000.0;
+};
+
+}  // namespace heatmpc

@@ -1,0 +1,121 @@
+#pragma once
+// A house is data, not code: this is the in-memory form of a house file (houses/*.json,
+// read by core/io/house_file.h). All parameters keep the units in their names; the
+// thesis symbol each one stands for is given next to it.
+//
+// Thread-safety: a plain value; share it read-only between threads.
+
+#include <string>
+#include <vector>
+
+#include "core/control/comfort_mpc_config.h"
+#include "core/control/flex_mpc_config.h"
+
+namespace heatmpc {
+
+// One room with underfloor heating (thesis section 3.2.2.1, Tables 3.1, 3.3, 3.5).
+struct RoomConfig {
+  std::string id;    // "floor.room", e.g. "0.1"
+  std::string name;  // for people
+  int floor = 0;     // storey, 0 = ground floor
+  double floor_area_m2 = 0.0;               // S_ij (eq. 4.10)
+  int circuits = 1;                         // heating circuits switched together by one valve
+  double nominal_flow_kg_per_s = 0.0;       // q-bar_ij (eq. 3.3)
+  double floor_capacity_j_per_k = 0.0;      // C_f,ij
+  double air_capacity_j_per_k = 0.0;        // C_r,ij
+  double solar_gain_w = 0.0;                // s_ij, the room's gain at I_s = 1
+  double floor_conductance_w_per_k = 0.0;   // U_f,ij, floor <-> room air
+  double ambient_conductance_w_per_k = 0.0; // U_a,ij, room air <-> outdoors
+  double floor_bias = 1.0;                  // b_ij (eq. 3.17)
+  double return_factor = 1.0;               // a_ij (eq. 3.30)
+};
+
+// An inner wall joining two rooms (thesis section 3.2.2.3, Table 3.4).
+struct InnerWallConfig {
+  int id = 0;
+  std::string room_a;
+  std::string room_b;
+  double conductance_w_per_k = 0.0;  // U_w,l
+};
+
+// The single-zone model of the whole house (thesis section 4.1, Table 4.1).
+struct SingleZoneConfig {
+  double floor_capacity_j_per_k = 0.0;       // C-bar_f
+  double air_capacity_j_per_k = 0.0;         // C-bar_r
+  double solar_gain_w = 0.0;                 // s-bar
+  double floor_conductance_w_per_k = 0.0;    // U-bar_f
+  double ambient_conductance_w_per_k = 0.0;  // U-bar_a
+};
+
+// Air-to-water heat pump (thesis section 4.3, Table 4.2, eq. 4.18).
+struct HeatPumpConfig {
+  double k0_w = 570.3;
+  double c0_w = -46.44;
+  double c1 = 0.3921;
+  double c2_per_w = -4.245e-5;
+  double electric_power_min_w = 250.0;   // below this the heat pump is off
+  double electric_power_max_w = 1500.0;
+  double min_on_time_s = 3600.0;
+  double min_off_time_s = 10800.0;       // no restart for 3 h after switching off
+  double supply_temperature_min_c = 20.0;
+  double supply_temperature_max_c = 35.0;
+};
+
+// Comfort and safety bounds (thesis section 1.3.4, Table 8.1; API.md).
+struct ComfortConfig {
+  double reference_min_c = 15.0;  // the range a client may set a room reference in
+  double reference_max_c = 28.0;
+  double default_reference_c = 21.0;
+  double floor_temperature_min_c = 19.0;
+  double floor_temperature_max_c = 29.0;
+};
+
+// Solar intensity and PV (MODEL-NOTES.md "Solar intensity and PV").
+struct SolarConfig {
+  double irradiance_full_scale_w_m2 = 1000.0;  // I_s = G / this
+  double pv_area_m2 = 35.8;
+  double pv_efficiency = 0.18;
+};
+
+// A Kalman filter's tuning (thesis chapters 6 and 7; A.5).
+struct EstimatorConfig {
+  double sample_time_s = 900.0;
+  double initial_temperature_c = 20.0;        // thesis: 293.15 K for every state
+  double initial_variance_k2 = 1.0;           // thesis: P_0 = I
+  double floor_process_variance_k2 = 1.0;     // Q diagonal for floor states (thesis: I)
+  double room_process_variance_k2 = 1.0;      // Q diagonal for room states (thesis: I)
+  double measurement_variance_k2 = 1.0;       // R diagonal (thesis: I)
+};
+
+struct HouseConfig {
+  std::string id;
+  std::string name;
+  double water_specific_heat_j_per_kg_k = 4182.0;  // c (section 3.5.2)
+  std::vector<RoomConfig> rooms;
+  std::vector<InnerWallConfig> inner_walls;
+  SingleZoneConfig single_zone;
+  HeatPumpConfig heat_pump;
+  ComfortConfig comfort;
+  SolarConfig solar;
+  EstimatorConfig ekf;  // multi-zone EKF, default 900 s
+  EstimatorConfig kf = {.sample_time_s = 3600.0};  // single-zone KF
+  ComfortMpcConfig comfort_mpc;
+  FlexMpcConfig flex_mpc;
+
+  // Index of a room by id, or -1.
+  int RoomIndex(const std::string& room_id) const;
+  double TotalFloorAreaM2() const;
+};
+
+// One problem found in a house, with the JSON pointer of the field to blame
+// (e.g. "/rooms/3/floor_capacity_j_per_k").
+struct HouseProblem {
+  std::string path;
+  std::string message;
+};
+
+// Checks everything a model needs: positive capacities and conductances, walls joining
+// known distinct rooms, unique ids, ranges that make physical sense. Empty means valid.
+std::vector<HouseProblem> ValidateHouse(const HouseConfig& house);
+
+}  // namespace heatmpc

@@ -1,0 +1,319 @@
+#include "core/io/house_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace heatmpc {
+namespace {
+
+using nlohmann::json;
+
+// One description of the file layout serves both reading and writing: each Visit*
+// function names every field once, and a Reader or a Writer walks it.
+enum class Need { kRequired, kOptional };
+
+class Reader {
+ public:
+  Reader(const json& object, std::string path, std::vector<HouseProblem>* problems)
+      : object_(object), path_(std::move(path)), problems_(problems) {}
+
+  bool ok_object() const { return object_.is_object(); }
+  const std::string& path() const { return path_; }
+
+  void Field(const char* key, double& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_number()) return Fail(key, "must be a number");
+    value = item->get<double>();
+    if (!std::isfinite(value)) Fail(key, "must be finite");
+  }
+  void Field(const char* key, int& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_number_integer()) return Fail(key, "must be an integer");
+    const auto v = item->get<long long>();
+    if (v < -1000000000LL || v > 1000000000LL) return Fail(key, "integer out of range");
+    value = static_cast<int>(v);
+  }
+  void Field(const char* key, std::string& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_string()) return Fail(key, "must be a string");
+    value = item->get<std::string>();
+  }
+  // A two-element array of strings, e.g. the rooms an inner wall joins.
+  void Pair(const char* key, std::string& first, std::string& second) {
+    const json* item = Find(key, Need::kRequired);
+    if (item == nullptr) return;
+    if (!item->is_array() || item->size() != 2 || !(*item)[0].is_string() ||
+        !(*item)[1].is_string()) {
+      return Fail(key, "must be an array of two room ids");
+    }
+    first = (*item)[0].get<std::string>();
+    second = (*item)[1].get<std::string>();
+  }
+  template <typename T, typename Visit>
+  void Section(const char* key, T& value, Visit visit, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_object()) return Fail(key, "must be an object");
+    Reader inner(*item, path_ + "/" + key, problems_);
+    visit(inner, value);
+    inner.RejectUnknownKeys();
+  }
+  template <typename T, typename Visit>
+  void List(const char* key, std::vector<T>& values, Visit visit, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_array()) return Fail(key, "must be an array");
+    values.clear();
+    for (size_t i = 0; i < item->size(); ++i) {
+      const std::string element_path = path_ + "/" + key + "/" + std::to_string(i);
+      if (!(*item)[i].is_object()) {
+        problems_->push_back({element_path, "must be an object"});
+        continue;
+      }
+      T value{};
+      Reader inner((*item)[i], element_path, problems_);
+      visit(inner, value);
+      inner.RejectUnknownKeys();
+      values.push_back(std::move(value));
+    }
+  }
+  void RejectUnknownKeys() {
+    for (auto it = object_.begin(); it != object_.end(); ++it) {
+      if (!it.key().empty() && it.key()[0] == '_') continue;  // comments
+      if (!seen_.count(it.key())) {
+        problems_->push_back({path_ + "/" + Escape(it.key()), "unknown field"});
+      }
+    }
+  }
+
+ private:
+  // JSON pointer escaping (RFC 6901).
+  static std::string Escape(const std::string& key) {
+    std::string out;
+    for (char c : key) {
+      if (c == '~') out += "~0";
+      else if (c == '/') out += "~1";
+      else out += c;
+    }
+    return out;
+  }
+  const json* Find(const char* key, Need need) {
+    seen_.insert(key);
+    auto it = object_.find(key);
+    if (it == object_.end()) {
+      if (need == Need::kRequired) Fail(key, "is required");
+      return nullptr;
+    }
+    return &*it;
+  }
+  void Fail(const char* key, const std::string& message) {
+    problems_->push_back({path_ + "/" + Escape(key), message});
+  }
+
+  const json& object_;
+  std::string path_;
+  std::vector<HouseProblem>* problems_;
+  std::set<std::string> seen_;
+};
+
+class Writer {
+ public:
+  explicit Writer(json* object) : object_(object) {}
+  template <typename T>
+  void Field(const char* key, T& value, Need = Need::kOptional) {
+    (*object_)[key] = value;
+  }
+  void Pair(const char* key, std::string& first, std::string& second) {
+    (*object_)[key] = json::array({first, second});
+  }
+  template <typename T, typename Visit>
+  void Section(const char* key, T& value, Visit visit, Need = Need::kOptional) {
+    json inner = json::object();
+    Writer writer(&inner);
+    visit(writer, value);
+    (*object_)[key] = std::move(inner);
+  }
+  template <typename T, typename Visit>
+  void List(const char* key, std::vector<T>& values, Visit visit, Need = Need::kOptional) {
+    json array = json::array();
+    for (T& value : values) {
+      json inner = json::object();
+      Writer writer(&inner);
+      visit(writer, value);
+      array.push_back(std::move(inner));
+    }
+    (*object_)[key] = std::move(array);
+  }
+
+ private:
+  json* object_;
+};
+
+constexpr Need kRequired = Need::kRequired;
+
+template <typename V>
+void VisitRoom(V& v, RoomConfig& r) {
+  v.Field("id", r.id, kRequired);
+  v.Field("name", r.name);
+  v.Field("floor", r.floor, kRequired);
+  v.Field("floor_area_m2", r.floor_area_m2, kRequired);
+  v.Field("circuits", r.circuits);
+  v.Field("nominal_flow_kg_per_s", r.nominal_flow_kg_per_s, kRequired);
+  v.Field("floor_capacity_j_per_k", r.floor_capacity_j_per_k, kRequired);
+  v.Field("air_capacity_j_per_k", r.air_capacity_j_per_k, kRequired);
+  v.Field("solar_gain_w", r.solar_gain_w, kRequired);
+  v.Field("floor_conductance_w_per_k", r.floor_conductance_w_per_k, kRequired);
+  v.Field("ambient_conductance_w_per_k", r.ambient_conductance_w_per_k, kRequired);
+  v.Field("floor_bias", r.floor_bias, kRequired);
+  v.Field("return_factor", r.return_factor, kRequired);
+}
+
+template <typename V>
+void VisitWall(V& v, InnerWallConfig& w) {
+  v.Field("id", w.id, kRequired);
+  v.Pair("rooms", w.room_a, w.room_b);
+  v.Field("conductance_w_per_k", w.conductance_w_per_k, kRequired);
+}
+
+template <typename V>
+void VisitSingleZone(V& v, SingleZoneConfig& s) {
+  v.Field("floor_capacity_j_per_k", s.floor_capacity_j_per_k, kRequired);
+  v.Field("air_capacity_j_per_k", s.air_capacity_j_per_k, kRequired);
+  v.Field("solar_gain_w", s.solar_gain_w, kRequired);
+  v.Field("floor_conductance_w_per_k", s.floor_conductance_w_per_k, kRequired);
+  v.Field("ambient_conductance_w_per_k", s.ambient_conductance_w_per_k, kRequired);
+}
+
+template <typename V>
+void VisitHeatPump(V& v, HeatPumpConfig& h) {
+  v.Field("k0_w", h.k0_w);
+  v.Field("c0_w", h.c0_w);
+  v.Field("c1", h.c1);
+  v.Field("c2_per_w", h.c2_per_w);
+  v.Field("electric_power_min_w", h.electric_power_min_w);
+  v.Field("electric_power_max_w", h.electric_power_max_w);
+  v.Field("min_on_time_s", h.min_on_time_s);
+  v.Field("min_off_time_s", h.min_off_time_s);
+  v.Field("supply_temperature_min_c", h.supply_temperature_min_c);
+  v.Field("supply_temperature_max_c", h.supply_temperature_max_c);
+}
+
+template <typename V>
+void VisitComfort(V& v, ComfortConfig& c) {
+  v.Field("reference_min_c", c.reference_min_c);
+  v.Field("reference_max_c", c.reference_max_c);
+  v.Field("default_reference_c", c.default_reference_c);
+  v.Field("floor_temperature_min_c", c.floor_temperature_min_c);
+  v.Field("floor_temperature_max_c", c.floor_temperature_max_c);
+}
+
+template <typename V>
+void VisitSolar(V& v, SolarConfig& s) {
+  v.Field("irradiance_full_scale_w_m2", s.irradiance_full_scale_w_m2);
+  v.Field("pv_area_m2", s.pv_area_m2);
+  v.Field("pv_efficiency", s.pv_efficiency);
+}
+
+template <typename V>
+void VisitEstimator(V& v, EstimatorConfig& e) {
+  v.Field("sample_time_s", e.sample_time_s);
+  v.Field("initial_temperature_c", e.initial_temperature_c);
+  v.Field("initial_variance_k2", e.initial_variance_k2);
+  v.Field("floor_process_variance_k2", e.floor_process_variance_k2);
+  v.Field("room_process_variance_k2", e.room_process_variance_k2);
+  v.Field("measurement_variance_k2", e.measurement_variance_k2);
+}
+
+template <typename V>
+void VisitComfortMpc(V& v, ComfortMpcConfig& c) {
+  v.Field("sample_time_s", c.sample_time_s);
+  v.Field("horizon_steps", c.horizon_steps);
+  v.Field("big_m_epsilon_k", c.big_m_epsilon_k);
+  v.Field("room_error_scale_k", c.room_error_scale_k);
+  v.Field("heat_error_scale_w", c.heat_error_scale_w);
+  v.Field("heat_weight_factor", c.heat_weight_factor);
+  v.Field("supply_temperature_scale_k", c.supply_temperature_scale_k);
+  v.Field("slack_weight", c.slack_weight);
+  v.Field("time_budget_ms", c.time_budget_ms);
+}
+
+template <typename V>
+void VisitFlexMpc(V& v, FlexMpcConfig& f) {
+  v.Field("sample_time_s", f.sample_time_s);
+  v.Field("horizon_steps", f.horizon_steps);
+  v.Field("tracking_weight_dkk_per_k2", f.tracking_weight_dkk_per_k2);
+  v.Field("terminal_slack_weight_dkk_per_k2", f.terminal_slack_weight_dkk_per_k2);
+  v.Field("time_budget_ms", f.time_budget_ms);
+}
+
+template <typename V>
+void VisitHouse(V& v, HouseConfig& h) {
+  v.Field("id", h.id, kRequired);
+  v.Field("name", h.name);
+  v.Field("water_specific_heat_j_per_kg_k", h.water_specific_heat_j_per_kg_k);
+  v.List("rooms", h.rooms, [](auto& w, RoomConfig& r) { VisitRoom(w, r); }, kRequired);
+  v.List("inner_walls", h.inner_walls, [](auto& w, InnerWallConfig& x) { VisitWall(w, x); });
+  v.Section("single_zone", h.single_zone,
+            [](auto& w, SingleZoneConfig& x) { VisitSingleZone(w, x); }, kRequired);
+  v.Section("heat_pump", h.heat_pump, [](auto& w, HeatPumpConfig& x) { VisitHeatPump(w, x); });
+  v.Section("comfort", h.comfort, [](auto& w, ComfortConfig& x) { VisitComfort(w, x); });
+  v.Section("solar", h.solar, [](auto& w, SolarConfig& x) { VisitSolar(w, x); });
+  v.Section("ekf", h.ekf, [](auto& w, EstimatorConfig& x) { VisitEstimator(w, x); });
+  v.Section("kf", h.kf, [](auto& w, EstimatorConfig& x) { VisitEstimator(w, x); });
+  v.Section("comfort_mpc", h.comfort_mpc,
+            [](auto& w, ComfortMpcConfig& x) { VisitComfortMpc(w, x); });
+  v.Section("flex_mpc", h.flex_mpc, [](auto& w, FlexMpcConfig& x) { VisitFlexMpc(w, x); });
+}
+
+}  // namespace
+
+HouseFileResult ParseHouseJson(const std::string& text) {
+  HouseFileResult result;
+  json document;
+  try {
+    document = json::parse(text);
+  } catch (const json::parse_error& e) {
+    result.problems.push_back({"", std::string("malformed JSON: ") + e.what()});
+    return result;
+  }
+  if (!document.is_object()) {
+    result.problems.push_back({"", "a house file must be a JSON object"});
+    return result;
+  }
+  HouseConfig house;
+  Reader reader(document, "", &result.problems);
+  VisitHouse(reader, house);
+  reader.RejectUnknownKeys();
+  if (result.problems.empty()) result.problems = ValidateHouse(house);
+  if (result.problems.empty()) result.house = std::move(house);
+  return result;
+}
+
+HouseFileResult LoadHouseFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    HouseFileResult result;
+    result.problems.push_back({"", "cannot read house file '" + path + "'"});
+    return result;
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return ParseHouseJson(buffer.str());
+}
+
+std::string HouseToJson(const HouseConfig& house, int indent) {
+  json document = json::object();
+  HouseConfig copy = house;
+  Writer writer(&document);
+  VisitHouse(writer, copy);
+  return document.dump(indent);
+}
+
+}  // namespace heatmpc

@@ -1,0 +1,90 @@
+#include "db/database.h"
+
+#include <sqlite3.h>
+
+namespace heatmpc::db {
+namespace {
+
+// Each entry moves the schema from version i to i + 1. Append only: a released migration
+// never changes, so every database can be brought forward from any older version.
+const std::vector<std::string>& Migrations() {
+  static const std::vector<std::string> migrations = {
+      // 1: houses known to this server, with their house file.
+      "CREATE TABLE houses ("
+      "  id TEXT PRIMARY KEY,"
+      "  house_json TEXT NOT NULL,"
+      "  created_at_s INTEGER NOT NULL)",
+  };
+  return migrations;
+}
+
+std::string QueryText(sqlite3* db, const char* sql) {
+  sqlite3_stmt* stmt = nullptr;
+  std::string value;
+  if (sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr) == SQLITE_OK &&
+      sqlite3_step(stmt) == SQLITE_ROW) {
+    const unsigned char* text = sqlite3_column_text(stmt, 0);
+    if (text != nullptr) value = reinterpret_cast<const char*>(text);
+  }
+  sqlite3_finalize(stmt);
+  return value;
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path) {
+  sqlite3* handle = nullptr;
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+  if (sqlite3_open_v2(path.c_str(), &handle, flags, nullptr) != SQLITE_OK) {
+    std::string message = handle ? sqlite3_errmsg(handle) : "out of memory";
+    sqlite3_close(handle);
+    return Unavailable("cannot open database '" + path + "': " + message);
+  }
+  std::unique_ptr<Database> db(new Database(handle));
+  sqlite3_busy_timeout(handle, 5000);
+  // WAL lets readers proceed while a writer commits; FULL makes every commit durable
+  // across power loss (an acknowledged write must survive), at the cost of an fsync.
+  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
+                             "PRAGMA foreign_keys=ON"}) {
+    if (Status s = db->Execute(pragma); !s.ok()) return s;
+  }
+  if (Status s = db->Migrate(); !s.ok()) return s;
+  return db;
+}
+
+Database::~Database() { sqlite3_close(db_); }
+
+int Database::LatestSchemaVersion() { return static_cast<int>(Migrations().size()); }
+
+int Database::schema_version() const {
+  return std::stoi(QueryText(db_, "PRAGMA user_version"));
+}
+
+std::string Database::journal_mode() const { return QueryText(db_, "PRAGMA journal_mode"); }
+
+Status Database::Execute(const std::string& sql) {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+    std::string message = error ? error : "unknown error";
+    sqlite3_free(error);
+    return Internal("sqlite: " + message);
+  }
+  return Status::Ok();
+}
+
+Status Database::Migrate() {
+  const auto& migrations = Migrations();
+  for (int version = schema_version(); version < static_cast<int>(migrations.size());
+       ++version) {
+    // Each migration and its version bump commit together or not at all.
+    const std::string sql = "BEGIN IMMEDIATE;" + migrations[version] +
+                            ";PRAGMA user_version=" + std::to_string(version + 1) + ";COMMIT;";
+    if (Status s = Execute(sql); !s.ok()) {
+      Execute("ROLLBACK");
+      return Internal("migration " + std::to_string(version + 1) + " failed: " + s.message());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace heatmpc::db

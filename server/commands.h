@@ -1,0 +1,25 @@
+#pragma once
+// The subcommands of build/bin/heatmpc. Each one parses its own arguments (argv[first..])
+// and returns the process exit code: 0 success, 1 failure, 2 usage error.
+
+#include <string>
+
+namespace heatmpc::cli {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int argc, char** argv, int first);
+};
+
+int RunServe(int argc, char** argv, int first);
+int RunBench(int argc, char** argv, int first);
+
+// Path of the default house file (houses/bk2020.json in the source tree, or
+// $HEATMPC_HOUSE_DIR/bk2020.json when set).
+std::string DefaultHouseFile();
+
+// Prints "heatmpc <command>: <message>" to stderr and returns 2.
+int UsageError(const std::string& command, const std::string& message);
+
+}  // namespace heatmpc::cli
