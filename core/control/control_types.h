@@ -1,0 +1,73 @@
+#pragma once
+// The values that flow through the control hierarchy (PRODUCT.md, "Data flow"):
+// measurements and forecasts in, setpoints out. SI units and kelvin inside; the API layer
+// converts to and from degrees Celsius. Times are seconds since the Unix epoch, UTC.
+//
+// These are shared by the closed-loop simulator, the rule-based baseline, the MPC
+// hierarchy (ControlLoop) and the server, so that all of them speak the same language.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace heatmpc {
+
+// One sample from the house; any field may be missing (API.md, "Measurements").
+struct Measurement {
+  int64_t time_s = 0;
+  std::vector<std::optional<double>> room_temperature_k;  // one per room, house order
+  std::optional<double> outdoor_temperature_k;
+  std::optional<double> solar_irradiance_w_m2;            // global horizontal
+  std::optional<double> supply_temperature_k;
+  std::optional<double> return_temperature_k;
+  std::optional<double> heat_pump_electric_power_w;
+  std::optional<double> pv_power_w;
+  std::vector<std::optional<bool>> valves_open;           // one per room, house order
+};
+
+struct WeatherPoint {
+  int64_t time_s = 0;
+  double outdoor_temperature_k = 0.0;
+  double solar_irradiance_w_m2 = 0.0;
+};
+struct PricePoint {
+  int64_t time_s = 0;  // start of the hour the price holds for
+  double price_dkk_per_kwh = 0.0;
+};
+struct PvPoint {
+  int64_t time_s = 0;
+  double pv_power_w = 0.0;
+};
+
+// Forecasts as known at decision time; each list is sorted by time.
+struct Forecasts {
+  int64_t issued_at_s = 0;
+  std::vector<WeatherPoint> weather;
+  std::vector<PricePoint> prices;
+  std::vector<PvPoint> pv;
+};
+
+enum class SetpointSource {
+  kInitial,     // nothing computed yet
+  kComfortMpc,  // the comfort MPC chose valves and supply temperature
+  kFlexOff,     // the flex plan has the heat pump off this hour
+  kFallback,    // a rule-based setpoint because the MPC could not be used (see reason)
+  kRuleBased,   // the rule-based baseline controller (simulation comparisons)
+};
+const char* SetpointSourceName(SetpointSource source);
+
+// What the house is told to do until valid_until_s (API.md, "Control outputs").
+struct Setpoints {
+  int64_t time_s = 0;
+  int64_t valid_until_s = 0;
+  bool heat_pump_on = false;
+  double supply_temperature_k = 0.0;
+  std::vector<bool> valves_open;  // one per room, house order
+  SetpointSource source = SetpointSource::kInitial;
+  std::string reason;             // why a fallback or stale setpoint was issued; else empty
+  bool stale = false;             // no recent measurements: frost-safe heating
+  double solve_time_ms = 0.0;
+};
+
+}  // namespace heatmpc
