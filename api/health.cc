@@ -1,7 +1,6 @@
 #include "api/health.h"
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 namespace heatmpc::api {

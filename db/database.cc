@@ -44,8 +44,8 @@ StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   sqlite3_busy_timeout(handle, 5000);
   // WAL lets readers proceed while a writer commits; FULL makes every commit durable
   // across power loss (an acknowledged write must survive), at the cost of an fsync.
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL", "PRAGMA foreign_keys=ON"}) {
     if (Status s = db->Execute(pragma); !s.ok()) return s;
   }
   if (Status s = db->Migrate(); !s.ok()) return s;
@@ -56,9 +56,7 @@ Database::~Database() { sqlite3_close(db_); }
 
 int Database::LatestSchemaVersion() { return static_cast<int>(Migrations().size()); }
 
-int Database::schema_version() const {
-  return std::stoi(QueryText(db_, "PRAGMA user_version"));
-}
+int Database::schema_version() const { return std::stoi(QueryText(db_, "PRAGMA user_version")); }
 
 std::string Database::journal_mode() const { return QueryText(db_, "PRAGMA journal_mode"); }
 
@@ -74,8 +72,7 @@ Status Database::Execute(const std::string& sql) {
 
 Status Database::Migrate() {
   const auto& migrations = Migrations();
-  for (int version = schema_version(); version < static_cast<int>(migrations.size());
-       ++version) {
+  for (int version = schema_version(); version < static_cast<int>(migrations.size()); ++version) {
     // Each migration and its version bump commit together or not at all.
     const std::string sql = "BEGIN IMMEDIATE;" + migrations[version] +
                             ";PRAGMA user_version=" + std::to_string(version + 1) + ";COMMIT;";

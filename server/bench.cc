@@ -1,12 +1,13 @@
 // heatmpc bench <what>: speed measurements printed as JSON. Each benchmark is its own
 // function; this file only dispatches.
+#include "server/bench.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
 #include "core/io/house_file.h"
-#include "server/bench.h"
 #include "server/commands.h"
 
 namespace heatmpc::cli {
@@ -25,12 +26,10 @@ TimingSummary Summarise(std::vector<double> values) {
   return s;
 }
 
-bool LoadHouseForCommand(const std::string& command, const std::string& path,
-                         HouseConfig* house) {
+bool LoadHouseForCommand(const std::string& command, const std::string& path, HouseConfig* house) {
   HouseFileResult loaded = LoadHouseFile(path);
   if (!loaded.ok()) {
-    std::fprintf(stderr, "heatmpc %s: house file %s is invalid:\n", command.c_str(),
-                 path.c_str());
+    std::fprintf(stderr, "heatmpc %s: house file %s is invalid:\n", command.c_str(), path.c_str());
     for (const HouseProblem& p : loaded.problems) {
       std::fprintf(stderr, "  %s: %s\n", p.path.empty() ? "(file)" : p.path.c_str(),
                    p.message.c_str());

@@ -90,10 +90,10 @@ int RunBenchEkf(int argc, char** argv, int first) {
         "\"kf\": {\"median_us\": %.3f, \"p99_us\": %.3f, \"max_us\": %.3f}, \"steps\": %lld}\n",
         e.median, e.p99, e.max, 2 * n, f.median, f.p99, f.max, steps);
   } else {
-    std::printf("EKF step (%d states): median %.1f us, p99 %.1f us, max %.1f us\n", 2 * n,
-                e.median, e.p99, e.max);
-    std::printf("KF step  (2 states):  median %.2f us, p99 %.2f us, max %.2f us\n", f.median,
-                f.p99, f.max);
+    std::printf("EKF step (%d states): median %.1f us, p99 %.1f us, max %.1f us\n", 2 * n, e.median,
+                e.p99, e.max);
+    std::printf("KF step  (2 states):  median %.2f us, p99 %.2f us, max %.2f us\n", f.median, f.p99,
+                f.max);
   }
   return 0;
 }

@@ -18,12 +18,12 @@ struct Measurement {
   int64_t time_s = 0;
   std::vector<std::optional<double>> room_temperature_k;  // one per room, house order
   std::optional<double> outdoor_temperature_k;
-  std::optional<double> solar_irradiance_w_m2;            // global horizontal
+  std::optional<double> solar_irradiance_w_m2;  // global horizontal
   std::optional<double> supply_temperature_k;
   std::optional<double> return_temperature_k;
   std::optional<double> heat_pump_electric_power_w;
   std::optional<double> pv_power_w;
-  std::vector<std::optional<bool>> valves_open;           // one per room, house order
+  std::vector<std::optional<bool>> valves_open;  // one per room, house order
 };
 
 struct WeatherPoint {
@@ -65,8 +65,8 @@ struct Setpoints {
   double supply_temperature_k = 0.0;
   std::vector<bool> valves_open;  // one per room, house order
   SetpointSource source = SetpointSource::kInitial;
-  std::string reason;             // why a fallback or stale setpoint was issued; else empty
-  bool stale = false;             // no recent measurements: frost-safe heating
+  std::string reason;  // why a fallback or stale setpoint was issued; else empty
+  bool stale = false;  // no recent measurements: frost-safe heating
   double solve_time_ms = 0.0;
 };
 

@@ -3,10 +3,9 @@
 // to. Objects (filters) hold configuration; this struct is what is stored and restored,
 // so a server restart resumes exactly where it was (STYLE.md, point 4).
 
+#include <Eigen/Dense>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Dense>
 
 #include "core/common/status.h"
 

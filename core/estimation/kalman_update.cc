@@ -14,8 +14,7 @@ Eigen::VectorXd KalmanMeasurementUpdate(const Eigen::MatrixXd& c, const Eigen::M
   // K = P C^T S^-1, via a Cholesky solve of S K^T = C P.
   const Eigen::MatrixXd gain = s.llt().solve(pct.transpose()).transpose();
   *mean += gain * residual;
-  const Eigen::MatrixXd i_kc =
-      Eigen::MatrixXd::Identity(p.rows(), p.cols()) - gain * c;
+  const Eigen::MatrixXd i_kc = Eigen::MatrixXd::Identity(p.rows(), p.cols()) - gain * c;
   Eigen::MatrixXd updated = i_kc * p * i_kc.transpose() + gain * r * gain.transpose();
   *covariance = 0.5 * (updated + updated.transpose());
   if (innovation_covariance != nullptr) *innovation_covariance = std::move(s);

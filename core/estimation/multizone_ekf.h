@@ -14,9 +14,8 @@
 // Thread-safety: the filter is immutable; each EstimatorState must be used by one
 // thread at a time.
 
-#include <vector>
-
 #include <Eigen/Dense>
+#include <vector>
 
 #include "core/common/status.h"
 #include "core/estimation/estimator_state.h"
@@ -33,9 +32,9 @@ struct RoomTemperatureMeasurement {
 
 // What a measurement update saw, for diagnostics and whiteness tests.
 struct Innovation {
-  std::vector<int> rooms;          // indices of the rooms used
-  Eigen::VectorXd residual_k;      // y - C x_{k|k-1}, one per used room
-  Eigen::MatrixXd covariance_k2;   // C P C^T + R
+  std::vector<int> rooms;         // indices of the rooms used
+  Eigen::VectorXd residual_k;     // y - C x_{k|k-1}, one per used room
+  Eigen::MatrixXd covariance_k2;  // C P C^T + R
 };
 
 class MultiZoneEkf {

@@ -35,8 +35,8 @@ StatusOr<SingleZoneKf> SingleZoneKf::Create(const HouseConfig& house) {
   if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
     return InvalidArgument("invalid house: " + DescribeHouseProblems(problems));
   }
-  StatusOr<SingleZoneModel> model = SingleZoneModel::Create(house.single_zone,
-                                                            house.kf.sample_time_s);
+  StatusOr<SingleZoneModel> model =
+      SingleZoneModel::Create(house.single_zone, house.kf.sample_time_s);
   if (!model.ok()) return model.status();
   return SingleZoneKf(std::move(model).value(), house.kf);
 }

@@ -5,10 +5,9 @@
 //
 // Thread-safety: the filter is immutable; each EstimatorState is used by one thread at a time.
 
+#include <Eigen/Dense>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "core/common/status.h"
 #include "core/estimation/estimator_state.h"
@@ -39,8 +38,7 @@ class SingleZoneKf {
   Status Correct(double mean_room_temperature_k, EstimatorState* state,
                  double* innovation_k = nullptr) const;
   // eq. 7.8 over one sample; advances state->time_s.
-  Status Predict(double heat_power_w, const Disturbance& disturbance,
-                 EstimatorState* state) const;
+  Status Predict(double heat_power_w, const Disturbance& disturbance, EstimatorState* state) const;
 
  private:
   SingleZoneKf(SingleZoneModel model, const EstimatorConfig& config)

@@ -109,8 +109,8 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
     auto key = w.room_a < w.room_b ? std::make_pair(w.room_a, w.room_b)
                                    : std::make_pair(w.room_b, w.room_a);
     if (w.room_a != w.room_b && !wall_pairs.insert(key).second) {
-      c.Fail(p + "/rooms", "rooms '" + w.room_a + "' and '" + w.room_b +
-                               "' are already joined by another wall");
+      c.Fail(p + "/rooms",
+             "rooms '" + w.room_a + "' and '" + w.room_b + "' are already joined by another wall");
     }
     c.Positive(p + "/conductance_w_per_k", w.conductance_w_per_k);
   }
@@ -150,8 +150,8 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
             cf.reference_max_c);
   c.InRange("/comfort/floor_temperature_min_c", cf.floor_temperature_min_c, 0.0, 50.0);
   c.InRange("/comfort/floor_temperature_max_c", cf.floor_temperature_max_c, 0.0, 50.0);
-  c.Less("/comfort/floor_temperature_min_c", cf.floor_temperature_min_c,
-         cf.floor_temperature_max_c, "floor_temperature_max_c");
+  c.Less("/comfort/floor_temperature_min_c", cf.floor_temperature_min_c, cf.floor_temperature_max_c,
+         "floor_temperature_max_c");
 
   c.Positive("/solar/irradiance_full_scale_w_m2", h.solar.irradiance_full_scale_w_m2);
   c.NonNegative("/solar/pv_area_m2", h.solar.pv_area_m2);
@@ -175,8 +175,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.InRange("/flex_mpc/sample_time_s", fm.sample_time_s, 60.0, 7200.0);
   c.InRange("/flex_mpc/horizon_steps", fm.horizon_steps, 1, 192);
   c.NonNegative("/flex_mpc/tracking_weight_dkk_per_k2", fm.tracking_weight_dkk_per_k2);
-  c.NonNegative("/flex_mpc/terminal_slack_weight_dkk_per_k2",
-                fm.terminal_slack_weight_dkk_per_k2);
+  c.NonNegative("/flex_mpc/terminal_slack_weight_dkk_per_k2", fm.terminal_slack_weight_dkk_per_k2);
   c.Positive("/flex_mpc/time_budget_ms", fm.time_budget_ms);
   return problems;
 }

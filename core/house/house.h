@@ -15,19 +15,19 @@ namespace heatmpc {
 
 // One room with underfloor heating (thesis section 3.2.2.1, Tables 3.1, 3.3, 3.5).
 struct RoomConfig {
-  std::string id;    // "floor.room", e.g. "0.1"
-  std::string name;  // for people
-  int floor = 0;     // storey, 0 = ground floor
-  double floor_area_m2 = 0.0;               // S_ij (eq. 4.10)
-  int circuits = 1;                         // heating circuits switched together by one valve
-  double nominal_flow_kg_per_s = 0.0;       // q-bar_ij (eq. 3.3)
-  double floor_capacity_j_per_k = 0.0;      // C_f,ij
-  double air_capacity_j_per_k = 0.0;        // C_r,ij
-  double solar_gain_w = 0.0;                // s_ij, the room's gain at I_s = 1
-  double floor_conductance_w_per_k = 0.0;   // U_f,ij, floor <-> room air
-  double ambient_conductance_w_per_k = 0.0; // U_a,ij, room air <-> outdoors
-  double floor_bias = 1.0;                  // b_ij (eq. 3.17)
-  double return_factor = 1.0;               // a_ij (eq. 3.30)
+  std::string id;                            // "floor.room", e.g. "0.1"
+  std::string name;                          // for people
+  int floor = 0;                             // storey, 0 = ground floor
+  double floor_area_m2 = 0.0;                // S_ij (eq. 4.10)
+  int circuits = 1;                          // heating circuits switched together by one valve
+  double nominal_flow_kg_per_s = 0.0;        // q-bar_ij (eq. 3.3)
+  double floor_capacity_j_per_k = 0.0;       // C_f,ij
+  double air_capacity_j_per_k = 0.0;         // C_r,ij
+  double solar_gain_w = 0.0;                 // s_ij, the room's gain at I_s = 1
+  double floor_conductance_w_per_k = 0.0;    // U_f,ij, floor <-> room air
+  double ambient_conductance_w_per_k = 0.0;  // U_a,ij, room air <-> outdoors
+  double floor_bias = 1.0;                   // b_ij (eq. 3.17)
+  double return_factor = 1.0;                // a_ij (eq. 3.30)
 };
 
 // An inner wall joining two rooms (thesis section 3.2.2.3, Table 3.4).
@@ -53,10 +53,10 @@ struct HeatPumpConfig {
   double c0_w = -46.44;
   double c1 = 0.3921;
   double c2_per_w = -4.245e-5;
-  double electric_power_min_w = 250.0;   // below this the heat pump is off
+  double electric_power_min_w = 250.0;  // below this the heat pump is off
   double electric_power_max_w = 1500.0;
   double min_on_time_s = 3600.0;
-  double min_off_time_s = 10800.0;       // no restart for 3 h after switching off
+  double min_off_time_s = 10800.0;  // no restart for 3 h after switching off
   double supply_temperature_min_c = 20.0;
   double supply_temperature_max_c = 35.0;
 };
@@ -80,11 +80,11 @@ struct SolarConfig {
 // A Kalman filter's tuning (thesis chapters 6 and 7; A.5).
 struct EstimatorConfig {
   double sample_time_s = 900.0;
-  double initial_temperature_c = 20.0;        // thesis: 293.15 K for every state
-  double initial_variance_k2 = 1.0;           // thesis: P_0 = I
-  double floor_process_variance_k2 = 1.0;     // Q diagonal for floor states (thesis: I)
-  double room_process_variance_k2 = 1.0;      // Q diagonal for room states (thesis: I)
-  double measurement_variance_k2 = 1.0;       // R diagonal (thesis: I)
+  double initial_temperature_c = 20.0;     // thesis: 293.15 K for every state
+  double initial_variance_k2 = 1.0;        // thesis: P_0 = I
+  double floor_process_variance_k2 = 1.0;  // Q diagonal for floor states (thesis: I)
+  double room_process_variance_k2 = 1.0;   // Q diagonal for room states (thesis: I)
+  double measurement_variance_k2 = 1.0;    // R diagonal (thesis: I)
 };
 
 struct HouseConfig {
@@ -97,7 +97,7 @@ struct HouseConfig {
   HeatPumpConfig heat_pump;
   ComfortConfig comfort;
   SolarConfig solar;
-  EstimatorConfig ekf;  // multi-zone EKF, default 900 s
+  EstimatorConfig ekf;                             // multi-zone EKF, default 900 s
   EstimatorConfig kf = {.sample_time_s = 3600.0};  // single-zone KF
   ComfortMpcConfig comfort_mpc;
   FlexMpcConfig flex_mpc;

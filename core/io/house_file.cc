@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 namespace heatmpc {
 namespace {
@@ -98,9 +97,12 @@ class Reader {
   static std::string Escape(const std::string& key) {
     std::string out;
     for (char c : key) {
-      if (c == '~') out += "~0";
-      else if (c == '/') out += "~1";
-      else out += c;
+      if (c == '~')
+        out += "~0";
+      else if (c == '/')
+        out += "~1";
+      else
+        out += c;
     }
     return out;
   }
@@ -258,10 +260,12 @@ void VisitHouse(V& v, HouseConfig& h) {
   v.Field("id", h.id, kRequired);
   v.Field("name", h.name);
   v.Field("water_specific_heat_j_per_kg_k", h.water_specific_heat_j_per_kg_k);
-  v.List("rooms", h.rooms, [](auto& w, RoomConfig& r) { VisitRoom(w, r); }, kRequired);
+  v.List(
+      "rooms", h.rooms, [](auto& w, RoomConfig& r) { VisitRoom(w, r); }, kRequired);
   v.List("inner_walls", h.inner_walls, [](auto& w, InnerWallConfig& x) { VisitWall(w, x); });
-  v.Section("single_zone", h.single_zone,
-            [](auto& w, SingleZoneConfig& x) { VisitSingleZone(w, x); }, kRequired);
+  v.Section(
+      "single_zone", h.single_zone, [](auto& w, SingleZoneConfig& x) { VisitSingleZone(w, x); },
+      kRequired);
   v.Section("heat_pump", h.heat_pump, [](auto& w, HeatPumpConfig& x) { VisitHeatPump(w, x); });
   v.Section("comfort", h.comfort, [](auto& w, ComfortConfig& x) { VisitComfort(w, x); });
   v.Section("solar", h.solar, [](auto& w, SolarConfig& x) { VisitSolar(w, x); });

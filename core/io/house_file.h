@@ -16,8 +16,8 @@
 namespace heatmpc {
 
 struct HouseFileResult {
-  HouseConfig house;                  // valid only when problems is empty
-  std::vector<HouseProblem> problems; // syntax, type and validation problems
+  HouseConfig house;                   // valid only when problems is empty
+  std::vector<HouseProblem> problems;  // syntax, type and validation problems
   bool ok() const { return problems.empty(); }
 };
 

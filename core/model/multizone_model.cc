@@ -107,8 +107,7 @@ Eigen::VectorXd MultiZoneModel::Step(const Eigen::VectorXd& x, const MultiZoneIn
 
 Eigen::MatrixXd MultiZoneModel::StateJacobian(const MultiZoneInput& u) const {
   // d P_i / d T_f,i = -c b_i q_i; P does not depend on room temperatures.
-  const Eigen::VectorXd dp_dtf =
-      -specific_heat_ * floor_bias_.cwiseProduct(u.flow_kg_per_s);
+  const Eigen::VectorXd dp_dtf = -specific_heat_ * floor_bias_.cwiseProduct(u.flow_kg_per_s);
   Eigen::MatrixXd jacobian = a_d_;
   jacobian.leftCols(room_count_) += b_d_ * dp_dtf.asDiagonal();
   return jacobian;

@@ -15,10 +15,9 @@
 //
 // Thread-safety: immutable after Create(); share freely.
 
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "core/common/status.h"
 #include "core/house/house.h"
@@ -51,11 +50,11 @@ class MultiZoneModel {
 
   // Continuous-time matrices of eq. 3.9 and eq. 3.21.
   const Eigen::VectorXd& capacities_j_per_k() const { return capacities_; }  // diag(M)
-  const Eigen::MatrixXd& a_rc() const { return a_rc_; }  // 2N x 2N, W/K
-  const Eigen::MatrixXd& e_rc() const { return e_rc_; }  // 2N x 2, [W, W/K]
-  const Eigen::MatrixXd& a() const { return a_; }        // M^-1 A_rc, 1/s
-  const Eigen::MatrixXd& b() const { return b_; }        // M^-1 B_rc, K/J
-  const Eigen::MatrixXd& e() const { return e_; }        // M^-1 E_rc
+  const Eigen::MatrixXd& a_rc() const { return a_rc_; }                      // 2N x 2N, W/K
+  const Eigen::MatrixXd& e_rc() const { return e_rc_; }                      // 2N x 2, [W, W/K]
+  const Eigen::MatrixXd& a() const { return a_; }                            // M^-1 A_rc, 1/s
+  const Eigen::MatrixXd& b() const { return b_; }                            // M^-1 B_rc, K/J
+  const Eigen::MatrixXd& e() const { return e_; }                            // M^-1 E_rc
 
   // Discrete-time matrices of eq. 3.22/3.23 and the output matrix of eq. 3.27.
   const Eigen::MatrixXd& a_d() const { return a_d_; }  // 2N x 2N

@@ -6,10 +6,9 @@
 
 namespace heatmpc {
 
-StatusOr<SingleZoneModel> SingleZoneModel::Create(const SingleZoneConfig& s,
-                                                  double sample_time_s) {
-  for (double v : {s.floor_capacity_j_per_k, s.air_capacity_j_per_k,
-                   s.floor_conductance_w_per_k, s.ambient_conductance_w_per_k, sample_time_s}) {
+StatusOr<SingleZoneModel> SingleZoneModel::Create(const SingleZoneConfig& s, double sample_time_s) {
+  for (double v : {s.floor_capacity_j_per_k, s.air_capacity_j_per_k, s.floor_conductance_w_per_k,
+                   s.ambient_conductance_w_per_k, sample_time_s}) {
     if (!std::isfinite(v) || v <= 0.0) {
       return InvalidArgument("single-zone capacities, conductances and sample time must be > 0");
     }

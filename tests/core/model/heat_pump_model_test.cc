@@ -36,8 +36,8 @@ TEST(HeatPumpModel, InverseUndoesForwardModelOverTheOperatingRange) {
   HeatPumpModel hp(testing::DefaultHouse().heat_pump);
   for (double t_a_c : {-15.0, -5.0, 0.0, 10.0}) {
     for (double t_out_c : {20.0, 27.5, 35.0}) {
-      const double cop = *HeatPumpModel::CarnotCop(KelvinFromCelsius(t_out_c),
-                                                   KelvinFromCelsius(t_a_c));
+      const double cop =
+          *HeatPumpModel::CarnotCop(KelvinFromCelsius(t_out_c), KelvinFromCelsius(t_a_c));
       for (double p_e = 250.0; p_e <= 1500.0; p_e += 125.0) {
         StatusOr<double> back = hp.ElectricPowerForHeatW(hp.HeatPowerW(p_e, cop), cop);
         ASSERT_TRUE(back.ok());

@@ -1,0 +1,135 @@
+#include "core/io/house_file.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+using nlohmann::json;
+
+json DefaultJson() { return json::parse(HouseToJson(testing::DefaultHouse())); }
+
+bool HasProblem(const HouseFileResult& r, const std::string& path) {
+  for (const HouseProblem& p : r.problems) {
+    if (p.path == path) return true;
+  }
+  return false;
+}
+
+std::string Describe(const HouseFileResult& r) {
+  std::string s;
+  for (const HouseProblem& p : r.problems) s += p.path + ": " + p.message + "\n";
+  return s;
+}
+
+TEST(HouseFile, DefaultHouseLoadsWithThesisParameters) {
+  HouseFileResult r = LoadHouseFile(testing::SourcePath("houses/bk2020.json"));
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  const HouseConfig& h = r.house;
+  EXPECT_EQ(h.id, "default");
+  ASSERT_EQ(h.rooms.size(), 11u);
+  // Table 3.3, room 0.1 (MODEL-NOTES.md gives the column order).
+  EXPECT_DOUBLE_EQ(h.rooms[0].floor_capacity_j_per_k, 1.68e7);
+  EXPECT_DOUBLE_EQ(h.rooms[0].air_capacity_j_per_k, 1.59e4);
+  EXPECT_DOUBLE_EQ(h.rooms[0].solar_gain_w, 333.0);
+  EXPECT_DOUBLE_EQ(h.rooms[0].floor_conductance_w_per_k, 188.0);
+  EXPECT_DOUBLE_EQ(h.rooms[0].ambient_conductance_w_per_k, 3.83);
+  EXPECT_DOUBLE_EQ(h.rooms[0].floor_bias, 0.606);
+  EXPECT_DOUBLE_EQ(h.rooms[7].nominal_flow_kg_per_s, 0.0324);  // Table 3.1, room 1.1
+  EXPECT_EQ(h.rooms[7].circuits, 3);
+  EXPECT_DOUBLE_EQ(h.rooms[8].return_factor, 0.9778);              // Table 3.5, a_1,2
+  EXPECT_DOUBLE_EQ(h.single_zone.floor_capacity_j_per_k, 9.05e7);  // Table 4.1
+  EXPECT_DOUBLE_EQ(h.heat_pump.c2_per_w, -4.245e-5);               // Table 4.2
+  // Area split per floor (MODEL-NOTES.md): totals 129 m2 and 101 m2.
+  double ground = 0, first = 0;
+  for (const RoomConfig& room : h.rooms) (room.floor == 0 ? ground : first) += room.floor_area_m2;
+  EXPECT_NEAR(ground, 129.0, 0.01);
+  EXPECT_NEAR(first, 101.0, 0.01);
+}
+
+TEST(HouseFile, RoundTripsThroughJson) {
+  HouseFileResult r = ParseHouseJson(HouseToJson(testing::DefaultHouse()));
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  EXPECT_EQ(HouseToJson(r.house), HouseToJson(testing::DefaultHouse()));
+}
+
+TEST(HouseFile, ReportsEveryProblemByJsonPointer) {
+  json j = DefaultJson();
+  j["rooms"][3]["floor_capacity_j_per_k"] = -5.0;
+  j["rooms"][4]["air_capacity_j_per_k"] = 0.0;
+  j["inner_walls"][2]["rooms"][1] = "9.9";
+  j["heat_pump"]["electric_power_min_w"] = 2000.0;
+  HouseFileResult r = ParseHouseJson(j.dump());
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(HasProblem(r, "/rooms/3/floor_capacity_j_per_k")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/rooms/4/air_capacity_j_per_k")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/inner_walls/2/rooms/1")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/heat_pump/electric_power_min_w")) << Describe(r);
+  // Never half-loaded.
+  EXPECT_TRUE(r.house.rooms.empty());
+}
+
+TEST(HouseFile, RejectsDuplicateIdsAndSelfJoinedWalls) {
+  json j = DefaultJson();
+  j["rooms"][1]["id"] = "0.1";
+  j["inner_walls"][5]["id"] = 1;
+  j["inner_walls"][6]["rooms"] = json::array({"0.4", "0.4"});
+  HouseFileResult r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/rooms/1/id")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/inner_walls/5/id")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/inner_walls/6/rooms")) << Describe(r);
+}
+
+TEST(HouseFile, RejectsWrongTypesMissingFieldsAndUnknownKeys) {
+  json j = DefaultJson();
+  j["rooms"][0]["floor_area_m2"] = "57";
+  j["rooms"][1].erase("floor_bias");
+  j["rooms"][2]["colour"] = "red";
+  j["heat_pump"]["k0"] = 1.0;  // typo for k0_w
+  j["_note"] = "comments are allowed";
+  HouseFileResult r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/rooms/0/floor_area_m2")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/rooms/1/floor_bias")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/rooms/2/colour")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/heat_pump/k0")) << Describe(r);
+  EXPECT_FALSE(HasProblem(r, "/_note"));
+}
+
+TEST(HouseFile, RejectsMalformedJsonAndNonObjects) {
+  EXPECT_FALSE(ParseHouseJson("{\"id\": ").ok());
+  EXPECT_FALSE(ParseHouseJson("[1, 2]").ok());
+  EXPECT_FALSE(ParseHouseJson("").ok());
+  HouseFileResult missing = LoadHouseFile("/nonexistent/house.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.problems[0].message.find("cannot read"), std::string::npos);
+}
+
+TEST(HouseFile, OptionalSectionsTakeDefaults) {
+  json j = DefaultJson();
+  j.erase("comfort_mpc");
+  j.erase("kf");
+  HouseFileResult r = ParseHouseJson(j.dump());
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  EXPECT_EQ(r.house.comfort_mpc.horizon_steps, 4);
+  EXPECT_DOUBLE_EQ(r.house.kf.sample_time_s, 3600.0);
+}
+
+TEST(HouseFile, RejectsOutOfRangeSettings) {
+  json j = DefaultJson();
+  j["comfort"]["default_reference_c"] = 35.0;
+  j["ekf"]["measurement_variance_k2"] = 0.0;
+  j["rooms"][0]["floor_bias"] = 1.5;
+  j["heat_pump"]["c2_per_w"] = 1e-4;
+  HouseFileResult r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/comfort/default_reference_c")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/ekf/measurement_variance_k2")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/rooms/0/floor_bias")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/heat_pump/c2_per_w")) << Describe(r);
+}
+
+}  // namespace
+}  // namespace heatmpc
