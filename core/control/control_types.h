@@ -71,3 +71,40 @@ struct Setpoints {
 };
 
 }  // namespace heatmpc
+
+namespace heatmpc {
+
+// One hour of the flex MPC's plan (API.md, "GET .../budget").
+struct BudgetPoint {
+  int64_t time_s = 0;  // start of the hour
+  double heat_power_w = 0.0;
+  double electric_power_w = 0.0;
+  double grid_power_w = 0.0;
+  double pv_power_w = 0.0;  // PV used by the heat pump
+  bool heat_pump_on = false;
+  double price_dkk_per_kwh = 0.0;
+  double mean_room_temperature_k = 0.0;   // predicted
+  double mean_floor_temperature_k = 0.0;  // predicted
+};
+
+// The latest hourly plan: the heat budget the comfort MPC follows.
+struct BudgetPlan {
+  int64_t computed_at_s = 0;
+  double time_step_s = 3600.0;
+  std::vector<BudgetPoint> points;
+  double total_cost_dkk = 0.0;
+  double tracking_cost_dkk = 0.0;
+  bool proven_optimal = false;
+  double solve_time_ms = 0.0;
+  std::string source;  // "flex_mpc", or "fallback" with the reason in `reason`
+  std::string reason;
+};
+
+// The estimate of one room (API.md, "GET .../state").
+struct RoomEstimate {
+  double temperature_k = 0.0;
+  double floor_temperature_k = 0.0;
+  double temperature_std_k = 0.0;
+};
+
+}  // namespace heatmpc

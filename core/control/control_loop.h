@@ -1,0 +1,108 @@
+#pragma once
+// The control hierarchy of one house (thesis chapter 5 and section 10.1, PRODUCT.md):
+// used unchanged by the closed-loop simulator and by the server.
+//
+// Every 15-minute slot (Step):
+//   1. EKF measurement update with the slot's room temperatures (eq. 6.6), when present.
+//   2. At a new hour: KF on the single-zone model (chapter 7), then the flex MPC plans the
+//      next horizon (chapter 9): heat budget and heat-pump on/off.
+//   3. If the plan has the heat pump on this hour: the comfort MPC chooses valves and supply
+//      temperature tracking room references and the plan's P_h for the 4 quarter-hours
+//      ahead (Figure 10.1); otherwise the setpoint is "flex_off".
+//   4. EKF time update with the input actually commanded (eq. 6.7).
+// Forecasts shorter than a horizon are extended (persistence of the last point, or the
+// same hour a day earlier for prices) and the result says so. A solver that fails, is
+// infeasible or runs past its budget gives a rule-based fallback setpoint with a reason;
+// the next step tries again. The heat pump is never restarted inside its minimum off-time.
+//
+// The object holds configuration only; everything that changes is in ControlLoopState, a
+// plain value that is stored and restored (EncodeControlLoopState round-trips it exactly).
+//
+// Thread-safety: a ControlLoop is immutable and may be shared; each ControlLoopState is
+// used by one thread at a time.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/control/control_types.h"
+#include "core/estimation/estimator_state.h"
+#include "core/house/house.h"
+
+namespace heatmpc {
+
+struct ControlLoopState {
+  int64_t last_step_s = 0;     // start of the last slot stepped; 0 = never
+  int64_t last_hourly_s = 0;   // start of the last hour the upper layer ran; 0 = never
+  EstimatorState ekf;          // multi-zone EKF (prediction for the next slot after a step)
+  EstimatorState kf;           // single-zone KF
+  std::optional<BudgetPlan> plan;
+  // Heat pump on/off as commanded: current state and when it last switched.
+  bool heat_pump_on = false;
+  int64_t heat_pump_switched_s = 0;  // 0 = never switched (no constraint from history)
+  Setpoints last_setpoints;
+  int64_t last_measurement_s = 0;  // time of the newest measurement used
+  // Heat delivered over the current hour so far, for the KF's input (eq. 7.3): J and s.
+  double hour_heat_j = 0.0;
+  double hour_heat_s = 0.0;
+};
+
+struct ControlStepInputs {
+  int64_t time_s = 0;          // any time inside the slot; the slot start is derived
+  Measurement measurement;     // newest sample in or before the slot (any subset)
+  Forecasts forecasts;         // as known now
+  std::vector<double> references_k;  // one per room, house order
+};
+
+struct ControlStepResult {
+  Setpoints setpoints;
+  bool hourly_ran = false;          // KF and flex MPC ran in this step
+  std::optional<BudgetPlan> plan;   // the new plan when hourly_ran
+  std::vector<std::string> notes;   // e.g. "weather forecast extended by persistence 6 h"
+  std::vector<RoomEstimate> estimates;
+  double mean_room_temperature_k = 0.0;
+  double mean_floor_temperature_k = 0.0;
+};
+
+struct ControlLoopOptions {
+  // No measurement for longer than this marks setpoints stale (frost-safe heating), s.
+  double stale_after_s = 3600.0;
+  // Frost-safe heating: the reference used for every room when stale, C.
+  double frost_reference_c = 16.0;
+  // Run the MPC layers; false gives the rule-based fallback at every step (diagnostics).
+  bool use_mpc = true;
+};
+
+class ControlLoop {
+ public:
+  static StatusOr<std::unique_ptr<ControlLoop>> Create(const HouseConfig& house,
+                                                       const ControlLoopOptions& options = {});
+  ~ControlLoop();
+
+  const HouseConfig& house() const;
+  // Length of one slot, s (the comfort layer's sample time, 900 by default).
+  double slot_s() const;
+  // Start of the slot containing time_s.
+  int64_t SlotStart(int64_t time_s) const;
+
+  ControlLoopState InitialState(int64_t time_s) const;
+  // Runs the step for the slot containing inputs.time_s. A slot at or before
+  // state->last_step_s is refused (FailedPrecondition): issued setpoints are never rewritten.
+  StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs, ControlLoopState* state) const;
+  // The current estimates without stepping.
+  std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const;
+
+ private:
+  struct Impl;
+  explicit ControlLoop(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Exact text form of the whole state, for storage.
+std::string EncodeControlLoopState(const ControlLoopState& state);
+StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text);
+
+}  // namespace heatmpc
