@@ -35,10 +35,10 @@
 namespace heatmpc {
 
 struct ControlLoopState {
-  int64_t last_step_s = 0;     // start of the last slot stepped; 0 = never
-  int64_t last_hourly_s = 0;   // start of the last hour the upper layer ran; 0 = never
-  EstimatorState ekf;          // multi-zone EKF (prediction for the next slot after a step)
-  EstimatorState kf;           // single-zone KF
+  int64_t last_step_s = 0;    // start of the last slot stepped; 0 = never
+  int64_t last_hourly_s = 0;  // start of the last hour the upper layer ran; 0 = never
+  EstimatorState ekf;         // multi-zone EKF (prediction for the next slot after a step)
+  EstimatorState kf;          // single-zone KF
   std::optional<BudgetPlan> plan;
   // Heat pump on/off as commanded: current state and when it last switched.
   bool heat_pump_on = false;
@@ -51,17 +51,17 @@ struct ControlLoopState {
 };
 
 struct ControlStepInputs {
-  int64_t time_s = 0;          // any time inside the slot; the slot start is derived
-  Measurement measurement;     // newest sample in or before the slot (any subset)
-  Forecasts forecasts;         // as known now
+  int64_t time_s = 0;                // any time inside the slot; the slot start is derived
+  Measurement measurement;           // newest sample in or before the slot (any subset)
+  Forecasts forecasts;               // as known now
   std::vector<double> references_k;  // one per room, house order
 };
 
 struct ControlStepResult {
   Setpoints setpoints;
-  bool hourly_ran = false;          // KF and flex MPC ran in this step
-  std::optional<BudgetPlan> plan;   // the new plan when hourly_ran
-  std::vector<std::string> notes;   // e.g. "weather forecast extended by persistence 6 h"
+  bool hourly_ran = false;         // KF and flex MPC ran in this step
+  std::optional<BudgetPlan> plan;  // the new plan when hourly_ran
+  std::vector<std::string> notes;  // e.g. "weather forecast extended by persistence 6 h"
   std::vector<RoomEstimate> estimates;
   double mean_room_temperature_k = 0.0;
   double mean_floor_temperature_k = 0.0;

@@ -1,0 +1,460 @@
+#include "core/control/control_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/common/units.h"
+#include "core/control/fallback_rule.h"
+#include "core/control/forecast_profile.h"
+#include "core/control/planners.h"
+#include "core/estimation/multizone_ekf.h"
+#include "core/estimation/single_zone_kf.h"
+
+namespace heatmpc {
+
+// Defined with the MPC adapters (mpc_planners.cc): nullptr when a layer cannot be built.
+std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house);
+std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig& house);
+
+namespace {
+// A gap longer than this between steps resets the estimators instead of predicting blind.
+constexpr int64_t kMaxGapS = 7 * 86400;
+
+int64_t FloorTo(int64_t t, int64_t period) {
+  int64_t q = t / period;
+  if (t % period != 0 && t < 0) --q;
+  return q * period;
+}
+
+std::string FormatTime(int64_t t) { return "t=" + std::to_string(t); }
+}  // namespace
+
+struct ControlLoop::Impl {
+  HouseConfig house;
+  ControlLoopOptions options;
+  MultiZoneEkf ekf;
+  SingleZoneKf kf;
+  std::unique_ptr<FlexPlanner> flex;
+  std::unique_ptr<ComfortPlanner> comfort;
+  int64_t slot_s = 900;
+  int64_t hour_s = 3600;
+
+  const MultiZoneModel& model() const { return ekf.model(); }
+  int rooms() const { return model().room_count(); }
+
+  MultiZoneInput InputFor(const Setpoints& s, const Measurement& m, int64_t slot) const;
+  Disturbance DisturbanceFor(const Measurement& m, const Forecasts& f, int64_t t) const;
+  void PredictEkfTo(int64_t slot, const ControlStepInputs& in, ControlLoopState* st,
+                    std::vector<std::string>* notes) const;
+  void RunHourly(int64_t hour, const ControlStepInputs& in, bool stale, ControlLoopState* st,
+                 ControlStepResult* out) const;
+  std::vector<double> BestRoomTemperatures(const Measurement& m, const EstimatorState& e) const;
+  Setpoints Decide(int64_t slot, const ControlStepInputs& in, bool stale,
+                   const ControlLoopState& st, std::vector<std::string>* notes) const;
+  Setpoints Fallback(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
+                     const std::vector<double>& references_k, std::string reason) const;
+};
+
+ControlLoop::ControlLoop(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ControlLoop::~ControlLoop() = default;
+
+StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& house,
+                                                           const ControlLoopOptions& options) {
+  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(house);
+  if (!ekf.ok()) return ekf.status();
+  StatusOr<SingleZoneKf> kf = SingleZoneKf::Create(house);
+  if (!kf.ok()) return kf.status();
+  if (std::llround(house.ekf.sample_time_s) != std::llround(house.comfort_mpc.sample_time_s) ||
+      std::llround(house.kf.sample_time_s) != std::llround(house.flex_mpc.sample_time_s)) {
+    return InvalidArgument(
+        "the EKF must run at the comfort MPC's sample time and the KF at the flex MPC's");
+  }
+  auto impl = std::unique_ptr<Impl>(new Impl{
+      house, options, std::move(ekf).value(), std::move(kf).value(), nullptr, nullptr,
+      std::llround(house.comfort_mpc.sample_time_s), std::llround(house.flex_mpc.sample_time_s)});
+  if (impl->hour_s % impl->slot_s != 0) {
+    return InvalidArgument("the flex MPC's sample time must be a multiple of the comfort MPC's");
+  }
+  if (options.use_mpc) {
+    impl->flex = MakeFlexPlanner(house);
+    impl->comfort = MakeComfortPlanner(house);
+  }
+  return std::unique_ptr<ControlLoop>(new ControlLoop(std::move(impl)));
+}
+
+const HouseConfig& ControlLoop::house() const { return impl_->house; }
+double ControlLoop::slot_s() const { return static_cast<double>(impl_->slot_s); }
+int64_t ControlLoop::SlotStart(int64_t time_s) const { return FloorTo(time_s, impl_->slot_s); }
+
+ControlLoopState ControlLoop::InitialState(int64_t time_s) const {
+  ControlLoopState s;
+  const int64_t slot = SlotStart(time_s);
+  s.ekf = impl_->ekf.InitialState(slot);
+  s.kf = impl_->kf.InitialState(FloorTo(slot, impl_->hour_s));
+  s.last_setpoints.time_s = slot;
+  s.last_setpoints.valid_until_s = slot;
+  s.last_setpoints.valves_open.assign(impl_->rooms(), false);
+  s.last_setpoints.supply_temperature_k =
+      KelvinFromCelsius(impl_->house.heat_pump.supply_temperature_min_c);
+  s.last_setpoints.source = SetpointSource::kInitial;
+  return s;
+}
+
+MultiZoneInput ControlLoop::Impl::InputFor(const Setpoints& s, const Measurement& m,
+                                           int64_t slot) const {
+  // What was applied over the slot that just ended: measured valves and supply temperature
+  // when the house reports them, otherwise what we commanded. With the heat pump off the
+  // water is not heated, so no heat reaches the floors (q = 0 in eq. 3.17).
+  const bool measured_now = m.time_s > slot - slot_s && m.time_s <= slot + slot_s;
+  std::vector<bool> open = s.valves_open;
+  open.resize(rooms(), false);
+  double supply_k = s.supply_temperature_k;
+  if (measured_now) {
+    for (int i = 0; i < rooms() && i < static_cast<int>(m.valves_open.size()); ++i) {
+      if (m.valves_open[i].has_value()) open[i] = *m.valves_open[i];
+    }
+    if (m.supply_temperature_k) supply_k = *m.supply_temperature_k;
+  }
+  bool heating = s.heat_pump_on;
+  if (measured_now && m.heat_pump_electric_power_w) {
+    heating = *m.heat_pump_electric_power_w > 0.0;
+  }
+  MultiZoneInput u{model().FlowsForValves(open), supply_k};
+  if (!heating) u.flow_kg_per_s.setZero();
+  return u;
+}
+
+Disturbance ControlLoop::Impl::DisturbanceFor(const Measurement& m, const Forecasts& f,
+                                              int64_t t) const {
+  WeatherProfile w = SampleWeather(f, {t}, m.outdoor_temperature_k.value_or(273.15));
+  double ambient_k = w.ambient_temperature_k.values[0];
+  double irradiance = w.solar_irradiance_w_m2.values[0];
+  if (m.time_s > t - slot_s && m.time_s <= t + 2 * slot_s) {
+    if (m.outdoor_temperature_k) ambient_k = *m.outdoor_temperature_k;
+    if (m.solar_irradiance_w_m2) irradiance = *m.solar_irradiance_w_m2;
+  }
+  return {std::max(0.0, irradiance) / house.solar.irradiance_full_scale_w_m2, ambient_k};
+}
+
+void ControlLoop::Impl::PredictEkfTo(int64_t slot, const ControlStepInputs& in,
+                                     ControlLoopState* st, std::vector<std::string>* notes) const {
+  if (slot - st->ekf.time_s > kMaxGapS || st->ekf.time_s > slot) {
+    notes->push_back("estimators restarted: no step for more than 7 days");
+    st->ekf = ekf.InitialState(slot);
+    st->kf = kf.InitialState(FloorTo(slot, hour_s));
+    st->hour_heat_j = st->hour_heat_s = 0.0;
+    return;
+  }
+  int skipped = 0;
+  while (st->ekf.time_s < slot) {
+    const int64_t from = st->ekf.time_s;
+    const MultiZoneInput u = InputFor(st->last_setpoints, in.measurement, from + slot_s);
+    const Disturbance d = DisturbanceFor(in.measurement, in.forecasts, from);
+    const double heat_w = std::max(0.0, model().HeatConsumptionW(st->ekf.mean, u));
+    if (!ekf.Predict(u, d, &st->ekf).ok()) {
+      notes->push_back("EKF prediction failed; estimator restarted");
+      st->ekf = ekf.InitialState(slot);
+      return;
+    }
+    st->hour_heat_j += heat_w * static_cast<double>(slot_s);
+    st->hour_heat_s += static_cast<double>(slot_s);
+    ++skipped;
+  }
+  if (skipped > 1) {
+    notes->push_back(std::to_string(skipped - 1) + " missed slot(s) predicted without data");
+  }
+}
+
+std::vector<double> ControlLoop::Impl::BestRoomTemperatures(const Measurement& m,
+                                                            const EstimatorState& e) const {
+  std::vector<double> t(rooms());
+  for (int i = 0; i < rooms(); ++i) {
+    t[i] = e.mean(rooms() + i);
+    if (i < static_cast<int>(m.room_temperature_k.size()) && m.room_temperature_k[i] &&
+        std::isfinite(*m.room_temperature_k[i])) {
+      t[i] = *m.room_temperature_k[i];
+    }
+  }
+  return t;
+}
+
+void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, bool stale,
+                                  ControlLoopState* st, ControlStepResult* out) const {
+  out->hourly_ran = true;
+  // KF (chapter 7): predict over the past hour(s) with the heat actually delivered, then
+  // correct with the mean room temperature now (eq. 7.4).
+  if (hour - st->kf.time_s > kMaxGapS || st->kf.time_s > hour) st->kf = kf.InitialState(hour);
+  const double mean_heat_w = st->hour_heat_s > 0 ? st->hour_heat_j / st->hour_heat_s : 0.0;
+  while (st->kf.time_s < hour) {
+    const Disturbance d = DisturbanceFor(in.measurement, in.forecasts, st->kf.time_s);
+    if (!kf.Predict(mean_heat_w, d, &st->kf).ok()) {
+      st->kf = kf.InitialState(hour);
+      out->notes.push_back("KF prediction failed; estimator restarted");
+    }
+  }
+  st->hour_heat_j = st->hour_heat_s = 0.0;
+  const bool fresh =
+      in.measurement.time_s > hour - slot_s && in.measurement.time_s <= hour + hour_s;
+  bool any_room = false;
+  for (const auto& r : in.measurement.room_temperature_k) any_room = any_room || r.has_value();
+  if (fresh && any_room) {
+    const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st->ekf);
+    const double mean_k =
+        model().area_weights().dot(Eigen::Map<const Eigen::VectorXd>(rooms_k.data(), rooms()));
+    if (!kf.Correct(mean_k, &st->kf).ok()) out->notes.push_back("KF correction skipped");
+  }
+
+  st->last_hourly_s = hour;
+  if (!flex) {
+    st->plan.reset();
+    return;
+  }
+  if (stale) {
+    st->plan.reset();
+    return;
+  }
+  const int horizon = house.flex_mpc.horizon_steps;
+  std::vector<int64_t> times(horizon);
+  for (int h = 0; h < horizon; ++h) times[h] = hour + h * hour_s;
+  FlexRequest req;
+  req.hour_start_s = hour;
+  req.single_zone_state_k = st->kf.mean.head<2>();
+  const WeatherProfile w =
+      SampleWeather(in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(273.15));
+  const Profile prices = SamplePrices(in.forecasts, times);
+  const Profile pv = SamplePv(in.forecasts, times, w.solar_irradiance_w_m2.values,
+                              house.solar.pv_area_m2, house.solar.pv_efficiency);
+  auto note = [&](const char* what, const Profile& p) {
+    if (p.extended > 0) {
+      out->notes.push_back(std::string(what) + " forecast extended over " +
+                           std::to_string(p.extended) + " of " + std::to_string(horizon) +
+                           " hours");
+    }
+  };
+  note("weather", w.ambient_temperature_k);
+  note("price", prices);
+  if (!in.forecasts.pv.empty()) note("PV", pv);
+  req.ambient_temperature_k = w.ambient_temperature_k.values;
+  for (double g : w.solar_irradiance_w_m2.values) {
+    req.solar_intensity.push_back(std::max(0.0, g) / house.solar.irradiance_full_scale_w_m2);
+  }
+  req.price_dkk_per_kwh = prices.values;
+  req.pv_power_w = pv.values;
+  const double mean_ref = model().area_weights().dot(
+      Eigen::Map<const Eigen::VectorXd>(in.references_k.data(), rooms()));
+  req.mean_reference_k.assign(horizon, mean_ref);
+  req.supply_temperature_k = in.measurement.supply_temperature_k.value_or(
+      st->last_setpoints.heat_pump_on
+          ? st->last_setpoints.supply_temperature_k
+          : HeatingCurveSupplyK(house.heat_pump, req.ambient_temperature_k.front()));
+  req.heat_pump_on = st->heat_pump_on;
+  req.seconds_since_switch =
+      st->heat_pump_switched_s == 0 ? 1e9 : static_cast<double>(hour - st->heat_pump_switched_s);
+  req.time_budget_ms = house.flex_mpc.time_budget_ms;
+  StatusOr<BudgetPlan> plan = flex->Plan(req);
+  if (!plan.ok()) {
+    out->notes.push_back("flex MPC failed: " + plan.status().message());
+    st->plan.reset();
+    return;
+  }
+  plan->computed_at_s = hour;
+  plan->source = "flex_mpc";
+  st->plan = *plan;
+  out->plan = *plan;
+}
+
+Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
+                                      const ControlLoopState& st,
+                                      const std::vector<double>& references_k,
+                                      std::string reason) const {
+  FallbackInputs fi{BestRoomTemperatures(in.measurement, st.ekf), references_k,
+                    DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k};
+  const FallbackDecision d = FallbackRule(house, fi);
+  Setpoints s;
+  s.time_s = slot;
+  s.valid_until_s = slot + slot_s;
+  s.heat_pump_on = d.heat_demand;
+  s.supply_temperature_k = d.supply_temperature_k;
+  s.valves_open = d.valves_open;
+  s.source = SetpointSource::kFallback;
+  s.reason = std::move(reason);
+  return s;
+}
+
+Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, bool stale,
+                                    const ControlLoopState& st,
+                                    std::vector<std::string>* notes) const {
+  if (stale) {
+    std::vector<double> frost(rooms(), KelvinFromCelsius(options.frost_reference_c));
+    Setpoints s = Fallback(
+        slot, in, st, frost,
+        st.last_measurement_s == 0
+            ? "no measurement received yet: frost-safe heating"
+            : "no measurement since " + FormatTime(st.last_measurement_s) + ": frost-safe heating");
+    s.stale = true;
+    return s;
+  }
+  if (!flex || !comfort) {
+    return Fallback(slot, in, st, in.references_k, "the MPC layers are not part of this build");
+  }
+  const BudgetPoint* now = nullptr;
+  if (st.plan) {
+    for (const BudgetPoint& p : st.plan->points) {
+      if (p.time_s <= slot && slot < p.time_s + hour_s) now = &p;
+    }
+  }
+  if (now == nullptr) {
+    return Fallback(slot, in, st, in.references_k, "no flex plan covers this hour");
+  }
+  if (!now->heat_pump_on) {
+    Setpoints s;
+    s.time_s = slot;
+    s.valid_until_s = slot + slot_s;
+    s.heat_pump_on = false;
+    s.supply_temperature_k = KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+    s.valves_open.assign(rooms(), false);
+    s.source = SetpointSource::kFlexOff;
+    return s;
+  }
+  const int steps = house.comfort_mpc.horizon_steps;
+  ComfortRequest req;
+  req.multizone_state_k = st.ekf.mean;
+  std::vector<int64_t> times(steps);
+  for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
+  const WeatherProfile w =
+      SampleWeather(in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(273.15));
+  req.ambient_temperature_k = w.ambient_temperature_k.values;
+  for (double g : w.solar_irradiance_w_m2.values) {
+    req.solar_intensity.push_back(std::max(0.0, g) / house.solar.irradiance_full_scale_w_m2);
+  }
+  // Figure 10.1: the budget for the quarter-hours k+1 .. k+H_p, i.e. offset by one slot.
+  for (int j = 1; j <= steps; ++j) {
+    const int64_t t = slot + j * slot_s;
+    double heat_w = 0.0;
+    for (const BudgetPoint& p : st.plan->points) {
+      if (p.time_s <= t && t < p.time_s + hour_s) heat_w = p.heat_power_w;
+    }
+    req.heat_budget_w.push_back(heat_w);
+  }
+  req.references_k = in.references_k;
+  req.time_budget_ms = house.comfort_mpc.time_budget_ms;
+  StatusOr<ComfortDecision> decision = comfort->Decide(req);
+  if (!decision.ok()) {
+    return Fallback(slot, in, st, in.references_k,
+                    "comfort MPC failed: " + decision.status().message());
+  }
+  Setpoints s;
+  s.time_s = slot;
+  s.valid_until_s = slot + slot_s;
+  s.heat_pump_on = true;
+  s.supply_temperature_k = decision->supply_temperature_k.front();
+  s.valves_open = decision->valves_open;
+  s.source = SetpointSource::kComfortMpc;
+  s.solve_time_ms = decision->solve_time_ms;
+  if (!decision->proven_optimal) notes->push_back("comfort MPC: time budget reached");
+  if (!decision->violated.empty()) notes->push_back("comfort MPC violated: " + decision->violated);
+  return s;
+}
+
+StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
+                                              ControlLoopState* st) const {
+  const Impl& m = *impl_;
+  const auto started = std::chrono::steady_clock::now();
+  const int n = m.rooms();
+  const int64_t slot = SlotStart(in.time_s);
+  if (st->last_step_s != 0 && slot <= st->last_step_s) {
+    return FailedPrecondition("the step for this slot has already run");
+  }
+  if (static_cast<int>(in.references_k.size()) != n) {
+    return InvalidArgument("one reference per room is required");
+  }
+  for (double r : in.references_k) {
+    if (!std::isfinite(r)) return InvalidArgument("references must be finite");
+  }
+  if (!in.measurement.room_temperature_k.empty() &&
+      static_cast<int>(in.measurement.room_temperature_k.size()) != n) {
+    return InvalidArgument("measurement must have one room entry per room");
+  }
+  ControlStepResult out;
+  ControlLoopState next = *st;
+
+  m.PredictEkfTo(slot, in, &next, &out.notes);
+  const bool fresh =
+      in.measurement.time_s > slot - m.slot_s && in.measurement.time_s <= slot + m.slot_s;
+  if (fresh && !in.measurement.room_temperature_k.empty()) {
+    RoomTemperatureMeasurement y{Eigen::VectorXd::Zero(n), std::vector<bool>(n, false)};
+    for (int i = 0; i < n; ++i) {
+      if (in.measurement.room_temperature_k[i]) {
+        y.temperature_k(i) = *in.measurement.room_temperature_k[i];
+        y.present[i] = true;
+      }
+    }
+    Status s = m.ekf.Correct(y, &next.ekf);
+    if (!s.ok()) {
+      out.notes.push_back("EKF correction skipped: " + s.message());
+    } else if (std::count(y.present.begin(), y.present.end(), true) > 0) {
+      next.last_measurement_s = std::max(next.last_measurement_s, in.measurement.time_s);
+    }
+  }
+  const bool stale = next.last_measurement_s == 0 ||
+                     static_cast<double>(slot - next.last_measurement_s) > m.options.stale_after_s;
+
+  const int64_t hour = FloorTo(slot, m.hour_s);
+  if (hour > next.last_hourly_s) m.RunHourly(hour, in, stale, &next, &out);
+
+  Setpoints s = m.Decide(slot, in, stale, next, &out.notes);
+
+  // Never restart inside the minimum off-time, never stop inside the minimum on-time
+  // (section 4.3.2); the flex MPC plans with these rules, this guards every other path.
+  const HeatPumpConfig& hp = m.house.heat_pump;
+  const double since_switch_s =
+      next.heat_pump_switched_s == 0 ? 1e18 : static_cast<double>(slot - next.heat_pump_switched_s);
+  if (s.heat_pump_on && !next.heat_pump_on && since_switch_s < hp.min_off_time_s) {
+    const int64_t allowed = next.heat_pump_switched_s + std::llround(hp.min_off_time_s);
+    s.heat_pump_on = false;
+    s.valves_open.assign(n, false);
+    s.source = SetpointSource::kFallback;
+    s.reason = "minimum off-time: the heat pump may restart at " + FormatTime(allowed);
+  } else if (!s.heat_pump_on && next.heat_pump_on && since_switch_s < hp.min_on_time_s &&
+             !s.stale) {
+    out.notes.push_back("minimum on-time: heat pump kept on");
+    Setpoints keep = m.Fallback(slot, in, next, in.references_k, "minimum on-time");
+    s.heat_pump_on = true;
+    s.supply_temperature_k = keep.supply_temperature_k;
+    if (std::none_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; })) {
+      s.valves_open = keep.valves_open;
+      if (std::none_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; })) {
+        s.valves_open.assign(n, true);  // somewhere for the heat to go
+      }
+    }
+  }
+  if (s.heat_pump_on != next.heat_pump_on) {
+    next.heat_pump_on = s.heat_pump_on;
+    next.heat_pump_switched_s = slot;
+  }
+  s.solve_time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  next.last_setpoints = s;
+  next.last_step_s = slot;
+  out.setpoints = s;
+  out.estimates = Estimates(next);
+  out.mean_room_temperature_k = m.model().MeanRoomTemperatureK(next.ekf.mean);
+  out.mean_floor_temperature_k = m.model().MeanFloorTemperatureK(next.ekf.mean);
+  *st = std::move(next);
+  return out;
+}
+
+std::vector<RoomEstimate> ControlLoop::Estimates(const ControlLoopState& st) const {
+  const int n = impl_->rooms();
+  std::vector<RoomEstimate> out(n);
+  if (st.ekf.mean.size() != 2 * n) return out;
+  for (int i = 0; i < n; ++i) {
+    out[i].temperature_k = st.ekf.mean(n + i);
+    out[i].floor_temperature_k = st.ekf.mean(i);
+    out[i].temperature_std_k = std::sqrt(std::max(0.0, st.ekf.covariance(n + i, n + i)));
+  }
+  return out;
+}
+
+}  // namespace heatmpc

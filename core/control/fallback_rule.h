@@ -1,0 +1,33 @@
+#pragma once
+// The rule-based setpoint the hierarchy falls back to when an MPC layer cannot be used
+// (PRODUCT.md): room thermostats on the valves and a weather-compensated supply
+// temperature. Stateless on purpose: it must give a safe answer from whatever is known
+// right now, with no history that could itself be corrupt.
+
+#include <vector>
+
+#include "core/house/house.h"
+
+namespace heatmpc {
+
+struct FallbackInputs {
+  std::vector<double> room_temperature_k;  // best known value per room (measured or estimated)
+  std::vector<double> references_k;        // per room
+  double ambient_temperature_k = 0.0;
+};
+
+struct FallbackDecision {
+  bool heat_demand = false;  // some valve open
+  std::vector<bool> valves_open;
+  double supply_temperature_k = 0.0;
+};
+
+// Heating curve: supply rises 0.5 K per K of outdoor cooling below 20 C ambient from the
+// minimum supply temperature, clamped to the heat pump's range. A valve opens when its room
+// is below its reference.
+FallbackDecision FallbackRule(const HouseConfig& house, const FallbackInputs& inputs);
+
+// Supply temperature of the heating curve alone, K.
+double HeatingCurveSupplyK(const HeatPumpConfig& heat_pump, double ambient_temperature_k);
+
+}  // namespace heatmpc

@@ -1,0 +1,79 @@
+#include "core/control/forecast_profile.h"
+
+#include <algorithm>
+
+namespace heatmpc {
+namespace {
+
+constexpr int64_t kDayS = 86400;
+
+// Value at t inside [front, back] of the series.
+double Inside(const std::vector<std::pair<int64_t, double>>& s, int64_t t, bool step_hold) {
+  auto upper =
+      std::upper_bound(s.begin(), s.end(), t, [](int64_t v, const auto& p) { return v < p.first; });
+  if (upper == s.begin()) return s.front().second;
+  auto lower = std::prev(upper);
+  if (step_hold || upper == s.end() || lower->first == t) return lower->second;
+  const double w = static_cast<double>(t - lower->first) / (upper->first - lower->first);
+  return lower->second + w * (upper->second - lower->second);
+}
+
+}  // namespace
+
+Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
+                     const std::vector<int64_t>& times_s, bool step_hold, double fallback) {
+  Profile out;
+  out.values.reserve(times_s.size());
+  for (int64_t t : times_s) {
+    if (series.empty()) {
+      out.values.push_back(fallback);
+      ++out.extended;
+      continue;
+    }
+    // A price holds for the hour it starts, so the last price covers one more hour.
+    const int64_t covered_until = series.back().first + (step_hold ? 3600 : 0);
+    if (t < covered_until || t <= series.back().first) {
+      out.values.push_back(Inside(series, t, step_hold));
+      continue;
+    }
+    ++out.extended;
+    int64_t earlier = t;
+    while (earlier >= covered_until) earlier -= kDayS;
+    out.values.push_back(earlier >= series.front().first ? Inside(series, earlier, step_hold)
+                                                         : series.back().second);
+  }
+  return out;
+}
+
+WeatherProfile SampleWeather(const Forecasts& f, const std::vector<int64_t>& times_s,
+                             double fallback_ambient_k) {
+  std::vector<std::pair<int64_t, double>> temperature, irradiance;
+  for (const WeatherPoint& p : f.weather) {
+    temperature.emplace_back(p.time_s, p.outdoor_temperature_k);
+    irradiance.emplace_back(p.time_s, p.solar_irradiance_w_m2);
+  }
+  return {SampleSeries(temperature, times_s, false, fallback_ambient_k),
+          SampleSeries(irradiance, times_s, false, 0.0)};
+}
+
+Profile SamplePrices(const Forecasts& f, const std::vector<int64_t>& times_s) {
+  std::vector<std::pair<int64_t, double>> prices;
+  for (const PricePoint& p : f.prices) prices.emplace_back(p.time_s, p.price_dkk_per_kwh);
+  // Without any price a flat price makes the plan purely about comfort.
+  return SampleSeries(prices, times_s, true, 1.0);
+}
+
+Profile SamplePv(const Forecasts& f, const std::vector<int64_t>& times_s,
+                 const std::vector<double>& irradiance_w_m2, double pv_area_m2,
+                 double pv_efficiency) {
+  if (f.pv.empty()) {
+    Profile out;
+    for (double g : irradiance_w_m2) out.values.push_back(pv_efficiency * pv_area_m2 * g);
+    return out;
+  }
+  std::vector<std::pair<int64_t, double>> pv;
+  for (const PvPoint& p : f.pv) pv.emplace_back(p.time_s, p.pv_power_w);
+  return SampleSeries(pv, times_s, false, 0.0);
+}
+
+}  // namespace heatmpc

@@ -1,0 +1,40 @@
+#pragma once
+// Turning the forecasts a client sent into the regular series an MPC needs, extending
+// what is missing (PRODUCT.md, "When things go wrong": never refuse to control).
+//
+// Extension rule, for a time t after the last point: the value at the same time a day
+// earlier if that is known (prices and sunshine follow the day), else the last value
+// (persistence). Before the first point the first value holds. Weather and PV are
+// interpolated linearly between points; prices hold for the hour they start.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/control/control_types.h"
+
+namespace heatmpc {
+
+struct Profile {
+  std::vector<double> values;
+  // Number of requested times that had to be extended beyond the data (0 = all covered).
+  int extended = 0;
+};
+
+// series: (time_s, value) sorted by time. step_hold: true for prices (piecewise constant).
+Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
+                     const std::vector<int64_t>& times_s, bool step_hold, double fallback);
+
+struct WeatherProfile {
+  Profile ambient_temperature_k;
+  Profile solar_irradiance_w_m2;
+};
+WeatherProfile SampleWeather(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
+                             double fallback_ambient_k);
+Profile SamplePrices(const Forecasts& forecasts, const std::vector<int64_t>& times_s);
+// PV power; without a PV forecast, P_pv = eta * A * G from the irradiance (MODEL-NOTES.md).
+Profile SamplePv(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
+                 const std::vector<double>& irradiance_w_m2, double pv_area_m2,
+                 double pv_efficiency);
+
+}  // namespace heatmpc

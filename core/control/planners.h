@@ -1,0 +1,65 @@
+#pragma once
+// The two MPC layers as ControlLoop sees them. ControlLoop does the scheduling, the
+// forecast handling and the fail-safes; a planner only solves. Adapters from the concrete
+// FlexMpc and ComfortMpc live in mpc_planners.cc.
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/control/control_types.h"
+
+namespace heatmpc {
+
+// Everything the flex MPC needs for one hourly plan; vectors have one entry per hour of
+// the horizon, starting at hour_start_s.
+struct FlexRequest {
+  int64_t hour_start_s = 0;
+  Eigen::Vector2d single_zone_state_k = Eigen::Vector2d::Zero();  // KF mean [T_f; T_r]
+  std::vector<double> ambient_temperature_k;
+  std::vector<double> solar_intensity;
+  std::vector<double> price_dkk_per_kwh;
+  std::vector<double> pv_power_w;
+  std::vector<double> mean_reference_k;
+  double supply_temperature_k = 0.0;  // for COP_carnot, as in the thesis
+  bool heat_pump_on = false;
+  // Seconds since the heat pump last switched; a large value when it never did.
+  double seconds_since_switch = 1e9;
+  double time_budget_ms = 0.0;
+};
+
+class FlexPlanner {
+ public:
+  virtual ~FlexPlanner() = default;
+  // A usable plan (possibly not proven optimal), or an error when none could be made.
+  virtual StatusOr<BudgetPlan> Plan(const FlexRequest& request) const = 0;
+};
+
+// Everything the comfort MPC needs for one 15-minute decision; per-step vectors have one
+// entry per step of its horizon (the steps after the current one).
+struct ComfortRequest {
+  Eigen::VectorXd multizone_state_k;  // EKF mean [T_f; T_r]
+  std::vector<double> ambient_temperature_k;
+  std::vector<double> solar_intensity;
+  std::vector<double> heat_budget_w;  // the plan's P_h for each quarter-hour ahead
+  std::vector<double> references_k;   // one per room
+  double time_budget_ms = 0.0;
+};
+
+struct ComfortDecision {
+  std::vector<bool> valves_open;             // one per room
+  std::vector<double> supply_temperature_k;  // one per step; the first is applied
+  bool proven_optimal = false;
+  double solve_time_ms = 0.0;
+  std::string violated;  // soft constraints violated, comma separated; empty if none
+};
+
+class ComfortPlanner {
+ public:
+  virtual ~ComfortPlanner() = default;
+  virtual StatusOr<ComfortDecision> Decide(const ComfortRequest& request) const = 0;
+};
+
+}  // namespace heatmpc

@@ -1,0 +1,166 @@
+#include "core/control/control_loop.h"
+
+#include <gtest/gtest.h>
+
+#include "core/common/units.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+constexpr int64_t kT0 = 1609459200;  // 2021-01-01T00:00:00Z
+
+std::unique_ptr<ControlLoop> MakeLoop(ControlLoopOptions options = {}) {
+  auto loop = ControlLoop::Create(testing::DefaultHouse(), options);
+  EXPECT_TRUE(loop.ok()) << loop.status().message();
+  return std::move(loop).value();
+}
+
+ControlStepInputs Inputs(int64_t t, double room_c, double reference_c = 21.0) {
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  ControlStepInputs in;
+  in.time_s = t;
+  in.measurement.time_s = t;
+  in.measurement.room_temperature_k.assign(n, KelvinFromCelsius(room_c));
+  in.measurement.outdoor_temperature_k = KelvinFromCelsius(0.0);
+  in.measurement.solar_irradiance_w_m2 = 0.0;
+  in.references_k.assign(n, KelvinFromCelsius(reference_c));
+  return in;
+}
+
+TEST(ControlLoop, WithoutMpcLayersGivesRuleBasedFallbackWithReason) {
+  ControlLoopOptions options;
+  options.use_mpc = false;
+  auto loop = MakeLoop(options);
+  ControlLoopState state = loop->InitialState(kT0);
+  ControlStepInputs in = Inputs(kT0 + 60, 19.0);
+  in.measurement.room_temperature_k[3] = KelvinFromCelsius(23.0);  // room 0.4 is warm
+  auto result = loop->Step(in, &state);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  const Setpoints& s = result->setpoints;
+  EXPECT_EQ(s.source, SetpointSource::kFallback);
+  EXPECT_FALSE(s.reason.empty());
+  EXPECT_EQ(s.time_s, kT0);
+  EXPECT_EQ(s.valid_until_s, kT0 + 900);
+  EXPECT_TRUE(s.heat_pump_on);
+  EXPECT_TRUE(s.valves_open[0]);
+  EXPECT_FALSE(s.valves_open[3]);
+  EXPECT_GE(s.supply_temperature_k, KelvinFromCelsius(20.0));
+  EXPECT_LE(s.supply_temperature_k, KelvinFromCelsius(35.0));
+  EXPECT_TRUE(result->hourly_ran);
+  EXPECT_EQ(state.last_step_s, kT0);
+}
+
+TEST(ControlLoop, NeverRewritesAnIssuedSlot) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0 + 100, 20.0), &state).ok());
+  const ControlLoopState before = state;
+  auto again = loop->Step(Inputs(kT0 + 800, 20.0), &state);
+  EXPECT_EQ(again.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(EncodeControlLoopState(state), EncodeControlLoopState(before));
+  EXPECT_TRUE(loop->Step(Inputs(kT0 + 900, 20.0), &state).ok());
+}
+
+TEST(ControlLoop, WithoutMeasurementsSetpointsAreStaleFrostSafe) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ControlStepInputs in = Inputs(kT0, 15.0);
+  in.measurement = Measurement{};  // nothing measured, ever
+  auto result = loop->Step(in, &state);
+  ASSERT_TRUE(result.ok());
+  EXPECT_TRUE(result->setpoints.stale);
+  EXPECT_EQ(result->setpoints.source, SetpointSource::kFallback);
+  // The estimate (20 C) is above the frost reference: no heating needed yet.
+  EXPECT_FALSE(result->setpoints.heat_pump_on);
+
+  // Measurements stop for longer than stale_after_s: stale again.
+  ControlLoopState s2 = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &s2).ok());
+  ControlStepInputs late = Inputs(kT0 + 2 * 3600, 20.0);
+  late.measurement.time_s = kT0;  // the newest sample is two hours old
+  auto r2 = loop->Step(late, &s2);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_TRUE(r2->setpoints.stale);
+}
+
+TEST(ControlLoop, NeverRestartsInsideMinimumOffTime) {
+  ControlLoopOptions options;
+  options.use_mpc = false;
+  auto loop = MakeLoop(options);
+  ControlLoopState state = loop->InitialState(kT0);
+  // Warm house: the rule turns the heat pump off.
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());  // on (20 < 21)
+  ASSERT_TRUE(state.heat_pump_on);
+  // Stay on through the minimum on-time, then go off when warm.
+  int64_t t = kT0 + 900;
+  for (; t < kT0 + 3600; t += 900) ASSERT_TRUE(loop->Step(Inputs(t, 23.0), &state).ok());
+  auto off = loop->Step(Inputs(t, 23.0), &state);
+  ASSERT_TRUE(off.ok());
+  ASSERT_FALSE(off->setpoints.heat_pump_on);
+  const int64_t off_at = t;
+  // Cold again at once: the restart is held for 3 h.
+  for (t += 900; t < off_at + 10800; t += 900) {
+    auto r = loop->Step(Inputs(t, 18.0), &state);
+    ASSERT_TRUE(r.ok());
+    EXPECT_FALSE(r->setpoints.heat_pump_on) << "restart at +" << (t - off_at) << " s";
+    EXPECT_NE(r->setpoints.reason.find("minimum off-time"), std::string::npos);
+  }
+  auto restart = loop->Step(Inputs(t, 18.0), &state);
+  ASSERT_TRUE(restart.ok());
+  EXPECT_TRUE(restart->setpoints.heat_pump_on);
+}
+
+TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
+  ControlLoopOptions options;
+  options.use_mpc = false;
+  auto loop = MakeLoop(options);
+  ControlLoopState state = loop->InitialState(kT0);
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(loop->Step(Inputs(kT0 + k * 900, 20.0 + 0.1 * k), &state).ok());
+  }
+  state.plan =
+      BudgetPlan{kT0,  3600.0,     {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5}},
+                 12.5, 3.25,       true,
+                 4.5,  "flex_mpc", "a reason with spaces %"};
+  const std::string text = EncodeControlLoopState(state);
+  auto restored = DecodeControlLoopState(text);
+  ASSERT_TRUE(restored.ok()) << restored.status().message();
+  EXPECT_EQ(EncodeControlLoopState(*restored), text);
+  EXPECT_TRUE(restored->ekf == state.ekf);
+  EXPECT_EQ(restored->plan->reason, "a reason with spaces %");
+
+  ControlLoopState a = state, b = *restored;
+  auto ra = loop->Step(Inputs(kT0 + 10 * 900, 21.5), &a);
+  auto rb = loop->Step(Inputs(kT0 + 10 * 900, 21.5), &b);
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  EXPECT_TRUE(a.ekf == b.ekf);
+  EXPECT_EQ(ra->setpoints.valves_open, rb->setpoints.valves_open);
+
+  EXPECT_FALSE(DecodeControlLoopState(text.substr(0, text.size() / 2)).ok());
+  EXPECT_FALSE(DecodeControlLoopState("garbage").ok());
+}
+
+TEST(ControlLoop, MissedSlotsArePredictedAndSaidSo) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());
+  auto r = loop->Step(Inputs(kT0 + 4 * 900, 20.0), &state);
+  ASSERT_TRUE(r.ok());
+  bool said = false;
+  for (const std::string& note : r->notes)
+    said = said || note.find("missed slot") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_EQ(state.ekf.time_s, kT0 + 4 * 900);
+}
+
+TEST(ControlLoop, RejectsWrongReferenceCount) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ControlStepInputs in = Inputs(kT0, 20.0);
+  in.references_k.pop_back();
+  EXPECT_EQ(loop->Step(in, &state).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace heatmpc

@@ -1,0 +1,41 @@
+#include "core/control/forecast_profile.h"
+
+#include <gtest/gtest.h>
+
+namespace heatmpc {
+namespace {
+
+TEST(ForecastProfile, InterpolatesInsideAndCountsExtension) {
+  const std::vector<std::pair<int64_t, double>> s = {{0, 0.0}, {3600, 10.0}};
+  Profile p = SampleSeries(s, {0, 1800, 3600}, false, -1.0);
+  EXPECT_EQ(p.extended, 0);
+  EXPECT_DOUBLE_EQ(p.values[1], 5.0);
+  // Past the end with less than a day of data: persistence of the last value.
+  Profile q = SampleSeries(s, {7200}, false, -1.0);
+  EXPECT_EQ(q.extended, 1);
+  EXPECT_DOUBLE_EQ(q.values[0], 10.0);
+}
+
+TEST(ForecastProfile, PricesHoldForTheirHourAndRepeatYesterdayBeyondTheData) {
+  std::vector<std::pair<int64_t, double>> prices;
+  for (int h = 0; h < 24; ++h) prices.emplace_back(h * 3600, 0.1 * h);
+  Profile p = SampleSeries(prices, {1800, 23 * 3600 + 1800, 24 * 3600 + 5 * 3600}, true, 1.0);
+  EXPECT_DOUBLE_EQ(p.values[0], 0.0);
+  EXPECT_DOUBLE_EQ(p.values[1], 2.3);
+  EXPECT_DOUBLE_EQ(p.values[2], 0.5);  // the same hour a day earlier
+  EXPECT_EQ(p.extended, 1);
+}
+
+TEST(ForecastProfile, NoDataUsesTheFallbackAndSaysSo) {
+  Profile p = SampleSeries({}, {0, 3600}, true, 1.0);
+  EXPECT_EQ(p.extended, 2);
+  EXPECT_DOUBLE_EQ(p.values[0], 1.0);
+}
+
+TEST(ForecastProfile, PvFromIrradianceWithoutPvForecast) {
+  Profile p = SamplePv(Forecasts{}, {0}, {500.0}, 35.8, 0.18);
+  EXPECT_NEAR(p.values[0], 0.18 * 35.8 * 500.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace heatmpc
