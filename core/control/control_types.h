@@ -68,6 +68,10 @@ struct Setpoints {
   std::string reason;             // why a fallback or stale setpoint was issued; else empty
   bool stale = false;             // no recent measurements: frost-safe heating
   double solve_time_ms = 0.0;
+  // Heat the controller expects the heat pump to deliver until valid_until_s, W (the flex
+  // plan's P_h for the hierarchy; the baseline's estimate from flow and supply/return).
+  // Only for charts and diagnostics; nothing acts on it. Absent when unknown.
+  std::optional<double> planned_heat_power_w;
 };
 
 }  // namespace heatmpc

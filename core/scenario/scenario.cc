@@ -1,0 +1,124 @@
+#include "core/scenario/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/common/units.h"
+#include "core/scenario/calendar.h"
+
+namespace heatmpc {
+namespace {
+
+template <typename Point>
+Status CheckSeries(const std::vector<Point>& points, const char* name, int64_t start_s,
+                   int64_t end_s, bool required) {
+  if (points.empty()) {
+    return required ? InvalidArgument(std::string(name) + " series is empty") : Status::Ok();
+  }
+  for (size_t i = 1; i < points.size(); ++i) {
+    if (points[i].time_s <= points[i - 1].time_s) {
+      char when[32];
+      return InvalidArgument(std::string(name) + " series not strictly increasing at " +
+                             FormatUtc(points[i].time_s, when));
+    }
+  }
+  if (points.front().time_s > start_s || points.back().time_s < end_s - 3600) {
+    char a[32], b[32];
+    return InvalidArgument(std::string(name) + " series covers " +
+                           FormatUtc(points.front().time_s, a) + " .. " +
+                           FormatUtc(points.back().time_s, b) + ", not the whole simulated period");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateScenario(const Scenario& s, int room_count) {
+  if (s.end_time_s <= s.start_time_s) return InvalidArgument("scenario end is not after start");
+  if (Status st = CheckSeries(s.weather, "weather", s.start_time_s, s.end_time_s, true); !st.ok())
+    return st;
+  if (Status st = CheckSeries(s.prices, "prices", s.start_time_s, s.end_time_s, true); !st.ok())
+    return st;
+  if (Status st = CheckSeries(s.pv, "pv", s.start_time_s, s.end_time_s, false); !st.ok()) return st;
+  for (const WeatherPoint& w : s.weather) {
+    if (!std::isfinite(w.outdoor_temperature_k) || !std::isfinite(w.solar_irradiance_w_m2) ||
+        w.solar_irradiance_w_m2 < 0.0) {
+      char when[32];
+      return InvalidArgument(std::string("weather value not finite or negative at ") +
+                             FormatUtc(w.time_s, when));
+    }
+  }
+  for (const PricePoint& p : s.prices) {
+    if (!std::isfinite(p.price_dkk_per_kwh)) return InvalidArgument("price not finite");
+  }
+  if (s.references.empty() || s.references.front().time_s > s.start_time_s) {
+    return InvalidArgument("no room references at the scenario start");
+  }
+  for (const ReferenceChange& r : s.references) {
+    if (static_cast<int>(r.references_k.size()) != room_count) {
+      return InvalidArgument("reference change has " + std::to_string(r.references_k.size()) +
+                             " rooms, the house has " + std::to_string(room_count));
+    }
+  }
+  return Status::Ok();
+}
+
+WeatherPoint WeatherAt(const std::vector<WeatherPoint>& weather, int64_t time_s) {
+  if (weather.empty()) return WeatherPoint{time_s, 0.0, 0.0};
+  if (time_s <= weather.front().time_s)
+    return {time_s, weather.front().outdoor_temperature_k, weather.front().solar_irradiance_w_m2};
+  if (time_s >= weather.back().time_s)
+    return {time_s, weather.back().outdoor_temperature_k, weather.back().solar_irradiance_w_m2};
+  auto next = std::upper_bound(weather.begin(), weather.end(), time_s,
+                               [](int64_t t, const WeatherPoint& p) { return t < p.time_s; });
+  const WeatherPoint& b = *next;
+  const WeatherPoint& a = *(next - 1);
+  const double f =
+      static_cast<double>(time_s - a.time_s) / static_cast<double>(b.time_s - a.time_s);
+  return {time_s, a.outdoor_temperature_k + f * (b.outdoor_temperature_k - a.outdoor_temperature_k),
+          a.solar_irradiance_w_m2 + f * (b.solar_irradiance_w_m2 - a.solar_irradiance_w_m2)};
+}
+
+double PriceAt(const std::vector<PricePoint>& prices, int64_t time_s) {
+  if (prices.empty()) return 0.0;
+  auto next = std::upper_bound(prices.begin(), prices.end(), time_s,
+                               [](int64_t t, const PricePoint& p) { return t < p.time_s; });
+  if (next == prices.begin()) return prices.front().price_dkk_per_kwh;
+  return (next - 1)->price_dkk_per_kwh;
+}
+
+double PvAt(const std::vector<PvPoint>& pv, int64_t time_s) {
+  if (pv.empty()) return 0.0;
+  if (time_s <= pv.front().time_s) return pv.front().pv_power_w;
+  if (time_s >= pv.back().time_s) return pv.back().pv_power_w;
+  auto next = std::upper_bound(pv.begin(), pv.end(), time_s,
+                               [](int64_t t, const PvPoint& p) { return t < p.time_s; });
+  const PvPoint& b = *next;
+  const PvPoint& a = *(next - 1);
+  const double f =
+      static_cast<double>(time_s - a.time_s) / static_cast<double>(b.time_s - a.time_s);
+  return a.pv_power_w + f * (b.pv_power_w - a.pv_power_w);
+}
+
+const std::vector<double>& ReferencesAt(const Scenario& scenario, int64_t time_s) {
+  const ReferenceChange* current = &scenario.references.front();
+  for (const ReferenceChange& r : scenario.references) {
+    if (r.time_s <= time_s) current = &r;
+  }
+  return current->references_k;
+}
+
+std::vector<ReferenceChange> UniformReferences(int room_count, int64_t start_time_s,
+                                               double reference_c, int64_t change_time_s,
+                                               double second_reference_c) {
+  std::vector<ReferenceChange> changes;
+  changes.push_back(
+      {start_time_s, std::vector<double>(room_count, KelvinFromCelsius(reference_c))});
+  if (change_time_s > start_time_s) {
+    changes.push_back(
+        {change_time_s, std::vector<double>(room_count, KelvinFromCelsius(second_reference_c))});
+  }
+  return changes;
+}
+
+}  // namespace heatmpc
