@@ -14,6 +14,7 @@ struct Command {
 
 int RunServe(int argc, char** argv, int first);
 int RunBench(int argc, char** argv, int first);
+int RunSimulate(int argc, char** argv, int first);
 
 // Path of the default house file (houses/bk2020.json in the source tree, or
 // $HEATMPC_HOUSE_DIR/bk2020.json when set).

@@ -26,6 +26,7 @@ namespace {
 const Command kCommands[] = {
     {"serve", "run the REST server for one or more houses", RunServe},
     {"bench", "measure solver and estimator speed (ekf, ...)", RunBench},
+    {"simulate", "closed-loop simulation of a controller on the plant simulator", RunSimulate},
 };
 
 void PrintHelp() {
