@@ -39,6 +39,7 @@ struct ControlLoop::Impl {
   std::unique_ptr<ComfortPlanner> comfort;
   int64_t slot_s = 900;
   int64_t hour_s = 3600;
+  RuleBasedOptions curve;  // the fallback's heating curve, commissioned for this house
 
   const MultiZoneModel& model() const { return ekf.model(); }
   int rooms() const { return model().room_count(); }
@@ -72,7 +73,8 @@ StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& ho
   }
   auto impl = std::unique_ptr<Impl>(new Impl{
       house, options, std::move(ekf).value(), std::move(kf).value(), nullptr, nullptr,
-      std::llround(house.comfort_mpc.sample_time_s), std::llround(house.flex_mpc.sample_time_s)});
+      std::llround(house.comfort_mpc.sample_time_s), std::llround(house.flex_mpc.sample_time_s),
+      RuleBasedOptions::CommissionedFor(house)});
   if (impl->hour_s % impl->slot_s != 0) {
     return InvalidArgument("the flex MPC's sample time must be a multiple of the comfort MPC's");
   }
@@ -247,7 +249,8 @@ void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, boo
   req.supply_temperature_k = in.measurement.supply_temperature_k.value_or(
       st->last_setpoints.heat_pump_on
           ? st->last_setpoints.supply_temperature_k
-          : HeatingCurveSupplyK(house.heat_pump, req.ambient_temperature_k.front()));
+          : HeatingCurveSupplyK(curve, house.heat_pump, mean_ref, req.ambient_temperature_k.front(),
+                                0.0));
   req.heat_pump_on = st->heat_pump_on;
   req.seconds_since_switch =
       st->heat_pump_switched_s == 0 ? 1e9 : static_cast<double>(hour - st->heat_pump_switched_s);
@@ -270,7 +273,7 @@ Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
                                       std::string reason) const {
   FallbackInputs fi{BestRoomTemperatures(in.measurement, st.ekf), references_k,
                     DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k};
-  const FallbackDecision d = FallbackRule(house, fi);
+  const FallbackDecision d = FallbackRule(house, curve, fi);
   Setpoints s;
   s.time_s = slot;
   s.valid_until_s = slot + slot_s;
@@ -432,6 +435,11 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
   if (s.heat_pump_on != next.heat_pump_on) {
     next.heat_pump_on = s.heat_pump_on;
     next.heat_pump_switched_s = slot;
+  }
+  if (next.plan) {
+    for (const BudgetPoint& p : next.plan->points) {
+      if (p.time_s <= slot && slot < p.time_s + m.hour_s) s.planned_heat_power_w = p.heat_power_w;
+    }
   }
   s.solve_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();

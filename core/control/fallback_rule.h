@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "core/control/rule_based_controller.h"
 #include "core/house/house.h"
 
 namespace heatmpc {
@@ -22,12 +23,9 @@ struct FallbackDecision {
   double supply_temperature_k = 0.0;
 };
 
-// Heating curve: supply rises 0.5 K per K of outdoor cooling below 20 C ambient from the
-// minimum supply temperature, clamped to the heat pump's range. A valve opens when its room
-// is below its reference.
-FallbackDecision FallbackRule(const HouseConfig& house, const FallbackInputs& inputs);
-
-// Supply temperature of the heating curve alone, K.
-double HeatingCurveSupplyK(const HeatPumpConfig& heat_pump, double ambient_temperature_k);
+// The baseline's commissioned heating curve (HeatingCurveSupplyK, unfiltered outdoor
+// temperature) for the supply; a valve opens when its room is below its reference.
+FallbackDecision FallbackRule(const HouseConfig& house, const RuleBasedOptions& curve,
+                              const FallbackInputs& inputs);
 
 }  // namespace heatmpc

@@ -7,6 +7,16 @@
 
 namespace heatmpc {
 
+double HeatingCurveSupplyK(const RuleBasedOptions& o, const HeatPumpConfig& hp,
+                           double mean_reference_k, double outdoor_k, double mean_room_error_k) {
+  const double influence_k = std::clamp(o.room_influence_gain * mean_room_error_k,
+                                        -o.room_influence_max_k, o.room_influence_max_k);
+  const double supply_k = mean_reference_k + o.curve_offset_k +
+                          o.curve_slope * (mean_reference_k - outdoor_k) + influence_k;
+  return std::clamp(supply_k, KelvinFromCelsius(hp.supply_temperature_min_c),
+                    KelvinFromCelsius(hp.supply_temperature_max_c));
+}
+
 std::string RuleBasedOptions::Validate() const {
   if (!(deadband_k > 0.0 && deadband_k <= 3.0)) return "deadband_k must be in (0, 3]";
   if (!(curve_slope >= 0.0 && curve_slope <= 3.0)) return "curve_slope must be in [0, 3]";
@@ -113,13 +123,7 @@ Setpoints RuleBasedController::Step(int64_t time_s, const Measurement& latest,
 
   // Heating curve with room influence.
   const double outdoor = have_filter_ ? outdoor_filtered_k_ : ref_mean_k;
-  const double influence_k =
-      std::clamp(options_.room_influence_gain * mean_error_k, -options_.room_influence_max_k,
-                 options_.room_influence_max_k);
-  const double supply_k = ref_mean_k + options_.curve_offset_k +
-                          options_.curve_slope * (ref_mean_k - outdoor) + influence_k;
-  sp.supply_temperature_k = std::clamp(supply_k, KelvinFromCelsius(hp.supply_temperature_min_c),
-                                       KelvinFromCelsius(hp.supply_temperature_max_c));
+  sp.supply_temperature_k = HeatingCurveSupplyK(options_, hp, ref_mean_k, outdoor, mean_error_k);
   sp.heat_pump_on = heat_pump_on_;
   sp.valves_open = valve_open_;
 

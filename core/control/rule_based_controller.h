@@ -48,6 +48,12 @@ struct RuleBasedOptions {
   static RuleBasedOptions CommissionedFor(const HouseConfig& house);
 };
 
+// The commissioned heating curve without filter state (also the hierarchy's fallback):
+// supply = T_ref,mean + offset + slope (T_ref,mean - T_out) + room influence, clamped to the
+// heat pump's supply range. mean_room_error_k = mean reference minus mean room, K.
+double HeatingCurveSupplyK(const RuleBasedOptions& options, const HeatPumpConfig& heat_pump,
+                           double mean_reference_k, double outdoor_k, double mean_room_error_k);
+
 class RuleBasedController : public Controller {
  public:
   RuleBasedController(const HouseConfig& house, const RuleBasedOptions& options);

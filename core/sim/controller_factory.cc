@@ -1,5 +1,6 @@
 #include "core/sim/controller_factory.h"
 
+#include "core/control/control_loop_controller.h"
 #include "core/control/rule_based_controller.h"
 
 namespace heatmpc {
@@ -13,14 +14,20 @@ StatusOr<std::unique_ptr<Controller>> MakeRuleBased(const HouseConfig& house) {
   return std::unique_ptr<Controller>(std::make_unique<RuleBasedController>(house, options));
 }
 
+StatusOr<std::unique_ptr<Controller>> MakeControlLoop(const HouseConfig& house) {
+  StatusOr<std::unique_ptr<ControlLoop>> loop = ControlLoop::Create(house);
+  if (!loop.ok()) return loop.status();
+  return std::unique_ptr<Controller>(
+      std::make_unique<ControlLoopController>(std::move(loop).value()));
+}
+
 }  // namespace
 
 const std::vector<ControllerEntry>& RegisteredControllers() {
   static const std::vector<ControllerEntry> kControllers = {
       {"rbc", "rule-based baseline: thermostats, heating curve, anti-short-cycling", MakeRuleBased},
-      // The MPC hierarchy registers here, e.g.
-      //   {"mpc", "hierarchical MPC (EKF, KF, flex MPC, comfort MPC)", MakeControlLoop},
-      // where MakeControlLoop(house) returns the ControlLoop as a Controller.
+      {"mpc", "hierarchical MPC: EKF + comfort MPC every 15 min, KF + flex MPC hourly",
+       MakeControlLoop},
   };
   return kControllers;
 }
@@ -29,11 +36,6 @@ StatusOr<std::unique_ptr<Controller>> MakeController(const std::string& name,
                                                      const HouseConfig& house) {
   for (const ControllerEntry& entry : RegisteredControllers()) {
     if (name == entry.name) return entry.make(house);
-  }
-  if (name == "mpc") {
-    return Unavailable(
-        "the MPC controller (ControlLoop) is not in this build: it has not been registered "
-        "in core/sim/controller_factory.cc yet");
   }
   return NotFound("unknown controller '" + name + "'");
 }

@@ -30,9 +30,7 @@ struct ControllerEntry {
 // Every controller in this build.
 const std::vector<ControllerEntry>& RegisteredControllers();
 
-// Builds a registered controller. A known but absent one ("mpc" before the hierarchy is
-// registered) is kUnavailable with a message that says so; an unknown name is
-// kNotFound.
+// Builds a registered controller; an unknown name is kNotFound.
 StatusOr<std::unique_ptr<Controller>> MakeController(const std::string& name,
                                                      const HouseConfig& house);
 

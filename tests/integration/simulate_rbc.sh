@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# heatmpc simulate end to end: a 2-day baseline run writes KPIs, CSV and charts; the MPC
-# controller, not registered in this build, is refused plainly.
+# heatmpc simulate end to end: a 2-day baseline run writes KPIs, CSV and charts; --compare
+# runs both controllers on the same plant and writes both sets of KPIs.
 set -euo pipefail
 bin=$1
 out=$(mktemp -d)
@@ -22,10 +22,10 @@ if command -v gnuplot > /dev/null; then
     [ -s "$out/plots/rbc-$chart.png" ] || { echo "chart $chart missing"; exit 1; }
   done
 fi
-if "$bin" simulate --controller mpc --days 1 > "$out/mpc.out" 2> "$out/mpc.err"; then
-  echo "mpc should not run in this build"; exit 1
-fi
-grep -q "not in this build" "$out/mpc.err" || { cat "$out/mpc.err"; exit 1; }
-if "$bin" simulate --compare --days 1 > /dev/null 2> "$out/cmp.err"; then exit 1; fi
-grep -q "not in this build" "$out/cmp.err"
+"$bin" simulate --compare --days 1 --scenario synthetic --json "$out/cmp.json" \
+  > /dev/null 2> "$out/cmp.err" || { cat "$out/cmp.err"; exit 1; }
+jq -e '(.rbc | has("cost_dkk")) and (.mpc | has("cost_dkk")) and .mpc.heat_kwh > 1' \
+  "$out/cmp.json" > /dev/null || { echo "compare KPIs missing"; cat "$out/cmp.json"; exit 1; }
+if "$bin" simulate --controller nonsense --days 1 > /dev/null 2> "$out/bad.err"; then exit 1; fi
+grep -q "unknown controller" "$out/bad.err" || { cat "$out/bad.err"; exit 1; }
 echo "simulate integration: ok"

@@ -1,0 +1,23 @@
+#include "core/control/control_loop_controller.h"
+
+namespace heatmpc {
+
+Setpoints ControlLoopController::Step(int64_t time_s, const Measurement& latest,
+                                      const Forecasts& forecasts,
+                                      const std::vector<double>& references_k) {
+  if (!started_) {
+    state_ = loop_->InitialState(time_s);
+    started_ = true;
+  }
+  ControlStepInputs in{time_s, latest, forecasts, references_k};
+  StatusOr<ControlStepResult> result = loop_->Step(in, &state_);
+  if (result.ok()) return result->setpoints;
+  // The loop refuses only malformed calls or a repeated slot; the house still needs an
+  // instruction, so repeat the last one, marked as a fallback with the reason.
+  Setpoints s = state_.last_setpoints;
+  s.source = SetpointSource::kFallback;
+  s.reason = "control step refused: " + result.status().message();
+  return s;
+}
+
+}  // namespace heatmpc

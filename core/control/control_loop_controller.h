@@ -1,0 +1,28 @@
+#pragma once
+// The MPC hierarchy (ControlLoop) behind the Controller interface the closed-loop
+// simulator drives. It owns one ControlLoopState; the server keeps its own state per house
+// instead and calls ControlLoop directly.
+
+#include <memory>
+
+#include "core/control/control_loop.h"
+#include "core/control/controller.h"
+
+namespace heatmpc {
+
+class ControlLoopController : public Controller {
+ public:
+  explicit ControlLoopController(std::unique_ptr<ControlLoop> loop) : loop_(std::move(loop)) {}
+  std::string name() const override { return "mpc"; }
+  double period_s() const override { return loop_->slot_s(); }
+  Setpoints Step(int64_t time_s, const Measurement& latest, const Forecasts& forecasts,
+                 const std::vector<double>& references_k) override;
+  const ControlLoopState& state() const { return state_; }
+
+ private:
+  std::unique_ptr<ControlLoop> loop_;
+  ControlLoopState state_;
+  bool started_ = false;
+};
+
+}  // namespace heatmpc
