@@ -17,6 +17,9 @@ struct FlexMpcConfig {
   double terminal_slack_weight_dkk_per_k2 = 100.0;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 5000.0;
+  // Branch and bound stops when no open node can beat the best plan by more than this, DKK.
+  // 1e-4 DKK is far below anything a price or a weight resolves.
+  double optimality_gap_dkk = 1e-4;
 };
 
 }  // namespace heatmpc

@@ -178,6 +178,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.NonNegative("/flex_mpc/terminal_slack_weight_dkk_per_k2",
                 fm.terminal_slack_weight_dkk_per_k2);
   c.Positive("/flex_mpc/time_budget_ms", fm.time_budget_ms);
+  c.Positive("/flex_mpc/optimality_gap_dkk", fm.optimality_gap_dkk);
   return problems;
 }
 

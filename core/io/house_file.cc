@@ -251,6 +251,7 @@ void VisitFlexMpc(V& v, FlexMpcConfig& f) {
   v.Field("tracking_weight_dkk_per_k2", f.tracking_weight_dkk_per_k2);
   v.Field("terminal_slack_weight_dkk_per_k2", f.terminal_slack_weight_dkk_per_k2);
   v.Field("time_budget_ms", f.time_budget_ms);
+  v.Field("optimality_gap_dkk", f.optimality_gap_dkk);
 }
 
 template <typename V>

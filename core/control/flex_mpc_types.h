@@ -1,0 +1,74 @@
+#pragma once
+// Inputs and outputs of the flex MPC (thesis chapter 9): the upper control layer's hourly
+// heat budget. Shared by FlexMpc (core/control/flex_mpc.h) and the independent reference
+// solvers (core/control/flex_reference.h). SI units and kelvin; prices in DKK/kWh.
+//
+// Thread-safety: plain values.
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace heatmpc {
+
+// One solve's data. Every per-step vector has exactly horizon_steps entries; entry j holds
+// for step j, the interval [k + j, k + j + 1) that starts now (j = 0) and during which the
+// decision u_j is applied. reference_k[j] is the reference for the mean room temperature at
+// the end of that step, y_{k+j+1} (eq. 9.15).
+struct FlexMpcInput {
+  // The single-zone KF's estimate x_k = [T_f; T_r] (eq. 9.2), K.
+  Eigen::Vector2d state_k = Eigen::Vector2d::Zero();
+  std::vector<double> ambient_temperature_k;  // T_a forecast, K
+  std::vector<double> solar_intensity;        // I_s = G / 1000 W/m2, dimensionless
+  std::vector<double> price_dkk_per_kwh;      // may be negative (see docs/flex-mpc.md)
+  std::vector<double> pv_power_w;             // P_pv forecast, W, >= 0
+  std::vector<double> reference_k;            // area-weighted mean room reference, K
+  // Supply temperature T_out used in COP_carnot over the whole horizon (eq. 9.19: the
+  // current value, as in the thesis), K. Clamped into the heat pump's supply range.
+  double supply_temperature_k = 0.0;
+  // The heat pump's on/off state in the last steps, oldest first, the last entry being the
+  // step that just ended. The trailing run decides whether the minimum off-time (eq. 9.24)
+  // or on-time still binds at the start of the horizon; a run that reaches back to the
+  // first entry is taken to have started there (conservative). Empty: no restriction.
+  std::vector<bool> heat_pump_on_history;
+};
+
+struct FlexMpcSolveOptions {
+  // Wall-clock budget, ms; <= 0 means the house file's flex_mpc.time_budget_ms. Past it the
+  // best plan so far is returned with proven_optimal = false.
+  double time_budget_ms = 0.0;
+};
+
+// The plan for one step.
+struct FlexHourPlan {
+  bool heat_pump_on = false;             // delta_hp (eq. 9.4)
+  double heat_power_w = 0.0;             // P_h, heat into the floor
+  double electric_power_w = 0.0;         // P_e, the least that delivers P_h (eq. 4.22)
+  double grid_power_w = 0.0;             // P_grid = max(P_e - P_pv, 0) (eq. 9.28)
+  double pv_used_w = 0.0;                // min(P_e, P_pv)
+  double price_dkk_per_kwh = 0.0;        // the forecast price as given
+  double mean_room_temperature_k = 0.0;  // predicted T_r at the end of the step
+  double floor_temperature_k = 0.0;      // predicted T_f at the end of the step
+  double reference_k = 0.0;              // the reference it was tracked against
+};
+
+struct FlexMpcResult {
+  std::vector<FlexHourPlan> hours;
+  // The objective that was minimised (eq. 9.34), DKK: tracking + terminal + energy at the
+  // optimiser's prices max(price, 0) (negative prices, docs/flex-mpc.md).
+  double total_cost_dkk = 0.0;
+  double tracking_cost_dkk = 0.0;  // sum of Q (y - r)^2 over the horizon
+  double terminal_cost_dkk = 0.0;  // S gamma^2 of the soft terminal constraint (eq. 9.39)
+  double terminal_slack_k = 0.0;   // gamma = |y_H - r_H|
+  double energy_cost_dkk = 0.0;    // money: sum price * P_grid * step at the given prices
+  double grid_energy_kwh = 0.0;
+  // Best lower bound on total_cost_dkk that branch and bound proved.
+  double lower_bound_dkk = 0.0;
+  bool proven_optimal = false;  // total_cost_dkk - lower_bound_dkk within the gap
+  double solve_time_ms = 0.0;
+  int nodes = 0;          // branch-and-bound nodes whose relaxation was solved
+  int convex_solves = 0;  // all convex solves incl. heuristics
+  std::string note;       // why not proven optimal, if not
+};
+
+}  // namespace heatmpc

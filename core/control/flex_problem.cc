@@ -1,0 +1,290 @@
+#include "core/control/flex_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/common/units.h"
+
+namespace heatmpc {
+
+FlexSwitchingRules::FlexSwitchingRules(int min_on_steps, int min_off_steps,
+                                       const std::vector<bool>& history)
+    : min_on_(std::max(1, min_on_steps)), min_off_(std::max(1, min_off_steps)) {
+  if (history.empty()) {
+    initial_ = min_on_ + min_off_ - 1;  // off long enough: anything goes
+    return;
+  }
+  const bool last = history.back();
+  int run = 0;
+  for (auto it = history.rbegin(); it != history.rend() && *it == last; ++it) ++run;
+  initial_ = last ? std::min(run, min_on_) - 1 : min_on_ + std::min(run, min_off_) - 1;
+}
+
+int FlexSwitchingRules::Next(int state, int value) const {
+  if (state < min_on_) {  // on for r = state + 1 steps
+    const int r = state + 1;
+    if (value == 1) return std::min(r + 1, min_on_) - 1;
+    return r >= min_on_ ? min_on_ : -1;
+  }
+  const int r = state - min_on_ + 1;  // off for r steps
+  if (value == 0) return min_on_ + std::min(r + 1, min_off_) - 1;
+  return r >= min_off_ ? 0 : -1;
+}
+
+bool FlexSwitchingRules::Propagate(const std::vector<int8_t>& fixed,
+                                   std::vector<std::array<bool, 2>>* feasible) const {
+  const int h = static_cast<int>(fixed.size()), n = state_count();
+  std::vector<std::vector<char>> reach(h + 1, std::vector<char>(n, 0));
+  std::vector<std::vector<char>> alive(h + 1, std::vector<char>(n, 0));
+  reach[0][initial_] = 1;
+  for (int j = 0; j < h; ++j) {
+    for (int s = 0; s < n; ++s) {
+      if (!reach[j][s]) continue;
+      for (int v = 0; v < 2; ++v) {
+        if (fixed[j] >= 0 && fixed[j] != v) continue;
+        const int t = Next(s, v);
+        if (t >= 0) reach[j + 1][t] = 1;
+      }
+    }
+  }
+  std::fill(alive[h].begin(), alive[h].end(), 1);  // no rule binds past the horizon
+  for (int j = h - 1; j >= 0; --j) {
+    for (int s = 0; s < n; ++s) {
+      for (int v = 0; v < 2 && !alive[j][s]; ++v) {
+        if (fixed[j] >= 0 && fixed[j] != v) continue;
+        const int t = Next(s, v);
+        if (t >= 0 && alive[j + 1][t]) alive[j][s] = 1;
+      }
+    }
+  }
+  if (!alive[0][initial_]) return false;
+  feasible->assign(h, {false, false});
+  for (int j = 0; j < h; ++j) {
+    for (int s = 0; s < n; ++s) {
+      if (!reach[j][s] || !alive[j][s]) continue;
+      for (int v = 0; v < 2; ++v) {
+        if (fixed[j] >= 0 && fixed[j] != v) continue;
+        const int t = Next(s, v);
+        if (t >= 0 && alive[j + 1][t]) (*feasible)[j][v] = true;
+      }
+    }
+  }
+  return true;
+}
+
+bool FlexSwitchingRules::Closest(const std::vector<int8_t>& fixed,
+                                 const std::vector<double>& target,
+                                 std::vector<int8_t>* schedule) const {
+  const int h = static_cast<int>(fixed.size()), n = state_count();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> cost(h + 1, std::vector<double>(n, inf));
+  std::vector<std::vector<int>> from(h + 1, std::vector<int>(n, -1));
+  std::vector<std::vector<int8_t>> value(h + 1, std::vector<int8_t>(n, 0));
+  cost[0][initial_] = 0.0;
+  for (int j = 0; j < h; ++j) {
+    for (int s = 0; s < n; ++s) {
+      if (cost[j][s] == inf) continue;
+      for (int v = 0; v < 2; ++v) {
+        if (fixed[j] >= 0 && fixed[j] != v) continue;
+        const int t = Next(s, v);
+        if (t < 0) continue;
+        // Ties (target exactly 0.5) go to "off", the cheaper guess.
+        const double c = cost[j][s] + std::abs(v - target[j]) + (v == 1 ? 1e-9 : 0.0);
+        if (c < cost[j + 1][t]) {
+          cost[j + 1][t] = c;
+          from[j + 1][t] = s;
+          value[j + 1][t] = static_cast<int8_t>(v);
+        }
+      }
+    }
+  }
+  int best = -1;
+  for (int s = 0; s < n; ++s) {
+    if (cost[h][s] < inf && (best < 0 || cost[h][s] < cost[h][best])) best = s;
+  }
+  if (best < 0) return false;
+  schedule->assign(h, 0);
+  for (int j = h; j > 0; --j) {
+    (*schedule)[j - 1] = value[j][best];
+    best = from[j][best];
+  }
+  return true;
+}
+
+bool FlexSwitchingRules::IsFeasible(const std::vector<int8_t>& schedule) const {
+  int s = initial_;
+  for (int8_t v : schedule) {
+    s = Next(s, v);
+    if (s < 0) return false;
+  }
+  return true;
+}
+
+double FlexProblem::ElectricForHeatKw(int hour, double heat_kw) const {
+  // c2 COP e^2 + c1 COP e + (k0 + c0 COP - P_h) = 0; the rising branch is the smaller root
+  // (eq. 4.22), written as 2c / (-b - sqrt(D)) to avoid cancellation.
+  const double cop = hours[hour].cop_carnot;
+  const double a = c2_per_kw * cop, b = c1 * cop, c = k0_kw + c0_kw * cop - heat_kw;
+  double e = electric_max_kw;
+  if (a == 0.0) {
+    e = -c / b;
+  } else {
+    const double d = b * b - 4.0 * a * c;
+    if (d >= 0.0) e = 2.0 * c / (-b - std::sqrt(d));
+  }
+  return std::clamp(e, electric_min_kw, electric_max_kw);
+}
+
+namespace {
+
+bool AllFinite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+// Below this lift the Carnot COP T_out / (T_out - T_a) (eq. 4.17) grows without bound or
+// turns negative; hours that warm need no heat, so the lift is held at this floor.
+constexpr double kMinimumLiftK = 5.0;
+
+}  // namespace
+
+StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZoneModel& model,
+                                       const FlexMpcInput& input) {
+  const FlexMpcConfig& config = house.flex_mpc;
+  const HeatPumpConfig& hp = house.heat_pump;
+  const int h = config.horizon_steps;
+  auto check_size = [&](const std::vector<double>& v, const char* name) -> Status {
+    if (static_cast<int>(v.size()) != h) {
+      return InvalidArgument(std::string(name) + " has " + std::to_string(v.size()) +
+                             " entries; the horizon is " + std::to_string(h) + " steps");
+    }
+    if (!AllFinite(v)) return InvalidArgument(std::string(name) + " has a non-finite entry");
+    return Status::Ok();
+  };
+  for (auto [v, name] :
+       {std::pair{&input.ambient_temperature_k, "ambient_temperature_k"},
+        std::pair{&input.solar_intensity, "solar_intensity"},
+        std::pair{&input.price_dkk_per_kwh, "price_dkk_per_kwh"},
+        std::pair{&input.pv_power_w, "pv_power_w"}, std::pair{&input.reference_k, "reference_k"}}) {
+    if (Status s = check_size(*v, name); !s.ok()) return s;
+  }
+  if (!input.state_k.allFinite()) return InvalidArgument("state_k must be finite");
+  if (!std::isfinite(input.supply_temperature_k) || input.supply_temperature_k <= 0.0) {
+    return InvalidArgument("supply_temperature_k must be finite and positive (kelvin)");
+  }
+  for (double pv : input.pv_power_w) {
+    if (pv < 0.0) return InvalidArgument("pv_power_w must be >= 0");
+  }
+  for (double t : input.ambient_temperature_k) {
+    if (t <= 0.0) return InvalidArgument("ambient_temperature_k must be in kelvin (> 0)");
+  }
+
+  FlexProblem p;
+  p.horizon = h;
+  p.step_h = model.sample_time_s() / kSecondsPerHour;
+  p.k0_kw = hp.k0_w / 1000.0;
+  p.c0_kw = hp.c0_w / 1000.0;
+  p.c1 = hp.c1;
+  p.c2_per_kw = hp.c2_per_w * 1000.0;
+  p.electric_min_kw = hp.electric_power_min_w / 1000.0;
+  p.electric_max_kw = hp.electric_power_max_w / 1000.0;
+  // Steps rounded up: a 3 h minimum off-time at 1 h steps is M = 3 (eq. 9.24).
+  const double ts = model.sample_time_s();
+  p.min_on_steps = std::max(1, static_cast<int>(std::ceil(hp.min_on_time_s / ts - 1e-9)));
+  p.min_off_steps = std::max(1, static_cast<int>(std::ceil(hp.min_off_time_s / ts - 1e-9)));
+
+  const double supply_k =
+      std::clamp(input.supply_temperature_k, KelvinFromCelsius(hp.supply_temperature_min_c),
+                 KelvinFromCelsius(hp.supply_temperature_max_c));
+  p.hours.resize(h);
+  for (int j = 0; j < h; ++j) {
+    FlexHourData& d = p.hours[j];
+    d.cop_carnot = supply_k / std::max(supply_k - input.ambient_temperature_k[j], kMinimumLiftK);
+    d.pv_kw = input.pv_power_w[j] / 1000.0;
+    d.price_dkk_per_kwh = input.price_dkk_per_kwh[j];
+    d.grid_cost_dkk_per_kw = std::max(d.price_dkk_per_kwh, 0.0) * p.step_h;
+    d.reference_k = input.reference_k[j];
+  }
+  for (int j = 0; j < h; ++j) {
+    p.hours[j].heat_min_kw = p.CurveKw(j, p.electric_min_kw, 1.0);
+    p.hours[j].heat_max_kw = p.CurveKw(j, p.electric_max_kw, 1.0);
+    if (!(p.hours[j].heat_min_kw > 0.0) || !(p.hours[j].heat_max_kw > p.hours[j].heat_min_kw)) {
+      return InvalidArgument("heat-pump curve gives no positive, rising heat range at step " +
+                             std::to_string(j));
+    }
+  }
+
+  // Lifting (eqs. 9.9-9.13). Column j of G is the room response to 1 kW held in step j.
+  const Eigen::Matrix2d& a = model.a_d();
+  const Eigen::Vector2d b_kw = model.b_d() * 1000.0;
+  std::vector<Eigen::Vector2d> response(h);  // A^i B
+  response[0] = b_kw;
+  for (int i = 1; i < h; ++i) response[i] = a * response[i - 1];
+  p.room_gain_k_per_kw = Eigen::MatrixXd::Zero(h, h);
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j <= i; ++j) p.room_gain_k_per_kw(i, j) = response[i - j](1);
+  }
+  p.free_room_k.resize(h);
+  Eigen::Vector2d x = input.state_k;
+  for (int i = 0; i < h; ++i) {
+    x = model.Step(x, 0.0, Disturbance{input.solar_intensity[i], input.ambient_temperature_k[i]});
+    p.free_room_k(i) = x(1);
+  }
+  p.tracking_weight_dkk_per_k2 = config.tracking_weight_dkk_per_k2;
+  p.terminal_weight_dkk_per_k2 = config.terminal_slack_weight_dkk_per_k2;
+  p.weight_dkk_per_k2 = Eigen::VectorXd::Constant(h, config.tracking_weight_dkk_per_k2);
+  p.weight_dkk_per_k2(h - 1) += config.terminal_slack_weight_dkk_per_k2;
+  Eigen::VectorXd r(h);
+  for (int i = 0; i < h; ++i) r(i) = input.reference_k[i];
+  const Eigen::VectorXd e0 = p.free_room_k - r;
+  const Eigen::MatrixXd wg = p.weight_dkk_per_k2.asDiagonal() * p.room_gain_k_per_kw;
+  p.hessian = 2.0 * p.room_gain_k_per_kw.transpose() * wg;
+  p.hessian = 0.5 * (p.hessian + p.hessian.transpose()).eval();
+  p.gradient = 2.0 * wg.transpose() * e0;
+  p.constant_dkk = e0.dot(p.weight_dkk_per_k2.asDiagonal() * e0);
+  return p;
+}
+
+FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel& model,
+                               const FlexMpcInput& input, const std::vector<int8_t>& schedule,
+                               const Eigen::VectorXd& heat_kw) {
+  FlexMpcResult r;
+  const int h = problem.horizon;
+  r.hours.resize(h);
+  Eigen::Vector2d x = input.state_k;
+  for (int j = 0; j < h; ++j) {
+    const FlexHourData& d = problem.hours[j];
+    FlexHourPlan& plan = r.hours[j];
+    plan.heat_pump_on = schedule[j] == 1;
+    double heat = 0.0, electric = 0.0;
+    if (plan.heat_pump_on) {
+      heat = std::clamp(heat_kw(j), d.heat_min_kw, d.heat_max_kw);
+      electric = problem.ElectricForHeatKw(j, heat);
+    }
+    const double grid = std::max(electric - d.pv_kw, 0.0);
+    plan.heat_power_w = heat * 1000.0;
+    plan.electric_power_w = electric * 1000.0;
+    plan.grid_power_w = grid * 1000.0;
+    plan.pv_used_w = std::min(electric, d.pv_kw) * 1000.0;
+    plan.price_dkk_per_kwh = d.price_dkk_per_kwh;
+    plan.reference_k = d.reference_k;
+    x = model.Step(x, plan.heat_power_w,
+                   Disturbance{input.solar_intensity[j], input.ambient_temperature_k[j]});
+    plan.floor_temperature_k = x(0);
+    plan.mean_room_temperature_k = x(1);
+    const double error = x(1) - d.reference_k;
+    r.tracking_cost_dkk += problem.tracking_weight_dkk_per_k2 * error * error;
+    r.grid_energy_kwh += grid * problem.step_h;
+    r.energy_cost_dkk += d.price_dkk_per_kwh * grid * problem.step_h;
+    r.total_cost_dkk += d.grid_cost_dkk_per_kw * grid;
+  }
+  const double terminal_error =
+      r.hours.back().mean_room_temperature_k - problem.hours.back().reference_k;
+  r.terminal_slack_k = std::abs(terminal_error);
+  r.terminal_cost_dkk = problem.terminal_weight_dkk_per_k2 * terminal_error * terminal_error;
+  r.total_cost_dkk += r.tracking_cost_dkk + r.terminal_cost_dkk;
+  return r;
+}
+
+}  // namespace heatmpc

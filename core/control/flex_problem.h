@@ -1,0 +1,108 @@
+#pragma once
+// The flex MPC's problem for one solve, in solver units (kW, K, DKK), built once per Solve
+// and shared by the tailored solver (flex_relaxation.h, flex_mpc.cc) and the references.
+//
+// Lifting (eqs. 9.9-9.15): with u = P_h in kW per step, the mean room temperatures at the
+// end of steps 1..H are y = y_free + G u, G lower triangular, G(i, j) = C A_d^(i-j) B_d.
+// Tracking plus soft terminal constraint (eqs. 9.15, 9.17, 9.39): minimising S gamma^2
+// subject to -gamma <= y_H - r_H <= gamma gives gamma = |y_H - r_H|, so the terminal term is
+// S (y_H - r_H)^2 and both fold into one quadratic 1/2 u'Qu + q'u + constant.
+//
+// Thread-safety: plain values.
+
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/control/flex_mpc_types.h"
+#include "core/house/house.h"
+#include "core/model/single_zone_model.h"
+
+namespace heatmpc {
+
+// Heat-pump on/off rules as an automaton over the schedule: after switching off it stays
+// off for min_off_steps (eq. 9.24, M = 3 at 1 h), after switching on it stays on for
+// min_on_steps. States: "on for r steps" (r = 1..N, capped) and "off for r steps"
+// (r = 1..M, capped).
+class FlexSwitchingRules {
+ public:
+  FlexSwitchingRules(int min_on_steps, int min_off_steps, const std::vector<bool>& history);
+
+  int state_count() const { return min_on_ + min_off_; }
+  int initial_state() const { return initial_; }
+  // Next state after value v (0 off, 1 on) from state s, or -1 when not allowed.
+  int Next(int state, int value) const;
+
+  // fixed[j] is -1 (free), 0 or 1. Fills feasible[j][v] with whether some schedule that
+  // respects the rules and every fixed value has delta_j = v. Returns false if none exists.
+  bool Propagate(const std::vector<int8_t>& fixed,
+                 std::vector<std::array<bool, 2>>* feasible) const;
+  // The feasible schedule agreeing with `fixed` that minimises sum |delta_j - target_j|
+  // (Viterbi over the automaton). Returns false if none exists.
+  bool Closest(const std::vector<int8_t>& fixed, const std::vector<double>& target,
+               std::vector<int8_t>* schedule) const;
+  bool IsFeasible(const std::vector<int8_t>& schedule) const;
+
+ private:
+  int min_on_ = 1, min_off_ = 1, initial_ = 0;
+};
+
+struct FlexHourData {
+  double cop_carnot = 0.0;   // eq. 4.17 with the solve's supply temperature
+  double heat_min_kw = 0.0;  // P_h(P_e,min) (eq. 4.18)
+  double heat_max_kw = 0.0;  // P_h(P_e,max)
+  double pv_kw = 0.0;
+  double price_dkk_per_kwh = 0.0;  // as given
+  // What the optimiser charges per kW of grid power held one step: max(price, 0) * step_h.
+  double grid_cost_dkk_per_kw = 0.0;
+  double reference_k = 0.0;
+};
+
+struct FlexProblem {
+  int horizon = 0;
+  double step_h = 1.0;
+  // eq. 4.18 in kW: P_h = k0 + (c0 + c1 P_e + c2 P_e^2) COP.
+  double k0_kw = 0.0, c0_kw = 0.0, c1 = 0.0, c2_per_kw = 0.0;
+  double electric_min_kw = 0.0, electric_max_kw = 0.0;
+  std::vector<FlexHourData> hours;
+  Eigen::MatrixXd room_gain_k_per_kw;       // G, H x H
+  Eigen::VectorXd free_room_k;              // y_free, H
+  double tracking_weight_dkk_per_k2 = 0.0;  // Q_i (eq. 9.31: equal over the horizon)
+  double terminal_weight_dkk_per_k2 = 0.0;  // S (eq. 9.32)
+  Eigen::VectorXd weight_dkk_per_k2;        // Q_i, plus S on the last step; H
+  Eigen::MatrixXd hessian;                  // 2 G' W G
+  Eigen::VectorXd gradient;                 // 2 G' W (y_free - r)
+  double constant_dkk = 0.0;                // (y_free - r)' W (y_free - r)
+  int min_on_steps = 1, min_off_steps = 1;
+
+  // Heat the curve allows at electric power e (kW) and on/off value delta in [0, 1]:
+  // the convex relaxation (k0 + c0 COP) delta + COP (c1 e + c2 e^2) (MODEL-NOTES.md).
+  double CurveKw(int hour, double electric_kw, double delta) const {
+    const double cop = hours[hour].cop_carnot;
+    return (k0_kw + c0_kw * cop) * delta +
+           cop * (c1 * electric_kw + c2_per_kw * electric_kw * electric_kw);
+  }
+  // The least electric power (kW) that delivers heat_kw when on: max(P_e,min, eq. 4.22).
+  double ElectricForHeatKw(int hour, double heat_kw) const;
+  // Tracking + terminal cost of a heat sequence (kW, H entries), DKK.
+  double QuadraticCostDkk(const Eigen::VectorXd& heat_kw) const {
+    return 0.5 * heat_kw.dot(hessian * heat_kw) + gradient.dot(heat_kw) + constant_dkk;
+  }
+};
+
+// Validates the input against the config and builds the problem. Errors: kInvalidArgument
+// naming the offending field.
+StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZoneModel& model,
+                                       const FlexMpcInput& input);
+
+// Exact evaluation of a schedule with heat per step (kW): the least electric power for that
+// heat, grid power, PV use, the predicted temperatures and all costs. heat_kw is clipped
+// into [P_h,min, P_h,max] when on and set to 0 when off, so the result is always a feasible
+// plan of the stated model.
+FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel& model,
+                               const FlexMpcInput& input, const std::vector<int8_t>& schedule,
+                               const Eigen::VectorXd& heat_kw);
+
+}  // namespace heatmpc
