@@ -27,9 +27,11 @@ struct FlexMpcInput {
   // current value, as in the thesis), K. Clamped into the heat pump's supply range.
   double supply_temperature_k = 0.0;
   // The heat pump's on/off state in the last steps, oldest first, the last entry being the
-  // step that just ended. The trailing run decides whether the minimum off-time (eq. 9.24)
-  // or on-time still binds at the start of the horizon; a run that reaches back to the
-  // first entry is taken to have started there (conservative). Empty: no restriction.
+  // step that just ended. Only the trailing run counts: how long the heat pump has been in
+  // its present state decides whether the minimum off-time (eq. 9.24) or on-time still
+  // binds at the start of the horizon (eq. 9.25). A run that reaches back to the first
+  // entry is taken to have started there (conservative); earlier switches, e.g. a manual
+  // restart that broke the minimum off-time, no longer bind. Empty: no restriction.
   std::vector<bool> heat_pump_on_history;
 };
 

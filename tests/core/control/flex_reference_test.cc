@@ -1,0 +1,76 @@
+// The flex MPC against independent references: every feasible schedule solved by Ipopt on
+// the sparse (state-variable) form with eq. 9.24's linear switching rows.
+#include "core/control/flex_reference.h"
+
+#include <gtest/gtest.h>
+
+#include "core/control/flex_mpc.h"
+#include "core/control/flex_problem.h"
+#include "core/control/flex_relaxation.h"
+#include "tests/core/control/flex_test_support.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+using testing::DefaultHouse;
+using testing::RandomInstance;
+using testing::WithHorizon;
+
+// Objectives are DKK of order 1-100; Ipopt leaves violations near 4e-5 (SOLVERS.md).
+double Tolerance(double objective) { return 1e-5 * std::max(1.0, std::abs(objective)); }
+
+TEST(FlexReference, EveryFixedScheduleMatchesIpopt) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 8);
+  StatusOr<SingleZoneModel> model = SingleZoneModel::Create(house.single_zone, 3600.0);
+  ASSERT_TRUE(model.ok());
+  int compared = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const FlexMpcInput in = RandomInstance(8, seed);
+    StatusOr<FlexProblem> p = BuildFlexProblem(house, *model, in);
+    ASSERT_TRUE(p.ok()) << p.status().message();
+    for (uint32_t pattern : {0x00u, 0xFFu, 0x0Fu, 0xF1u, 0x3Cu}) {
+      std::vector<int8_t> s(8);
+      for (int j = 0; j < 8; ++j) s[j] = (pattern >> j) & 1u;
+      FlexRelaxationResult mine = SolveFlexRelaxation(*p, s);
+      ASSERT_TRUE(mine.converged) << "seed " << seed << " pattern " << pattern;
+      StatusOr<FlexReferenceResult> ref = SolveFlexScheduleWithIpopt(house, in, s);
+      ASSERT_TRUE(ref.ok()) << ref.status().message();
+      EXPECT_NEAR(mine.objective_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
+          << "seed " << seed << " pattern " << pattern;
+      EXPECT_NEAR(mine.lower_bound_dkk, mine.objective_dkk, 1e-6);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 20);
+}
+
+TEST(FlexReference, BranchAndBoundEqualsEnumerationOnRandomShortHorizons) {
+  int instances = 0;
+  for (int horizon : {6, 7, 8}) {
+    const HouseConfig house = WithHorizon(DefaultHouse(), horizon);
+    StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+    ASSERT_TRUE(mpc.ok());
+    for (unsigned seed = 100; seed < 104; ++seed) {
+      const FlexMpcInput in = RandomInstance(horizon, seed + 10 * horizon);
+      StatusOr<FlexMpcResult> mine = mpc->Solve(in);
+      ASSERT_TRUE(mine.ok()) << mine.status().message();
+      EXPECT_TRUE(mine->proven_optimal) << mine->note;
+      StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
+      ASSERT_TRUE(ref.ok()) << ref.status().message();
+      EXPECT_GT(ref->schedules_solved, 1);
+      EXPECT_NEAR(mine->total_cost_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
+          << "horizon " << horizon << " seed " << seed;
+      std::vector<int8_t> schedule;
+      for (const FlexHourPlan& h : mine->hours) schedule.push_back(h.heat_pump_on ? 1 : 0);
+      EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, schedule))
+          << "history " << ::testing::PrintToString(in.heat_pump_on_history) << " schedule "
+          << ::testing::PrintToString(std::vector<int>(schedule.begin(), schedule.end()));
+      ++instances;
+    }
+  }
+  EXPECT_EQ(instances, 12);
+}
+
+}  // namespace
+}  // namespace heatmpc
