@@ -14,6 +14,8 @@ constexpr int kMaxIterations = 150;
 constexpr double kPrimalTolerance = 1e-9;
 constexpr double kDualTolerance = 1e-8;
 constexpr double kComplementarityTolerance = 1e-11;
+constexpr double kMaxBarrierCurvature = 1e14;
+constexpr double kMaxFractionToBoundary = 0.995;
 
 struct Step {
   int hour = 0;
@@ -182,7 +184,9 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
       Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
       m(1, 1) = -st.lambda[0] * 2.0 * p.hours[st.hour].cop_carnot * p.c2_per_kw;
       for (int i = 0; i < st.m; ++i) {
-        m.noalias() += (st.lambda[i] / st.s[i]) * st.grad[i] * st.grad[i].transpose();
+        // Capped so an active bound (s -> 0) cannot swamp the 3x3 block in round-off.
+        const double sigma_i = std::min(st.lambda[i] / st.s[i], kMaxBarrierCurvature);
+        m.noalias() += sigma_i * st.grad[i] * st.grad[i].transpose();
       }
       if (!st.free) {
         m.row(3).setZero();
@@ -195,8 +199,17 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
       st.r_inv_m = st.r_factor.solve(m.block<3, 1>(1, 0));
       schur(a, a) += m(0, 0) - m.block<3, 1>(1, 0).dot(st.r_inv_m);
     }
+    if (!factor_ok) break;
+    // Q = 2 G'WG is only semidefinite (late steps barely move the room within the horizon);
+    // round-off can then break the Cholesky factorisation near convergence. A tiny
+    // diagonal shift keeps the Newton direction well defined.
     schur_llt.compute(schur);
-    if (!factor_ok || schur_llt.info() != Eigen::Success) break;
+    const double scale = 1.0 + schur.diagonal().cwiseAbs().maxCoeff();
+    for (double shift = 1e-14; schur_llt.info() != Eigen::Success && shift < 1e-4; shift *= 100) {
+      schur.diagonal().array() += shift * scale;
+      schur_llt.compute(schur);
+    }
+    if (schur_llt.info() != Eigen::Success) break;
 
     // Predictor (affine scaling).
     for (int a = 0; a < n; ++a) {
@@ -225,7 +238,9 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
       }
     }
     solve(rc, false);
-    const double tau = std::max(0.99, 1.0 - mu);
+    // Fraction to the boundary; below 1 even when mu underflows 1 - mu, so s and lambda stay
+    // strictly positive (a degenerate off-like vertex drives all of a step's slacks to 0).
+    const double tau = std::clamp(1.0 - mu, 0.99, kMaxFractionToBoundary);
     alpha_p = alpha_d = 1.0;
     for (const Step& st : steps) {
       alpha_p = std::min(alpha_p, MaxStep(st.s, st.ds, st.m, tau));

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
+
+#include "core/control/flex_problem.h"
+#include "core/control/flex_reference.h"
+#include "core/model/heat_pump_model.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 
@@ -9,20 +14,218 @@ namespace heatmpc {
 namespace {
 
 using testing::DefaultHouse;
+using testing::FlatDay;
+using testing::RandomInstance;
+using testing::WithHorizon;
 
-TEST(FlexMpc, SolvesAColdFlatDayToProvenOptimality) {
-  StatusOr<FlexMpc> mpc = FlexMpc::Create(DefaultHouse());
-  ASSERT_TRUE(mpc.ok()) << mpc.status().message();
-  StatusOr<FlexMpcResult> r = mpc->Solve(testing::FlatDay(24, 0.0, 1.5));
-  ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_TRUE(r->proven_optimal) << r->note;
-  ASSERT_EQ(r->hours.size(), 24u);
-  for (const FlexHourPlan& h : r->hours) {
-    std::printf("%d %.0f %.0f %.2f %.2f\n", h.heat_pump_on, h.heat_power_w, h.electric_power_w,
-                h.mean_room_temperature_k - 273.15, h.floor_temperature_k - 273.15);
+FlexMpcResult MustSolve(const HouseConfig& house, const FlexMpcInput& in) {
+  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+  EXPECT_TRUE(mpc.ok()) << mpc.status().message();
+  StatusOr<FlexMpcResult> r = mpc->Solve(in);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return r.ok() ? *r : FlexMpcResult{};
+}
+
+std::vector<int8_t> ScheduleOf(const FlexMpcResult& r) {
+  std::vector<int8_t> s;
+  for (const FlexHourPlan& h : r.hours) s.push_back(h.heat_pump_on ? 1 : 0);
+  return s;
+}
+
+double HeatKwh(const FlexMpcResult& r, int from, int to) {
+  double sum = 0.0;
+  for (int j = from; j < to; ++j) sum += r.hours[j].heat_power_w / 1000.0;
+  return sum;
+}
+
+// The square-root-free constraint P_h <= k0 delta + COP (c0 delta + c1 P_e + c2 P_e^2) is
+// eq. 4.18 with equality at delta = 1, its inverse is eq. 4.22, it forces P_h <= 0 at
+// delta = 0 (P_e = 0 by eq. 9.23), and it is concave in (P_e, delta), so the set it bounds
+// is convex for fractional delta.
+TEST(FlexHeatPumpCurve, SquareRootFreeFormMatchesEq418AndIsConcave) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 3);
+  StatusOr<SingleZoneModel> model = SingleZoneModel::Create(house.single_zone, 3600.0);
+  ASSERT_TRUE(model.ok());
+  FlexMpcInput in = FlatDay(3, 0.0, 1.0);
+  in.ambient_temperature_k = {KelvinFromCelsius(-10.0), KelvinFromCelsius(0.0),
+                              KelvinFromCelsius(10.0)};
+  in.supply_temperature_k = KelvinFromCelsius(35.0);
+  StatusOr<FlexProblem> p = BuildFlexProblem(house, *model, in);
+  ASSERT_TRUE(p.ok());
+  HeatPumpModel hp(house.heat_pump);
+  for (int j = 0; j < 3; ++j) {
+    const double cop =
+        *HeatPumpModel::CarnotCop(in.supply_temperature_k, in.ambient_temperature_k[j]);
+    EXPECT_NEAR(p->hours[j].cop_carnot, cop, 1e-12);
+    for (double e_w = 250.0; e_w <= 1500.0; e_w += 125.0) {
+      const double heat_w = hp.HeatPowerW(e_w, cop);
+      EXPECT_NEAR(p->CurveKw(j, e_w / 1000.0, 1.0) * 1000.0, heat_w, 1e-9);
+      EXPECT_NEAR(p->ElectricForHeatKw(j, heat_w / 1000.0) * 1000.0,
+                  *hp.ElectricPowerForHeatW(heat_w, cop), 1e-6);
+    }
+    EXPECT_DOUBLE_EQ(p->CurveKw(j, 0.0, 0.0), 0.0);
+    // Midpoint concavity on a grid of (P_e, delta) pairs.
+    for (double e1 = 0.0; e1 <= 1.5; e1 += 0.3) {
+      for (double e2 = 0.0; e2 <= 1.5; e2 += 0.3) {
+        for (double d1 : {0.0, 0.3, 1.0}) {
+          for (double d2 : {0.0, 0.6, 1.0}) {
+            const double mid = p->CurveKw(j, 0.5 * (e1 + e2), 0.5 * (d1 + d2));
+            EXPECT_GE(mid + 1e-12, 0.5 * (p->CurveKw(j, e1, d1) + p->CurveKw(j, e2, d2)));
+          }
+        }
+      }
+    }
   }
-  std::printf("cost %.4f lb %.4f nodes %d solves %d ms %.2f\n", r->total_cost_dkk,
-              r->lower_bound_dkk, r->nodes, r->convex_solves, r->solve_time_ms);
+}
+
+// The automaton the solver branches with and the linear rows of eq. 9.24 agree on every
+// schedule of 8 steps for every history up to 4 steps.
+TEST(FlexSwitchingRules, AgreesWithEq924OnAllSchedulesAndHistories) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 8);
+  int feasible = 0;
+  for (int length = 0; length <= 4; ++length) {
+    for (uint32_t hbits = 0; hbits < (1u << length); ++hbits) {
+      std::vector<bool> history;
+      for (int i = 0; i < length; ++i) history.push_back((hbits >> i) & 1u);
+      FlexSwitchingRules rules(1, 3, history);
+      for (uint32_t pattern = 0; pattern < 256; ++pattern) {
+        std::vector<int8_t> s(8);
+        for (int j = 0; j < 8; ++j) s[j] = (pattern >> j) & 1u;
+        const bool expected = FlexScheduleRespectsRules(house, history, s);
+        ASSERT_EQ(rules.IsFeasible(s), expected)
+            << "history bits " << hbits << "/" << length << " pattern " << pattern;
+        feasible += expected;
+      }
+    }
+  }
+  EXPECT_GT(feasible, 100);
+  EXPECT_LT(feasible, 31 * 256);
+}
+
+TEST(FlexMpc, ShiftsHeatIntoTheNightValleyAndAwayFromTheEveningPeak) {
+  const HouseConfig& house = DefaultHouse();
+  FlexMpcInput flat = FlatDay(24, -2.0, 1.5);
+  FlexMpcInput valley = flat;
+  for (int j = 0; j < 24; ++j) {
+    if (j < 6) valley.price_dkk_per_kwh[j] = 0.4;              // 00-06: night valley
+    if (j >= 17 && j < 20) valley.price_dkk_per_kwh[j] = 4.0;  // 17-19: peak
+  }
+  const FlexMpcResult a = MustSolve(house, flat), b = MustSolve(house, valley);
+  EXPECT_TRUE(a.proven_optimal && b.proven_optimal) << a.note << b.note;
+  EXPECT_GT(HeatKwh(b, 0, 6), HeatKwh(a, 0, 6) + 1.0);
+  EXPECT_LT(HeatKwh(b, 17, 20), HeatKwh(a, 17, 20) - 1.0);
+  EXPECT_LT(b.energy_cost_dkk, a.energy_cost_dkk * 24.0 / 24.0 * 1.5 / 1.5);  // cheaper hours
+  for (const FlexHourPlan& h : b.hours) {
+    EXPECT_NEAR(h.mean_room_temperature_k, h.reference_k, 1.0) << "comfort band";
+  }
+}
+
+TEST(FlexMpc, NeverViolatesTheMinimumOffTimeIncludingAcrossTheHorizonStart) {
+  const HouseConfig& house = DefaultHouse();
+  // Just switched off after a long run, on a cold day that wants heat now: off for 2 more.
+  FlexMpcInput cold = FlatDay(24, -8.0, 1.0, 20.0);
+  cold.heat_pump_on_history = {true, true, true, false};
+  const FlexMpcResult r = MustSolve(house, cold);
+  EXPECT_FALSE(r.hours[0].heat_pump_on);
+  EXPECT_FALSE(r.hours[1].heat_pump_on);
+  EXPECT_TRUE(r.hours[2].heat_pump_on) << "cold: restarts as soon as allowed";
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const FlexMpcInput in = RandomInstance(24, seed);
+    const FlexMpcResult x = MustSolve(house, in);
+    EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(x)))
+        << "seed " << seed;
+  }
+}
+
+TEST(FlexMpc, PvAtNoonLowersGridImport) {
+  const HouseConfig& house = DefaultHouse();
+  FlexMpcInput dark = FlatDay(24, -3.0, 2.0);
+  FlexMpcInput pv = dark;
+  for (int j = 10; j < 15; ++j) pv.pv_power_w[j] = 1200.0;
+  const FlexMpcResult a = MustSolve(house, dark), b = MustSolve(house, pv);
+  double grid_a = 0.0, grid_b = 0.0;
+  for (int j = 10; j < 15; ++j) {
+    grid_a += a.hours[j].grid_power_w;
+    grid_b += b.hours[j].grid_power_w;
+    EXPECT_LE(b.hours[j].pv_used_w, 1200.0 + 1e-9);
+  }
+  EXPECT_LT(grid_b, grid_a - 1000.0);
+  EXPECT_LT(b.grid_energy_kwh, a.grid_energy_kwh);
+  EXPECT_GT(HeatKwh(b, 10, 15), HeatKwh(a, 10, 15)) << "free PV heat is used";
+}
+
+TEST(FlexMpc, KeepsTheHeatPumpOffOnAWarmSunnyDay) {
+  const HouseConfig& house = DefaultHouse();
+  FlexMpcInput warm = FlatDay(24, 17.0, 1.5, 21.5);
+  for (int j = 0; j < 24; ++j) {
+    warm.solar_intensity[j] = (j >= 8 && j < 18) ? 0.5 : 0.0;
+    warm.pv_power_w[j] = (j >= 8 && j < 18) ? 2500.0 : 0.0;
+  }
+  const FlexMpcResult r = MustSolve(house, warm);
+  EXPECT_TRUE(r.proven_optimal);
+  for (const FlexHourPlan& h : r.hours) EXPECT_FALSE(h.heat_pump_on);
+  EXPECT_EQ(r.grid_energy_kwh, 0.0);
+}
+
+// Prices below zero count as zero in the optimiser (docs/flex-mpc.md): electricity is free
+// then, like PV, so the plan heats in those hours, and the money reported uses the real
+// negative price.
+TEST(FlexMpc, NegativePricesAreFreeElectricityAndDoNotBreakTheSolver) {
+  const HouseConfig& house = DefaultHouse();
+  FlexMpcInput base = FlatDay(24, 0.0, 1.5);
+  FlexMpcInput negative = base;
+  for (int j = 2; j < 6; ++j) negative.price_dkk_per_kwh[j] = -0.8;
+  const FlexMpcResult a = MustSolve(house, base), b = MustSolve(house, negative);
+  EXPECT_TRUE(b.proven_optimal) << b.note;
+  EXPECT_GT(HeatKwh(b, 2, 6), HeatKwh(a, 2, 6));
+  double money = 0.0;
+  for (const FlexHourPlan& h : b.hours) {
+    ASSERT_TRUE(std::isfinite(h.heat_power_w));
+    EXPECT_GE(h.grid_power_w, 0.0);
+    money += h.price_dkk_per_kwh * h.grid_power_w / 1000.0;
+    if (h.heat_pump_on) {  // the plan draws the least electric power for its heat
+      HeatPumpModel hp(house.heat_pump);
+      const double cop = *HeatPumpModel::CarnotCop(KelvinFromCelsius(30.0), KelvinFromCelsius(0.0));
+      EXPECT_GE(hp.HeatPowerW(h.electric_power_w, cop), h.heat_power_w - 1e-6);
+      EXPECT_TRUE(h.electric_power_w == 250.0 ||
+                  std::abs(hp.HeatPowerW(h.electric_power_w, cop) - h.heat_power_w) < 1e-6);
+    }
+  }
+  EXPECT_NEAR(b.energy_cost_dkk, money, 1e-9);
+  EXPECT_LT(b.energy_cost_dkk, a.energy_cost_dkk);
+}
+
+TEST(FlexMpc, ReturnsAFeasiblePlanFlaggedUnprovenWhenOutOfTime) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 48);
+  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+  ASSERT_TRUE(mpc.ok());
+  FlexMpcInput in = RandomInstance(48, 7);
+  StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 1e-6});
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->proven_optimal);
+  EXPECT_FALSE(r->note.empty());
+  ASSERT_EQ(r->hours.size(), 48u);
+  EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(*r)));
+  EXPECT_LE(r->lower_bound_dkk, r->total_cost_dkk);
+}
+
+TEST(FlexMpc, SolvesA96HourHorizon) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 96);
+  const FlexMpcInput in = RandomInstance(96, 3);
+  const FlexMpcResult r = MustSolve(house, in);
+  ASSERT_EQ(r.hours.size(), 96u);
+  EXPECT_TRUE(r.proven_optimal) << r.note;
+  EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(r)));
+  EXPECT_NEAR(r.lower_bound_dkk, r.total_cost_dkk, house.flex_mpc.optimality_gap_dkk + 1e-9);
+}
+
+TEST(FlexMpc, RejectsForecastsOfTheWrongLength) {
+  StatusOr<FlexMpc> mpc = FlexMpc::Create(DefaultHouse());
+  ASSERT_TRUE(mpc.ok());
+  FlexMpcInput in = FlatDay(23, 0.0, 1.0);
+  StatusOr<FlexMpcResult> r = mpc->Solve(in);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace
