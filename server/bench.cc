@@ -51,6 +51,7 @@ struct Bench {
 
 const Bench kBenches[] = {
     {"ekf", "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times", RunBenchEkf},
+    {"flex", "flex MPC solve times on random instances; --verify against enumeration", RunBenchFlex},
 };
 
 void PrintBenchHelp() {

@@ -8,7 +8,7 @@ namespace {
 
 using Vec4 = Eigen::Vector4d;
 constexpr int kMaxConstraints = 8;
-constexpr int kMaxIterations = 150;
+constexpr int kMaxIterations = 400;
 // Tolerances in solver units (kW, DKK): far below anything a plan or a price can resolve,
 // so the optimum and the bound agree to about 1e-8 DKK.
 constexpr double kPrimalTolerance = 1e-9;
