@@ -114,7 +114,7 @@ TEST(FlexMpc, ShiftsHeatIntoTheNightValleyAndAwayFromTheEveningPeak) {
   EXPECT_TRUE(a.proven_optimal && b.proven_optimal) << a.note << b.note;
   EXPECT_GT(HeatKwh(b, 0, 6), HeatKwh(a, 0, 6) + 1.0);
   EXPECT_LT(HeatKwh(b, 17, 20), HeatKwh(a, 17, 20) - 1.0);
-  EXPECT_LT(b.energy_cost_dkk, a.energy_cost_dkk * 24.0 / 24.0 * 1.5 / 1.5);  // cheaper hours
+  EXPECT_LT(b.energy_cost_dkk, a.energy_cost_dkk);  // the same comfort for less money
   for (const FlexHourPlan& h : b.hours) {
     EXPECT_NEAR(h.mean_room_temperature_k, h.reference_k, 1.0) << "comfort band";
   }
@@ -210,7 +210,10 @@ TEST(FlexMpc, ReturnsAFeasiblePlanFlaggedUnprovenWhenOutOfTime) {
 }
 
 TEST(FlexMpc, SolvesA96HourHorizon) {
-  const HouseConfig house = WithHorizon(DefaultHouse(), 96);
+  // A generous budget so the proof does not depend on how loaded the machine is (this
+  // instance takes a few seconds; speed is measured by `heatmpc bench flex`).
+  HouseConfig house = WithHorizon(DefaultHouse(), 96);
+  house.flex_mpc.time_budget_ms = 120000.0;
   const FlexMpcInput in = RandomInstance(96, 3);
   const FlexMpcResult r = MustSolve(house, in);
   ASSERT_EQ(r.hours.size(), 96u);
