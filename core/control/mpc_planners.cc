@@ -1,14 +1,81 @@
 // Adapters from the concrete MPCs to the planner interfaces ControlLoop uses.
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
+#include "core/control/flex_mpc.h"
 #include "core/control/planners.h"
 #include "core/house/house.h"
 
 namespace heatmpc {
+namespace {
 
-// The flex and comfort MPCs are connected here as they land; until then ControlLoop
-// reports "the MPC layers are not part of this build" and uses its fallback rule.
-std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig&) { return nullptr; }
+class FlexMpcPlanner : public FlexPlanner {
+ public:
+  explicit FlexMpcPlanner(FlexMpc mpc) : mpc_(std::move(mpc)) {}
+
+  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+    FlexMpcInput in;
+    in.state_k = r.single_zone_state_k;
+    in.ambient_temperature_k = r.ambient_temperature_k;
+    in.solar_intensity = r.solar_intensity;
+    in.price_dkk_per_kwh = r.price_dkk_per_kwh;
+    in.pv_power_w = r.pv_power_w;
+    in.reference_k = r.mean_reference_k;
+    in.supply_temperature_k = r.supply_temperature_k;
+    // eqs. 9.24-9.25 need how long the heat pump has been in its present state, in whole
+    // steps (rounded down, which is conservative for the minimum off- and on-times); the
+    // entry before the run is the opposite state. A run of 6 h binds neither rule.
+    const double step_s = mpc_.house().flex_mpc.sample_time_s;
+    const int run_steps =
+        static_cast<int>(std::min(6.0, std::floor(r.seconds_since_switch / step_s)));
+    if (r.seconds_since_switch < 1e8) in.heat_pump_on_history.push_back(!r.heat_pump_on);
+    for (int i = 0; i < (r.seconds_since_switch < 1e8 ? run_steps : 6); ++i) {
+      in.heat_pump_on_history.push_back(r.heat_pump_on);
+    }
+    FlexMpcSolveOptions options;
+    options.time_budget_ms = r.time_budget_ms;
+    StatusOr<FlexMpcResult> result = mpc_.Solve(in, options);
+    if (!result.ok()) return result.status();
+
+    BudgetPlan plan;
+    plan.time_step_s = step_s;
+    plan.total_cost_dkk = result->energy_cost_dkk;
+    plan.tracking_cost_dkk = result->tracking_cost_dkk;
+    plan.proven_optimal = result->proven_optimal;
+    plan.solve_time_ms = result->solve_time_ms;
+    plan.reason = result->note;
+    for (size_t j = 0; j < result->hours.size(); ++j) {
+      const FlexHourPlan& h = result->hours[j];
+      BudgetPoint p;
+      p.time_s = r.hour_start_s + static_cast<int64_t>(j) * std::llround(step_s);
+      p.heat_power_w = h.heat_power_w;
+      p.electric_power_w = h.electric_power_w;
+      p.grid_power_w = h.grid_power_w;
+      p.pv_power_w = h.pv_used_w;
+      p.heat_pump_on = h.heat_pump_on;
+      p.price_dkk_per_kwh = h.price_dkk_per_kwh;
+      p.mean_room_temperature_k = h.mean_room_temperature_k;  // at the end of the hour
+      p.mean_floor_temperature_k = h.floor_temperature_k;
+      plan.points.push_back(p);
+    }
+    return plan;
+  }
+
+ private:
+  FlexMpc mpc_;
+};
+
+}  // namespace
+
+std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house) {
+  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+  if (!mpc.ok()) return nullptr;
+  return std::make_unique<FlexMpcPlanner>(std::move(mpc).value());
+}
+
+// The comfort MPC is connected here when it lands; until then ControlLoop reports "the
+// MPC layers are not part of this build" and uses its fallback rule.
 std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig&) { return nullptr; }
 
 }  // namespace heatmpc
