@@ -21,6 +21,15 @@ struct ComfortMpcConfig {
   double supply_temperature_scale_k = 308.15;
   // Weight of the terminal slack gamma (eq. 8.54: 1e6), per K^2 or per (100 W)^2 after scaling.
   double slack_weight = 1e6;
+  // Softened floor bounds (eq. 8.32 bounds every floor to [T_f,min - eps, T_f,max + eps]).
+  // A floor outside that band (e.g. already above 29 C) makes the thesis's problem
+  // infeasible, so each room i gets a slack s_i >= 0, K, the largest violation over the
+  // horizon, costing linear_weight * s_i + quadratic_weight * s_i^2 (cost units as above:
+  // a 1 K room error for one step costs 1). The linear part is an exact penalty: when the
+  // hard problem is feasible and its floor-bound multipliers are below it, the solution is
+  // the thesis's own; 1e8 is far above the terminal slack's 1e6 scale.
+  double floor_violation_weight_per_k = 1e8;
+  double floor_violation_weight_per_k2 = 1e8;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 2000.0;
 };

@@ -169,6 +169,8 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.NonNegative("/comfort_mpc/heat_weight_factor", cm.heat_weight_factor);
   c.Positive("/comfort_mpc/supply_temperature_scale_k", cm.supply_temperature_scale_k);
   c.Positive("/comfort_mpc/slack_weight", cm.slack_weight);
+  c.Positive("/comfort_mpc/floor_violation_weight_per_k", cm.floor_violation_weight_per_k);
+  c.Positive("/comfort_mpc/floor_violation_weight_per_k2", cm.floor_violation_weight_per_k2);
   c.Positive("/comfort_mpc/time_budget_ms", cm.time_budget_ms);
 
   const FlexMpcConfig& fm = h.flex_mpc;

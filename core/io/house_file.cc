@@ -241,6 +241,8 @@ void VisitComfortMpc(V& v, ComfortMpcConfig& c) {
   v.Field("heat_weight_factor", c.heat_weight_factor);
   v.Field("supply_temperature_scale_k", c.supply_temperature_scale_k);
   v.Field("slack_weight", c.slack_weight);
+  v.Field("floor_violation_weight_per_k", c.floor_violation_weight_per_k);
+  v.Field("floor_violation_weight_per_k2", c.floor_violation_weight_per_k2);
   v.Field("time_budget_ms", c.time_budget_ms);
 }
 
