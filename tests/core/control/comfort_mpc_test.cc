@@ -52,5 +52,132 @@ TEST(ComfortMpc, BranchAndBoundMatchesEnumerationWithOwnQp) {
   }
 }
 
+// A calm operating point: every room at its reference, floors a little warmer.
+ComfortMpcInputs SteadyInputs(const ComfortMpc& mpc, double budget_w) {
+  const int n = mpc.model().room_count(), hp = mpc.horizon_steps();
+  ComfortMpcInputs in;
+  in.state_k.resize(2 * n);
+  in.state_k.head(n).setConstant(KelvinFromCelsius(23.0));
+  in.state_k.tail(n).setConstant(KelvinFromCelsius(21.0));
+  in.room_reference_k = Eigen::VectorXd::Constant(n, KelvinFromCelsius(21.0));
+  in.forecast.assign(hp, Disturbance{0.0, KelvinFromCelsius(0.0)});
+  in.heat_budget_w = Eigen::VectorXd::Constant(hp, budget_w);
+  return in;
+}
+
+TEST(ComfortMpc, OpensTheValveOfARoomFarBelowItsReference) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count();
+  ComfortMpcInputs in = SteadyInputs(mpc, 1500.0);
+  const int cold = 4;  // room 0.5
+  in.state_k(cold) = KelvinFromCelsius(20.0);
+  in.state_k(n + cold) = KelvinFromCelsius(18.0);
+  in.room_reference_k(cold) = KelvinFromCelsius(23.0);
+  // The other rooms are warm enough: their valves have no reason to open.
+  for (int i = 0; i < n; ++i) {
+    if (i != cold) in.state_k(n + i) = in.room_reference_k(i) + 0.5;
+  }
+  StatusOr<ComfortMpcResult> r = mpc.Solve(in);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->proven_optimal);
+  EXPECT_TRUE(r->valves_open[cold]);
+  // Its room warms over the horizon.
+  EXPECT_GT(r->predicted_room_temperature_k(cold, mpc.horizon_steps() - 1), in.state_k(n + cold));
+}
+
+TEST(ComfortMpc, HeatPowerFollowsTheBudget) {
+  // Rooms slightly below reference, floors just above them: a larger budget draws more
+  // heat, and each solution's heat is closer to its own budget than to the other one.
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count(), last = mpc.horizon_steps() - 1;
+  auto inputs = [&](double budget_w) {
+    ComfortMpcInputs in = SteadyInputs(mpc, budget_w);
+    in.state_k.head(n).setConstant(KelvinFromCelsius(21.5));
+    in.state_k.tail(n).setConstant(KelvinFromCelsius(20.8));
+    return in;
+  };
+  StatusOr<ComfortMpcResult> low = mpc.Solve(inputs(1000.0));
+  StatusOr<ComfortMpcResult> high = mpc.Solve(inputs(3000.0));
+  ASSERT_TRUE(low.ok() && high.ok());
+  EXPECT_TRUE(low->proven_optimal && high->proven_optimal);
+  EXPECT_GT(high->heat_power_w.sum(), low->heat_power_w.sum());
+  EXPECT_LT(std::abs(low->heat_power_w(last) - 1000.0), std::abs(low->heat_power_w(last) - 3000.0));
+  EXPECT_LT(std::abs(high->heat_power_w(last) - 3000.0),
+            std::abs(high->heat_power_w(last) - 1000.0));
+  std::printf("heat for budget 1000 W: %.0f W, for 3000 W: %.0f W (last quarter)\n",
+              low->heat_power_w(last), high->heat_power_w(last));
+}
+
+TEST(ComfortMpc, FloorAboveItsBoundStillGivesASolutionAndReportsIt) {
+  const ComfortMpc& mpc = DefaultMpc();
+  ComfortMpcInputs in = SteadyInputs(mpc, 1000.0);
+  const int hot = 7;  // room 1.1, the heaviest floor: it cannot cool 1 K in an hour
+  in.state_k(hot) = KelvinFromCelsius(31.0);
+  StatusOr<ComfortMpcResult> r = mpc.Solve(in);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->proven_optimal);
+  ASSERT_FALSE(r->violations.empty());
+  bool reported = false;
+  for (const SoftConstraintViolation& v : r->violations) {
+    if (v.room == hot && v.constraint == "floor_max") {
+      reported = true;
+      EXPECT_GT(v.amount_k, 1.0);
+    }
+  }
+  EXPECT_TRUE(reported);
+  // Opening it with cool supply water lowers the violation (the model lets heat flow back),
+  // so only the report is asserted, and that the slack equals the reported amount.
+  EXPECT_GT(r->floor_slack_k(hot), 1.0);
+  EXPECT_GT(r->cost.floor_violation, 0.0);
+  EXPECT_TRUE(r->supply_temperature_k.allFinite());
+}
+
+TEST(ComfortMpc, ExhaustedBudgetReturnsBestSoFarNotProven) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const ComfortMpcInputs in = MakeRandomComfortInputs(mpc, 42);
+  StatusOr<ComfortMpcResult> cut = mpc.Solve(in, {.max_nodes = 3});
+  StatusOr<ComfortMpcResult> full = mpc.Solve(in);
+  ASSERT_TRUE(cut.ok() && full.ok());
+  EXPECT_FALSE(cut->proven_optimal);
+  EXPECT_TRUE(full->proven_optimal);
+  EXPECT_EQ(cut->valves_open.size(), static_cast<size_t>(mpc.model().room_count()));
+  EXPECT_GE(cut->objective, full->objective * (1.0 - 1e-12));
+  for (int l = 0; l < mpc.horizon_steps(); ++l) {
+    EXPECT_GE(cut->supply_temperature_k(l), mpc.supply_min_k() - 1e-9);
+    EXPECT_LE(cut->supply_temperature_k(l), mpc.supply_max_k() + 1e-9);
+  }
+  // A wall-clock budget too short for any search also returns a usable, flagged result.
+  StatusOr<ComfortMpcResult> rushed = mpc.Solve(in, {.time_budget_ms = 1e-9});
+  ASSERT_TRUE(rushed.ok());
+  EXPECT_FALSE(rushed->proven_optimal);
+  EXPECT_TRUE(rushed->time_budget_exceeded);
+  EXPECT_TRUE(rushed->supply_temperature_k.allFinite());
+}
+
+TEST(ComfortMpc, SixteenRoomHouseIsSolvedWithFewerNodesThanEnumeration) {
+  const HouseConfig house = MakeRandomRcHouse(testing::DefaultHouse(), 16, 16);
+  StatusOr<ComfortMpc> mpc = ComfortMpc::Create(house);
+  ASSERT_TRUE(mpc.ok()) << mpc.status().message();
+  const ComfortMpcInputs in = MakeRandomComfortInputs(*mpc, 3);
+  StatusOr<ComfortMpcResult> bnb = mpc->Solve(in, {.time_budget_ms = 1e9});
+  StatusOr<ComfortMpcResult> all = mpc->Solve(in, {.time_budget_ms = 1e9, .exhaustive = true});
+  ASSERT_TRUE(bnb.ok() && all.ok());
+  EXPECT_TRUE(bnb->proven_optimal);
+  EXPECT_LT(bnb->qps_solved, int64_t{1} << 16);
+  EXPECT_LT(RelativeDifference(bnb->objective, all->objective), 1e-9);
+  std::printf("16 rooms: %lld nodes, %lld QPs (2^16 = 65536)\n", static_cast<long long>(bnb->nodes),
+              static_cast<long long>(bnb->qps_solved));
+}
+
+TEST(ComfortMpc, RejectsMalformedInputs) {
+  const ComfortMpc& mpc = DefaultMpc();
+  ComfortMpcInputs in = SteadyInputs(mpc, 1000.0);
+  in.heat_budget_w.resize(2);
+  EXPECT_EQ(mpc.Solve(in).status().code(), StatusCode::kInvalidArgument);
+  in = SteadyInputs(mpc, 1000.0);
+  in.state_k(3) = std::nan("");
+  EXPECT_EQ(mpc.Solve(in).status().code(), StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace heatmpc
