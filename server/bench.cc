@@ -51,6 +51,7 @@ struct Bench {
 
 const Bench kBenches[] = {
     {"ekf", "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times", RunBenchEkf},
+    {"comfort", "comfort MPC solve times (valves and supply temperature)", RunBenchComfort},
 };
 
 void PrintBenchHelp() {
