@@ -21,5 +21,6 @@ bool LoadHouseForCommand(const std::string& command, const std::string& path, Ho
 
 int RunBenchEkf(int argc, char** argv, int first);
 int RunBenchFlex(int argc, char** argv, int first);
+int RunBenchComfort(int argc, char** argv, int first);
 
 }  // namespace heatmpc::cli

@@ -331,8 +331,11 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   for (double g : w.solar_irradiance_w_m2.values) {
     req.solar_intensity.push_back(std::max(0.0, g) / house.solar.irradiance_full_scale_w_m2);
   }
-  // Figure 10.1: the budget for the quarter-hours k+1 .. k+H_p, i.e. offset by one slot.
-  for (int j = 1; j <= steps; ++j) {
+  // Figure 10.1: each quarter-hour of the comfort horizon follows the plan's P_h for the
+  // hour it lies in. The comfort MPC compares the heat delivered during quarter l (which,
+  // with the input held, depends on the state at its start) with the budget for that same
+  // quarter, so no extra offset is needed here (docs/comfort-mpc.md, "Timing").
+  for (int j = 0; j < steps; ++j) {
     const int64_t t = slot + j * slot_s;
     double heat_w = 0.0;
     for (const BudgetPoint& p : st.plan->points) {

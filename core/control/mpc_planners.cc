@@ -3,6 +3,7 @@
 #include <cmath>
 #include <memory>
 
+#include "core/control/comfort_mpc.h"
 #include "core/control/flex_mpc.h"
 #include "core/control/planners.h"
 #include "core/house/house.h"
@@ -66,6 +67,43 @@ class FlexMpcPlanner : public FlexPlanner {
   FlexMpc mpc_;
 };
 
+class ComfortMpcPlanner : public ComfortPlanner {
+ public:
+  explicit ComfortMpcPlanner(ComfortMpc mpc) : mpc_(std::move(mpc)) {}
+
+  StatusOr<ComfortDecision> Decide(const ComfortRequest& r) const override {
+    ComfortMpcInputs in;
+    in.state_k = r.multizone_state_k;
+    for (size_t l = 0; l < r.ambient_temperature_k.size(); ++l) {
+      in.forecast.push_back({r.solar_intensity[l], r.ambient_temperature_k[l]});
+    }
+    in.room_reference_k =
+        Eigen::Map<const Eigen::VectorXd>(r.references_k.data(), r.references_k.size());
+    in.heat_budget_w =
+        Eigen::Map<const Eigen::VectorXd>(r.heat_budget_w.data(), r.heat_budget_w.size());
+    ComfortMpcOptions options;
+    options.time_budget_ms = r.time_budget_ms;
+    StatusOr<ComfortMpcResult> result = mpc_.Solve(in, options);
+    if (!result.ok()) return result.status();
+    ComfortDecision d;
+    d.valves_open = result->valves_open;
+    d.supply_temperature_k.assign(
+        result->supply_temperature_k.data(),
+        result->supply_temperature_k.data() + result->supply_temperature_k.size());
+    d.proven_optimal = result->proven_optimal;
+    d.solve_time_ms = result->solve_time_ms;
+    for (const SoftConstraintViolation& v : result->violations) {
+      if (!d.violated.empty()) d.violated += ", ";
+      d.violated += v.constraint + " room " + mpc_.model().room_ids()[v.room] + " by " +
+                    std::to_string(v.amount_k) + " K";
+    }
+    return d;
+  }
+
+ private:
+  ComfortMpc mpc_;
+};
+
 }  // namespace
 
 std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house) {
@@ -74,8 +112,10 @@ std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house) {
   return std::make_unique<FlexMpcPlanner>(std::move(mpc).value());
 }
 
-// The comfort MPC is connected here when it lands; until then ControlLoop reports "the
-// MPC layers are not part of this build" and uses its fallback rule.
-std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig&) { return nullptr; }
+std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig& house) {
+  StatusOr<ComfortMpc> mpc = ComfortMpc::Create(house);
+  if (!mpc.ok()) return nullptr;
+  return std::make_unique<ComfortMpcPlanner>(std::move(mpc).value());
+}
 
 }  // namespace heatmpc
