@@ -14,6 +14,44 @@ const std::vector<std::string>& Migrations() {
       "  id TEXT PRIMARY KEY,"
       "  house_json TEXT NOT NULL,"
       "  created_at_s INTEGER NOT NULL)",
+      // 2: everything a house receives and decides, each row with its time (docs/service.md).
+      // series_points is the narrow history table: its primary key is the (house, series,
+      // time) index that range queries use.
+      "CREATE TABLE series_points ("
+      "  house_id TEXT NOT NULL, series TEXT NOT NULL, time_s INTEGER NOT NULL,"
+      "  value REAL NOT NULL, PRIMARY KEY (house_id, series, time_s)) WITHOUT ROWID;"
+      "CREATE TABLE measurements ("
+      "  house_id TEXT NOT NULL, time_s INTEGER NOT NULL, received_at_s INTEGER NOT NULL,"
+      "  body TEXT NOT NULL, PRIMARY KEY (house_id, time_s)) WITHOUT ROWID;"
+      "CREATE TABLE setpoints ("
+      "  house_id TEXT NOT NULL, time_s INTEGER NOT NULL, valid_until_s INTEGER NOT NULL,"
+      "  computed_at_s INTEGER NOT NULL, heat_pump_on INTEGER NOT NULL,"
+      "  supply_temperature_k REAL NOT NULL, valves_open TEXT NOT NULL, source TEXT NOT NULL,"
+      "  reason TEXT NOT NULL, stale INTEGER NOT NULL, solve_time_ms REAL NOT NULL,"
+      "  PRIMARY KEY (house_id, time_s)) WITHOUT ROWID;"
+      "CREATE TABLE plans ("
+      "  house_id TEXT NOT NULL, computed_at_s INTEGER NOT NULL, body TEXT NOT NULL,"
+      "  PRIMARY KEY (house_id, computed_at_s)) WITHOUT ROWID;"
+      "CREATE TABLE loop_states ("
+      "  house_id TEXT NOT NULL, time_s INTEGER NOT NULL, saved_at_s INTEGER NOT NULL,"
+      "  state TEXT NOT NULL, PRIMARY KEY (house_id, time_s)) WITHOUT ROWID;"
+      "CREATE TABLE events ("
+      "  id INTEGER PRIMARY KEY, house_id TEXT NOT NULL, time_s INTEGER NOT NULL,"
+      "  kind TEXT NOT NULL, message TEXT NOT NULL);"
+      "CREATE INDEX events_by_house_kind_time ON events (house_id, kind, time_s);"
+      "CREATE TABLE reference_changes ("
+      "  id INTEGER PRIMARY KEY, house_id TEXT NOT NULL, room_id TEXT NOT NULL,"
+      "  reference_c REAL NOT NULL, house_time_s INTEGER NOT NULL,"
+      "  changed_at_s INTEGER NOT NULL);"
+      "CREATE INDEX reference_changes_by_house ON reference_changes (house_id, room_id, id);"
+      "CREATE TABLE forecast_points ("
+      "  house_id TEXT NOT NULL, kind TEXT NOT NULL, time_s INTEGER NOT NULL,"
+      "  value_a REAL NOT NULL, value_b REAL NOT NULL,"
+      "  PRIMARY KEY (house_id, kind, time_s)) WITHOUT ROWID;"
+      "CREATE TABLE forecast_issues ("
+      "  id INTEGER PRIMARY KEY, house_id TEXT NOT NULL, kind TEXT NOT NULL,"
+      "  issued_at_s INTEGER NOT NULL, received_at_s INTEGER NOT NULL,"
+      "  first_time_s INTEGER NOT NULL, point_count INTEGER NOT NULL)",
   };
   return migrations;
 }

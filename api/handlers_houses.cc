@@ -1,0 +1,114 @@
+// Houses and references.
+#include <nlohmann/json.hpp>
+
+#include "api/handlers.h"
+#include "api/json_output.h"
+#include "api/time_format.h"
+#include "core/io/house_file.h"
+
+namespace heatmpc::api::handlers {
+namespace {
+
+using nlohmann::json;
+
+bool ValidHouseId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
+      return false;
+    }
+  }
+  return true;
+}
+
+json RoomIds(const HouseConfig& house) {
+  json rooms = json::array();
+  for (const RoomConfig& room : house.rooms) rooms.push_back(room.id);
+  return rooms;
+}
+
+}  // namespace
+
+Response ListHouses(Service* service) {
+  json list = json::array();
+  for (const auto& house : service->Houses()) {
+    list.push_back({{"id", house->house().id},
+                    {"name", house->house().name},
+                    {"rooms", RoomIds(house->house())}});
+  }
+  return JsonResponse(list.dump());
+}
+
+Response GetHouse(Service* service, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(service, params, &response);
+  if (!house) return response;
+  json body = json::parse(HouseToJson(house->house()));
+  auto s = house->snapshot();
+  body["status"] = {
+      {"last_step", s->last_step_s ? json(FormatTime(s->last_step_s)) : json(nullptr)},
+      {"last_measurement",
+       s->last_measurement_s ? json(FormatTime(s->last_measurement_s)) : json(nullptr)},
+      {"setpoint_source", SetpointSourceName(s->setpoints.source)},
+      {"stale", s->setpoints.stale},
+      {"has_plan", s->plan.has_value()},
+      {"steps_run_since_start", s->steps_run}};
+  return JsonResponse(body.dump());
+}
+
+Response CreateHouse(Service* service, const Request& request) {
+  json body;
+  ApiError error;
+  if (!ParseJsonBody(request.body, &body, &error)) return ErrorResponse(error);
+  if (!body.is_object())
+    return ErrorResponse({422, "wrong_type", "must be a house file object", ""});
+  if (!body.contains("id") || !body["id"].is_string() ||
+      !ValidHouseId(body["id"].get<std::string>())) {
+    return ErrorResponse(
+        {422, "invalid", "id is required: 1-64 letters, digits, '-', '_' or '.'", "/id"});
+  }
+  HouseFileResult parsed = ParseHouseJson(request.body);
+  if (!parsed.ok()) {
+    std::string message;
+    for (const HouseProblem& p : parsed.problems) {
+      message +=
+          (message.empty() ? "" : "; ") + (p.path.empty() ? "(file)" : p.path) + ": " + p.message;
+    }
+    return ErrorResponse({422, "invalid_house", message, parsed.problems.front().path});
+  }
+  const std::string stored_json = HouseToJson(parsed.house);
+  Status s = service->CreateHouse(parsed.house, stored_json);
+  if (s.code() == StatusCode::kFailedPrecondition) {
+    return ErrorResponse({409, "house_exists", s.message(), "/id"});
+  }
+  if (!s.ok()) return ErrorResponse({500, "internal", s.message(), ""});
+  const HouseConfig& house = parsed.house;
+  Response response = JsonResponse(
+      json{{"id", house.id}, {"name", house.name}, {"rooms", RoomIds(house)}}.dump(), 201);
+  response.headers["Location"] = "/api/v1/houses/" + house.id;
+  return response;
+}
+
+Response GetReferences(Service* service, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(service, params, &response);
+  if (!house) return response;
+  return JsonResponse(ReferencesJson(*house->snapshot(), house->house()).dump());
+}
+
+Response PutReferences(Service* service, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(service, params, &response);
+  if (!house) return response;
+  json body;
+  ApiError error;
+  std::vector<std::pair<int, double>> references;
+  if (!ParseJsonBody(request.body, &body, &error) ||
+      !ParseReferences(body, house->house(), &references, &error) ||
+      !house->SetReferences(references, &error)) {
+    return ErrorResponse(error);
+  }
+  return JsonResponse(ReferencesJson(*house->snapshot(), house->house()).dump());
+}
+
+}  // namespace heatmpc::api::handlers

@@ -1,0 +1,400 @@
+#include "api/openapi.h"
+
+namespace heatmpc::api {
+namespace {
+
+using nlohmann::json;
+
+json Ref(const std::string& name) { return {{"$ref", "#/components/schemas/" + name}}; }
+json Num(const std::string& description) {
+  return {{"type", "number"}, {"description", description}};
+}
+json Int(const std::string& description) {
+  return {{"type", "integer"}, {"description", description}};
+}
+json Bool(const std::string& description) {
+  return {{"type", "boolean"}, {"description", description}};
+}
+json Str(const std::string& description) {
+  return {{"type", "string"}, {"description", description}};
+}
+json Time(const std::string& description) {
+  return {{"type", "string"},
+          {"format", "date-time"},
+          {"description",
+           description + " (ISO-8601; UTC with Z on output, offsets accepted on input)"}};
+}
+json NullableTime(const std::string& description) {
+  json t = Time(description);
+  t["nullable"] = true;
+  return t;
+}
+json Obj(json properties, json required = json::array()) {
+  json o = {{"type", "object"}, {"properties", std::move(properties)}};
+  if (!required.empty()) o["required"] = std::move(required);
+  return o;
+}
+json MapOf(json value, const std::string& description) {
+  return {
+      {"type", "object"}, {"additionalProperties", std::move(value)}, {"description", description}};
+}
+json Array(json items) { return {{"type", "array"}, {"items", std::move(items)}}; }
+
+json ErrorRef(const std::string& description) {
+  return {{"description", description},
+          {"content", {{"application/json", {{"schema", Ref("Error")}}}}}};
+}
+
+json Ok(const std::string& description, json schema, const std::string& type = "application/json") {
+  return {{"description", description}, {"content", {{type, {{"schema", std::move(schema)}}}}}};
+}
+
+json HouseParam() {
+  return {{"name", "house"},
+          {"in", "path"},
+          {"required", true},
+          {"schema", {{"type", "string"}}},
+          {"description", "house id, e.g. default"}};
+}
+json QueryParam(const std::string& name, const std::string& description, bool required = false) {
+  return {{"name", name},
+          {"in", "query"},
+          {"required", required},
+          {"schema", {{"type", "string"}}},
+          {"description", description}};
+}
+
+json Body(json schema) {
+  return {{"required", true}, {"content", {{"application/json", {{"schema", std::move(schema)}}}}}};
+}
+
+// Errors every request may meet, plus the ones a route adds.
+json Responses(json ok_responses, bool write, bool house, bool body) {
+  json r = std::move(ok_responses);
+  r["500"] = ErrorRef("internal or storage error");
+  if (house)
+    r["404"] = ErrorRef("unknown house (or path)");
+  else
+    r["404"] = ErrorRef("unknown path");
+  r["405"] = ErrorRef("method not allowed on this path");
+  r["401"] =
+      ErrorRef(write ? "missing or wrong bearer token (writes always need the write token)"
+                     : "missing or wrong bearer token (only when a read token is configured)");
+  if (body) {
+    r["400"] = ErrorRef("malformed JSON (NaN and Infinity are not JSON)");
+    r["413"] = ErrorRef(
+        "body larger than the configured limit (default 1 MiB), or too many "
+        "samples/points in one request");
+    r["415"] = ErrorRef("Content-Type is not application/json");
+    r["422"] = ErrorRef(
+        "well-formed but invalid: wrong type, NaN, out of physical range, unknown "
+        "room or field, time far in the future or before the stored horizon; "
+        "`field` is the JSON pointer to blame");
+  }
+  return r;
+}
+
+json Op(const std::string& summary, json responses, json parameters = json::array(),
+        json body = nullptr, bool write = false) {
+  json op = {{"summary", summary}, {"responses", std::move(responses)}};
+  if (!parameters.empty()) op["parameters"] = std::move(parameters);
+  if (!body.is_null()) op["requestBody"] = std::move(body);
+  if (write) op["security"] = json::array({{{"bearer", json::array()}}});
+  return op;
+}
+
+json Schemas() {
+  json s;
+  s["Error"] = Obj({{"error", Obj({{"code", Str("machine-readable code, e.g. unknown_room")},
+                                   {"message", Str("what is wrong, for people")},
+                                   {"field",
+                                    {{"type", "string"},
+                                     {"nullable", true},
+                                     {"description",
+                                      "JSON pointer into the request (or the query parameter name) "
+                                      "when one field is to blame"}}}},
+                                  {"code", "message", "field"})}},
+                   {"error"});
+  s["Health"] = Obj({{"status", Str("ok")},
+                     {"version", Str("server version")},
+                     {"uptime_s", Int("seconds since start")}});
+  s["HouseSummary"] =
+      Obj({{"id", Str("house id")}, {"name", Str("name")}, {"rooms", Array(Str("room id"))}});
+  s["HouseFile"] = {
+      {"type", "object"},
+      {"description",
+       "a house file (docs/house-file.md): id, name, rooms (names, floor_area_m2, capacities, "
+       "conductances), inner_walls, single_zone, heat_pump, comfort, solar, ekf, kf, comfort_mpc, "
+       "flex_mpc; every field carries its unit in its name"},
+      {"required", json::array({"id", "rooms"})}};
+  s["HouseDetail"] = {
+      {"allOf",
+       json::array(
+           {Ref("HouseFile"),
+            Obj({{"status", Obj({{"last_step", NullableTime("start of the last slot stepped")},
+                                 {"last_measurement", NullableTime("newest sample stored")},
+                                 {"setpoint_source", Str("source of the current setpoints")},
+                                 {"stale", Bool("setpoints are stale (no recent measurements)")},
+                                 {"has_plan", Bool("an hourly plan exists")},
+                                 {"steps_run_since_start",
+                                  Int("control steps since the server started")}})}})})}};
+  s["References"] = Obj(
+      {{"rooms",
+        MapOf(Num("reference temperature, C; within the house's comfort range (default 15-28 C)"),
+              "room id -> reference_c")}},
+      {"rooms"});
+  s["Sample"] =
+      Obj({{"time", Time("sample time")},
+           {"room_temperatures_c", MapOf(Num("room air temperature, C (-30..60)"), "room id -> C")},
+           {"outdoor_temperature_c", Num("outdoor temperature, C (-60..60)")},
+           {"solar_irradiance_w_m2", Num("global horizontal irradiance, W/m2 (0..1500)")},
+           {"supply_temperature_c", Num("heat-pump supply temperature, C (-10..95)")},
+           {"return_temperature_c", Num("return temperature, C (-10..95)")},
+           {"heat_pump_electric_power_w", Num("heat-pump electric power, W (0..50000)")},
+           {"pv_power_w", Num("PV power, W (0..100000)")},
+           {"valves_open", MapOf(Bool("valve open"), "room id -> open")}},
+          {"time"});
+  s["Sample"]["additionalProperties"] = false;
+  s["Measurements"] = {
+      {"oneOf",
+       json::array(
+           {Ref("Sample"),
+            Obj({{"samples",
+                  {{"type", "array"},
+                   {"items", Ref("Sample")},
+                   {"maxItems", 1000},
+                   {"description", "at most max_samples_per_request (default 1000) samples"}}}},
+                {"samples"})})}};
+  s["MeasurementsAccepted"] =
+      Obj({{"accepted", Int("samples stored (a repeated time replaces the sample)")},
+           {"control_steps_run",
+            Int("control steps run because a sample opened a new 15-minute slot")}});
+  s["WeatherForecast"] =
+      Obj({{"issued_at", Time("when the forecast was issued (default: received)")},
+           {"points", Array(Obj({{"time", Time("point time")},
+                                 {"outdoor_temperature_c", Num("C")},
+                                 {"solar_irradiance_w_m2", Num("W/m2, default 0")}},
+                                {"time", "outdoor_temperature_c"}))}},
+          {"points"});
+  s["PriceForecast"] = Obj({{"issued_at", Time("when issued")},
+                            {"points", Array(Obj({{"time", Time("start of the hour")},
+                                                  {"price_dkk_per_kwh", Num("DKK/kWh (-20..200)")}},
+                                                 {"time", "price_dkk_per_kwh"}))}},
+                           {"points"});
+  s["PvForecast"] = Obj(
+      {{"issued_at", Time("when issued")},
+       {"points", Array(Obj({{"time", Time("point time")}, {"pv_power_w", Num("W (0..100000)")}},
+                            {"time", "pv_power_w"}))}},
+      {"points"});
+  s["ForecastAccepted"] =
+      Obj({{"accepted", Int("points stored")},
+           {"replaced_from", Time("stored points from here on were replaced")}});
+  s["Setpoints"] = Obj(
+      {{"time", Time("start of the slot")},
+       {"valid_until", Time("end of the slot")},
+       {"heat_pump_on", Bool("heat pump on")},
+       {"supply_temperature_c", Num("supply temperature, C")},
+       {"valves_open", MapOf(Bool("open"), "room id -> valve open")},
+       {"source",
+        {{"type", "string"},
+         {"enum", json::array({"initial", "comfort_mpc", "flex_off", "fallback", "rule_based"})},
+         {"description",
+          "initial: nothing computed yet; comfort_mpc; flex_off: the plan has the heat pump off; "
+          "fallback: rule-based because the MPC could not be used (see reason)"}}},
+       {"reason",
+        {{"type", "string"},
+         {"nullable", true},
+         {"description", "why a fallback or stale setpoint was issued"}}},
+       {"stale", Bool("no recent measurements: frost-safe heating")},
+       {"computed_at", NullableTime("wall-clock time the step ran")},
+       {"solve_time_ms", Num("solver time of the step, ms")},
+       {"notes", Array(Str("e.g. forecast extended by persistence"))}});
+  s["BudgetPoint"] = Obj({{"time", Time("start of the hour")},
+                          {"heat_power_w", Num("planned heat, W")},
+                          {"electric_power_w", Num("planned electric power, W")},
+                          {"grid_power_w", Num("from the grid, W")},
+                          {"pv_power_w", Num("PV used by the heat pump, W")},
+                          {"heat_pump_on", Bool("planned on")},
+                          {"price_dkk_per_kwh", Num("price, DKK/kWh")},
+                          {"mean_room_temperature_c", Num("predicted, C")},
+                          {"mean_floor_temperature_c", Num("predicted, C")}});
+  s["Budget"] =
+      Obj({{"computed_at", NullableTime("house time the plan was computed")},
+           {"time_step_s", Num("s, 3600")},
+           {"points", Array(Ref("BudgetPoint"))},
+           {"total_cost_dkk", Num("expected cost, DKK")},
+           {"proven_optimal", Bool("solver proved optimality")},
+           {"solve_time_ms", Num("ms")},
+           {"source",
+            {{"type", "string"}, {"nullable", true}, {"description", "flex_mpc or fallback"}}},
+           {"reason",
+            {{"type", "string"}, {"nullable", true}, {"description", "why a fallback plan"}}}});
+  s["State"] =
+      Obj({{"time", Time("time of the estimate")},
+           {"rooms",
+            MapOf(Obj({{"temperature_c", Num("estimated room air, C")},
+                       {"floor_temperature_c", Num("estimated floor, C")},
+                       {"temperature_std_k", Num("standard deviation of the room estimate, K")}}),
+                  "room id -> estimate")},
+           {"mean_room_temperature_c", Num("area-weighted mean, C")},
+           {"mean_floor_temperature_c", Num("area-weighted mean, C")}});
+  s["StepRequest"] = Obj({{"time", Time("any time inside the slot to step")}}, {"time"});
+  s["History"] =
+      Obj({{"series",
+            MapOf(Array({{"type", "array"},
+                         {"description", "[time (ISO-8601 UTC), value in the series' unit]"},
+                         {"items",
+                          {{"oneOf", json::array({{{"type", "string"}}, {{"type", "number"}}})}}}}),
+                  "series name -> points; the unit is the name's suffix (_c, _w, _w_m2, "
+                  "_dkk_per_kwh, _ms; valve_open/heat_pump_on are 0/1)")}});
+  s["SeriesNames"] =
+      Obj({{"series", Array(Str("series name, e.g. room_temperature_c.0.1, "
+                                "setpoint_supply_temperature_c, forecast.price_dkk_per_kwh"))}});
+  s["Kpis"] = Obj(
+      {{"comfort_rms_k", Num("RMS over rooms and samples of measured room temperature minus the "
+                             "reference in force, K")},
+       {"discomfort_kh", Num("as in BOPTEST: time integral of the deviation outside the comfort "
+                             "band (reference +- comfort_band_k), summed over rooms, K h")},
+       {"energy_kwh",
+        Num("heat-pump electric energy (samples held to the next, at most two slots), kWh")},
+       {"grid_energy_kwh", Num("integral of max(0, electric - PV), kWh")},
+       {"cost_dkk", Num("grid energy times the stored price of its hour, DKK")},
+       {"fallback_steps", Int("control steps that issued a fallback setpoint")},
+       {"room_samples", Int("room temperature samples used")},
+       {"comfort_band_k", Num("half-width of the comfort band, K")}});
+  return s;
+}
+
+}  // namespace
+
+json OpenApiDocument() {
+  json paths;
+  const json hp = json::array({HouseParam()});
+  const std::string h = "/api/v1/houses/{house}";
+  auto window = [](json params) {
+    params.push_back(QueryParam("from", "window start, ISO-8601 (inclusive; default: all)"));
+    params.push_back(QueryParam("to", "window end, ISO-8601 (exclusive; default: all)"));
+    return params;
+  };
+  paths["/api/v1/health"]["get"] = Op("liveness", {{"200", Ok("server is up", Ref("Health"))}});
+  paths["/openapi.json"]["get"] =
+      Op("this document",
+         Responses({{"200", Ok("OpenAPI 3", {{"type", "object"}})}}, false, false, false));
+  paths["/metrics"]["get"] = Op(
+      "Prometheus metrics: request counts and latencies by route, control-step times, fallbacks, "
+      "per-house last-step age",
+      Responses({{"200", Ok("text exposition format 0.0.4", {{"type", "string"}}, "text/plain")}},
+                false, false, false));
+  paths["/"]["get"] =
+      Op("the dashboard (web-static/index.html, or a page saying it is not built)",
+         Responses({{"200", Ok("HTML", {{"type", "string"}}, "text/html")}}, false, false, false));
+  paths["/static/{path}"]["get"] =
+      Op("a file under web-static/ (path may contain '/'; '..' is refused)",
+         Responses({{"200", Ok("the file", {{"type", "string"}}, "application/octet-stream")}},
+                   false, false, false),
+         json::array({{{"name", "path"},
+                       {"in", "path"},
+                       {"required", true},
+                       {"schema", {{"type", "string"}}}}}));
+  paths["/api/v1/houses"]["get"] =
+      Op("houses served",
+         Responses({{"200", Ok("list", Array(Ref("HouseSummary")))}}, false, false, false));
+  paths["/api/v1/houses"]["post"] = Op("create a house from a house file with an id",
+                                       Responses({{"201", Ok("created", Ref("HouseSummary"))},
+                                                  {"409", ErrorRef("a house with this id exists")}},
+                                                 true, false, true),
+                                       json::array(), Body(Ref("HouseFile")), true);
+  paths[h]["get"] =
+      Op("the house file and a status summary",
+         Responses({{"200", Ok("house", Ref("HouseDetail"))}}, false, true, false), hp);
+  paths[h + "/references"]["get"] =
+      Op("room temperature references, C",
+         Responses({{"200", Ok("all rooms", Ref("References"))}}, false, true, false), hp);
+  paths[h + "/references"]["put"] =
+      Op("change some or all references; unknown rooms and values outside the comfort range are "
+         "422 and change nothing",
+         Responses({{"200", Ok("the full set", Ref("References"))}}, true, true, true), hp,
+         Body(Ref("References")), true);
+  paths[h + "/measurements"]["post"] =
+      Op("one sample or {samples: [...]}; the same time replaces a sample; a sample opening a new "
+         "15-minute slot runs that slot's control step (and the hourly layer at a new hour) before "
+         "the response; data for an earlier slot is stored but never rewrites issued setpoints",
+         Responses({{"200", Ok("stored (durably) and stepped", Ref("MeasurementsAccepted"))}}, true,
+                   true, true),
+         hp, Body(Ref("Measurements")), true);
+  const std::pair<const char*, const char*> forecasts[] = {
+      {"weather", "WeatherForecast"}, {"prices", "PriceForecast"}, {"pv", "PvForecast"}};
+  for (const auto& [kind, schema] : forecasts) {
+    const std::string path = h + "/forecasts/" + kind;
+    paths[path]["put"] = Op(
+        std::string("replace the stored ") + kind +
+            " forecast from its first point on; points strictly increasing in time, at most 2000",
+        Responses({{"200", Ok("stored", Ref("ForecastAccepted"))}}, true, true, true), hp,
+        Body(Ref(schema)), true);
+    paths[path]["get"] =
+        Op(std::string("the stored ") + kind +
+               " forecast (default: from a day before the house's clock)",
+           Responses({{"200", Ok("points", Ref(schema))}, {"422", ErrorRef("malformed from/to")}},
+                     false, true, false),
+           window(hp));
+  }
+  paths[h + "/setpoints"]["get"] =
+      Op("the last setpoints (never waits for a control step in progress)",
+         Responses({{"200", Ok("setpoints", Ref("Setpoints"))}}, false, true, false), hp);
+  paths[h + "/budget"]["get"] =
+      Op("the latest hourly plan (flex MPC)",
+         Responses({{"200", Ok("plan", Ref("Budget"))}}, false, true, false), hp);
+  paths[h + "/state"]["get"] = Op(
+      "the estimates", Responses({{"200", Ok("estimates", Ref("State"))}}, false, true, false), hp);
+  paths[h + "/control/step"]["post"] = Op(
+      "run the step due at a time with the newest stored sample; returns the setpoints",
+      Responses({{"200", Ok("setpoints", Ref("Setpoints"))},
+                 {"409",
+                  ErrorRef("that slot was already stepped: issued setpoints are never rewritten")}},
+                true, true, true),
+      hp, Body(Ref("StepRequest")), true);
+  json history_params = window(hp);
+  history_params.push_back(
+      QueryParam("series", "comma-separated series names (history/series), at most 64", true));
+  history_params.push_back(
+      QueryParam("format", "json (default) or csv (columns series,time,value)"));
+  paths[h + "/history"]["get"] =
+      Op("history by series and time range",
+         Responses({{"200",
+                     {{"description", "points"},
+                      {"content",
+                       {{"application/json", {{"schema", Ref("History")}}},
+                        {"text/csv", {{"schema", {{"type", "string"}}}}}}}}},
+                    {"422", ErrorRef("missing or unknown series, bad time or format")}},
+                   false, true, false),
+         history_params);
+  paths[h + "/history/series"]["get"] =
+      Op("series names this house has",
+         Responses({{"200", Ok("names", Ref("SeriesNames"))}}, false, true, false), hp);
+  paths[h + "/kpis"]["get"] =
+      Op("KPIs over a window",
+         Responses({{"200", Ok("KPIs", Ref("Kpis"))}, {"422", ErrorRef("bad time")}}, false, true,
+                   false),
+         window(hp));
+  return {{"openapi", "3.0.3"},
+          {"info",
+           {{"title", "heatmpc"},
+            {"version", "1"},
+            {"description",
+             "Hierarchical MPC heating controller. Units are in field names: _c degrees Celsius, "
+             "_k kelvin differences, _w watts, _kwh, _w_m2, _dkk_per_kwh, _dkk, _s, _ms. Times are "
+             "ISO-8601 UTC with Z. Control steps run on the house's clock (the timestamps of "
+             "received data). Errors: {error: {code, message, field}}."}}},
+          {"paths", paths},
+          {"components",
+           {{"schemas", Schemas()},
+            {"securitySchemes",
+             {{"bearer",
+               {{"type", "http"},
+                {"scheme", "bearer"},
+                {"description",
+                 "HEATMPC_TOKEN or DATA_DIR/token; writes always, reads only when a read token is "
+                 "configured"}}}}}}}};
+}
+
+}  // namespace heatmpc::api

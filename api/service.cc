@@ -1,0 +1,90 @@
+#include "api/service.h"
+
+#include <mutex>
+
+#include "core/io/house_file.h"
+
+namespace heatmpc::api {
+
+Service::Service(ServiceOptions options, std::unique_ptr<db::Store> store,
+                 ControlEngineFactory factory)
+    : options_(std::move(options)),
+      store_(std::move(store)),
+      factory_(std::move(factory)),
+      pool_(options_.step_workers),
+      started_(std::chrono::steady_clock::now()) {}
+
+Service::~Service() = default;
+
+double Service::uptime_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+}
+
+StatusOr<std::shared_ptr<HouseRuntime>> Service::OpenRuntime(const HouseConfig& house) {
+  auto engine = factory_(house);
+  if (!engine.ok()) return engine.status();
+  auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
+                                    &metrics_, &pool_);
+  if (!runtime.ok()) return runtime.status();
+  return std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+}
+
+Status Service::LoadStoredHouses() {
+  auto stored = store_->Houses();
+  if (!stored.ok()) return stored.status();
+  for (const db::StoredHouse& h : *stored) {
+    HouseFileResult parsed = ParseHouseJson(h.house_json);
+    if (!parsed.ok()) {
+      return Internal("stored house '" + h.id + "' no longer loads: " + parsed.problems[0].path +
+                      ": " + parsed.problems[0].message);
+    }
+    auto runtime = OpenRuntime(parsed.house);
+    if (!runtime.ok()) return runtime.status();
+    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    houses_[h.id] = *runtime;
+    house_json_[h.id] = h.house_json;
+  }
+  return Status::Ok();
+}
+
+Status Service::AddHouse(const HouseConfig& house, const std::string& house_json) {
+  if (Find(house.id)) return Status::Ok();  // stored houses keep their stored file
+  return CreateHouse(house, house_json);
+}
+
+Status Service::CreateHouse(const HouseConfig& house, const std::string& house_json) {
+  std::lock_guard<std::mutex> create(create_mutex_);
+  if (Find(house.id)) return FailedPrecondition("house '" + house.id + "' exists");
+  // Build the runtime before storing, so a house whose engine cannot be built is not stored.
+  auto engine = factory_(house);
+  if (!engine.ok()) return engine.status();
+  if (Status s = store_->CreateHouse({house.id, house_json, options_.now_s()}); !s.ok()) return s;
+  auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
+                                    &metrics_, &pool_);
+  if (!runtime.ok()) return runtime.status();
+  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+  houses_[house.id] = std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+  house_json_[house.id] = house_json;
+  return Status::Ok();
+}
+
+std::shared_ptr<HouseRuntime> Service::Find(const std::string& id) const {
+  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  auto it = houses_.find(id);
+  return it == houses_.end() ? nullptr : it->second;
+}
+
+std::vector<std::shared_ptr<HouseRuntime>> Service::Houses() const {
+  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  std::vector<std::shared_ptr<HouseRuntime>> all;
+  for (const auto& [id, runtime] : houses_) all.push_back(runtime);
+  return all;
+}
+
+std::string Service::StoredHouseJson(const std::string& id) const {
+  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  auto it = house_json_.find(id);
+  return it == house_json_.end() ? std::string() : it->second;
+}
+
+}  // namespace heatmpc::api

@@ -1,0 +1,37 @@
+#pragma once
+// A fixed pool of threads that runs control steps, so the number of CPU-heavy solves at
+// once is bounded by the pool, not by the number of HTTP connections. (Ipopt solves are
+// additionally serialised inside core; see SOLVERS.md.)
+//
+// Thread-safety: Run may be called from any thread; it blocks until the task has run.
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace heatmpc::api {
+
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads);
+  ~WorkerPool();  // finishes queued tasks, then joins
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // Runs task on a worker and waits for it.
+  void Run(const std::function<void()>& task);
+  int queued() const;
+
+ private:
+  void Loop();
+  mutable std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<std::function<void()>> tasks_;  // GUARDED_BY(mutex_)
+  bool stopping_ = false;                    // GUARDED_BY(mutex_)
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace heatmpc::api

@@ -1,0 +1,327 @@
+#include "db/store.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+
+#include "db/statement.h"
+
+namespace heatmpc::db {
+namespace {
+
+std::string ValvesText(const std::vector<bool>& valves) {
+  std::string text;
+  for (bool open : valves) text.push_back(open ? '1' : '0');
+  return text;
+}
+
+Status InsertValues(sqlite3* db, const std::string& house_id, int64_t time_s,
+                    const std::vector<SeriesValue>& values) {
+  Statement insert(db,
+                   "INSERT OR REPLACE INTO series_points (house_id, series, time_s, value) "
+                   "VALUES (?, ?, ?, ?)");
+  for (const SeriesValue& v : values) {
+    insert.Bind(1, house_id).Bind(2, v.series).Bind(3, time_s).Bind(4, v.value);
+    if (Status s = insert.Run(); !s.ok()) return s;
+  }
+  return insert.status();
+}
+
+}  // namespace
+
+class Store::ReadLease {
+ public:
+  explicit ReadLease(Store* store) : store_(store), db_(store->AcquireReader()) {}
+  ~ReadLease() { store_->ReleaseReader(db_); }
+  sqlite3* get() const { return db_; }
+
+ private:
+  Store* store_;
+  sqlite3* db_;
+};
+
+StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const StoreOptions& options) {
+  std::unique_ptr<Store> store(new Store());
+  auto writer = Database::Open(path);
+  if (!writer.ok()) return writer.status();
+  store->writer_ = std::move(writer).value();
+  const int readers = path == ":memory:" ? 0 : std::max(1, options.read_connections);
+  for (int i = 0; i < readers; ++i) {
+    auto reader = Database::Open(path);
+    if (!reader.ok()) return reader.status();
+    store->free_readers_.push_back((*reader)->handle());
+    store->readers_.push_back(std::move(reader).value());
+  }
+  return store;
+}
+
+Store::~Store() = default;
+
+sqlite3* Store::AcquireReader() {
+  if (readers_.empty()) {
+    // An in-memory database is private to its connection: reads share the writer.
+    write_mutex_.lock();
+    return writer_->handle();
+  }
+  std::unique_lock<std::mutex> lock(read_mutex_);
+  reader_free_.wait(lock, [this] { return !free_readers_.empty(); });
+  sqlite3* db = free_readers_.back();
+  free_readers_.pop_back();
+  return db;
+}
+
+void Store::ReleaseReader(sqlite3* db) {
+  if (readers_.empty()) {
+    write_mutex_.unlock();
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(read_mutex_);
+    free_readers_.push_back(db);
+  }
+  reader_free_.notify_one();
+}
+
+Status Store::CreateHouse(const StoredHouse& house) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement exists(db, "SELECT 1 FROM houses WHERE id = ?");
+  exists.Bind(1, house.id);
+  if (exists.Step()) return FailedPrecondition("house '" + house.id + "' exists");
+  Statement insert(db, "INSERT INTO houses (id, house_json, created_at_s) VALUES (?, ?, ?)");
+  insert.Bind(1, house.id).Bind(2, house.house_json).Bind(3, house.created_at_s);
+  if (Status s = insert.Run(); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::vector<StoredHouse>> Store::Houses() {
+  ReadLease lease(this);
+  Statement select(lease.get(), "SELECT id, house_json, created_at_s FROM houses ORDER BY id");
+  std::vector<StoredHouse> houses;
+  while (select.Step()) houses.push_back({select.Text(0), select.Text(1), select.Int(2)});
+  if (!select.status().ok()) return select.status();
+  return houses;
+}
+
+Status Store::AddMeasurements(const std::string& house_id,
+                              const std::vector<MeasurementRecord>& samples,
+                              const std::vector<std::string>& replaced_series,
+                              int64_t received_at_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement existing(db, "SELECT 1 FROM measurements WHERE house_id = ? AND time_s = ?");
+  Statement remove(db,
+                   "DELETE FROM series_points WHERE house_id = ? AND series = ? AND time_s = ?");
+  Statement insert(db,
+                   "INSERT OR REPLACE INTO measurements (house_id, time_s, received_at_s, body) "
+                   "VALUES (?, ?, ?, ?)");
+  for (const MeasurementRecord& sample : samples) {
+    existing.Bind(1, house_id).Bind(2, sample.time_s);
+    const bool replaces = existing.Step();
+    existing.Reset();
+    if (replaces) {
+      for (const std::string& series : replaced_series) {
+        remove.Bind(1, house_id).Bind(2, series).Bind(3, sample.time_s);
+        if (Status s = remove.Run(); !s.ok()) return s;
+      }
+    }
+    insert.Bind(1, house_id).Bind(2, sample.time_s).Bind(3, received_at_s).Bind(4, sample.body);
+    if (Status s = insert.Run(); !s.ok()) return s;
+    if (Status s = InsertValues(db, house_id, sample.time_s, sample.values); !s.ok()) return s;
+  }
+  if (!existing.status().ok()) return existing.status();
+  return txn.Commit();
+}
+
+Status Store::SaveStep(const std::string& house_id, const StepRecord& step) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  const Setpoints& sp = step.setpoints;
+  Statement setpoint(db,
+                     "INSERT OR REPLACE INTO setpoints (house_id, time_s, valid_until_s, "
+                     "computed_at_s, heat_pump_on, supply_temperature_k, valves_open, source, "
+                     "reason, stale, solve_time_ms) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  setpoint.Bind(1, house_id)
+      .Bind(2, step.time_s)
+      .Bind(3, sp.valid_until_s)
+      .Bind(4, step.computed_at_s)
+      .Bind(5, int64_t{sp.heat_pump_on})
+      .Bind(6, sp.supply_temperature_k)
+      .Bind(7, ValvesText(sp.valves_open))
+      .Bind(8, std::string(SetpointSourceName(sp.source)))
+      .Bind(9, sp.reason)
+      .Bind(10, int64_t{sp.stale})
+      .Bind(11, sp.solve_time_ms);
+  if (Status s = setpoint.Run(); !s.ok()) return s;
+  Statement state(db,
+                  "INSERT OR REPLACE INTO loop_states (house_id, time_s, saved_at_s, state) "
+                  "VALUES (?, ?, ?, ?)");
+  state.Bind(1, house_id).Bind(2, step.time_s).Bind(3, step.computed_at_s).Bind(4, step.loop_state);
+  if (Status s = state.Run(); !s.ok()) return s;
+  if (step.plan) {
+    Statement plan(db,
+                   "INSERT OR REPLACE INTO plans (house_id, computed_at_s, body) VALUES (?, ?, ?)");
+    plan.Bind(1, house_id).Bind(2, step.plan_computed_at_s).Bind(3, *step.plan);
+    if (Status s = plan.Run(); !s.ok()) return s;
+  }
+  Statement event(db, "INSERT INTO events (house_id, time_s, kind, message) VALUES (?, ?, ?, ?)");
+  for (const EventRecord& e : step.events) {
+    event.Bind(1, house_id).Bind(2, e.time_s).Bind(3, e.kind).Bind(4, e.message);
+    if (Status s = event.Run(); !s.ok()) return s;
+  }
+  if (Status s = InsertValues(db, house_id, step.time_s, step.values); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::optional<LoopStateRecord>> Store::LatestLoopState(const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, saved_at_s, state FROM loop_states WHERE house_id = ? "
+                   "ORDER BY time_s DESC LIMIT 1");
+  select.Bind(1, house_id);
+  std::optional<LoopStateRecord> record;
+  if (select.Step()) record = LoopStateRecord{select.Int(0), select.Int(1), select.Text(2)};
+  if (!select.status().ok()) return select.status();
+  return record;
+}
+
+StatusOr<std::optional<MeasurementRecord>> Store::LatestMeasurement(const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, body FROM measurements WHERE house_id = ? "
+                   "ORDER BY time_s DESC LIMIT 1");
+  select.Bind(1, house_id);
+  std::optional<MeasurementRecord> record;
+  if (select.Step()) record = MeasurementRecord{select.Int(0), select.Text(1), {}};
+  if (!select.status().ok()) return select.status();
+  return record;
+}
+
+Status Store::ReplaceForecast(const std::string& house_id, const std::string& kind,
+                              int64_t issued_at_s, int64_t received_at_s,
+                              const std::vector<ForecastPointRecord>& points) {
+  if (points.empty()) return InvalidArgument("a forecast needs at least one point");
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement remove(db,
+                   "DELETE FROM forecast_points WHERE house_id = ? AND kind = ? AND time_s >= ?");
+  remove.Bind(1, house_id).Bind(2, kind).Bind(3, points.front().time_s);
+  if (Status s = remove.Run(); !s.ok()) return s;
+  Statement insert(db,
+                   "INSERT OR REPLACE INTO forecast_points (house_id, kind, time_s, value_a, "
+                   "value_b) VALUES (?, ?, ?, ?, ?)");
+  for (const ForecastPointRecord& p : points) {
+    insert.Bind(1, house_id).Bind(2, kind).Bind(3, p.time_s).Bind(4, p.value_a).Bind(5, p.value_b);
+    if (Status s = insert.Run(); !s.ok()) return s;
+  }
+  Statement issue(db,
+                  "INSERT INTO forecast_issues (house_id, kind, issued_at_s, received_at_s, "
+                  "first_time_s, point_count) VALUES (?, ?, ?, ?, ?, ?)");
+  issue.Bind(1, house_id)
+      .Bind(2, kind)
+      .Bind(3, issued_at_s)
+      .Bind(4, received_at_s)
+      .Bind(5, points.front().time_s)
+      .Bind(6, static_cast<int64_t>(points.size()));
+  if (Status s = issue.Run(); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::vector<ForecastPointRecord>> Store::Forecast(const std::string& house_id,
+                                                           const std::string& kind, int64_t from_s,
+                                                           int64_t to_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, value_a, value_b FROM forecast_points WHERE house_id = ? AND "
+                   "kind = ? AND time_s >= ? AND time_s < ? ORDER BY time_s");
+  select.Bind(1, house_id).Bind(2, kind).Bind(3, from_s).Bind(4, to_s);
+  std::vector<ForecastPointRecord> points;
+  while (select.Step()) points.push_back({select.Int(0), select.Double(1), select.Double(2)});
+  if (!select.status().ok()) return select.status();
+  return points;
+}
+
+StatusOr<int64_t> Store::ForecastIssuedAt(const std::string& house_id, const std::string& kind) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT issued_at_s FROM forecast_issues WHERE house_id = ? AND kind = ? "
+                   "ORDER BY id DESC LIMIT 1");
+  select.Bind(1, house_id).Bind(2, kind);
+  int64_t issued_at_s = 0;
+  if (select.Step()) issued_at_s = select.Int(0);
+  if (!select.status().ok()) return select.status();
+  return issued_at_s;
+}
+
+Status Store::SaveReferences(const std::string& house_id,
+                             const std::vector<ReferenceRecord>& changes, int64_t house_time_s,
+                             int64_t changed_at_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement insert(db,
+                   "INSERT INTO reference_changes (house_id, room_id, reference_c, house_time_s, "
+                   "changed_at_s) VALUES (?, ?, ?, ?, ?)");
+  std::vector<SeriesValue> values;
+  for (const ReferenceRecord& c : changes) {
+    insert.Bind(1, house_id)
+        .Bind(2, c.room_id)
+        .Bind(3, c.reference_c)
+        .Bind(4, house_time_s)
+        .Bind(5, changed_at_s);
+    if (Status s = insert.Run(); !s.ok()) return s;
+    values.push_back({"reference_c." + c.room_id, c.reference_c});
+  }
+  if (Status s = InsertValues(db, house_id, house_time_s, values); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::map<std::string, double>> Store::References(const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT room_id, reference_c FROM reference_changes WHERE id IN (SELECT "
+                   "MAX(id) FROM reference_changes WHERE house_id = ? GROUP BY room_id)");
+  select.Bind(1, house_id);
+  std::map<std::string, double> references;
+  while (select.Step()) references[select.Text(0)] = select.Double(1);
+  if (!select.status().ok()) return select.status();
+  return references;
+}
+
+StatusOr<std::vector<SeriesPoint>> Store::Series(const std::string& house_id,
+                                                 const std::string& series, int64_t from_s,
+                                                 int64_t to_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, value FROM series_points WHERE house_id = ? AND series = ? "
+                   "AND time_s >= ? AND time_s < ? ORDER BY time_s");
+  select.Bind(1, house_id).Bind(2, series).Bind(3, from_s).Bind(4, to_s);
+  std::vector<SeriesPoint> points;
+  while (select.Step()) points.push_back({select.Int(0), select.Double(1)});
+  if (!select.status().ok()) return select.status();
+  return points;
+}
+
+StatusOr<int64_t> Store::CountEvents(const std::string& house_id, const std::string& kind,
+                                     int64_t from_s, int64_t to_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT COUNT(*) FROM events WHERE house_id = ? AND kind = ? AND time_s >= ? "
+                   "AND time_s < ?");
+  select.Bind(1, house_id).Bind(2, kind).Bind(3, from_s).Bind(4, to_s);
+  int64_t count = 0;
+  if (select.Step()) count = select.Int(0);
+  if (!select.status().ok()) return select.status();
+  return count;
+}
+
+}  // namespace heatmpc::db

@@ -1,0 +1,145 @@
+#pragma once
+// Everything the service stores about its houses (docs/service.md, "Storage schema"):
+// house files, measurements, forecasts, reference changes, setpoints, plans, control-loop
+// snapshots, events, and the narrow (house, series, time) history table.
+//
+// Every write method is one transaction: it commits fully (durable on return with
+// synchronous=FULL) or changes nothing. Opaque text columns (measurement bodies, plans,
+// loop states) are stored as the caller encodes them; db/ never parses them.
+//
+// Thread-safety: safe to call from any thread. Writes share one connection behind a
+// mutex (SQLite has one writer at a time anyway); reads take a connection from a pool, so
+// in WAL mode they never wait for a writer.
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/control/control_types.h"
+#include "db/database.h"
+
+namespace heatmpc::db {
+
+struct StoredHouse {
+  std::string id;
+  std::string house_json;
+  int64_t created_at_s = 0;
+};
+
+struct SeriesValue {
+  std::string series;
+  double value = 0.0;
+};
+
+struct SeriesPoint {
+  int64_t time_s = 0;
+  double value = 0.0;
+};
+
+// One measurement sample: its raw (normalised) body and the history values it yields.
+struct MeasurementRecord {
+  int64_t time_s = 0;
+  std::string body;
+  std::vector<SeriesValue> values;
+};
+
+struct EventRecord {
+  int64_t time_s = 0;
+  std::string kind;  // "fallback", "stale", "note", "restart", ...
+  std::string message;
+};
+
+// The outcome of one control step, stored in one transaction.
+struct StepRecord {
+  int64_t time_s = 0;         // slot start (house clock)
+  int64_t computed_at_s = 0;  // wall clock
+  Setpoints setpoints;
+  std::string loop_state;           // the ControlLoopState after the step, encoded
+  std::optional<std::string> plan;  // a new hourly plan, encoded by the caller
+  int64_t plan_computed_at_s = 0;
+  std::vector<SeriesValue> values;  // history values at time_s
+  std::vector<EventRecord> events;
+};
+
+struct ForecastPointRecord {
+  int64_t time_s = 0;
+  double value_a = 0.0;  // weather: outdoor temperature (K); prices: DKK/kWh; pv: W
+  double value_b = 0.0;  // weather: solar irradiance (W/m2); else 0
+};
+
+struct ReferenceRecord {
+  std::string room_id;
+  double reference_c = 0.0;
+};
+
+struct LoopStateRecord {
+  int64_t time_s = 0;
+  int64_t saved_at_s = 0;  // wall clock
+  std::string state;
+};
+
+struct StoreOptions {
+  // Read connections in the pool; more lets more history queries run at once.
+  int read_connections = 4;
+};
+
+class Store {
+ public:
+  static StatusOr<std::unique_ptr<Store>> Open(const std::string& path,
+                                               const StoreOptions& options = {});
+  ~Store();
+
+  // FailedPrecondition when the id exists.
+  Status CreateHouse(const StoredHouse& house);
+  StatusOr<std::vector<StoredHouse>> Houses();
+
+  // Stores samples; a sample at a stored time replaces it (its old history values under
+  // replaced_series are deleted first).
+  Status AddMeasurements(const std::string& house_id, const std::vector<MeasurementRecord>& samples,
+                         const std::vector<std::string>& replaced_series, int64_t received_at_s);
+  Status SaveStep(const std::string& house_id, const StepRecord& step);
+  StatusOr<std::optional<LoopStateRecord>> LatestLoopState(const std::string& house_id);
+  StatusOr<std::optional<MeasurementRecord>> LatestMeasurement(const std::string& house_id);
+
+  // Deletes the kind's points from points.front().time_s on and inserts points.
+  Status ReplaceForecast(const std::string& house_id, const std::string& kind, int64_t issued_at_s,
+                         int64_t received_at_s, const std::vector<ForecastPointRecord>& points);
+  StatusOr<std::vector<ForecastPointRecord>> Forecast(const std::string& house_id,
+                                                      const std::string& kind, int64_t from_s,
+                                                      int64_t to_s);
+  // Time of the newest forecast issue of a kind (0 = none).
+  StatusOr<int64_t> ForecastIssuedAt(const std::string& house_id, const std::string& kind);
+
+  // Appends reference changes and their history values (series reference_c.<room>).
+  Status SaveReferences(const std::string& house_id, const std::vector<ReferenceRecord>& changes,
+                        int64_t house_time_s, int64_t changed_at_s);
+  // The newest reference per room that has one.
+  StatusOr<std::map<std::string, double>> References(const std::string& house_id);
+
+  // Points of one series with from_s <= time_s < to_s, in time order.
+  StatusOr<std::vector<SeriesPoint>> Series(const std::string& house_id, const std::string& series,
+                                            int64_t from_s, int64_t to_s);
+  StatusOr<int64_t> CountEvents(const std::string& house_id, const std::string& kind,
+                                int64_t from_s, int64_t to_s);
+
+ private:
+  class ReadLease;
+  Store() = default;
+  sqlite3* AcquireReader();
+  void ReleaseReader(sqlite3* db);
+
+  std::mutex write_mutex_;
+  std::unique_ptr<Database> writer_;  // GUARDED_BY(write_mutex_)
+  std::mutex read_mutex_;
+  std::condition_variable reader_free_;
+  std::vector<std::unique_ptr<Database>> readers_;
+  std::vector<sqlite3*> free_readers_;  // GUARDED_BY(read_mutex_)
+};
+
+}  // namespace heatmpc::db
