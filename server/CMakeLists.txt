@@ -5,3 +5,9 @@ target_compile_definitions(heatmpc PRIVATE HEATMPC_VERSION="${PROJECT_VERSION}"
                                    HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(heatmpc PRIVATE heatmpc_api spdlog::spdlog)
 heatmpc_warnings(heatmpc)
+
+# cpp-httplib: Debian ships it as a compiled library built with OpenSSL, zlib and brotli;
+# its pkg-config flags carry the matching defines (the class layouts depend on them). The
+# server speaks plain HTTP only.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(heatmpc PRIVATE PkgConfig::HTTPLIB Threads::Threads)

@@ -1,0 +1,163 @@
+#include "server/plant_driver.h"
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "api/time_format.h"
+#include "core/common/units.h"
+#include "core/scenario/synthetic_winter.h"
+#include "core/sim/forecaster.h"
+#include "core/sim/plant.h"
+
+// Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
+#include <httplib.h>
+
+namespace heatmpc::cli {
+namespace {
+
+using nlohmann::json;
+
+json SampleJson(const Measurement& m, const HouseConfig& house) {
+  json rooms = json::object(), valves = json::object();
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
+      rooms[house.rooms[i].id] = CelsiusFromKelvin(*m.room_temperature_k[i]);
+    }
+    if (i < m.valves_open.size() && m.valves_open[i]) valves[house.rooms[i].id] = *m.valves_open[i];
+  }
+  json j = {
+      {"time", api::FormatTime(m.time_s)}, {"room_temperatures_c", rooms}, {"valves_open", valves}};
+  if (m.outdoor_temperature_k)
+    j["outdoor_temperature_c"] = CelsiusFromKelvin(*m.outdoor_temperature_k);
+  if (m.solar_irradiance_w_m2) j["solar_irradiance_w_m2"] = std::max(0.0, *m.solar_irradiance_w_m2);
+  if (m.supply_temperature_k)
+    j["supply_temperature_c"] = CelsiusFromKelvin(*m.supply_temperature_k);
+  if (m.return_temperature_k)
+    j["return_temperature_c"] = CelsiusFromKelvin(*m.return_temperature_k);
+  if (m.heat_pump_electric_power_w) j["heat_pump_electric_power_w"] = *m.heat_pump_electric_power_w;
+  if (m.pv_power_w) j["pv_power_w"] = *m.pv_power_w;
+  return j;
+}
+
+bool Send(httplib::Client& client, const std::string& method, const std::string& path,
+          const json& body, const httplib::Headers& headers, json* out, std::string* error) {
+  const std::string text = body.dump();
+  auto res = method == "PUT" ? client.Put(path, headers, text, "application/json")
+                             : client.Post(path, headers, text, "application/json");
+  if (!res) {
+    *error = method + " " + path + ": " + httplib::to_string(res.error());
+    return false;
+  }
+  if (res->status != 200) {
+    *error = method + " " + path + ": HTTP " + std::to_string(res->status) + " " + res->body;
+    return false;
+  }
+  if (out) *out = json::parse(res->body, nullptr, false);
+  return true;
+}
+
+}  // namespace
+
+DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) {
+  DriveResult result;
+  const auto wall_start = std::chrono::steady_clock::now();
+  SyntheticWinterOptions winter;
+  winter.seed = o.seed;
+  winter.start_time_s = o.start_time_s - o.start_time_s % 86400;
+  winter.days = (o.start_time_s - winter.start_time_s) / 86400 + o.days + 1;
+  const Scenario scenario = GenerateSyntheticWinter(winter);
+  PlantOptions plant_options;
+  plant_options.seed = o.seed;
+  auto plant = Plant::Create(house, plant_options, o.start_time_s, o.days + 1);
+  if (!plant.ok()) {
+    result.error = plant.status().message();
+    return result;
+  }
+  ForecastOptions forecast_options;
+  forecast_options.seed = o.seed;
+  Forecaster forecaster(scenario, house.solar, forecast_options);
+  const WeatherPoint w0 = WeatherAt(scenario.weather, o.start_time_s);
+  plant->InitialiseSteadyState(
+      std::vector<double>(house.rooms.size(), KelvinFromCelsius(house.comfort.default_reference_c)),
+      w0.outdoor_temperature_k);
+
+  httplib::Client client(o.host, o.port);
+  client.set_read_timeout(600, 0);
+  client.set_keep_alive(true);
+  const httplib::Headers headers = {{"Authorization", "Bearer " + o.token}};
+  const std::string base = "/api/v1/houses/" + o.house_id;
+  const int slots = o.days * 96;
+  for (int k = 0; k < slots; ++k) {
+    if (o.stop != nullptr && o.stop->load()) break;
+    const auto slot_wall_start = std::chrono::steady_clock::now();
+    const int64_t t = o.start_time_s + int64_t{k} * 900;
+    if (t % 3600 == 0 || k == 0) {
+      const Forecasts& f = forecaster.At(t);
+      json weather = json::array(), prices = json::array();
+      for (const WeatherPoint& p : f.weather) {
+        weather.push_back({{"time", api::FormatTime(p.time_s)},
+                           {"outdoor_temperature_c", CelsiusFromKelvin(p.outdoor_temperature_k)},
+                           {"solar_irradiance_w_m2", std::max(0.0, p.solar_irradiance_w_m2)}});
+      }
+      for (const PricePoint& p : f.prices) {
+        prices.push_back(
+            {{"time", api::FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
+      }
+      const std::string issued = api::FormatTime(f.issued_at_s != 0 ? f.issued_at_s : t);
+      if ((!weather.empty() &&
+           !Send(client, "PUT", base + "/forecasts/weather",
+                 {{"issued_at", issued}, {"points", weather}}, headers, nullptr, &result.error)) ||
+          (!prices.empty() &&
+           !Send(client, "PUT", base + "/forecasts/prices",
+                 {{"issued_at", issued}, {"points", prices}}, headers, nullptr, &result.error))) {
+        return result;
+      }
+    }
+    const WeatherPoint now = WeatherAt(scenario.weather, t);
+    Measurement m = plant->Measure(now.outdoor_temperature_k, now.solar_irradiance_w_m2);
+    m.time_s = t;
+    json answer;
+    if (!Send(client, "POST", base + "/measurements", SampleJson(m, house), headers, &answer,
+              &result.error)) {
+      return result;
+    }
+    result.control_steps += answer.value("control_steps_run", 0);
+    auto res = client.Get(base + "/setpoints", headers);
+    if (!res || res->status != 200) {
+      result.error = "GET setpoints failed";
+      return result;
+    }
+    const json sp = json::parse(res->body, nullptr, false);
+    Setpoints setpoints;
+    setpoints.time_s = t;
+    setpoints.valid_until_s = t + 900;
+    setpoints.heat_pump_on = sp.value("heat_pump_on", false);
+    setpoints.supply_temperature_k = KelvinFromCelsius(sp.value("supply_temperature_c", 20.0));
+    for (const RoomConfig& room : house.rooms) {
+      setpoints.valves_open.push_back(sp["valves_open"].value(room.id, false));
+    }
+    for (int s = 0; s < 15; ++s) {
+      const WeatherPoint w = WeatherAt(scenario.weather, plant->time_s());
+      plant->Step(setpoints, {w.outdoor_temperature_k, w.solar_irradiance_w_m2, std::nullopt});
+    }
+    ++result.slots;
+    if (o.verbose && t % 3600 == 0) {
+      std::fprintf(stderr, "demo %s %s: source %s, supply %.1f C, mean room %.2f C\n",
+                   o.house_id.c_str(), api::FormatTime(t).c_str(),
+                   sp.value("source", std::string("?")).c_str(),
+                   sp.value("supply_temperature_c", 0.0),
+                   CelsiusFromKelvin(plant->room_temperatures_k().mean()));
+    }
+    if (o.wall_s_per_slot > 0.0) {
+      std::this_thread::sleep_until(slot_wall_start +
+                                    std::chrono::duration<double>(o.wall_s_per_slot));
+    }
+  }
+  result.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace heatmpc::cli

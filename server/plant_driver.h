@@ -1,0 +1,40 @@
+#pragma once
+// Drives one house through the REST API from the plant simulator (core/sim/plant.h):
+// every 15 minutes it posts the plant's noisy measurement (which runs the control step),
+// reads the setpoints back, and integrates the plant under them; every hour it puts the
+// weather and price forecasts the Forecaster would give (core/sim/forecaster.h).
+// Used by `heatmpc serve --demo` and `heatmpc bench server`.
+//
+// Thread-safety: one call per thread; calls for different houses may run in parallel.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "core/house/house.h"
+
+namespace heatmpc::cli {
+
+struct DriveOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string token;
+  std::string house_id;
+  int64_t start_time_s = 1609459200;  // 2021-01-01T00:00:00Z (the synthetic winter)
+  int days = 1;
+  uint64_t seed = 1;
+  double wall_s_per_slot = 0.0;  // pace: at least this much wall time per slot; 0 = flat out
+  const std::atomic<bool>* stop = nullptr;
+  bool verbose = false;  // one line per simulated hour on stderr
+};
+
+struct DriveResult {
+  int slots = 0;
+  int control_steps = 0;
+  double wall_s = 0.0;
+  std::string error;  // empty on success
+};
+
+DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& options);
+
+}  // namespace heatmpc::cli
