@@ -271,7 +271,6 @@ Status Store::SaveReferences(const std::string& house_id,
   Statement insert(db,
                    "INSERT INTO reference_changes (house_id, room_id, reference_c, house_time_s, "
                    "changed_at_s) VALUES (?, ?, ?, ?, ?)");
-  std::vector<SeriesValue> values;
   for (const ReferenceRecord& c : changes) {
     insert.Bind(1, house_id)
         .Bind(2, c.room_id)
@@ -279,9 +278,7 @@ Status Store::SaveReferences(const std::string& house_id,
         .Bind(4, house_time_s)
         .Bind(5, changed_at_s);
     if (Status s = insert.Run(); !s.ok()) return s;
-    values.push_back({"reference_c." + c.room_id, c.reference_c});
   }
-  if (Status s = InsertValues(db, house_id, house_time_s, values); !s.ok()) return s;
   return txn.Commit();
 }
 

@@ -116,7 +116,8 @@ class Store {
   // Time of the newest forecast issue of a kind (0 = none).
   StatusOr<int64_t> ForecastIssuedAt(const std::string& house_id, const std::string& kind);
 
-  // Appends reference changes and their history values (series reference_c.<room>).
+  // Appends reference changes. (The history series reference_c.<room> holds the reference
+  // each control step used, written by SaveStep.)
   Status SaveReferences(const std::string& house_id, const std::vector<ReferenceRecord>& changes,
                         int64_t house_time_s, int64_t changed_at_s);
   // The newest reference per room that has one.

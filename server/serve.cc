@@ -153,6 +153,14 @@ int RunServe(int argc, char** argv, int first) {
                                     "' without --allow-remote (the API would be on the network)");
   }
 
+  // Signals are taken by one thread with sigwait; every other thread (the step workers,
+  // the HTTP pool) inherits this mask, so it must be set before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
   json_logs = log_format == "json";
   if (json_logs) {
     spdlog::set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","message":"%v"})",
@@ -247,13 +255,6 @@ int RunServe(int argc, char** argv, int first) {
                spdlog::debug(Msg(method + " " + path + " " + std::to_string(status) + " " +
                                  std::to_string(ms) + " ms"));
              });
-
-  // Signals are taken by one thread with sigwait; every other thread blocks them.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   const int bound_port =
       port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, port) ? port : -1);
