@@ -1,0 +1,32 @@
+#pragma once
+// A ControlEngine for unit tests of the API layer: a thermostat (valve open when the
+// measured room is below its reference), supply 30 C, state encoded as "last_step_s
+// heat_pump_on", no solvers. Counts steps so tests can see which requests stepped.
+
+#include <atomic>
+
+#include "api/control_engine.h"
+
+namespace heatmpc::testing {
+
+class FakeControlEngine : public api::ControlEngine {
+ public:
+  explicit FakeControlEngine(const HouseConfig& house) : house_(house) {}
+  double slot_s() const override { return 900.0; }
+  int64_t SlotStart(int64_t time_s) const override { return time_s - ((time_s % 900) + 900) % 900; }
+  ControlLoopState InitialState(int64_t time_s) const override;
+  StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs,
+                                   ControlLoopState* state) const override;
+  std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const override;
+  std::string Encode(const ControlLoopState& state) const override;
+  StatusOr<ControlLoopState> Decode(const std::string& text) const override;
+
+  static std::atomic<int> steps;
+
+ private:
+  HouseConfig house_;
+};
+
+api::ControlEngineFactory FakeControlEngineFactory();
+
+}  // namespace heatmpc::testing
