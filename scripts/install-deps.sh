@@ -9,7 +9,7 @@ packages=(
   coinor-libipopt-dev coinor-libbonmin-dev coinor-libcbc-dev
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  curl jq
+  curl jq wrk
   gnuplot-nox
 )
 

@@ -50,6 +50,7 @@ struct Bench {
 
 const Bench kBenches[] = {
     {"ekf", "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times", RunBenchEkf},
+    {"server", "many houses driven through a running server over HTTP", RunBenchServer},
 };
 
 void PrintBenchHelp() {

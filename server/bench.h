@@ -20,5 +20,6 @@ TimingSummary Summarise(std::vector<double> values);
 bool LoadHouseForCommand(const std::string& command, const std::string& path, HouseConfig* house);
 
 int RunBenchEkf(int argc, char** argv, int first);
+int RunBenchServer(int argc, char** argv, int first);
 
 }  // namespace heatmpc::cli

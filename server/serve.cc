@@ -48,7 +48,7 @@ void PrintServeHelp() {
       "  --read-token-file F  require this token (or the write token) for reads too\n"
       "  --max-body-bytes N   request body limit (default 1048576; larger is 413)\n"
       "  --max-samples N      samples per measurements request (default 1000; more is 413)\n"
-      "  --http-threads N     HTTP worker threads (default 8)\n"
+      "  --http-threads N     HTTP worker threads, one per open connection (default 32)\n"
       "  --step-workers N     control-step threads (default 2)\n"
       "  --timeout-s S        read/write timeout per connection (default 5)\n"
       "  --log-format F       human (default) or json (JSON lines)\n"
@@ -127,7 +127,7 @@ int RunServe(int argc, char** argv, int first) {
   std::string error;
   if (!args.GetInt("max-body-bytes", 1 << 20, &max_body, &error) ||
       !args.GetInt("max-samples", 1000, &max_samples, &error) ||
-      !args.GetInt("http-threads", 8, &http_threads, &error) ||
+      !args.GetInt("http-threads", 32, &http_threads, &error) ||
       !args.GetInt("step-workers", 2, &step_workers, &error) ||
       !args.GetInt("timeout-s", 5, &timeout_s, &error) ||
       !args.GetDouble("demo-slot-s", 0.5, &demo_slot_s, &error)) {
