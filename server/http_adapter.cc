@@ -15,6 +15,12 @@ void BindRouter(
   server->set_write_timeout(options.write_timeout_s, 0);
   server->set_keep_alive_timeout(options.keep_alive_timeout_s);
   server->set_payload_max_length(options.max_body_bytes);
+  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle plus the
+  // client's delayed ACK adds about 40 ms to every response.
+  server->set_tcp_nodelay(true);
+  // httplib closes a keep-alive connection after 5 requests by default; reconnecting under
+  // load meets its short listen backlog and SYN retries (about 1 s). Keep connections.
+  server->set_keep_alive_max_count(10000);
   auto handler = [router, access_log](const httplib::Request& req, httplib::Response& res) {
     const auto start = std::chrono::steady_clock::now();
     api::Request request;

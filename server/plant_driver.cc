@@ -86,6 +86,7 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
   httplib::Client client(o.host, o.port);
   client.set_read_timeout(600, 0);
   client.set_keep_alive(true);
+  client.set_tcp_nodelay(true);
   const httplib::Headers headers = {{"Authorization", "Bearer " + o.token}};
   const std::string base = "/api/v1/houses/" + o.house_id;
   const int slots = o.days * 96;
