@@ -22,5 +22,6 @@ bool LoadHouseForCommand(const std::string& command, const std::string& path, Ho
 int RunBenchEkf(int argc, char** argv, int first);
 int RunBenchFlex(int argc, char** argv, int first);
 int RunBenchComfort(int argc, char** argv, int first);
+int RunBenchServer(int argc, char** argv, int first);
 
 }  // namespace heatmpc::cli
