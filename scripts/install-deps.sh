@@ -10,7 +10,12 @@ packages=(
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   curl jq
+  chromium
 )
+# The dashboard's browser tests and its chart library need Node.js and npm: node 20 comes
+# preinstalled on the usual machine; Debian's packages are the fallback when it is missing.
+if ! command -v node >/dev/null 2>&1; then packages+=(nodejs); fi
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -21,12 +26,23 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# npm packages of the dashboard (uPlot, served by the server under /vendor/uplot/) and of
+# its browser tests (playwright-core), exactly as package-lock.json pins them. Runs only
+# when node_modules is missing or older than the lock file, so a second run does nothing.
+cd "$(dirname "$0")/.."
+if [ ! -d node_modules ] || [ package-lock.json -nt node_modules ]; then
+  echo "install-deps: npm ci (node_modules missing or older than package-lock.json)"
+  npm ci --no-audit --no-fund
+  touch node_modules
+else
+  echo "install-deps: node_modules up to date with package-lock.json"
+fi
