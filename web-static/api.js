@@ -1,0 +1,88 @@
+// Talking to the heatmpc REST API (API.md): JSON in and out, UTC ISO-8601 times, the
+// bearer token for writes (kept for the browser session only), errors as ApiError.
+
+const TOKEN_KEY = 'heatmpc.token';
+
+export class ApiError extends Error {
+  // status: HTTP status (0 when the server could not be reached); code, field: from the
+  // API's {"error": {"code", "message", "field"}} body when it sent one.
+  constructor(status, code, message, field) {
+    super(message);
+    this.status = status;
+    this.code = code;
+    this.field = field || null;
+  }
+}
+
+export function getToken() {
+  try { return sessionStorage.getItem(TOKEN_KEY) || ''; } catch { return ''; }
+}
+
+export function setToken(token) {
+  try {
+    if (token) sessionStorage.setItem(TOKEN_KEY, token);
+    else sessionStorage.removeItem(TOKEN_KEY);
+  } catch { /* storage disabled: the token lives until the next write prompt */ }
+}
+
+// Splits a JSON pointer (RFC 6901) into its unescaped tokens: "/rooms/0.1" -> ["rooms", "0.1"].
+export function parsePointer(pointer) {
+  if (typeof pointer !== 'string' || pointer === '') return [];
+  if (pointer[0] !== '/') return [pointer];
+  return pointer.slice(1).split('/').map((t) => t.replace(/~1/g, '/').replace(/~0/g, '~'));
+}
+
+export function isoUtc(date) {
+  // The API wants seconds and a Z: 2021-01-04T06:15:00Z.
+  return new Date(Math.floor(date.getTime() / 1000) * 1000).toISOString().replace('.000Z', 'Z');
+}
+
+async function request(method, path, body, { auth = false, signal } = {}) {
+  const headers = { Accept: 'application/json' };
+  const token = getToken();
+  if (token) headers.Authorization = `Bearer ${token}`;
+  else if (auth) throw new ApiError(401, 'token_required', 'A token is needed to change settings.', null);
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  let response;
+  try {
+    response = await fetch(path, {
+      method, headers, signal, cache: 'no-store',
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+  } catch (e) {
+    if (e.name === 'AbortError') throw e;
+    throw new ApiError(0, 'unreachable', `The server cannot be reached (${e.message}).`, null);
+  }
+  const text = await response.text();
+  let json = null;
+  if (text) {
+    try { json = JSON.parse(text); } catch { json = null; }
+  }
+  if (!response.ok) {
+    const err = json && json.error ? json.error : {};
+    throw new ApiError(response.status, err.code || `http_${response.status}`,
+                       err.message || `${method} ${path}: HTTP ${response.status}`, err.field);
+  }
+  if (json === null && text) throw new ApiError(response.status, 'bad_json', `${path}: not JSON`, null);
+  return json;
+}
+
+const enc = encodeURIComponent;
+
+export function houseApi(houseId) {
+  const base = `/api/v1/houses/${enc(houseId)}`;
+  return {
+    house: () => request('GET', base),
+    setpoints: () => request('GET', `${base}/setpoints`),
+    state: () => request('GET', `${base}/state`),
+    budget: () => request('GET', `${base}/budget`),
+    references: () => request('GET', `${base}/references`),
+    putReferences: (rooms) => request('PUT', `${base}/references`, { rooms }, { auth: true }),
+    seriesNames: () => request('GET', `${base}/history/series`),
+    history: (names, from, to) =>
+      request('GET', `${base}/history?series=${names.map(enc).join(',')}&from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`),
+    kpis: (from, to) => request('GET', `${base}/kpis?from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`),
+  };
+}
+
+export const listHouses = () => request('GET', '/api/v1/houses');
