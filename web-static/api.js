@@ -79,8 +79,15 @@ export function houseApi(houseId) {
     references: () => request('GET', `${base}/references`),
     putReferences: (rooms) => request('PUT', `${base}/references`, { rooms }, { auth: true }),
     seriesNames: () => request('GET', `${base}/history/series`),
-    history: (names, from, to) =>
-      request('GET', `${base}/history?series=${names.map(enc).join(',')}&from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`),
+    // The server caps the series per query (64 in the first server): ask in chunks of 32
+    // and merge the answers into one {"series": {...}}.
+    history: async (names, from, to) => {
+      const chunks = [];
+      for (let i = 0; i < names.length; i += 32) chunks.push(names.slice(i, i + 32));
+      const answers = await Promise.all(chunks.map((chunk) => request('GET',
+        `${base}/history?series=${chunk.map(enc).join(',')}&from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`)));
+      return { series: Object.assign({}, ...answers.map((a) => (a && a.series) || {})) };
+    },
     kpis: (from, to) => request('GET', `${base}/kpis?from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`),
   };
 }

@@ -310,12 +310,18 @@ function saveSelection() {
   sessionStorage.setItem(`heatmpc.rooms.${app.houseId}`, JSON.stringify([...app.selected]));
 }
 
+// The series the window's charts need: measured room temperatures (estimates only for
+// rooms without a sensor series), references, one valve series (the count, else per
+// room), and the rest by kind.
 function windowNames() {
   const s = app.series;
   if (!s) return [];
+  const rooms = app.rooms.map((r) => r.id);
   const names = new Set([
-    ...Object.values(s.roomMeasured), ...Object.values(s.roomEstimated), ...Object.values(s.roomReference),
-    ...Object.values(s.roomValve), ...s.supply, ...s.valveCount, ...s.heat, ...s.budget, ...s.price, ...s.grid,
+    ...rooms.map((r) => s.roomMeasured[r] || s.roomEstimated[r]).filter(Boolean),
+    ...Object.values(s.roomReference),
+    ...(s.valveCount.length ? s.valveCount.slice(0, 1) : Object.values(s.roomValve)),
+    ...s.supply, ...s.heat, ...s.budget, ...s.price, ...s.grid, ...s.power,
   ]);
   const other = $('other-select').value;
   if (other) names.add(other);
@@ -488,15 +494,18 @@ function drawWindowCharts() {
     charts.heat.update(series, alignSeries(lists), missing(absent));
   }
 
-  // Price and grid power.
+  // Price, grid power, and the heat pump's electric power and PV beside them.
   {
     const series = []; const lists = [];
     s.price.forEach((name) => {
-      series.push({ label: 'price', color: '#9467bd', scale: 'price', kind: 'step', digits: 2, unit: 'DKK/kWh' });
+      series.push({ label: seriesLabel(name).replace(' (DKK/kWh)', ''), color: '#9467bd', scale: 'price', kind: 'step', digits: 2, unit: 'DKK/kWh' });
       lists.push(pts(name));
     });
-    s.grid.forEach((name) => {
-      series.push({ label: seriesLabel(name).replace(' (W)', ''), color: '#2ca02c', scale: 'kw', unit: 'kW', digits: 2 });
+    const powerColors = { grid: '#2ca02c', heat_pump_electric_power_w: '#e8590c', electric_power_w: '#e8590c', pv_power_w: '#bcbd22' };
+    [...s.grid, ...s.power].forEach((name) => {
+      const base = name.split('.')[0];
+      const color = powerColors[base] || (/grid/.test(base) ? powerColors.grid : '#17becf');
+      series.push({ label: seriesLabel(name).replace(' (W)', ''), color, scale: 'kw', unit: 'kW', digits: 2 });
       lists.push(name.endsWith('_w') ? toKw(pts(name)) : pts(name));
     });
     const absent = [];

@@ -32,7 +32,7 @@ const isValve = (b) => /valve/.test(b);
 export function classifySeries(names, roomIds) {
   const out = {
     roomMeasured: {}, roomEstimated: {}, roomReference: {}, roomValve: {}, // room id -> name
-    supply: [], valveCount: [], heat: [], budget: [], price: [], grid: [], other: [],
+    supply: [], valveCount: [], heat: [], budget: [], price: [], grid: [], power: [], other: [],
   };
   for (const name of names) {
     const { base, room } = splitRoom(name, roomIds);
@@ -49,6 +49,7 @@ export function classifySeries(names, roomIds) {
     else if (isValve(base)) out.valveCount.push(name);
     else if (/price/.test(base)) out.price.push(name);
     else if (/grid/.test(base)) out.grid.push(name);
+    else if (/^(heat_pump_electric_power_w|electric_power_w|pv_power_w)$/.test(base)) out.power.push(name);
     else if (/(budget|planned|plan_)/.test(base) && /(heat|_w$|kwh)/.test(base)) out.budget.push(name);
     else if (/heat/.test(base) && !/electric/.test(base) && /(_w$|_kwh$)/.test(base)) out.heat.push(name);
     else out.other.push(name);
@@ -105,7 +106,9 @@ const UNIT_SUFFIXES = [
   ['_dkk_per_kwh', 'DKK/kWh'], ['_w_m2', 'W/m²'], ['_kwh', 'kWh'], ['_dkk', 'DKK'],
   ['_ms', 'ms'], ['_c', '°C'], ['_w', 'W'], ['_k', 'K'], ['_s', 's'],
 ];
-export function seriesLabel(name, roomNames = {}) {
+export function seriesLabel(fullName, roomNames = {}) {
+  const forecast = fullName.startsWith('forecast.');
+  const name = forecast ? fullName.slice('forecast.'.length) : fullName;
   const dot = name.indexOf('.');
   let base = dot >= 0 ? name.slice(0, dot) : name;
   const rest = dot >= 0 ? name.slice(dot + 1) : '';
@@ -114,12 +117,12 @@ export function seriesLabel(name, roomNames = {}) {
     if (base.endsWith(suffix)) { base = base.slice(0, -suffix.length); unit = u; break; }
   }
   const room = rest ? ` ${roomNames[rest] || rest}` : '';
-  return `${base.replace(/_/g, ' ')}${room}${unit ? ` (${unit})` : ''}`;
+  return `${forecast ? 'forecast ' : ''}${base.replace(/_/g, ' ')}${room}${unit ? ` (${unit})` : ''}`;
 }
 
 // The unit of a series name, for the axis ("" when the name has no unit suffix).
 export function seriesUnit(name) {
-  const base = name.split('.')[0];
+  const base = name.replace(/^forecast\./, '').split('.')[0];
   for (const [suffix, u] of UNIT_SUFFIXES) if (base.endsWith(suffix)) return u;
   return '';
 }
