@@ -27,7 +27,7 @@ export const dkk = (v) => (Number.isFinite(v) ? dkkFormat.format(v) : '–');
 export const pricePerKwh = (v) => (Number.isFinite(v) ? `${num(v, 2)} DKK/kWh` : '–');
 
 const dateTime = new Intl.DateTimeFormat(locale, { dateStyle: 'medium', timeStyle: 'short' });
-const timeOnly = new Intl.DateTimeFormat(locale, { hour: '2-digit', minute: '2-digit' });
+const timeOnly = new Intl.DateTimeFormat(locale, { hour: 'numeric', minute: '2-digit' });
 const dayOnly = new Intl.DateTimeFormat(locale, { weekday: 'short', day: 'numeric', month: 'short' });
 
 function toDate(t) {
