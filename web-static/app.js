@@ -6,7 +6,7 @@ import {
   normaliseSeriesListing, classifySeries, alignSeries, countOpen, lastPoint, seriesLabel, seriesUnit,
 } from './series.js';
 import * as fmt from './format.js';
-import { Chart, PALETTE, registry } from './charts.js';
+import { Chart, PALETTE, registry, MISSING_LIBRARY } from './charts.js';
 import { ReferenceEditor, askToken, updateTokenButton } from './refs.js';
 
 const $ = (id) => document.getElementById(id);
@@ -641,6 +641,7 @@ function poll(fn, every) {
 }
 
 async function main() {
+  if (typeof uPlot === 'undefined') setError('uplot', new ApiError(0, 'no_uplot', MISSING_LIBRARY, null));
   setUpControls();
   setUpCharts();
   let ok = await loadHouses();

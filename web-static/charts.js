@@ -10,6 +10,9 @@ export const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '
 // browser tests (which check the data really reached the plot).
 export const registry = {};
 
+export const MISSING_LIBRARY = 'The chart library did not load: the server must serve ' +
+  'node_modules/uplot/dist/ at /vendor/uplot/ (scripts/install-deps.sh installs it).';
+
 const stepped = () => uPlot.paths.stepped({ align: 1 });
 const bars = () => uPlot.paths.bars({ size: [0.7, 60] });
 
@@ -53,6 +56,11 @@ export class Chart {
     const hasPoints = data.length > 1 && data[0].length > 0 &&
       data.slice(1).some((ys) => ys.some((v) => v !== null && v !== undefined));
     this.note.textContent = note;
+    if (typeof uPlot === 'undefined') { // the library did not load: say so, draw nothing
+      this.el.classList.add('empty');
+      this.note.textContent = MISSING_LIBRARY;
+      return;
+    }
     this.el.classList.toggle('empty', !hasPoints);
     if (!hasPoints) {
       if (this.plot) { this.plot.destroy(); this.plot = null; this.signature = ''; }
