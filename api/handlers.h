@@ -19,6 +19,7 @@ Response OpenApi();
 Response MetricsText(Service* service);
 Response Dashboard(Service* service);
 Response StaticFile(Service* service, const std::string& relative_path);
+Response VendorFile(Service* service, const std::string& relative_path);
 
 Response ListHouses(Service* service);
 Response GetHouse(Service* service, const PathParams& params);

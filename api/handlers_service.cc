@@ -86,8 +86,9 @@ Response Dashboard(Service* service) {
   return response;
 }
 
-Response StaticFile(Service* service, const std::string& relative) {
-  const std::string& dir = service->options().web_static_dir;
+namespace {
+// A file below dir, never outside it.
+Response FileBelow(const std::string& dir, const std::string& relative) {
   if (dir.empty() || relative.find('\0') != std::string::npos ||
       relative.find('\\') != std::string::npos) {
     return NotFoundFile(relative);
@@ -111,6 +112,16 @@ Response StaticFile(Service* service, const std::string& relative) {
   if (!ReadFile(full, &response.body)) return NotFoundFile(relative);
   response.content_type = ContentTypeFor(full);
   return response;
+}
+
+}  // namespace
+
+Response StaticFile(Service* service, const std::string& relative) {
+  return FileBelow(service->options().web_static_dir, relative);
+}
+
+Response VendorFile(Service* service, const std::string& relative) {
+  return FileBelow(service->options().vendor_uplot_dir, relative);
 }
 
 }  // namespace heatmpc::api::handlers

@@ -296,6 +296,14 @@ json OpenApiDocument() {
                        {"in", "path"},
                        {"required", true},
                        {"schema", {{"type", "string"}}}}}));
+  paths["/vendor/uplot/{path}"]["get"] =
+      Op("the dashboard's chart library (uPlot, node_modules/uplot/dist/ as npm installs it)",
+         Responses({{"200", Ok("the file", {{"type", "string"}}, "application/octet-stream")}},
+                   false, false, false),
+         json::array({{{"name", "path"},
+                       {"in", "path"},
+                       {"required", true},
+                       {"schema", {{"type", "string"}}}}}));
   paths["/api/v1/houses"]["get"] =
       Op("houses served",
          Responses({{"200", Ok("list", Array(Ref("HouseSummary")))}}, false, false, false));

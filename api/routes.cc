@@ -17,6 +17,8 @@ std::unique_ptr<Router> BuildRouter(Service* s) {
   r.Add("GET", "/", Access::kRead, [s](auto&, auto&) { return Dashboard(s); });
   r.Add("GET", "/static/{path+}", Access::kRead,
         [s](auto&, const PathParams& p) { return StaticFile(s, p.at("path")); });
+  r.Add("GET", "/vendor/uplot/{path+}", Access::kRead,
+        [s](auto&, const PathParams& p) { return VendorFile(s, p.at("path")); });
   r.Add("GET", "/api/v1/houses", Access::kRead, [s](auto&, auto&) { return ListHouses(s); });
   r.Add("POST", "/api/v1/houses", Access::kWrite,
         [s](const Request& q, auto&) { return CreateHouse(s, q); });

@@ -36,6 +36,9 @@ struct ServiceOptions {
   std::string read_token;
   // Folder of the dashboard (index.html and files served under /static/); may not exist.
   std::string web_static_dir;
+  // The dashboard's chart library as npm installs it (node_modules/uplot/dist), served
+  // under /vendor/uplot/; may not exist (the page then says its charts cannot draw).
+  std::string vendor_uplot_dir;
   std::string version = "0";
   InputRanges ranges;
   // Wall clock, seconds since the epoch; injectable for tests.

@@ -50,7 +50,8 @@ struct Bench {
 
 const Bench kBenches[] = {
     {"ekf", "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times", RunBenchEkf},
-    {"flex", "flex MPC solve times on random instances; --verify against enumeration", RunBenchFlex},
+    {"flex", "flex MPC solve times on random instances; --verify against enumeration",
+     RunBenchFlex},
     {"comfort", "comfort MPC solve times (valves and supply temperature)", RunBenchComfort},
     {"server", "many houses driven through a running server over HTTP", RunBenchServer},
 };

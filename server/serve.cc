@@ -22,6 +22,7 @@
 #include "server/bench.h"
 #include "server/commands.h"
 #include "server/http_adapter.h"
+#include "server/listen_backlog.h"
 #include "server/plant_driver.h"
 #include "server/token.h"
 
@@ -193,6 +194,7 @@ int RunServe(int argc, char** argv, int first) {
   options.step_workers = static_cast<int>(step_workers);
   options.write_token = token->token;
   options.web_static_dir = web_static;
+  options.vendor_uplot_dir = std::string(HEATMPC_SOURCE_DIR) + "/node_modules/uplot/dist";
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   if (read_token_file) {
@@ -261,6 +263,9 @@ int RunServe(int argc, char** argv, int first) {
   if (bound_port < 0) {
     spdlog::error(Msg("cannot listen on " + listen));
     return 1;
+  }
+  if (WidenListenBacklog(bound_port, SOMAXCONN) == 0) {
+    spdlog::warn(Msg("could not widen the listen backlog; bursts of new connections may wait"));
   }
   spdlog::info(Msg("listening on http://" + host + ":" + std::to_string(bound_port) + " (data " +
                    db_path + ")"));

@@ -50,6 +50,13 @@ struct ControlLoop::Impl {
                     std::vector<std::string>* notes) const;
   void RunHourly(int64_t hour, const ControlStepInputs& in, bool stale, ControlLoopState* st,
                  ControlStepResult* out) const;
+  // The flex MPC's plan for the hour starting at hour_start_s, from the KF's estimate.
+  void Replan(int64_t hour_start_s, const ControlStepInputs& in, bool stale, ControlLoopState* st,
+              ControlStepResult* out) const;
+  double MeanReferenceK(const std::vector<double>& references_k) const {
+    return model().area_weights().dot(
+        Eigen::Map<const Eigen::VectorXd>(references_k.data(), rooms()));
+  }
   std::vector<double> BestRoomTemperatures(const Measurement& m, const EstimatorState& e) const;
   Setpoints Decide(int64_t slot, const ControlStepInputs& in, bool stale,
                    const ControlLoopState& st, std::vector<std::string>* notes) const;
@@ -208,6 +215,12 @@ void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, boo
   }
 
   st->last_hourly_s = hour;
+  Replan(hour, in, stale, st, out);
+}
+
+void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool stale,
+                               ControlLoopState* st, ControlStepResult* out) const {
+  out->hourly_ran = true;
   if (!flex) {
     st->plan.reset();
     return;
@@ -243,8 +256,7 @@ void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, boo
   }
   req.price_dkk_per_kwh = prices.values;
   req.pv_power_w = pv.values;
-  const double mean_ref = model().area_weights().dot(
-      Eigen::Map<const Eigen::VectorXd>(in.references_k.data(), rooms()));
+  const double mean_ref = MeanReferenceK(in.references_k);
   req.mean_reference_k.assign(horizon, mean_ref);
   req.supply_temperature_k = in.measurement.supply_temperature_k.value_or(
       st->last_setpoints.heat_pump_on
@@ -261,7 +273,8 @@ void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, boo
     st->plan.reset();
     return;
   }
-  plan->computed_at_s = hour;
+  plan->computed_at_s = std::max(hour, in.time_s);
+  plan->mean_reference_k = mean_ref;
   plan->source = "flex_mpc";
   st->plan = *plan;
   out->plan = *plan;
@@ -407,7 +420,15 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
                      static_cast<double>(slot - next.last_measurement_s) > m.options.stale_after_s;
 
   const int64_t hour = FloorTo(slot, m.hour_s);
-  if (hour > next.last_hourly_s) m.RunHourly(hour, in, stale, &next, &out);
+  if (hour > next.last_hourly_s) {
+    m.RunHourly(hour, in, stale, &next, &out);
+  } else if (next.plan &&
+             std::abs(m.MeanReferenceK(in.references_k) - next.plan->mean_reference_k) > 1e-6) {
+    // A reference change is answered within the slot, not at the next hour: the plan
+    // was made for the old references.
+    out.notes.push_back("references changed: flex plan recomputed");
+    m.Replan(hour, in, stale, &next, &out);
+  }
 
   Setpoints s = m.Decide(slot, in, stale, next, &out.notes);
 

@@ -88,7 +88,7 @@ bool DecodeSetpoints(std::istream& in, Setpoints* s) {
 
 std::string EncodeControlLoopState(const ControlLoopState& s) {
   std::ostringstream out;
-  out << "heatmpc-control-loop v1\n";
+  out << "heatmpc-control-loop v2\n";
   out << "last_step_s " << s.last_step_s << "\n";
   out << "last_hourly_s " << s.last_hourly_s << "\n";
   out << "ekf " << EncodeEstimatorState(s.ekf) << "\n";
@@ -100,9 +100,9 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
   if (s.plan) {
     const BudgetPlan& p = *s.plan;
     out << "plan " << p.computed_at_s << " " << Hex(p.time_step_s) << " " << Hex(p.total_cost_dkk)
-        << " " << Hex(p.tracking_cost_dkk) << " " << (p.proven_optimal ? 1 : 0) << " "
-        << Hex(p.solve_time_ms) << " " << Escape(p.source) << " " << Escape(p.reason) << " "
-        << p.points.size() << "\n";
+        << " " << Hex(p.tracking_cost_dkk) << " " << Hex(p.mean_reference_k) << " "
+        << (p.proven_optimal ? 1 : 0) << " " << Hex(p.solve_time_ms) << " " << Escape(p.source)
+        << " " << Escape(p.reason) << " " << p.points.size() << "\n";
     for (const BudgetPoint& b : p.points) {
       out << "point " << b.time_s << " " << Hex(b.heat_power_w) << " " << Hex(b.electric_power_w)
           << " " << Hex(b.grid_power_w) << " " << Hex(b.pv_power_w) << " "
@@ -117,7 +117,7 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
 StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
   std::istringstream in(text);
   std::string line;
-  if (!std::getline(in, line) || line != "heatmpc-control-loop v1") {
+  if (!std::getline(in, line) || line != "heatmpc-control-loop v2") {
     return InvalidArgument("control loop state: unknown format");
   }
   ControlLoopState s;
@@ -161,7 +161,8 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
       std::string source, reason;
       if (!(fields >> p.computed_at_s) || !ParseDouble(fields, &p.time_step_s) ||
           !ParseDouble(fields, &p.total_cost_dkk) || !ParseDouble(fields, &p.tracking_cost_dkk) ||
-          !(fields >> proven) || !ParseDouble(fields, &p.solve_time_ms) ||
+          !ParseDouble(fields, &p.mean_reference_k) || !(fields >> proven) ||
+          !ParseDouble(fields, &p.solve_time_ms) ||
           !(fields >> source >> reason >> expected_points) || !Unescape(source, &p.source) ||
           !Unescape(reason, &p.reason) || expected_points > 100000) {
         return bad(key);

@@ -100,6 +100,7 @@ struct BudgetPlan {
   double tracking_cost_dkk = 0.0;
   bool proven_optimal = false;
   double solve_time_ms = 0.0;
+  double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
   std::string source;  // "flex_mpc", or "fallback" with the reason in `reason`
   std::string reason;
 };

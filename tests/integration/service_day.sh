@@ -40,18 +40,26 @@ api GET "/openapi.json" | jq -e '.paths["/api/v1/houses/{house}/measurements"].p
 curl -s "$BASE/metrics" | grep -q 'heatmpc_house_last_step_age_seconds{house="default"}' || fail "metrics"
 curl -s "$BASE/" | grep -qi '<html' || fail "dashboard page"
 
-# References: rooms 0.1-0.7 down to 15 C (below their 20.5 C) while 1.1-1.4 still want
-# heat, so the heat pump stays on: the next step closes exactly the lowered rooms' valves;
-# raising them to 28 C opens them again.
+# References: rooms 0.1-0.7 down to 15 C (below their 20.5 C): the next step closes their
+# valves, and the plan is recomputed at once, whatever the hour. Raising them to 28 C, far
+# above their 20.5 C, makes the recomputed plan heat; the heat pump then runs with their
+# valves open, unless lowering them just switched it off, in which case the setpoints say
+# it is held off by the minimum off-time (it must not restart inside 3 h).
 t=$((T0 + 96 * 900))
 api PUT "$H/references" '{"rooms":{"0.1":15,"0.2":15,"0.3":15,"0.4":15,"0.5":15,"0.6":15,"0.7":15}}' | jq -e '.rooms["0.1"] == 15 and .rooms["1.4"] == 21' >/dev/null || fail "PUT references (partial)"
 api POST "$H/measurements" "$(sample "$t" 20.5)" >/dev/null
-low=$(api GET "$H/setpoints" | jq -c '[.valves_open["0.1","0.7","1.1","1.4"]]')
-[ "$low" = '[false,false,true,true]' ] || fail "after lowering 0.x to 15 C: valves $low: $(cat "$WORK/body")"
+low=$(api GET "$H/setpoints" | jq -c '[.valves_open["0.1","0.7"]]')
+[ "$low" = '[false,false]' ] || fail "after lowering 0.x to 15 C: valves $low: $(cat "$WORK/body")"
 api PUT "$H/references" '{"rooms":{"0.1":28,"0.2":28,"0.3":28,"0.4":28,"0.5":28,"0.6":28,"0.7":28}}' >/dev/null
 api POST "$H/measurements" "$(sample $((t + 900)) 20.5)" >/dev/null
-high=$(api GET "$H/setpoints" | jq -c '[.valves_open["0.1","0.7","1.1","1.4"]]')
-[ "$high" = '[true,true,true,true]' ] || fail "after raising 0.x to 28 C: valves $high"
+sp=$(api GET "$H/setpoints")
+high=$(jq -c '[.heat_pump_on, .valves_open["0.1","0.7"]]' <<<"$sp")
+if [ "$high" != '[true,true,true]' ]; then
+  jq -e '.heat_pump_on == false and (.reason | test("minimum off-time"))' <<<"$sp" >/dev/null ||
+    fail "after raising 0.x to 28 C: $high: $sp"
+fi
+api GET "$H/budget" | jq -e '[.points[].heat_pump_on] | any' >/dev/null ||
+  fail "after raising 0.x to 28 C the plan does not heat: $(cat "$WORK/body")"
 api GET "$H/history?series=reference_c.0.1&from=$(iso "$t")" | jq -e '.series["reference_c.0.1"] | map(.[1]) | index(15) and index(28)' >/dev/null || fail "reference history"
 
 # Restart resumes: same last step, references kept, the next slot steps.
@@ -62,4 +70,4 @@ start_server
 [ "$(api GET "$H/references" | jq '.rooms["0.1"]')" = 28 ] || fail "references lost on restart"
 out=$(api POST "$H/measurements" "$(sample $((t + 1800)) 20.5)")
 [ "$(jq .control_steps_run <<<"$out")" = 1 ] || fail "no step after restart"
-echo "service_day: ok (low $low -> high $high open valves)"
+echo "service_day: ok (valves 0.1, 0.7 after lowering $low, heat pump and valves after raising $high)"

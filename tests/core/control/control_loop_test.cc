@@ -119,10 +119,17 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   for (int k = 0; k < 10; ++k) {
     ASSERT_TRUE(loop->Step(Inputs(kT0 + k * 900, 20.0 + 0.1 * k), &state).ok());
   }
-  state.plan =
-      BudgetPlan{kT0,  3600.0,     {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5}},
-                 12.5, 3.25,       true,
-                 4.5,  "flex_mpc", "a reason with spaces %"};
+  BudgetPlan plan;
+  plan.computed_at_s = kT0;
+  plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5}};
+  plan.total_cost_dkk = 12.5;
+  plan.tracking_cost_dkk = 3.25;
+  plan.proven_optimal = true;
+  plan.solve_time_ms = 4.5;
+  plan.mean_reference_k = 294.15;
+  plan.source = "flex_mpc";
+  plan.reason = "a reason with spaces %";
+  state.plan = plan;
   const std::string text = EncodeControlLoopState(state);
   auto restored = DecodeControlLoopState(text);
   ASSERT_TRUE(restored.ok()) << restored.status().message();
