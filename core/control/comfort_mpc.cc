@@ -22,124 +22,190 @@ double DistanceSquared(double r, double lo, double hi) {
   return d * d;
 }
 
-// Interval of a * x for x in [lo, hi].
-void ScaleInterval(double a, double lo, double hi, double* out_lo, double* out_hi) {
-  if (a >= 0.0) {
-    *out_lo = a * lo;
-    *out_hi = a * hi;
-  } else {
-    *out_lo = a * hi;
-    *out_hi = a * lo;
-  }
-}
-
 // Valve states in the search tree.
 constexpr int8_t kFree = -1, kClosed = 0, kOpen = 1;
 
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-// Internals shared by Solve and SolveForValves: one instance per solve.
+// Internals shared by Solve and SolveForValves: one instance per solve. Everything that does
+// not depend on the valve vector (per-room columns of the open-valve dynamics, their sign
+// splits for the interval bound, the disturbance terms) is computed once here, so a leaf
+// only assembles columns and a bound only adds per-column vectors.
 class ComfortSolveContext {
  public:
   ComfortSolveContext(const ComfortMpc& mpc, const ComfortMpcInputs& in)
       : mpc_(mpc), in_(in), m_(mpc.model()), n_(m_.room_count()), hp_(mpc.horizon_steps()) {
-    k_ = m_.water_specific_heat_j_per_kg_k() *
-         m_.nominal_flow_kg_per_s().cwiseProduct(m_.floor_bias());
+    c_ = m_.water_specific_heat_j_per_kg_k();
+    k_ = c_ * m_.nominal_flow_kg_per_s().cwiseProduct(m_.floor_bias());
     disturbance_term_.resize(2 * n_, hp_);
     for (int l = 0; l < hp_; ++l) disturbance_term_.col(l) = m_.e_d() * in.forecast[l].AsVector();
+    // Open valve j (eq. 8.22/8.25 with z = v T exact): P_j = k_j (T_out - T_f,j) enters
+    // through B_d(:, j), so floor column j of the state matrix becomes A_d(:, j) - B_d(:, j)
+    // k_j and T_out enters through B_d(:, j) k_j.
+    supply_column_ = m_.b_d() * k_.asDiagonal();
+    open_floor_column_ = m_.a_d().leftCols(n_) - supply_column_;
     a_plus_ = m_.a_d().cwiseMax(0.0);
     a_minus_ = m_.a_d().cwiseMin(0.0);
+    open_plus_ = open_floor_column_.cwiseMax(0.0);
+    open_minus_ = open_floor_column_.cwiseMin(0.0);
+    supply_plus_ = supply_column_.cwiseMax(0.0);
+    supply_minus_ = supply_column_.cwiseMin(0.0);
   }
 
   struct Leaf {
+    // ok: the QP was solved to KKT optimality, or proven infeasible (objective = inf).
     bool ok = false;
     double objective = kInf;
-    Eigen::VectorXd supply_k;  // Hp
+    Eigen::VectorXd supply_k;  // Hp; empty when infeasible or failed
   };
 
   // The fixed-valve QP in y = [t; s], t_l = T_out,l - T_out,min, solved exactly.
+  //
+  // Two stages, both exact. (1) The QP in t alone with the floor rows dropped (so s = 0,
+  // since s only costs and s >= 0): a relaxation of the full QP. If its optimum keeps every
+  // floor in its band, it is feasible for the full QP with s = 0 and hence optimal there.
+  // (2) Otherwise the full QP with slacks, started from stage 1's point. Near normal
+  // operation floors stay in 19-29 C over one hour, so almost every leaf ends after (1),
+  // a 4-variable QP with Hp rows (P_h,l >= 0).
   Leaf SolveLeaf(const std::vector<int8_t>& valves, const Eigen::VectorXd& warm_supply_k) {
     ++qps_solved_;
     const ComfortWeights& w = mpc_.weights();
-    const int nv = hp_ + n_;
-    const double t_min = mpc_.supply_min_k();
-    Eigen::VectorXd kv(n_), flow_v(n_);
-    for (int i = 0; i < n_; ++i) {
-      kv(i) = valves[i] == kOpen ? k_(i) : 0.0;
-      flow_v(i) = valves[i] == kOpen ? m_.nominal_flow_kg_per_s()(i) : 0.0;
-    }
-    const double c = m_.water_specific_heat_j_per_kg_k();
+    const double t_min = mpc_.supply_min_k(), width_k = mpc_.supply_max_k() - t_min;
+    const Eigen::VectorXd& q = m_.nominal_flow_kg_per_s();
     const Eigen::VectorXd& a_ret = m_.return_factor();
 
-    DenseQp qp;
-    qp.hessian = Eigen::MatrixXd::Zero(nv, nv);
-    qp.gradient = Eigen::VectorXd::Zero(nv);
-    double constant = 0.0;
-    // Adds weight * (c0 + g^T t)^2 to the objective.
-    auto add_residual = [&](double weight, double c0, const Eigen::RowVectorXd& g) {
-      qp.hessian.topLeftCorner(hp_, hp_).noalias() += (2.0 * weight) * g.transpose() * g;
-      qp.gradient.head(hp_) += (2.0 * weight * c0) * g.transpose();
-      constant += weight * c0 * c0;
-    };
-    qp.inequality.resize(2 * n_ * hp_, nv);
-    qp.inequality.setZero();
-    qp.inequality_bound.resize(2 * n_ * hp_);
+    // Dynamics for these valves: x_{l+1} = A_v x_l + b_v T_out,l + E_d d_l.
+    state_matrix_ = m_.a_d();
+    Eigen::VectorXd supply_gain = Eigen::VectorXd::Zero(2 * n_);  // b_v
+    Eigen::VectorXd flow_return = Eigen::VectorXd::Zero(n_);      // q_i a_i v_i
+    double flow_total = 0.0;                                      // sum_i q_i v_i
+    for (int i = 0; i < n_; ++i) {
+      if (valves[i] != kOpen) continue;
+      state_matrix_.col(i) = open_floor_column_.col(i);
+      supply_gain += supply_column_.col(i);
+      flow_return(i) = q(i) * a_ret(i);
+      flow_total += q(i);
+    }
 
-    // Lifted state x_l = xc + xg t (eq. 8.36 with z substituted), propagated step by step.
+    // Condensed objective 1/2 t^T H t + g^T t + constant and rows, built by propagating the
+    // lifted state x_l = xc + xg t (eq. 8.36 with z substituted).
+    Eigen::MatrixXd hessian = Eigen::MatrixXd::Zero(hp_, hp_);
+    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(hp_);
+    double constant = 0.0;
+    // P_h,l >= 0 as rows -P_h,l(t) <= 0, in kW so the row scale is near 1.
+    Eigen::MatrixXd heat_rows = Eigen::MatrixXd::Zero(hp_, hp_);
+    Eigen::VectorXd heat_bound(hp_);
+    floor_gain_.resize(n_ * hp_, hp_);  // T_f,l+1 = floor_const_ + floor_gain_ t, stacked
+    floor_const_.resize(n_ * hp_);
     Eigen::VectorXd xc = in_.state_k;
     Eigen::MatrixXd xg = Eigen::MatrixXd::Zero(2 * n_, hp_);
-    Eigen::RowVectorXd e_l(hp_);
+    Eigen::RowVectorXd ph_g(hp_);
     for (int l = 0; l < hp_; ++l) {
-      e_l.setZero();
-      e_l(l) = 1.0;
-      // P_h,l = c sum_i qbar_i v_i (T_out,l - a_i T_f,l,i).
-      const double ph_c = c * (flow_v.sum() * t_min - flow_v.cwiseProduct(a_ret).dot(xc.head(n_)));
-      const Eigen::RowVectorXd ph_g =
-          c * (flow_v.sum() * e_l - flow_v.cwiseProduct(a_ret).transpose() * xg.topRows(n_));
-      double heat_weight = w.heat_per_w2;
-      if (l == hp_ - 1) heat_weight += w.terminal_heat_per_w2;
-      add_residual(heat_weight, ph_c - in_.heat_budget_w(l), ph_g);
-      add_residual(w.supply_per_k2, t_min, e_l);
-      // P_l = K_v (T_out,l - T_f,l).
-      const Eigen::VectorXd p_c =
-          kv.cwiseProduct(Eigen::VectorXd::Constant(n_, t_min) - xc.head(n_));
-      Eigen::MatrixXd p_g = -(kv.asDiagonal() * xg.topRows(n_));
-      p_g.col(l) += kv;
-      xc = m_.a_d() * xc + disturbance_term_.col(l) + m_.b_d() * p_c;
-      xg = m_.a_d() * xg + m_.b_d() * p_g;
       const bool terminal = l == hp_ - 1;
-      for (int i = 0; i < n_; ++i) {
-        const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
-        add_residual(room_weight, xc(n_ + i) - in_.room_reference_k(i), xg.row(n_ + i));
-        // T_f,l+1,i - s_i <= T_f,max + eps  and  -T_f,l+1,i - s_i <= -(T_f,min - eps).
-        const int row = 2 * (l * n_ + i);
-        qp.inequality.block(row, 0, 1, hp_) = xg.row(i);
-        qp.inequality(row, hp_ + i) = -1.0;
-        qp.inequality_bound(row) = mpc_.floor_max_k() - xc(i);
-        qp.inequality.block(row + 1, 0, 1, hp_) = -xg.row(i);
-        qp.inequality(row + 1, hp_ + i) = -1.0;
-        qp.inequality_bound(row + 1) = xc(i) - mpc_.floor_min_k();
+      // P_h,l = c sum_i q_i v_i (T_out,l - a_i T_f,l,i) (eq. 8.27 / 3.34).
+      const double ph_c = c_ * (flow_total * t_min - flow_return.dot(xc.head(n_)));
+      ph_g.noalias() = -c_ * (flow_return.transpose() * xg.topRows(n_));
+      ph_g(l) += c_ * flow_total;
+      const double heat_weight = w.heat_per_w2 + (terminal ? w.terminal_heat_per_w2 : 0.0);
+      const double heat_error = ph_c - in_.heat_budget_w(l);
+      hessian.noalias() += (2.0 * heat_weight) * ph_g.transpose() * ph_g;
+      gradient.noalias() += (2.0 * heat_weight * heat_error) * ph_g.transpose();
+      constant += heat_weight * heat_error * heat_error;
+      heat_rows.row(l) = -1e-3 * ph_g;
+      heat_bound(l) = 1e-3 * ph_c;
+      // R T_out,l^2 with T_out,l = t_min + t_l.
+      hessian(l, l) += 2.0 * w.supply_per_k2;
+      gradient(l) += 2.0 * w.supply_per_k2 * t_min;
+      constant += w.supply_per_k2 * t_min * t_min;
+      // Step.
+      xc = state_matrix_ * xc + supply_gain * t_min + disturbance_term_.col(l);
+      xg = state_matrix_ * xg;
+      xg.col(l) += supply_gain;
+      // Room errors after the step (terminal one weighted by S, eq. 8.59).
+      const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
+      const Eigen::VectorXd room_error = xc.tail(n_) - in_.room_reference_k;
+      hessian.noalias() += (2.0 * room_weight) * xg.bottomRows(n_).transpose() * xg.bottomRows(n_);
+      gradient.noalias() += (2.0 * room_weight) * xg.bottomRows(n_).transpose() * room_error;
+      constant += room_weight * room_error.squaredNorm();
+      floor_gain_.middleRows(l * n_, n_) = xg.topRows(n_);
+      floor_const_.segment(l * n_, n_) = xc.head(n_);
+    }
+
+    Leaf leaf;
+    // Stage 1 start: the warm supply temperatures if they keep P_h >= 0, else the greedy
+    // lowest ones (FeasibleHeatStart).
+    Eigen::VectorXd t0 = (warm_supply_k.array() - t_min).cwiseMax(0.0).cwiseMin(width_k).matrix();
+    if (!RowsHold(heat_rows, heat_bound, t0)) {
+      bool proven_infeasible = false;
+      if (!FeasibleHeatStart(heat_rows, heat_bound, width_k, &t0, &proven_infeasible)) {
+        leaf.ok = proven_infeasible;
+        return leaf;
       }
     }
+    DenseQp reduced;
+    reduced.hessian = hessian;
+    reduced.gradient = gradient;
+    reduced.inequality = heat_rows;
+    reduced.inequality_bound = heat_bound;
+    reduced.lower = Eigen::VectorXd::Zero(hp_);
+    reduced.upper = Eigen::VectorXd::Constant(hp_, width_k);
+    const DenseQpResult stage1 = SolveDenseQp(reduced, t0);
+    if (stage1.status != DenseQpStatus::kOptimal &&
+        stage1.status != DenseQpStatus::kMaxIterations) {
+      return leaf;
+    }
+    const Eigen::VectorXd floors = floor_const_ + floor_gain_ * stage1.x;
+    // Tolerance: a violation d would cost about floor_per_k * d; 1e-11 K keeps that far
+    // below the 1e-6 relative agreement we promise.
+    if (stage1.status == DenseQpStatus::kOptimal &&
+        floors.maxCoeff() <= mpc_.floor_max_k() + kFloorCheckK &&
+        floors.minCoeff() >= mpc_.floor_min_k() - kFloorCheckK) {
+      leaf.ok = true;
+      leaf.objective = stage1.objective + constant;
+      leaf.supply_k = stage1.x.array() + t_min;
+      return leaf;
+    }
+
+    // Stage 2: the full QP in y = [t; s] with the softened floor rows of eq. 8.32:
+    //   T_f,l,i - s_i <= T_f,max + eps,  -T_f,l,i - s_i <= -(T_f,min - eps),  and P_h >= 0.
+    ++full_qps_;
+    const int nv = hp_ + n_, floor_rows = 2 * n_ * hp_;
+    DenseQp qp;
+    qp.hessian = Eigen::MatrixXd::Zero(nv, nv);
+    qp.hessian.topLeftCorner(hp_, hp_) = hessian;
+    qp.gradient = Eigen::VectorXd::Zero(nv);
+    qp.gradient.head(hp_) = gradient;
     for (int i = 0; i < n_; ++i) {
       qp.hessian(hp_ + i, hp_ + i) = 2.0 * w.floor_per_k2;
       qp.gradient(hp_ + i) = w.floor_per_k;
     }
+    qp.inequality = Eigen::MatrixXd::Zero(floor_rows + hp_, nv);
+    qp.inequality_bound.resize(floor_rows + hp_);
+    for (int r = 0; r < n_ * hp_; ++r) {
+      const int i = r % n_;
+      qp.inequality.block(2 * r, 0, 1, hp_) = floor_gain_.row(r);
+      qp.inequality(2 * r, hp_ + i) = -1.0;
+      qp.inequality_bound(2 * r) = mpc_.floor_max_k() - floor_const_(r);
+      qp.inequality.block(2 * r + 1, 0, 1, hp_) = -floor_gain_.row(r);
+      qp.inequality(2 * r + 1, hp_ + i) = -1.0;
+      qp.inequality_bound(2 * r + 1) = floor_const_(r) - mpc_.floor_min_k();
+    }
+    qp.inequality.bottomLeftCorner(hp_, hp_) = heat_rows;
+    qp.inequality_bound.tail(hp_) = heat_bound;
     qp.lower = Eigen::VectorXd::Zero(nv);
     qp.upper = Eigen::VectorXd::Constant(nv, kInf);
-    qp.upper.head(hp_).setConstant(mpc_.supply_max_k() - t_min);
-
-    // Feasible start: the warm supply temperatures, slacks at their violations.
+    qp.upper.head(hp_).setConstant(width_k);
+    // Feasible start: stage 1's supply temperatures (they keep P_h >= 0), slacks at the
+    // floors' violations.
     Eigen::VectorXd y0 = Eigen::VectorXd::Zero(nv);
-    y0.head(hp_) = (warm_supply_k.array() - t_min).cwiseMax(0.0).cwiseMin(qp.upper(0)).matrix();
-    const Eigen::VectorXd excess = qp.inequality.leftCols(hp_) * y0.head(hp_) - qp.inequality_bound;
-    for (int r = 0; r < excess.size(); ++r) {
-      const int i = (r / 2) % n_;
-      y0(hp_ + i) = std::max(y0(hp_ + i), excess(r));
+    y0.head(hp_) = stage1.x;
+    for (int r = 0; r < n_ * hp_; ++r) {
+      const int i = r % n_;
+      y0(hp_ + i) =
+          std::max({y0(hp_ + i), floors(r) - mpc_.floor_max_k(), mpc_.floor_min_k() - floors(r)});
     }
     const DenseQpResult solved = SolveDenseQp(qp, y0);
-    Leaf leaf;
     if (solved.status != DenseQpStatus::kOptimal &&
         solved.status != DenseQpStatus::kMaxIterations) {
       return leaf;
@@ -150,36 +216,89 @@ class ComfortSolveContext {
     return leaf;
   }
 
-  // A valid lower bound on V over every valve vector that agrees with `valves` where it is
-  // not kFree, and every supply trajectory in range.
+  // A lower bound for pruning against `incumbent`: every valve vector below the node (it
+  // agrees with `valves` where they are not kFree) and every feasible supply trajectory
+  // has V >= min(incumbent, returned value); +inf when no such point can beat the incumbent.
   //
-  // Proof: V is a sum of nonnegative terms, each a function of one predicted quantity
-  // (T_r,l,i, P_h,l, T_out,l or s_i). Interval arithmetic below encloses each quantity over
-  // the whole set (every allowed v, every T_out in [min, max], all slacks): for one valve
-  // column the map (v_j, T_f,j, T_out) -> A_d(:,j) T_f,j + v_j B_d(:,j) k_j (T_out - T_f,j)
-  // is affine in (T_f,j, T_out) for each v_j, so its range over a box is the sum of the
-  // ranges of its terms, and the hull over v_j in {0, 1} (or the one allowed value) encloses
-  // both; summing columns and E_d d_l encloses x_{l+1} (dropping correlations only widens
-  // intervals). Each term is then at least its minimum over the enclosing interval
-  // (a squared distance to the reference), and a sum of lower bounds bounds the sum.
-  // So no leaf below the node has a smaller V. Nothing here assumes signs of A_d or B_d.
-  double LowerBound(const std::vector<int8_t>& valves) const {
+  // Proof. (1) Supply range (optimality-based tightening). Only points with V < incumbent
+  // matter. Every term of V is >= 0, so such a point has heat_weight_l (P_h,l - B_l)^2 <
+  // incumbent, i.e. P_h,l in [B_l - d_l, B_l + d_l], d_l = sqrt(incumbent / heat_weight_l),
+  // and P_h,l >= 0 (hard). If some valve is open, with O the open set and Q_O = sum_O q_j,
+  //   T_out,l = P_h,l / (c Q_O) + sum_O q_j a_j T_f,l,j / Q_O,
+  // the second part being a weighted mean of a_j T_f,l,j over O. So T_out,l lies in
+  //   [P_lo / (c Q_max) + min_j a_j T_f^lo,  P_hi / (c Q_min) + max_j a_j T_f^hi]
+  // (j over the valves that may be open, Q_max their total flow, Q_min the least flow of a
+  // nonempty open set, a_j > 0, T_f enclosed as below), intersected with the pump's range.
+  // If no valve is open, T_out,l has no effect on the states or P_h = 0, so the open-valve
+  // terms below, the only ones using T_out,l, may assume the tightened range.
+  // (2) Interval arithmetic encloses each predicted quantity (T_r,l,i, P_h,l, T_f,l,i) over
+  // the whole set: for one valve column the map (v_j, T_f,j, T_out) -> A_d(:,j) T_f,j +
+  // v_j B_d(:,j) k_j (T_out - T_f,j) is affine in (T_f,j, T_out) for each v_j, so its range
+  // over a box is the sum of the ranges of its terms (positive and negative parts of the
+  // coefficients, precomputed in the constructor), and the hull over v_j in {0, 1} (or the
+  // one allowed value) encloses both; summing columns and E_d d_l encloses x_{l+1}
+  // (dropping correlations only widens intervals). The P_h enclosure is cut to [P_lo,
+  // P_hi]; empty means no point beats the incumbent. (3) Each term of V is at least its
+  // minimum over its enclosing interval (a squared distance to the reference), and a sum
+  // of lower bounds bounds the sum. Nothing here assumes signs of A_d or B_d.
+  double LowerBound(const std::vector<int8_t>& valves, double incumbent) {
     const ComfortWeights& w = mpc_.weights();
     const double t_min = mpc_.supply_min_k(), t_max = mpc_.supply_max_k();
-    const double c = m_.water_specific_heat_j_per_kg_k();
-    Eigen::VectorXd lo = in_.state_k, hi = in_.state_k;
-    Eigen::VectorXd next_lo(2 * n_), next_hi(2 * n_);
-    Eigen::VectorXd slack = Eigen::VectorXd::Zero(n_);
-    double bound = hp_ * w.supply_per_k2 * t_min * t_min;  // T_out >= T_out,min > 0 K
+    const Eigen::VectorXd& q = m_.nominal_flow_kg_per_s();
+    const Eigen::VectorXd& a_ret = m_.return_factor();
+    double flow_fixed = 0.0, flow_max = 0.0, flow_free_min = kInf;
+    bool any_open = false, any_free = false;
+    for (int j = 0; j < n_; ++j) {
+      if (valves[j] == kClosed) continue;
+      flow_max += q(j);
+      if (valves[j] == kOpen) {
+        flow_fixed += q(j);
+        any_open = true;
+      } else {
+        flow_free_min = std::min(flow_free_min, q(j));
+        any_free = true;
+      }
+    }
+    const double flow_min = any_open ? flow_fixed : flow_free_min;
+    lo_ = in_.state_k;
+    hi_ = in_.state_k;
+    slack_.setZero(n_);
+    double bound = 0.0;
     for (int l = 0; l < hp_; ++l) {
-      // P_h,l enclosure.
+      const double heat_weight = w.heat_per_w2 + (l == hp_ - 1 ? w.terminal_heat_per_w2 : 0.0);
+      const double reach_w = std::isfinite(incumbent) ? std::sqrt(incumbent / heat_weight) : kInf;
+      const double p_lo = std::max(0.0, in_.heat_budget_w(l) - reach_w);
+      const double p_hi = in_.heat_budget_w(l) + reach_w;
+      if (p_hi < -kHeatInfeasibleW) return kInf;
+      // (1) Supply range for this step.
+      double t_lo = t_min, t_hi = t_max;
+      if (any_open || any_free) {
+        double mean_lo = kInf, mean_hi = -kInf;
+        for (int j = 0; j < n_; ++j) {
+          if (valves[j] == kClosed) continue;
+          mean_lo = std::min(mean_lo, a_ret(j) * lo_(j));
+          mean_hi = std::max(mean_hi, a_ret(j) * hi_(j));
+        }
+        t_lo = std::max(t_min, p_lo / (c_ * flow_max) + mean_lo);
+        t_hi = std::min(t_max, p_hi / (c_ * flow_min) + mean_hi);
+        if (t_lo > t_hi) {
+          // No open set reaches the heat window: only the all-closed leaf is left, if it
+          // is below this node (P_h = 0 there).
+          if (any_open || p_lo > 0.0) return kInf;
+          t_lo = t_min;
+          t_hi = t_max;
+        }
+      }
+      // The supply penalty R T_out^2; T_out >= t_lo > 0 K when a valve is open and >= t_min
+      // always.
+      bound += w.supply_per_k2 * (any_open ? t_lo * t_lo : t_min * t_min);
+      // (2) P_h,l enclosure.
       double ph_lo = 0.0, ph_hi = 0.0;
       for (int j = 0; j < n_; ++j) {
         if (valves[j] == kClosed) continue;
-        const double q = m_.nominal_flow_kg_per_s()(j), a = m_.return_factor()(j);
-        double r_lo, r_hi;
-        ScaleInterval(-a, lo(j), hi(j), &r_lo, &r_hi);
-        double open_lo = c * q * (t_min + r_lo), open_hi = c * q * (t_max + r_hi);
+        const double cq = c_ * q(j), a = a_ret(j);  // a_j > 0
+        double open_lo = cq * (t_lo - a * hi_(j));
+        double open_hi = cq * (t_hi - a * lo_(j));
         if (valves[j] == kFree) {
           open_lo = std::min(open_lo, 0.0);
           open_hi = std::max(open_hi, 0.0);
@@ -187,59 +306,120 @@ class ComfortSolveContext {
         ph_lo += open_lo;
         ph_hi += open_hi;
       }
-      double heat_weight = w.heat_per_w2 + (l == hp_ - 1 ? w.terminal_heat_per_w2 : 0.0);
+      ph_lo = std::max(ph_lo, p_lo);
+      ph_hi = std::min(ph_hi, p_hi);
+      if (ph_lo > ph_hi + kHeatInfeasibleW) return kInf;
       bound += heat_weight * DistanceSquared(in_.heat_budget_w(l), ph_lo, ph_hi);
       // State enclosure: room columns, then floor columns with their valve.
-      next_lo = a_plus_.rightCols(n_) * lo.tail(n_) + a_minus_.rightCols(n_) * hi.tail(n_) +
-                disturbance_term_.col(l);
-      next_hi = a_plus_.rightCols(n_) * hi.tail(n_) + a_minus_.rightCols(n_) * lo.tail(n_) +
-                disturbance_term_.col(l);
+      next_lo_.noalias() = a_plus_.rightCols(n_) * lo_.tail(n_);
+      next_lo_.noalias() += a_minus_.rightCols(n_) * hi_.tail(n_);
+      next_lo_ += disturbance_term_.col(l);
+      next_hi_.noalias() = a_plus_.rightCols(n_) * hi_.tail(n_);
+      next_hi_.noalias() += a_minus_.rightCols(n_) * lo_.tail(n_);
+      next_hi_ += disturbance_term_.col(l);
       for (int j = 0; j < n_; ++j) {
-        for (int r = 0; r < 2 * n_; ++r) {
-          double best_lo = kInf, best_hi = -kInf;
-          const double a_rj = m_.a_d()(r, j);
-          if (valves[j] != kOpen) {  // closed: A_d(r,j) T_f,j
-            double v_lo, v_hi;
-            ScaleInterval(a_rj, lo(j), hi(j), &v_lo, &v_hi);
-            best_lo = std::min(best_lo, v_lo);
-            best_hi = std::max(best_hi, v_hi);
-          }
-          if (valves[j] != kClosed) {  // open: (A_d - B_d k)(r,j) T_f,j + B_d k T_out
-            const double bk = m_.b_d()(r, j) * k_(j);
-            double v_lo, v_hi, s_lo, s_hi;
-            ScaleInterval(a_rj - bk, lo(j), hi(j), &v_lo, &v_hi);
-            ScaleInterval(bk, t_min, t_max, &s_lo, &s_hi);
-            best_lo = std::min(best_lo, v_lo + s_lo);
-            best_hi = std::max(best_hi, v_hi + s_hi);
-          }
-          next_lo(r) += best_lo;
-          next_hi(r) += best_hi;
+        const double f_lo = lo_(j), f_hi = hi_(j);
+        if (valves[j] == kClosed) {
+          next_lo_ += a_plus_.col(j) * f_lo + a_minus_.col(j) * f_hi;
+          next_hi_ += a_plus_.col(j) * f_hi + a_minus_.col(j) * f_lo;
+          continue;
+        }
+        supply_lo_ = supply_plus_.col(j) * t_lo + supply_minus_.col(j) * t_hi;
+        supply_hi_ = supply_plus_.col(j) * t_hi + supply_minus_.col(j) * t_lo;
+        if (valves[j] == kOpen) {
+          next_lo_ += open_plus_.col(j) * f_lo + open_minus_.col(j) * f_hi + supply_lo_;
+          next_hi_ += open_plus_.col(j) * f_hi + open_minus_.col(j) * f_lo + supply_hi_;
+        } else {
+          column_lo_ =
+              (a_plus_.col(j) * f_lo + a_minus_.col(j) * f_hi)
+                  .cwiseMin(open_plus_.col(j) * f_lo + open_minus_.col(j) * f_hi + supply_lo_);
+          column_hi_ =
+              (a_plus_.col(j) * f_hi + a_minus_.col(j) * f_lo)
+                  .cwiseMax(open_plus_.col(j) * f_hi + open_minus_.col(j) * f_lo + supply_hi_);
+          next_lo_ += column_lo_;
+          next_hi_ += column_hi_;
         }
       }
-      lo = next_lo;
-      hi = next_hi;
+      lo_.swap(next_lo_);
+      hi_.swap(next_hi_);
       const bool terminal = l == hp_ - 1;
+      const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
       for (int i = 0; i < n_; ++i) {
-        const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
-        bound += room_weight * DistanceSquared(in_.room_reference_k(i), lo(n_ + i), hi(n_ + i));
-        slack(i) = std::max({slack(i), lo(i) - mpc_.floor_max_k(), mpc_.floor_min_k() - hi(i)});
+        bound += room_weight * DistanceSquared(in_.room_reference_k(i), lo_(n_ + i), hi_(n_ + i));
+        slack_(i) = std::max({slack_(i), lo_(i) - mpc_.floor_max_k(), mpc_.floor_min_k() - hi_(i)});
       }
     }
     for (int i = 0; i < n_; ++i)
-      bound += w.floor_per_k * slack(i) + w.floor_per_k2 * slack(i) * slack(i);
+      bound += w.floor_per_k * slack_(i) + w.floor_per_k2 * slack_(i) * slack_(i);
     return bound;
   }
 
   int64_t qps_solved() const { return qps_solved_; }
+  int64_t full_qps() const { return full_qps_; }
 
  private:
+  static constexpr double kFloorCheckK = 1e-11;
+  // An enclosure of P_h below -1 mW is infeasible beyond rounding.
+  static constexpr double kHeatInfeasibleW = 1e-3;
+
+  // Whether G t <= h within the QP solver's own start tolerance.
+  static bool RowsHold(const Eigen::MatrixXd& g, const Eigen::VectorXd& h,
+                       const Eigen::VectorXd& t) {
+    const Eigen::VectorXd residual = g * t - h;
+    for (int r = 0; r < residual.size(); ++r) {
+      if (residual(r) > 1e-10 * (1.0 + std::abs(h(r)))) return false;
+    }
+    return true;
+  }
+
+  // A start with P_h,l >= 0 for every l. P_h,l depends on t_0..t_l only, with coefficient
+  // c sum q v > 0 on t_l, so choosing each t_l as the lowest value that keeps P_h,l >= 0
+  // (given the earlier ones) finds a point whenever one exists provided the coefficients on
+  // earlier t_j are <= 0 (a warmer past supply warms the floors and lowers the later P_h,
+  // which holds for A_d, B_d >= 0): then every feasible t' has t'_j >= t_j by induction,
+  // so if t_l must exceed its range so must t'_l. Otherwise failure is not a proof.
+  static bool FeasibleHeatStart(const Eigen::MatrixXd& g, const Eigen::VectorXd& h, double width_k,
+                                Eigen::VectorXd* t, bool* proven_infeasible) {
+    const int hp = static_cast<int>(h.size());
+    bool monotone = true;
+    t->setZero(hp);
+    for (int l = 0; l < hp; ++l) {
+      double rest = h(l);  // g(l, l) t_l <= h(l) - sum_{j<l} g(l, j) t_j, g(l, l) < 0
+      for (int j = 0; j < l; ++j) {
+        rest -= g(l, j) * (*t)(j);
+        monotone = monotone && g(l, j) >= 0.0;
+      }
+      if (!(g(l, l) < 0.0)) {
+        // No open valve: P_h,l = 0 identically, the row reads 0 <= 0.
+        if (rest < -1e-10 * (1.0 + std::abs(h(l)))) {
+          *proven_infeasible = false;
+          return false;
+        }
+        continue;
+      }
+      const double needed = rest / g(l, l);
+      if (needed > width_k) {
+        *proven_infeasible = monotone;
+        return false;
+      }
+      (*t)(l) = std::max(0.0, needed);
+    }
+    return RowsHold(g, h, *t);
+  }
+
   const ComfortMpc& mpc_;
   const ComfortMpcInputs& in_;
   const MultiZoneModel& m_;
   const int n_, hp_;
+  double c_ = 0.0;
   Eigen::VectorXd k_;
-  Eigen::MatrixXd disturbance_term_, a_plus_, a_minus_;
-  int64_t qps_solved_ = 0;
+  Eigen::MatrixXd disturbance_term_, supply_column_, open_floor_column_;
+  Eigen::MatrixXd a_plus_, a_minus_, open_plus_, open_minus_, supply_plus_, supply_minus_;
+  // Scratch (reused between nodes to avoid allocations).
+  Eigen::MatrixXd state_matrix_, floor_gain_;
+  Eigen::VectorXd floor_const_, lo_, hi_, next_lo_, next_hi_, column_lo_, column_hi_, slack_,
+      supply_lo_, supply_hi_;
+  int64_t qps_solved_ = 0, full_qps_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -348,7 +528,10 @@ StatusOr<ComfortMpcResult> ComfortMpc::SolveForValves(const ComfortMpcInputs& in
   for (size_t i = 0; i < valves.size(); ++i) valves[i] = valves_open[i] ? kOpen : kClosed;
   const ComfortSolveContext::Leaf leaf = context.SolveLeaf(
       valves, Eigen::VectorXd::Constant(horizon_steps(), 0.5 * (supply_min_k_ + supply_max_k_)));
-  if (leaf.supply_k.size() == 0) return Internal("fixed-valve QP failed");
+  if (leaf.supply_k.size() == 0) {
+    return leaf.ok ? FailedPrecondition("no supply temperature keeps P_h >= 0 for these valves")
+                   : Internal("fixed-valve QP failed");
+  }
   ComfortMpcResult r = Evaluate(in, valves_open, leaf.supply_k);
   r.objective = leaf.objective;
   r.proven_optimal = leaf.ok;
@@ -384,24 +567,51 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
                    [&](int a, int b) { return std::abs(room_error(a)) > std::abs(room_error(b)); });
 
   // Incumbent: open the rooms below their reference (never empty: the search never
-  // returns nothing, however short the budget).
+  // returns nothing, however short the budget). If P_h >= 0 cannot hold for it (only with
+  // floors far above 29 C), all valves closed is always feasible (P_h = 0).
   std::vector<int8_t> best_valves(n);
   for (int i = 0; i < n; ++i) best_valves[i] = room_error(i) < 0.0 ? kOpen : kClosed;
-  ComfortSolveContext::Leaf best = context.SolveLeaf(
-      best_valves,
-      Eigen::VectorXd::Constant(horizon_steps(), 0.5 * (supply_min_k_ + supply_max_k_)));
-  if (best.supply_k.size() == 0) return Internal("fixed-valve QP failed");
+  const Eigen::VectorXd mid_supply_k =
+      Eigen::VectorXd::Constant(horizon_steps(), 0.5 * (supply_min_k_ + supply_max_k_));
+  ComfortSolveContext::Leaf best = context.SolveLeaf(best_valves, mid_supply_k);
   bool all_leaves_exact = best.ok;
+  if (best.supply_k.size() == 0) {
+    std::fill(best_valves.begin(), best_valves.end(), kClosed);
+    best = context.SolveLeaf(best_valves, mid_supply_k);
+    all_leaves_exact = all_leaves_exact && best.ok;
+    if (best.supply_k.size() == 0) return Internal("fixed-valve QP failed");
+  }
 
   int64_t nodes = 0;
   bool stopped = false, over_time = false;
+  auto elapsed_ms = [&]() {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  };
+  // Improve the incumbent by single valve flips until none helps: a good incumbent from the
+  // start is what lets the bounds prune (each flip is one cheap QP). Heuristic only; the
+  // search below is what proves optimality.
+  if (!options.exhaustive) {
+    for (bool improved = true; improved && !over_time;) {
+      improved = false;
+      for (int i = 0; i < n && !over_time; ++i) {
+        std::vector<int8_t> flipped = best_valves;
+        flipped[i] = flipped[i] == kOpen ? kClosed : kOpen;
+        const ComfortSolveContext::Leaf leaf = context.SolveLeaf(flipped, best.supply_k);
+        all_leaves_exact = all_leaves_exact && leaf.ok;
+        if (leaf.supply_k.size() > 0 && leaf.objective < best.objective) {
+          best = leaf;
+          best_valves = flipped;
+          improved = true;
+        }
+        over_time = elapsed_ms() > budget_ms;
+      }
+    }
+    stopped = over_time;
+  }
   std::vector<int8_t> valves(n, kFree);
   auto out_of_budget = [&]() {
     if (options.max_nodes > 0 && nodes >= options.max_nodes) return true;
-    if ((nodes & 15) == 0 &&
-        std::chrono::duration<double, std::milli>(Clock::now() - start).count() > budget_ms) {
-      over_time = true;
-    }
+    if ((nodes & 15) == 0 && elapsed_ms() > budget_ms) over_time = true;
     return over_time;
   };
   // Depth-first search; a node is pruned when its bound cannot beat the incumbent.
@@ -428,7 +638,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     double child_bound[2];
     for (int8_t v : {kClosed, kOpen}) {
       valves[room] = v;
-      child_bound[v] = options.exhaustive ? 0.0 : context.LowerBound(valves);
+      child_bound[v] = options.exhaustive ? 0.0 : context.LowerBound(valves, best.objective);
     }
     // Visit the more promising child first: lower bound, ties to the incumbent's choice.
     int8_t first = child_bound[kOpen] < child_bound[kClosed] ? kOpen : kClosed;

@@ -74,6 +74,15 @@ StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const Comfor
       }
     }
     add_residual(w.heat_per_w2, c0, g);
+    {
+      // The heat pump cannot deliver negative heat: P_h,l >= 0, written -P_h,l <= 0 in kW
+      // (a departure from the thesis, docs/comfort-mpc.md).
+      qp.inequality.conservativeResize(qp.inequality.rows() + 1, nv);
+      qp.inequality_bound.conservativeResize(qp.inequality_bound.size() + 1);
+      const int r = static_cast<int>(qp.inequality.rows()) - 1;
+      qp.inequality.row(r) = -1e-3 * g.transpose();
+      qp.inequality_bound(r) = 1e-3 * (c0 + in.heat_budget_w(l));
+    }
     if (l == hp - 1) {
       // -gamma_P <= P_h - B <= gamma_P, scaled by the Bryson scale of P_h.
       qp.inequality.conservativeResize(qp.inequality.rows() + 2, nv);

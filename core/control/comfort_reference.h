@@ -5,6 +5,8 @@
 //   variables  T_out,l (l = 0..Hp-1), x_l (l = 1..Hp), floor slacks s_i, terminal slacks
 //              gamma (N + 1, eq. 8.59, with -gamma <= y_Hp - r_Hp <= gamma),
 //   equalities x_{l+1} = A_d x_l + E_d d_l + B_d P_l  (eq. 8.25 with z = v T exactly),
+//   inequalities P_h,l >= 0 (the heat pump cannot cool; not in the thesis), eq. 8.59, the
+//              softened floor band of eq. 8.32,
 //   cost       eq. 8.56 with gamma^T S gamma kept explicit.
 // Slow by design (one Ipopt solve of about 130 variables per valve vector: minutes for 11
 // rooms); used by tests and "bench comfort --verify".
