@@ -22,6 +22,9 @@ double DistanceSquared(double r, double lo, double hi) {
   return d * d;
 }
 
+// Subtrees with fewer than 2^kUnboundedLevels leaves are enumerated without bounds.
+constexpr int kUnboundedLevels = 3;
+
 // Valve states in the search tree.
 constexpr int8_t kFree = -1, kClosed = 0, kOpen = 1;
 
@@ -49,6 +52,7 @@ class ComfortSolveContext {
     a_minus_ = m_.a_d().cwiseMin(0.0);
     open_plus_ = open_floor_column_.cwiseMax(0.0);
     open_minus_ = open_floor_column_.cwiseMin(0.0);
+    next_lifted_.resize(2 * n_, hp_ + 1);
     supply_plus_ = supply_column_.cwiseMax(0.0);
     supply_minus_ = supply_column_.cwiseMin(0.0);
   }
@@ -90,23 +94,28 @@ class ComfortSolveContext {
 
     // Condensed objective 1/2 t^T H t + g^T t + constant and rows, built by propagating the
     // lifted state x_l = xc + xg t (eq. 8.36 with z substituted).
-    Eigen::MatrixXd hessian = Eigen::MatrixXd::Zero(hp_, hp_);
-    Eigen::VectorXd gradient = Eigen::VectorXd::Zero(hp_);
+    Eigen::MatrixXd& hessian = reduced_.hessian;
+    Eigen::VectorXd& gradient = reduced_.gradient;
+    Eigen::MatrixXd& heat_rows = reduced_.inequality;  // P_h,l >= 0 as -P_h,l(t) <= 0, kW
+    Eigen::VectorXd& heat_bound = reduced_.inequality_bound;
+    hessian.setZero(hp_, hp_);
+    gradient.setZero(hp_);
+    heat_rows.setZero(hp_, hp_);
+    heat_bound.resize(hp_);
     double constant = 0.0;
-    // P_h,l >= 0 as rows -P_h,l(t) <= 0, in kW so the row scale is near 1.
-    Eigen::MatrixXd heat_rows = Eigen::MatrixXd::Zero(hp_, hp_);
-    Eigen::VectorXd heat_bound(hp_);
     floor_gain_.resize(n_ * hp_, hp_);  // T_f,l+1 = floor_const_ + floor_gain_ t, stacked
     floor_const_.resize(n_ * hp_);
-    Eigen::VectorXd xc = in_.state_k;
-    Eigen::MatrixXd xg = Eigen::MatrixXd::Zero(2 * n_, hp_);
-    Eigen::RowVectorXd ph_g(hp_);
+    // Lifted state [xc, xg]: column 0 the constant part, column 1 + j the gain on t_j; only
+    // the first l + 1 columns are nonzero before step l.
+    lifted_.setZero(2 * n_, hp_ + 1);
+    lifted_.col(0) = in_.state_k;
     for (int l = 0; l < hp_; ++l) {
       const bool terminal = l == hp_ - 1;
       // P_h,l = c sum_i q_i v_i (T_out,l - a_i T_f,l,i) (eq. 8.27 / 3.34).
-      const double ph_c = c_ * (flow_total * t_min - flow_return.dot(xc.head(n_)));
-      ph_g.noalias() = -c_ * (flow_return.transpose() * xg.topRows(n_));
-      ph_g(l) += c_ * flow_total;
+      ph_row_.noalias() = -c_ * (flow_return.transpose() * lifted_.topRows(n_));
+      const double ph_c = ph_row_(0) + c_ * flow_total * t_min;
+      ph_row_(1 + l) += c_ * flow_total;
+      const auto ph_g = ph_row_.tail(hp_);
       const double heat_weight = w.heat_per_w2 + (terminal ? w.terminal_heat_per_w2 : 0.0);
       const double heat_error = ph_c - in_.heat_budget_w(l);
       hessian.noalias() += (2.0 * heat_weight) * ph_g.transpose() * ph_g;
@@ -118,18 +127,20 @@ class ComfortSolveContext {
       hessian(l, l) += 2.0 * w.supply_per_k2;
       gradient(l) += 2.0 * w.supply_per_k2 * t_min;
       constant += w.supply_per_k2 * t_min * t_min;
-      // Step.
-      xc = state_matrix_ * xc + supply_gain * t_min + disturbance_term_.col(l);
-      xg = state_matrix_ * xg;
-      xg.col(l) += supply_gain;
+      // Step: x_{l+1} = A_v x_l + b_v (t_min + t_l) + E_d d_l.
+      next_lifted_.leftCols(l + 1).noalias() = state_matrix_.lazyProduct(lifted_.leftCols(l + 1));
+      lifted_.leftCols(l + 1) = next_lifted_.leftCols(l + 1);
+      lifted_.col(0) += supply_gain * t_min + disturbance_term_.col(l);
+      lifted_.col(1 + l) = supply_gain;
       // Room errors after the step (terminal one weighted by S, eq. 8.59).
       const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
-      const Eigen::VectorXd room_error = xc.tail(n_) - in_.room_reference_k;
-      hessian.noalias() += (2.0 * room_weight) * xg.bottomRows(n_).transpose() * xg.bottomRows(n_);
-      gradient.noalias() += (2.0 * room_weight) * xg.bottomRows(n_).transpose() * room_error;
-      constant += room_weight * room_error.squaredNorm();
-      floor_gain_.middleRows(l * n_, n_) = xg.topRows(n_);
-      floor_const_.segment(l * n_, n_) = xc.head(n_);
+      const auto room_gain = lifted_.bottomRightCorner(n_, hp_);
+      room_error_ = lifted_.col(0).tail(n_) - in_.room_reference_k;
+      hessian.noalias() += (2.0 * room_weight) * room_gain.transpose().lazyProduct(room_gain);
+      gradient.noalias() += (2.0 * room_weight) * room_gain.transpose() * room_error_;
+      constant += room_weight * room_error_.squaredNorm();
+      floor_gain_.middleRows(l * n_, n_) = lifted_.topRightCorner(n_, hp_);
+      floor_const_.segment(l * n_, n_) = lifted_.col(0).head(n_);
     }
 
     Leaf leaf;
@@ -143,14 +154,9 @@ class ComfortSolveContext {
         return leaf;
       }
     }
-    DenseQp reduced;
-    reduced.hessian = hessian;
-    reduced.gradient = gradient;
-    reduced.inequality = heat_rows;
-    reduced.inequality_bound = heat_bound;
-    reduced.lower = Eigen::VectorXd::Zero(hp_);
-    reduced.upper = Eigen::VectorXd::Constant(hp_, width_k);
-    const DenseQpResult stage1 = SolveDenseQp(reduced, t0);
+    reduced_.lower.setZero(hp_);
+    reduced_.upper.setConstant(hp_, width_k);
+    const DenseQpResult stage1 = SolveDenseQp(reduced_, t0);
     if (stage1.status != DenseQpStatus::kOptimal &&
         stage1.status != DenseQpStatus::kMaxIterations) {
       return leaf;
@@ -418,7 +424,10 @@ class ComfortSolveContext {
   // Scratch (reused between nodes to avoid allocations).
   Eigen::MatrixXd state_matrix_, floor_gain_;
   Eigen::VectorXd floor_const_, lo_, hi_, next_lo_, next_hi_, column_lo_, column_hi_, slack_,
-      supply_lo_, supply_hi_;
+      supply_lo_, supply_hi_, room_error_;
+  Eigen::MatrixXd lifted_, next_lifted_;
+  Eigen::RowVectorXd ph_row_;
+  DenseQp reduced_;  // stage 1 QP of the current leaf
   int64_t qps_solved_ = 0, full_qps_ = 0;
 };
 
@@ -609,6 +618,20 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     stopped = over_time;
   }
   std::vector<int8_t> valves(n, kFree);
+  // Branching order by a one-level look-ahead: the rooms whose fixed valve raises the
+  // bound of one child most go first, so whole subtrees are pruned near the root.
+  if (!options.exhaustive && !stopped) {
+    std::vector<double> score(n);
+    for (int i = 0; i < n; ++i) {
+      valves[i] = kOpen;
+      const double open_bound = context.LowerBound(valves, best.objective);
+      valves[i] = kClosed;
+      const double closed_bound = context.LowerBound(valves, best.objective);
+      valves[i] = kFree;
+      score[i] = std::max(open_bound, closed_bound);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[a] > score[b]; });
+  }
   auto out_of_budget = [&]() {
     if (options.max_nodes > 0 && nodes >= options.max_nodes) return true;
     if ((nodes & 15) == 0 && elapsed_ms() > budget_ms) over_time = true;
@@ -638,7 +661,12 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     double child_bound[2];
     for (int8_t v : {kClosed, kOpen}) {
       valves[room] = v;
-      child_bound[v] = options.exhaustive ? 0.0 : context.LowerBound(valves, best.objective);
+      // Small subtrees are not bounded: on the default house the interval bound pruned
+      // 3-9% of the nodes with fewer than 8 leaves below, and one bound costs about a
+      // third of a leaf QP, so bounding them cost more than it saved.
+      child_bound[v] = options.exhaustive || n - (depth + 1) < kUnboundedLevels
+                           ? -kInf
+                           : context.LowerBound(valves, best.objective);
     }
     // Visit the more promising child first: lower bound, ties to the incumbent's choice.
     int8_t first = child_bound[kOpen] < child_bound[kClosed] ? kOpen : kClosed;
