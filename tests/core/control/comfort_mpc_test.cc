@@ -169,6 +169,41 @@ TEST(ComfortMpc, SixteenRoomHouseIsSolvedWithFewerNodesThanEnumeration) {
               static_cast<long long>(bnb->qps_solved));
 }
 
+TEST(ComfortMpc, WarmFloorsNeverPlanNegativeHeat) {
+  // Rooms 2 K above their reference over floors at 28 C: the thesis's problem would open
+  // valves with supply water below the floor to cool them (P_h < 0). The heat pump cannot
+  // do that (P_h >= 0 is a hard constraint, docs/comfort-mpc.md), so every planned quarter
+  // draws zero or positive heat, and at least one sits on the constraint.
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count();
+  for (double budget_w : {0.0, 300.0, 1500.0}) {
+    SCOPED_TRACE("budget " + std::to_string(budget_w));
+    ComfortMpcInputs in = SteadyInputs(mpc, budget_w);
+    in.state_k.head(n).setConstant(KelvinFromCelsius(28.0));
+    in.state_k.tail(n).setConstant(KelvinFromCelsius(23.0));
+    StatusOr<ComfortMpcResult> r = mpc.Solve(in);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_TRUE(r->proven_optimal);
+    // heat_power_w comes from simulating the model with the plan (Evaluate).
+    EXPECT_GE(r->heat_power_w.minCoeff(), -1e-6) << r->heat_power_w.transpose();
+    int open = 0;
+    for (bool v : r->valves_open) open += v ? 1 : 0;
+    std::printf("budget %.0f W: %d valves open, P_h %s W\n", budget_w, open,
+                [&] {
+                  std::string s;
+                  for (int l = 0; l < mpc.horizon_steps(); ++l)
+                    s += std::to_string(r->heat_power_w(l)) + " ";
+                  return s;
+                }()
+                    .c_str());
+    if (budget_w > 0.0) {
+      // Valves must open to track a positive budget; the cooling it would like is cut off.
+      EXPECT_GT(open, 0);
+      EXPECT_LT(r->heat_power_w.minCoeff(), 1e-3);
+    }
+  }
+}
+
 TEST(ComfortMpc, RejectsMalformedInputs) {
   const ComfortMpc& mpc = DefaultMpc();
   ComfortMpcInputs in = SteadyInputs(mpc, 1000.0);

@@ -57,6 +57,27 @@ TEST(ComfortReference, SmallHousesMatchIpoptEnumeration) {
   }
 }
 
+TEST(ComfortReference, WarmFloorPlanMatchesIpoptWithNonNegativeHeat) {
+  // Where P_h >= 0 binds (warm floors, rooms above reference), Ipopt on the full-space
+  // problem for our valve pattern reaches our objective, and its own plan keeps P_h >= 0.
+  StatusOr<ComfortMpc> mpc = ComfortMpc::Create(testing::DefaultHouse());
+  ASSERT_TRUE(mpc.ok());
+  ComfortMpcInputs in = MakeRandomComfortInputs(*mpc, 21);
+  const int n = mpc->model().room_count();
+  in.state_k.head(n).setConstant(in.state_k.head(n).maxCoeff());
+  in.state_k.tail(n) = in.room_reference_k.array() + 2.0;
+  StatusOr<ComfortMpcResult> ours = mpc->Solve(in);
+  ASSERT_TRUE(ours.ok());
+  Eigen::VectorXd supply;
+  StatusOr<double> ipopt = SolveComfortValvesWithIpopt(*mpc, in, ours->valves_open, &supply);
+  ASSERT_TRUE(ipopt.ok()) << ipopt.status().message();
+  EXPECT_LT(RelativeDifference(ours->objective, *ipopt), 1e-6)
+      << "ours " << ours->objective << " Ipopt " << *ipopt;
+  const ComfortMpcResult theirs = mpc->Evaluate(in, ours->valves_open, supply);
+  EXPECT_GE(theirs.heat_power_w.minCoeff(), -1e-3) << theirs.heat_power_w.transpose();
+  EXPECT_GE(ours->heat_power_w.minCoeff(), -1e-6) << ours->heat_power_w.transpose();
+}
+
 TEST(ComfortReference, DefaultHouseMatchesIpoptEnumeration) {
   // One full 2048-vector Ipopt enumeration of the 11-room house: the expensive part of CI.
   StatusOr<ComfortMpc> mpc = ComfortMpc::Create(testing::DefaultHouse());
