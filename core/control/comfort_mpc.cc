@@ -23,7 +23,7 @@ double DistanceSquared(double r, double lo, double hi) {
 }
 
 // Subtrees with fewer than 2^kUnboundedLevels leaves are enumerated without bounds.
-constexpr int kUnboundedLevels = 3;
+constexpr int kUnboundedLevels = 5;
 
 // Valve states in the search tree.
 constexpr int8_t kFree = -1, kClosed = 0, kOpen = 1;
@@ -128,7 +128,9 @@ class ComfortSolveContext {
       gradient(l) += 2.0 * w.supply_per_k2 * t_min;
       constant += w.supply_per_k2 * t_min * t_min;
       // Step: x_{l+1} = A_v x_l + b_v (t_min + t_l) + E_d d_l.
-      next_lifted_.leftCols(l + 1).noalias() = state_matrix_.lazyProduct(lifted_.leftCols(l + 1));
+      for (int col = 0; col <= l; ++col) {
+        next_lifted_.col(col).noalias() = state_matrix_ * lifted_.col(col);
+      }
       lifted_.leftCols(l + 1) = next_lifted_.leftCols(l + 1);
       lifted_.col(0) += supply_gain * t_min + disturbance_term_.col(l);
       lifted_.col(1 + l) = supply_gain;
@@ -637,6 +639,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     if ((nodes & 15) == 0 && elapsed_ms() > budget_ms) over_time = true;
     return over_time;
   };
+  Eigen::VectorXd warm_supply_k = best.supply_k;
   // Depth-first search; a node is pruned when its bound cannot beat the incumbent.
   auto search = [&](auto&& self, int depth, double node_bound) -> void {
     if (stopped) return;
@@ -649,8 +652,11 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
       return;
     }
     if (depth == n) {
-      const ComfortSolveContext::Leaf leaf = context.SolveLeaf(valves, best.supply_k);
+      // Warm start from the previous leaf: depth-first neighbours differ in few valves, so
+      // their optima (and active sets) are close.
+      const ComfortSolveContext::Leaf leaf = context.SolveLeaf(valves, warm_supply_k);
       all_leaves_exact = all_leaves_exact && leaf.ok;
+      if (leaf.supply_k.size() > 0) warm_supply_k = leaf.supply_k;
       if (leaf.supply_k.size() > 0 && leaf.objective < best.objective) {
         best = leaf;
         best_valves = valves;
@@ -662,7 +668,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     for (int8_t v : {kClosed, kOpen}) {
       valves[room] = v;
       // Small subtrees are not bounded: on the default house the interval bound pruned
-      // 3-9% of the nodes with fewer than 8 leaves below, and one bound costs about a
+      // 3-9% of the nodes with fewer than 32 leaves below, and one bound costs about a
       // third of a leaf QP, so bounding them cost more than it saved.
       child_bound[v] = options.exhaustive || n - (depth + 1) < kUnboundedLevels
                            ? -kInf

@@ -9,8 +9,6 @@ namespace {
 
 enum class BoundState { kFree, kAtLower, kAtUpper };
 
-bool AllFinite(const Eigen::VectorXd& v) { return v.allFinite(); }
-
 }  // namespace
 
 const char* DenseQpStatusName(DenseQpStatus status) {
@@ -27,8 +25,17 @@ const char* DenseQpStatusName(DenseQpStatus status) {
   return "unknown";
 }
 
-DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
-                           const DenseQpOptions& options) {
+namespace {
+
+// The method, with its work vectors of at most kMaxVec and its KKT matrices of at most
+// kMaxKkt rows: small problems (the comfort MPC's 4-variable QPs) keep them on the stack,
+// where heap allocation had cost more than the factorisations.
+template <int kMaxVec, int kMaxKkt>
+DenseQpResult SolveDenseQpImpl(const DenseQp& qp, const Eigen::VectorXd& x_start,
+                               const DenseQpOptions& options) {
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVec, 1>;
+  using KktVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxKkt, 1>;
+  using KktMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxKkt, kMaxKkt>;
   const int n = static_cast<int>(qp.gradient.size());
   const int m = static_cast<int>(qp.inequality_bound.size());
   const double tol = options.feasibility_tolerance;
@@ -62,7 +69,7 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
     }
   }
   if (m > 0) {
-    const Eigen::VectorXd residual = qp.inequality * x - qp.inequality_bound;
+    const Vec residual = qp.inequality * x - qp.inequality_bound;
     for (int i = 0; i < m; ++i) {
       if (residual(i) > tol * (1.0 + std::abs(qp.inequality_bound(i)))) {
         result.status = DenseQpStatus::kInfeasibleStart;
@@ -74,11 +81,12 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
   std::vector<int> active;  // active general constraints
   std::vector<char> is_active(m, 0);
   std::vector<int> free_index;
-  Eigen::VectorXd p(n), lambda;
+  Vec p(n), lambda, q, stationarity, gp, gx;
   result.status = DenseQpStatus::kMaxIterations;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     result.iterations = iteration + 1;
-    const Eigen::VectorXd q = qp.hessian * x + qp.gradient;
+    q.noalias() = qp.hessian * x;
+    q += qp.gradient;
     free_index.clear();
     for (int j = 0; j < n; ++j) {
       if (bound_state[j] == BoundState::kFree) free_index.push_back(j);
@@ -89,10 +97,10 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
     //   [H_FF  G_CF^T] [p_F]   [-q_F]
     //   [G_CF  0     ] [lam] = [ 0  ]
     p.setZero();
-    lambda = Eigen::VectorXd::Zero(na);
+    lambda.setZero(na);
     if (nf > 0) {
-      Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(nf + na, nf + na);
-      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nf + na);
+      KktMat kkt = KktMat::Zero(nf + na, nf + na);
+      KktVec rhs = KktVec::Zero(nf + na);
       for (int a = 0; a < nf; ++a) {
         for (int b = 0; b < nf; ++b) kkt(a, b) = qp.hessian(free_index[a], free_index[b]);
         rhs(a) = -q(free_index[a]);
@@ -102,8 +110,8 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
           kkt(nf + c, a) = kkt(a, nf + c) = qp.inequality(active[c], free_index[a]);
         }
       }
-      const Eigen::VectorXd solution = kkt.partialPivLu().solve(rhs);
-      if (!AllFinite(solution)) {
+      const KktVec solution = Eigen::PartialPivLU<KktMat>(kkt).solve(rhs);
+      if (!solution.allFinite()) {
         result.status = DenseQpStatus::kNumericalError;
         break;
       }
@@ -111,12 +119,12 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
       lambda = solution.tail(na);
     }
     const double step_scale = 1.0 + x.lpNorm<Eigen::Infinity>();
-    if (p.lpNorm<Eigen::Infinity>() <= 1e-12 * step_scale) {
+    if (p.template lpNorm<Eigen::Infinity>() <= 1e-12 * step_scale) {
       // x minimises over the working set: check the multipliers' signs.
-      Eigen::VectorXd stationarity = q;
+      stationarity = q;
       for (int c = 0; c < na; ++c)
         stationarity += lambda(c) * qp.inequality.row(active[c]).transpose();
-      const double multiplier_tol = tol * (1.0 + q.lpNorm<Eigen::Infinity>());
+      const double multiplier_tol = tol * (1.0 + q.template lpNorm<Eigen::Infinity>());
       double most_negative = -multiplier_tol;
       int drop_general = -1, drop_bound = -1;
       for (int c = 0; c < na; ++c) {
@@ -167,12 +175,12 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
       }
     }
     if (m > 0) {
-      const Eigen::VectorXd gp = qp.inequality * p;
-      const Eigen::VectorXd gx = qp.inequality * x;
+      gp.noalias() = qp.inequality * p;
+      gx.noalias() = qp.inequality * x;
       for (int i = 0; i < m; ++i) {
         if (is_active[i] || gp(i) <= 1e-14 *
                                          (1.0 + qp.inequality.row(i).lpNorm<Eigen::Infinity>()) *
-                                         p.lpNorm<Eigen::Infinity>())
+                                         p.template lpNorm<Eigen::Infinity>())
           continue;
         const double a = (qp.inequality_bound(i) - gx(i)) / gp(i);
         if (a < alpha) alpha = a, block_general = i, block_bound = -1;
@@ -190,6 +198,17 @@ DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
   }
   result.objective = 0.5 * x.dot(qp.hessian * x) + qp.gradient.dot(x);
   return result;
+}
+
+}  // namespace
+
+DenseQpResult SolveDenseQp(const DenseQp& qp, const Eigen::VectorXd& x_start,
+                           const DenseQpOptions& options) {
+  constexpr int kSmall = 8;
+  if (qp.gradient.size() <= kSmall && qp.inequality_bound.size() <= kSmall) {
+    return SolveDenseQpImpl<kSmall, 2 * kSmall>(qp, x_start, options);
+  }
+  return SolveDenseQpImpl<Eigen::Dynamic, Eigen::Dynamic>(qp, x_start, options);
 }
 
 }  // namespace heatmpc
