@@ -53,6 +53,7 @@ class ComfortSolveContext {
     open_plus_ = open_floor_column_.cwiseMax(0.0);
     open_minus_ = open_floor_column_.cwiseMin(0.0);
     next_lifted_.resize(2 * n_, hp_ + 1);
+    previous_active_.assign(hp_, 0);
     supply_plus_ = supply_column_.cwiseMax(0.0);
     supply_minus_ = supply_column_.cwiseMin(0.0);
   }
@@ -149,6 +150,17 @@ class ComfortSolveContext {
     // Stage 1 start: the warm supply temperatures if they keep P_h >= 0, else the greedy
     // lowest ones (FeasibleHeatStart).
     Eigen::VectorXd t0 = (warm_supply_k.array() - t_min).cwiseMax(0.0).cwiseMin(width_k).matrix();
+    // Warm start on the previous leaf's active set: put the rows P_h,l >= 0 that were
+    // active there on their boundary (each t_l in turn, P_h,l depends on t_0..t_l only), so
+    // the QP starts with them in its working set.
+    Eigen::VectorXd on_active = t0;
+    for (int l = 0; l < hp_; ++l) {
+      if (!previous_active_[l] || !(heat_rows(l, l) < 0.0)) continue;
+      const double rest = heat_bound(l) - heat_rows.row(l).head(l).dot(on_active.head(l));
+      const double t_l = rest / heat_rows(l, l);
+      if (t_l >= 0.0 && t_l <= width_k) on_active(l) = t_l;
+    }
+    if (RowsHold(heat_rows, heat_bound, on_active)) t0 = on_active;
     if (!RowsHold(heat_rows, heat_bound, t0)) {
       bool proven_infeasible = false;
       if (!FeasibleHeatStart(heat_rows, heat_bound, width_k, &t0, &proven_infeasible)) {
@@ -158,7 +170,12 @@ class ComfortSolveContext {
     }
     reduced_.lower.setZero(hp_);
     reduced_.upper.setConstant(hp_, width_k);
-    const DenseQpResult stage1 = SolveDenseQp(reduced_, t0);
+    DenseQpOptions warm;
+    warm.start_with_active_rows = true;
+    const DenseQpResult stage1 = SolveDenseQp(reduced_, t0, warm);
+    if (stage1.status == DenseQpStatus::kOptimal) {
+      for (int l = 0; l < hp_; ++l) previous_active_[l] = stage1.inequality_multiplier(l) > 0.0;
+    }
     if (stage1.status != DenseQpStatus::kOptimal &&
         stage1.status != DenseQpStatus::kMaxIterations) {
       return leaf;
@@ -429,7 +446,8 @@ class ComfortSolveContext {
       supply_lo_, supply_hi_, room_error_;
   Eigen::MatrixXd lifted_, next_lifted_;
   Eigen::RowVectorXd ph_row_;
-  DenseQp reduced_;  // stage 1 QP of the current leaf
+  DenseQp reduced_;                    // stage 1 QP of the current leaf
+  std::vector<char> previous_active_;  // P_h rows active at the previous stage 1 optimum
   int64_t qps_solved_ = 0, full_qps_ = 0;
 };
 

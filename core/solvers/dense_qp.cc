@@ -81,6 +81,28 @@ DenseQpResult SolveDenseQpImpl(const DenseQp& qp, const Eigen::VectorXd& x_start
   std::vector<int> active;  // active general constraints
   std::vector<char> is_active(m, 0);
   std::vector<int> free_index;
+  if (options.start_with_active_rows && m > 0) {
+    for (int j = 0; j < n; ++j) {
+      if (bound_state[j] == BoundState::kFree) free_index.push_back(j);
+    }
+    const Vec residual = qp.inequality * x - qp.inequality_bound;
+    KktMat rows(0, static_cast<int>(free_index.size()));
+    for (int i = 0; i < m; ++i) {
+      if (residual(i) < -tol * (1.0 + std::abs(qp.inequality_bound(i)))) continue;
+      if (rows.rows() + 1 > static_cast<int>(free_index.size())) break;
+      KktMat candidate(rows.rows() + 1, rows.cols());
+      candidate.topRows(rows.rows()) = rows;
+      for (size_t a = 0; a < free_index.size(); ++a)
+        candidate(rows.rows(), a) = qp.inequality(i, free_index[a]);
+      // Keep the working set linearly independent (the KKT matrix must be nonsingular).
+      Eigen::ColPivHouseholderQR<KktMat> qr(candidate.transpose());
+      qr.setThreshold(1e-10);
+      if (qr.rank() < candidate.rows()) continue;
+      rows = candidate;
+      active.push_back(i);
+      is_active[i] = 1;
+    }
+  }
   Vec p(n), lambda, q, stationarity, gp, gx;
   result.status = DenseQpStatus::kMaxIterations;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {

@@ -34,6 +34,10 @@ struct DenseQpOptions {
   double feasibility_tolerance = 1e-9;
   // Iteration cap; 0 means 10 * (n + m) + 50.
   int max_iterations = 0;
+  // Also put the general constraints active at x_start into the initial working set (as
+  // far as they stay linearly independent on the free variables). A start on the optimal
+  // active set of a similar problem (warm start) then needs one or two iterations.
+  bool start_with_active_rows = false;
 };
 
 enum class DenseQpStatus {

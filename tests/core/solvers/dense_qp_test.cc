@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -104,6 +105,37 @@ TEST(DenseQp, MatchesIpoptOnRandomQps) {
   }
   // The instances must exercise active general constraints, not only bounds.
   EXPECT_GT(with_active_general, 10);
+}
+
+TEST(DenseQp, StartWithActiveRowsSavesIterationsAtAWarmStart) {
+  // start_with_active_rows: started at the optimum (its active rows tight), the method
+  // returns the same point and, summed over the instances, needs fewer iterations than
+  // without the option (which adds one active row per iteration); from the ordinary
+  // feasible start it still reaches the cold-start optimum.
+  std::mt19937_64 rng(77);
+  int warm_iterations = 0, plain_iterations = 0;
+  for (int instance = 0; instance < 40; ++instance) {
+    const int n = 2 + instance % 12;
+    const int m = (instance * 7) % 25;
+    const RandomQp r = MakeRandomQp(n, m, rng);
+    const DenseQpResult cold = SolveDenseQp(r.qp, r.x_feasible);
+    ASSERT_EQ(cold.status, DenseQpStatus::kOptimal);
+    DenseQpOptions warm;
+    warm.start_with_active_rows = true;
+    const DenseQpResult again = SolveDenseQp(r.qp, cold.x, warm);
+    const DenseQpResult plain = SolveDenseQp(r.qp, cold.x);
+    ASSERT_EQ(again.status, DenseQpStatus::kOptimal) << "instance " << instance;
+    ASSERT_EQ(plain.status, DenseQpStatus::kOptimal) << "instance " << instance;
+    EXPECT_LT((again.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-9) << "instance " << instance;
+    warm_iterations += again.iterations;
+    plain_iterations += plain.iterations;
+    const DenseQpResult from_start = SolveDenseQp(r.qp, r.x_feasible, warm);
+    ASSERT_EQ(from_start.status, DenseQpStatus::kOptimal);
+    EXPECT_NEAR(from_start.objective, cold.objective, 1e-9 * (1.0 + std::abs(cold.objective)));
+  }
+  std::printf("iterations from the optimum: %d with active rows, %d without\n", warm_iterations,
+              plain_iterations);
+  EXPECT_LT(warm_iterations, plain_iterations);
 }
 
 }  // namespace
