@@ -16,13 +16,17 @@
 //     + sum_i (wl s_i + wq s_i^2)
 //   s.t. T_out,min <= T_out,l <= T_out,max,
 //        T_f,min - eps - s_i <= T_f,l,i <= T_f,max + eps + s_i  (l = 1..Hp, all i; eq. 8.32)
+//        P_h,l >= 0  (l = 0..Hp-1; not in the thesis: the heat pump cannot cool, see
+//                     docs/comfort-mpc.md)
 // The floor bounds are softened by s_i >= 0 (see ComfortMpcConfig) so that any input has a
 // solution; which were violated is reported.
 //
 // Solver: for fixed v the problem is a convex QP in (T_out, s), solved exactly by
-// SolveDenseQp. The valve vectors are searched by depth-first branch and bound whose node
-// bound is a valid lower bound from interval arithmetic (ComfortMpc::LowerBound), so the
-// result is the global optimum whenever proven_optimal is true.
+// SolveDenseQp, first without the floor rows (4 variables; optimal for the full QP when the
+// floors stay in their band) and with them only otherwise. The valve vectors are searched
+// by depth-first branch and bound whose node bound is a valid lower bound from interval
+// arithmetic (ComfortSolveContext::LowerBound in comfort_mpc.cc), so the result is the
+// global optimum whenever proven_optimal is true.
 //
 // Thread-safety: immutable after Create(); Solve() may run concurrently on one object.
 
