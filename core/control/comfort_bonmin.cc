@@ -28,7 +28,6 @@ struct Miqp {
   Eigen::VectorXd gradient, row_lo, row_hi, lower, upper, start;
   std::vector<bool> binary;
   double constant = 0.0;
-  std::vector<Eigen::VectorXd> solution;  // filled by finalize_solution
 };
 
 class MiqpTminlp : public Bonmin::TMINLP {
@@ -127,9 +126,8 @@ class MiqpTminlp : public Bonmin::TMINLP {
     }
     return true;
   }
-  void finalize_solution(Bonmin::TMINLP::SolverReturn, Index n, const Number* x, Number) override {
-    if (x != nullptr) p_->solution.push_back(Eigen::Map<const Eigen::VectorXd>(x, n));
-  }
+  // The answer is read from Bonmin::Bab::bestSolution().
+  void finalize_solution(Bonmin::TMINLP::SolverReturn, Index, const Number*, Number) override {}
   const BranchingInfo* branchingInfo() const override { return nullptr; }
   const SosInfo* sosConstraints() const override { return nullptr; }
 

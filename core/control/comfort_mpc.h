@@ -120,6 +120,7 @@ class ComfortMpc {
   StatusOr<ComfortMpcResult> Solve(const ComfortMpcInputs& inputs,
                                    const ComfortMpcOptions& options = {}) const;
   // The optimum for one fixed valve vector (one QP); proven_optimal refers to that QP.
+  // FailedPrecondition when no supply trajectory keeps P_h >= 0 for these valves.
   StatusOr<ComfortMpcResult> SolveForValves(const ComfortMpcInputs& inputs,
                                             const std::vector<bool>& valves_open) const;
   // Evaluates V for given valves and supply temperatures (the floor slacks at their
