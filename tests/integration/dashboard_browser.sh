@@ -51,7 +51,7 @@ if [ -z "$up" ]; then
   sed 's/^/  server: /' "$work/server.log"
   exit 1
 fi
-curl -fsS "$url/" | grep -q '/static/app.js' || { echo "FAIL: GET / does not serve web-static/index.html"; exit 1; }
+page=$(curl -fsS "$url/") && grep -q '/static/app.js' <<<"$page" || { echo "FAIL: GET / does not serve web-static/index.html"; exit 1; }
 curl -fsS -o /dev/null "$url/vendor/uplot/uPlot.iife.min.js" ||
   { echo "FAIL: GET /vendor/uplot/uPlot.iife.min.js (node_modules/uplot/dist/) is not served"; exit 1; }
 

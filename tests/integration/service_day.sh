@@ -37,8 +37,10 @@ jq -e '.energy_kwh > 18 and .energy_kwh < 20 and .comfort_rms_k >= 0' <<<"$kpis"
 api GET "$H/state" | jq -e '.rooms["0.1"].temperature_c | type == "number"' >/dev/null || fail "state"
 api GET "$H/forecasts/prices" | jq -e '.points | length > 0' >/dev/null || fail "forecast GET"
 api GET "/openapi.json" | jq -e '.paths["/api/v1/houses/{house}/measurements"].post' >/dev/null || fail "openapi"
-curl -s "$BASE/metrics" | grep -q 'heatmpc_house_last_step_age_seconds{house="default"}' || fail "metrics"
-curl -s "$BASE/" | grep -qi '<html' || fail "dashboard page"
+metrics=$(curl -s "$BASE/metrics")  # whole body first: grep -q would cut the pipe (pipefail)
+grep -q 'heatmpc_house_last_step_age_seconds{house="default"}' <<<"$metrics" || fail "metrics"
+page=$(curl -s "$BASE/")
+grep -qi '<html' <<<"$page" || fail "dashboard page"
 
 # References: rooms 0.1-0.7 down to 15 C (below their 20.5 C): the next step closes their
 # valves, and the plan is recomputed at once, whatever the hour. Raising them to 28 C, far
