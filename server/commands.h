@@ -2,7 +2,10 @@
 // The subcommands of build/bin/heatmpc. Each one parses its own arguments (argv[first..])
 // and returns the process exit code: 0 success, 1 failure, 2 usage error.
 
+#include <cstdint>
 #include <string>
+
+#include "core/house/house.h"
 
 namespace heatmpc::cli {
 
@@ -15,6 +18,10 @@ struct Command {
 int RunServe(int argc, char** argv, int first);
 int RunBench(int argc, char** argv, int first);
 int RunSimulate(int argc, char** argv, int first);
+
+// simulate --via-http: drives house_id in the server at url from the plant simulator.
+int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
+                    const HouseConfig& house, int days, uint64_t seed);
 
 // Path of the default house file (houses/bk2020.json in the source tree, or
 // $HEATMPC_HOUSE_DIR/bk2020.json when set).

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -48,7 +49,13 @@ void PrintSimulateHelp() {
       "  --progress         progress on stderr (default only when stderr is a terminal)\n"
       "  --perturbation F   plant parameter perturbation factor (default 0.1)\n"
       "  --band K           comfort band half-width for discomfort, K (default 1.0)\n"
-      "  --perfect-forecasts  forecasts equal to the truth (the thesis's setting)\n");
+      "  --perfect-forecasts  forecasts equal to the truth (the thesis's setting)\n"
+      "\n       heatmpc simulate --via-http http://HOST:PORT [--token T] [--house-id ID]\n"
+      "                        [--house FILE] [--days N] [--seed S]\n"
+      "Drives house ID (default 'default') of a running server from the plant simulator:\n"
+      "measurements posted every 15 minutes, forecasts every hour, setpoints read back and\n"
+      "applied. The token defaults to $HEATMPC_TOKEN; --house is the plant's nominal house.\n"
+      "Prints slots and control steps as JSON; KPIs come from GET .../kpis.\n");
 }
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -236,6 +243,10 @@ int RunSimulate(int argc, char** argv, int first) {
                                    plot_dir = args.Get("plot");
   const bool progress = args.Has("progress") || isatty(STDERR_FILENO);
   const bool perfect = args.Has("perfect-forecasts");
+  const std::optional<std::string> via_http = args.Get("via-http");
+  const char* token_env = std::getenv("HEATMPC_TOKEN");
+  const std::string token = args.Get("token").value_or(token_env ? token_env : "");
+  const std::string house_id = args.Get("house-id").value_or("default");
   if (!args.parse_error().empty()) return UsageError(kCommand, args.parse_error());
   if (auto unused = args.Unused(); !unused.empty()) {
     return UsageError(kCommand, "unknown option " + unused.front());
@@ -249,6 +260,10 @@ int RunSimulate(int argc, char** argv, int first) {
 
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
+  if (via_http) {
+    return SimulateViaHttp(*via_http, token, house_id, house,
+                           days == 0 ? 1 : static_cast<int>(days), static_cast<uint64_t>(seed));
+  }
 
   // Build every controller first, so a missing one fails before any simulation runs.
   const std::vector<std::string> names =
