@@ -180,7 +180,8 @@ void HouseRuntime::PublishLocked() {
 std::vector<std::string> HouseRuntime::MeasurementSeries() const {
   std::vector<std::string> names = {"outdoor_temperature_c",      "solar_irradiance_w_m2",
                                     "supply_temperature_c",       "return_temperature_c",
-                                    "heat_pump_electric_power_w", "pv_power_w"};
+                                    "heat_pump_electric_power_w", "pv_power_w",
+                                    "delivered_heat_power_w",     "grid_power_w"};
   for (const RoomConfig& room : house_.rooms) {
     names.push_back("room_temperature_c." + room.id);
     names.push_back("valve_open." + room.id);
@@ -219,6 +220,23 @@ std::vector<db::SeriesValue> HouseRuntime::MeasurementValues(const Measurement& 
   add("return_temperature_c", m.return_temperature_k, true);
   add("heat_pump_electric_power_w", m.heat_pump_electric_power_w, false);
   add("pv_power_w", m.pv_power_w, false);
+  // Derived from the same sample, so the dashboard can compare delivered heat with the
+  // plan and show what was bought: heat = c q_tot (T_supply - T_return) over the circuits
+  // reported open (eq. 7.3); grid = max(P_e - P_pv, 0), PV taken as 0 when not reported.
+  if (m.supply_temperature_k && m.return_temperature_k && !m.valves_open.empty()) {
+    double flow_kg_per_s = 0.0;
+    for (size_t i = 0; i < house_.rooms.size() && i < m.valves_open.size(); ++i) {
+      if (m.valves_open[i].value_or(false)) flow_kg_per_s += house_.rooms[i].nominal_flow_kg_per_s;
+    }
+    add("delivered_heat_power_w",
+        std::max(0.0, house_.water_specific_heat_j_per_kg_k * flow_kg_per_s *
+                          (*m.supply_temperature_k - *m.return_temperature_k)),
+        false);
+  }
+  if (m.heat_pump_electric_power_w) {
+    add("grid_power_w", std::max(0.0, *m.heat_pump_electric_power_w - m.pv_power_w.value_or(0.0)),
+        false);
+  }
   for (size_t i = 0; i < house_.rooms.size(); ++i) {
     if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
       v.push_back({"room_temperature_c." + house_.rooms[i].id,

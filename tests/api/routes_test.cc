@@ -1,5 +1,6 @@
 // Routing, access rules, limits and the handlers of API.md, through the Router with a fake
 // engine (no sockets, no solvers).
+#include <algorithm>
 #include <fstream>
 
 #include "api/openapi.h"
@@ -217,6 +218,32 @@ TEST_F(ApiRoutes, StaticFilesStayInsideTheirFolder) {
   EXPECT_NE(Call("GET", "/").body.find("not built"), std::string::npos);
   std::ofstream(dir_ / "web" / "index.html") << "<h1>dash</h1>";
   EXPECT_EQ(Call("GET", "/").body, "<h1>dash</h1>");
+}
+
+}  // namespace
+}  // namespace heatmpc::testing
+
+namespace heatmpc::testing {
+namespace {
+
+// The dashboard compares delivered heat with the plan and shows grid power: both are
+// derived from the sample (eq. 7.3 over the circuits reported open; max(P_e - P_pv, 0)).
+TEST_F(ApiRoutes, DeliveredHeatAndGridPowerAreDerivedFromTheSample) {
+  const std::string sample = R"({"time":"2021-01-04T00:00:00Z",
+      "room_temperatures_c":{"0.1":20.0},
+      "supply_temperature_c":30.0, "return_temperature_c":26.0,
+      "valves_open":{"0.1":true,"0.2":false,"1.1":true},
+      "heat_pump_electric_power_w":800.0, "pv_power_w":300.0})";
+  ASSERT_EQ(Call("POST", kH + "/measurements", sample).status, 200);
+  const auto series =
+      Json(Call("GET", kH + "/history?series=delivered_heat_power_w,grid_power_w"))["series"];
+  ASSERT_EQ(series["delivered_heat_power_w"].size(), 1u);
+  EXPECT_NEAR(series["delivered_heat_power_w"][0][1].get<double>(),
+              4182.0 * (0.0906 + 0.0324) * 4.0, 1e-6);
+  ASSERT_EQ(series["grid_power_w"].size(), 1u);
+  EXPECT_DOUBLE_EQ(series["grid_power_w"][0][1].get<double>(), 500.0);
+  const auto names = Json(Call("GET", kH + "/history/series"))["series"];
+  EXPECT_NE(std::find(names.begin(), names.end(), "delivered_heat_power_w"), names.end());
 }
 
 }  // namespace
