@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "core/common/units.h"
 #include "core/control/fallback_rule.h"
@@ -27,7 +28,15 @@ int64_t FloorTo(int64_t t, int64_t period) {
   return q * period;
 }
 
-std::string FormatTime(int64_t t) { return "t=" + std::to_string(t); }
+// ISO-8601 UTC, as people and clients read times (API.md).
+std::string FormatTime(int64_t t) {
+  const std::time_t seconds = static_cast<std::time_t>(t);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
 }  // namespace
 
 struct ControlLoop::Impl {
