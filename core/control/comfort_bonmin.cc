@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/common/units.h"
+#include "core/solvers/bonmin_options.h"
 #include "core/solvers/ipopt_lock.h"
 
 namespace heatmpc {
@@ -349,19 +350,7 @@ StatusOr<ComfortBonminResult> SolveComfortWithBonmin(const ComfortMpc& mpc,
   try {
     Ipopt::SmartPtr<Bonmin::TMINLP> tminlp = new MiqpTminlp(&p);
     Bonmin::BonminSetup bonmin;
-    bonmin.initializeOptionsAndJournalist();
-    auto options = bonmin.options();
-    options->SetStringValue("bonmin.algorithm", "B-BB");
-    options->SetNumericValue("bonmin.time_limit", time_limit_s);
-    options->SetIntegerValue("bonmin.bb_log_level", 0);
-    options->SetIntegerValue("bonmin.nlp_log_level", 0);
-    options->SetIntegerValue("bonmin.fp_log_level", 0);
-    options->SetIntegerValue("print_level", 0);
-    options->SetStringValue("sb", "yes");
-    options->SetNumericValue("tol", 1e-10);
-    // Gaps well below the 1e-6 relative comparison of the test.
-    options->SetNumericValue("bonmin.allowable_gap", 1e-7);
-    options->SetNumericValue("bonmin.allowable_fraction_gap", 1e-9);
+    ConfigureReferenceBonminBb(&bonmin, time_limit_s, 1e-7);  // gap below the tests' 1e-6
     bonmin.initialize(tminlp);
     Bonmin::Bab bb;
     bb(bonmin);

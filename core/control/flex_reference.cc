@@ -16,6 +16,7 @@
 #include "core/common/units.h"
 #include "core/model/heat_pump_model.h"
 #include "core/model/single_zone_model.h"
+#include "core/solvers/bonmin_options.h"
 #include "core/solvers/ipopt_lock.h"
 
 namespace heatmpc {
@@ -537,18 +538,7 @@ StatusOr<FlexReferenceResult> SolveFlexWithBonmin(const HouseConfig& house,
   try {
     Ipopt::SmartPtr<Bonmin::TMINLP> tminlp = new FlexTminlp(&nlp);
     Bonmin::BonminSetup bonmin;
-    bonmin.initializeOptionsAndJournalist();
-    auto options = bonmin.options();
-    options->SetStringValue("bonmin.algorithm", "B-BB");
-    options->SetNumericValue("bonmin.time_limit", time_limit_s);
-    options->SetIntegerValue("bonmin.bb_log_level", 0);
-    options->SetIntegerValue("bonmin.nlp_log_level", 0);
-    options->SetIntegerValue("print_level", 0);
-    options->SetStringValue("sb", "yes");
-    options->SetNumericValue("tol", 1e-10);
-    // Absolute gap well below the comparison tolerance of the tests.
-    options->SetNumericValue("bonmin.allowable_gap", 1e-6);
-    options->SetNumericValue("bonmin.allowable_fraction_gap", 1e-9);
+    ConfigureReferenceBonminBb(&bonmin, time_limit_s, 1e-6);  // gap below the tests' 1e-6
     bonmin.initialize(tminlp);
     Bonmin::Bab bb;
     bb(bonmin);
