@@ -35,6 +35,5 @@ file(GLOB HEATMPC_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 foreach(script ${HEATMPC_INTEGRATION_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME integration.${name} COMMAND bash ${script} $<TARGET_FILE:heatmpc>)
-  # Exit status 77 marks a test skipped (e.g. the binary has no server yet); the script says why.
-  set_tests_properties(integration.${name} PROPERTIES LABELS integration TIMEOUT 900 SKIP_RETURN_CODE 77)
+  set_tests_properties(integration.${name} PROPERTIES LABELS integration TIMEOUT 900)
 endforeach()

@@ -2,7 +2,6 @@
 # Browser test of the dashboard: starts the real server in demo mode on a free loopback
 # port with a temporary data folder and a known token, then drives web-static/ in headless
 # Chromium (tests/browser/dashboard.test.mjs). Usage: dashboard_browser.sh path/to/heatmpc
-# Exit 77 (ctest: skipped, loudly) only when the binary has no `serve` implementation yet.
 # Screenshots: build/artifacts/dashboard.png and dashboard-phone.png (next to build/bin).
 set -euo pipefail
 bin=$(realpath "${1:?usage: dashboard_browser.sh path/to/heatmpc}")
@@ -42,11 +41,6 @@ for _ in $(seq 120); do
   sleep 0.5
 done
 if [ -z "$up" ]; then
-  if ! kill -0 "$server_pid" 2>/dev/null && grep -qi "not part of this build\|not available in this build" "$work/server.log"; then
-    echo "SKIPPED: dashboard browser test: '$bin serve' is not implemented in this build yet:"
-    sed 's/^/  server: /' "$work/server.log"
-    exit 77
-  fi
   echo "FAIL: the server did not answer $url/api/v1/health; its log:"
   sed 's/^/  server: /' "$work/server.log"
   exit 1
