@@ -321,7 +321,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     return s;
   }
   if (!flex || !comfort) {
-    return Fallback(slot, in, st, in.references_k, "the MPC layers could not be built for this house");
+    return Fallback(slot, in, st, in.references_k,
+                    "the MPC layers could not be built for this house");
   }
   const BudgetPoint* now = nullptr;
   if (st.plan) {

@@ -101,7 +101,7 @@ struct BudgetPlan {
   bool proven_optimal = false;
   double solve_time_ms = 0.0;
   double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
-  std::string source;  // "flex_mpc", or "fallback" with the reason in `reason`
+  std::string source;             // "flex_mpc", or "fallback" with the reason in `reason`
   std::string reason;
 };
 
