@@ -288,22 +288,19 @@ json OpenApiDocument() {
   paths["/"]["get"] =
       Op("the dashboard (web-static/index.html, or a page saying it is not built)",
          Responses({{"200", Ok("HTML", {{"type", "string"}}, "text/html")}}, false, false, false));
+  auto file_op = [](const char* summary) {
+    return Op(summary,
+              Responses({{"200", Ok("the file", {{"type", "string"}}, "application/octet-stream")}},
+                        false, false, false),
+              json::array({{{"name", "path"},
+                            {"in", "path"},
+                            {"required", true},
+                            {"schema", {{"type", "string"}}}}}));
+  };
   paths["/static/{path}"]["get"] =
-      Op("a file under web-static/ (path may contain '/'; '..' is refused)",
-         Responses({{"200", Ok("the file", {{"type", "string"}}, "application/octet-stream")}},
-                   false, false, false),
-         json::array({{{"name", "path"},
-                       {"in", "path"},
-                       {"required", true},
-                       {"schema", {{"type", "string"}}}}}));
+      file_op("a file under web-static/ (path may contain '/'; '..' is refused)");
   paths["/vendor/uplot/{path}"]["get"] =
-      Op("the dashboard's chart library (uPlot, node_modules/uplot/dist/ as npm installs it)",
-         Responses({{"200", Ok("the file", {{"type", "string"}}, "application/octet-stream")}},
-                   false, false, false),
-         json::array({{{"name", "path"},
-                       {"in", "path"},
-                       {"required", true},
-                       {"schema", {{"type", "string"}}}}}));
+      file_op("the dashboard's chart library (uPlot, node_modules/uplot/dist/ as npm installs it)");
   paths["/api/v1/houses"]["get"] =
       Op("houses served",
          Responses({{"200", Ok("list", Array(Ref("HouseSummary")))}}, false, false, false));

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "api/time_format.h"
+#include "api/validation.h"
 #include "core/common/units.h"
 #include "core/scenario/synthetic_winter.h"
 #include "core/sim/forecaster.h"
@@ -19,26 +20,11 @@ namespace {
 
 using nlohmann::json;
 
-json SampleJson(const Measurement& m, const HouseConfig& house) {
-  json rooms = json::object(), valves = json::object();
-  for (size_t i = 0; i < house.rooms.size(); ++i) {
-    if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
-      rooms[house.rooms[i].id] = CelsiusFromKelvin(*m.room_temperature_k[i]);
-    }
-    if (i < m.valves_open.size() && m.valves_open[i]) valves[house.rooms[i].id] = *m.valves_open[i];
-  }
-  json j = {
-      {"time", api::FormatTime(m.time_s)}, {"room_temperatures_c", rooms}, {"valves_open", valves}};
-  if (m.outdoor_temperature_k)
-    j["outdoor_temperature_c"] = CelsiusFromKelvin(*m.outdoor_temperature_k);
-  if (m.solar_irradiance_w_m2) j["solar_irradiance_w_m2"] = std::max(0.0, *m.solar_irradiance_w_m2);
-  if (m.supply_temperature_k)
-    j["supply_temperature_c"] = CelsiusFromKelvin(*m.supply_temperature_k);
-  if (m.return_temperature_k)
-    j["return_temperature_c"] = CelsiusFromKelvin(*m.return_temperature_k);
-  if (m.heat_pump_electric_power_w) j["heat_pump_electric_power_w"] = *m.heat_pump_electric_power_w;
-  if (m.pv_power_w) j["pv_power_w"] = *m.pv_power_w;
-  return j;
+// The wire form the API validates (api::MeasurementToJson); pyranometers read slightly
+// negative at night and the API refuses negative irradiance, so it is clipped first.
+json SampleJson(Measurement m, const HouseConfig& house) {
+  if (m.solar_irradiance_w_m2) m.solar_irradiance_w_m2 = std::max(0.0, *m.solar_irradiance_w_m2);
+  return api::MeasurementToJson(m, house);
 }
 
 bool Send(httplib::Client& client, const std::string& method, const std::string& path,
