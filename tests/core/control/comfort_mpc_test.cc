@@ -11,8 +11,15 @@
 namespace heatmpc {
 namespace {
 
+// The default house with a time budget no machine reaches: assertions about optimality
+// must not depend on how fast or loaded the machine is (the budget's own behaviour is
+// tested with explicit budgets and node limits).
 const ComfortMpc& DefaultMpc() {
-  static const ComfortMpc mpc = *ComfortMpc::Create(testing::DefaultHouse());
+  static const ComfortMpc mpc = [] {
+    HouseConfig house = testing::DefaultHouse();
+    house.comfort_mpc.time_budget_ms = 1e9;
+    return *ComfortMpc::Create(house);
+  }();
   return mpc;
 }
 

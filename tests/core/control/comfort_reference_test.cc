@@ -40,7 +40,7 @@ TEST(ComfortReference, SmallHousesMatchIpoptEnumeration) {
     StatusOr<ComfortMpc> mpc = ComfortMpc::Create(house);
     ASSERT_TRUE(mpc.ok()) << mpc.status().message();
     const ComfortMpcInputs in = MakeRandomComfortInputs(*mpc, seed);
-    StatusOr<ComfortMpcResult> ours = mpc->Solve(in);
+    StatusOr<ComfortMpcResult> ours = mpc->Solve(in, {.time_budget_ms = 1e9});  // no wall clock
     StatusOr<ComfortReferenceResult> ref = SolveComfortByIpoptEnumeration(*mpc, in);
     ASSERT_TRUE(ours.ok() && ref.ok()) << ref.status().message();
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -66,7 +66,7 @@ TEST(ComfortReference, WarmFloorPlanMatchesIpoptWithNonNegativeHeat) {
   const int n = mpc->model().room_count();
   in.state_k.head(n).setConstant(in.state_k.head(n).maxCoeff());
   in.state_k.tail(n) = in.room_reference_k.array() + 2.0;
-  StatusOr<ComfortMpcResult> ours = mpc->Solve(in);
+  StatusOr<ComfortMpcResult> ours = mpc->Solve(in, {.time_budget_ms = 1e9});  // no wall clock
   ASSERT_TRUE(ours.ok());
   Eigen::VectorXd supply;
   StatusOr<double> ipopt = SolveComfortValvesWithIpopt(*mpc, in, ours->valves_open, &supply);
@@ -84,7 +84,7 @@ TEST(ComfortReference, DefaultHouseMatchesIpoptEnumeration) {
   ASSERT_TRUE(mpc.ok());
   for (uint64_t seed : {7u}) {
     const ComfortMpcInputs in = MakeRandomComfortInputs(*mpc, seed);
-    StatusOr<ComfortMpcResult> ours = mpc->Solve(in);
+    StatusOr<ComfortMpcResult> ours = mpc->Solve(in, {.time_budget_ms = 1e9});  // no wall clock
     StatusOr<ComfortReferenceResult> ref = SolveComfortByIpoptEnumeration(*mpc, in);
     ASSERT_TRUE(ours.ok() && ref.ok()) << ref.status().message();
     SCOPED_TRACE("seed " + std::to_string(seed));

@@ -18,10 +18,12 @@ using testing::FlatDay;
 using testing::RandomInstance;
 using testing::WithHorizon;
 
+// Optimality must not depend on how fast or loaded the machine is: a 10-minute budget
+// (the budget's own behaviour is tested with an explicit tiny one).
 FlexMpcResult MustSolve(const HouseConfig& house, const FlexMpcInput& in) {
   StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
   EXPECT_TRUE(mpc.ok()) << mpc.status().message();
-  StatusOr<FlexMpcResult> r = mpc->Solve(in);
+  StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
   EXPECT_TRUE(r.ok()) << r.status().message();
   return r.ok() ? *r : FlexMpcResult{};
 }

@@ -53,7 +53,7 @@ TEST(FlexReference, BranchAndBoundEqualsEnumerationOnRandomShortHorizons) {
     ASSERT_TRUE(mpc.ok());
     for (unsigned seed = 100; seed < 104; ++seed) {
       const FlexMpcInput in = RandomInstance(horizon, seed + 10 * horizon);
-      StatusOr<FlexMpcResult> mine = mpc->Solve(in);
+      StatusOr<FlexMpcResult> mine = mpc->Solve(in, {.time_budget_ms = 600000.0});  // no wall clock
       ASSERT_TRUE(mine.ok()) << mine.status().message();
       EXPECT_TRUE(mine->proven_optimal) << mine->note;
       StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
