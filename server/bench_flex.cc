@@ -17,7 +17,6 @@
 #include "server/commands.h"
 
 namespace heatmpc::cli {
-namespace {}  // namespace
 
 int RunBenchFlex(int argc, char** argv, int first) {
   Args args(argc, argv, first, {"json", "help", "verify"});

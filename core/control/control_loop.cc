@@ -199,7 +199,6 @@ std::vector<double> ControlLoop::Impl::BestRoomTemperatures(const Measurement& m
 
 void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, bool stale,
                                   ControlLoopState* st, ControlStepResult* out) const {
-  out->hourly_ran = true;
   // KF (chapter 7): predict over the past hour(s) with the heat actually delivered, then
   // correct with the mean room temperature now (eq. 7.4).
   if (hour - st->kf.time_s > kMaxGapS || st->kf.time_s > hour) st->kf = kf.InitialState(hour);

@@ -26,14 +26,13 @@ class FlexMpcPlanner : public FlexPlanner {
     in.supply_temperature_k = r.supply_temperature_k;
     // eqs. 9.24-9.25 need how long the heat pump has been in its present state, in whole
     // steps (rounded down, which is conservative for the minimum off- and on-times); the
-    // entry before the run is the opposite state. A run of 6 h binds neither rule.
+    // entry before the run is the opposite state. A run of 6 h binds neither rule, so
+    // longer runs (and "never switched") are cut to 6.
     const double step_s = mpc_.house().flex_mpc.sample_time_s;
     const int run_steps =
         static_cast<int>(std::min(6.0, std::floor(r.seconds_since_switch / step_s)));
-    if (r.seconds_since_switch < 1e8) in.heat_pump_on_history.push_back(!r.heat_pump_on);
-    for (int i = 0; i < (r.seconds_since_switch < 1e8 ? run_steps : 6); ++i) {
-      in.heat_pump_on_history.push_back(r.heat_pump_on);
-    }
+    in.heat_pump_on_history.push_back(!r.heat_pump_on);
+    in.heat_pump_on_history.insert(in.heat_pump_on_history.end(), run_steps, r.heat_pump_on);
     FlexMpcSolveOptions options;
     options.time_budget_ms = r.time_budget_ms;
     StatusOr<FlexMpcResult> result = mpc_.Solve(in, options);
