@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 #include "core/common/units.h"
 #include "core/control/fallback_rule.h"
@@ -19,6 +20,19 @@ std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house);
 std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig& house);
 
 namespace {
+
+// Runs a planner call; an exception becomes an Internal status, so a defect in one solver
+// gives this house a fallback setpoint instead of ending the process (and every house).
+template <typename Call>
+auto Guarded(const char* what, Call&& call) -> decltype(call()) {
+  try {
+    return call();
+  } catch (const std::exception& e) {
+    return Internal(std::string(what) + " raised an exception: " + e.what());
+  } catch (...) {
+    return Internal(std::string(what) + " raised an unknown exception");
+  }
+}
 // A gap longer than this between steps resets the estimators instead of predicting blind.
 constexpr int64_t kMaxGapS = 7 * 86400;
 
@@ -44,8 +58,8 @@ struct ControlLoop::Impl {
   ControlLoopOptions options;
   MultiZoneEkf ekf;
   SingleZoneKf kf;
-  std::unique_ptr<FlexPlanner> flex;
-  std::unique_ptr<ComfortPlanner> comfort;
+  std::shared_ptr<const FlexPlanner> flex;
+  std::shared_ptr<const ComfortPlanner> comfort;
   int64_t slot_s = 900;
   int64_t hour_s = 3600;
   RuleBasedOptions curve;  // the fallback's heating curve, commissioned for this house
@@ -57,27 +71,37 @@ struct ControlLoop::Impl {
   Disturbance DisturbanceFor(const Measurement& m, const Forecasts& f, int64_t t) const;
   void PredictEkfTo(int64_t slot, const ControlStepInputs& in, ControlLoopState* st,
                     std::vector<std::string>* notes) const;
+  // Both leave the reason in *plan_failure when the flex MPC gave no plan.
   void RunHourly(int64_t hour, const ControlStepInputs& in, bool stale, ControlLoopState* st,
-                 ControlStepResult* out) const;
+                 ControlStepResult* out, std::string* plan_failure) const;
   // The flex MPC's plan for the hour starting at hour_start_s, from the KF's estimate.
   void Replan(int64_t hour_start_s, const ControlStepInputs& in, bool stale, ControlLoopState* st,
-              ControlStepResult* out) const;
+              ControlStepResult* out, std::string* plan_failure) const;
   double MeanReferenceK(const std::vector<double>& references_k) const {
     return model().area_weights().dot(
         Eigen::Map<const Eigen::VectorXd>(references_k.data(), rooms()));
   }
   std::vector<double> BestRoomTemperatures(const Measurement& m, const EstimatorState& e) const;
   Setpoints Decide(int64_t slot, const ControlStepInputs& in, bool stale,
-                   const ControlLoopState& st, std::vector<std::string>* notes) const;
+                   const ControlLoopState& st, const std::string& plan_failure,
+                   std::vector<std::string>* notes) const;
   Setpoints Fallback(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
                      const std::vector<double>& references_k, std::string reason) const;
+  // Never restart inside the minimum off-time, never stop inside the minimum on-time
+  // (section 4.3.2), whatever path produced s; then records a switch in st.
+  void GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s, ControlLoopState* st,
+                      std::vector<std::string>* notes) const;
+  std::vector<RoomEstimate> EstimatesOf(const ControlLoopState& st) const;
+  void Finish(int64_t slot, std::chrono::steady_clock::time_point started, Setpoints s,
+              ControlLoopState* next, ControlStepResult* out) const;
 };
 
 ControlLoop::ControlLoop(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ControlLoop::~ControlLoop() = default;
 
 StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& house,
-                                                           const ControlLoopOptions& options) {
+                                                           const ControlLoopOptions& options,
+                                                           ControlLoopPlanners planners) {
   StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(house);
   if (!ekf.ok()) return ekf.status();
   StatusOr<SingleZoneKf> kf = SingleZoneKf::Create(house);
@@ -95,8 +119,8 @@ StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& ho
     return InvalidArgument("the flex MPC's sample time must be a multiple of the comfort MPC's");
   }
   if (options.use_mpc) {
-    impl->flex = MakeFlexPlanner(house);
-    impl->comfort = MakeComfortPlanner(house);
+    impl->flex = planners.flex ? std::move(planners.flex) : MakeFlexPlanner(house);
+    impl->comfort = planners.comfort ? std::move(planners.comfort) : MakeComfortPlanner(house);
   }
   return std::unique_ptr<ControlLoop>(new ControlLoop(std::move(impl)));
 }
@@ -198,7 +222,8 @@ std::vector<double> ControlLoop::Impl::BestRoomTemperatures(const Measurement& m
 }
 
 void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, bool stale,
-                                  ControlLoopState* st, ControlStepResult* out) const {
+                                  ControlLoopState* st, ControlStepResult* out,
+                                  std::string* plan_failure) const {
   // KF (chapter 7): predict over the past hour(s) with the heat actually delivered, then
   // correct with the mean room temperature now (eq. 7.4).
   if (hour - st->kf.time_s > kMaxGapS || st->kf.time_s > hour) st->kf = kf.InitialState(hour);
@@ -223,11 +248,12 @@ void ControlLoop::Impl::RunHourly(int64_t hour, const ControlStepInputs& in, boo
   }
 
   st->last_hourly_s = hour;
-  Replan(hour, in, stale, st, out);
+  Replan(hour, in, stale, st, out, plan_failure);
 }
 
 void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool stale,
-                               ControlLoopState* st, ControlStepResult* out) const {
+                               ControlLoopState* st, ControlStepResult* out,
+                               std::string* plan_failure) const {
   out->hourly_ran = true;
   if (!flex) {
     st->plan.reset();
@@ -272,12 +298,16 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
           : HeatingCurveSupplyK(curve, house.heat_pump, mean_ref, req.ambient_temperature_k.front(),
                                 0.0));
   req.heat_pump_on = st->heat_pump_on;
-  req.seconds_since_switch =
-      st->heat_pump_switched_s == 0 ? 1e9 : static_cast<double>(hour - st->heat_pump_switched_s);
+  // Negative when the heat pump switched inside this hour (a replan after a reference
+  // change): FlexSwitchingHistoryFor turns that into decided leading steps.
+  req.seconds_in_state_s = st->heat_pump_switched_s == 0
+                               ? std::numeric_limits<double>::infinity()
+                               : static_cast<double>(hour - st->heat_pump_switched_s);
   req.time_budget_ms = house.flex_mpc.time_budget_ms;
-  StatusOr<BudgetPlan> plan = flex->Plan(req);
+  StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(req); });
   if (!plan.ok()) {
-    out->notes.push_back("flex MPC failed: " + plan.status().message());
+    *plan_failure = "flex MPC failed: " + plan.status().message();
+    out->notes.push_back(*plan_failure);
     st->plan.reset();
     return;
   }
@@ -307,7 +337,7 @@ Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
 }
 
 Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, bool stale,
-                                    const ControlLoopState& st,
+                                    const ControlLoopState& st, const std::string& plan_failure,
                                     std::vector<std::string>* notes) const {
   if (stale) {
     std::vector<double> frost(rooms(), KelvinFromCelsius(options.frost_reference_c));
@@ -330,7 +360,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     }
   }
   if (now == nullptr) {
-    return Fallback(slot, in, st, in.references_k, "no flex plan covers this hour");
+    return Fallback(slot, in, st, in.references_k,
+                    plan_failure.empty() ? "no flex plan covers this hour" : plan_failure);
   }
   if (!now->heat_pump_on) {
     Setpoints s;
@@ -367,7 +398,7 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   }
   req.references_k = in.references_k;
   req.time_budget_ms = house.comfort_mpc.time_budget_ms;
-  StatusOr<ComfortDecision> decision = comfort->Decide(req);
+  StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
   if (!decision.ok()) {
     return Fallback(slot, in, st, in.references_k,
                     "comfort MPC failed: " + decision.status().message());
@@ -429,65 +460,112 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
                      static_cast<double>(slot - next.last_measurement_s) > m.options.stale_after_s;
 
   const int64_t hour = FloorTo(slot, m.hour_s);
+  std::string plan_failure;
   if (hour > next.last_hourly_s) {
-    m.RunHourly(hour, in, stale, &next, &out);
+    m.RunHourly(hour, in, stale, &next, &out, &plan_failure);
   } else if (next.plan &&
              std::abs(m.MeanReferenceK(in.references_k) - next.plan->mean_reference_k) > 1e-6) {
     // A reference change is answered within the slot, not at the next hour: the plan
     // was made for the old references.
     out.notes.push_back("references changed: flex plan recomputed");
-    m.Replan(hour, in, stale, &next, &out);
+    m.Replan(hour, in, stale, &next, &out, &plan_failure);
   }
 
-  Setpoints s = m.Decide(slot, in, stale, next, &out.notes);
+  Setpoints s = m.Decide(slot, in, stale, next, plan_failure, &out.notes);
 
-  // Never restart inside the minimum off-time, never stop inside the minimum on-time
-  // (section 4.3.2); the flex MPC plans with these rules, this guards every other path.
-  const HeatPumpConfig& hp = m.house.heat_pump;
+  m.GuardSwitching(slot, in, &s, &next, &out.notes);
+  m.Finish(slot, started, std::move(s), &next, &out);
+  *st = std::move(next);
+  return out;
+}
+
+void ControlLoop::Impl::GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s,
+                                       ControlLoopState* st,
+                                       std::vector<std::string>* notes) const {
+  // The flex MPC plans with these rules (eqs. 9.24-9.25); this guards every other path.
+  const int n = rooms();
+  const HeatPumpConfig& hp = house.heat_pump;
   const double since_switch_s =
-      next.heat_pump_switched_s == 0 ? 1e18 : static_cast<double>(slot - next.heat_pump_switched_s);
-  if (s.heat_pump_on && !next.heat_pump_on && since_switch_s < hp.min_off_time_s) {
-    const int64_t allowed = next.heat_pump_switched_s + std::llround(hp.min_off_time_s);
-    s.heat_pump_on = false;
-    s.valves_open.assign(n, false);
-    s.source = SetpointSource::kFallback;
-    s.reason = "minimum off-time: the heat pump may restart at " + FormatTime(allowed);
-  } else if (!s.heat_pump_on && next.heat_pump_on && since_switch_s < hp.min_on_time_s &&
-             !s.stale) {
-    out.notes.push_back("minimum on-time: heat pump kept on");
-    Setpoints keep = m.Fallback(slot, in, next, in.references_k, "minimum on-time");
-    s.heat_pump_on = true;
-    s.supply_temperature_k = keep.supply_temperature_k;
-    if (std::none_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; })) {
-      s.valves_open = keep.valves_open;
-      if (std::none_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; })) {
-        s.valves_open.assign(n, true);  // somewhere for the heat to go
+      st->heat_pump_switched_s == 0 ? 1e18 : static_cast<double>(slot - st->heat_pump_switched_s);
+  if (s->heat_pump_on && !st->heat_pump_on && since_switch_s < hp.min_off_time_s) {
+    const int64_t allowed = st->heat_pump_switched_s + std::llround(hp.min_off_time_s);
+    s->heat_pump_on = false;
+    s->valves_open.assign(n, false);
+    s->source = SetpointSource::kFallback;
+    s->reason = "minimum off-time: the heat pump may restart at " + FormatTime(allowed);
+  } else if (!s->heat_pump_on && st->heat_pump_on && since_switch_s < hp.min_on_time_s &&
+             !s->stale) {
+    notes->push_back("minimum on-time: heat pump kept on");
+    Setpoints keep = Fallback(slot, in, *st, in.references_k, "minimum on-time");
+    s->heat_pump_on = true;
+    s->supply_temperature_k = keep.supply_temperature_k;
+    if (std::none_of(s->valves_open.begin(), s->valves_open.end(), [](bool v) { return v; })) {
+      s->valves_open = keep.valves_open;
+      if (std::none_of(s->valves_open.begin(), s->valves_open.end(), [](bool v) { return v; })) {
+        s->valves_open.assign(n, true);  // somewhere for the heat to go
       }
     }
   }
-  if (s.heat_pump_on != next.heat_pump_on) {
-    next.heat_pump_on = s.heat_pump_on;
-    next.heat_pump_switched_s = slot;
+  if (s->heat_pump_on != st->heat_pump_on) {
+    st->heat_pump_on = s->heat_pump_on;
+    st->heat_pump_switched_s = slot;
   }
-  if (next.plan) {
-    for (const BudgetPoint& p : next.plan->points) {
-      if (p.time_s <= slot && slot < p.time_s + m.hour_s) s.planned_heat_power_w = p.heat_power_w;
+}
+
+void ControlLoop::Impl::Finish(int64_t slot, std::chrono::steady_clock::time_point started,
+                               Setpoints s, ControlLoopState* next, ControlStepResult* out) const {
+  if (next->plan) {
+    for (const BudgetPoint& p : next->plan->points) {
+      if (p.time_s <= slot && slot < p.time_s + hour_s) s.planned_heat_power_w = p.heat_power_w;
     }
   }
   s.solve_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-  next.last_setpoints = s;
-  next.last_step_s = slot;
-  out.setpoints = s;
-  out.estimates = Estimates(next);
-  out.mean_room_temperature_k = m.model().MeanRoomTemperatureK(next.ekf.mean);
-  out.mean_floor_temperature_k = m.model().MeanFloorTemperatureK(next.ekf.mean);
+  next->last_setpoints = s;
+  next->last_step_s = slot;
+  out->setpoints = std::move(s);
+  out->estimates = EstimatesOf(*next);
+  if (next->ekf.mean.size() == 2 * rooms()) {
+    out->mean_room_temperature_k = model().MeanRoomTemperatureK(next->ekf.mean);
+    out->mean_floor_temperature_k = model().MeanFloorTemperatureK(next->ekf.mean);
+  }
+}
+
+StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& in,
+                                                      ControlLoopState* st,
+                                                      const std::string& reason) const {
+  const Impl& m = *impl_;
+  const auto started = std::chrono::steady_clock::now();
+  const int64_t slot = SlotStart(in.time_s);
+  if (st->last_step_s != 0 && slot <= st->last_step_s) {
+    return FailedPrecondition("the step for this slot has already run");
+  }
+  // Only arithmetic on what arrived: room thermostats against the references (the frost
+  // reference when they are unusable) and the heating curve.
+  std::vector<double> references_k = in.references_k;
+  const bool usable = static_cast<int>(references_k.size()) == m.rooms() &&
+                      std::all_of(references_k.begin(), references_k.end(),
+                                  [](double r) { return std::isfinite(r); });
+  if (!usable) references_k.assign(m.rooms(), KelvinFromCelsius(m.options.frost_reference_c));
+  ControlStepInputs safe = in;
+  safe.measurement.room_temperature_k.resize(m.rooms());
+  safe.measurement.valves_open.resize(m.rooms());
+  ControlStepResult out;
+  ControlLoopState next = *st;
+  Setpoints s = m.Fallback(slot, safe, next, references_k, "control step failed: " + reason);
+  out.notes.push_back("control step failed, fail-safe setpoint issued: " + reason);
+  m.GuardSwitching(slot, safe, &s, &next, &out.notes);
+  m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
   return out;
 }
 
 std::vector<RoomEstimate> ControlLoop::Estimates(const ControlLoopState& st) const {
-  const int n = impl_->rooms();
+  return impl_->EstimatesOf(st);
+}
+
+std::vector<RoomEstimate> ControlLoop::Impl::EstimatesOf(const ControlLoopState& st) const {
+  const int n = rooms();
   std::vector<RoomEstimate> out(n);
   if (st.ekf.mean.size() != 2 * n) return out;
   for (int i = 0; i < n; ++i) {

@@ -76,10 +76,21 @@ struct ControlLoopOptions {
   bool use_mpc = true;
 };
 
+class FlexPlanner;
+class ComfortPlanner;
+
+// The two MPC layers a loop uses. Null members get the production MPCs (FlexMpc and
+// ComfortMpc); tests inject fakes (a throwing planner, a scripted plan).
+struct ControlLoopPlanners {
+  std::shared_ptr<const FlexPlanner> flex;
+  std::shared_ptr<const ComfortPlanner> comfort;
+};
+
 class ControlLoop {
  public:
   static StatusOr<std::unique_ptr<ControlLoop>> Create(const HouseConfig& house,
-                                                       const ControlLoopOptions& options = {});
+                                                       const ControlLoopOptions& options = {},
+                                                       ControlLoopPlanners planners = {});
   ~ControlLoop();
 
   const HouseConfig& house() const;
@@ -91,7 +102,16 @@ class ControlLoop {
   ControlLoopState InitialState(int64_t time_s) const;
   // Runs the step for the slot containing inputs.time_s. A slot at or before
   // state->last_step_s is refused (FailedPrecondition): issued setpoints are never rewritten.
+  // A planner that fails or throws gives the rule-based fallback with the reason; no
+  // exception leaves Step from the planners.
   StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs, ControlLoopState* state) const;
+  // The last line of defence when Step itself could not finish (it threw): the rule-based
+  // fail-safe setpoint (room thermostats on the valves, heating curve) for the slot, with
+  // `reason`, under the same minimum on/off-time guard; the estimators are left as they
+  // were and predict across the slot at the next step. Refused like Step for a slot
+  // already stepped.
+  StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs, ControlLoopState* state,
+                                           const std::string& reason) const;
   // The current estimates without stepping.
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const;
 

@@ -193,8 +193,16 @@ StatusOr<FlexMpcResult> FlexMpc::Solve(const FlexMpcInput& input,
   const Clock::time_point deadline =
       start + std::chrono::microseconds(static_cast<int64_t>(budget_ms * 1000.0));
 
+  Schedule root(problem->horizon, -1);
+  for (size_t j = 0; j < input.heat_pump_on_decided.size() && j < root.size(); ++j) {
+    root[j] = input.heat_pump_on_decided[j] ? 1 : 0;
+  }
+  if (std::vector<std::array<bool, 2>> feasible; !rules.Propagate(root, &feasible)) {
+    return InvalidArgument(
+        "heat_pump_on_decided: no schedule respects the minimum on- and off-times with these "
+        "decided steps and heat_pump_on_history");
+  }
   Search search(*problem, model_, input, rules, house_.flex_mpc.optimality_gap_dkk);
-  const Schedule root(problem->horizon, -1);
   search.Run(root, deadline);
   if (!search.has_plan()) {
     // Out of time before any schedule was solved: the feasible schedule with the heat pump

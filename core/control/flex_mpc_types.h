@@ -33,6 +33,12 @@ struct FlexMpcInput {
   // entry is taken to have started there (conservative); earlier switches, e.g. a manual
   // restart that broke the minimum off-time, no longer bind. Empty: no restriction.
   std::vector<bool> heat_pump_on_history;
+  // On/off values of the first steps of the horizon that are already decided, entry j for
+  // step j (entries past the horizon are ignored). A step is decided when the heat pump
+  // switched inside it or so shortly before the horizon starts that its minimum on- or
+  // off-time holds it: a replan within the hour (FlexSwitchingHistoryFor). Must agree with
+  // the rules given heat_pump_on_history (kInvalidArgument otherwise). Empty: none.
+  std::vector<bool> heat_pump_on_decided;
 };
 
 struct FlexMpcSolveOptions {

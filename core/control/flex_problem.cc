@@ -22,6 +22,40 @@ FlexSwitchingRules::FlexSwitchingRules(int min_on_steps, int min_off_steps,
   initial_ = last ? std::min(run, min_on_) - 1 : min_on_ + std::min(run, min_off_) - 1;
 }
 
+int SwitchingRuleSteps(double min_time_s, double step_s) {
+  return std::max(1, static_cast<int>(std::ceil(min_time_s / step_s - 1e-9)));
+}
+
+FlexSwitchingHistory FlexSwitchingHistoryFor(int min_on_steps, int min_off_steps, double step_s,
+                                             bool on, double seconds_in_state_s) {
+  const int longest = std::max({1, min_on_steps, min_off_steps});  // binds neither rule
+  FlexSwitchingHistory out;
+  // Whole steps in the present state before the horizon, rounded down; capped where no
+  // rule binds any more (this also keeps +infinity and huge values out of integer casts).
+  const double whole = std::floor(seconds_in_state_s / step_s);
+  if (!(whole < longest)) {  // also NaN: treat as "long ago"
+    out.on_history.push_back(!on);
+    out.on_history.insert(out.on_history.end(), longest, on);
+    return out;
+  }
+  const int run_steps = static_cast<int>(whole);
+  if (run_steps >= 1) {
+    out.on_history.push_back(!on);
+    out.on_history.insert(out.on_history.end(), run_steps, on);
+    return out;
+  }
+  // Less than one whole step in the state: the switch lies in (start of step k - 1, start
+  // of step k] with k = -run_steps (0, or 1 when it happened inside the first step). The run
+  // is taken to start at step k, the first step boundary at or after the switch, and to
+  // last its minimum; steps 0..k-1 already carry the new state too. Before them the heat
+  // pump counts as long enough in the opposite state for any switch: the switch did
+  // happen, and was checked when it did.
+  const int k = -run_steps;
+  out.on_history.assign(longest, !on);
+  out.decided.assign(k + (on ? std::max(1, min_on_steps) : std::max(1, min_off_steps)), on);
+  return out;
+}
+
 int FlexSwitchingRules::Next(int state, int value) const {
   if (state < min_on_) {  // on for r = state + 1 steps
     const int r = state + 1;
@@ -189,10 +223,8 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   p.c2_per_kw = hp.c2_per_w * 1000.0;
   p.electric_min_kw = hp.electric_power_min_w / 1000.0;
   p.electric_max_kw = hp.electric_power_max_w / 1000.0;
-  // Steps rounded up: a 3 h minimum off-time at 1 h steps is M = 3 (eq. 9.24).
-  const double ts = model.sample_time_s();
-  p.min_on_steps = std::max(1, static_cast<int>(std::ceil(hp.min_on_time_s / ts - 1e-9)));
-  p.min_off_steps = std::max(1, static_cast<int>(std::ceil(hp.min_off_time_s / ts - 1e-9)));
+  p.min_on_steps = SwitchingRuleSteps(hp.min_on_time_s, model.sample_time_s());
+  p.min_off_steps = SwitchingRuleSteps(hp.min_off_time_s, model.sample_time_s());
 
   const double supply_k =
       std::clamp(input.supply_temperature_k, KelvinFromCelsius(hp.supply_temperature_min_c),

@@ -49,6 +49,27 @@ class FlexSwitchingRules {
   int min_on_ = 1, min_off_ = 1, initial_ = 0;
 };
 
+// The on/off history the switching rules need (FlexMpcInput::heat_pump_on_history and
+// heat_pump_on_decided), from what the control loop knows: the heat pump is `on` and
+// entered that state seconds_in_state_s before the horizon's first step starts. That time
+// is negative when the switch happened inside the first step (a replan within the hour
+// after a switch at one of its quarter-hours), and +infinity when it never switched.
+// Whole steps are counted down, so the rules hold at least as long as the true minimum on-
+// and off-times (section 4.3.2): the run is taken to start at the first step boundary at
+// or after the switch, and every step from the first one to the end of the run's minimum
+// time is decided. Example (1 h steps, minimum on-time 1 h): on since 01:30, horizon from
+// 01:00 (seconds_in_state_s = -1800): steps 01:00 and 02:00 are decided on.
+// A minimum on- or off-time in whole steps, rounded up: a 3 h minimum off-time at 1 h steps
+// is M = 3 (eq. 9.24); at least 1.
+int SwitchingRuleSteps(double min_time_s, double step_s);
+
+struct FlexSwitchingHistory {
+  std::vector<bool> on_history;
+  std::vector<bool> decided;
+};
+FlexSwitchingHistory FlexSwitchingHistoryFor(int min_on_steps, int min_off_steps, double step_s,
+                                             bool on, double seconds_in_state_s);
+
 struct FlexHourData {
   double cop_carnot = 0.0;   // eq. 4.17 with the solve's supply temperature
   double heat_min_kw = 0.0;  // P_h(P_e,min) (eq. 4.18)

@@ -125,6 +125,9 @@ class FlexNlp {
       x_l[V(j, kDelta)] = 0.0;
       x_u[V(j, kDelta)] = 1.0;
       if (!fixed_.empty()) x_l[V(j, kDelta)] = x_u[V(j, kDelta)] = fixed_[j];
+      if (j < static_cast<int>(input_.heat_pump_on_decided.size())) {
+        x_l[V(j, kDelta)] = x_u[V(j, kDelta)] = input_.heat_pump_on_decided[j] ? 1.0 : 0.0;
+      }
       if (!fixed_.empty() && fixed_[j] == 0) {
         x_u[V(j, kU)] = x_u[V(j, kE)] = x_u[V(j, kG)] = 0.0;
       }
@@ -461,7 +464,11 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 bool FlexScheduleRespectsRules(const HouseConfig& house, const std::vector<bool>& history,
-                               const std::vector<int8_t>& schedule) {
+                               const std::vector<int8_t>& schedule,
+                               const std::vector<bool>& decided) {
+  for (size_t j = 0; j < decided.size() && j < schedule.size(); ++j) {
+    if (schedule[j] != (decided[j] ? 1 : 0)) return false;
+  }
   const double ts = house.flex_mpc.sample_time_s;
   const int off_steps =
       std::max(1, static_cast<int>(std::ceil(house.heat_pump.min_off_time_s / ts - 1e-9)));
@@ -511,7 +518,10 @@ StatusOr<FlexReferenceResult> SolveFlexByEnumeration(const HouseConfig& house,
   for (uint32_t pattern = 0; pattern < (1u << h); ++pattern) {
     std::vector<int8_t> schedule(h);
     for (int j = 0; j < h; ++j) schedule[j] = (pattern >> j) & 1u;
-    if (!FlexScheduleRespectsRules(house, input.heat_pump_on_history, schedule)) continue;
+    if (!FlexScheduleRespectsRules(house, input.heat_pump_on_history, schedule,
+                                   input.heat_pump_on_decided)) {
+      continue;
+    }
     StatusOr<FlexReferenceResult> r = SolveScheduleLocked(house, *model, input, schedule);
     if (!r.ok()) return r.status();
     ++best.schedules_solved;

@@ -49,9 +49,10 @@ StatusOr<FlexReferenceResult> SolveFlexWithBonmin(const HouseConfig& house,
                                                   const FlexMpcInput& input, double time_limit_s);
 
 // The switching rules written as eq. 9.24 (minimum off-time) and its mirror for the
-// minimum on-time, checked on a full schedule with history. Independent of
-// FlexSwitchingRules.
+// minimum on-time, checked on a full schedule with history, and agreement with the decided
+// leading steps (FlexMpcInput::heat_pump_on_decided). Independent of FlexSwitchingRules.
 bool FlexScheduleRespectsRules(const HouseConfig& house, const std::vector<bool>& history,
-                               const std::vector<int8_t>& schedule);
+                               const std::vector<int8_t>& schedule,
+                               const std::vector<bool>& decided = {});
 
 }  // namespace heatmpc

@@ -5,6 +5,7 @@
 
 #include "core/control/comfort_mpc.h"
 #include "core/control/flex_mpc.h"
+#include "core/control/flex_problem.h"
 #include "core/control/planners.h"
 #include "core/house/house.h"
 
@@ -24,15 +25,15 @@ class FlexMpcPlanner : public FlexPlanner {
     in.pv_power_w = r.pv_power_w;
     in.reference_k = r.mean_reference_k;
     in.supply_temperature_k = r.supply_temperature_k;
-    // eqs. 9.24-9.25 need how long the heat pump has been in its present state, in whole
-    // steps (rounded down, which is conservative for the minimum off- and on-times); the
-    // entry before the run is the opposite state. A run of 6 h binds neither rule, so
-    // longer runs (and "never switched") are cut to 6.
+    // eqs. 9.24-9.25 need how long the heat pump has been in its present state; a switch
+    // inside the first hour (a replan within the hour) decides the leading steps instead.
     const double step_s = mpc_.house().flex_mpc.sample_time_s;
-    const int run_steps =
-        static_cast<int>(std::min(6.0, std::floor(r.seconds_since_switch / step_s)));
-    in.heat_pump_on_history.push_back(!r.heat_pump_on);
-    in.heat_pump_on_history.insert(in.heat_pump_on_history.end(), run_steps, r.heat_pump_on);
+    const HeatPumpConfig& hp = mpc_.house().heat_pump;
+    const FlexSwitchingHistory history = FlexSwitchingHistoryFor(
+        SwitchingRuleSteps(hp.min_on_time_s, step_s), SwitchingRuleSteps(hp.min_off_time_s, step_s),
+        step_s, r.heat_pump_on, r.seconds_in_state_s);
+    in.heat_pump_on_history = history.on_history;
+    in.heat_pump_on_decided = history.decided;
     FlexMpcSolveOptions options;
     options.time_budget_ms = r.time_budget_ms;
     StatusOr<FlexMpcResult> result = mpc_.Solve(in, options);

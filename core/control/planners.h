@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,10 @@ struct FlexRequest {
   std::vector<double> mean_reference_k;
   double supply_temperature_k = 0.0;  // for COP_carnot, as in the thesis
   bool heat_pump_on = false;
-  // Seconds since the heat pump last switched; a large value when it never did.
-  double seconds_since_switch = 1e9;
+  // How long the heat pump has been in heat_pump_on at hour_start_s, s: hour_start_s minus
+  // the time of its last switch. Negative when it switched after hour_start_s (a replan
+  // within the hour); +infinity when it never switched.
+  double seconds_in_state_s = std::numeric_limits<double>::infinity();
   double time_budget_ms = 0.0;
 };
 

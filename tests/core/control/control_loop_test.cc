@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include "core/common/units.h"
+#include "core/control/planners.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {
@@ -10,8 +13,9 @@ namespace {
 
 constexpr int64_t kT0 = 1609459200;  // 2021-01-01T00:00:00Z
 
-std::unique_ptr<ControlLoop> MakeLoop(ControlLoopOptions options = {}) {
-  auto loop = ControlLoop::Create(testing::DefaultHouse(), options);
+std::unique_ptr<ControlLoop> MakeLoop(ControlLoopOptions options = {},
+                                      ControlLoopPlanners planners = {}) {
+  auto loop = ControlLoop::Create(testing::DefaultHouse(), options, std::move(planners));
   EXPECT_TRUE(loop.ok()) << loop.status().message();
   return std::move(loop).value();
 }
@@ -167,6 +171,118 @@ TEST(ControlLoop, RejectsWrongReferenceCount) {
   ControlStepInputs in = Inputs(kT0, 20.0);
   in.references_k.pop_back();
   EXPECT_EQ(loop->Step(in, &state).status().code(), StatusCode::kInvalidArgument);
+}
+
+// The state the server aborted in: flex_off at 01:00 and 01:15, a reference change at 01:30
+// replanned inside the hour and switched the heat pump on; another change at 01:45 replans
+// the hour that started before the switch. The plan must keep the minimum on-time.
+TEST(ControlLoop, ReplanAfterASwitchInsideTheHourKeepsTheMinimumOnTime) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 21.0), &state).ok());
+  ASSERT_TRUE(state.plan.has_value());
+  const int64_t switched_s = kT0 + 3600 + 1800;  // 01:30
+  state.last_hourly_s = kT0 + 3600;
+  state.last_step_s = switched_s;
+  state.heat_pump_on = true;
+  state.heat_pump_switched_s = switched_s;
+  auto r = loop->Step(Inputs(kT0 + 3600 + 2700, 21.0, 22.5), &state);  // 01:45, references up
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_TRUE(r->hourly_ran) << "the reference change replans";
+  ASSERT_TRUE(r->plan.has_value());
+  ASSERT_GE(r->plan->points.size(), 2u);
+  EXPECT_EQ(r->plan->points[0].time_s, kT0 + 3600);
+  EXPECT_TRUE(r->plan->points[0].heat_pump_on) << "on since 01:30";
+  EXPECT_TRUE(r->plan->points[1].heat_pump_on) << "the minimum on-time reaches 02:30";
+  EXPECT_TRUE(r->setpoints.heat_pump_on);
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kComfortMpc) << r->setpoints.reason;
+}
+
+class ThrowingFlexPlanner : public FlexPlanner {
+ public:
+  StatusOr<BudgetPlan> Plan(const FlexRequest&) const override {
+    throw std::length_error("vector<bool>::_M_fill_insert");
+  }
+};
+class ThrowingComfortPlanner : public ComfortPlanner {
+ public:
+  StatusOr<ComfortDecision> Decide(const ComfortRequest&) const override {
+    throw std::runtime_error("comfort solver defect");
+  }
+};
+// Plans the heat pump on at 2 kW for every hour: the comfort layer always runs.
+class AlwaysOnFlexPlanner : public FlexPlanner {
+ public:
+  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+    BudgetPlan plan;
+    for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
+      BudgetPoint p;
+      p.time_s = r.hour_start_s + static_cast<int64_t>(h) * 3600;
+      p.heat_power_w = 2000.0;
+      p.heat_pump_on = true;
+      plan.points.push_back(p);
+    }
+    return plan;
+  }
+};
+
+TEST(ControlLoop, AThrowingFlexPlannerGivesAFallbackWithTheReason) {
+  auto loop = MakeLoop({}, {std::make_shared<ThrowingFlexPlanner>(), nullptr});
+  ControlLoopState state = loop->InitialState(kT0);
+  auto r = loop->Step(Inputs(kT0, 20.0), &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kFallback);
+  EXPECT_NE(r->setpoints.reason.find("flex MPC raised an exception"), std::string::npos)
+      << r->setpoints.reason;
+  EXPECT_NE(r->setpoints.reason.find("_M_fill_insert"), std::string::npos);
+  EXPECT_TRUE(r->setpoints.heat_pump_on) << "20 C against 21 C: the rule heats";
+  // The next step tries the MPC again (and fails again, with the same reason).
+  auto next = loop->Step(Inputs(kT0 + 3600, 20.0), &state);
+  ASSERT_TRUE(next.ok());
+  EXPECT_TRUE(next->hourly_ran);
+  EXPECT_EQ(next->setpoints.source, SetpointSource::kFallback);
+}
+
+TEST(ControlLoop, AThrowingComfortPlannerGivesAFallbackWithTheReason) {
+  auto loop = MakeLoop(
+      {}, {std::make_shared<AlwaysOnFlexPlanner>(), std::make_shared<ThrowingComfortPlanner>()});
+  ControlLoopState state = loop->InitialState(kT0);
+  auto r = loop->Step(Inputs(kT0, 20.0), &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kFallback);
+  EXPECT_NE(r->setpoints.reason.find("comfort MPC failed: comfort MPC raised an exception: "
+                                     "comfort solver defect"),
+            std::string::npos)
+      << r->setpoints.reason;
+}
+
+TEST(ControlLoop, FailSafeStepGivesTheRuleUnderTheSwitchingGuard) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  auto r = loop->FailSafeStep(Inputs(kT0, 19.0), &state, "boom");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kFallback);
+  EXPECT_EQ(r->setpoints.reason, "control step failed: boom");
+  EXPECT_TRUE(r->setpoints.heat_pump_on);
+  EXPECT_EQ(state.last_step_s, kT0);
+  EXPECT_TRUE(state.heat_pump_on);
+  EXPECT_EQ(loop->FailSafeStep(Inputs(kT0 + 10, 19.0), &state, "again").status().code(),
+            StatusCode::kFailedPrecondition)
+      << "a slot is never stepped twice";
+  // Switched off by the rule (warm), a fail-safe restart inside the minimum off-time is held.
+  for (int64_t t = kT0 + 900; t <= kT0 + 3600; t += 900) {
+    ASSERT_TRUE(loop->FailSafeStep(Inputs(t, 23.0), &state, "x").ok());
+  }
+  ASSERT_FALSE(state.heat_pump_on);
+  auto cold = loop->FailSafeStep(Inputs(kT0 + 4500, 18.0), &state, "x");
+  ASSERT_TRUE(cold.ok());
+  EXPECT_FALSE(cold->setpoints.heat_pump_on);
+  EXPECT_NE(cold->setpoints.reason.find("minimum off-time"), std::string::npos);
+  // Unusable references: frost-safe instead of a crash.
+  ControlStepInputs broken = Inputs(kT0 + 5400, 10.0);
+  broken.references_k.clear();
+  broken.measurement.room_temperature_k.clear();
+  EXPECT_TRUE(loop->FailSafeStep(broken, &state, "x").ok());
 }
 
 }  // namespace
