@@ -25,6 +25,10 @@ class ControlEngine {
   virtual ControlLoopState InitialState(int64_t time_s) const = 0;
   virtual StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs,
                                            ControlLoopState* state) const = 0;
+  // The fail-safe setpoint for the slot when Step threw (ControlLoop::FailSafeStep).
+  virtual StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs,
+                                                   ControlLoopState* state,
+                                                   const std::string& reason) const = 0;
   virtual std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const = 0;
   virtual std::string Encode(const ControlLoopState& state) const = 0;
   virtual StatusOr<ControlLoopState> Decode(const std::string& text) const = 0;
@@ -33,7 +37,10 @@ class ControlEngine {
 using ControlEngineFactory =
     std::function<StatusOr<std::unique_ptr<ControlEngine>>(const HouseConfig& house)>;
 
-// The production engine: core's ControlLoop with the given options.
-ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& options);
+// The production engine: core's ControlLoop with the given options. `planners` picks the
+// MPC layers per house (null, or null members: the production MPCs); tests inject fakes.
+using PlannerChooser = std::function<ControlLoopPlanners(const HouseConfig& house)>;
+ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& options,
+                                                  PlannerChooser planners = nullptr);
 
 }  // namespace heatmpc::api

@@ -17,6 +17,10 @@ class ControlLoopEngine : public ControlEngine {
                                    ControlLoopState* state) const override {
     return loop_->Step(inputs, state);
   }
+  StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs, ControlLoopState* state,
+                                           const std::string& reason) const override {
+    return loop_->FailSafeStep(inputs, state, reason);
+  }
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const override {
     return loop_->Estimates(state);
   }
@@ -33,9 +37,11 @@ class ControlLoopEngine : public ControlEngine {
 
 }  // namespace
 
-ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& options) {
-  return [options](const HouseConfig& house) -> StatusOr<std::unique_ptr<ControlEngine>> {
-    auto loop = ControlLoop::Create(house, options);
+ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& options,
+                                                  PlannerChooser planners) {
+  return [options, planners](const HouseConfig& house) -> StatusOr<std::unique_ptr<ControlEngine>> {
+    auto loop =
+        ControlLoop::Create(house, options, planners ? planners(house) : ControlLoopPlanners{});
     if (!loop.ok()) return loop.status();
     return std::unique_ptr<ControlEngine>(new ControlLoopEngine(std::move(loop).value()));
   };

@@ -355,11 +355,39 @@ bool HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement, Ap
   const ControlStepInputs inputs = InputsLocked(time_s, measurement);
   std::optional<StatusOr<ControlStepResult>> result;
   double step_s = 0.0;
+  std::string exception;  // what the engine threw, if it did
   pool_->Run([&] {
     const auto start = std::chrono::steady_clock::now();
-    result.emplace(engine_->Step(inputs, &next));
+    // The barrier: a defect in one house's step (a solver, the loop) must not end the
+    // process and every other house with it. The house gets the fail-safe setpoint.
+    try {
+      result.emplace(engine_->Step(inputs, &next));
+    } catch (const std::exception& e) {
+      exception = e.what();
+    } catch (...) {
+      exception = "unknown exception";
+    }
+    if (!exception.empty()) {
+      next = fresh_ ? engine_->InitialState(slot_s) : state_;
+      try {
+        result.emplace(engine_->FailSafeStep(inputs, &next, "internal error: " + exception));
+      } catch (const std::exception& e) {
+        result.emplace(Internal("the fail-safe step failed too: " + std::string(e.what())));
+      } catch (...) {
+        result.emplace(Internal("the fail-safe step failed too"));
+      }
+    }
     step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   });
+  if (!exception.empty()) {
+    metrics_->ObserveStepException(house_.id);
+    if (options_->log_error) {
+      options_->log_error(
+          "house '" + house_.id + "': the control step for " + FormatTime(slot_s) +
+          " raised an exception (" + exception + "); " +
+          (result->ok() ? "fail-safe setpoint issued" : result->status().message()));
+    }
+  }
   if (!result->ok()) {
     const Status& s = result->status();
     if (s.code() == StatusCode::kFailedPrecondition) {

@@ -51,6 +51,11 @@ void Metrics::ObserveStep(const std::string& house_id, double step_s, bool fallb
   if (fallback) ++fallbacks_[house_id];
 }
 
+void Metrics::ObserveStepException(const std::string& house_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++exceptions_[house_id];
+}
+
 std::string Metrics::Text() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::string out;
@@ -90,6 +95,14 @@ std::string Metrics::Text() const {
   for (const auto& [house, count] : fallbacks_) {
     out += "heatmpc_fallback_steps_total{house=\"" + Label(house) + "\"} " + std::to_string(count) +
            "\n";
+  }
+  out +=
+      "# HELP heatmpc_control_step_exceptions_total Control steps that raised an exception; "
+      "each was answered with a fail-safe setpoint.\n";
+  out += "# TYPE heatmpc_control_step_exceptions_total counter\n";
+  for (const auto& [house, count] : exceptions_) {
+    out += "heatmpc_control_step_exceptions_total{house=\"" + Label(house) + "\"} " +
+           std::to_string(count) + "\n";
   }
   return out;
 }

@@ -18,6 +18,8 @@ class Metrics {
   void ObserveRequest(const std::string& method, const std::string& route, int status,
                       double latency_s);
   void ObserveStep(const std::string& house_id, double step_s, bool fallback);
+  // A control step that raised an exception (caught at the step boundary).
+  void ObserveStepException(const std::string& house_id);
   // Exposition text of the counters and histograms (the caller appends gauges).
   std::string Text() const;
 
@@ -41,7 +43,8 @@ class Metrics {
   std::map<std::tuple<std::string, std::string, int>, uint64_t> requests_;  // GUARDED_BY(mutex_)
   std::map<std::string, Histogram> latency_;                                // by route
   StepHistogram steps_;
-  std::map<std::string, uint64_t> fallbacks_;  // by house
+  std::map<std::string, uint64_t> fallbacks_;   // by house
+  std::map<std::string, uint64_t> exceptions_;  // by house
 };
 
 }  // namespace heatmpc::api

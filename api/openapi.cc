@@ -282,7 +282,8 @@ json OpenApiDocument() {
          Responses({{"200", Ok("OpenAPI 3", {{"type", "object"}})}}, false, false, false));
   paths["/metrics"]["get"] = Op(
       "Prometheus metrics: request counts and latencies by route, control-step times, fallbacks, "
-      "per-house last-step age",
+      "control steps that raised an exception (heatmpc_control_step_exceptions_total, each "
+      "answered with a fail-safe setpoint), per-house last-step age",
       Responses({{"200", Ok("text exposition format 0.0.4", {{"type", "string"}}, "text/plain")}},
                 false, false, false));
   paths["/"]["get"] =

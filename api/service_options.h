@@ -43,6 +43,9 @@ struct ServiceOptions {
   InputRanges ranges;
   // Wall clock, seconds since the epoch; injectable for tests.
   std::function<int64_t()> now_s;
+  // Where the service reports what an operator must see (a control step that threw);
+  // the server logs it. May be empty.
+  std::function<void(const std::string& message)> log_error;
 
   // Empty when valid, else "field: rule".
   std::string Validate() const;

@@ -22,13 +22,19 @@ void WorkerPool::Run(const std::function<void()>& task) {
   std::future<void> finished = done.get_future();
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // An exception leaves the worker with the task: it is handed to the caller, so a
+    // throwing task neither ends the worker thread (std::terminate) nor leaves Run waiting.
     tasks_.push_back([&task, &done] {
-      task();
-      done.set_value();
+      try {
+        task();
+        done.set_value();
+      } catch (...) {
+        done.set_exception(std::current_exception());
+      }
     });
   }
   ready_.notify_one();
-  finished.wait();
+  finished.get();  // rethrows what the task threw
 }
 
 int WorkerPool::queued() const {

@@ -21,7 +21,8 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  // Runs task on a worker and waits for it.
+  // Runs task on a worker and waits for it. What the task throws is rethrown here, in the
+  // caller's thread; the worker carries on with the next task.
   void Run(const std::function<void()>& task);
   int queued() const;
 

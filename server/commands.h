@@ -19,9 +19,11 @@ int RunServe(int argc, char** argv, int first);
 int RunBench(int argc, char** argv, int first);
 int RunSimulate(int argc, char** argv, int first);
 
-// simulate --via-http: drives house_id in the server at url from the plant simulator.
+// simulate --via-http: drives house_id in the server at url from the plant simulator;
+// reference_change_probability > 0 adds a reference storm (DriveOptions).
 int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
-                    const HouseConfig& house, int days, uint64_t seed);
+                    const HouseConfig& house, int days, uint64_t seed,
+                    double reference_change_probability);
 
 // Path of the default house file (houses/bk2020.json in the source tree, or
 // $HEATMPC_HOUSE_DIR/bk2020.json when set).

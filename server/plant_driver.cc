@@ -1,8 +1,10 @@
 #include "server/plant_driver.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "api/time_format.h"
@@ -76,6 +78,11 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
   const httplib::Headers headers = {{"Authorization", "Bearer " + o.token}};
   const std::string base = "/api/v1/houses/" + o.house_id;
   const int slots = o.days * 96;
+  std::mt19937_64 storm(o.seed * 7919 + 17);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  bool last_on = false, seen_command = false;
+  int64_t run_start_s = 0, mid_hour_switch_hour_s = -1;
+  bool run_is_first = true;  // the run before the first switch has no known start
   for (int k = 0; k < slots; ++k) {
     if (o.stop != nullptr && o.stop->load()) break;
     const auto slot_wall_start = std::chrono::steady_clock::now();
@@ -117,6 +124,25 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
       return result;
     }
     const json sp = json::parse(res->body, nullptr, false);
+    ++result.sources[sp.value("source", std::string("?"))];
+    const bool on = sp.value("heat_pump_on", false);
+    if (seen_command && on != last_on) {
+      ++result.heat_pump_switches;
+      if (t % 3600 != 0) {
+        ++result.mid_hour_switches;
+        mid_hour_switch_hour_s = t - t % 3600;
+      }
+      if (!run_is_first) {
+        int64_t& shortest = last_on ? result.shortest_on_run_s : result.shortest_off_run_s;
+        const int64_t run_s = t - run_start_s;
+        if (shortest < 0 || run_s < shortest) shortest = run_s;
+      }
+      run_is_first = false;
+      run_start_s = t;
+    }
+    if (!seen_command) run_start_s = t;
+    seen_command = true;
+    last_on = on;
     Setpoints setpoints;
     setpoints.time_s = t;
     setpoints.valid_until_s = t + 900;
@@ -127,7 +153,27 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
     }
     for (int s = 0; s < 15; ++s) {
       const WeatherPoint w = WeatherAt(scenario.weather, plant->time_s());
-      plant->Step(setpoints, {w.outdoor_temperature_k, w.solar_irradiance_w_m2, std::nullopt});
+      const PlantStepResult step =
+          plant->Step(setpoints, {w.outdoor_temperature_k, w.solar_irradiance_w_m2, std::nullopt});
+      result.plant_restart_refusals += step.restart_refused ? 1 : 0;
+    }
+    if (o.reference_change_probability > 0.0 && uniform(storm) < o.reference_change_probability) {
+      json rooms = json::object();
+      const int count = 1 + static_cast<int>(uniform(storm) * 3.0);
+      for (int c = 0; c < count; ++c) {
+        const size_t i = static_cast<size_t>(uniform(storm) * house.rooms.size());
+        const double reference_c = 19.0 + 0.5 * std::floor(uniform(storm) * 9.0);  // 19..23
+        rooms[house.rooms[std::min(i, house.rooms.size() - 1)].id] = reference_c;
+      }
+      if (!Send(client, "PUT", base + "/references", {{"rooms", rooms}}, headers, nullptr,
+                &result.error)) {
+        return result;
+      }
+      ++result.reference_changes;
+      // The next sample replans; it lies in the hour of a mid-hour switch when the change
+      // comes before that hour ends (the sequence that once aborted the server).
+      const int64_t next_s = t + 900;
+      if (mid_hour_switch_hour_s == next_s - next_s % 3600) ++result.changes_after_mid_hour_switch;
     }
     ++result.slots;
     if (o.verbose && t % 3600 == 0) {

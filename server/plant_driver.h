@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "core/house/house.h"
@@ -26,6 +27,10 @@ struct DriveOptions {
   double wall_s_per_slot = 0.0;  // pace: at least this much wall time per slot; 0 = flat out
   const std::atomic<bool>* stop = nullptr;
   bool verbose = false;  // one line per simulated hour on stderr
+  // A reference storm, as an automation nudging rooms does: after each slot's step, with
+  // this probability, 1-3 random rooms get a new reference in [19, 23] C (PUT
+  // .../references), so the next sample replans inside the hour. 0 = never.
+  double reference_change_probability = 0.0;
 };
 
 struct DriveResult {
@@ -33,6 +38,18 @@ struct DriveResult {
   int control_steps = 0;
   double wall_s = 0.0;
   std::string error;  // empty on success
+  int reference_changes = 0;
+  // The heat pump's on/off command as served: switches, of which at a quarter-hour that is
+  // not a full hour, and the shortest completed on and off runs (s; -1 when none).
+  int heat_pump_switches = 0;
+  int mid_hour_switches = 0;
+  // Reference changes after a mid-hour switch in the same hour (the replans that once
+  // aborted the server).
+  int changes_after_mid_hour_switch = 0;
+  int64_t shortest_on_run_s = -1;
+  int64_t shortest_off_run_s = -1;
+  int plant_restart_refusals = 0;      // the plant refused a restart inside its minimum off-time
+  std::map<std::string, int> sources;  // setpoint source -> slots
 };
 
 DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& options);

@@ -197,6 +197,7 @@ int RunServe(int argc, char** argv, int first) {
   options.vendor_uplot_dir = std::string(HEATMPC_SOURCE_DIR) + "/node_modules/uplot/dist";
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
+  options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };
   if (read_token_file) {
     auto read_token = ReadTokenFile(*read_token_file);
     if (!read_token.ok()) {
@@ -299,8 +300,13 @@ int RunServe(int argc, char** argv, int first) {
                      " s per 15-minute slot (plus solve time)"));
     const HouseConfig config = house->house();
     demo_thread = std::thread([config, drive] {
-      DriveResult r = DriveHouseOverHttp(config, drive);
-      if (!r.error.empty()) spdlog::error(Msg("demo stopped: " + r.error));
+      // The demo is a client of the server; its failure must not end the server.
+      try {
+        DriveResult r = DriveHouseOverHttp(config, drive);
+        if (!r.error.empty()) spdlog::error(Msg("demo stopped: " + r.error));
+      } catch (const std::exception& e) {
+        spdlog::error(Msg(std::string("demo stopped: ") + e.what()));
+      }
     });
   }
   const bool listened = server.listen_after_bind();

@@ -51,11 +51,13 @@ void PrintSimulateHelp() {
       "  --band K           comfort band half-width for discomfort, K (default 1.0)\n"
       "  --perfect-forecasts  forecasts equal to the truth (the thesis's setting)\n"
       "\n       heatmpc simulate --via-http http://HOST:PORT [--token T] [--house-id ID]\n"
-      "                        [--house FILE] [--days N] [--seed S]\n"
+      "                        [--house FILE] [--days N] [--seed S] [--reference-storm P]\n"
       "Drives house ID (default 'default') of a running server from the plant simulator:\n"
       "measurements posted every 15 minutes, forecasts every hour, setpoints read back and\n"
       "applied. The token defaults to $HEATMPC_TOKEN; --house is the plant's nominal house.\n"
-      "Prints slots and control steps as JSON; KPIs come from GET .../kpis.\n");
+      "--reference-storm P: after each slot, with probability P, 1-3 rooms get a new\n"
+      "reference in [19, 23] C (an automation nudging rooms). Prints slots, control steps,\n"
+      "heat-pump switches and runs and setpoint sources as JSON; KPIs come from GET .../kpis.\n");
 }
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -227,10 +229,11 @@ int RunSimulate(int argc, char** argv, int first) {
   }
   std::string error;
   long long days = 0, seed = 1;
-  double perturbation = 0.1, band_k = 1.0;
+  double perturbation = 0.1, band_k = 1.0, reference_storm = 0.0;
   if (!args.GetInt("days", 0, &days, &error) || !args.GetInt("seed", 1, &seed, &error) ||
       !args.GetDouble("perturbation", 0.1, &perturbation, &error) ||
-      !args.GetDouble("band", 1.0, &band_k, &error)) {
+      !args.GetDouble("band", 1.0, &band_k, &error) ||
+      !args.GetDouble("reference-storm", 0.0, &reference_storm, &error)) {
     return UsageError(kCommand, error);
   }
   const bool compare = args.Has("compare");
@@ -261,8 +264,12 @@ int RunSimulate(int argc, char** argv, int first) {
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
   if (via_http) {
+    if (!(reference_storm >= 0.0 && reference_storm <= 1.0)) {
+      return UsageError(kCommand, "--reference-storm must be a probability in [0, 1]");
+    }
     return SimulateViaHttp(*via_http, token, house_id, house,
-                           days == 0 ? 1 : static_cast<int>(days), static_cast<uint64_t>(seed));
+                           days == 0 ? 1 : static_cast<int>(days), static_cast<uint64_t>(seed),
+                           reference_storm);
   }
 
   // Build every controller first, so a missing one fails before any simulation runs.

@@ -3,6 +3,7 @@
 // the clock, ControlLoop) is exercised as a home-automation system would use it.
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "server/commands.h"
@@ -11,7 +12,8 @@
 namespace heatmpc::cli {
 
 int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
-                    const HouseConfig& house, int days, uint64_t seed) {
+                    const HouseConfig& house, int days, uint64_t seed,
+                    double reference_change_probability) {
   // Only plain http://host:port is accepted: the server binds loopback by default.
   const std::string prefix = "http://";
   std::string rest = url.rfind(prefix, 0) == 0 ? url.substr(prefix.size()) : "";
@@ -36,11 +38,25 @@ int SimulateViaHttp(const std::string& url, const std::string& token, const std:
   drive.days = days;
   drive.seed = seed;
   drive.verbose = false;
+  drive.reference_change_probability = reference_change_probability;
   const DriveResult r = DriveHouseOverHttp(house, drive);
-  std::printf(
-      "{\"via_http\": \"%s\", \"house\": \"%s\", \"days\": %d, \"slots\": %d, "
-      "\"control_steps\": %d, \"wall_s\": %.3f, \"error\": \"%s\"}\n",
-      url.c_str(), house_id.c_str(), days, r.slots, r.control_steps, r.wall_s, r.error.c_str());
+  const nlohmann::json report = {
+      {"via_http", url},
+      {"house", house_id},
+      {"days", days},
+      {"slots", r.slots},
+      {"control_steps", r.control_steps},
+      {"wall_s", r.wall_s},
+      {"reference_changes", r.reference_changes},
+      {"heat_pump_switches", r.heat_pump_switches},
+      {"mid_hour_switches", r.mid_hour_switches},
+      {"changes_after_mid_hour_switch", r.changes_after_mid_hour_switch},
+      {"shortest_on_run_s", r.shortest_on_run_s},
+      {"shortest_off_run_s", r.shortest_off_run_s},
+      {"plant_restart_refusals", r.plant_restart_refusals},
+      {"sources", r.sources},
+      {"error", r.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.error)}};
+  std::printf("%s\n", report.dump().c_str());
   if (!r.error.empty()) {
     std::fprintf(stderr, "heatmpc simulate --via-http: %s\n", r.error.c_str());
     return 1;

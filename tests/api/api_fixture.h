@@ -42,6 +42,7 @@ class ApiFixture : public ::testing::Test {
     options.max_body_bytes = 64 * 1024;
     options.web_static_dir = (dir_ / "web").string();
     options.now_s = [] { return kNowS; };
+    options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
     auto store = db::Store::Open((dir_ / "db.sqlite").string());
     ASSERT_TRUE(store.ok()) << store.status().message();
     service_ = std::make_unique<api::Service>(options, std::move(store).value(),
@@ -87,6 +88,7 @@ class ApiFixture : public ::testing::Test {
 
   std::filesystem::path dir_;
   std::string read_token_;
+  std::vector<std::string> logged_errors_;  // what the service reported through log_error
   std::unique_ptr<api::Service> service_;
   std::unique_ptr<api::Router> router_;
   static inline int counter_ = 0;

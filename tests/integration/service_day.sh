@@ -45,8 +45,8 @@ grep -qi '<html' <<<"$page" || fail "dashboard page"
 # References: rooms 0.1-0.7 down to 15 C (below their 20.5 C): the next step closes their
 # valves, and the plan is recomputed at once, whatever the hour. Raising them to 28 C, far
 # above their 20.5 C, makes the recomputed plan heat; the heat pump then runs with their
-# valves open, unless lowering them just switched it off, in which case the setpoints say
-# it is held off by the minimum off-time (it must not restart inside 3 h).
+# valves open, unless lowering them just switched it off: then it must not restart inside
+# 3 h, and the recomputed plan knows it (the first three hours off, flex_off now).
 t=$((T0 + 96 * 900))
 api PUT "$H/references" '{"rooms":{"0.1":15,"0.2":15,"0.3":15,"0.4":15,"0.5":15,"0.6":15,"0.7":15}}' | jq -e '.rooms["0.1"] == 15 and .rooms["1.4"] == 21' >/dev/null || fail "PUT references (partial)"
 api POST "$H/measurements" "$(sample "$t" 20.5)" >/dev/null
@@ -57,8 +57,10 @@ api POST "$H/measurements" "$(sample $((t + 900)) 20.5)" >/dev/null
 sp=$(api GET "$H/setpoints")
 high=$(jq -c '[.heat_pump_on, .valves_open["0.1","0.7"]]' <<<"$sp")
 if [ "$high" != '[true,true,true]' ]; then
-  jq -e '.heat_pump_on == false and (.reason | test("minimum off-time"))' <<<"$sp" >/dev/null ||
+  jq -e '.heat_pump_on == false and .source == "flex_off"' <<<"$sp" >/dev/null ||
     fail "after raising 0.x to 28 C: $high: $sp"
+  api GET "$H/budget" | jq -e '[.points[0:3][].heat_pump_on] | any | not' >/dev/null ||
+    fail "the plan restarts inside the minimum off-time: $(cat "$WORK/body")"
 fi
 api GET "$H/budget" | jq -e '[.points[].heat_pump_on] | any' >/dev/null ||
   fail "after raising 0.x to 28 C the plan does not heat: $(cat "$WORK/body")"

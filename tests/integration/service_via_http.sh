@@ -6,7 +6,7 @@ source "$(dirname "$0")/common.bash"
 start_server
 
 out=$("$HEATMPC" simulate --via-http "$BASE" --days 1 --seed 3) || fail "simulate --via-http: $out"
-jq -e '.slots == 96 and .control_steps == 96 and .error == ""' <<<"$out" >/dev/null ||
+jq -e '.slots == 96 and .control_steps == 96 and .error == null' <<<"$out" >/dev/null ||
   fail "expected 96 slots and steps: $out"
 from=$(api GET "$H/history?series=setpoint_supply_temperature_c" | jq -r '.series["setpoint_supply_temperature_c"][0][0]')
 [ "$from" != "null" ] || fail "no setpoints in history"

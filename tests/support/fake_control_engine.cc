@@ -1,6 +1,7 @@
 #include "tests/support/fake_control_engine.h"
 
 #include <cstdio>
+#include <stdexcept>
 
 namespace heatmpc::testing {
 
@@ -20,6 +21,9 @@ StatusOr<ControlStepResult> FakeControlEngine::Step(const ControlStepInputs& in,
   const int64_t slot_s = SlotStart(in.time_s);
   if (state->last_step_s != 0 && slot_s <= state->last_step_s) {
     return FailedPrecondition("slot already stepped");
+  }
+  if (!throw_for_house.empty() && house_.id == throw_for_house) {
+    throw std::length_error("vector<bool>::_M_fill_insert");
   }
   ++steps;
   ControlStepResult r;
@@ -41,6 +45,29 @@ StatusOr<ControlStepResult> FakeControlEngine::Step(const ControlStepInputs& in,
   state->heat_pump_on = true;
   state->last_setpoints = sp;
   state->ekf.time_s = slot_s;
+  return r;
+}
+
+StatusOr<ControlStepResult> FakeControlEngine::FailSafeStep(const ControlStepInputs& in,
+                                                            ControlLoopState* state,
+                                                            const std::string& reason) const {
+  if (fail_safe_throws) throw std::runtime_error("fail-safe broken too");
+  const int64_t slot_s = SlotStart(in.time_s);
+  if (state->last_step_s != 0 && slot_s <= state->last_step_s) {
+    return FailedPrecondition("slot already stepped");
+  }
+  ControlStepResult r;
+  Setpoints& sp = r.setpoints;
+  sp.time_s = slot_s;
+  sp.valid_until_s = slot_s + 900;
+  sp.source = SetpointSource::kFallback;
+  sp.reason = "control step failed: " + reason;
+  sp.supply_temperature_k = 293.15;
+  sp.valves_open.assign(house_.rooms.size(), false);
+  r.estimates = Estimates(*state);
+  state->last_step_s = slot_s;
+  state->heat_pump_on = false;
+  state->last_setpoints = sp;
   return r;
 }
 

@@ -17,11 +17,18 @@ class FakeControlEngine : public api::ControlEngine {
   ControlLoopState InitialState(int64_t time_s) const override;
   StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs,
                                    ControlLoopState* state) const override;
+  // Fail-safe: every valve closed, heat pump off, source fallback with the reason.
+  StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs, ControlLoopState* state,
+                                           const std::string& reason) const override;
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const override;
   std::string Encode(const ControlLoopState& state) const override;
   StatusOr<ControlLoopState> Decode(const std::string& text) const override;
 
   static std::atomic<int> steps;
+  // Steps of houses with this id throw std::length_error (the barrier test); empty: none.
+  static inline std::string throw_for_house;
+  // FailSafeStep throws too (the last line of defence fails).
+  static inline std::atomic<bool> fail_safe_throws{false};
 
  private:
   HouseConfig house_;
