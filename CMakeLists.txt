@@ -36,6 +36,12 @@ find_package(SQLite3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
+# Every build checks that includes point the allowed way (cmake/check_layering.cmake).
+add_custom_target(layering ALL
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake
+  COMMENT "Checking the layering of includes"
+  VERBATIM)
+
 add_subdirectory(core)
 add_subdirectory(db)
 add_subdirectory(api)

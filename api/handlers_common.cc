@@ -1,5 +1,5 @@
 #include "api/handlers.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 
 namespace heatmpc::api::handlers {
 

@@ -5,7 +5,7 @@
 
 #include "api/handlers.h"
 #include "api/history_query.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 
 namespace heatmpc::api::handlers {
 namespace {

@@ -3,7 +3,7 @@
 
 #include "api/handlers.h"
 #include "api/json_output.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "core/io/house_file.h"
 
 namespace heatmpc::api::handlers {

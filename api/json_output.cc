@@ -1,6 +1,6 @@
 #include "api/json_output.h"
 
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "core/common/units.h"
 
 namespace heatmpc::api {

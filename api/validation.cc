@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "core/common/units.h"
 
 namespace heatmpc::api {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "api/http_types.h"
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 #include "core/house/house.h"
 
 namespace heatmpc::api {

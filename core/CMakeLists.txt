@@ -1,16 +1,48 @@
-# heatmpc_core: models, estimators, controllers, simulator. Plain C++ on Eigen; the
-# solver libraries are linked PRIVATE so no Coin header leaks into users of core.
-file(GLOB_RECURSE HEATMPC_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER HEATMPC_CORE_SOURCES EXCLUDE REGEX "/core/io/")
-add_library(heatmpc_core STATIC ${HEATMPC_CORE_SOURCES})
-target_include_directories(heatmpc_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(heatmpc_core PUBLIC Eigen3::Eigen Threads::Threads
-                                   PRIVATE PkgConfig::IPOPT PkgConfig::BONMIN)
-heatmpc_warnings(heatmpc_core)
+# core/: one library per folder, each linking only what it uses (README, "What is where").
+# The allowed include edges between folders are checked by cmake/check_layering.cmake at
+# configure time; the link graph below says the same thing to the linker.
+#
+#   common    status, units, time                        (nothing)
+#   house     the house file's in-memory form            common
+#   signals   measurements, forecasts, setpoints, plans  common
+#   model     multi-zone, single-zone, heat pump         house common, Eigen
+#   estimation EKF and KF                                model house common
+#   solvers   dense QP, Ipopt adapter and its lock       common, Eigen, Ipopt (private)
+#   control   both MPCs, the loop, rule-based baseline   estimation model solvers house signals
+#   reference Ipopt/Bonmin references, instances         control solvers, Ipopt+Bonmin (private)
+#             (tests and `heatmpc bench` only)
+#   scenario  scenario data and the synthetic winter     signals common
+#   sim       plant twin, forecaster, closed loop, KPIs  control scenario model
+#   io        house files, EPW, price and CSV readers    scenario house signals, nlohmann-json
 
-# heatmpc_io: reading files (house JSON, weather and price files) into core types.
-file(GLOB_RECURSE HEATMPC_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cc)
-add_library(heatmpc_io STATIC ${HEATMPC_IO_SOURCES})
-target_link_libraries(heatmpc_io PUBLIC heatmpc_core PRIVATE nlohmann_json::nlohmann_json)
-heatmpc_warnings(heatmpc_io)
+# heatmpc_module(NAME folder [DEPS targets...] [PRIVATE_DEPS targets...])
+function(heatmpc_module name folder)
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    heatmpc_warnings(${name})
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ${ARG_DEPS})
+  endif()
+endfunction()
+
+heatmpc_module(heatmpc_common common)
+heatmpc_module(heatmpc_house house DEPS heatmpc_common)
+heatmpc_module(heatmpc_signals signals DEPS heatmpc_common)
+heatmpc_module(heatmpc_model model DEPS heatmpc_house heatmpc_common Eigen3::Eigen)
+heatmpc_module(heatmpc_estimation estimation DEPS heatmpc_model)
+heatmpc_module(heatmpc_solvers solvers DEPS heatmpc_common Eigen3::Eigen Threads::Threads
+               PRIVATE_DEPS PkgConfig::IPOPT)
+heatmpc_module(heatmpc_control control
+               DEPS heatmpc_estimation heatmpc_model heatmpc_solvers heatmpc_house heatmpc_signals)
+heatmpc_module(heatmpc_reference reference DEPS heatmpc_control heatmpc_solvers
+               PRIVATE_DEPS PkgConfig::IPOPT PkgConfig::BONMIN)
+heatmpc_module(heatmpc_scenario scenario DEPS heatmpc_signals heatmpc_common)
+heatmpc_module(heatmpc_sim sim DEPS heatmpc_control heatmpc_scenario heatmpc_model)
+heatmpc_module(heatmpc_io io DEPS heatmpc_scenario heatmpc_house heatmpc_signals
+               PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 #include "db/database.h"
 
 namespace heatmpc::db {

@@ -3,7 +3,8 @@ file(GLOB_RECURSE HEATMPC_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 add_executable(heatmpc ${HEATMPC_SERVER_SOURCES})
 target_compile_definitions(heatmpc PRIVATE HEATMPC_VERSION="${PROJECT_VERSION}"
                                    HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(heatmpc PRIVATE heatmpc_api spdlog::spdlog)
+# heatmpc_reference only for `heatmpc bench ... --verify`; production control never calls it.
+target_link_libraries(heatmpc PRIVATE heatmpc_api heatmpc_sim heatmpc_reference spdlog::spdlog)
 heatmpc_warnings(heatmpc)
 
 # cpp-httplib: Debian ships it as a compiled library built with OpenSSL, zlib and brotli;

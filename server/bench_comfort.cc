@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/control/comfort_instances.h"
+#include "core/reference/comfort_instances.h"
 #include "core/control/comfort_mpc.h"
-#include "core/control/comfort_reference.h"
+#include "core/reference/comfort_reference.h"
 #include "server/args.h"
 #include "server/bench.h"
 #include "server/commands.h"

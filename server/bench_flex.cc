@@ -9,9 +9,9 @@
 #include <random>
 
 #include "core/common/units.h"
-#include "core/control/flex_instances.h"
+#include "core/reference/flex_instances.h"
 #include "core/control/flex_mpc.h"
-#include "core/control/flex_reference.h"
+#include "core/reference/flex_reference.h"
 #include "server/args.h"
 #include "server/bench.h"
 #include "server/commands.h"

@@ -7,7 +7,7 @@
 #include <random>
 #include <thread>
 
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "api/validation.h"
 #include "core/common/units.h"
 #include "core/scenario/synthetic_winter.h"
@@ -91,15 +91,15 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
       const Forecasts& f = forecaster.At(t);
       json weather = json::array(), prices = json::array();
       for (const WeatherPoint& p : f.weather) {
-        weather.push_back({{"time", api::FormatTime(p.time_s)},
+        weather.push_back({{"time", FormatTime(p.time_s)},
                            {"outdoor_temperature_c", CelsiusFromKelvin(p.outdoor_temperature_k)},
                            {"solar_irradiance_w_m2", std::max(0.0, p.solar_irradiance_w_m2)}});
       }
       for (const PricePoint& p : f.prices) {
         prices.push_back(
-            {{"time", api::FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
+            {{"time", FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
       }
-      const std::string issued = api::FormatTime(f.issued_at_s != 0 ? f.issued_at_s : t);
+      const std::string issued = FormatTime(f.issued_at_s != 0 ? f.issued_at_s : t);
       if ((!weather.empty() &&
            !Send(client, "PUT", base + "/forecasts/weather",
                  {{"issued_at", issued}, {"points", weather}}, headers, nullptr, &result.error)) ||
@@ -178,7 +178,7 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
     ++result.slots;
     if (o.verbose && t % 3600 == 0) {
       std::fprintf(stderr, "demo %s %s: source %s, supply %.1f C, mean room %.2f C\n",
-                   o.house_id.c_str(), api::FormatTime(t).c_str(),
+                   o.house_id.c_str(), FormatTime(t).c_str(),
                    sp.value("source", std::string("?")).c_str(),
                    sp.value("supply_temperature_c", 0.0),
                    CelsiusFromKelvin(plant->room_temperatures_k().mean()));

@@ -15,7 +15,7 @@
 #include "api/control_engine.h"
 #include "api/routes.h"
 #include "api/service.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "db/store.h"
 #include "server/args.h"
@@ -243,7 +243,7 @@ int RunServe(int argc, char** argv, int first) {
     spdlog::info(Msg(
         "house '" + h->house().id + "' (" + std::to_string(h->house().rooms.size()) +
         " rooms), last step " +
-        (snapshot->last_step_s ? api::FormatTime(snapshot->last_step_s) : std::string("none"))));
+        (snapshot->last_step_s ? FormatTime(snapshot->last_step_s) : std::string("none"))));
   }
 
   auto router = api::BuildRouter(&service);
@@ -296,7 +296,7 @@ int RunServe(int argc, char** argv, int first) {
     const int64_t resume_s = std::max(snapshot->last_step_s, snapshot->last_measurement_s);
     drive.start_time_s = resume_s > 0 ? resume_s - resume_s % 900 + 900 : 1609459200 + 3 * 86400;
     spdlog::info(Msg("demo: driving house '" + demo_house_id + "' from the plant simulator from " +
-                     api::FormatTime(drive.start_time_s) + ", " + std::to_string(demo_slot_s) +
+                     FormatTime(drive.start_time_s) + ", " + std::to_string(demo_slot_s) +
                      " s per 15-minute slot (plus solve time)"));
     const HouseConfig config = house->house();
     demo_thread = std::thread([config, drive] {

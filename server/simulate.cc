@@ -13,7 +13,7 @@
 
 #include "core/common/units.h"
 #include "core/io/scenario_files.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
 #include "server/args.h"
@@ -77,7 +77,7 @@ bool WriteCsv(const std::string& path, const HouseConfig& house, const ClosedLoo
   out << "\n";
   const double total_area = house.TotalFloorAreaM2();
   const int64_t start = r.rows.empty() ? 0 : r.rows.front().time_s;
-  char line[512], when[32];
+  char line[512];
   for (const TimeSeriesRow& row : r.rows) {
     int open = 0;
     double mean_room = 0.0, mean_ref = 0.0;
@@ -88,7 +88,7 @@ bool WriteCsv(const std::string& path, const HouseConfig& house, const ClosedLoo
     }
     std::snprintf(line, sizeof(line),
                   "%s,%.5f,%.3f,%.2f,%.5f,%d,%.3f,%.3f,%.3f,%.1f,%s,%.1f,%.1f,%.1f,%d,%.3f,%.3f,%s",
-                  FormatUtc(row.time_s, when), static_cast<double>(row.time_s - start) / 86400.0,
+                  FormatTime(row.time_s).c_str(), static_cast<double>(row.time_s - start) / 86400.0,
                   CelsiusFromKelvin(row.outdoor_temperature_k), row.solar_irradiance_w_m2,
                   row.price_dkk_per_kwh, row.heat_pump_on ? 1 : 0, row.compressor_on_fraction,
                   CelsiusFromKelvin(row.supply_temperature_k),

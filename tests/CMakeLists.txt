@@ -3,19 +3,18 @@ include(GoogleTest)
 
 # Fast unit tests: every *_test.cc under tests/ except tests/slow/ and tests/integration/.
 file(GLOB_RECURSE HEATMPC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-list(FILTER HEATMPC_UNIT_TESTS EXCLUDE REGEX "/tests/(slow|integration)/")
+list(FILTER HEATMPC_UNIT_TESTS EXCLUDE REGEX "/tests/(slow|integration|layering)/")
 file(GLOB_RECURSE HEATMPC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
 
 add_library(heatmpc_test_support STATIC ${HEATMPC_TEST_SUPPORT})
-target_link_libraries(heatmpc_test_support PUBLIC heatmpc_api GTest::gtest)
+target_link_libraries(heatmpc_test_support PUBLIC heatmpc_api heatmpc_sim heatmpc_reference GTest::gtest)
 target_compile_definitions(heatmpc_test_support PUBLIC
   HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HEATMPC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 heatmpc_warnings(heatmpc_test_support)
 
 add_executable(heatmpc_tests ${HEATMPC_UNIT_TESTS})
-target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main
-                                    PkgConfig::IPOPT PkgConfig::BONMIN)
+target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main)
 heatmpc_warnings(heatmpc_tests)
 gtest_discover_tests(heatmpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
@@ -23,8 +22,7 @@ gtest_discover_tests(heatmpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 file(GLOB_RECURSE HEATMPC_SLOW_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cc)
 if(HEATMPC_SLOW_TESTS)
   add_executable(heatmpc_slow_tests ${HEATMPC_SLOW_TESTS})
-  target_link_libraries(heatmpc_slow_tests PRIVATE heatmpc_test_support GTest::gtest_main
-                                           PkgConfig::IPOPT PkgConfig::BONMIN)
+  target_link_libraries(heatmpc_slow_tests PRIVATE heatmpc_test_support GTest::gtest_main)
   heatmpc_warnings(heatmpc_slow_tests)
   gtest_discover_tests(heatmpc_slow_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS slow TIMEOUT 3600)
@@ -37,3 +35,6 @@ foreach(script ${HEATMPC_INTEGRATION_TESTS})
   add_test(NAME integration.${name} COMMAND bash ${script} $<TARGET_FILE:heatmpc>)
   set_tests_properties(integration.${name} PROPERTIES LABELS integration TIMEOUT 900)
 endforeach()
+
+# The layering check passes on the tree and rejects wrong edges (cmake/check_layering.cmake).
+add_test(NAME layering.check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.sh)

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <limits>
 
+#include "core/common/time.h"
 #include "core/common/units.h"
-#include "core/control/fallback_rule.h"
-#include "core/control/forecast_profile.h"
+#include "core/control/internal/fallback_rule.h"
+#include "core/control/internal/forecast_profile.h"
 #include "core/control/planners.h"
 #include "core/estimation/multizone_ekf.h"
 #include "core/estimation/single_zone_kf.h"
@@ -36,21 +36,6 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
 // A gap longer than this between steps resets the estimators instead of predicting blind.
 constexpr int64_t kMaxGapS = 7 * 86400;
 
-int64_t FloorTo(int64_t t, int64_t period) {
-  int64_t q = t / period;
-  if (t % period != 0 && t < 0) --q;
-  return q * period;
-}
-
-// ISO-8601 UTC, as people and clients read times (API.md).
-std::string FormatTime(int64_t t) {
-  const std::time_t seconds = static_cast<std::time_t>(t);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
-}
 }  // namespace
 
 struct ControlLoop::Impl {
@@ -127,13 +112,13 @@ StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& ho
 
 const HouseConfig& ControlLoop::house() const { return impl_->house; }
 double ControlLoop::slot_s() const { return static_cast<double>(impl_->slot_s); }
-int64_t ControlLoop::SlotStart(int64_t time_s) const { return FloorTo(time_s, impl_->slot_s); }
+int64_t ControlLoop::SlotStart(int64_t time_s) const { return FloorToMultiple(time_s, impl_->slot_s); }
 
 ControlLoopState ControlLoop::InitialState(int64_t time_s) const {
   ControlLoopState s;
   const int64_t slot = SlotStart(time_s);
   s.ekf = impl_->ekf.InitialState(slot);
-  s.kf = impl_->kf.InitialState(FloorTo(slot, impl_->hour_s));
+  s.kf = impl_->kf.InitialState(FloorToMultiple(slot, impl_->hour_s));
   s.last_setpoints.time_s = slot;
   s.last_setpoints.valid_until_s = slot;
   s.last_setpoints.valves_open.assign(impl_->rooms(), false);
@@ -184,7 +169,7 @@ void ControlLoop::Impl::PredictEkfTo(int64_t slot, const ControlStepInputs& in,
   if (slot - st->ekf.time_s > kMaxGapS || st->ekf.time_s > slot) {
     notes->push_back("estimators restarted: no step for more than 7 days");
     st->ekf = ekf.InitialState(slot);
-    st->kf = kf.InitialState(FloorTo(slot, hour_s));
+    st->kf = kf.InitialState(FloorToMultiple(slot, hour_s));
     st->hour_heat_j = st->hour_heat_s = 0.0;
     return;
   }
@@ -459,7 +444,7 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
   const bool stale = next.last_measurement_s == 0 ||
                      static_cast<double>(slot - next.last_measurement_s) > m.options.stale_after_s;
 
-  const int64_t hour = FloorTo(slot, m.hour_s);
+  const int64_t hour = FloorToMultiple(slot, m.hour_s);
   std::string plan_failure;
   if (hour > next.last_hourly_s) {
     m.RunHourly(hour, in, stale, &next, &out, &plan_failure);

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 #include "core/estimation/estimator_state.h"
 #include "core/house/house.h"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 

@@ -1,4 +1,4 @@
-#include "core/control/fallback_rule.h"
+#include "core/control/internal/fallback_rule.h"
 
 namespace heatmpc {
 

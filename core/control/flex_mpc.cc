@@ -8,8 +8,8 @@
 #include <queue>
 #include <vector>
 
-#include "core/control/flex_problem.h"
-#include "core/control/flex_relaxation.h"
+#include "core/control/internal/flex_problem.h"
+#include "core/control/internal/flex_relaxation.h"
 #include "core/model/multizone_model.h"
 
 namespace heatmpc {

@@ -1,4 +1,4 @@
-#include "core/control/flex_problem.h"
+#include "core/control/internal/flex_problem.h"
 
 #include <algorithm>
 #include <cmath>

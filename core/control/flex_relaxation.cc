@@ -1,4 +1,4 @@
-#include "core/control/flex_relaxation.h"
+#include "core/control/internal/flex_relaxation.h"
 
 #include <algorithm>
 #include <cmath>

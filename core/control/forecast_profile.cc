@@ -1,4 +1,4 @@
-#include "core/control/forecast_profile.h"
+#include "core/control/internal/forecast_profile.h"
 
 #include <algorithm>
 

@@ -5,7 +5,7 @@
 
 #include "core/control/comfort_mpc.h"
 #include "core/control/flex_mpc.h"
-#include "core/control/flex_problem.h"
+#include "core/control/internal/flex_problem.h"
 #include "core/control/planners.h"
 #include "core/house/house.h"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/control/comfort_mpc_config.h"
-#include "core/control/flex_mpc_config.h"
+#include "core/house/comfort_mpc_config.h"
+#include "core/house/flex_mpc_config.h"
 
 namespace heatmpc {
 

@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "core/io/time_series_files.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 #include "core/scenario/synthetic_winter.h"
 
 namespace heatmpc {

@@ -7,7 +7,7 @@
 #include <map>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 namespace {
@@ -204,8 +204,7 @@ StatusOr<std::vector<TimeValue>> ReadTimeValueCsv(const std::string& path) {
             [](const TimeValue& a, const TimeValue& b) { return a.time_s < b.time_s; });
   for (size_t i = 1; i < points.size(); ++i) {
     if (points[i].time_s == points[i - 1].time_s) {
-      char when[32];
-      return InvalidArgument(path + ": duplicate time " + FormatUtc(points[i].time_s, when));
+      return InvalidArgument(path + ": duplicate time " + FormatTime(points[i].time_s));
     }
   }
   return points;
@@ -342,9 +341,8 @@ StatusOr<std::vector<WeatherPoint>> WeatherFromColumns(const NamedColumnTable& t
       if (missing > 0 &&
           (last < 0 || k == v.size() ||
            static_cast<double>(gap_end - gap_start) / 3600.0 > max_gap_hours + 1.0)) {
-        char when[32];
         return OutOfRange("column " + table.names[column] + ": " + std::to_string(missing) +
-                          " missing values from " + FormatUtc(table.time_s[rows[last + 1]], when) +
+                          " missing values from " + FormatTime(table.time_s[rows[last + 1]]) +
                           " cannot be filled (gap longer than " +
                           std::to_string(static_cast<int>(max_gap_hours)) +
                           " h or at the edge of the period)");

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 namespace {
@@ -17,16 +17,14 @@ Status CheckSeries(const std::vector<Point>& points, const char* name, int64_t s
   }
   for (size_t i = 1; i < points.size(); ++i) {
     if (points[i].time_s <= points[i - 1].time_s) {
-      char when[32];
       return InvalidArgument(std::string(name) + " series not strictly increasing at " +
-                             FormatUtc(points[i].time_s, when));
+                             FormatTime(points[i].time_s));
     }
   }
   if (points.front().time_s > start_s || points.back().time_s < end_s - 3600) {
-    char a[32], b[32];
     return InvalidArgument(std::string(name) + " series covers " +
-                           FormatUtc(points.front().time_s, a) + " .. " +
-                           FormatUtc(points.back().time_s, b) + ", not the whole simulated period");
+                           FormatTime(points.front().time_s) + " .. " +
+                           FormatTime(points.back().time_s) + ", not the whole simulated period");
   }
   return Status::Ok();
 }
@@ -43,9 +41,8 @@ Status ValidateScenario(const Scenario& s, int room_count) {
   for (const WeatherPoint& w : s.weather) {
     if (!std::isfinite(w.outdoor_temperature_k) || !std::isfinite(w.solar_irradiance_w_m2) ||
         w.solar_irradiance_w_m2 < 0.0) {
-      char when[32];
       return InvalidArgument(std::string("weather value not finite or negative at ") +
-                             FormatUtc(w.time_s, when));
+                             FormatTime(w.time_s));
     }
   }
   for (const PricePoint& p : s.prices) {

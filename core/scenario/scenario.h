@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 namespace {

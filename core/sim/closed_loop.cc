@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 

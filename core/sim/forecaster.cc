@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 
@@ -22,7 +22,7 @@ int64_t Forecaster::PricesKnownUntilS(int64_t time_s, int publication_hour_utc) 
 }
 
 const Forecasts& Forecaster::At(int64_t time_s) {
-  const int64_t hour_s = time_s - ((time_s % 3600) + 3600) % 3600;
+  const int64_t hour_s = FloorToMultiple(time_s, 3600);
   if (hour_s == issued_hour_s_) return current_;
   issued_hour_s_ = hour_s;
   current_ = Forecasts();

@@ -18,7 +18,7 @@
 #include <climits>
 #include <cstdint>
 
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 #include "core/house/house.h"
 #include "core/scenario/scenario.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 
 namespace heatmpc {
 namespace {

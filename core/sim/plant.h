@@ -44,7 +44,7 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 #include "core/house/house.h"
 #include "core/model/discretisation.h"
 #include "core/model/heat_pump_model.h"

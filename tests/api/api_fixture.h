@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/routes.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "tests/support/fake_control_engine.h"
 #include "tests/support/test_house.h"
@@ -80,7 +80,7 @@ class ApiFixture : public ::testing::Test {
   static std::string Sample(int64_t t, double room_c) {
     nlohmann::json rooms;
     for (const RoomConfig& room : DefaultHouse().rooms) rooms[room.id] = room_c;
-    return nlohmann::json{{"time", api::FormatTime(t)},
+    return nlohmann::json{{"time", FormatTime(t)},
                           {"room_temperatures_c", rooms},
                           {"heat_pump_electric_power_w", 1000.0}}
         .dump();

@@ -89,7 +89,7 @@ TEST_F(ApiRoutes, NewSlotRunsOneStepAndLaterSamplesInTheSlotDoNot) {
   EXPECT_EQ(sp["valid_until"], "2021-01-04T00:45:00Z");
   EXPECT_EQ(sp["source"], "fallback");
   EXPECT_EQ(sp["reason"], "fake engine");
-  EXPECT_EQ(sp["computed_at"], api::FormatTime(kNowS));
+  EXPECT_EQ(sp["computed_at"], FormatTime(kNowS));
 }
 
 TEST_F(ApiRoutes, LateDataIsStoredButNeverRewritesIssuedSetpoints) {

@@ -35,7 +35,7 @@ TEST_F(StepBarrier, AThrowingStepGivesTheFailSafeSetpointAndOtherHousesCarryOn) 
   EXPECT_NE(sp["reason"].get<std::string>().find("internal error: vector<bool>::_M_fill_insert"),
             std::string::npos)
       << sp.dump();
-  EXPECT_EQ(sp["time"], api::FormatTime(kT0));
+  EXPECT_EQ(sp["time"], FormatTime(kT0));
   ASSERT_EQ(logged_errors_.size(), 1u);
   EXPECT_NE(logged_errors_[0].find("house 'default'"), std::string::npos) << logged_errors_[0];
   const std::string metrics = Call("GET", "/metrics").body;

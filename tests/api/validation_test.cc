@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "api/router.h"
-#include "api/time_format.h"
+#include "core/common/time.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc::api {

@@ -2,7 +2,7 @@
 // house against Bonmin B-BB on the whole MIQP in the thesis's MLD form (eqs. 8.19-8.32,
 // comfort_bonmin.h). Objective to 1e-6 relative and the valve pattern (or, on a tie within
 // 1e-6, our pattern's own optimum equal to Bonmin's).
-#include "core/control/comfort_bonmin.h"
+#include "core/reference/comfort_bonmin.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <cstdio>
 
 #include "core/common/units.h"
-#include "core/control/comfort_instances.h"
+#include "core/reference/comfort_instances.h"
 #include "core/control/comfort_mpc.h"
 #include "tests/support/test_house.h"
 

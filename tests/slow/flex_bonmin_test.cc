@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/control/flex_mpc.h"
-#include "core/control/flex_reference.h"
+#include "core/reference/flex_reference.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 

@@ -6,6 +6,7 @@
 #include <atomic>
 
 #include "api/control_engine.h"
+#include "core/common/time.h"
 
 namespace heatmpc::testing {
 
@@ -13,7 +14,7 @@ class FakeControlEngine : public api::ControlEngine {
  public:
   explicit FakeControlEngine(const HouseConfig& house) : house_(house) {}
   double slot_s() const override { return 900.0; }
-  int64_t SlotStart(int64_t time_s) const override { return time_s - ((time_s % 900) + 900) % 900; }
+  int64_t SlotStart(int64_t time_s) const override { return FloorToMultiple(time_s, 900); }
   ControlLoopState InitialState(int64_t time_s) const override;
   StatusOr<ControlStepResult> Step(const ControlStepInputs& inputs,
                                    ControlLoopState* state) const override;

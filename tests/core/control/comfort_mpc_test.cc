@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/common/units.h"
-#include "core/control/comfort_instances.h"
+#include "core/reference/comfort_instances.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {

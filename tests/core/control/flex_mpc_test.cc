@@ -4,8 +4,8 @@
 
 #include <numeric>
 
-#include "core/control/flex_problem.h"
-#include "core/control/flex_reference.h"
+#include "core/control/internal/flex_problem.h"
+#include "core/reference/flex_reference.h"
 #include "core/model/heat_pump_model.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"

@@ -7,8 +7,8 @@
 #include <limits>
 
 #include "core/control/flex_mpc.h"
-#include "core/control/flex_problem.h"
-#include "core/control/flex_reference.h"
+#include "core/control/internal/flex_problem.h"
+#include "core/reference/flex_reference.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 

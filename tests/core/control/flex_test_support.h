@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/common/units.h"
-#include "core/control/flex_instances.h"
+#include "core/reference/flex_instances.h"
 #include "core/control/flex_mpc_types.h"
 #include "core/house/house.h"
 

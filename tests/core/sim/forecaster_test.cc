@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 #include "core/scenario/synthetic_winter.h"
 
 namespace heatmpc {

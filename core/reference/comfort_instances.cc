@@ -1,4 +1,4 @@
-#include "core/control/comfort_instances.h"
+#include "core/reference/comfort_instances.h"
 
 #include <cmath>
 #include <random>

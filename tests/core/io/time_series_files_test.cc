@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "core/common/units.h"
-#include "core/scenario/calendar.h"
+#include "core/common/time.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 

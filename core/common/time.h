@@ -1,8 +1,13 @@
 #pragma once
 // Civil (proleptic Gregorian) UTC dates to and from Unix seconds, without the C library's
-// time-zone state, so scenario code and file readers are deterministic and thread-safe.
+// time-zone state, so scenario code, file readers and the API are deterministic and
+// thread-safe; and the one ISO-8601 form people and clients read times in (API.md,
+// "Conventions"): output always UTC with a "Z" ("2021-01-04T06:15:00Z"); input may carry
+// "Z" or an explicit offset ("+01:00", "-0230") and optional fractional seconds.
 
 #include <cstdint>
+#include <optional>
+#include <string>
 
 namespace heatmpc {
 
@@ -16,6 +21,14 @@ struct UtcDateTime {
 };
 
 inline constexpr int64_t kSecondsPerDay = 86400;
+
+// The start of the period of length period_s (> 0) that contains t: t rounded down to a
+// multiple of period_s, also for negative t (a slot or an hour start).
+constexpr int64_t FloorToMultiple(int64_t t, int64_t period_s) {
+  int64_t q = t / period_s;
+  if (t % period_s != 0 && t < 0) --q;
+  return q * period_s;
+}
 
 // Days since 1970-01-01 of a civil date (H. Hinnant's days_from_civil).
 constexpr int64_t DaysFromCivil(int year, int month, int day) {
@@ -35,7 +48,11 @@ constexpr int64_t UnixSecondsFromUtc(const UtcDateTime& t) {
 UtcDateTime UtcFromUnixSeconds(int64_t time_s);
 // Day of the year, 1 = 1 January.
 int DayOfYear(int64_t time_s);
-// "2021-01-04T06:15:00Z".
-const char* FormatUtc(int64_t time_s, char (&buffer)[32]);
+// "2021-01-04T06:15:00Z"; any int64 (years beyond 9999 print with more digits).
+std::string FormatTime(int64_t time_s);
+// Seconds since the Unix epoch, or nullopt when text is not an ISO-8601 date-time
+// (YYYY-MM-DDThh:mm:ss[.fff][Z|+hh:mm|-hhmm]) with a zone designator. Fractional seconds
+// are truncated toward the earlier second.
+std::optional<int64_t> ParseTime(const std::string& text);
 
 }  // namespace heatmpc

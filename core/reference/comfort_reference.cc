@@ -1,4 +1,4 @@
-#include "core/control/comfort_reference.h"
+#include "core/reference/comfort_reference.h"
 
 #include <cmath>
 #include <limits>

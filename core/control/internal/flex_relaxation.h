@@ -26,7 +26,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/control/flex_problem.h"
+#include "core/control/internal/flex_problem.h"
 
 namespace heatmpc {
 

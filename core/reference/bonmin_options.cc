@@ -1,4 +1,4 @@
-#include "core/solvers/bonmin_options.h"
+#include "core/reference/bonmin_options.h"
 
 namespace heatmpc {
 

@@ -1,4 +1,4 @@
-#include "core/control/control_types.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 

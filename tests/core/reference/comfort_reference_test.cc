@@ -1,13 +1,13 @@
 // The comfort MPC against the independent Ipopt enumeration (SOLVERS.md: compare the
 // objective with a relative tolerance and the valve pattern, not bit for bit).
-#include "core/control/comfort_reference.h"
+#include "core/reference/comfort_reference.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/control/comfort_instances.h"
+#include "core/reference/comfort_instances.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {

@@ -1,4 +1,4 @@
-#include "core/control/comfort_bonmin.h"
+#include "core/reference/comfort_bonmin.h"
 
 #include <BonBonminSetup.hpp>
 #include <BonCbc.hpp>
@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/common/units.h"
-#include "core/solvers/bonmin_options.h"
+#include "core/reference/bonmin_options.h"
 #include "core/solvers/ipopt_lock.h"
 
 namespace heatmpc {

@@ -1,12 +1,12 @@
 // The flex MPC against independent references: every feasible schedule solved by Ipopt on
 // the sparse (state-variable) form with eq. 9.24's linear switching rows.
-#include "core/control/flex_reference.h"
+#include "core/reference/flex_reference.h"
 
 #include <gtest/gtest.h>
 
 #include "core/control/flex_mpc.h"
-#include "core/control/flex_problem.h"
-#include "core/control/flex_relaxation.h"
+#include "core/control/internal/flex_problem.h"
+#include "core/control/internal/flex_relaxation.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 

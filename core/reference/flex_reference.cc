@@ -1,4 +1,4 @@
-#include "core/control/flex_reference.h"
+#include "core/reference/flex_reference.h"
 
 #include <BonBonminSetup.hpp>
 #include <BonCbc.hpp>
@@ -16,7 +16,7 @@
 #include "core/common/units.h"
 #include "core/model/heat_pump_model.h"
 #include "core/model/single_zone_model.h"
-#include "core/solvers/bonmin_options.h"
+#include "core/reference/bonmin_options.h"
 #include "core/solvers/ipopt_lock.h"
 
 namespace heatmpc {
