@@ -47,6 +47,28 @@ add_subdirectory(db)
 add_subdirectory(api)
 add_subdirectory(server)
 
+# What the program ships with, found at run time under <prefix>/share/heatmpc beside
+# <prefix>/bin (server/resources.h). The build tree mirrors that layout with links to the
+# source folders, so build/bin/heatmpc runs as it would installed.
+set(HEATMPC_SHARE_ITEMS "houses:houses" "web-static:web-static" "data:data"
+                        "node_modules/uplot/dist:vendor/uplot")
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/heatmpc/vendor)
+foreach(item ${HEATMPC_SHARE_ITEMS})
+  string(REPLACE ":" ";" pair ${item})
+  list(GET pair 0 from)
+  list(GET pair 1 to)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${from} ${CMAKE_BINARY_DIR}/share/heatmpc/${to} SYMBOLIC)
+endforeach()
+
+include(GNUInstallDirs)
+install(TARGETS heatmpc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY houses/ DESTINATION ${CMAKE_INSTALL_DATADIR}/heatmpc/houses)
+install(DIRECTORY web-static/ DESTINATION ${CMAKE_INSTALL_DATADIR}/heatmpc/web-static)
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/heatmpc/data
+        PATTERN "heatmpc.sqlite*" EXCLUDE PATTERN "token" EXCLUDE PATTERN "*.lock" EXCLUDE)
+# The dashboard's chart library as npm installs it (scripts/install-deps.sh runs npm ci).
+install(DIRECTORY node_modules/uplot/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/heatmpc/vendor/uplot)
+
 if(HEATMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -25,8 +25,7 @@ int SimulateViaHttp(const std::string& url, const std::string& token, const std:
                     const HouseConfig& house, int days, uint64_t seed,
                     double reference_change_probability);
 
-// Path of the default house file (houses/bk2020.json in the source tree, or
-// $HEATMPC_HOUSE_DIR/bk2020.json when set).
+// Path of the default house file: <share>/houses/bk2020.json (server/resources.h).
 std::string DefaultHouseFile();
 
 // Prints "heatmpc <command>: <message>" to stderr and returns 2.

@@ -5,15 +5,11 @@
 #include <string>
 
 #include "server/commands.h"
+#include "server/resources.h"
 
 namespace heatmpc::cli {
 
-std::string DefaultHouseFile() {
-  if (const char* dir = std::getenv("HEATMPC_HOUSE_DIR"); dir != nullptr && *dir != '\0') {
-    return std::string(dir) + "/bk2020.json";
-  }
-  return std::string(HEATMPC_SOURCE_DIR) + "/houses/bk2020.json";
-}
+std::string DefaultHouseFile() { return HousesDir() + "/bk2020.json"; }
 
 int UsageError(const std::string& command, const std::string& message) {
   std::fprintf(stderr, "heatmpc %s: %s\n(see 'heatmpc %s --help')\n", command.c_str(),

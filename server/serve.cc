@@ -24,6 +24,7 @@
 #include "server/http_adapter.h"
 #include "server/listen_backlog.h"
 #include "server/plant_driver.h"
+#include "server/resources.h"
 #include "server/token.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
@@ -54,7 +55,7 @@ void PrintServeHelp() {
       "  --timeout-s S        read/write timeout per connection (default 5)\n"
       "  --log-format F       human (default) or json (JSON lines)\n"
       "  --log-level L        debug, info (default), warn, error\n"
-      "  --web-static DIR     dashboard folder (default <source>/web-static)\n"
+      "  --web-static DIR     dashboard folder (default <share>/web-static)\n"
       "Writes need 'Authorization: Bearer <token>': HEATMPC_TOKEN, or DIR/token (created on\n"
       "first start, mode 0600). SIGTERM or SIGINT stops gracefully.\n");
 }
@@ -121,7 +122,7 @@ int RunServe(int argc, char** argv, int first) {
   const std::string log_format = args.Get("log-format").value_or("human");
   const std::string log_level = args.Get("log-level").value_or("info");
   const std::string web_static =
-      args.Get("web-static").value_or(std::string(HEATMPC_SOURCE_DIR) + "/web-static");
+      args.Get("web-static").value_or(WebStaticDir());
   const auto read_token_file = args.Get("read-token-file");
   long long max_body = 0, max_samples = 0, http_threads = 0, step_workers = 0, timeout_s = 0;
   double demo_slot_s = 0.0;
@@ -194,7 +195,7 @@ int RunServe(int argc, char** argv, int first) {
   options.step_workers = static_cast<int>(step_workers);
   options.write_token = token->token;
   options.web_static_dir = web_static;
-  options.vendor_uplot_dir = std::string(HEATMPC_SOURCE_DIR) + "/node_modules/uplot/dist";
+  options.vendor_uplot_dir = VendorUplotDir();
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };

@@ -19,6 +19,7 @@
 #include "server/args.h"
 #include "server/bench.h"
 #include "server/commands.h"
+#include "server/resources.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -37,11 +38,13 @@ void PrintSimulateHelp() {
   std::printf(
       "\n  --compare          run rbc and mpc on the same plant, weather, prices and seeds\n"
       "  --scenario NAME    synthetic (default), thesis (28 days from 1 Jan, 20 C then 22 C\n"
-      "                     after 14 days), dtu-2021-01 (DTU Lyngby weather + DK2 prices)\n"
+      "                     after 14 days), dtu-2021-01, dtu-2024-12 (DTU Lyngby weather + DK2\n"
+      "                     prices)\n"
       "  --days N           simulated days (default: the scenario's length)\n"
       "  --seed S           plant perturbation, sensor noise, gains, forecast errors and\n"
       "                     synthetic weather (default 1)\n"
-      "  --data-dir DIR     shared data folder (default <source>/../shared/data)\n"
+      "  --data-dir DIR     scenario data folder (default <share>/data; ../shared/data\n"
+      "                     has the same layout)\n"
       "  --json FILE        KPIs as JSON, an object keyed by controller name\n"
       "  --csv FILE         15-minute time series (with --compare: FILE per controller,\n"
       "                     the name inserted before the extension)\n"
@@ -241,7 +244,7 @@ int RunSimulate(int argc, char** argv, int first) {
   const std::string scenario_name = args.Get("scenario").value_or("synthetic");
   const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
   const std::string data_dir =
-      args.Get("data-dir").value_or(std::string(HEATMPC_SOURCE_DIR) + "/../shared/data");
+      args.Get("data-dir").value_or(ScenarioDataDir());
   const std::optional<std::string> json_path = args.Get("json"), csv_path = args.Get("csv"),
                                    plot_dir = args.Get("plot");
   const bool progress = args.Has("progress") || isatty(STDERR_FILENO);

@@ -9,8 +9,7 @@ file(GLOB_RECURSE HEATMPC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 add_library(heatmpc_test_support STATIC ${HEATMPC_TEST_SUPPORT})
 target_link_libraries(heatmpc_test_support PUBLIC heatmpc_api heatmpc_sim heatmpc_reference GTest::gtest)
 target_compile_definitions(heatmpc_test_support PUBLIC
-  HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HEATMPC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 heatmpc_warnings(heatmpc_test_support)
 
 add_executable(heatmpc_tests ${HEATMPC_UNIT_TESTS})

@@ -12,10 +12,7 @@ std::string SourcePath(const std::string& relative) {
   return std::string(HEATMPC_SOURCE_DIR) + "/" + relative;
 }
 
-std::string SharedDataPath(const std::string& relative) {
-  const std::string path = std::string(HEATMPC_SHARED_DATA_DIR) + "/" + relative;
-  return std::filesystem::exists(path) ? path : std::string();
-}
+std::string ScenarioDataPath(const std::string& relative) { return SourcePath("data/" + relative); }
 
 const HouseConfig& DefaultHouse() {
   static const HouseConfig house = [] {

@@ -18,12 +18,11 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return path;
 }
 
-#define REQUIRE_SHARED(var, rel)                        \
-  const std::string var = testing::SharedDataPath(rel); \
-  if (var.empty()) GTEST_SKIP() << "shared data not present: ../shared/data/" << rel
+// The repository's copies of the scenario data sets (data/README.md); never skipped.
+#define SCENARIO_DATA(var, rel) const std::string var = testing::ScenarioDataPath(rel)
 
 TEST(NamedColumnCsv, ReadsDtuJanuary2021) {
-  REQUIRE_SHARED(path, "weather-dk-measured-dtu-lyngby/dtu_2021_01_hourly.csv");
+  SCENARIO_DATA(path, "weather-dk-measured-dtu-lyngby/dtu_2021_01_hourly.csv");
   StatusOr<NamedColumnTable> t = ReadNamedColumnCsv(path, "Time(utc)", {"air_temperature", "GHI"});
   ASSERT_TRUE(t.ok()) << t.status().message();
   ASSERT_EQ(t->time_s.size(), 744u);
@@ -41,7 +40,7 @@ TEST(NamedColumnCsv, ReadsDtuJanuary2021) {
 }
 
 TEST(NamedColumnCsv, WeatherFillsShortGapsAndRejectsLongOnes) {
-  REQUIRE_SHARED(path, "weather-dk-measured-dtu-lyngby/dtu_2021_01_hourly.csv");
+  SCENARIO_DATA(path, "weather-dk-measured-dtu-lyngby/dtu_2021_01_hourly.csv");
   StatusOr<NamedColumnTable> t = ReadNamedColumnCsv(path, "Time(utc)", {"air_temperature", "GHI"});
   ASSERT_TRUE(t.ok());
   const int64_t start = UnixSecondsFromUtc({2021, 1, 1, 0, 0, 0});
@@ -57,7 +56,7 @@ TEST(NamedColumnCsv, WeatherFillsShortGapsAndRejectsLongOnes) {
 }
 
 TEST(ElspotPrices, ReadsDk2January2021) {
-  REQUIRE_SHARED(path, "prices-dk2-2020-2022/Elspotprices_DK2_winters_2020-2022.csv");
+  SCENARIO_DATA(path, "prices-dk2-2020-2022/Elspotprices_DK2_winters_2020-2022.csv");
   StatusOr<std::vector<PricePoint>> p = ReadElspotPrices(path, "DK2");
   ASSERT_TRUE(p.ok()) << p.status().message();
   EXPECT_EQ(p->size(), 6528u);
@@ -75,7 +74,7 @@ TEST(ElspotPrices, ReadsDk2January2021) {
 }
 
 TEST(ElspotPrices, FiltersTheArea) {
-  REQUIRE_SHARED(path, "prices-dk1-dk2-2024/Elspotprices_DK1_DK2_2024_winter.csv");
+  SCENARIO_DATA(path, "prices-dk1-dk2-2024/Elspotprices_DK1_DK2_2024_winter.csv");
   StatusOr<std::vector<PricePoint>> dk1 = ReadElspotPrices(path, "DK1");
   ASSERT_TRUE(dk1.ok()) << dk1.status().message();
   EXPECT_EQ(dk1->size(), 3649u);
@@ -83,7 +82,7 @@ TEST(ElspotPrices, FiltersTheArea) {
 }
 
 TEST(Epw, ReadsCopenhagenIwec) {
-  REQUIRE_SHARED(path, "weather-dk-iwec/DNK_Copenhagen.061800_IWEC.epw");
+  SCENARIO_DATA(path, "weather-dk-iwec/DNK_Copenhagen.061800_IWEC.epw");
   StatusOr<std::vector<WeatherPoint>> w = ReadEpwWeather(path, 2021);
   ASSERT_TRUE(w.ok()) << w.status().message();
   ASSERT_EQ(w->size(), 8760u);
