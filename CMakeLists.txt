@@ -44,6 +44,7 @@ add_custom_target(layering ALL
 
 add_subdirectory(core)
 add_subdirectory(db)
+add_subdirectory(service)
 add_subdirectory(api)
 add_subdirectory(server)
 

@@ -2,44 +2,58 @@
 // Route handlers, grouped by file (internal to api/). Each takes the service and returns
 // the response; none keeps state of its own.
 
+#include "api/api_options.h"
 #include "api/router.h"
-#include "api/service.h"
+#include "service/service.h"
+
+namespace heatmpc::api {
+
+// What every handler works with: the service and the HTTP settings.
+struct Context {
+  service::Service* service = nullptr;
+  ApiOptions options;
+};
+
+}  // namespace heatmpc::api
 
 namespace heatmpc::api::handlers {
 
+using service::ForecastKind;
+using service::HouseRuntime;
+
 // Looks up params["house"]; on failure *response is the 404.
-std::shared_ptr<HouseRuntime> FindHouse(Service* service, const PathParams& params,
+std::shared_ptr<HouseRuntime> FindHouse(const Context& c, const PathParams& params,
                                         Response* response);
 // Query time parameter; default when absent. False with *response 422 when malformed.
 bool QueryTime(const Request& request, const std::string& name, int64_t default_s, int64_t* out,
                Response* response);
 
-Response Health(Service* service);
+Response Health(const Context& c);
 Response OpenApi();
-Response MetricsText(Service* service);
-Response Dashboard(Service* service);
-Response StaticFile(Service* service, const std::string& relative_path);
-Response VendorFile(Service* service, const std::string& relative_path);
+Response MetricsText(const Context& c);
+Response Dashboard(const Context& c);
+Response StaticFile(const Context& c, const std::string& relative_path);
+Response VendorFile(const Context& c, const std::string& relative_path);
 
-Response ListHouses(Service* service);
-Response GetHouse(Service* service, const PathParams& params);
-Response CreateHouse(Service* service, const Request& request);
-Response GetReferences(Service* service, const PathParams& params);
-Response PutReferences(Service* service, const Request& request, const PathParams& params);
+Response ListHouses(const Context& c);
+Response GetHouse(const Context& c, const PathParams& params);
+Response CreateHouse(const Context& c, const Request& request);
+Response GetReferences(const Context& c, const PathParams& params);
+Response PutReferences(const Context& c, const Request& request, const PathParams& params);
 
-Response PostMeasurements(Service* service, const Request& request, const PathParams& params);
-Response PutForecast(Service* service, const Request& request, const PathParams& params,
+Response PostMeasurements(const Context& c, const Request& request, const PathParams& params);
+Response PutForecast(const Context& c, const Request& request, const PathParams& params,
                      ForecastKind kind);
-Response GetForecast(Service* service, const Request& request, const PathParams& params,
+Response GetForecast(const Context& c, const Request& request, const PathParams& params,
                      ForecastKind kind);
-Response PostControlStep(Service* service, const Request& request, const PathParams& params);
+Response PostControlStep(const Context& c, const Request& request, const PathParams& params);
 
-Response GetSetpoints(Service* service, const PathParams& params);
-Response GetBudget(Service* service, const PathParams& params);
-Response GetState(Service* service, const PathParams& params);
+Response GetSetpoints(const Context& c, const PathParams& params);
+Response GetBudget(const Context& c, const PathParams& params);
+Response GetState(const Context& c, const PathParams& params);
 
-Response GetHistory(Service* service, const Request& request, const PathParams& params);
-Response GetSeriesNames(Service* service, const PathParams& params);
-Response GetKpis(Service* service, const Request& request, const PathParams& params);
+Response GetHistory(const Context& c, const Request& request, const PathParams& params);
+Response GetSeriesNames(const Context& c, const PathParams& params);
+Response GetKpis(const Context& c, const Request& request, const PathParams& params);
 
 }  // namespace heatmpc::api::handlers

@@ -3,10 +3,10 @@
 
 namespace heatmpc::api::handlers {
 
-std::shared_ptr<HouseRuntime> FindHouse(Service* service, const PathParams& params,
+std::shared_ptr<HouseRuntime> FindHouse(const Context& c, const PathParams& params,
                                         Response* response) {
   const std::string& id = params.at("house");
-  auto house = service->Find(id);
+  auto house = c.service->Find(id);
   if (!house) *response = ErrorResponse({404, "unknown_house", "no house '" + id + "'", ""});
   return house;
 }

@@ -2,58 +2,59 @@
 #include <nlohmann/json.hpp>
 
 #include "api/handlers.h"
-#include "api/json_output.h"
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "service/wire_output.h"
 
 namespace heatmpc::api::handlers {
 
 using nlohmann::json;
+using namespace heatmpc::service;
 
-Response PostMeasurements(Service* service, const Request& request, const PathParams& params) {
+Response PostMeasurements(const Context& c, const Request& request, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  json body;
-  ApiError error;
+  StatusOr<json> body = ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
   std::vector<Measurement> samples;
   std::vector<std::string> pointers;
-  if (!ParseJsonBody(request.body, &body, &error) ||
-      !ParseMeasurements(body, house->house(), service->options().ranges,
-                         service->options().max_samples_per_request, &samples, &pointers, &error)) {
-    return ErrorResponse(error);
+  const ServiceOptions& o = c.service->options();
+  if (Status s = ParseMeasurements(*body, house->house(), o.ranges, o.max_samples_per_request,
+                                   &samples, &pointers);
+      !s.ok()) {
+    return StatusResponse(s);
   }
   const size_t accepted = samples.size();
   int steps_run = 0;
-  if (!house->AddMeasurements(std::move(samples), pointers, &steps_run, &error)) {
-    return ErrorResponse(error);
+  if (Status s = house->AddMeasurements(std::move(samples), pointers, &steps_run); !s.ok()) {
+    return StatusResponse(s);
   }
   return JsonResponse(json{{"accepted", accepted}, {"control_steps_run", steps_run}}.dump());
 }
 
-Response PutForecast(Service* service, const Request& request, const PathParams& params,
+Response PutForecast(const Context& c, const Request& request, const PathParams& params,
                      ForecastKind kind) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  json body;
-  ApiError error;
+  StatusOr<json> body = ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
   ParsedForecast forecast;
-  if (!ParseJsonBody(request.body, &body, &error) ||
-      !ParseForecast(body, kind, service->options().ranges, service->options().max_forecast_points,
-                     &forecast, &error) ||
-      !house->PutForecast(kind, forecast, &error)) {
-    return ErrorResponse(error);
+  const ServiceOptions& o = c.service->options();
+  if (Status s = ParseForecast(*body, kind, o.ranges, o.max_forecast_points, &forecast); !s.ok()) {
+    return StatusResponse(s);
   }
+  if (Status s = house->PutForecast(kind, forecast); !s.ok()) return StatusResponse(s);
   return JsonResponse(
       json{{"accepted", forecast.size()}, {"replaced_from", FormatTime(forecast.first_time_s())}}
           .dump());
 }
 
-Response GetForecast(Service* service, const Request& request, const PathParams& params,
+Response GetForecast(const Context& c, const Request& request, const PathParams& params,
                      ForecastKind kind) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
   auto snapshot = house->snapshot();
   // Default window: from a day before the house's clock onwards.
@@ -63,15 +64,10 @@ Response GetForecast(Service* service, const Request& request, const PathParams&
       !QueryTime(request, "to", INT64_MAX, &to_s, &response)) {
     return response;
   }
-  db::Store* store = service->store();
-  const std::string id = house->house().id;
-  auto points = store->Forecast(id, ForecastKindName(kind), from_s, to_s);
-  auto issued = store->ForecastIssuedAt(id, ForecastKindName(kind));
-  if (!points.ok() || !issued.ok()) {
-    return ErrorResponse({500, "storage_error", "could not read the forecast", ""});
-  }
+  StatusOr<ForecastReading> reading = house->ReadForecast(kind, from_s, to_s);
+  if (!reading.ok()) return StatusResponse(reading.status());
   json list = json::array();
-  for (const db::ForecastPointRecord& p : *points) {
+  for (const db::ForecastPointRecord& p : reading->points) {
     json point = {{"time", FormatTime(p.time_s)}};
     switch (kind) {
       case ForecastKind::kWeather:
@@ -88,21 +84,19 @@ Response GetForecast(Service* service, const Request& request, const PathParams&
     list.push_back(point);
   }
   return JsonResponse(json{
-      {"issued_at", *issued ? json(FormatTime(*issued)) : json(nullptr)},
+      {"issued_at", reading->issued_at_s ? json(FormatTime(reading->issued_at_s)) : json(nullptr)},
       {"points", list}}.dump());
 }
 
-Response PostControlStep(Service* service, const Request& request, const PathParams& params) {
+Response PostControlStep(const Context& c, const Request& request, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  json body;
-  ApiError error;
-  int64_t time_s = 0;
-  if (!ParseJsonBody(request.body, &body, &error) || !ParseStepRequest(body, &time_s, &error) ||
-      !house->RunStep(time_s, &error)) {
-    return ErrorResponse(error);
-  }
+  StatusOr<json> body = ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  StatusOr<int64_t> time_s = ParseStepRequest(*body);
+  if (!time_s.ok()) return StatusResponse(time_s.status());
+  if (Status s = house->RunStep(*time_s); !s.ok()) return StatusResponse(s);
   return JsonResponse(SetpointsJson(*house->snapshot(), house->house()).dump());
 }
 

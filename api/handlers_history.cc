@@ -4,8 +4,10 @@
 #include <set>
 
 #include "api/handlers.h"
-#include "api/history_query.h"
 #include "core/common/time.h"
+#include "service/history.h"
+#include "service/series_catalogue.h"
+#include "service/wire_output.h"
 
 namespace heatmpc::api::handlers {
 namespace {
@@ -39,16 +41,29 @@ bool Window(const Request& request, int64_t* from_s, int64_t* to_s, Response* re
 
 }  // namespace
 
-Response GetSeriesNames(Service* service, const PathParams& params) {
+Response GetSeriesNames(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(json{{"series", house->SeriesNames()}}.dump());
+  json names = json::array(), catalogue = json::array();
+  for (const service::SeriesInfo& s : service::SeriesCatalogue(house->house())) {
+    names.push_back(s.name);
+    catalogue.push_back({{"name", s.name},
+                         {"unit", s.unit},
+                         {"quantity", s.quantity},
+                         {"label", s.label},
+                         {"room", s.room_id.empty() ? json(nullptr) : json(s.room_id)},
+                         {"origin", service::SeriesOriginName(s.origin)},
+                         {"description", s.description},
+                         {"held", s.held},
+                         {"advanced", s.advanced}});
+  }
+  return JsonResponse(json{{"series", names}, {"catalogue", catalogue}}.dump());
 }
 
-Response GetHistory(Service* service, const Request& request, const PathParams& params) {
+Response GetHistory(const Context& c, const Request& request, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
   auto it = request.query.find("series");
   if (it == request.query.end() || it->second.empty()) {
@@ -63,10 +78,9 @@ Response GetHistory(Service* service, const Request& request, const PathParams& 
                           "at most " + std::to_string(kMaxSeriesPerQuery) + " series per query",
                           "series"});
   }
-  const std::vector<std::string> known_list = house->SeriesNames();
-  const std::set<std::string> known(known_list.begin(), known_list.end());
+  const std::vector<service::SeriesInfo> catalogue = service::SeriesCatalogue(house->house());
   for (const std::string& name : names) {
-    if (!known.count(name)) {
+    if (service::FindSeries(catalogue, name) == nullptr) {
       return ErrorResponse({422, "unknown_series", "no series '" + name + "'", "series"});
     }
   }
@@ -80,8 +94,8 @@ Response GetHistory(Service* service, const Request& request, const PathParams& 
   std::string csv = format == "csv" ? "series,time,value\n" : "";
   json series = json::object();
   for (const std::string& name : names) {
-    auto points = ReadSeries(service->store(), house->house(), name, from_s, to_s);
-    if (!points.ok()) return ErrorResponse({500, "storage_error", points.status().message(), ""});
+    auto points = service::ReadSeries(c.service->store(), house->house(), name, from_s, to_s);
+    if (!points.ok()) return StatusResponse(points.status());
     if (format == "csv") {
       char line[160];
       for (const db::SeriesPoint& p : *points) {
@@ -104,26 +118,31 @@ Response GetHistory(Service* service, const Request& request, const PathParams& 
   return JsonResponse(json{{"series", series}}.dump());
 }
 
-Response GetKpis(Service* service, const Request& request, const PathParams& params) {
+Response GetKpis(const Context& c, const Request& request, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
   int64_t from_s = 0, to_s = 0;
   if (!Window(request, &from_s, &to_s, &response)) return response;
+  // An open end is the house's stored history, not the whole of time.
+  auto span = c.service->store()->SeriesTimeSpan(house->house().id);
+  if (!span.ok()) return StatusResponse(span.status());
+  if (*span) {
+    if (request.query.count("from") == 0) from_s = std::max(from_s, (*span)->first);
+    if (request.query.count("to") == 0) {
+      to_s = (*span)->second + static_cast<int64_t>(house->house().comfort_mpc.sample_time_s);
+    }
+  } else if (request.query.count("from") == 0 || request.query.count("to") == 0) {
+    from_s = to_s = 0;  // no history: an empty window
+  }
   const double hold_max_s = 2.0 * house->house().comfort_mpc.sample_time_s;
-  auto kpis = ComputeKpis(service->store(), house->house(), from_s, to_s,
-                          service->options().comfort_band_k, hold_max_s);
-  if (!kpis.ok()) return ErrorResponse({500, "storage_error", kpis.status().message(), ""});
-  const Kpis& k = *kpis;
-  return JsonResponse(json{{"comfort_rms_k", k.comfort_rms_k},
-                           {"discomfort_kh", k.discomfort_kh},
-                           {"energy_kwh", k.energy_kwh},
-                           {"grid_energy_kwh", k.grid_energy_kwh},
-                           {"cost_dkk", k.cost_dkk},
-                           {"fallback_steps", k.fallback_steps},
-                           {"room_samples", k.room_samples},
-                           {"comfort_band_k", service->options().comfort_band_k}}
-                          .dump());
+  auto kpis = service::ComputeKpis(c.service->store(), house->house(), from_s, to_s,
+                                   c.service->options().comfort_band_k, hold_max_s);
+  if (!kpis.ok()) return StatusResponse(kpis.status());
+  json body = service::KpisJson(*kpis, house->house());
+  body["from"] = FormatTime(from_s);
+  body["to"] = FormatTime(to_s);
+  return JsonResponse(body.dump());
 }
 
 }  // namespace heatmpc::api::handlers

@@ -2,9 +2,9 @@
 #include <nlohmann/json.hpp>
 
 #include "api/handlers.h"
-#include "api/json_output.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
+#include "service/wire_output.h"
 
 namespace heatmpc::api::handlers {
 namespace {
@@ -29,9 +29,9 @@ json RoomIds(const HouseConfig& house) {
 
 }  // namespace
 
-Response ListHouses(Service* service) {
+Response ListHouses(const Context& c) {
   json list = json::array();
-  for (const auto& house : service->Houses()) {
+  for (const auto& house : c.service->Houses()) {
     list.push_back({{"id", house->house().id},
                     {"name", house->house().name},
                     {"rooms", RoomIds(house->house())}});
@@ -39,9 +39,9 @@ Response ListHouses(Service* service) {
   return JsonResponse(list.dump());
 }
 
-Response GetHouse(Service* service, const PathParams& params) {
+Response GetHouse(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
   json body = json::parse(HouseToJson(house->house()));
   auto s = house->snapshot();
@@ -56,10 +56,10 @@ Response GetHouse(Service* service, const PathParams& params) {
   return JsonResponse(body.dump());
 }
 
-Response CreateHouse(Service* service, const Request& request) {
-  json body;
-  ApiError error;
-  if (!ParseJsonBody(request.body, &body, &error)) return ErrorResponse(error);
+Response CreateHouse(const Context& c, const Request& request) {
+  StatusOr<json> parsed_body = service::ParseJsonBody(request.body);
+  if (!parsed_body.ok()) return StatusResponse(parsed_body.status());
+  const json& body = *parsed_body;
   if (!body.is_object())
     return ErrorResponse({422, "wrong_type", "must be a house file object", ""});
   if (!body.contains("id") || !body["id"].is_string() ||
@@ -77,11 +77,11 @@ Response CreateHouse(Service* service, const Request& request) {
     return ErrorResponse({422, "invalid_house", message, parsed.problems.front().path});
   }
   const std::string stored_json = HouseToJson(parsed.house);
-  Status s = service->CreateHouse(parsed.house, stored_json);
+  Status s = c.service->CreateHouse(parsed.house, stored_json);
   if (s.code() == StatusCode::kFailedPrecondition) {
     return ErrorResponse({409, "house_exists", s.message(), "/id"});
   }
-  if (!s.ok()) return ErrorResponse({500, "internal", s.message(), ""});
+  if (!s.ok()) return StatusResponse(s);
   const HouseConfig& house = parsed.house;
   Response response = JsonResponse(
       json{{"id", house.id}, {"name", house.name}, {"rooms", RoomIds(house)}}.dump(), 201);
@@ -89,26 +89,25 @@ Response CreateHouse(Service* service, const Request& request) {
   return response;
 }
 
-Response GetReferences(Service* service, const PathParams& params) {
+Response GetReferences(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(ReferencesJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(service::ReferencesJson(*house->snapshot(), house->house()).dump());
 }
 
-Response PutReferences(Service* service, const Request& request, const PathParams& params) {
+Response PutReferences(const Context& c, const Request& request, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  json body;
-  ApiError error;
+  StatusOr<json> body = service::ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
   std::vector<std::pair<int, double>> references;
-  if (!ParseJsonBody(request.body, &body, &error) ||
-      !ParseReferences(body, house->house(), &references, &error) ||
-      !house->SetReferences(references, &error)) {
-    return ErrorResponse(error);
+  if (Status s = service::ParseReferences(*body, house->house(), &references); !s.ok()) {
+    return StatusResponse(s);
   }
-  return JsonResponse(ReferencesJson(*house->snapshot(), house->house()).dump());
+  if (Status s = house->SetReferences(references); !s.ok()) return StatusResponse(s);
+  return JsonResponse(service::ReferencesJson(*house->snapshot(), house->house()).dump());
 }
 
 }  // namespace heatmpc::api::handlers

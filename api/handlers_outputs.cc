@@ -1,29 +1,29 @@
 // Setpoints, budget and state: served from the published snapshot, never waiting for a
 // control step in progress (API.md; issue 5, "reads never wait for a solve").
 #include "api/handlers.h"
-#include "api/json_output.h"
+#include "service/wire_output.h"
 
 namespace heatmpc::api::handlers {
 
-Response GetSetpoints(Service* service, const PathParams& params) {
+Response GetSetpoints(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(SetpointsJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(service::SetpointsJson(*house->snapshot(), house->house()).dump());
 }
 
-Response GetBudget(Service* service, const PathParams& params) {
+Response GetBudget(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(BudgetJson(house->snapshot()->plan).dump());
+  return JsonResponse(service::BudgetJson(house->snapshot()->plan).dump());
 }
 
-Response GetState(Service* service, const PathParams& params) {
+Response GetState(const Context& c, const PathParams& params) {
   Response response;
-  auto house = FindHouse(service, params, &response);
+  auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(StateJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(service::StateJson(*house->snapshot(), house->house()).dump());
 }
 
 }  // namespace heatmpc::api::handlers

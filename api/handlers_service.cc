@@ -40,22 +40,22 @@ Response NotFoundFile(const std::string& relative) {
 
 }  // namespace
 
-Response Health(Service* service) {
-  return JsonResponse(HealthJson(service->options().version, service->uptime_s()));
+Response Health(const Context& c) {
+  return JsonResponse(HealthJson(c.service->options().version, c.service->uptime_s()));
 }
 
 Response OpenApi() { return JsonResponse(OpenApiDocument().dump(2)); }
 
-Response MetricsText(Service* service) {
-  std::string text = service->metrics().Text();
-  const int64_t now_s = service->options().now_s();
+Response MetricsText(const Context& c) {
+  std::string text = c.service->metrics().Text();
+  const int64_t now_s = c.service->options().now_s();
   text +=
       "# HELP heatmpc_house_last_step_age_seconds Wall time since the house's last control step.\n";
   text += "# TYPE heatmpc_house_last_step_age_seconds gauge\n";
   std::string steps =
       "# HELP heatmpc_house_steps_total Control steps run since the server started.\n"
       "# TYPE heatmpc_house_steps_total counter\n";
-  for (const auto& house : service->Houses()) {
+  for (const auto& house : c.service->Houses()) {
     auto snapshot = house->snapshot();
     const std::string label = "{house=\"" + house->house().id + "\"}";
     if (snapshot->last_step_wall_s > 0) {
@@ -66,17 +66,17 @@ Response MetricsText(Service* service) {
   }
   text += steps;
   text += "# HELP heatmpc_houses Houses served.\n# TYPE heatmpc_houses gauge\nheatmpc_houses " +
-          std::to_string(service->Houses().size()) + "\n";
+          std::to_string(c.service->Houses().size()) + "\n";
   Response response;
   response.content_type = "text/plain; version=0.0.4; charset=utf-8";
   response.body = std::move(text);
   return response;
 }
 
-Response Dashboard(Service* service) {
+Response Dashboard(const Context& c) {
   Response response;
   response.content_type = "text/html; charset=utf-8";
-  const std::string& dir = service->options().web_static_dir;
+  const std::string& dir = c.options.web_static_dir;
   if (!dir.empty() && ReadFile(fs::path(dir) / "index.html", &response.body)) return response;
   response.body =
       "<!doctype html><html><head><meta charset=\"utf-8\"><title>heatmpc</title></head><body>"
@@ -116,12 +116,12 @@ Response FileBelow(const std::string& dir, const std::string& relative) {
 
 }  // namespace
 
-Response StaticFile(Service* service, const std::string& relative) {
-  return FileBelow(service->options().web_static_dir, relative);
+Response StaticFile(const Context& c, const std::string& relative) {
+  return FileBelow(c.options.web_static_dir, relative);
 }
 
-Response VendorFile(Service* service, const std::string& relative) {
-  return FileBelow(service->options().vendor_uplot_dir, relative);
+Response VendorFile(const Context& c, const std::string& relative) {
+  return FileBelow(c.options.vendor_uplot_dir, relative);
 }
 
 }  // namespace heatmpc::api::handlers

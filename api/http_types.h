@@ -6,6 +6,8 @@
 #include <map>
 #include <string>
 
+#include "core/common/status.h"
+
 namespace heatmpc::api {
 
 struct Request {
@@ -38,6 +40,14 @@ struct ApiError {
 };
 
 Response ErrorResponse(const ApiError& error);
+// The one mapping from the service's Status to HTTP (API.md, "Errors"): kInvalidArgument
+// and kOutOfRange 422, kMalformed 400, kNotFound 404, kFailedPrecondition 409,
+// kResourceExhausted 413, kUnavailable 503, kInternal 500. The error code is the status's
+// reason (or one named for its code) and the field its field().
+ApiError ErrorFromStatus(const Status& status);
+Response StatusResponse(const Status& status);
+// 415 unless the content type is application/json (parameters such as charset allowed).
+bool CheckJsonContentType(const std::string& content_type, ApiError* error);
 // A JSON body (already serialised) with status 200 unless given.
 Response JsonResponse(std::string body, int status = 200);
 

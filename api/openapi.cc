@@ -249,18 +249,67 @@ json Schemas() {
                   "_dkk_per_kwh, _ms; valve_open/heat_pump_on are 0/1)")}});
   s["SeriesNames"] =
       Obj({{"series", Array(Str("series name, e.g. room_temperature_c.0.1, "
-                                "setpoint_supply_temperature_c, forecast.price_dkk_per_kwh"))}});
+                                "setpoint_supply_temperature_c, forecast.price_dkk_per_kwh"))},
+           {"catalogue",
+            Array(Obj(
+                {{"name", Str("series name")},
+                 {"unit", Str("C, K, W, W/m2, DKK/kWh, ms, on/off (0/1) or count")},
+                 {"quantity", Str("temperature, power, price, irradiance, state, count, duration")},
+                 {"label", Str("what it is, for people, with the room's name")},
+                 {"room",
+                  {{"type", "string"},
+                   {"nullable", true},
+                   {"description",
+                    "room id of a "
+                    "per-room series"}}},
+                 {"origin", Str("measured (posted samples), derived (from one sample), "
+                                "control_step (written by each step) or forecast")},
+                 {"description", Str("how the series is made")},
+                 {"held", Bool("a value holds until the next one (setpoints, states, prices): "
+                               "draw as steps")},
+                 {"advanced", Bool("diagnostic; dashboards show it only when asked")}}))}});
+  auto nullable = [](json schema) {
+    schema["nullable"] = true;
+    return schema;
+  };
+  const std::string no_rooms = "; null when the window has no room data";
+  const std::string no_power = "; null when the window has no electric power data";
   s["Kpis"] = Obj(
-      {{"comfort_rms_k", Num("RMS over rooms and samples of measured room temperature minus the "
-                             "reference in force, K")},
-       {"discomfort_kh", Num("as in BOPTEST: time integral of the deviation outside the comfort "
-                             "band (reference +- comfort_band_k), summed over rooms, K h")},
-       {"energy_kwh",
-        Num("heat-pump electric energy (samples held to the next, at most two slots), kWh")},
-       {"grid_energy_kwh", Num("integral of max(0, electric - PV), kWh")},
-       {"cost_dkk", Num("grid energy times the stored price of its hour, DKK")},
+      {{"from", Time("window start")},
+       {"to", Time("window end")},
+       {"comfort_rms_k",
+        nullable(Num("RMS over rooms and time of measured room temperature minus the reference "
+                     "in force, K" +
+                     no_rooms))},
+       {"comfort_rms_mean_k",
+        nullable(Num("RMS over time of the area-weighted mean room temperature minus the mean "
+                     "reference (thesis eq. 10.1), K" +
+                     no_rooms))},
+       {"discomfort_kh", nullable(Num("as in BOPTEST: time integral of the deviation outside the "
+                                      "comfort band (reference +- comfort_band_k), summed over "
+                                      "rooms, K h" +
+                                      no_rooms))},
+       {"discomfort_cold_kh", nullable(Num("the part below the band, K h" + no_rooms))},
+       {"discomfort_warm_kh", nullable(Num("the part above the band, K h" + no_rooms))},
+       {"discomfort_kh_mean_room", nullable(Num("mean over rooms, K h" + no_rooms))},
+       {"discomfort_kh_worst_room", nullable(Num("the worst room's, K h" + no_rooms))},
+       {"worst_room", nullable(Str("id of the worst room" + no_rooms))},
+       {"rooms", MapOf(Obj({{"discomfort_kh", nullable(Num("K h"))},
+                            {"discomfort_cold_kh", nullable(Num("K h"))},
+                            {"discomfort_warm_kh", nullable(Num("K h"))}}),
+                       "room id -> its discomfort")},
+       {"energy_kwh", nullable(Num("heat-pump electric energy, kWh" + no_power))},
+       {"grid_energy_kwh", nullable(Num("integral of max(0, electric - PV), kWh" + no_power))},
+       {"cost_dkk", nullable(Num("grid energy times the price in force, DKK" + no_power))},
+       {"heat_kwh", Num("delivered heat (from supply, return and valves), kWh")},
+       {"pv_kwh", Num("PV energy reported, kWh")},
+       {"control_steps", Int("control steps in the window")},
        {"fallback_steps", Int("control steps that issued a fallback setpoint")},
-       {"room_samples", Int("room temperature samples used")},
+       {"compressor_starts", Int("rises of the electric power above zero between samples")},
+       {"low_load_stops", Int("stops of the compressor at low load (simulations)")},
+       {"hours", Num("length of the window, h")},
+       {"room_known_hours", Num("room-hours with a temperature and a reference known")},
+       {"energy_known_hours", Num("hours with the electric power known")},
        {"comfort_band_k", Num("half-width of the comfort band, K")}});
   return s;
 }
@@ -272,8 +321,8 @@ json OpenApiDocument() {
   const json hp = json::array({HouseParam()});
   const std::string h = "/api/v1/houses/{house}";
   auto window = [](json params) {
-    params.push_back(QueryParam("from", "window start, ISO-8601 (inclusive; default: all)"));
-    params.push_back(QueryParam("to", "window end, ISO-8601 (exclusive; default: all)"));
+    params.push_back(QueryParam("from", "window start, ISO-8601 (inclusive; default: all stored)"));
+    params.push_back(QueryParam("to", "window end, ISO-8601 (exclusive; default: all stored)"));
     return params;
   };
   paths["/api/v1/health"]["get"] = Op("liveness", {{"200", Ok("server is up", Ref("Health"))}});

@@ -3,8 +3,6 @@
 #include <chrono>
 #include <exception>
 
-#include "api/validation.h"
-
 namespace heatmpc::api {
 namespace {
 
@@ -60,7 +58,7 @@ bool TokensEqual(const std::string& presented, const std::string& expected) {
   return diff == 0;
 }
 
-Router::Router(RouterOptions options, Metrics* metrics)
+Router::Router(RouterOptions options, service::Metrics* metrics)
     : options_(std::move(options)), metrics_(metrics) {}
 
 void Router::Add(const std::string& method, const std::string& pattern, Access access,

@@ -8,11 +8,12 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "api/http_types.h"
-#include "api/metrics.h"
+#include "service/metrics.h"
 
 namespace heatmpc::api {
 
@@ -40,16 +41,19 @@ struct RouterOptions {
 
 class Router {
  public:
-  Router(RouterOptions options, Metrics* metrics);
+  Router(RouterOptions options, service::Metrics* metrics);
   void Add(const std::string& method, const std::string& pattern, Access access, Handler handler);
   Response Handle(const Request& request) const;
   const std::vector<Route>& routes() const { return routes_; }
+  // Keeps what the handlers refer to alive as long as the router.
+  void KeepAlive(std::shared_ptr<const void> owned) { owned_.push_back(std::move(owned)); }
 
  private:
   bool Authorised(const Request& request, Access access) const;
   RouterOptions options_;
-  Metrics* metrics_;
+  service::Metrics* metrics_;
   std::vector<Route> routes_;
+  std::vector<std::shared_ptr<const void>> owned_;
 };
 
 // True when pattern matches path; fills params. Exposed for tests.

@@ -4,52 +4,58 @@
 
 namespace heatmpc::api {
 
-std::unique_ptr<Router> BuildRouter(Service* s) {
+std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions& options) {
   using namespace handlers;
-  const ServiceOptions& o = s->options();
+  using service::ForecastKind;
+  using service::ForecastKindName;
   auto router = std::make_unique<Router>(
-      RouterOptions{o.max_body_bytes, o.write_token, o.read_token}, &s->metrics());
+      RouterOptions{options.max_body_bytes, options.write_token, options.read_token},
+      &service->metrics());
+  // The handlers' context lives as long as the router (captured by value in a shared_ptr).
+  auto context = std::make_shared<const Context>(Context{service, options});
+  const Context* s = context.get();
+  router->KeepAlive(context);
   Router& r = *router;
   const std::string h = "/api/v1/houses/{house}";
-  r.Add("GET", "/api/v1/health", Access::kPublic, [s](auto&, auto&) { return Health(s); });
+  r.Add("GET", "/api/v1/health", Access::kPublic, [s](auto&, auto&) { return Health(*s); });
   r.Add("GET", "/openapi.json", Access::kRead, [](auto&, auto&) { return OpenApi(); });
-  r.Add("GET", "/metrics", Access::kRead, [s](auto&, auto&) { return MetricsText(s); });
-  r.Add("GET", "/", Access::kRead, [s](auto&, auto&) { return Dashboard(s); });
+  r.Add("GET", "/metrics", Access::kRead, [s](auto&, auto&) { return MetricsText(*s); });
+  r.Add("GET", "/", Access::kRead, [s](auto&, auto&) { return Dashboard(*s); });
   r.Add("GET", "/static/{path+}", Access::kRead,
-        [s](auto&, const PathParams& p) { return StaticFile(s, p.at("path")); });
+        [s](auto&, const PathParams& p) { return StaticFile(*s, p.at("path")); });
   r.Add("GET", "/vendor/uplot/{path+}", Access::kRead,
-        [s](auto&, const PathParams& p) { return VendorFile(s, p.at("path")); });
-  r.Add("GET", "/api/v1/houses", Access::kRead, [s](auto&, auto&) { return ListHouses(s); });
+        [s](auto&, const PathParams& p) { return VendorFile(*s, p.at("path")); });
+  r.Add("GET", "/api/v1/houses", Access::kRead, [s](auto&, auto&) { return ListHouses(*s); });
   r.Add("POST", "/api/v1/houses", Access::kWrite,
-        [s](const Request& q, auto&) { return CreateHouse(s, q); });
-  r.Add("GET", h, Access::kRead, [s](auto&, const PathParams& p) { return GetHouse(s, p); });
+        [s](const Request& q, auto&) { return CreateHouse(*s, q); });
+  r.Add("GET", h, Access::kRead, [s](auto&, const PathParams& p) { return GetHouse(*s, p); });
   r.Add("GET", h + "/references", Access::kRead,
-        [s](auto&, const PathParams& p) { return GetReferences(s, p); });
+        [s](auto&, const PathParams& p) { return GetReferences(*s, p); });
   r.Add("PUT", h + "/references", Access::kWrite,
-        [s](const Request& q, const PathParams& p) { return PutReferences(s, q, p); });
+        [s](const Request& q, const PathParams& p) { return PutReferences(*s, q, p); });
   r.Add("POST", h + "/measurements", Access::kWrite,
-        [s](const Request& q, const PathParams& p) { return PostMeasurements(s, q, p); });
+        [s](const Request& q, const PathParams& p) { return PostMeasurements(*s, q, p); });
   for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {
     const std::string path = h + "/forecasts/" + ForecastKindName(kind);
     r.Add("PUT", path, Access::kWrite,
-          [s, kind](const Request& q, const PathParams& p) { return PutForecast(s, q, p, kind); });
+          [s, kind](const Request& q, const PathParams& p) { return PutForecast(*s, q, p, kind); });
     r.Add("GET", path, Access::kRead,
-          [s, kind](const Request& q, const PathParams& p) { return GetForecast(s, q, p, kind); });
+          [s, kind](const Request& q, const PathParams& p) { return GetForecast(*s, q, p, kind); });
   }
   r.Add("GET", h + "/setpoints", Access::kRead,
-        [s](auto&, const PathParams& p) { return GetSetpoints(s, p); });
+        [s](auto&, const PathParams& p) { return GetSetpoints(*s, p); });
   r.Add("GET", h + "/budget", Access::kRead,
-        [s](auto&, const PathParams& p) { return GetBudget(s, p); });
+        [s](auto&, const PathParams& p) { return GetBudget(*s, p); });
   r.Add("GET", h + "/state", Access::kRead,
-        [s](auto&, const PathParams& p) { return GetState(s, p); });
+        [s](auto&, const PathParams& p) { return GetState(*s, p); });
   r.Add("POST", h + "/control/step", Access::kWrite,
-        [s](const Request& q, const PathParams& p) { return PostControlStep(s, q, p); });
+        [s](const Request& q, const PathParams& p) { return PostControlStep(*s, q, p); });
   r.Add("GET", h + "/history", Access::kRead,
-        [s](const Request& q, const PathParams& p) { return GetHistory(s, q, p); });
+        [s](const Request& q, const PathParams& p) { return GetHistory(*s, q, p); });
   r.Add("GET", h + "/history/series", Access::kRead,
-        [s](auto&, const PathParams& p) { return GetSeriesNames(s, p); });
+        [s](auto&, const PathParams& p) { return GetSeriesNames(*s, p); });
   r.Add("GET", h + "/kpis", Access::kRead,
-        [s](const Request& q, const PathParams& p) { return GetKpis(s, q, p); });
+        [s](const Request& q, const PathParams& p) { return GetKpis(*s, q, p); });
   return router;
 }
 

@@ -4,11 +4,13 @@
 
 #include <memory>
 
+#include "api/api_options.h"
 #include "api/router.h"
-#include "api/service.h"
+#include "service/service.h"
 
 namespace heatmpc::api {
 
-std::unique_ptr<Router> BuildRouter(Service* service);
+// The router keeps a copy of options; service must outlive it.
+std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions& options);
 
 }  // namespace heatmpc::api

@@ -12,7 +12,8 @@
 #   reference Ipopt/Bonmin references, instances         control solvers, Ipopt+Bonmin (private)
 #             (tests and `heatmpc bench` only)
 #   scenario  scenario data and the synthetic winter     signals common
-#   sim       plant twin, forecaster, closed loop, KPIs  control scenario model
+#   kpis      the one KPI implementation                 common
+#   sim       plant twin, forecaster, closed loop        control scenario model kpis
 #   io        house files, EPW, price and CSV readers    scenario house signals, nlohmann-json
 
 # heatmpc_module(NAME folder [DEPS targets...] [PRIVATE_DEPS targets...])
@@ -43,6 +44,7 @@ heatmpc_module(heatmpc_control control
 heatmpc_module(heatmpc_reference reference DEPS heatmpc_control heatmpc_solvers
                PRIVATE_DEPS PkgConfig::IPOPT PkgConfig::BONMIN)
 heatmpc_module(heatmpc_scenario scenario DEPS heatmpc_signals heatmpc_common)
-heatmpc_module(heatmpc_sim sim DEPS heatmpc_control heatmpc_scenario heatmpc_model)
+heatmpc_module(heatmpc_kpis kpis DEPS heatmpc_common)
+heatmpc_module(heatmpc_sim sim DEPS heatmpc_control heatmpc_scenario heatmpc_model heatmpc_kpis)
 heatmpc_module(heatmpc_io io DEPS heatmpc_scenario heatmpc_house heatmpc_signals
                PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -308,6 +308,19 @@ StatusOr<std::vector<SeriesPoint>> Store::Series(const std::string& house_id,
   return points;
 }
 
+StatusOr<std::optional<std::pair<int64_t, int64_t>>> Store::SeriesTimeSpan(
+    const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(
+      lease.get(),
+      "SELECT MIN(time_s), MAX(time_s), COUNT(*) FROM series_points WHERE house_id = ?");
+  select.Bind(1, house_id);
+  std::optional<std::pair<int64_t, int64_t>> span;
+  if (select.Step() && select.Int(2) > 0) span = std::make_pair(select.Int(0), select.Int(1));
+  if (!select.status().ok()) return select.status();
+  return span;
+}
+
 StatusOr<int64_t> Store::CountEvents(const std::string& house_id, const std::string& kind,
                                      int64_t from_s, int64_t to_s) {
   ReadLease lease(this);

@@ -18,6 +18,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/status.h"
@@ -126,6 +127,8 @@ class Store {
   // Points of one series with from_s <= time_s < to_s, in time order.
   StatusOr<std::vector<SeriesPoint>> Series(const std::string& house_id, const std::string& series,
                                             int64_t from_s, int64_t to_s);
+  // The first and last time of any history point of the house; nullopt when it has none.
+  StatusOr<std::optional<std::pair<int64_t, int64_t>>> SeriesTimeSpan(const std::string& house_id);
   StatusOr<int64_t> CountEvents(const std::string& house_id, const std::string& kind,
                                 int64_t from_s, int64_t to_s);
 

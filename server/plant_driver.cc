@@ -8,11 +8,11 @@
 #include <thread>
 
 #include "core/common/time.h"
-#include "api/validation.h"
 #include "core/common/units.h"
 #include "core/scenario/synthetic_winter.h"
 #include "core/sim/forecaster.h"
 #include "core/sim/plant.h"
+#include "service/wire_output.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
 #include <httplib.h>
@@ -22,11 +22,11 @@ namespace {
 
 using nlohmann::json;
 
-// The wire form the API validates (api::MeasurementToJson); pyranometers read slightly
+// The wire form the API validates (service::MeasurementToJson); pyranometers read slightly
 // negative at night and the API refuses negative irradiance, so it is clipped first.
 json SampleJson(Measurement m, const HouseConfig& house) {
   if (m.solar_irradiance_w_m2) m.solar_irradiance_w_m2 = std::max(0.0, *m.solar_irradiance_w_m2);
-  return api::MeasurementToJson(m, house);
+  return service::MeasurementToJson(m, house);
 }
 
 bool Send(httplib::Client& client, const std::string& method, const std::string& path,

@@ -12,9 +12,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "api/control_engine.h"
 #include "api/routes.h"
-#include "api/service.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "db/store.h"
@@ -26,6 +24,8 @@
 #include "server/plant_driver.h"
 #include "server/resources.h"
 #include "server/token.h"
+#include "service/control_engine.h"
+#include "service/service.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
 #include <httplib.h>
@@ -121,8 +121,7 @@ int RunServe(int argc, char** argv, int first) {
   const bool allow_remote = args.Has("allow-remote");
   const std::string log_format = args.Get("log-format").value_or("human");
   const std::string log_level = args.Get("log-level").value_or("info");
-  const std::string web_static =
-      args.Get("web-static").value_or(WebStaticDir());
+  const std::string web_static = args.Get("web-static").value_or(WebStaticDir());
   const auto read_token_file = args.Get("read-token-file");
   long long max_body = 0, max_samples = 0, http_threads = 0, step_workers = 0, timeout_s = 0;
   double demo_slot_s = 0.0;
@@ -189,13 +188,14 @@ int RunServe(int argc, char** argv, int first) {
     spdlog::info(Msg("write token from " + token->origin));
   }
 
-  api::ServiceOptions options;
-  options.max_body_bytes = static_cast<size_t>(max_body);
+  service::ServiceOptions options;
+  api::ApiOptions api_options;
+  api_options.max_body_bytes = static_cast<size_t>(max_body);
   options.max_samples_per_request = static_cast<size_t>(max_samples);
   options.step_workers = static_cast<int>(step_workers);
-  options.write_token = token->token;
-  options.web_static_dir = web_static;
-  options.vendor_uplot_dir = VendorUplotDir();
+  api_options.write_token = token->token;
+  api_options.web_static_dir = web_static;
+  api_options.vendor_uplot_dir = VendorUplotDir();
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };
@@ -205,10 +205,10 @@ int RunServe(int argc, char** argv, int first) {
       spdlog::error(Msg(read_token.status().message()));
       return 1;
     }
-    options.read_token = *read_token;
+    api_options.read_token = *read_token;
   }
-  if (std::string invalid = options.Validate(); !invalid.empty()) {
-    return UsageError(kCommand, invalid);
+  for (const std::string& invalid : {options.Validate(), api_options.Validate()}) {
+    if (!invalid.empty()) return UsageError(kCommand, invalid);
   }
   const std::string db_path = data_dir + "/heatmpc.sqlite";
   auto store = db::Store::Open(db_path);
@@ -216,8 +216,8 @@ int RunServe(int argc, char** argv, int first) {
     spdlog::error(Msg(store.status().message()));
     return 1;
   }
-  api::Service service(options, std::move(store).value(),
-                       api::MakeControlLoopEngineFactory(ControlLoopOptions{}));
+  service::Service service(options, std::move(store).value(),
+                           service::MakeControlLoopEngineFactory(ControlLoopOptions{}));
   if (Status s = service.LoadStoredHouses(); !s.ok()) {
     spdlog::error(Msg("restoring stored houses: " + s.message()));
     return 1;
@@ -241,19 +241,19 @@ int RunServe(int argc, char** argv, int first) {
   if (demo_house_id.empty()) demo_house_id = service.Houses().front()->house().id;
   for (const auto& h : service.Houses()) {
     auto snapshot = h->snapshot();
-    spdlog::info(Msg(
-        "house '" + h->house().id + "' (" + std::to_string(h->house().rooms.size()) +
-        " rooms), last step " +
-        (snapshot->last_step_s ? FormatTime(snapshot->last_step_s) : std::string("none"))));
+    spdlog::info(
+        Msg("house '" + h->house().id + "' (" + std::to_string(h->house().rooms.size()) +
+            " rooms), last step " +
+            (snapshot->last_step_s ? FormatTime(snapshot->last_step_s) : std::string("none"))));
   }
 
-  auto router = api::BuildRouter(&service);
+  auto router = api::BuildRouter(&service, api_options);
   httplib::Server server;
   HttpOptions http;
   http.threads = static_cast<int>(http_threads);
   http.read_timeout_s = static_cast<int>(timeout_s);
   http.write_timeout_s = static_cast<int>(timeout_s);
-  http.max_body_bytes = options.max_body_bytes;
+  http.max_body_bytes = api_options.max_body_bytes;
   BindRouter(&server, router.get(), http,
              [](const std::string& method, const std::string& path, int status, double ms) {
                spdlog::debug(Msg(method + " " + path + " " + std::to_string(status) + " " +

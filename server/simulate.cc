@@ -8,18 +8,20 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "core/common/time.h"
 #include "core/common/units.h"
 #include "core/io/scenario_files.h"
-#include "core/common/time.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
 #include "server/args.h"
 #include "server/bench.h"
 #include "server/commands.h"
 #include "server/resources.h"
+#include "service/wire_output.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -108,42 +110,19 @@ bool WriteCsv(const std::string& path, const HouseConfig& house, const ClosedLoo
   return static_cast<bool>(out);
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string KpiJson(const ClosedLoopResult& r) {
+// One controller's KPIs (the service's KPI JSON, service::KpisJson) and what only a
+// simulation knows.
+nlohmann::json KpiJson(const ClosedLoopResult& r, const HouseConfig& house) {
   const Kpis& k = r.kpis;
-  std::string zones = "[";
-  for (size_t i = 0; i < k.discomfort_kh_per_zone.size(); ++i) {
-    char v[32];
-    std::snprintf(v, sizeof(v), "%s%.4f", i ? ", " : "", k.discomfort_kh_per_zone[i]);
-    zones += v;
-  }
-  zones += "]";
-  char buffer[2048];
-  std::snprintf(buffer, sizeof(buffer),
-                "{\"discomfort_kh_per_zone\": %s, \"discomfort_kh_mean_zone\": %.4f, "
-                "\"discomfort_kh_worst_zone\": %.4f, \"discomfort_kh_total\": %.4f, "
-                "\"discomfort_cold_kh_total\": %.4f, \"discomfort_warm_kh_total\": %.4f, "
-                "\"comfort_rms_mean_k\": %.4f, \"cost_dkk\": %.3f, \"electric_kwh\": %.3f, "
-                "\"grid_kwh\": %.3f, \"heat_kwh\": %.3f, \"pv_kwh\": %.3f, \"hp_starts\": %d, "
-                "\"controller_starts\": %d, \"refused_restarts\": %d, \"fallback_steps\": %d, "
-                "\"control_steps\": %d, \"step_ms_median\": %.4f, \"step_ms_p99\": %.4f, "
-                "\"step_ms_max\": %.4f, \"simulated_hours\": %.2f, \"valve_configurations\": %zu, "
-                "\"wall_s\": %.3f}",
-                zones.c_str(), k.discomfort_kh_mean_zone, k.discomfort_kh_worst_zone,
-                k.discomfort_kh_total, k.discomfort_cold_kh_total, k.discomfort_warm_kh_total,
-                k.comfort_rms_mean_k, k.cost_dkk, k.electric_kwh, k.grid_kwh, k.heat_kwh, k.pv_kwh,
-                k.hp_starts, k.controller_starts, k.refused_restarts, k.fallback_steps,
-                k.control_steps, k.step_ms_median, k.step_ms_p99, k.step_ms_max, k.simulated_hours,
-                r.valve_configurations, r.wall_s);
-  return buffer;
+  nlohmann::json j = service::KpisJson(k, house);
+  j["commanded_starts"] = k.commanded_starts;
+  j["refused_restarts"] = k.refused_restarts;
+  j["step_ms_median"] = k.step_ms_median;
+  j["step_ms_p99"] = k.step_ms_p99;
+  j["step_ms_max"] = k.step_ms_max;
+  j["valve_configurations"] = r.valve_configurations;
+  j["wall_s"] = r.wall_s;
+  return j;
 }
 
 // Writes DIR/<name>.gp and runs gnuplot on it; the charts are PNGs beside it.
@@ -243,8 +222,7 @@ int RunSimulate(int argc, char** argv, int first) {
   const std::string controller_name = args.Get("controller").value_or("rbc");
   const std::string scenario_name = args.Get("scenario").value_or("synthetic");
   const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
-  const std::string data_dir =
-      args.Get("data-dir").value_or(ScenarioDataDir());
+  const std::string data_dir = args.Get("data-dir").value_or(ScenarioDataDir());
   const std::optional<std::string> json_path = args.Get("json"), csv_path = args.Get("csv"),
                                    plot_dir = args.Get("plot");
   const bool progress = args.Has("progress") || isatty(STDERR_FILENO);
@@ -327,14 +305,18 @@ int RunSimulate(int argc, char** argv, int first) {
       return 1;
     }
     const Kpis& k = r->kpis;
+    const std::string worst =
+        k.worst_room >= 0 ? house.rooms[static_cast<size_t>(k.worst_room)].id : std::string("-");
     std::printf(
-        "%-4s discomfort %.2f K h (mean zone %.2f, worst %.2f), RMS mean-temperature error "
-        "%.4f K, heat %.1f kWh, electricity %.1f kWh, grid %.1f kWh, cost %.2f DKK, "
-        "%d compressor starts, %d fallback steps, step %.3f ms median / %.3f ms p99, "
-        "wall %.2f s\n",
-        r->controller.c_str(), k.discomfort_kh_total, k.discomfort_kh_mean_zone,
-        k.discomfort_kh_worst_zone, k.comfort_rms_mean_k, k.heat_kwh, k.electric_kwh, k.grid_kwh,
-        k.cost_dkk, k.hp_starts, k.fallback_steps, k.step_ms_median, k.step_ms_p99, r->wall_s);
+        "%-4s discomfort %.2f K h (cold %.2f, warm %.2f; mean room %.2f, worst %.2f in %s), "
+        "RMS mean-temperature error %.4f K, heat %.1f kWh, electricity %.1f kWh, grid %.1f kWh, "
+        "cost %.2f DKK, %lld compressor starts, %lld low-load stops, %lld fallback steps, step "
+        "%.3f ms median / %.3f ms p99, wall %.2f s\n",
+        r->controller.c_str(), k.discomfort_kh, k.discomfort_cold_kh, k.discomfort_warm_kh,
+        k.discomfort_kh_mean_room, k.discomfort_kh_worst_room, worst.c_str(), k.comfort_rms_mean_k,
+        k.heat_kwh, k.energy_kwh, k.grid_energy_kwh, k.cost_dkk,
+        static_cast<long long>(k.compressor_starts), static_cast<long long>(k.low_load_stops),
+        static_cast<long long>(k.fallback_steps), k.step_ms_median, k.step_ms_p99, r->wall_s);
     std::string csv =
         csv_path ? (compare ? WithSuffix(*csv_path, r->controller) : *csv_path) : std::string();
     if (plot_dir && csv.empty()) csv = *plot_dir + "/" + r->controller + ".csv";
@@ -350,16 +332,15 @@ int RunSimulate(int argc, char** argv, int first) {
   }
 
   if (json_path) {
+    nlohmann::json doc = {{"scenario", scenario->name},
+                          {"description", scenario->description},
+                          {"days", scenario->duration_s() / 86400.0},
+                          {"seed", seed},
+                          {"plant_perturbation", perturbation},
+                          {"discomfort_band_k", band_k}};
+    for (const ClosedLoopResult& r : results) doc[r.controller] = KpiJson(r, house);
     std::ofstream out(*json_path);
-    out << "{\n  \"scenario\": " << JsonString(scenario->name)
-        << ",\n  \"description\": " << JsonString(scenario->description)
-        << ",\n  \"days\": " << scenario->duration_s() / 86400.0 << ",\n  \"seed\": " << seed
-        << ",\n  \"plant_perturbation\": " << perturbation
-        << ",\n  \"discomfort_band_k\": " << band_k;
-    for (const ClosedLoopResult& r : results) {
-      out << ",\n  " << JsonString(r.controller) << ": " << KpiJson(r);
-    }
-    out << "\n}\n";
+    out << doc.dump(2) << "\n";
     if (!out) {
       std::fprintf(stderr, "heatmpc simulate: cannot write %s\n", json_path->c_str());
       return 1;

@@ -112,7 +112,9 @@ StatusOr<std::unique_ptr<ControlLoop>> ControlLoop::Create(const HouseConfig& ho
 
 const HouseConfig& ControlLoop::house() const { return impl_->house; }
 double ControlLoop::slot_s() const { return static_cast<double>(impl_->slot_s); }
-int64_t ControlLoop::SlotStart(int64_t time_s) const { return FloorToMultiple(time_s, impl_->slot_s); }
+int64_t ControlLoop::SlotStart(int64_t time_s) const {
+  return FloorToMultiple(time_s, impl_->slot_s);
+}
 
 ControlLoopState ControlLoop::InitialState(int64_t time_s) const {
   ControlLoopState s;
@@ -338,12 +340,7 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     return Fallback(slot, in, st, in.references_k,
                     "the MPC layers could not be built for this house");
   }
-  const BudgetPoint* now = nullptr;
-  if (st.plan) {
-    for (const BudgetPoint& p : st.plan->points) {
-      if (p.time_s <= slot && slot < p.time_s + hour_s) now = &p;
-    }
-  }
+  const BudgetPoint* now = st.plan ? st.plan->PointAt(slot) : nullptr;
   if (now == nullptr) {
     return Fallback(slot, in, st, in.references_k,
                     plan_failure.empty() ? "no flex plan covers this hour" : plan_failure);
@@ -374,12 +371,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   // with the input held, depends on the state at its start) with the budget for that same
   // quarter, so no extra offset is needed here (docs/comfort-mpc.md, "Timing").
   for (int j = 0; j < steps; ++j) {
-    const int64_t t = slot + j * slot_s;
-    double heat_w = 0.0;
-    for (const BudgetPoint& p : st.plan->points) {
-      if (p.time_s <= t && t < p.time_s + hour_s) heat_w = p.heat_power_w;
-    }
-    req.heat_budget_w.push_back(heat_w);
+    const BudgetPoint* p = st.plan->PointAt(slot + j * slot_s);
+    req.heat_budget_w.push_back(p ? p->heat_power_w : 0.0);
   }
   req.references_k = in.references_k;
   req.time_budget_ms = house.comfort_mpc.time_budget_ms;
@@ -499,10 +492,8 @@ void ControlLoop::Impl::GuardSwitching(int64_t slot, const ControlStepInputs& in
 
 void ControlLoop::Impl::Finish(int64_t slot, std::chrono::steady_clock::time_point started,
                                Setpoints s, ControlLoopState* next, ControlStepResult* out) const {
-  if (next->plan) {
-    for (const BudgetPoint& p : next->plan->points) {
-      if (p.time_s <= slot && slot < p.time_s + hour_s) s.planned_heat_power_w = p.heat_power_w;
-    }
+  if (const BudgetPoint* p = next->plan ? next->plan->PointAt(slot) : nullptr) {
+    s.planned_heat_power_w = p->heat_power_w;
   }
   s.solve_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();

@@ -18,4 +18,12 @@ const char* SetpointSourceName(SetpointSource source) {
   return "unknown";
 }
 
+const BudgetPoint* BudgetPlan::PointAt(int64_t t) const {
+  const auto step_s = static_cast<int64_t>(time_step_s);
+  for (const BudgetPoint& p : points) {
+    if (p.time_s <= t && t < p.time_s + step_s) return &p;
+  }
+  return nullptr;
+}
+
 }  // namespace heatmpc

@@ -103,6 +103,9 @@ struct BudgetPlan {
   double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
   std::string source;             // "flex_mpc", or "fallback" with the reason in `reason`
   std::string reason;
+
+  // The point whose step [time_s, time_s + time_step_s) contains t, or nullptr.
+  const BudgetPoint* PointAt(int64_t t) const;
 };
 
 // The estimate of one room (API.md, "GET .../state").

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 
@@ -55,7 +55,8 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
       Setpoints sp = controller.Step(t, measured, forecasts, references);
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       sp.valves_open.resize(n, false);
-      kpis.AddControlStep(sp, ms, sp.heat_pump_on && !previous_on);
+      kpis.AddControlStep(sp.source == SetpointSource::kFallback, ms,
+                          sp.heat_pump_on && !previous_on);
       previous_on = sp.heat_pump_on;
       current = std::move(sp);
       next_control_s += period_s;
@@ -80,8 +81,9 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     for (int i = 0; i < n; ++i) room_k[i] = rooms(i);
     ref_k = ReferencesAt(scenario, t);
     const double price = PriceAt(scenario.prices, t);
-    kpis.AddPlantSample({r.step_s, &room_k, &ref_k, r.heat_w, r.electric_w, r.grid_w, r.pv_w, price,
-                         r.compressor_started, r.restart_refused});
+    kpis.AddInterval({r.step_s, &room_k, &ref_k, r.electric_w, r.pv_w, r.heat_w, price});
+    if (r.compressor_started) kpis.AddCompressorStart();
+    if (r.restart_refused) kpis.AddRefusedRestart();
 
     ++row_steps;
     row.outdoor_temperature_k += w.outdoor_temperature_k;

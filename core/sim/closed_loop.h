@@ -17,9 +17,9 @@
 #include "core/common/status.h"
 #include "core/control/controller.h"
 #include "core/house/house.h"
+#include "core/kpis/kpis.h"
 #include "core/scenario/scenario.h"
 #include "core/sim/forecaster.h"
-#include "core/sim/kpis.h"
 #include "core/sim/plant.h"
 
 namespace heatmpc {

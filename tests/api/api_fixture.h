@@ -35,22 +35,23 @@ class ApiFixture : public ::testing::Test {
   void Open() {
     router_.reset();
     service_.reset();
-    api::ServiceOptions options;
-    options.write_token = "secret";
-    options.read_token = read_token_;
+    service::ServiceOptions options;
+    api::ApiOptions api_options;
+    api_options.write_token = "secret";
+    api_options.read_token = read_token_;
     options.max_samples_per_request = 5;
-    options.max_body_bytes = 64 * 1024;
-    options.web_static_dir = (dir_ / "web").string();
+    api_options.max_body_bytes = 64 * 1024;
+    api_options.web_static_dir = (dir_ / "web").string();
     options.now_s = [] { return kNowS; };
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
     auto store = db::Store::Open((dir_ / "db.sqlite").string());
     ASSERT_TRUE(store.ok()) << store.status().message();
-    service_ = std::make_unique<api::Service>(options, std::move(store).value(),
-                                              FakeControlEngineFactory());
+    service_ = std::make_unique<service::Service>(options, std::move(store).value(),
+                                                  FakeControlEngineFactory());
     ASSERT_TRUE(service_->LoadStoredHouses().ok());
     const HouseConfig& house = DefaultHouse();
     ASSERT_TRUE(service_->AddHouse(house, HouseToJson(house)).ok());
-    router_ = api::BuildRouter(service_.get());
+    router_ = api::BuildRouter(service_.get(), api_options);
   }
   api::Response Call(const std::string& method, const std::string& path,
                      const std::string& body = "", bool token = true,
@@ -89,7 +90,7 @@ class ApiFixture : public ::testing::Test {
   std::filesystem::path dir_;
   std::string read_token_;
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
-  std::unique_ptr<api::Service> service_;
+  std::unique_ptr<service::Service> service_;
   std::unique_ptr<api::Router> router_;
   static inline int counter_ = 0;
 };

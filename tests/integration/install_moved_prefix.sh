@@ -21,7 +21,8 @@ cd "$WORK"  # nothing relative to the source tree either
 start_server
 api GET /api/v1/houses | jq -e '.[0].id == "default" and (.[0].rooms | length == 11)' >/dev/null ||
   fail "the installed default house: $(cat "$WORK/body")"
-curl -sf "$BASE/" | grep -qi '<html' || fail "no dashboard page from the moved prefix"
+page=$(curl -sf "$BASE/")  # whole body first: grep -q would cut the pipe (pipefail)
+grep -qi '<html' <<<"$page" || fail "no dashboard page from the moved prefix"
 code=$(curl -s -o /dev/null -w '%{http_code}' "$BASE/vendor/uplot/uPlot.iife.min.js")
 [ "$code" = 200 ] || fail "uPlot from the moved prefix: HTTP $code"
 code=$(curl -s -o /dev/null -w '%{http_code}' "$BASE/static/app.js")

@@ -7,12 +7,12 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$bin" simulate --controller rbc --days 2 --scenario synthetic --json "$out/k.json" \
   --csv "$out/s.csv" > "$out/stdout" 2> "$out/stderr"
-for key in discomfort_kh_per_zone discomfort_kh_worst_zone comfort_rms_mean_k cost_dkk \
-           electric_kwh grid_kwh heat_kwh hp_starts fallback_steps step_ms_median \
+for key in rooms discomfort_kh discomfort_kh_worst_room worst_room comfort_rms_mean_k cost_dkk \
+           energy_kwh grid_energy_kwh heat_kwh compressor_starts fallback_steps step_ms_median \
            step_ms_p99 wall_s; do
   jq -e ".rbc | has(\"$key\")" "$out/k.json" > /dev/null || { echo "missing $key"; exit 1; }
 done
-jq -e '.rbc.heat_kwh > 10 and .rbc.fallback_steps == 0 and (.rbc.discomfort_kh_per_zone | length) == 11' \
+jq -e '.rbc.heat_kwh > 10 and .rbc.fallback_steps == 0 and (.rbc.rooms | length) == 11' \
   "$out/k.json" > /dev/null || { echo "implausible KPIs"; cat "$out/k.json"; exit 1; }
 rows=$(wc -l < "$out/s.csv")
 [ "$rows" -eq $((2 * 96 + 1)) ] || { echo "expected 193 CSV lines, got $rows"; exit 1; }

@@ -100,9 +100,9 @@ StatusOr<ControlLoopState> FakeControlEngine::Decode(const std::string& text) co
   return state;
 }
 
-api::ControlEngineFactory FakeControlEngineFactory() {
-  return [](const HouseConfig& house) -> StatusOr<std::unique_ptr<api::ControlEngine>> {
-    return std::unique_ptr<api::ControlEngine>(new FakeControlEngine(house));
+service::ControlEngineFactory FakeControlEngineFactory() {
+  return [](const HouseConfig& house) -> StatusOr<std::unique_ptr<service::ControlEngine>> {
+    return std::unique_ptr<service::ControlEngine>(new FakeControlEngine(house));
   };
 }
 

@@ -5,12 +5,12 @@
 
 #include <atomic>
 
-#include "api/control_engine.h"
 #include "core/common/time.h"
+#include "service/control_engine.h"
 
 namespace heatmpc::testing {
 
-class FakeControlEngine : public api::ControlEngine {
+class FakeControlEngine : public service::ControlEngine {
  public:
   explicit FakeControlEngine(const HouseConfig& house) : house_(house) {}
   double slot_s() const override { return 900.0; }
@@ -35,6 +35,6 @@ class FakeControlEngine : public api::ControlEngine {
   HouseConfig house_;
 };
 
-api::ControlEngineFactory FakeControlEngineFactory();
+service::ControlEngineFactory FakeControlEngineFactory();
 
 }  // namespace heatmpc::testing

@@ -67,7 +67,7 @@ TEST(RuleBasedController, KeepsRoomsNearReferenceOnThePlant) {
   StatusOr<ClosedLoopResult> r = RunClosedLoop(house, s, rbc, ClosedLoopOptions{});
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_LT(r->kpis.comfort_rms_mean_k, 0.5);
-  EXPECT_LT(r->kpis.discomfort_cold_kh_total, 1.0);
+  EXPECT_LT(r->kpis.discomfort_cold_kh, 1.0);
   EXPECT_EQ(r->kpis.refused_restarts, 0);  // it never asks inside the off-time
   EXPECT_GT(r->kpis.heat_kwh, 50.0);
   // Every room's temperature at the end of each day lies within 1.5 K of the reference.
@@ -94,7 +94,7 @@ TEST(ClosedLoop, SameSeedsGiveTheSameRun) {
   const Kpis a = run(3), b = run(3), c = run(4);
   EXPECT_EQ(a.heat_kwh, b.heat_kwh);
   EXPECT_EQ(a.cost_dkk, b.cost_dkk);
-  EXPECT_EQ(a.discomfort_kh_per_zone, b.discomfort_kh_per_zone);
+  EXPECT_EQ(a.discomfort_kh_per_room, b.discomfort_kh_per_room);
   EXPECT_NE(a.heat_kwh, c.heat_kwh);
 }
 

@@ -1,8 +1,8 @@
-#include "api/metrics.h"
+#include "service/metrics.h"
 
 #include <cstdio>
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 namespace {
 
 std::string Label(const std::string& value) {
@@ -107,4 +107,4 @@ std::string Metrics::Text() const {
   return out;
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

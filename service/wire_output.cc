@@ -1,9 +1,9 @@
-#include "api/json_output.h"
+#include "service/wire_output.h"
 
 #include "core/common/time.h"
 #include "core/common/units.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 using nlohmann::json;
 
@@ -82,4 +82,64 @@ json ReferencesJson(const HouseSnapshot& s, const HouseConfig& house) {
   return {{"rooms", rooms}};
 }
 
-}  // namespace heatmpc::api
+json KpisJson(const Kpis& k, const HouseConfig& house) {
+  const bool rooms_known = k.room_known_hours > 0.0, energy_known = k.energy_known_hours > 0.0;
+  auto room_figure = [&](double v) { return rooms_known ? json(v) : json(nullptr); };
+  auto energy_figure = [&](double v) { return energy_known ? json(v) : json(nullptr); };
+  json rooms = json::object();
+  for (size_t i = 0; i < house.rooms.size() && i < k.discomfort_kh_per_room.size(); ++i) {
+    rooms[house.rooms[i].id] = {
+        {"discomfort_kh", room_figure(k.discomfort_kh_per_room[i])},
+        {"discomfort_cold_kh", room_figure(k.discomfort_cold_kh_per_room[i])},
+        {"discomfort_warm_kh", room_figure(k.discomfort_warm_kh_per_room[i])}};
+  }
+  const bool has_worst =
+      rooms_known && k.worst_room >= 0 && k.worst_room < static_cast<int>(house.rooms.size());
+  return {{"comfort_rms_k", room_figure(k.comfort_rms_k)},
+          {"comfort_rms_mean_k", room_figure(k.comfort_rms_mean_k)},
+          {"discomfort_kh", room_figure(k.discomfort_kh)},
+          {"discomfort_cold_kh", room_figure(k.discomfort_cold_kh)},
+          {"discomfort_warm_kh", room_figure(k.discomfort_warm_kh)},
+          {"discomfort_kh_mean_room", room_figure(k.discomfort_kh_mean_room)},
+          {"discomfort_kh_worst_room", room_figure(k.discomfort_kh_worst_room)},
+          {"worst_room", has_worst ? json(house.rooms[k.worst_room].id) : json(nullptr)},
+          {"rooms", rooms},
+          {"energy_kwh", energy_figure(k.energy_kwh)},
+          {"grid_energy_kwh", energy_figure(k.grid_energy_kwh)},
+          {"cost_dkk", energy_figure(k.cost_dkk)},
+          {"heat_kwh", k.heat_kwh},
+          {"pv_kwh", k.pv_kwh},
+          {"control_steps", k.control_steps},
+          {"fallback_steps", k.fallback_steps},
+          {"compressor_starts", k.compressor_starts},
+          {"low_load_stops", k.low_load_stops},
+          {"hours", k.hours},
+          {"room_known_hours", k.room_known_hours},
+          {"energy_known_hours", k.energy_known_hours},
+          {"comfort_band_k", k.band_k}};
+}
+
+json MeasurementToJson(const Measurement& m, const HouseConfig& house) {
+  json j = {{"time", FormatTime(m.time_s)}};
+  json rooms = json::object(), valves = json::object();
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
+      rooms[house.rooms[i].id] = CelsiusFromKelvin(*m.room_temperature_k[i]);
+    }
+    if (i < m.valves_open.size() && m.valves_open[i]) valves[house.rooms[i].id] = *m.valves_open[i];
+  }
+  if (!rooms.empty()) j["room_temperatures_c"] = rooms;
+  if (!valves.empty()) j["valves_open"] = valves;
+  if (m.outdoor_temperature_k)
+    j["outdoor_temperature_c"] = CelsiusFromKelvin(*m.outdoor_temperature_k);
+  if (m.solar_irradiance_w_m2) j["solar_irradiance_w_m2"] = *m.solar_irradiance_w_m2;
+  if (m.supply_temperature_k)
+    j["supply_temperature_c"] = CelsiusFromKelvin(*m.supply_temperature_k);
+  if (m.return_temperature_k)
+    j["return_temperature_c"] = CelsiusFromKelvin(*m.return_temperature_k);
+  if (m.heat_pump_electric_power_w) j["heat_pump_electric_power_w"] = *m.heat_pump_electric_power_w;
+  if (m.pv_power_w) j["pv_power_w"] = *m.pv_power_w;
+  return j;
+}
+
+}  // namespace heatmpc::service

@@ -1,8 +1,8 @@
-#include "api/worker_pool.h"
+#include "service/worker_pool.h"
 
 #include <future>
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 WorkerPool::WorkerPool(int threads) {
   for (int i = 0; i < (threads < 1 ? 1 : threads); ++i) threads_.emplace_back([this] { Loop(); });
@@ -56,4 +56,4 @@ void WorkerPool::Loop() {
   }
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

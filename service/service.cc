@@ -1,10 +1,10 @@
-#include "api/service.h"
+#include "service/service.h"
 
 #include <mutex>
 
 #include "core/io/house_file.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 Service::Service(ServiceOptions options, std::unique_ptr<db::Store> store,
                  ControlEngineFactory factory)
@@ -87,4 +87,4 @@ std::string Service::StoredHouseJson(const std::string& id) const {
   return it == house_json_.end() ? std::string() : it->second;
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

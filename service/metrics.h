@@ -11,7 +11,7 @@
 #include <string>
 #include <tuple>
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 class Metrics {
  public:
@@ -47,4 +47,4 @@ class Metrics {
   std::map<std::string, uint64_t> exceptions_;  // by house
 };
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

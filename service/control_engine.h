@@ -15,7 +15,7 @@
 #include "core/control/control_loop.h"
 #include "core/house/house.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 class ControlEngine {
  public:
@@ -43,4 +43,4 @@ using PlannerChooser = std::function<ControlLoopPlanners(const HouseConfig& hous
 ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& options,
                                                   PlannerChooser planners = nullptr);
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

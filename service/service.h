@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "api/control_engine.h"
-#include "api/house_runtime.h"
-#include "api/metrics.h"
-#include "api/service_options.h"
-#include "api/worker_pool.h"
 #include "db/store.h"
+#include "service/control_engine.h"
+#include "service/house_runtime.h"
+#include "service/metrics.h"
+#include "service/service_options.h"
+#include "service/worker_pool.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 class Service {
  public:
@@ -59,4 +59,4 @@ class Service {
   std::mutex create_mutex_;  // serialises house creation (not lookups)
 };
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

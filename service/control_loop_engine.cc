@@ -1,8 +1,8 @@
 // The production ControlEngine: a thin adapter over core's ControlLoop. Only server/
 // references it, so unit tests link without the solver hierarchy.
-#include "api/control_engine.h"
+#include "service/control_engine.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 namespace {
 
 class ControlLoopEngine : public ControlEngine {
@@ -47,4 +47,4 @@ ControlEngineFactory MakeControlLoopEngineFactory(const ControlLoopOptions& opti
   };
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

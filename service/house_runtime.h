@@ -1,7 +1,10 @@
 #pragma once
 // One house as the service runs it: its configuration, its control engine, the control
 // loop state, references, the forecasts the next step will use, and a published
-// read-only snapshot of the latest outputs.
+// read-only snapshot of the latest outputs. Knows no HTTP: every call returns a Status
+// (reasons: "time_in_future", "before_horizon" (kInvalidArgument), "slot_already_stepped"
+// (kFailedPrecondition), "storage_error", "control_step_failed" (kInternal)), and field()
+// names the input to blame.
 //
 // Concurrency: every write (measurements, references, forecasts, control steps) holds the
 // house's write mutex, so writes to one house are serialised and never interleave with
@@ -11,8 +14,8 @@
 // Writes to different houses only meet in the store's commit (one SQLite writer).
 //
 // Durability: a write is committed to the store before memory changes and before the
-// response; a control step's outcome (setpoints, loop state, plan, events) is committed in
-// one transaction, and memory moves on only after it did.
+// call returns; a control step's outcome (setpoints, loop state, plan, events) is committed
+// in one transaction, and memory moves on only after it did.
 
 #include <cstdint>
 #include <memory>
@@ -21,15 +24,15 @@
 #include <utility>
 #include <vector>
 
-#include "api/control_engine.h"
-#include "api/http_types.h"
-#include "api/metrics.h"
-#include "api/service_options.h"
-#include "api/validation.h"
-#include "api/worker_pool.h"
 #include "db/store.h"
+#include "service/control_engine.h"
+#include "service/forecast_buffer.h"
+#include "service/metrics.h"
+#include "service/service_options.h"
+#include "service/wire_input.h"
+#include "service/worker_pool.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 // What reads see; immutable once published.
 struct HouseSnapshot {
@@ -46,6 +49,12 @@ struct HouseSnapshot {
   int64_t steps_run = 0;             // since the server started
 };
 
+// A stored forecast as read back (GET .../forecasts/<kind>).
+struct ForecastReading {
+  int64_t issued_at_s = 0;  // 0 = never issued
+  std::vector<db::ForecastPointRecord> points;
+};
+
 class HouseRuntime {
  public:
   static StatusOr<std::unique_ptr<HouseRuntime>> Open(const HouseConfig& house,
@@ -58,30 +67,28 @@ class HouseRuntime {
   std::shared_ptr<const HouseSnapshot> snapshot() const;
 
   // Stores the samples, then runs the control step of each new slot a sample opens.
-  // *steps_run counts them. False with *error when refused (nothing stored then).
-  bool AddMeasurements(std::vector<Measurement> samples, const std::vector<std::string>& pointers,
-                       int* steps_run, ApiError* error);
-  bool SetReferences(const std::vector<std::pair<int, double>>& references, ApiError* error);
-  bool PutForecast(ForecastKind kind, const ParsedForecast& forecast, ApiError* error);
-  // POST .../control/step: the step of the slot containing time_s, with the newest sample.
-  bool RunStep(int64_t time_s, ApiError* error);
-
-  // History series this house can have (GET .../history/series).
-  std::vector<std::string> SeriesNames() const;
-  // The series stored from measurements (replaced when a sample is posted again).
-  std::vector<std::string> MeasurementSeries() const;
+  // *steps_run counts them. pointers[i] names sample i in the caller's input. Refused
+  // samples store nothing.
+  Status AddMeasurements(std::vector<Measurement> samples, const std::vector<std::string>& pointers,
+                         int* steps_run);
+  Status SetReferences(const std::vector<std::pair<int, double>>& references);
+  Status PutForecast(ForecastKind kind, const ParsedForecast& forecast);
+  // The step of the slot containing time_s, with the newest sample at or before it.
+  Status RunStep(int64_t time_s);
+  StatusOr<ForecastReading> ReadForecast(ForecastKind kind, int64_t from_s, int64_t to_s) const;
 
  private:
   HouseRuntime(const HouseConfig& house, std::unique_ptr<ControlEngine> engine, db::Store* store,
                const ServiceOptions* options, Metrics* metrics, WorkerPool* pool);
   Status Restore();
-  // Requires write_mutex_.
-  bool StepLocked(int64_t time_s, const Measurement& measurement, ApiError* error);
-  bool CheckTimeLocked(int64_t time_s, const std::string& field, ApiError* error) const;
+  // Everything below requires write_mutex_.
+  Status StepLocked(int64_t time_s, const Measurement& measurement);
+  // The engine's step, behind the barrier: an exception becomes the fail-safe step.
+  StatusOr<ControlStepResult> RunEngineLocked(const ControlStepInputs& inputs, int64_t slot_s,
+                                              ControlLoopState* next, double* step_s);
+  Status CheckTimeLocked(int64_t time_s, const std::string& field) const;
   ControlStepInputs InputsLocked(int64_t time_s, const Measurement& measurement) const;
-  void TrimForecastsLocked(int64_t before_s);
   void PublishLocked();
-  std::vector<db::SeriesValue> MeasurementValues(const Measurement& m) const;
 
   const HouseConfig house_;
   const std::unique_ptr<ControlEngine> engine_;
@@ -95,7 +102,7 @@ class HouseRuntime {
   ControlLoopState state_;
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
   std::vector<double> references_c_;
-  Forecasts forecasts_;
+  ForecastBuffer forecasts_;
   Measurement latest_measurement_;
   bool has_measurement_ = false;
   int64_t setpoints_computed_at_s_ = 0;
@@ -112,4 +119,4 @@ class HouseRuntime {
 double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates);
 double MeanFloorTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates);
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 class WorkerPool {
  public:
@@ -35,4 +35,4 @@ class WorkerPool {
   std::vector<std::thread> threads_;
 };
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

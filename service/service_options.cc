@@ -1,9 +1,8 @@
-#include "api/service_options.h"
+#include "service/service_options.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 std::string ServiceOptions::Validate() const {
-  if (max_body_bytes < 1024) return "max_body_bytes: must be at least 1024";
   if (max_samples_per_request < 1) return "max_samples_per_request: must be at least 1";
   if (max_forecast_points < 1) return "max_forecast_points: must be at least 1";
   if (max_future_s < 0) return "max_future_s: must not be negative";
@@ -14,4 +13,4 @@ std::string ServiceOptions::Validate() const {
   return "";
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

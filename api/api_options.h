@@ -1,0 +1,30 @@
+#pragma once
+// The HTTP side of the server's settings (the service's policy is
+// service/service_options.h). Defaults, units and trade-offs beside each field.
+
+#include <cstddef>
+#include <string>
+
+namespace heatmpc::api {
+
+struct ApiOptions {
+  // Largest request body accepted, bytes; larger is 413. 1 MiB holds about 3000 samples.
+  size_t max_body_bytes = 1 << 20;
+  // Bearer token required for writes (POST, PUT, DELETE). Empty refuses every write.
+  std::string write_token;
+  // Bearer token required for reads when non-empty (the write token is accepted too).
+  std::string read_token;
+  // Folder of the dashboard (index.html and files served under /static/); may not exist.
+  std::string web_static_dir;
+  // The dashboard's chart library (uPlot's dist folder), served under /vendor/uplot/; may
+  // not exist (the page then says its charts cannot draw).
+  std::string vendor_uplot_dir;
+
+  // Empty when valid, else "field: rule".
+  std::string Validate() const {
+    if (max_body_bytes < 1024) return "max_body_bytes: must be at least 1024";
+    return "";
+  }
+};
+
+}  // namespace heatmpc::api

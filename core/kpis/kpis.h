@@ -1,0 +1,130 @@
+#pragma once
+// Key performance indicators of a heated house over a window: the one implementation used
+// by `heatmpc simulate` (fed the plant's exact steps) and by GET .../kpis (fed the stored
+// history, each sample held until the next one). Definitions (docs/kpis.md):
+//
+// * Discomfort, BOPTEST style: per room the time integral of the distance of the room
+//   temperature outside the band [reference - band_k, reference + band_k], K h, split into
+//   too cold and too warm; the total, the mean over rooms and the worst room.
+// * comfort_rms_k: RMS over rooms and time of (room temperature - reference), K.
+// * comfort_rms_mean_k: the thesis's measure (eq. 10.1): RMS over time of the area-weighted
+//   mean room temperature minus the area-weighted mean reference, K (only while every room
+//   is known).
+// * Energies, kWh: heat into the floors, heat-pump electricity, grid import
+//   (max(P_e - P_pv, 0)), PV; cost_dkk: the integral of price times grid import.
+// * Counts: control steps, fallback steps, compressor starts, low-load stops (the compressor
+//   stopping on its own at low load), and, from simulations, commanded starts and restarts
+//   the plant refused inside its minimum off-time.
+// An unknown value (NaN: no sample within the hold limit) leaves the KPIs that need it
+// out of that interval; `known_hours` says how much of each was covered.
+//
+// Thread-safety: a KpiAccumulator is used by one thread at a time.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace heatmpc {
+
+struct KpiOptions {
+  double band_k = 1.0;  // comfort band half-width around each room's reference, K
+};
+
+struct Kpis {
+  double band_k = 1.0;
+  std::vector<double> discomfort_kh_per_room;
+  std::vector<double> discomfort_cold_kh_per_room;
+  std::vector<double> discomfort_warm_kh_per_room;
+  double discomfort_kh = 0.0;  // total over rooms
+  double discomfort_cold_kh = 0.0;
+  double discomfort_warm_kh = 0.0;
+  double discomfort_kh_mean_room = 0.0;
+  double discomfort_kh_worst_room = 0.0;
+  int worst_room = -1;  // index of the worst room; -1 when there are no rooms
+  double comfort_rms_k = 0.0;
+  double comfort_rms_mean_k = 0.0;
+  double heat_kwh = 0.0;
+  double energy_kwh = 0.0;  // heat-pump electricity
+  double grid_energy_kwh = 0.0;
+  double pv_kwh = 0.0;
+  double cost_dkk = 0.0;
+  int64_t control_steps = 0;
+  int64_t fallback_steps = 0;
+  int64_t compressor_starts = 0;
+  int64_t low_load_stops = 0;
+  int64_t commanded_starts = 0;     // simulations: off -> on commands
+  int64_t refused_restarts = 0;     // simulations: on-commands refused inside the lockout
+  double hours = 0.0;               // length of the window that was accumulated
+  double room_known_hours = 0.0;    // room-hours with both temperature and reference known
+  double energy_known_hours = 0.0;  // hours with the electric power known
+  // Controller time per control step, ms (nearest rank; simulations only).
+  double step_ms_median = 0.0;
+  double step_ms_p99 = 0.0;
+  double step_ms_max = 0.0;
+};
+
+// One stretch of time over which every value is constant. NaN marks a value not known.
+struct KpiInterval {
+  double duration_s = 0.0;
+  const std::vector<double>* room_temperature_k = nullptr;  // one per room
+  const std::vector<double>* reference_k = nullptr;         // one per room
+  double electric_power_w = 0.0;
+  double pv_power_w = 0.0;  // NaN: taken as 0 (no PV reported)
+  double heat_power_w = 0.0;
+  double price_dkk_per_kwh = 0.0;  // NaN: no cost for the interval
+};
+
+class KpiAccumulator {
+ public:
+  // area_weights: one per room, summing to 1 (eq. 4.10).
+  KpiAccumulator(std::vector<double> area_weights, const KpiOptions& options);
+
+  void AddInterval(const KpiInterval& interval);
+  void AddControlStep(bool fallback, double step_ms, bool commanded_start);
+  void AddCompressorStart() { ++kpis_.compressor_starts; }
+  void AddLowLoadStop() { ++kpis_.low_load_stops; }
+  void AddRefusedRestart() { ++kpis_.refused_restarts; }
+  Kpis Finish() const;
+
+ private:
+  std::vector<double> weights_;
+  KpiOptions options_;
+  Kpis kpis_;
+  std::vector<double> cold_ks_, warm_ks_;  // per room, K s
+  double room_squared_k2s_ = 0.0, room_known_s_ = 0.0;
+  double mean_squared_k2s_ = 0.0, mean_known_s_ = 0.0;
+  double time_s_ = 0.0, energy_known_s_ = 0.0;
+  std::vector<double> step_ms_;
+};
+
+// A step function: value[i] holds from time_s[i] until time_s[i + 1], but at most hold_max_s
+// (longer gaps count as unknown). Times strictly increasing.
+struct HeldSeries {
+  std::vector<int64_t> time_s;
+  std::vector<double> value;
+};
+
+// Stored history of a house as KPI input (the service's feeder).
+struct KpiHistory {
+  std::vector<HeldSeries> room_temperature_k;  // one per room
+  std::vector<HeldSeries> reference_k;         // one per room
+  HeldSeries electric_power_w, pv_power_w, heat_power_w, price_dkk_per_kwh;
+  double hold_max_s = 1800.0;  // measured and derived samples
+  // A reference and a price are in force until the next one (a day or two of data
+  // without a new point still counts).
+  double reference_hold_max_s = 2 * 86400.0;
+  double price_hold_max_s = 2 * 86400.0;
+  // Electric power above this means the compressor runs: a rise across it between two
+  // consecutive samples counts as a compressor start, W.
+  double compressor_on_threshold_w = 0.0;
+};
+
+// Feeds [from_s, to_s) of the history to the accumulator as intervals between the union of
+// all change points, with each series held (and NaN past its hold limit).
+void AccumulateHistory(const KpiHistory& history, int64_t from_s, int64_t to_s,
+                       KpiAccumulator* accumulator);
+
+// Nearest-rank percentile (p in (0, 1]) of a sample; 0 for an empty one.
+double NearestRankPercentile(std::vector<double> values, double p);
+
+}  // namespace heatmpc

@@ -1,0 +1,91 @@
+#include "service/history.h"
+
+#include <algorithm>
+
+#include "core/common/units.h"
+
+namespace heatmpc::service {
+namespace {
+
+StatusOr<HeldSeries> Held(db::Store* store, const HouseConfig& house, const std::string& name,
+                          int64_t from_s, int64_t to_s, bool kelvin) {
+  auto points = ReadSeries(store, house, name, from_s, to_s);
+  if (!points.ok()) return points.status();
+  HeldSeries s;
+  for (const db::SeriesPoint& p : *points) {
+    s.time_s.push_back(p.time_s);
+    s.value.push_back(kelvin ? KelvinFromCelsius(p.value) : p.value);
+  }
+  return s;
+}
+
+}  // namespace
+
+StatusOr<std::vector<db::SeriesPoint>> ReadSeries(db::Store* store, const HouseConfig& house,
+                                                  const std::string& name, int64_t from_s,
+                                                  int64_t to_s) {
+  const std::vector<SeriesInfo> catalogue = SeriesCatalogue(house);
+  const SeriesInfo* info = FindSeries(catalogue, name);
+  if (info == nullptr) {
+    return NotFound("no series '" + name + "' (see history/series)").WithReason("unknown_series");
+  }
+  if (info->origin != SeriesOrigin::kForecast) return store->Series(house.id, name, from_s, to_s);
+  const char* kind = name == series::kForecastPrice ? "prices"
+                     : name == series::kForecastPv  ? "pv"
+                                                    : "weather";
+  auto points = store->Forecast(house.id, kind, from_s, to_s);
+  if (!points.ok()) return points.status();
+  std::vector<db::SeriesPoint> out;
+  out.reserve(points->size());
+  for (const db::ForecastPointRecord& p : *points) {
+    double v = p.value_a;
+    if (name == series::kForecastOutdoor) v = CelsiusFromKelvin(p.value_a);
+    if (name == series::kForecastIrradiance) v = p.value_b;
+    out.push_back({p.time_s, v});
+  }
+  return out;
+}
+
+StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t from_s, int64_t to_s,
+                           double comfort_band_k, double hold_max_s) {
+  KpiHistory h;
+  h.hold_max_s = hold_max_s;
+  // Reach back far enough to know the values in force at the window's start; references
+  // are written at every step, so a day is plenty.
+  const int64_t back_s = from_s - std::max<int64_t>(86400, static_cast<int64_t>(hold_max_s));
+  std::vector<double> weights;
+  const double area = house.TotalFloorAreaM2();
+  for (const RoomConfig& room : house.rooms) {
+    auto t = Held(store, house, series::kRoomTemperature + room.id, back_s, to_s, true);
+    if (!t.ok()) return t.status();
+    auto r = Held(store, house, series::kReference + room.id, back_s, to_s, true);
+    if (!r.ok()) return r.status();
+    h.room_temperature_k.push_back(std::move(*t));
+    h.reference_k.push_back(std::move(*r));
+    weights.push_back(area > 0.0 ? room.floor_area_m2 / area : 0.0);
+  }
+  struct Power {
+    const char* name;
+    HeldSeries* out;
+  };
+  for (Power p :
+       {Power{series::kElectricPower, &h.electric_power_w}, Power{series::kPvPower, &h.pv_power_w},
+        Power{series::kDeliveredHeat, &h.heat_power_w},
+        Power{series::kForecastPrice, &h.price_dkk_per_kwh}}) {
+    auto s = Held(store, house, p.name, back_s, to_s, false);
+    if (!s.ok()) return s.status();
+    *p.out = std::move(*s);
+  }
+  KpiAccumulator accumulator(weights, KpiOptions{.band_k = comfort_band_k});
+  AccumulateHistory(h, from_s, to_s, &accumulator);
+  auto fallbacks = store->CountEvents(house.id, "fallback", from_s, to_s);
+  if (!fallbacks.ok()) return fallbacks.status();
+  auto steps = store->Series(house.id, series::kSetpointHeatPumpOn, from_s, to_s);
+  if (!steps.ok()) return steps.status();
+  Kpis k = accumulator.Finish();
+  k.fallback_steps = *fallbacks;
+  k.control_steps = static_cast<int64_t>(steps->size());
+  return k;
+}
+
+}  // namespace heatmpc::service

@@ -1,0 +1,400 @@
+#include "service/house_runtime.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/common/time.h"
+#include "core/common/units.h"
+#include "service/series_catalogue.h"
+#include "service/wire_output.h"
+
+namespace heatmpc::service {
+namespace {
+
+double WeightedMean(const HouseConfig& house, const std::vector<RoomEstimate>& estimates,
+                    bool floor) {
+  double weighted = 0.0, area = 0.0;
+  for (size_t i = 0; i < house.rooms.size() && i < estimates.size(); ++i) {
+    const double a = house.rooms[i].floor_area_m2;
+    weighted += a * (floor ? estimates[i].floor_temperature_k : estimates[i].temperature_k);
+    area += a;
+  }
+  return area > 0.0 ? weighted / area : 0.0;
+}
+
+Status StorageError(const Status& s) {
+  return Internal("could not store: " + s.message()).WithReason("storage_error");
+}
+
+}  // namespace
+
+double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
+  return WeightedMean(house, estimates, false);
+}
+double MeanFloorTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
+  return WeightedMean(house, estimates, true);
+}
+
+HouseRuntime::HouseRuntime(const HouseConfig& house, std::unique_ptr<ControlEngine> engine,
+                           db::Store* store, const ServiceOptions* options, Metrics* metrics,
+                           WorkerPool* pool)
+    : house_(house),
+      engine_(std::move(engine)),
+      store_(store),
+      options_(options),
+      metrics_(metrics),
+      pool_(pool) {}
+
+StatusOr<std::unique_ptr<HouseRuntime>> HouseRuntime::Open(const HouseConfig& house,
+                                                           std::unique_ptr<ControlEngine> engine,
+                                                           db::Store* store,
+                                                           const ServiceOptions* options,
+                                                           Metrics* metrics, WorkerPool* pool) {
+  std::unique_ptr<HouseRuntime> runtime(
+      new HouseRuntime(house, std::move(engine), store, options, metrics, pool));
+  if (Status s = runtime->Restore(); !s.ok()) return s;
+  return runtime;
+}
+
+Status HouseRuntime::Restore() {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  references_c_.assign(house_.rooms.size(), house_.comfort.default_reference_c);
+  auto references = store_->References(house_.id);
+  if (!references.ok()) return references.status();
+  for (const auto& [room, value] : *references) {
+    if (int i = house_.RoomIndex(room); i >= 0) references_c_[i] = value;
+  }
+  auto stored = store_->LatestLoopState(house_.id);
+  if (!stored.ok()) return stored.status();
+  if (*stored) {
+    auto decoded = engine_->Decode((*stored)->state);
+    if (!decoded.ok()) {
+      return Internal("house '" + house_.id +
+                      "': stored loop state does not decode: " + decoded.status().message());
+    }
+    state_ = std::move(decoded).value();
+    fresh_ = false;
+    setpoints_computed_at_s_ = (*stored)->saved_at_s;
+    last_step_wall_s_ = (*stored)->saved_at_s;
+  } else {
+    state_ = engine_->InitialState(engine_->SlotStart(options_->now_s()));
+  }
+  auto latest = store_->LatestMeasurement(house_.id);
+  if (!latest.ok()) return latest.status();
+  if (*latest) {
+    std::vector<Measurement> samples;
+    std::vector<std::string> pointers;
+    StatusOr<nlohmann::json> body = ParseJsonBody((*latest)->body);
+    Status parsed = body.ok()
+                        ? ParseMeasurements(*body, house_, options_->ranges, 1, &samples, &pointers)
+                        : body.status();
+    if (!parsed.ok()) {
+      return Internal("house '" + house_.id + "': stored sample does not parse: " + parsed.field() +
+                      " " + parsed.message());
+    }
+    latest_measurement_ = samples.front();
+    has_measurement_ = true;
+  }
+  const int64_t anchor_s = has_measurement_ ? latest_measurement_.time_s : state_.last_step_s;
+  for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {
+    auto points = store_->Forecast(house_.id, ForecastKindName(kind),
+                                   anchor_s - ForecastBuffer::kKeepBehindS, INT64_MAX);
+    if (!points.ok()) return points.status();
+    for (const db::ForecastPointRecord& p : *points) {
+      forecasts_.Restore(kind, p.time_s, p.value_a, p.value_b);
+    }
+    auto issued = store_->ForecastIssuedAt(house_.id, ForecastKindName(kind));
+    if (!issued.ok()) return issued.status();
+    forecasts_.NoteIssued(*issued);
+  }
+  estimates_ = engine_->Estimates(state_);
+  PublishLocked();
+  // A sample acknowledged just before a crash may have opened a slot whose step never
+  // committed: run it now so the house gets the setpoints it is owed.
+  if (has_measurement_ &&
+      (fresh_ || engine_->SlotStart(latest_measurement_.time_s) > state_.last_step_s)) {
+    if (Status s = StepLocked(latest_measurement_.time_s, latest_measurement_); !s.ok()) {
+      return Internal("house '" + house_.id + "': catch-up step failed: " + s.message());
+    }
+  }
+  return Status::Ok();
+}
+
+std::shared_ptr<const HouseSnapshot> HouseRuntime::snapshot() const {
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  return snapshot_;
+}
+
+void HouseRuntime::PublishLocked() {
+  auto s = std::make_shared<HouseSnapshot>();
+  s->setpoints = state_.last_setpoints;
+  if (s->setpoints.valves_open.size() != house_.rooms.size()) {
+    s->setpoints.valves_open.resize(house_.rooms.size(), false);
+  }
+  s->setpoints_computed_at_s = fresh_ ? 0 : setpoints_computed_at_s_;
+  s->notes = notes_;
+  s->plan = state_.plan;
+  s->estimates = estimates_;
+  s->estimate_time_s = state_.ekf.time_s;
+  s->references_c = references_c_;
+  s->last_step_s = fresh_ ? 0 : state_.last_step_s;
+  s->last_step_wall_s = last_step_wall_s_;
+  s->last_measurement_s = has_measurement_ ? latest_measurement_.time_s : 0;
+  s->steps_run = steps_run_;
+  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  snapshot_ = std::move(s);
+}
+
+Status HouseRuntime::CheckTimeLocked(int64_t time_s, const std::string& field) const {
+  const int64_t now_s = options_->now_s();
+  if (time_s > now_s + options_->max_future_s) {
+    return InvalidArgument(FormatTime(time_s) + " is more than " +
+                           std::to_string(options_->max_future_s) +
+                           " s after the server's clock (" + FormatTime(now_s) + ")")
+        .WithReason("time_in_future")
+        .WithField(field);
+  }
+  if (!fresh_ && time_s < state_.last_step_s - options_->max_backfill_s) {
+    return InvalidArgument(
+               FormatTime(time_s) + " is more than " + std::to_string(options_->max_backfill_s) +
+               " s before the house's last control step (" + FormatTime(state_.last_step_s) + ")")
+        .WithReason("before_horizon")
+        .WithField(field);
+  }
+  return Status::Ok();
+}
+
+Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
+                                     const std::vector<std::string>& pointers, int* steps_run) {
+  *steps_run = 0;
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    if (Status s = CheckTimeLocked(samples[i].time_s, pointers[i] + "/time"); !s.ok()) return s;
+  }
+  // Same time twice in one request: the later one wins, as if posted one after the other.
+  std::vector<size_t> order(samples.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return samples[a].time_s < samples[b].time_s; });
+  std::vector<Measurement> sorted;
+  for (size_t i : order) {
+    if (!sorted.empty() && sorted.back().time_s == samples[i].time_s) {
+      sorted.back() = std::move(samples[i]);
+    } else {
+      sorted.push_back(std::move(samples[i]));
+    }
+  }
+  std::vector<db::MeasurementRecord> records;
+  for (const Measurement& m : sorted) {
+    records.push_back(
+        {m.time_s, MeasurementToJson(m, house_).dump(), SeriesValuesOfSample(house_, m)});
+  }
+  if (Status s =
+          store_->AddMeasurements(house_.id, records, SampleSeriesNames(house_), options_->now_s());
+      !s.ok()) {
+    return StorageError(s);
+  }
+  // Stored and durable from here on; the steps below only add to it.
+  for (const Measurement& m : sorted) {
+    if (!has_measurement_ || m.time_s >= latest_measurement_.time_s) {
+      latest_measurement_ = m;
+      has_measurement_ = true;
+    }
+    const int64_t slot_s = engine_->SlotStart(m.time_s);
+    if (fresh_ || slot_s > state_.last_step_s) {
+      if (Status s = StepLocked(m.time_s, m); !s.ok()) {
+        PublishLocked();
+        return s;
+      }
+      ++*steps_run;
+    }
+  }
+  PublishLocked();
+  return Status::Ok();
+}
+
+ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s, const Measurement& measurement) const {
+  ControlStepInputs in;
+  in.time_s = time_s;
+  in.measurement = measurement;
+  in.forecasts = forecasts_.WindowFor(engine_->SlotStart(time_s));
+  for (double c : references_c_) in.references_k.push_back(KelvinFromCelsius(c));
+  return in;
+}
+
+StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInputs& inputs,
+                                                          int64_t slot_s, ControlLoopState* next,
+                                                          double* step_s) {
+  std::optional<StatusOr<ControlStepResult>> result;
+  std::string exception;  // what the engine threw, if it did
+  pool_->Run([&] {
+    const auto start = std::chrono::steady_clock::now();
+    // The barrier: a defect in one house's step (a solver, the loop) must not end the
+    // process and every other house with it. The house gets the fail-safe setpoint.
+    try {
+      result.emplace(engine_->Step(inputs, next));
+    } catch (const std::exception& e) {
+      exception = e.what();
+    } catch (...) {
+      exception = "unknown exception";
+    }
+    if (!exception.empty()) {
+      *next = fresh_ ? engine_->InitialState(slot_s) : state_;
+      try {
+        result.emplace(engine_->FailSafeStep(inputs, next, "internal error: " + exception));
+      } catch (const std::exception& e) {
+        result.emplace(Internal("the fail-safe step failed too: " + std::string(e.what())));
+      } catch (...) {
+        result.emplace(Internal("the fail-safe step failed too"));
+      }
+    }
+    *step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  });
+  if (!exception.empty()) {
+    metrics_->ObserveStepException(house_.id);
+    if (options_->log_error) {
+      options_->log_error(
+          "house '" + house_.id + "': the control step for " + FormatTime(slot_s) +
+          " raised an exception (" + exception + "); " +
+          (result->ok() ? "fail-safe setpoint issued" : result->status().message()));
+    }
+  }
+  return std::move(*result);
+}
+
+Status HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement) {
+  const int64_t slot_s = engine_->SlotStart(time_s);
+  if (!fresh_ && slot_s <= state_.last_step_s) {
+    return FailedPrecondition("the slot starting " + FormatTime(slot_s) +
+                              " is at or before the last control step (" +
+                              FormatTime(state_.last_step_s) +
+                              "); issued setpoints are never rewritten")
+        .WithReason("slot_already_stepped");
+  }
+  ControlLoopState next = fresh_ ? engine_->InitialState(slot_s) : state_;
+  double step_s = 0.0;
+  StatusOr<ControlStepResult> result =
+      RunEngineLocked(InputsLocked(time_s, measurement), slot_s, &next, &step_s);
+  if (!result.ok()) {
+    const Status& s = result.status();
+    if (s.code() == StatusCode::kFailedPrecondition) {
+      return FailedPrecondition(s.message()).WithReason("slot_already_stepped");
+    }
+    return Internal(s.message()).WithReason("control_step_failed");
+  }
+  const ControlStepResult& r = *result;
+  const int64_t now_s = options_->now_s();
+  db::StepRecord record;
+  record.time_s = slot_s;
+  record.computed_at_s = now_s;
+  record.setpoints = r.setpoints;
+  record.loop_state = engine_->Encode(next);
+  if (r.hourly_ran && r.plan) {
+    record.plan = BudgetJson(r.plan).dump();
+    record.plan_computed_at_s = r.plan->computed_at_s;
+  }
+  const Setpoints& sp = r.setpoints;
+  record.values = SeriesValuesOfStep(
+      house_, {&sp, &references_c_, &r.estimates, next.plan ? &*next.plan : nullptr, slot_s});
+  const bool fallback = sp.source == SetpointSource::kFallback;
+  if (fallback) record.events.push_back({slot_s, "fallback", sp.reason});
+  if (sp.stale) record.events.push_back({slot_s, "stale", sp.reason});
+  for (const std::string& note : r.notes) record.events.push_back({slot_s, "note", note});
+  if (Status s = store_->SaveStep(house_.id, record); !s.ok()) return StorageError(s);
+  state_ = std::move(next);
+  fresh_ = false;
+  notes_ = r.notes;
+  estimates_ = r.estimates;
+  setpoints_computed_at_s_ = now_s;
+  last_step_wall_s_ = now_s;
+  ++steps_run_;
+  forecasts_.DropBefore(slot_s - ForecastBuffer::kKeepBehindS);
+  metrics_->ObserveStep(house_.id, step_s, fallback);
+  return Status::Ok();
+}
+
+Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& references) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  std::vector<db::ReferenceRecord> changes;
+  for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
+  const int64_t house_time_s = has_measurement_ ? latest_measurement_.time_s
+                                                : (fresh_ ? options_->now_s() : state_.last_step_s);
+  if (Status s = store_->SaveReferences(house_.id, changes, house_time_s, options_->now_s());
+      !s.ok()) {
+    return StorageError(s);
+  }
+  for (const auto& [index, value] : references) references_c_[index] = value;
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& forecast) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  const int64_t first_s = forecast.first_time_s();
+  if (!fresh_ && first_s < state_.last_step_s - options_->max_backfill_s) {
+    return InvalidArgument("the first point (" + FormatTime(first_s) +
+                           ") is more than max_backfill_s before the last control step")
+        .WithReason("before_horizon")
+        .WithField("/points/0/time");
+  }
+  const int64_t limit_s =
+      options_->now_s() + options_->max_future_s + options_->max_forecast_ahead_s;
+  std::vector<db::ForecastPointRecord> points;
+  auto check = [&](size_t i, int64_t t) {
+    if (t <= limit_s) return Status::Ok();
+    return InvalidArgument(FormatTime(t) + " is too far after the server's clock")
+        .WithReason("time_in_future")
+        .WithField("/points/" + std::to_string(i) + "/time");
+  };
+  for (size_t i = 0; i < forecast.weather.size(); ++i) {
+    const WeatherPoint& p = forecast.weather[i];
+    if (Status s = check(i, p.time_s); !s.ok()) return s;
+    points.push_back({p.time_s, p.outdoor_temperature_k, p.solar_irradiance_w_m2});
+  }
+  for (size_t i = 0; i < forecast.prices.size(); ++i) {
+    if (Status s = check(i, forecast.prices[i].time_s); !s.ok()) return s;
+    points.push_back({forecast.prices[i].time_s, forecast.prices[i].price_dkk_per_kwh, 0.0});
+  }
+  for (size_t i = 0; i < forecast.pv.size(); ++i) {
+    if (Status s = check(i, forecast.pv[i].time_s); !s.ok()) return s;
+    points.push_back({forecast.pv[i].time_s, forecast.pv[i].pv_power_w, 0.0});
+  }
+  const int64_t now_s = options_->now_s();
+  const int64_t issued_at_s = forecast.issued_at_s != 0 ? forecast.issued_at_s : now_s;
+  if (Status s =
+          store_->ReplaceForecast(house_.id, ForecastKindName(kind), issued_at_s, now_s, points);
+      !s.ok()) {
+    return StorageError(s);
+  }
+  forecasts_.Replace(forecast);
+  forecasts_.NoteIssued(issued_at_s);
+  return Status::Ok();
+}
+
+Status HouseRuntime::RunStep(int64_t time_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (Status s = CheckTimeLocked(time_s, "/time"); !s.ok()) return s;
+  Measurement measurement;
+  if (has_measurement_ && latest_measurement_.time_s <= time_s) {
+    measurement = latest_measurement_;
+  } else {
+    measurement.time_s = 0;  // nothing known at or before the step: the loop sees no data
+    measurement.room_temperature_k.assign(house_.rooms.size(), std::nullopt);
+    measurement.valves_open.assign(house_.rooms.size(), std::nullopt);
+  }
+  Status s = StepLocked(time_s, measurement);
+  PublishLocked();
+  return s;
+}
+
+StatusOr<ForecastReading> HouseRuntime::ReadForecast(ForecastKind kind, int64_t from_s,
+                                                     int64_t to_s) const {
+  auto points = store_->Forecast(house_.id, ForecastKindName(kind), from_s, to_s);
+  if (!points.ok()) return Internal("could not read the forecast: " + points.status().message());
+  auto issued = store_->ForecastIssuedAt(house_.id, ForecastKindName(kind));
+  if (!issued.ok()) return Internal("could not read the forecast: " + issued.status().message());
+  return ForecastReading{*issued, std::move(*points)};
+}
+
+}  // namespace heatmpc::service

@@ -1,0 +1,45 @@
+#pragma once
+// Policy and limits of the service (ServerConfig in STYLE.md terms), independent of HTTP.
+// Every field has its default, unit and trade-off beside it; Validate() names the field
+// that breaks a rule. The HTTP side (body size, tokens, dashboard files) is api/ApiOptions.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "service/wire_input.h"
+
+namespace heatmpc::service {
+
+struct ServiceOptions {
+  // Samples in one measurements body; more is kResourceExhausted (bounds the work one
+  // request does).
+  size_t max_samples_per_request = 1000;
+  // Points in one forecast; more is kResourceExhausted. 2000 is 20 days of 15-minute points.
+  size_t max_forecast_points = 2000;
+  // A sample or step time later than wall clock + this is refused ("far in the future"), s.
+  // Simulations may run in the past (2021) but never ahead of the real clock.
+  int64_t max_future_s = 2 * 86400;
+  // Forecast points may reach this far beyond wall clock + max_future_s, s.
+  int64_t max_forecast_ahead_s = 14 * 86400;
+  // Data older than the house's last control step minus this is refused ("before the
+  // stored horizon"): late data is welcome, archaeology is not, s.
+  int64_t max_backfill_s = 7 * 86400;
+  // KPIs: the comfort band is reference +- this; discomfort integrates deviations outside, K.
+  double comfort_band_k = 1.0;
+  // Threads that run control steps (solver work); the request threads only wait on them.
+  int step_workers = 2;
+  InputRanges ranges;
+  std::string version = "0";
+  // Wall clock, seconds since the epoch; injectable for tests.
+  std::function<int64_t()> now_s;
+  // Where the service reports what an operator must see (a control step that threw);
+  // the server logs it. May be empty.
+  std::function<void(const std::string& message)> log_error;
+
+  // Empty when valid, else "field: rule".
+  std::string Validate() const;
+};
+
+}  // namespace heatmpc::service

@@ -1,0 +1,341 @@
+#include "service/wire_input.h"
+
+#include <cmath>
+
+#include "core/common/time.h"
+#include "core/common/units.h"
+
+namespace heatmpc::service {
+namespace {
+
+using nlohmann::json;
+
+Status Invalid(const std::string& field, const std::string& message,
+               const std::string& reason = "invalid") {
+  return InvalidArgument(message).WithReason(reason).WithField(field);
+}
+
+// JSON pointer escaping (RFC 6901) for keys such as room ids.
+std::string Escape(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string Pointer(const std::string& parent, const std::string& key) {
+  return JsonPointer(parent, key);
+}
+
+Status Number(const json& value, const std::string& field, double min, double max, double* out) {
+  if (!value.is_number()) {
+    return Invalid(field, "must be a number", "wrong_type");
+  }
+  const double v = value.get<double>();
+  if (!std::isfinite(v)) {
+    return Invalid(field, "must be finite", "not_finite");
+  }
+  if (v < min || v > max) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%g is outside the accepted range [%g, %g]", v, min, max);
+    return Invalid(field, text, "out_of_range");
+  }
+  *out = v;
+  return Status::Ok();
+}
+
+Status Time(const json& value, const std::string& field, int64_t* out) {
+  if (!value.is_string()) {
+    return Invalid(field, "must be an ISO-8601 time string such as 2021-01-04T06:15:00Z",
+                   "wrong_type");
+  }
+  auto t = ParseTime(value.get<std::string>());
+  if (!t) {
+    return Invalid(field, "is not an ISO-8601 time with Z or an offset", "bad_time");
+  }
+  *out = *t;
+  return Status::Ok();
+}
+
+Status Object(const json& value, const std::string& field) {
+  if (value.is_object()) return Status::Ok();
+  return Invalid(field, "must be an object", "wrong_type");
+}
+
+Status ParseSample(const json& j, const std::string& at, const HouseConfig& house,
+                   const InputRanges& r, Measurement* m) {
+  if (Status st = Object(j, at); !st.ok()) return st;
+  const size_t rooms = house.rooms.size();
+  m->room_temperature_k.assign(rooms, std::nullopt);
+  m->valves_open.assign(rooms, std::nullopt);
+  if (!j.contains("time")) {
+    return Invalid(at + "/time", "is required", "missing");
+  }
+  for (const auto& [key, value] : j.items()) {
+    const std::string field = at + Pointer("", key);
+    double v = 0.0;
+    if (key == "time") {
+      if (Status st = Time(value, field, &m->time_s); !st.ok()) return st;
+    } else if (key == "room_temperatures_c" || key == "valves_open") {
+      if (Status st = Object(value, field); !st.ok()) return st;
+      for (const auto& [room, entry] : value.items()) {
+        const std::string room_field = Pointer(field, room);
+        const int index = house.RoomIndex(room);
+        if (index < 0) {
+          return Invalid(room_field, "house '" + house.id + "' has no room '" + room + "'",
+                         "unknown_room");
+        }
+        if (key == "valves_open") {
+          if (!entry.is_boolean()) {
+            return Invalid(room_field, "must be true or false", "wrong_type");
+          }
+          m->valves_open[index] = entry.get<bool>();
+        } else {
+          if (Status st =
+                  Number(entry, room_field, r.room_temperature_min_c, r.room_temperature_max_c, &v);
+              !st.ok())
+            return st;
+          m->room_temperature_k[index] = KelvinFromCelsius(v);
+        }
+      }
+    } else if (key == "outdoor_temperature_c") {
+      if (Status st =
+              Number(value, field, r.outdoor_temperature_min_c, r.outdoor_temperature_max_c, &v);
+          !st.ok())
+        return st;
+      m->outdoor_temperature_k = KelvinFromCelsius(v);
+    } else if (key == "solar_irradiance_w_m2") {
+      if (Status st = Number(value, field, 0.0, r.solar_irradiance_max_w_m2, &v); !st.ok())
+        return st;
+      m->solar_irradiance_w_m2 = v;
+    } else if (key == "supply_temperature_c" || key == "return_temperature_c") {
+      if (Status st =
+              Number(value, field, r.water_temperature_min_c, r.water_temperature_max_c, &v);
+          !st.ok())
+        return st;
+      (key == "supply_temperature_c" ? m->supply_temperature_k : m->return_temperature_k) =
+          KelvinFromCelsius(v);
+    } else if (key == "heat_pump_electric_power_w") {
+      if (Status st = Number(value, field, 0.0, r.electric_power_max_w, &v); !st.ok()) return st;
+      m->heat_pump_electric_power_w = v;
+    } else if (key == "pv_power_w") {
+      if (Status st = Number(value, field, 0.0, r.pv_power_max_w, &v); !st.ok()) return st;
+      m->pv_power_w = v;
+    } else {
+      return Invalid(field, "unknown field '" + key + "'", "unknown_field");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string JsonPointer(const std::string& parent, const std::string& key) {
+  std::string pointer = parent;
+  pointer += '/';
+  pointer += Escape(key);
+  return pointer;
+}
+
+StatusOr<json> ParseJsonBody(const std::string& body) {
+  try {
+    return json::parse(body);
+  } catch (const json::exception& e) {
+    return Malformed(std::string("malformed JSON: ") + e.what()).WithReason("malformed_json");
+  }
+}
+
+Status ParseMeasurements(const json& body, const HouseConfig& house, const InputRanges& ranges,
+                         size_t max_samples, std::vector<Measurement>* samples,
+                         std::vector<std::string>* pointers) {
+  if (Status st = Object(body, ""); !st.ok()) return st;
+  samples->clear();
+  pointers->clear();
+  if (body.contains("samples")) {
+    if (body.size() != 1) {
+      return Invalid("", "a body with \"samples\" may carry nothing else", "unknown_field");
+    }
+    const json& list = body["samples"];
+    if (!list.is_array()) {
+      return Invalid("/samples", "must be an array", "wrong_type");
+    }
+    if (list.empty()) {
+      return Invalid("/samples", "must hold at least one sample", "empty");
+    }
+    if (list.size() > max_samples) {
+      return ResourceExhausted("at most " + std::to_string(max_samples) + " samples per request")
+          .WithReason("too_many_samples")
+          .WithField("/samples");
+    }
+    for (size_t i = 0; i < list.size(); ++i) {
+      Measurement m;
+      const std::string at = "/samples/" + std::to_string(i);
+      if (Status st = ParseSample(list[i], at, house, ranges, &m); !st.ok()) return st;
+      samples->push_back(std::move(m));
+      pointers->push_back(at);
+    }
+    return Status::Ok();
+  }
+  Measurement m;
+  if (Status st = ParseSample(body, "", house, ranges, &m); !st.ok()) return st;
+  samples->push_back(std::move(m));
+  pointers->push_back("");
+  return Status::Ok();
+}
+
+Status ParseReferences(const json& body, const HouseConfig& house,
+                       std::vector<std::pair<int, double>>* references) {
+  if (Status st = Object(body, ""); !st.ok()) return st;
+  for (const auto& [key, value] : body.items()) {
+    if (key != "rooms") {
+      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+    }
+  }
+  if (!body.contains("rooms")) {
+    return Invalid("/rooms", "is required", "missing");
+  }
+  if (Status st = Object(body["rooms"], "/rooms"); !st.ok()) return st;
+  references->clear();
+  for (const auto& [room, value] : body["rooms"].items()) {
+    const std::string field = Pointer("/rooms", room);
+    const int index = house.RoomIndex(room);
+    if (index < 0) {
+      return Invalid(field, "house '" + house.id + "' has no room '" + room + "'", "unknown_room");
+    }
+    double v = 0.0;
+    if (Status st =
+            Number(value, field, house.comfort.reference_min_c, house.comfort.reference_max_c, &v);
+        !st.ok())
+      return st;
+    references->emplace_back(index, v);
+  }
+  return Status::Ok();
+}
+
+const char* ForecastKindName(ForecastKind kind) {
+  switch (kind) {
+    case ForecastKind::kWeather:
+      return "weather";
+    case ForecastKind::kPrices:
+      return "prices";
+    case ForecastKind::kPv:
+      return "pv";
+  }
+  return "?";
+}
+
+int64_t ParsedForecast::first_time_s() const {
+  if (!weather.empty()) return weather.front().time_s;
+  if (!prices.empty()) return prices.front().time_s;
+  if (!pv.empty()) return pv.front().time_s;
+  return 0;
+}
+
+size_t ParsedForecast::size() const { return weather.size() + prices.size() + pv.size(); }
+
+Status ParseForecast(const json& body, ForecastKind kind, const InputRanges& r, size_t max_points,
+                     ParsedForecast* forecast) {
+  if (Status st = Object(body, ""); !st.ok()) return st;
+  *forecast = ParsedForecast();
+  for (const auto& [key, value] : body.items()) {
+    if (key == "issued_at") {
+      if (Status st = Time(value, "/issued_at", &forecast->issued_at_s); !st.ok()) return st;
+    } else if (key != "points") {
+      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+    }
+  }
+  if (!body.contains("points") || !body["points"].is_array() || body["points"].empty()) {
+    return Invalid("/points", "must be a non-empty array",
+                   body.contains("points") ? "wrong_type" : "missing");
+  }
+  const json& points = body["points"];
+  if (points.size() > max_points) {
+    return ResourceExhausted("at most " + std::to_string(max_points) + " points per forecast")
+        .WithReason("too_many_points")
+        .WithField("/points");
+  }
+  int64_t previous_s = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::string at = "/points/" + std::to_string(i);
+    const json& p = points[i];
+    if (Status st = Object(p, at); !st.ok()) return st;
+    if (!p.contains("time")) {
+      return Invalid(at + "/time", "is required", "missing");
+    }
+    int64_t time_s = 0;
+    double a = 0.0, b = 0.0;
+    bool has_a = false, has_b = false;
+    for (const auto& [key, value] : p.items()) {
+      const std::string field = at + Pointer("", key);
+      if (key == "time") {
+        if (Status st = Time(value, field, &time_s); !st.ok()) return st;
+      } else if (kind == ForecastKind::kWeather && key == "outdoor_temperature_c") {
+        if (Status st =
+                Number(value, field, r.outdoor_temperature_min_c, r.outdoor_temperature_max_c, &a);
+            !st.ok())
+          return st;
+        has_a = true;
+      } else if (kind == ForecastKind::kWeather && key == "solar_irradiance_w_m2") {
+        if (Status st = Number(value, field, 0.0, r.solar_irradiance_max_w_m2, &b); !st.ok())
+          return st;
+        has_b = true;
+      } else if (kind == ForecastKind::kPrices && key == "price_dkk_per_kwh") {
+        if (Status st = Number(value, field, r.price_min_dkk_per_kwh, r.price_max_dkk_per_kwh, &a);
+            !st.ok())
+          return st;
+        has_a = true;
+      } else if (kind == ForecastKind::kPv && key == "pv_power_w") {
+        if (Status st = Number(value, field, 0.0, r.pv_power_max_w, &a); !st.ok()) return st;
+        has_a = true;
+      } else {
+        return Invalid(field, "unknown field '" + key + "'", "unknown_field");
+      }
+    }
+    const char* required = kind == ForecastKind::kWeather  ? "outdoor_temperature_c"
+                           : kind == ForecastKind::kPrices ? "price_dkk_per_kwh"
+                                                           : "pv_power_w";
+    if (!has_a) {
+      return Invalid(at + "/" + required, "is required", "missing");
+    }
+    if (i > 0 && time_s <= previous_s) {
+      return Invalid(at + "/time", "points must be strictly increasing in time", "not_sorted");
+    }
+    previous_s = time_s;
+    switch (kind) {
+      case ForecastKind::kWeather:
+        forecast->weather.push_back({time_s, KelvinFromCelsius(a), has_b ? b : 0.0});
+        break;
+      case ForecastKind::kPrices:
+        forecast->prices.push_back({time_s, a});
+        break;
+      case ForecastKind::kPv:
+        forecast->pv.push_back({time_s, a});
+        break;
+    }
+  }
+  return Status::Ok();
+}
+
+StatusOr<int64_t> ParseStepRequest(const json& body) {
+  if (Status st = Object(body, ""); !st.ok()) return st;
+  for (const auto& [key, value] : body.items()) {
+    if (key != "time") {
+      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+    }
+  }
+  if (!body.contains("time")) {
+    return Invalid("/time", "is required", "missing");
+  }
+  int64_t time_s = 0;
+  if (Status st = Time(body["time"], "/time", &time_s); !st.ok()) return st;
+  return time_s;
+}
+
+}  // namespace heatmpc::service

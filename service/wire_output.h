@@ -1,0 +1,25 @@
+#pragma once
+// The service's wire format out: core values to the API.md bodies (C, UTC times with Z),
+// as served over REST and MQTT and as samples are stored.
+
+#include <nlohmann/json.hpp>
+
+#include "core/kpis/kpis.h"
+#include "service/house_runtime.h"
+
+namespace heatmpc::service {
+
+nlohmann::json SetpointsJson(const HouseSnapshot& snapshot, const HouseConfig& house);
+nlohmann::json BudgetJson(const std::optional<BudgetPlan>& plan);
+nlohmann::json StateJson(const HouseSnapshot& snapshot, const HouseConfig& house);
+nlohmann::json ReferencesJson(const HouseSnapshot& snapshot, const HouseConfig& house);
+
+// KPIs (GET .../kpis and `heatmpc simulate --json`; docs/kpis.md). Figures that need data
+// the window did not have are null, never 0: comfort figures without room data, energy
+// and cost without electric power.
+nlohmann::json KpisJson(const Kpis& kpis, const HouseConfig& house);
+
+// The normalised JSON of a sample (UTC time, C), as stored and as parsed back at restart.
+nlohmann::json MeasurementToJson(const Measurement& sample, const HouseConfig& house);
+
+}  // namespace heatmpc::service
