@@ -218,17 +218,27 @@ json Schemas() {
                           {"price_dkk_per_kwh", Num("price, DKK/kWh")},
                           {"mean_room_temperature_c", Num("predicted, C")},
                           {"mean_floor_temperature_c", Num("predicted, C")}});
-  s["Budget"] =
-      Obj({{"computed_at", NullableTime("house time the plan was computed")},
-           {"time_step_s", Num("s, 3600")},
-           {"points", Array(Ref("BudgetPoint"))},
-           {"total_cost_dkk", Num("expected cost, DKK")},
-           {"proven_optimal", Bool("solver proved optimality")},
-           {"solve_time_ms", Num("ms")},
-           {"source",
-            {{"type", "string"}, {"nullable", true}, {"description", "flex_mpc or fallback"}}},
-           {"reason",
-            {{"type", "string"}, {"nullable", true}, {"description", "why a fallback plan"}}}});
+  s["Budget"] = Obj(
+      {{"computed_at", NullableTime("house time the plan was computed")},
+       {"time_step_s", Num("s, 3600")},
+       {"points", Array(Ref("BudgetPoint"))},
+       {"expected_cost_dkk", Num("what the plan's grid energy costs at the forecast prices, DKK")},
+       {"total_cost_dkk", Num("the same as expected_cost_dkk (kept for older clients)")},
+       {"tracking_cost_dkk", Num("the plan's comfort term in the flex MPC's objective, DKK")},
+       {"outcome",
+        {{"type", "string"},
+         {"enum", json::array({"optimal", "budget_reached", "not_converged"})},
+         {"description",
+          "how the flex MPC's solve ended; every outcome carries "
+          "a usable plan"}}},
+       {"proven_optimal", Bool("outcome is optimal")},
+       {"solve_time_ms", Num("ms")},
+       {"source",
+        {{"type", "string"}, {"nullable", true}, {"description", "the planner (flex_mpc)"}}},
+       {"reason",
+        {{"type", "string"},
+         {"nullable", true},
+         {"description", "why the plan is not proven optimal; null when it is"}}}});
   s["State"] =
       Obj({{"time", Time("time of the estimate")},
            {"rooms",

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/reference/comfort_instances.h"
 #include "core/control/comfort_mpc.h"
+#include "core/reference/comfort_instances.h"
 #include "core/reference/comfort_reference.h"
 #include "server/args.h"
 #include "server/bench.h"
@@ -59,7 +59,7 @@ int RunBenchComfort(int argc, char** argv, int first) {
       return 1;
     }
     solve_ms.push_back(r->solve_time_ms);
-    proven += r->proven_optimal ? 1 : 0;
+    proven += r->proven_optimal() ? 1 : 0;
     qps += r->qps_solved;
     nodes += r->nodes;
     if (verify) {

@@ -9,8 +9,8 @@
 #include <random>
 
 #include "core/common/units.h"
-#include "core/reference/flex_instances.h"
 #include "core/control/flex_mpc.h"
+#include "core/reference/flex_instances.h"
 #include "core/reference/flex_reference.h"
 #include "server/args.h"
 #include "server/bench.h"
@@ -74,7 +74,7 @@ int RunBenchFlex(int argc, char** argv, int first) {
     }
     ms.push_back(r->solve_time_ms);
     nodes.push_back(r->nodes);
-    proven += r->proven_optimal;
+    proven += r->proven_optimal();
     if (verify) {
       StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
       if (!ref.ok()) {
@@ -82,7 +82,7 @@ int RunBenchFlex(int argc, char** argv, int first) {
         return 1;
       }
       reference_ms += ref->solve_time_ms;
-      const double gap = r->total_cost_dkk - ref->objective_dkk;
+      const double gap = r->objective_dkk - ref->objective_dkk;
       worst_gap_dkk = std::max(worst_gap_dkk, std::abs(gap));
       // Ipopt's own tolerance (SOLVERS.md) dominates: relative 1e-5.
       if (std::abs(gap) <= 1e-5 * std::max(1.0, std::abs(ref->objective_dkk))) ++matched;

@@ -52,11 +52,15 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
   return {{"computed_at", FormatTime(plan->computed_at_s)},
           {"time_step_s", plan->time_step_s},
           {"points", points},
-          {"total_cost_dkk", plan->total_cost_dkk},
-          {"proven_optimal", plan->proven_optimal},
+          {"expected_cost_dkk", plan->energy_cost_dkk},
+          {"total_cost_dkk", plan->energy_cost_dkk},
+          {"tracking_cost_dkk", plan->tracking_cost_dkk},
+          {"outcome", SolveOutcomeName(plan->outcome)},
+          {"proven_optimal", plan->proven_optimal()},
           {"solve_time_ms", plan->solve_time_ms},
           {"source", plan->source},
-          {"reason", plan->reason.empty() ? json(nullptr) : json(plan->reason)}};
+          {"reason",
+           plan->proven_optimal() ? json(nullptr) : json(SolveOutcomeMessage(plan->outcome))}};
 }
 
 json StateJson(const HouseSnapshot& s, const HouseConfig& house) {

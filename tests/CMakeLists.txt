@@ -13,7 +13,8 @@ target_compile_definitions(heatmpc_test_support PUBLIC
 heatmpc_warnings(heatmpc_test_support)
 
 add_executable(heatmpc_tests ${HEATMPC_UNIT_TESTS})
-target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main)
+target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main
+                                    SQLite::SQLite3)
 heatmpc_warnings(heatmpc_tests)
 gtest_discover_tests(heatmpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

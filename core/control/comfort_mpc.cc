@@ -563,19 +563,11 @@ StatusOr<ComfortMpcResult> ComfortMpc::SolveForValves(const ComfortMpcInputs& in
   }
   ComfortMpcResult r = Evaluate(in, valves_open, leaf.supply_k);
   r.objective = leaf.objective;
-  r.proven_optimal = leaf.ok;
+  r.outcome = leaf.ok ? SolveOutcome::kOptimal : SolveOutcome::kNotConverged;
   r.nodes = 1;
   r.qps_solved = 1;
   r.solve_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return r;
-}
-
-StatusOr<ComfortMpcResult> ComfortMpc::Solve(const EstimatorState& estimate,
-                                             const std::vector<Disturbance>& forecast,
-                                             const Eigen::VectorXd& room_reference_k,
-                                             const Eigen::VectorXd& heat_budget_w,
-                                             const ComfortMpcOptions& options) const {
-  return Solve(ComfortMpcInputs{estimate.mean, forecast, room_reference_k, heat_budget_w}, options);
 }
 
 StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
@@ -707,8 +699,9 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
   for (int i = 0; i < n; ++i) open[i] = best_valves[i] == kOpen;
   ComfortMpcResult r = Evaluate(in, open, best.supply_k);
   r.objective = best.objective;
-  r.proven_optimal = !stopped && all_leaves_exact;
-  r.time_budget_exceeded = over_time;
+  r.outcome = stopped             ? SolveOutcome::kBudgetReached
+              : !all_leaves_exact ? SolveOutcome::kNotConverged
+                                  : SolveOutcome::kOptimal;
   r.nodes = nodes;
   r.qps_solved = context.qps_solved();
   r.solve_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();

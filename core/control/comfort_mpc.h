@@ -26,7 +26,7 @@
 // floors stay in their band) and with them only otherwise. The valve vectors are searched
 // by depth-first branch and bound whose node bound is a valid lower bound from interval
 // arithmetic (ComfortSolveContext::LowerBound in comfort_mpc.cc), so the result is the
-// global optimum whenever proven_optimal is true.
+// global optimum whenever the outcome is kOptimal.
 //
 // Thread-safety: immutable after Create(); Solve() may run concurrently on one object.
 
@@ -39,6 +39,7 @@
 #include "core/estimation/estimator_state.h"
 #include "core/house/house.h"
 #include "core/model/multizone_model.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 
@@ -52,7 +53,7 @@ struct ComfortMpcInputs {
 
 struct ComfortMpcOptions {
   // Wall-clock budget, ms; <= 0 uses the house's comfort_mpc.time_budget_ms. Past it the
-  // best solution found so far is returned with proven_optimal = false.
+  // best solution found so far is returned with outcome kBudgetReached.
   double time_budget_ms = 0.0;
   // Stop after this many branch-and-bound nodes (0 = no limit); the result is then not
   // proven optimal. Makes "budget exhausted" testable without clocks.
@@ -89,11 +90,12 @@ struct ComfortMpcResult {
   ComfortCostTerms cost;   // evaluated by simulating the model with the chosen inputs
   double objective = 0.0;  // V as the solver's QP computed it (equals cost.total)
   std::vector<SoftConstraintViolation> violations;
-  bool proven_optimal = false;
-  bool time_budget_exceeded = false;
+  SolveOutcome outcome = SolveOutcome::kOptimal;
   int64_t nodes = 0;       // branch-and-bound nodes whose bound was evaluated
   int64_t qps_solved = 0;  // fixed-valve QPs solved
   double solve_time_ms = 0.0;
+
+  bool proven_optimal() const { return outcome == SolveOutcome::kOptimal; }
 };
 
 // The weights of V above, derived from the house's comfort_mpc section.
@@ -111,15 +113,10 @@ class ComfortMpc {
  public:
   static StatusOr<ComfortMpc> Create(const HouseConfig& house);
 
-  // The comfort MPC's decision for the estimate (its mean is x_0).
-  StatusOr<ComfortMpcResult> Solve(const EstimatorState& estimate,
-                                   const std::vector<Disturbance>& forecast,
-                                   const Eigen::VectorXd& room_reference_k,
-                                   const Eigen::VectorXd& heat_budget_w,
-                                   const ComfortMpcOptions& options = {}) const;
+  // The comfort MPC's decision for x_0 = inputs.state_k (the EKF mean).
   StatusOr<ComfortMpcResult> Solve(const ComfortMpcInputs& inputs,
                                    const ComfortMpcOptions& options = {}) const;
-  // The optimum for one fixed valve vector (one QP); proven_optimal refers to that QP.
+  // The optimum for one fixed valve vector (one QP); the outcome refers to that QP.
   // FailedPrecondition when no supply trajectory keeps P_h >= 0 for these valves.
   StatusOr<ComfortMpcResult> SolveForValves(const ComfortMpcInputs& inputs,
                                             const std::vector<bool>& valves_open) const;

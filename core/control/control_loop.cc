@@ -156,7 +156,7 @@ MultiZoneInput ControlLoop::Impl::InputFor(const Setpoints& s, const Measurement
 
 Disturbance ControlLoop::Impl::DisturbanceFor(const Measurement& m, const Forecasts& f,
                                               int64_t t) const {
-  WeatherProfile w = SampleWeather(f, {t}, m.outdoor_temperature_k.value_or(273.15));
+  WeatherProfile w = SampleWeather(f, {t}, m.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
   double ambient_k = w.ambient_temperature_k.values[0];
   double irradiance = w.solar_irradiance_w_m2.values[0];
   if (m.time_s > t - slot_s && m.time_s <= t + 2 * slot_s) {
@@ -256,8 +256,8 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   FlexRequest req;
   req.hour_start_s = hour;
   req.single_zone_state_k = st->kf.mean.head<2>();
-  const WeatherProfile w =
-      SampleWeather(in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(273.15));
+  const WeatherProfile w = SampleWeather(
+      in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
   const Profile prices = SamplePrices(in.forecasts, times);
   const Profile pv = SamplePv(in.forecasts, times, w.solar_irradiance_w_m2.values,
                               house.solar.pv_area_m2, house.solar.pv_efficiency);
@@ -287,9 +287,9 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   req.heat_pump_on = st->heat_pump_on;
   // Negative when the heat pump switched inside this hour (a replan after a reference
   // change): FlexSwitchingHistoryFor turns that into decided leading steps.
-  req.seconds_in_state_s = st->heat_pump_switched_s == 0
-                               ? std::numeric_limits<double>::infinity()
-                               : static_cast<double>(hour - st->heat_pump_switched_s);
+  req.seconds_in_state_s = st->heat_pump_switched_s
+                               ? static_cast<double>(hour - *st->heat_pump_switched_s)
+                               : std::numeric_limits<double>::infinity();
   req.time_budget_ms = house.flex_mpc.time_budget_ms;
   StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(req); });
   if (!plan.ok()) {
@@ -360,8 +360,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   req.multizone_state_k = st.ekf.mean;
   std::vector<int64_t> times(steps);
   for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
-  const WeatherProfile w =
-      SampleWeather(in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(273.15));
+  const WeatherProfile w = SampleWeather(
+      in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
   req.ambient_temperature_k = w.ambient_temperature_k.values;
   for (double g : w.solar_irradiance_w_m2.values) {
     req.solar_intensity.push_back(std::max(0.0, g) / house.solar.irradiance_full_scale_w_m2);
@@ -389,7 +389,9 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   s.valves_open = decision->valves_open;
   s.source = SetpointSource::kComfortMpc;
   s.solve_time_ms = decision->solve_time_ms;
-  if (!decision->proven_optimal) notes->push_back("comfort MPC: time budget reached");
+  if (decision->outcome != SolveOutcome::kOptimal) {
+    notes->push_back(std::string("comfort MPC: ") + SolveOutcomeMessage(decision->outcome));
+  }
   if (!decision->violated.empty()) notes->push_back("comfort MPC violated: " + decision->violated);
   return s;
 }
@@ -463,10 +465,11 @@ void ControlLoop::Impl::GuardSwitching(int64_t slot, const ControlStepInputs& in
   // The flex MPC plans with these rules (eqs. 9.24-9.25); this guards every other path.
   const int n = rooms();
   const HeatPumpConfig& hp = house.heat_pump;
-  const double since_switch_s =
-      st->heat_pump_switched_s == 0 ? 1e18 : static_cast<double>(slot - st->heat_pump_switched_s);
+  const double since_switch_s = st->heat_pump_switched_s
+                                    ? static_cast<double>(slot - *st->heat_pump_switched_s)
+                                    : std::numeric_limits<double>::infinity();
   if (s->heat_pump_on && !st->heat_pump_on && since_switch_s < hp.min_off_time_s) {
-    const int64_t allowed = st->heat_pump_switched_s + std::llround(hp.min_off_time_s);
+    const int64_t allowed = *st->heat_pump_switched_s + std::llround(hp.min_off_time_s);
     s->heat_pump_on = false;
     s->valves_open.assign(n, false);
     s->source = SetpointSource::kFallback;
@@ -495,7 +498,9 @@ void ControlLoop::Impl::Finish(int64_t slot, std::chrono::steady_clock::time_poi
   if (const BudgetPoint* p = next->plan ? next->plan->PointAt(slot) : nullptr) {
     s.planned_heat_power_w = p->heat_power_w;
   }
-  s.solve_time_ms =
+  // The solvers' share: the comfort MPC's time (set by Decide) and a plan made in this step.
+  if (out->plan) s.solve_time_ms += out->plan->solve_time_ms;
+  out->step_time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   next->last_setpoints = s;
   next->last_step_s = slot;

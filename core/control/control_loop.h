@@ -28,9 +28,9 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/signals/signals.h"
 #include "core/estimation/estimator_state.h"
 #include "core/house/house.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 
@@ -42,7 +42,7 @@ struct ControlLoopState {
   std::optional<BudgetPlan> plan;
   // Heat pump on/off as commanded: current state and when it last switched.
   bool heat_pump_on = false;
-  int64_t heat_pump_switched_s = 0;  // 0 = never switched (no constraint from history)
+  std::optional<int64_t> heat_pump_switched_s;  // none: never switched (no constraint)
   Setpoints last_setpoints;
   int64_t last_measurement_s = 0;  // time of the newest measurement used
   // Heat delivered over the current hour so far, for the KF's input (eq. 7.3): J and s.
@@ -65,6 +65,7 @@ struct ControlStepResult {
   std::vector<RoomEstimate> estimates;
   double mean_room_temperature_k = 0.0;
   double mean_floor_temperature_k = 0.0;
+  double step_time_ms = 0.0;  // the whole step (estimators, solvers, guards), wall time
 };
 
 struct ControlLoopOptions {

@@ -88,21 +88,23 @@ bool DecodeSetpoints(std::istream& in, Setpoints* s) {
 
 std::string EncodeControlLoopState(const ControlLoopState& s) {
   std::ostringstream out;
-  out << "heatmpc-control-loop v2\n";
+  out << "heatmpc-control-loop v3\n";
   out << "last_step_s " << s.last_step_s << "\n";
   out << "last_hourly_s " << s.last_hourly_s << "\n";
   out << "ekf " << EncodeEstimatorState(s.ekf) << "\n";
   out << "kf " << EncodeEstimatorState(s.kf) << "\n";
-  out << "heat_pump " << (s.heat_pump_on ? 1 : 0) << " " << s.heat_pump_switched_s << "\n";
+  // 0 stands for "never switched" (v2 wrote it that way; no switch happens at the epoch).
+  out << "heat_pump " << (s.heat_pump_on ? 1 : 0) << " " << s.heat_pump_switched_s.value_or(0)
+      << "\n";
   out << "last_setpoints " << EncodeSetpoints(s.last_setpoints) << "\n";
   out << "last_measurement_s " << s.last_measurement_s << "\n";
   out << "hour_heat " << Hex(s.hour_heat_j) << " " << Hex(s.hour_heat_s) << "\n";
   if (s.plan) {
     const BudgetPlan& p = *s.plan;
-    out << "plan " << p.computed_at_s << " " << Hex(p.time_step_s) << " " << Hex(p.total_cost_dkk)
+    out << "plan " << p.computed_at_s << " " << Hex(p.time_step_s) << " " << Hex(p.energy_cost_dkk)
         << " " << Hex(p.tracking_cost_dkk) << " " << Hex(p.mean_reference_k) << " "
-        << (p.proven_optimal ? 1 : 0) << " " << Hex(p.solve_time_ms) << " " << Escape(p.source)
-        << " " << Escape(p.reason) << " " << p.points.size() << "\n";
+        << static_cast<int>(p.outcome) << " " << Hex(p.solve_time_ms) << " " << Escape(p.source)
+        << " " << p.points.size() << "\n";
     for (const BudgetPoint& b : p.points) {
       out << "point " << b.time_s << " " << Hex(b.heat_power_w) << " " << Hex(b.electric_power_w)
           << " " << Hex(b.grid_power_w) << " " << Hex(b.pv_power_w) << " "
@@ -117,9 +119,13 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
 StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
   std::istringstream in(text);
   std::string line;
-  if (!std::getline(in, line) || line != "heatmpc-control-loop v2") {
+  // v2 (the first release) differs only in the plan line: a proven flag where v3 has the
+  // outcome, and a reason string after the source.
+  if (!std::getline(in, line) ||
+      (line != "heatmpc-control-loop v2" && line != "heatmpc-control-loop v3")) {
     return InvalidArgument("control loop state: unknown format");
   }
+  const bool v2 = line == "heatmpc-control-loop v2";
   ControlLoopState s;
   bool ended = false;
   size_t expected_points = 0;
@@ -145,8 +151,10 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
       (key == "ekf" ? s.ekf : s.kf) = *e;
     } else if (key == "heat_pump") {
       int on = 0;
-      if (!(fields >> on >> s.heat_pump_switched_s)) return bad(key);
+      int64_t switched_s = 0;
+      if (!(fields >> on >> switched_s)) return bad(key);
       s.heat_pump_on = on == 1;
+      if (switched_s != 0) s.heat_pump_switched_s = switched_s;
     } else if (key == "last_setpoints") {
       if (!DecodeSetpoints(fields, &s.last_setpoints)) return bad(key);
     } else if (key == "last_measurement_s") {
@@ -157,17 +165,23 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
       }
     } else if (key == "plan") {
       BudgetPlan p;
-      int proven = 0;
+      int outcome = 0;
       std::string source, reason;
       if (!(fields >> p.computed_at_s) || !ParseDouble(fields, &p.time_step_s) ||
-          !ParseDouble(fields, &p.total_cost_dkk) || !ParseDouble(fields, &p.tracking_cost_dkk) ||
-          !ParseDouble(fields, &p.mean_reference_k) || !(fields >> proven) ||
-          !ParseDouble(fields, &p.solve_time_ms) ||
-          !(fields >> source >> reason >> expected_points) || !Unescape(source, &p.source) ||
-          !Unescape(reason, &p.reason) || expected_points > 100000) {
+          !ParseDouble(fields, &p.energy_cost_dkk) || !ParseDouble(fields, &p.tracking_cost_dkk) ||
+          !ParseDouble(fields, &p.mean_reference_k) || !(fields >> outcome) ||
+          !ParseDouble(fields, &p.solve_time_ms) || !(fields >> source) ||
+          (v2 && !(fields >> reason)) || !(fields >> expected_points) ||
+          !Unescape(source, &p.source) || expected_points > 100000) {
         return bad(key);
       }
-      p.proven_optimal = proven == 1;
+      if (v2) {
+        p.outcome = outcome == 1 ? SolveOutcome::kOptimal : SolveOutcome::kBudgetReached;
+      } else if (outcome >= 0 && outcome <= static_cast<int>(SolveOutcome::kNotConverged)) {
+        p.outcome = static_cast<SolveOutcome>(outcome);
+      } else {
+        return bad(key);
+      }
       s.plan = std::move(p);
     } else if (key == "point") {
       if (!s.plan) return bad(key);

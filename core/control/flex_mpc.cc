@@ -59,9 +59,9 @@ class Search {
     ++convex_solves_;
     if (!relaxed.converged) ++unconverged_leaves_;
     FlexMpcResult plan = EvaluateFlexPlan(p_, model_, input_, schedule, relaxed.heat_kw);
-    tried_[schedule] = plan.total_cost_dkk;
-    if (plan.total_cost_dkk < best_cost_) {
-      best_cost_ = plan.total_cost_dkk;
+    tried_[schedule] = plan.objective_dkk;
+    if (plan.objective_dkk < best_cost_) {
+      best_cost_ = plan.objective_dkk;
       best_ = std::move(plan);
     }
     return tried_[schedule];
@@ -216,15 +216,13 @@ StatusOr<FlexMpcResult> FlexMpc::Solve(const FlexMpcInput& input,
     search.best() = EvaluateFlexPlan(*problem, model_, input, off, heat);
   }
   FlexMpcResult result = std::move(search.best());
-  result.proven_optimal = search.proven();
-  result.lower_bound_dkk = std::min(search.LowerBound(), result.total_cost_dkk);
+  result.outcome = search.timed_out()                ? SolveOutcome::kBudgetReached
+                   : search.unconverged_leaves() > 0 ? SolveOutcome::kNotConverged
+                   : search.proven()                 ? SolveOutcome::kOptimal
+                                                     : SolveOutcome::kBudgetReached;
+  result.lower_bound_dkk = std::min(search.LowerBound(), result.objective_dkk);
   result.nodes = search.nodes();
   result.convex_solves = search.convex_solves();
-  if (search.timed_out()) {
-    result.note = "time budget reached; best plan so far";
-  } else if (search.unconverged_leaves() > 0) {
-    result.note = "interior-point method did not converge on some schedule";
-  }
   result.solve_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return result;
 }

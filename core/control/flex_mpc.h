@@ -11,7 +11,7 @@
 // delta) with a tailored interior-point method; the switching rules are enforced exactly
 // by propagation over an automaton (FlexSwitchingRules), so every leaf is a feasible
 // schedule and every node bound is valid. The result is optimal to
-// flex_mpc.optimality_gap_dkk when proven_optimal is set; past the time budget the best
+// flex_mpc.optimality_gap_dkk when the outcome is kOptimal; past the time budget the best
 // plan found so far is returned, flagged. There is always a plan: the first incumbent is a
 // feasible schedule rounded from the root relaxation, and if even that fails, the
 // all-off-where-allowed plan.
@@ -36,7 +36,7 @@ class FlexMpc {
   int horizon_steps() const { return house_.flex_mpc.horizon_steps; }
 
   // Errors: kInvalidArgument when an input vector has the wrong length or a non-finite
-  // entry. A solve that ran out of time is not an error (proven_optimal = false).
+  // entry. A solve that ran out of time is not an error (outcome kBudgetReached).
   StatusOr<FlexMpcResult> Solve(const FlexMpcInput& input,
                                 const FlexMpcSolveOptions& options = {}) const;
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/signals/signals.h"
+
 namespace heatmpc {
 
 // One solve's data. Every per-step vector has exactly horizon_steps entries; entry j holds
@@ -43,7 +45,7 @@ struct FlexMpcInput {
 
 struct FlexMpcSolveOptions {
   // Wall-clock budget, ms; <= 0 means the house file's flex_mpc.time_budget_ms. Past it the
-  // best plan so far is returned with proven_optimal = false.
+  // best plan so far is returned with outcome kBudgetReached.
   double time_budget_ms = 0.0;
 };
 
@@ -64,19 +66,21 @@ struct FlexMpcResult {
   std::vector<FlexHourPlan> hours;
   // The objective that was minimised (eq. 9.34), DKK: tracking + terminal + energy at the
   // optimiser's prices max(price, 0) (negative prices, docs/flex-mpc.md).
-  double total_cost_dkk = 0.0;
+  double objective_dkk = 0.0;
   double tracking_cost_dkk = 0.0;  // sum of Q (y - r)^2 over the horizon
   double terminal_cost_dkk = 0.0;  // S gamma^2 of the soft terminal constraint (eq. 9.39)
   double terminal_slack_k = 0.0;   // gamma = |y_H - r_H|
   double energy_cost_dkk = 0.0;    // money: sum price * P_grid * step at the given prices
   double grid_energy_kwh = 0.0;
-  // Best lower bound on total_cost_dkk that branch and bound proved.
+  // Best lower bound on objective_dkk that branch and bound proved.
   double lower_bound_dkk = 0.0;
-  bool proven_optimal = false;  // total_cost_dkk - lower_bound_dkk within the gap
+  // kOptimal: objective_dkk - lower_bound_dkk within the gap.
+  SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
   int nodes = 0;          // branch-and-bound nodes whose relaxation was solved
   int convex_solves = 0;  // all convex solves incl. heuristics
-  std::string note;       // why not proven optimal, if not
+
+  bool proven_optimal() const { return outcome == SolveOutcome::kOptimal; }
 };
 
 }  // namespace heatmpc

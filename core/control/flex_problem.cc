@@ -309,13 +309,13 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
     r.tracking_cost_dkk += problem.tracking_weight_dkk_per_k2 * error * error;
     r.grid_energy_kwh += grid * problem.step_h;
     r.energy_cost_dkk += d.price_dkk_per_kwh * grid * problem.step_h;
-    r.total_cost_dkk += d.grid_cost_dkk_per_kw * grid;
+    r.objective_dkk += d.grid_cost_dkk_per_kw * grid;
   }
   const double terminal_error =
       r.hours.back().mean_room_temperature_k - problem.hours.back().reference_k;
   r.terminal_slack_k = std::abs(terminal_error);
   r.terminal_cost_dkk = problem.terminal_weight_dkk_per_k2 * terminal_error * terminal_error;
-  r.total_cost_dkk += r.tracking_cost_dkk + r.terminal_cost_dkk;
+  r.objective_dkk += r.tracking_cost_dkk + r.terminal_cost_dkk;
   return r;
 }
 

@@ -41,11 +41,10 @@ class FlexMpcPlanner : public FlexPlanner {
 
     BudgetPlan plan;
     plan.time_step_s = step_s;
-    plan.total_cost_dkk = result->energy_cost_dkk;
+    plan.energy_cost_dkk = result->energy_cost_dkk;
     plan.tracking_cost_dkk = result->tracking_cost_dkk;
-    plan.proven_optimal = result->proven_optimal;
+    plan.outcome = result->outcome;
     plan.solve_time_ms = result->solve_time_ms;
-    plan.reason = result->note;
     for (size_t j = 0; j < result->hours.size(); ++j) {
       const FlexHourPlan& h = result->hours[j];
       BudgetPoint p;
@@ -90,7 +89,7 @@ class ComfortMpcPlanner : public ComfortPlanner {
     d.supply_temperature_k.assign(
         result->supply_temperature_k.data(),
         result->supply_temperature_k.data() + result->supply_temperature_k.size());
-    d.proven_optimal = result->proven_optimal;
+    d.outcome = result->outcome;
     d.solve_time_ms = result->solve_time_ms;
     for (const SoftConstraintViolation& v : result->violations) {
       if (!d.violated.empty()) d.violated += ", ";

@@ -54,7 +54,7 @@ struct ComfortRequest {
 struct ComfortDecision {
   std::vector<bool> valves_open;             // one per room
   std::vector<double> supply_temperature_k;  // one per step; the first is applied
-  bool proven_optimal = false;
+  SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
   std::string violated;  // soft constraints violated, comma separated; empty if none
 };

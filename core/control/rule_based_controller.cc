@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/common/units.h"
 
@@ -110,7 +111,8 @@ Setpoints RuleBasedController::Step(int64_t time_s, const Measurement& latest,
   const double mean_error_k = area_sum > 0.0 ? error_sum / area_sum : 0.0;
 
   // Heat pump on/off with minimum on- and off-times.
-  const double since_switch_s = static_cast<double>(time_s - switched_at_s_);
+  const double since_switch_s = switched_at_s_ ? static_cast<double>(time_s - *switched_at_s_)
+                                               : std::numeric_limits<double>::infinity();
   const bool want_on =
       open_flow > 0.0 && (urgent || open_flow >= options_.min_demand_flow_share * total_flow);
   if (!heat_pump_on_ && want_on && since_switch_s >= hp.min_off_time_s) {

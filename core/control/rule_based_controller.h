@@ -22,6 +22,7 @@
 // Thread-safety: one thread at a time (keeps thermostat and timer state).
 
 #include <climits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,7 +73,7 @@ class RuleBasedController : public Controller {
   bool have_filter_ = false;
   double outdoor_filtered_k_ = 0.0;
   int64_t last_time_s_ = 0;
-  int64_t switched_at_s_ = INT64_MIN / 2;
+  std::optional<int64_t> switched_at_s_;  // none: never switched
 };
 
 }  // namespace heatmpc

@@ -20,7 +20,6 @@ namespace {
 using Ipopt::Index;
 using Ipopt::Number;
 constexpr double kIpoptInf = 1e20;
-constexpr double kKelvinOffset = 273.15;
 
 // min 1/2 y^T H y + g^T y + constant  s.t.  row_lo <= A y <= row_hi, lower <= y <= upper,
 // y_j integer where binary[j]. Dense storage, sparse interface.
@@ -156,8 +155,8 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
   const Eigen::VectorXd& q = m.nominal_flow_kg_per_s();
   const Eigen::VectorXd& a = m.return_factor();
   const Eigen::VectorXd k = c * q.cwiseProduct(m.floor_bias());  // eq. 8.22
-  const double t_lo_c = mpc.supply_min_k() - kKelvinOffset;
-  const double t_hi_c = mpc.supply_max_k() - kKelvinOffset;
+  const double t_lo_c = CelsiusFromKelvin(mpc.supply_min_k());
+  const double t_hi_c = CelsiusFromKelvin(mpc.supply_max_k());
 
   Miqp p;
   p.hessian = Eigen::MatrixXd::Zero(L.nv, L.nv);
@@ -192,8 +191,8 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
 
   // Dynamics in Celsius: x'_{l+1} = A_d x'_l + B_d K (z_out - z_f) + E_d d_l + off (A_d 1 - 1).
   const Eigen::VectorXd shift =
-      kKelvinOffset * (m.a_d() * Eigen::VectorXd::Ones(ns) - Eigen::VectorXd::Ones(ns));
-  const Eigen::VectorXd x_init_c = in.state_k.array() - kKelvinOffset;
+      kZeroCelsiusInKelvin * (m.a_d() * Eigen::VectorXd::Ones(ns) - Eigen::VectorXd::Ones(ns));
+  const Eigen::VectorXd x_init_c = in.state_k.array() - kZeroCelsiusInKelvin;
   Eigen::VectorXd row(L.nv);
   for (int l = 0; l < hp; ++l) {
     const Eigen::VectorXd rhs_const = m.e_d() * in.forecast[l].AsVector() + shift;
@@ -251,25 +250,25 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
     for (int i = 0; i < n; ++i) {
       heat_row(L.zo(l, i)) = c * q(i);
       heat_row(L.zf(l, i)) = -c * q(i) * a(i);
-      heat_row(L.v0 + i) = c * q(i) * kKelvinOffset * (1.0 - a(i));
+      heat_row(L.v0 + i) = c * q(i) * kZeroCelsiusInKelvin * (1.0 - a(i));
     }
     add_row(1e-3 * heat_row, 0.0, kIpoptInf);  // in kW
     add_residual(w.heat_per_w2, -in.heat_budget_w(l), heat_row);
     // R T_out^2 on the kelvin supply temperature.
     row.setZero();
     row(L.t0 + l) = 1.0;
-    add_residual(w.supply_per_k2, kKelvinOffset, row);
+    add_residual(w.supply_per_k2, kZeroCelsiusInKelvin, row);
     for (int i = 0; i < n; ++i) {
       row.setZero();
       row(L.x(l + 1, n + i)) = 1.0;
-      add_residual(w.room_per_k2, -(in.room_reference_k(i) - kKelvinOffset), row);
+      add_residual(w.room_per_k2, -(in.room_reference_k(i) - kZeroCelsiusInKelvin), row);
       // Softened floor band (eq. 8.32 with eps), l = 1..Hp.
       row.setZero();
       row(L.x(l + 1, i)) = 1.0;
       row(L.s0 + i) = -1.0;
-      add_row(row, -kIpoptInf, mpc.floor_max_k() - kKelvinOffset);
+      add_row(row, -kIpoptInf, mpc.floor_max_k() - kZeroCelsiusInKelvin);
       row(L.s0 + i) = 1.0;
-      add_row(row, mpc.floor_min_k() - kKelvinOffset, kIpoptInf);
+      add_row(row, mpc.floor_min_k() - kZeroCelsiusInKelvin, kIpoptInf);
     }
     if (l == hp - 1) {
       // Terminal constraint (eq. 8.59) in Bryson units: |e| sqrt(S) / scale <= gamma.
@@ -281,7 +280,7 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
       add_row(heat_row, heat_scale * in.heat_budget_w(l), kIpoptInf);
       const double room_scale = std::sqrt(w.terminal_room_per_k2);
       for (int i = 0; i < n; ++i) {
-        const double ref_c = in.room_reference_k(i) - kKelvinOffset;
+        const double ref_c = in.room_reference_k(i) - kZeroCelsiusInKelvin;
         row.setZero();
         row(L.x(hp, n + i)) = room_scale;
         row(L.g0 + i) = -1.0;
@@ -338,12 +337,12 @@ StatusOr<ComfortBonminResult> SolveComfortWithBonmin(const ComfortMpc& mpc,
   // Big-M bounds on T_f (eq. 8.31): the floor band widened by 5 K and stretched to cover
   // the initial floors and the highest supply temperature, so the floors of any sensible
   // plan over one hour stay inside (see the header).
-  const Eigen::VectorXd floors_c = in.state_k.head(L.n).array() - kKelvinOffset;
+  const Eigen::VectorXd floors_c = in.state_k.head(L.n).array() - kZeroCelsiusInKelvin;
   ComfortBonminResult result;
   result.floor_envelope_lo_c =
-      std::min(mpc.floor_min_k() - kKelvinOffset, floors_c.minCoeff()) - 5.0;
+      std::min(mpc.floor_min_k() - kZeroCelsiusInKelvin, floors_c.minCoeff()) - 5.0;
   result.floor_envelope_hi_c =
-      std::max(mpc.supply_max_k() - kKelvinOffset, floors_c.maxCoeff()) + 5.0;
+      std::max(CelsiusFromKelvin(mpc.supply_max_k()), floors_c.maxCoeff()) + 5.0;
   Miqp p = BuildMld(mpc, in, L, result.floor_envelope_lo_c, result.floor_envelope_hi_c);
 
   std::lock_guard<std::mutex> lock(IpoptProcessMutex());
@@ -357,7 +356,7 @@ StatusOr<ComfortBonminResult> SolveComfortWithBonmin(const ComfortMpc& mpc,
     if (bb.bestSolution() == nullptr) return Unavailable("Bonmin found no solution in time");
     const Eigen::Map<const Eigen::VectorXd> y(bb.bestSolution(), L.nv);
     result.objective = 0.5 * y.dot(p.hessian * y) + p.gradient.dot(y) + p.constant;
-    result.supply_temperature_k = y.segment(L.t0, L.hp).array() + kKelvinOffset;
+    result.supply_temperature_k = y.segment(L.t0, L.hp).array() + kZeroCelsiusInKelvin;
     result.valves_open.resize(L.n);
     for (int i = 0; i < L.n; ++i) result.valves_open[i] = y(L.v0 + i) > 0.5;
     result.optimal = bb.mipStatus() == Bonmin::Bab::FeasibleOptimal;

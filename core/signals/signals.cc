@@ -18,6 +18,30 @@ const char* SetpointSourceName(SetpointSource source) {
   return "unknown";
 }
 
+const char* SolveOutcomeName(SolveOutcome outcome) {
+  switch (outcome) {
+    case SolveOutcome::kOptimal:
+      return "optimal";
+    case SolveOutcome::kBudgetReached:
+      return "budget_reached";
+    case SolveOutcome::kNotConverged:
+      return "not_converged";
+  }
+  return "unknown";
+}
+
+const char* SolveOutcomeMessage(SolveOutcome outcome) {
+  switch (outcome) {
+    case SolveOutcome::kOptimal:
+      return "";
+    case SolveOutcome::kBudgetReached:
+      return "time budget reached; best solution so far";
+    case SolveOutcome::kNotConverged:
+      return "an inner solver did not converge on some subproblem; best solution so far";
+  }
+  return "";
+}
+
 const BudgetPoint* BudgetPlan::PointAt(int64_t t) const {
   const auto step_s = static_cast<int64_t>(time_step_s);
   for (const BudgetPoint& p : points) {

@@ -65,9 +65,9 @@ struct Setpoints {
   double supply_temperature_k = 0.0;
   std::vector<bool> valves_open;  // one per room, house order
   SetpointSource source = SetpointSource::kInitial;
-  std::string reason;  // why a fallback or stale setpoint was issued; else empty
-  bool stale = false;  // no recent measurements: frost-safe heating
-  double solve_time_ms = 0.0;
+  std::string reason;          // why a fallback or stale setpoint was issued; else empty
+  bool stale = false;          // no recent measurements: frost-safe heating
+  double solve_time_ms = 0.0;  // the MPC solvers' time in the step that issued it, ms
   // Heat the controller expects the heat pump to deliver until valid_until_s, W (the flex
   // plan's P_h for the hierarchy; the baseline's estimate from flow and supply/return).
   // Only for charts and diagnostics; nothing acts on it. Absent when unknown.
@@ -77,6 +77,17 @@ struct Setpoints {
 }  // namespace heatmpc
 
 namespace heatmpc {
+
+// How an optimisation ended (both MPCs). Every outcome comes with a usable solution: the
+// MPCs always return one; only the proof differs.
+enum class SolveOutcome {
+  kOptimal,        // proven optimal (to the configured gap)
+  kBudgetReached,  // the time or node budget ran out: the best solution found so far
+  kNotConverged,   // an inner solver did not converge on some subproblem: the best so far
+};
+const char* SolveOutcomeName(SolveOutcome outcome);  // "optimal", "budget_reached", ...
+// What it means for people, e.g. "time budget reached; best plan so far"; "" for kOptimal.
+const char* SolveOutcomeMessage(SolveOutcome outcome);
 
 // One hour of the flex MPC's plan (API.md, "GET .../budget").
 struct BudgetPoint {
@@ -96,13 +107,14 @@ struct BudgetPlan {
   int64_t computed_at_s = 0;
   double time_step_s = 3600.0;
   std::vector<BudgetPoint> points;
-  double total_cost_dkk = 0.0;
-  double tracking_cost_dkk = 0.0;
-  bool proven_optimal = false;
+  double energy_cost_dkk = 0.0;    // what the plan's grid energy costs at the given prices
+  double tracking_cost_dkk = 0.0;  // its comfort term (sum Q (y - r)^2), DKK
+  SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
   double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
-  std::string source;             // "flex_mpc", or "fallback" with the reason in `reason`
-  std::string reason;
+  std::string source;             // the planner that made it ("flex_mpc")
+
+  bool proven_optimal() const { return outcome == SolveOutcome::kOptimal; }
 
   // The point whose step [time_s, time_s + time_step_s) contains t, or nullptr.
   const BudgetPoint* PointAt(int64_t t) const;

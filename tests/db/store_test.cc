@@ -1,6 +1,7 @@
 #include "db/store.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -82,6 +83,44 @@ TEST_F(DbStore, StepIsOneTransactionAndTheNewestStateWins) {
   EXPECT_EQ((*state)->state, "state-1800");
   EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 1800), 1);
   EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 2000), 2);
+}
+
+// A failure in the middle of a step's transaction (the events insert, after setpoints,
+// loop state and series were written) leaves nothing of that step behind.
+TEST_F(DbStore, AStepThatFailsHalfwayLeavesNothingBehind) {
+  StepRecord step;
+  step.time_s = 900;
+  step.setpoints.valves_open = {true};
+  step.loop_state = "state-900";
+  step.plan = "{plan}";
+  step.values = {{"setpoint_heat_pump_on", 1.0}};
+  ASSERT_TRUE(store_->SaveStep("h", step).ok());
+  // A second connection installs a trigger that makes every event insert fail.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "s.sqlite").string().c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "CREATE TRIGGER fail_events BEFORE INSERT ON events BEGIN "
+                         "SELECT RAISE(ABORT, 'injected failure'); END;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  step.time_s = 1800;
+  step.loop_state = "state-1800";
+  step.values = {{"setpoint_heat_pump_on", 0.0}, {"another_series", 5.0}};
+  step.events = {{1800, "fallback", "why"}};
+  const Status failed = store_->SaveStep("h", step);
+  EXPECT_FALSE(failed.ok());
+  EXPECT_NE(failed.message().find("injected failure"), std::string::npos) << failed.message();
+  auto state = store_->LatestLoopState("h");
+  ASSERT_TRUE(state.ok() && state->has_value());
+  EXPECT_EQ((*state)->state, "state-900");
+  EXPECT_EQ(store_->Series("h", "setpoint_heat_pump_on", 0, 10000)->size(), 1u);
+  EXPECT_TRUE(store_->Series("h", "another_series", 0, 10000)->empty());
+  EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 10000), 0);
+  // Once the cause is gone the same step commits.
+  ASSERT_EQ(sqlite3_exec(db, "DROP TRIGGER fail_events", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  ASSERT_TRUE(store_->SaveStep("h", step).ok());
+  EXPECT_EQ((*store_->LatestLoopState("h"))->state, "state-1800");
 }
 
 TEST_F(DbStore, HousesAreUniqueAndReferencesKeepTheNewestPerRoom) {

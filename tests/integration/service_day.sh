@@ -22,7 +22,8 @@ for k in $(seq 0 95); do
   previous=$now
   if [ $((k % 4)) = 3 ]; then put_forecasts $((t + 900)) 48; fi
 done
-jq -e '.source | test("comfort_mpc|flex_off|fallback")' <<<"$sp" >/dev/null || fail "source: $sp"
+# The hierarchy decided every slot: no fallback in a day of complete data.
+jq -e '.source == "comfort_mpc" or .source == "flex_off"' <<<"$sp" >/dev/null || fail "source: $sp"
 jq -e '.valves_open | length == 11' <<<"$sp" >/dev/null || fail "valves: $sp"
 
 hist=$(api GET "$H/history?series=room_temperature_c.0.1,setpoint_supply_temperature_c&from=$(iso "$T0")&to=$(iso $((T0 + 86400)))")
@@ -33,7 +34,8 @@ csv=$(api GET "$H/history?series=setpoint_heat_pump_on&format=csv")
 [ "$(wc -l <<<"$csv")" = 97 ] || fail "CSV rows: $(wc -l <<<"$csv")"
 api GET "$H/history/series" | jq -e '.series | index("forecast.price_dkk_per_kwh")' >/dev/null || fail "series names"
 kpis=$(api GET "$H/kpis?from=$(iso "$T0")&to=$(iso $((T0 + 86400)))")
-jq -e '.energy_kwh > 18 and .energy_kwh < 20 and .comfort_rms_k >= 0' <<<"$kpis" >/dev/null || fail "kpis: $kpis"
+# 800 W for 24 h; rooms measured at 20.5 C (20.6 C mid-slot) against 21 C.
+jq -e '.energy_kwh > 18 and .energy_kwh < 20 and .comfort_rms_k > 0.4 and .comfort_rms_k < 0.5 and .fallback_steps == 0 and .control_steps == 96' <<<"$kpis" >/dev/null || fail "kpis: $kpis"
 api GET "$H/state" | jq -e '.rooms["0.1"].temperature_c | type == "number"' >/dev/null || fail "state"
 api GET "$H/forecasts/prices" | jq -e '.points | length > 0' >/dev/null || fail "forecast GET"
 api GET "/openapi.json" | jq -e '.paths["/api/v1/houses/{house}/measurements"].post' >/dev/null || fail "openapi"

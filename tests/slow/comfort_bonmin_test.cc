@@ -11,8 +11,8 @@
 #include <cstdio>
 
 #include "core/common/units.h"
-#include "core/reference/comfort_instances.h"
 #include "core/control/comfort_mpc.h"
+#include "core/reference/comfort_instances.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {
@@ -32,7 +32,7 @@ TEST(ComfortBonmin, BranchAndBoundEqualsBonminBbOnDefaultHouse) {
     const ComfortMpcInputs in = MakeRandomComfortInputs(*mpc, seed);
     StatusOr<ComfortMpcResult> ours = mpc->Solve(in, {.time_budget_ms = 1e9});
     ASSERT_TRUE(ours.ok()) << ours.status().message();
-    ASSERT_TRUE(ours->proven_optimal);
+    ASSERT_TRUE(ours->proven_optimal());
     StatusOr<ComfortBonminResult> bonmin = SolveComfortWithBonmin(*mpc, in, 600.0);
     ASSERT_TRUE(bonmin.ok()) << bonmin.status().message();
     // The MLD form is equivalent only while floors stay inside its big-M box.

@@ -21,20 +21,20 @@ TEST(FlexBonmin, BranchAndBoundEqualsBonminBbAt24Hours) {
     const FlexMpcInput in = testing::RandomInstance(24, 1000 + seed);
     StatusOr<FlexMpcResult> mine = mpc->Solve(in);
     ASSERT_TRUE(mine.ok());
-    ASSERT_TRUE(mine->proven_optimal) << mine->note;
+    ASSERT_TRUE(mine->proven_optimal()) << SolveOutcomeName(mine->outcome);
     StatusOr<FlexReferenceResult> bonmin = SolveFlexWithBonmin(house, in, 120.0);
     if (!bonmin.ok()) {
       std::printf("seed %u: Bonmin gave no answer: %s\n", seed, bonmin.status().message().c_str());
       continue;
     }
     std::printf("seed %u: ours %.6f DKK in %.1f ms, Bonmin %.6f DKK in %.0f ms (%s)\n", seed,
-                mine->total_cost_dkk, mine->solve_time_ms, bonmin->objective_dkk,
+                mine->objective_dkk, mine->solve_time_ms, bonmin->objective_dkk,
                 bonmin->solve_time_ms, bonmin->optimal ? "proven" : "not proven");
     const double tol = 1e-5 * std::max(1.0, std::abs(bonmin->objective_dkk));
-    EXPECT_LE(mine->total_cost_dkk, bonmin->objective_dkk + tol) << "seed " << seed;
+    EXPECT_LE(mine->objective_dkk, bonmin->objective_dkk + tol) << "seed " << seed;
     if (bonmin->optimal) {
       ++finished;
-      EXPECT_NEAR(mine->total_cost_dkk, bonmin->objective_dkk, tol) << "seed " << seed;
+      EXPECT_NEAR(mine->objective_dkk, bonmin->objective_dkk, tol) << "seed " << seed;
     }
   }
   std::printf("Bonmin proved optimality on %d of 4 instances\n", finished);

@@ -37,7 +37,7 @@ TEST(ComfortMpc, QpObjectiveEqualsSimulatedCost) {
     for (size_t i = 0; i < valves.size(); ++i) valves[i] = ((seed + i) % 3) != 0;
     StatusOr<ComfortMpcResult> r = mpc.SolveForValves(in, valves);
     ASSERT_TRUE(r.ok()) << r.status().message();
-    EXPECT_TRUE(r->proven_optimal);
+    EXPECT_TRUE(r->proven_optimal());
     EXPECT_LT(RelativeDifference(r->objective, r->cost.total), 1e-9)
         << r->objective << " vs " << r->cost.total;
   }
@@ -50,7 +50,7 @@ TEST(ComfortMpc, BranchAndBoundMatchesEnumerationWithOwnQp) {
     StatusOr<ComfortMpcResult> bnb = mpc.Solve(in);
     StatusOr<ComfortMpcResult> all = mpc.Solve(in, {.exhaustive = true});
     ASSERT_TRUE(bnb.ok() && all.ok());
-    EXPECT_TRUE(bnb->proven_optimal);
+    EXPECT_TRUE(bnb->proven_optimal());
     EXPECT_EQ(all->qps_solved, 1 + (int64_t{1} << mpc.model().room_count()));
     EXPECT_LT(RelativeDifference(bnb->objective, all->objective), 1e-9) << "seed " << seed;
     std::printf("seed %llu: nodes %lld qps %lld  %.2f ms (exhaustive %.2f ms)\n",
@@ -86,7 +86,7 @@ TEST(ComfortMpc, OpensTheValveOfARoomFarBelowItsReference) {
   }
   StatusOr<ComfortMpcResult> r = mpc.Solve(in);
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(r->proven_optimal);
+  EXPECT_TRUE(r->proven_optimal());
   EXPECT_TRUE(r->valves_open[cold]);
   // Its room warms over the horizon.
   EXPECT_GT(r->predicted_room_temperature_k(cold, mpc.horizon_steps() - 1), in.state_k(n + cold));
@@ -106,7 +106,7 @@ TEST(ComfortMpc, HeatPowerFollowsTheBudget) {
   StatusOr<ComfortMpcResult> low = mpc.Solve(inputs(1000.0));
   StatusOr<ComfortMpcResult> high = mpc.Solve(inputs(3000.0));
   ASSERT_TRUE(low.ok() && high.ok());
-  EXPECT_TRUE(low->proven_optimal && high->proven_optimal);
+  EXPECT_TRUE(low->proven_optimal() && high->proven_optimal());
   EXPECT_GT(high->heat_power_w.sum(), low->heat_power_w.sum());
   EXPECT_LT(std::abs(low->heat_power_w(last) - 1000.0), std::abs(low->heat_power_w(last) - 3000.0));
   EXPECT_LT(std::abs(high->heat_power_w(last) - 3000.0),
@@ -122,7 +122,7 @@ TEST(ComfortMpc, FloorAboveItsBoundStillGivesASolutionAndReportsIt) {
   in.state_k(hot) = KelvinFromCelsius(31.0);
   StatusOr<ComfortMpcResult> r = mpc.Solve(in);
   ASSERT_TRUE(r.ok());
-  EXPECT_TRUE(r->proven_optimal);
+  EXPECT_TRUE(r->proven_optimal());
   ASSERT_FALSE(r->violations.empty());
   bool reported = false;
   for (const SoftConstraintViolation& v : r->violations) {
@@ -145,8 +145,8 @@ TEST(ComfortMpc, ExhaustedBudgetReturnsBestSoFarNotProven) {
   StatusOr<ComfortMpcResult> cut = mpc.Solve(in, {.max_nodes = 3});
   StatusOr<ComfortMpcResult> full = mpc.Solve(in);
   ASSERT_TRUE(cut.ok() && full.ok());
-  EXPECT_FALSE(cut->proven_optimal);
-  EXPECT_TRUE(full->proven_optimal);
+  EXPECT_FALSE(cut->proven_optimal());
+  EXPECT_TRUE(full->proven_optimal());
   EXPECT_EQ(cut->valves_open.size(), static_cast<size_t>(mpc.model().room_count()));
   EXPECT_GE(cut->objective, full->objective * (1.0 - 1e-12));
   for (int l = 0; l < mpc.horizon_steps(); ++l) {
@@ -156,8 +156,8 @@ TEST(ComfortMpc, ExhaustedBudgetReturnsBestSoFarNotProven) {
   // A wall-clock budget too short for any search also returns a usable, flagged result.
   StatusOr<ComfortMpcResult> rushed = mpc.Solve(in, {.time_budget_ms = 1e-9});
   ASSERT_TRUE(rushed.ok());
-  EXPECT_FALSE(rushed->proven_optimal);
-  EXPECT_TRUE(rushed->time_budget_exceeded);
+  EXPECT_FALSE(rushed->proven_optimal());
+  EXPECT_EQ(rushed->outcome, SolveOutcome::kBudgetReached);
   EXPECT_TRUE(rushed->supply_temperature_k.allFinite());
 }
 
@@ -169,7 +169,7 @@ TEST(ComfortMpc, SixteenRoomHouseIsSolvedWithFewerNodesThanEnumeration) {
   StatusOr<ComfortMpcResult> bnb = mpc->Solve(in, {.time_budget_ms = 1e9});
   StatusOr<ComfortMpcResult> all = mpc->Solve(in, {.time_budget_ms = 1e9, .exhaustive = true});
   ASSERT_TRUE(bnb.ok() && all.ok());
-  EXPECT_TRUE(bnb->proven_optimal);
+  EXPECT_TRUE(bnb->proven_optimal());
   EXPECT_LT(bnb->qps_solved, int64_t{1} << 16);
   EXPECT_LT(RelativeDifference(bnb->objective, all->objective), 1e-9);
   std::printf("16 rooms: %lld nodes, %lld QPs (2^16 = 65536)\n", static_cast<long long>(bnb->nodes),
@@ -190,7 +190,7 @@ TEST(ComfortMpc, WarmFloorsNeverPlanNegativeHeat) {
     in.state_k.tail(n).setConstant(KelvinFromCelsius(23.0));
     StatusOr<ComfortMpcResult> r = mpc.Solve(in);
     ASSERT_TRUE(r.ok()) << r.status().message();
-    EXPECT_TRUE(r->proven_optimal);
+    EXPECT_TRUE(r->proven_optimal());
     // heat_power_w comes from simulating the model with the plan (Evaluate).
     EXPECT_GE(r->heat_power_w.minCoeff(), -1e-6) << r->heat_power_w.transpose();
     int open = 0;

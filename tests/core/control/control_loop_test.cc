@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "core/common/units.h"
@@ -126,20 +127,20 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   BudgetPlan plan;
   plan.computed_at_s = kT0;
   plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5}};
-  plan.total_cost_dkk = 12.5;
+  plan.energy_cost_dkk = 12.5;
   plan.tracking_cost_dkk = 3.25;
-  plan.proven_optimal = true;
+  plan.outcome = SolveOutcome::kBudgetReached;
   plan.solve_time_ms = 4.5;
   plan.mean_reference_k = 294.15;
-  plan.source = "flex_mpc";
-  plan.reason = "a reason with spaces %";
+  plan.source = "a source with spaces %";
   state.plan = plan;
   const std::string text = EncodeControlLoopState(state);
   auto restored = DecodeControlLoopState(text);
   ASSERT_TRUE(restored.ok()) << restored.status().message();
   EXPECT_EQ(EncodeControlLoopState(*restored), text);
   EXPECT_TRUE(restored->ekf == state.ekf);
-  EXPECT_EQ(restored->plan->reason, "a reason with spaces %");
+  EXPECT_EQ(restored->plan->source, "a source with spaces %");
+  EXPECT_EQ(restored->plan->outcome, SolveOutcome::kBudgetReached);
 
   ControlLoopState a = state, b = *restored;
   auto ra = loop->Step(Inputs(kT0 + 10 * 900, 21.5), &a);
@@ -283,6 +284,152 @@ TEST(ControlLoop, FailSafeStepGivesTheRuleUnderTheSwitchingGuard) {
   broken.references_k.clear();
   broken.measurement.room_temperature_k.clear();
   EXPECT_TRUE(loop->FailSafeStep(broken, &state, "x").ok());
+}
+
+// The hierarchy's normal path with the real MPCs: a cold house at a cheap hour gets the
+// comfort MPC's valves and supply temperature; a warm house when the current hour is dear
+// and the next hours cheap gets "flex_off" (the plan has the heat pump off now).
+TEST(ControlLoop, MpcPathGivesComfortMpcSetpointsWhenCold) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ControlStepInputs in = Inputs(kT0, 19.5);
+  in.forecasts.prices = {{kT0, 0.2}};
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kComfortMpc) << r->setpoints.reason;
+  EXPECT_TRUE(r->setpoints.heat_pump_on);
+  EXPECT_GT(std::count(r->setpoints.valves_open.begin(), r->setpoints.valves_open.end(), true), 0);
+  ASSERT_TRUE(r->plan.has_value());
+  EXPECT_TRUE(r->plan->points.front().heat_pump_on);
+  EXPECT_EQ(r->plan->outcome, SolveOutcome::kOptimal);
+  EXPECT_GT(r->setpoints.solve_time_ms, 0.0);
+  EXPECT_GE(r->step_time_ms, r->setpoints.solve_time_ms);
+}
+
+TEST(ControlLoop, MpcPathGivesFlexOffWhenWarmAndTheHourIsDear) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  // A house that has been warm for a while: floors at 24 C, rooms at 21.8 C.
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
+  state.ekf.mean.tail(n).setConstant(KelvinFromCelsius(21.8));
+  state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.8);
+  ControlStepInputs in = Inputs(kT0, 21.8);
+  in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);  // a cold day: it must heat
+  for (int h = 0; h < 48; ++h) in.forecasts.prices.push_back({kT0 + h * 3600, h < 3 ? 5.0 : 0.1});
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->setpoints.source, SetpointSource::kFlexOff) << r->setpoints.reason;
+  EXPECT_FALSE(r->setpoints.heat_pump_on);
+  ASSERT_TRUE(r->plan.has_value());
+  EXPECT_FALSE(r->plan->points.front().heat_pump_on);
+  EXPECT_TRUE(std::any_of(r->plan->points.begin(), r->plan->points.end(), [](const BudgetPoint& p) {
+    return p.heat_pump_on;
+  })) << "it heats later, when it is cheap";
+}
+
+// Fakes that record what the loop hands them.
+class RecordingFlexPlanner : public FlexPlanner {
+ public:
+  explicit RecordingFlexPlanner(std::vector<double> heat_w) : heat_w_(std::move(heat_w)) {}
+  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+    ++calls;
+    BudgetPlan plan;
+    for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
+      BudgetPoint p;
+      p.time_s = r.hour_start_s + static_cast<int64_t>(h) * 3600;
+      p.heat_power_w = heat_w_[std::min(h, heat_w_.size() - 1)];
+      p.heat_pump_on = true;
+      plan.points.push_back(p);
+    }
+    return plan;
+  }
+  mutable int calls = 0;
+
+ private:
+  std::vector<double> heat_w_;
+};
+class RecordingComfortPlanner : public ComfortPlanner {
+ public:
+  StatusOr<ComfortDecision> Decide(const ComfortRequest& r) const override {
+    last = r;
+    ComfortDecision d;
+    d.valves_open.assign(r.references_k.size(), true);
+    d.supply_temperature_k.assign(r.heat_budget_w.size(), KelvinFromCelsius(28.0));
+    return d;
+  }
+  mutable ComfortRequest last;
+};
+
+// Figure 10.1: each quarter-hour of the comfort horizon tracks the plan's heat for the hour
+// it lies in.
+TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
+  auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{1000.0, 3000.0});
+  auto comfort = std::make_shared<RecordingComfortPlanner>();
+  auto loop = MakeLoop({}, {flex, comfort});
+  ControlLoopState state = loop->InitialState(kT0);
+  for (int64_t t = kT0; t <= kT0 + 1800; t += 900) {
+    auto r = loop->Step(Inputs(t, 20.0), &state);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(r->setpoints.source, SetpointSource::kComfortMpc);
+  }
+  // At 00:30 the horizon is 00:30, 00:45, 01:00, 01:15.
+  EXPECT_EQ(comfort->last.heat_budget_w, (std::vector<double>{1000.0, 1000.0, 3000.0, 3000.0}));
+  EXPECT_EQ(comfort->last.references_k.size(), testing::DefaultHouse().rooms.size());
+  EXPECT_EQ(state.last_setpoints.planned_heat_power_w, 1000.0);
+}
+
+TEST(ControlLoop, ReplansAtEachNewHourAndWhenReferencesChangeOnly) {
+  auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{2000.0});
+  auto loop = MakeLoop({}, {flex, std::make_shared<RecordingComfortPlanner>()});
+  ControlLoopState state = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());        // 00:00 new hour
+  ASSERT_TRUE(loop->Step(Inputs(kT0 + 900, 20.0), &state).ok());  // 00:15 same plan
+  EXPECT_EQ(flex->calls, 1);
+  auto changed = loop->Step(Inputs(kT0 + 1800, 20.0, 22.0), &state);  // 00:30 references up
+  ASSERT_TRUE(changed.ok());
+  EXPECT_EQ(flex->calls, 2);
+  EXPECT_TRUE(changed->hourly_ran);
+  ASSERT_TRUE(loop->Step(Inputs(kT0 + 2700, 20.0, 22.0), &state).ok());  // 00:45 unchanged
+  EXPECT_EQ(flex->calls, 2);
+  ASSERT_TRUE(loop->Step(Inputs(kT0 + 3600, 20.0, 22.0), &state).ok());  // 01:00 new hour
+  EXPECT_EQ(flex->calls, 3);
+}
+
+// States stored by the first release (format v2) still restore.
+TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
+  ControlLoopOptions options;
+  options.use_mpc = false;
+  auto loop = MakeLoop(options);
+  ControlLoopState state = loop->InitialState(kT0);
+  ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());
+  BudgetPlan plan;
+  plan.computed_at_s = kT0;
+  plan.points = {{kT0, 2000.0, 600.0, 300.0, 300.0, true, 0.62, 294.0, 296.5}};
+  plan.source = "flex_mpc";
+  state.plan = plan;
+  std::string text = EncodeControlLoopState(state);
+  // The v2 plan line had "proven" (1) where v3 has the outcome, and a reason after the source.
+  text.replace(text.find("v3"), 2, "v2");
+  const size_t plan_at = text.find("\nplan ") + 1;
+  std::string line = text.substr(plan_at, text.find('\n', plan_at) - plan_at);
+  std::vector<std::string> f;
+  for (size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = line.find(' ', a);
+    if (b == std::string::npos) b = line.size();
+    f.push_back(line.substr(a, b - a));
+  }
+  ASSERT_EQ(f.size(), 10u);
+  f[6] = "1";
+  f.insert(f.begin() + 9, "%");
+  std::string v2_line = f[0];
+  for (size_t i = 1; i < f.size(); ++i) v2_line += " " + f[i];
+  text.replace(plan_at, line.size(), v2_line);
+  auto restored = DecodeControlLoopState(text);
+  ASSERT_TRUE(restored.ok()) << restored.status().message() << "\n" << text;
+  EXPECT_EQ(restored->plan->outcome, SolveOutcome::kOptimal);
+  EXPECT_EQ(restored->plan->points.size(), 1u);
+  EXPECT_TRUE(restored->ekf == state.ekf);
 }
 
 }  // namespace

@@ -5,8 +5,8 @@
 #include <numeric>
 
 #include "core/control/internal/flex_problem.h"
-#include "core/reference/flex_reference.h"
 #include "core/model/heat_pump_model.h"
+#include "core/reference/flex_reference.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 
@@ -113,7 +113,8 @@ TEST(FlexMpc, ShiftsHeatIntoTheNightValleyAndAwayFromTheEveningPeak) {
     if (j >= 17 && j < 20) valley.price_dkk_per_kwh[j] = 4.0;  // 17-19: peak
   }
   const FlexMpcResult a = MustSolve(house, flat), b = MustSolve(house, valley);
-  EXPECT_TRUE(a.proven_optimal && b.proven_optimal) << a.note << b.note;
+  EXPECT_TRUE(a.proven_optimal() && b.proven_optimal())
+      << SolveOutcomeName(a.outcome) << SolveOutcomeName(b.outcome);
   EXPECT_GT(HeatKwh(b, 0, 6), HeatKwh(a, 0, 6) + 1.0);
   EXPECT_LT(HeatKwh(b, 17, 20), HeatKwh(a, 17, 20) - 1.0);
   EXPECT_LT(b.energy_cost_dkk, a.energy_cost_dkk);  // the same comfort for less money
@@ -164,7 +165,7 @@ TEST(FlexMpc, KeepsTheHeatPumpOffOnAWarmSunnyDay) {
     warm.pv_power_w[j] = (j >= 8 && j < 18) ? 2500.0 : 0.0;
   }
   const FlexMpcResult r = MustSolve(house, warm);
-  EXPECT_TRUE(r.proven_optimal);
+  EXPECT_TRUE(r.proven_optimal());
   for (const FlexHourPlan& h : r.hours) EXPECT_FALSE(h.heat_pump_on);
   EXPECT_EQ(r.grid_energy_kwh, 0.0);
 }
@@ -178,7 +179,7 @@ TEST(FlexMpc, NegativePricesAreFreeElectricityAndDoNotBreakTheSolver) {
   FlexMpcInput negative = base;
   for (int j = 2; j < 6; ++j) negative.price_dkk_per_kwh[j] = -0.8;
   const FlexMpcResult a = MustSolve(house, base), b = MustSolve(house, negative);
-  EXPECT_TRUE(b.proven_optimal) << b.note;
+  EXPECT_TRUE(b.proven_optimal()) << SolveOutcomeName(b.outcome);
   EXPECT_GT(HeatKwh(b, 2, 6), HeatKwh(a, 2, 6));
   double money = 0.0;
   for (const FlexHourPlan& h : b.hours) {
@@ -204,11 +205,11 @@ TEST(FlexMpc, ReturnsAFeasiblePlanFlaggedUnprovenWhenOutOfTime) {
   FlexMpcInput in = RandomInstance(48, 7);
   StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 1e-6});
   ASSERT_TRUE(r.ok());
-  EXPECT_FALSE(r->proven_optimal);
-  EXPECT_FALSE(r->note.empty());
+  EXPECT_FALSE(r->proven_optimal());
+  EXPECT_EQ(r->outcome, SolveOutcome::kBudgetReached);
   ASSERT_EQ(r->hours.size(), 48u);
   EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(*r)));
-  EXPECT_LE(r->lower_bound_dkk, r->total_cost_dkk);
+  EXPECT_LE(r->lower_bound_dkk, r->objective_dkk);
 }
 
 TEST(FlexMpc, SolvesA96HourHorizon) {
@@ -219,9 +220,9 @@ TEST(FlexMpc, SolvesA96HourHorizon) {
   const FlexMpcInput in = RandomInstance(96, 3);
   const FlexMpcResult r = MustSolve(house, in);
   ASSERT_EQ(r.hours.size(), 96u);
-  EXPECT_TRUE(r.proven_optimal) << r.note;
+  EXPECT_TRUE(r.proven_optimal()) << SolveOutcomeName(r.outcome);
   EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(r)));
-  EXPECT_NEAR(r.lower_bound_dkk, r.total_cost_dkk, house.flex_mpc.optimality_gap_dkk + 1e-9);
+  EXPECT_NEAR(r.lower_bound_dkk, r.objective_dkk, house.flex_mpc.optimality_gap_dkk + 1e-9);
 }
 
 TEST(FlexMpc, RejectsForecastsOfTheWrongLength) {

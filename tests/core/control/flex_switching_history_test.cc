@@ -116,14 +116,14 @@ TEST(FlexMpc, KeepsDecidedLeadingStepsAndMatchesEnumeration) {
   ASSERT_TRUE(mpc.ok());
   StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
   ASSERT_TRUE(r.ok()) << r.status().message();
-  ASSERT_TRUE(r->proven_optimal);
+  ASSERT_TRUE(r->proven_optimal());
   EXPECT_TRUE(r->hours[0].heat_pump_on);
   EXPECT_TRUE(r->hours[1].heat_pump_on);
   StatusOr<FlexReferenceResult> reference = SolveFlexByEnumeration(house, in);
   ASSERT_TRUE(reference.ok()) << reference.status().message();
   EXPECT_EQ(reference->schedule[0], 1);
   EXPECT_EQ(reference->schedule[1], 1);
-  EXPECT_NEAR(r->total_cost_dkk, reference->objective_dkk,
+  EXPECT_NEAR(r->objective_dkk, reference->objective_dkk,
               1e-4 * std::max(1.0, std::abs(reference->objective_dkk)));
 }
 

@@ -21,7 +21,7 @@ double RelativeDifference(double a, double b) {
 // reference's, or another pattern whose reference objective ties within 1e-6.
 void ExpectMatchesReference(const ComfortMpc& mpc, const ComfortMpcInputs& in,
                             const ComfortMpcResult& ours, const ComfortReferenceResult& ref) {
-  EXPECT_TRUE(ours.proven_optimal);
+  EXPECT_TRUE(ours.proven_optimal());
   EXPECT_LT(RelativeDifference(ours.objective, ref.objective), 1e-6)
       << "ours " << ours.objective << " reference " << ref.objective;
   int64_t ours_index = 0;

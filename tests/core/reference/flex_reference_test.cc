@@ -55,11 +55,11 @@ TEST(FlexReference, BranchAndBoundEqualsEnumerationOnRandomShortHorizons) {
       const FlexMpcInput in = RandomInstance(horizon, seed + 10 * horizon);
       StatusOr<FlexMpcResult> mine = mpc->Solve(in, {.time_budget_ms = 600000.0});  // no wall clock
       ASSERT_TRUE(mine.ok()) << mine.status().message();
-      EXPECT_TRUE(mine->proven_optimal) << mine->note;
+      EXPECT_TRUE(mine->proven_optimal()) << SolveOutcomeName(mine->outcome);
       StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
       ASSERT_TRUE(ref.ok()) << ref.status().message();
       EXPECT_GT(ref->schedules_solved, 1);
-      EXPECT_NEAR(mine->total_cost_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
+      EXPECT_NEAR(mine->objective_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
           << "horizon " << horizon << " seed " << seed;
       std::vector<int8_t> schedule;
       for (const FlexHourPlan& h : mine->hours) schedule.push_back(h.heat_pump_on ? 1 : 0);
