@@ -20,10 +20,12 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
   r.Add("GET", "/api/v1/health", Access::kPublic, [s](auto&, auto&) { return Health(*s); });
   r.Add("GET", "/openapi.json", Access::kRead, [](auto&, auto&) { return OpenApi(); });
   r.Add("GET", "/metrics", Access::kRead, [s](auto&, auto&) { return MetricsText(*s); });
-  r.Add("GET", "/", Access::kRead, [s](auto&, auto&) { return Dashboard(*s); });
-  r.Add("GET", "/static/{path+}", Access::kRead,
+  // The dashboard's page and files hold no house data and must load without a token: with
+  // a read token configured, the page asks for it and sends it with its API reads.
+  r.Add("GET", "/", Access::kPublic, [s](auto&, auto&) { return Dashboard(*s); });
+  r.Add("GET", "/static/{path+}", Access::kPublic,
         [s](auto&, const PathParams& p) { return StaticFile(*s, p.at("path")); });
-  r.Add("GET", "/vendor/uplot/{path+}", Access::kRead,
+  r.Add("GET", "/vendor/uplot/{path+}", Access::kPublic,
         [s](auto&, const PathParams& p) { return VendorFile(*s, p.at("path")); });
   r.Add("GET", "/api/v1/houses", Access::kRead, [s](auto&, auto&) { return ListHouses(*s); });
   r.Add("POST", "/api/v1/houses", Access::kWrite,

@@ -9,6 +9,7 @@ packages=(
   coinor-libipopt-dev coinor-libbonmin-dev coinor-libcbc-dev
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev
   curl jq wrk
   gnuplot-nox
   chromium

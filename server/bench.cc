@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 
 #include "core/io/house_file.h"
 #include "server/commands.h"
@@ -40,39 +39,13 @@ bool LoadHouseForCommand(const std::string& command, const std::string& path, Ho
   return true;
 }
 
-namespace {
-
-struct Bench {
-  const char* name;
-  const char* summary;
-  int (*run)(int argc, char** argv, int first);
-};
-
-const Bench kBenches[] = {
-    {"ekf", "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times", RunBenchEkf},
-    {"flex", "flex MPC solve times on random instances; --verify against enumeration",
-     RunBenchFlex},
-    {"comfort", "comfort MPC solve times (valves and supply temperature)", RunBenchComfort},
-    {"server", "many houses driven through a running server over HTTP", RunBenchServer},
-};
-
-void PrintBenchHelp() {
-  std::printf("usage: heatmpc bench <what> [options]\n\nbenchmarks:\n");
-  for (const Bench& b : kBenches) std::printf("  %-8s %s\n", b.name, b.summary);
-  std::printf("\n'heatmpc bench <what> --help' lists each benchmark's options.\n");
-}
-
-}  // namespace
-
-int RunBench(int argc, char** argv, int first) {
-  if (first >= argc || std::strcmp(argv[first], "--help") == 0) {
-    PrintBenchHelp();
-    return first >= argc ? 2 : 0;
-  }
-  for (const Bench& b : kBenches) {
-    if (std::strcmp(argv[first], b.name) == 0) return b.run(argc, argv, first + 1);
-  }
-  return UsageError("bench", std::string("unknown benchmark '") + argv[first] + "'");
+void AddBenchCommand(CLI::App* parent, CommandRun* run) {
+  CLI::App* bench = parent->add_subcommand("bench", "measure solver and estimator speed");
+  bench->require_subcommand(1);
+  AddBenchEkf(bench, run);
+  AddBenchFlex(bench, run);
+  AddBenchComfort(bench, run);
+  AddBenchServer(bench, run);
 }
 
 }  // namespace heatmpc::cli

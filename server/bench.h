@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/house/house.h"
+#include "server/cli.h"
 
 namespace heatmpc::cli {
 
@@ -19,9 +20,10 @@ TimingSummary Summarise(std::vector<double> values);
 // Loads --house FILE or the default house; prints the problems and returns false on error.
 bool LoadHouseForCommand(const std::string& command, const std::string& path, HouseConfig* house);
 
-int RunBenchEkf(int argc, char** argv, int first);
-int RunBenchFlex(int argc, char** argv, int first);
-int RunBenchComfort(int argc, char** argv, int first);
-int RunBenchServer(int argc, char** argv, int first);
+// The benchmarks, each a subcommand of "bench" (server/cli.h).
+void AddBenchEkf(CLI::App* bench, CommandRun* run);
+void AddBenchFlex(CLI::App* bench, CommandRun* run);
+void AddBenchComfort(CLI::App* bench, CommandRun* run);
+void AddBenchServer(CLI::App* bench, CommandRun* run);
 
 }  // namespace heatmpc::cli

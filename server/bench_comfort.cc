@@ -8,38 +8,26 @@
 #include "core/control/comfort_mpc.h"
 #include "core/reference/comfort_instances.h"
 #include "core/reference/comfort_reference.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
 
 namespace heatmpc::cli {
 
-int RunBenchComfort(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"json", "help", "verify"});
-  if (args.Has("help")) {
-    std::printf(
-        "usage: heatmpc bench comfort [--instances N] [--seed S] [--house FILE] [--verify]\n"
-        "                             [--json]\n"
-        "Solves N seeded random comfort-MPC instances (default 200) and prints solve time\n"
-        "median, p99 and max in ms and how many were proven optimal. --verify compares each\n"
-        "with the exhaustive Ipopt enumeration (about 2-3 minutes per 11-room instance).\n");
-    return 0;
-  }
-  std::string error;
-  long long instances = 0, seed = 0;
-  if (!args.GetInt("instances", 200, &instances, &error) ||
-      !args.GetInt("seed", 1, &seed, &error)) {
-    return UsageError("bench comfort", error);
-  }
-  if (instances < 1 || instances > 1000000) {
-    return UsageError("bench comfort", "--instances must be 1..1e6");
-  }
-  const bool json = args.Has("json"), verify = args.Has("verify");
-  const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
-  if (!args.parse_error().empty()) return UsageError("bench comfort", args.parse_error());
-  if (auto unused = args.Unused(); !unused.empty()) {
-    return UsageError("bench comfort", "unknown option " + unused.front());
-  }
+namespace {
+
+struct BenchComfortOptions {
+  long long instances = 200;
+  long long seed = 1;
+  std::string house;
+  bool verify = false;
+  bool json = false;
+};
+
+int RunBenchComfort(const BenchComfortOptions& o) {
+  const long long instances = o.instances, seed = o.seed;
+  const bool json = o.json, verify = o.verify;
+  const std::string house_path = o.house.empty() ? DefaultHouseFile() : o.house;
   HouseConfig house;
   if (!LoadHouseForCommand("bench comfort", house_path, &house)) return 1;
   StatusOr<ComfortMpc> mpc = ComfortMpc::Create(house);
@@ -101,6 +89,26 @@ int RunBenchComfort(int argc, char** argv, int first) {
     if (verify) std::printf("matched the Ipopt enumeration: %lld/%lld\n", matched, instances);
   }
   return 0;
+}
+
+}  // namespace
+
+void AddBenchComfort(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<BenchComfortOptions>();
+  CLI::App* c = bench->add_subcommand(
+      "comfort",
+      "comfort MPC solve times on seeded random instances: median, p99, max (ms) "
+      "and how many were proven optimal");
+  c->add_option("--instances", o->instances, "random instances")
+      ->check(CLI::Range(1LL, 1000000LL))
+      ->capture_default_str();
+  c->add_option("--seed", o->seed, "instance generator seed")->capture_default_str();
+  c->add_option("--house", o->house, "house file (default the thesis house)")
+      ->check(ReadableFile("house file"));
+  c->add_flag("--verify", o->verify,
+              "compare each with the exhaustive Ipopt enumeration (minutes per 11-room instance)");
+  c->add_flag("--json", o->json, "JSON output");
+  c->callback([o, run] { *run = [o] { return RunBenchComfort(*o); }; });
 }
 
 }  // namespace heatmpc::cli

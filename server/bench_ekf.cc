@@ -8,33 +8,25 @@
 #include "core/common/units.h"
 #include "core/estimation/multizone_ekf.h"
 #include "core/estimation/single_zone_kf.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
 
 namespace heatmpc::cli {
 
-int RunBenchEkf(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"json", "help"});
-  if (args.Has("help")) {
-    std::printf(
-        "usage: heatmpc bench ekf [--steps N] [--house FILE] [--seed S] [--json]\n"
-        "Times N EKF and N KF steps (default 5000) after a warm-up, and prints median and\n"
-        "p99 in microseconds.\n");
-    return 0;
-  }
-  std::string error;
-  long long steps = 0, seed = 0;
-  if (!args.GetInt("steps", 5000, &steps, &error) || !args.GetInt("seed", 1, &seed, &error)) {
-    return UsageError("bench ekf", error);
-  }
-  if (steps < 1 || steps > 10000000) return UsageError("bench ekf", "--steps must be 1..1e7");
-  const bool json = args.Has("json");
-  const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
-  if (!args.parse_error().empty()) return UsageError("bench ekf", args.parse_error());
-  if (auto unused = args.Unused(); !unused.empty()) {
-    return UsageError("bench ekf", "unknown option " + unused.front());
-  }
+namespace {
+
+struct BenchEkfOptions {
+  long long steps = 5000;
+  long long seed = 1;
+  std::string house;
+  bool json = false;
+};
+
+int RunBenchEkf(const BenchEkfOptions& o) {
+  const long long steps = o.steps, seed = o.seed;
+  const bool json = o.json;
+  const std::string house_path = o.house.empty() ? DefaultHouseFile() : o.house;
   HouseConfig house;
   if (!LoadHouseForCommand("bench ekf", house_path, &house)) return 1;
   StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(house);
@@ -96,6 +88,24 @@ int RunBenchEkf(int argc, char** argv, int first) {
                 f.max);
   }
   return 0;
+}
+
+}  // namespace
+
+void AddBenchEkf(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<BenchEkfOptions>();
+  CLI::App* c = bench->add_subcommand(
+      "ekf",
+      "EKF (15 min, multi-zone) and KF (60 min, single-zone) step times: N steps of each "
+      "after a warm-up, median and p99 in microseconds");
+  c->add_option("--steps", o->steps, "steps of each filter")
+      ->check(CLI::Range(1LL, 10000000LL))
+      ->capture_default_str();
+  c->add_option("--seed", o->seed, "random measurements")->capture_default_str();
+  c->add_option("--house", o->house, "house file (default the thesis house)")
+      ->check(ReadableFile("house file"));
+  c->add_flag("--json", o->json, "JSON output");
+  c->callback([o, run] { *run = [o] { return RunBenchEkf(*o); }; });
 }
 
 }  // namespace heatmpc::cli

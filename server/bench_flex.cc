@@ -12,46 +12,32 @@
 #include "core/control/flex_mpc.h"
 #include "core/reference/flex_instances.h"
 #include "core/reference/flex_reference.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
 
 namespace heatmpc::cli {
 
-int RunBenchFlex(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"json", "help", "verify"});
-  if (args.Has("help")) {
-    std::printf(
-        "usage: heatmpc bench flex [--instances N] [--horizon-h H] [--verify] [--seed S]\n"
-        "                          [--budget-ms MS] [--house FILE] [--json]\n"
-        "Solves N seeded random flex MPC instances (default 50, horizon 24 h) and prints\n"
-        "median, p99 and max solve time in ms and how many were proven optimal. --verify\n"
-        "(horizons up to 12 h) also solves each by enumerating every feasible on/off\n"
-        "schedule with Ipopt and counts the instances whose optima agree.\n");
-    return 0;
-  }
-  std::string error;
-  long long instances = 0, horizon_h = 0, seed = 0;
+namespace {
+
+struct BenchFlexOptions {
+  long long instances = 50;
+  long long horizon_h = 24;
+  long long seed = 1;
   double budget_ms = 0.0;
-  if (!args.GetInt("instances", 50, &instances, &error) ||
-      !args.GetInt("horizon-h", 24, &horizon_h, &error) || !args.GetInt("seed", 1, &seed, &error) ||
-      !args.GetDouble("budget-ms", 0.0, &budget_ms, &error)) {
-    return UsageError("bench flex", error);
-  }
-  if (instances < 1 || instances > 100000) {
-    return UsageError("bench flex", "--instances must be 1..100000");
-  }
-  if (horizon_h < 1 || horizon_h > 192)
-    return UsageError("bench flex", "--horizon-h must be 1..192");
-  const bool json = args.Has("json"), verify = args.Has("verify");
+  std::string house;
+  bool verify = false;
+  bool json = false;
+};
+
+int RunBenchFlex(const BenchFlexOptions& o) {
+  const long long instances = o.instances, horizon_h = o.horizon_h, seed = o.seed;
+  const double budget_ms = o.budget_ms;
+  const bool json = o.json, verify = o.verify;
   if (verify && horizon_h > 12) {
     return UsageError("bench flex", "--verify enumerates 2^H schedules: use --horizon-h <= 12");
   }
-  const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
-  if (!args.parse_error().empty()) return UsageError("bench flex", args.parse_error());
-  if (auto unused = args.Unused(); !unused.empty()) {
-    return UsageError("bench flex", "unknown option " + unused.front());
-  }
+  const std::string house_path = o.house.empty() ? DefaultHouseFile() : o.house;
   HouseConfig house;
   if (!LoadHouseForCommand("bench flex", house_path, &house)) return 1;
   house.flex_mpc.horizon_steps =
@@ -113,6 +99,33 @@ int RunBenchFlex(int argc, char** argv, int first) {
     }
   }
   return 0;
+}
+
+}  // namespace
+
+void AddBenchFlex(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<BenchFlexOptions>();
+  CLI::App* c = bench->add_subcommand(
+      "flex",
+      "flex MPC solve times on seeded random instances: median, p99, max (ms) and how "
+      "many were proven optimal");
+  c->add_option("--instances", o->instances, "random instances")
+      ->check(CLI::Range(1LL, 100000LL))
+      ->capture_default_str();
+  c->add_option("--horizon-h", o->horizon_h, "plan horizon, h")
+      ->check(CLI::Range(1LL, 192LL))
+      ->capture_default_str();
+  c->add_option("--seed", o->seed, "instance generator seed")->capture_default_str();
+  c->add_option("--budget-ms", o->budget_ms, "time budget per solve, ms (0: the house file's)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--house", o->house, "house file (default the thesis house)")
+      ->check(ReadableFile("house file"));
+  c->add_flag("--verify", o->verify,
+              "also enumerate every feasible schedule with Ipopt (horizons up to 12 h) and "
+              "count the instances whose optima agree");
+  c->add_flag("--json", o->json, "JSON output");
+  c->callback([o, run] { *run = [o] { return RunBenchFlex(*o); }; });
 }
 
 }  // namespace heatmpc::cli

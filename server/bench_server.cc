@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/io/house_file.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
 #include "server/plant_driver.h"
 
@@ -19,24 +19,19 @@
 
 namespace heatmpc::cli {
 
-int RunBenchServer(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"help"});
-  if (args.Has("help")) {
-    std::printf(
-        "usage: heatmpc bench server --port P --token T [--houses 100] [--days 1] [--parallel 4]\n"
-        "Creates houses bench-0..N-1 (the default house file) on a server at 127.0.0.1:P and\n"
-        "drives each through D simulated days from the plant simulator over HTTP.\n");
-    return 0;
-  }
-  long long port = 0, houses = 0, days = 0, parallel = 0;
-  std::string error;
-  if (!args.GetInt("port", 8080, &port, &error) || !args.GetInt("houses", 100, &houses, &error) ||
-      !args.GetInt("days", 1, &days, &error) || !args.GetInt("parallel", 4, &parallel, &error)) {
-    return UsageError("bench server", error);
-  }
-  const std::string token = args.Get("token").value_or("");
-  if (!args.Unused().empty())
-    return UsageError("bench server", "unknown option --" + args.Unused()[0]);
+namespace {
+
+struct BenchServerOptions {
+  int port = 8080;
+  std::string token;
+  long long houses = 100;
+  int days = 1;
+  long long parallel = 4;
+};
+
+int RunBenchServer(const BenchServerOptions& o) {
+  const long long port = o.port, houses = o.houses, days = o.days, parallel = o.parallel;
+  const std::string token = o.token;
   HouseConfig house;
   if (!LoadHouseForCommand("bench server", DefaultHouseFile(), &house)) return 1;
   httplib::Client client("127.0.0.1", static_cast<int>(port));
@@ -91,6 +86,28 @@ int RunBenchServer(int argc, char** argv, int first) {
                           .dump(2)
                           .c_str());
   return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void AddBenchServer(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<BenchServerOptions>();
+  CLI::App* c =
+      bench->add_subcommand("server",
+                            "creates houses bench-0..N-1 (the default house file) on a server at "
+                            "127.0.0.1:PORT and drives each through D simulated days over HTTP");
+  c->add_option("--port", o->port, "the server's port")->check(CLI::Range(1, 65535))->required();
+  c->add_option("--token", o->token, "write token")->required();
+  c->add_option("--houses", o->houses, "houses")
+      ->check(CLI::Range(1LL, 1000000LL))
+      ->capture_default_str();
+  c->add_option("--days", o->days, "simulated days per house")
+      ->check(CLI::Range(1, 60))
+      ->capture_default_str();
+  c->add_option("--parallel", o->parallel, "houses driven at once")
+      ->check(CLI::Range(1LL, 4096LL))
+      ->capture_default_str();
+  c->callback([o, run] { *run = [o] { return RunBenchServer(*o); }; });
 }
 
 }  // namespace heatmpc::cli

@@ -1,6 +1,5 @@
 #pragma once
-// The subcommands of build/bin/heatmpc. Each one parses its own arguments (argv[first..])
-// and returns the process exit code: 0 success, 1 failure, 2 usage error.
+// Shared by the subcommands of build/bin/heatmpc (registered in server/cli.h).
 
 #include <cstdint>
 #include <string>
@@ -8,16 +7,6 @@
 #include "core/house/house.h"
 
 namespace heatmpc::cli {
-
-struct Command {
-  const char* name;
-  const char* summary;
-  int (*run)(int argc, char** argv, int first);
-};
-
-int RunServe(int argc, char** argv, int first);
-int RunBench(int argc, char** argv, int first);
-int RunSimulate(int argc, char** argv, int first);
 
 // simulate --via-http: drives house_id in the server at url from the plant simulator;
 // reference_change_probability > 0 adds a reference storm (DriveOptions).

@@ -1,9 +1,8 @@
-// build/bin/heatmpc: the one executable, with subcommands.
+// build/bin/heatmpc: the one executable, with subcommands (server/cli.h).
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
+#include "server/cli.h"
 #include "server/commands.h"
 #include "server/resources.h"
 
@@ -17,41 +16,46 @@ int UsageError(const std::string& command, const std::string& message) {
   return 2;
 }
 
-namespace {
-
-const Command kCommands[] = {
-    {"serve", "run the REST server for one or more houses", RunServe},
-    {"bench", "measure solver and estimator speed (ekf, ...)", RunBench},
-    {"simulate", "closed-loop simulation of a controller on the plant simulator", RunSimulate},
-};
-
-void PrintHelp() {
-  std::printf(
-      "heatmpc %s: hierarchical MPC heating controller for heat-pump, underfloor-heated "
-      "houses\n\nusage: heatmpc <command> [options]\n\ncommands:\n",
-      HEATMPC_VERSION);
-  for (const Command& c : kCommands) std::printf("  %-10s %s\n", c.name, c.summary);
-  std::printf("\n'heatmpc <command> --help' describes each command.\n");
+CLI::Validator ReadableFile(const char* what) {
+  const std::string name = what;
+  return CLI::Validator(
+      [name](std::string& path) -> std::string {
+        std::FILE* f = std::fopen(path.c_str(), "rb");
+        if (f == nullptr) return "cannot read " + name + " " + path + ": no such file or no access";
+        std::fclose(f);
+        return "";
+      },
+      "FILE");
 }
 
-}  // namespace
 }  // namespace heatmpc::cli
 
 int main(int argc, char** argv) {
   using namespace heatmpc::cli;
-  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
-      std::strcmp(argv[1], "help") == 0) {
-    PrintHelp();
-    return argc < 2 ? 2 : 0;
+  CLI::App app("heatmpc " HEATMPC_VERSION
+               ": hierarchical MPC heating controller for heat-pump, underfloor-heated houses");
+  app.name("heatmpc");
+  app.set_version_flag("--version", "heatmpc " HEATMPC_VERSION);
+  app.require_subcommand(1);
+  CommandRun run;
+  AddServeCommand(&app, &run);
+  AddSimulateCommand(&app, &run);
+  AddBenchCommand(&app, &run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // Name the (sub)command that was being parsed: "heatmpc bench flex: ...".
+    std::string who = "heatmpc";
+    for (const CLI::App* a = &app; !a->get_subcommands().empty();) {
+      a = a->get_subcommands().front();
+      who += " " + a->get_name();
+    }
+    std::fprintf(stderr, "%s: %s\n(see '%s --help')\n", who.c_str(), e.what(), who.c_str());
+    return 2;
   }
-  if (std::strcmp(argv[1], "--version") == 0) {
-    std::printf("heatmpc %s\n", HEATMPC_VERSION);
-    return 0;
-  }
-  for (const Command& c : kCommands) {
-    if (std::strcmp(argv[1], c.name) == 0) return c.run(argc, argv, 2);
-  }
-  std::fprintf(stderr, "heatmpc: unknown command '%s'\n\n", argv[1]);
-  PrintHelp();
-  return 2;
+  return run ? run() : 2;
 }

@@ -6,19 +6,24 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "api/routes.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "db/store.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
+#include "server/data_dir_lock.h"
 #include "server/http_adapter.h"
 #include "server/listen_backlog.h"
 #include "server/plant_driver.h"
@@ -35,48 +40,33 @@ namespace {
 
 constexpr const char* kCommand = "serve";
 
-void PrintServeHelp() {
-  std::printf(
-      "usage: heatmpc serve [--listen 127.0.0.1:8080] [--data-dir DIR] [--house FILE ...]\n"
-      "                     [--demo] [--allow-remote] [options]\n\n"
-      "Runs the REST server (API.md; OpenAPI at /openapi.json, dashboard at /).\n"
-      "  --listen HOST:PORT   address (default 127.0.0.1:8080); a non-loopback host needs\n"
-      "                       --allow-remote\n"
-      "  --data-dir DIR       database (DIR/heatmpc.sqlite) and token (default ./data)\n"
-      "  --house FILE         serve this house file (repeatable; default houses/bk2020.json)\n"
-      "  --demo               also drive the first house from the plant simulator in\n"
-      "                       accelerated time (docs/service.md, 'Demo')\n"
-      "  --demo-slot-s S      wall seconds per simulated 15 minutes in the demo (default 0.5)\n"
-      "  --read-token-file F  require this token (or the write token) for reads too\n"
-      "  --max-body-bytes N   request body limit (default 1048576; larger is 413)\n"
-      "  --max-samples N      samples per measurements request (default 1000; more is 413)\n"
-      "  --http-threads N     HTTP worker threads, one per open connection (default 32)\n"
-      "  --step-workers N     control-step threads (default 2)\n"
-      "  --timeout-s S        read/write timeout per connection (default 5)\n"
-      "  --log-format F       human (default) or json (JSON lines)\n"
-      "  --log-level L        debug, info (default), warn, error\n"
-      "  --web-static DIR     dashboard folder (default <share>/web-static)\n"
-      "Writes need 'Authorization: Bearer <token>': HEATMPC_TOKEN, or DIR/token (created on\n"
-      "first start, mode 0600). SIGTERM or SIGINT stops gracefully.\n");
-}
+// Everything `heatmpc serve` takes from its command line.
+struct ServeOptions {
+  std::string listen = "127.0.0.1:8080";
+  std::string data_dir = "data";
+  std::vector<std::string> house_files;
+  bool demo = false;
+  double demo_slot_s = 0.5;
+  bool allow_remote = false;
+  std::string read_token_file;
+  long long max_body_bytes = 1 << 20;
+  long long max_samples = 1000;
+  int http_threads = 32;
+  int step_workers = 2;
+  int timeout_s = 5;
+  std::string log_format = "human";
+  std::string log_level = "info";
+  std::string web_static;
+  std::string share_dir;
+};
 
 bool json_logs = false;
 
+// The text as a JSON string's contents (without the quotes), for the JSON-lines log pattern.
 std::string JsonEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buffer[8];
-      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-      out += buffer;
-    } else {
-      out += c;
-    }
-  }
-  return out;
+  const std::string quoted =
+      nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return quoted.substr(1, quoted.size() - 2);
 }
 
 // Messages go through here so JSON-lines logs stay valid JSON.
@@ -91,65 +81,27 @@ bool IsLoopback(const std::string& host) {
   return false;
 }
 
-std::vector<std::string> RepeatedOption(int argc, char** argv, int first, const char* name) {
-  std::vector<std::string> values;
-  const std::string flag = std::string("--") + name;
-  for (int i = first; i < argc; ++i) {
-    if (flag == argv[i] && i + 1 < argc)
-      values.push_back(argv[++i]);
-    else if (std::strncmp(argv[i], (flag + "=").c_str(), flag.size() + 1) == 0) {
-      values.push_back(argv[i] + flag.size() + 1);
-    }
-  }
-  return values;
-}
-
-}  // namespace
-
-int RunServe(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"help", "demo", "allow-remote"});
-  if (!args.parse_error().empty()) return UsageError(kCommand, args.parse_error());
-  if (args.Has("help")) {
-    PrintServeHelp();
-    return 0;
-  }
-  const std::string listen = args.Get("listen").value_or("127.0.0.1:8080");
-  const std::string data_dir = args.Get("data-dir").value_or("data");
-  std::vector<std::string> house_files = RepeatedOption(argc, argv, first, "house");
-  args.Has("house");
-  const bool demo = args.Has("demo");
-  const bool allow_remote = args.Has("allow-remote");
-  const std::string log_format = args.Get("log-format").value_or("human");
-  const std::string log_level = args.Get("log-level").value_or("info");
-  const std::string web_static = args.Get("web-static").value_or(WebStaticDir());
-  const auto read_token_file = args.Get("read-token-file");
-  long long max_body = 0, max_samples = 0, http_threads = 0, step_workers = 0, timeout_s = 0;
-  double demo_slot_s = 0.0;
-  std::string error;
-  if (!args.GetInt("max-body-bytes", 1 << 20, &max_body, &error) ||
-      !args.GetInt("max-samples", 1000, &max_samples, &error) ||
-      !args.GetInt("http-threads", 32, &http_threads, &error) ||
-      !args.GetInt("step-workers", 2, &step_workers, &error) ||
-      !args.GetInt("timeout-s", 5, &timeout_s, &error) ||
-      !args.GetDouble("demo-slot-s", 0.5, &demo_slot_s, &error)) {
-    return UsageError(kCommand, error);
-  }
-  if (!args.Unused().empty()) return UsageError(kCommand, "unknown option --" + args.Unused()[0]);
-  if (!args.positional().empty())
-    return UsageError(kCommand, "unexpected '" + args.positional()[0] + "'");
-  if (log_format != "human" && log_format != "json") {
-    return UsageError(kCommand, "--log-format must be human or json");
-  }
-  if (http_threads < 1 || timeout_s < 1)
-    return UsageError(kCommand, "threads and timeouts must be >= 1");
+int RunServe(const ServeOptions& o) {
+  if (!o.share_dir.empty()) SetShareDir(o.share_dir);
+  const std::string& listen = o.listen;
+  const std::string& data_dir = o.data_dir;
+  std::vector<std::string> house_files = o.house_files;
+  const bool demo = o.demo;
+  const double demo_slot_s = o.demo_slot_s;
+  const std::string web_static = o.web_static.empty() ? WebStaticDir() : o.web_static;
   const size_t colon = listen.rfind(':');
   if (colon == std::string::npos) return UsageError(kCommand, "--listen needs HOST:PORT");
   std::string host = listen.substr(0, colon);
   if (host.size() > 2 && host.front() == '[' && host.back() == ']')
     host = host.substr(1, host.size() - 2);
-  const int port = std::atoi(listen.substr(colon + 1).c_str());
-  if (port < 0 || port > 65535) return UsageError(kCommand, "bad port in --listen");
-  if (!IsLoopback(host) && !allow_remote) {
+  const std::string port_text = listen.substr(colon + 1);
+  char* end = nullptr;
+  const long port_long = std::strtol(port_text.c_str(), &end, 10);
+  if (port_text.empty() || *end != '\0' || port_long < 0 || port_long > 65535) {
+    return UsageError(kCommand, "--listen: '" + port_text + "' is not a port (0-65535)");
+  }
+  const int port = static_cast<int>(port_long);
+  if (!IsLoopback(host) && !o.allow_remote) {
     return UsageError(kCommand, "refusing to listen on non-loopback '" + host +
                                     "' without --allow-remote (the API would be on the network)");
   }
@@ -162,19 +114,25 @@ int RunServe(int argc, char** argv, int first) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  json_logs = log_format == "json";
+  json_logs = o.log_format == "json";
   if (json_logs) {
     spdlog::set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l","message":"%v"})",
                         spdlog::pattern_time_type::utc);
   } else {
     spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%eZ %^%l%$ %v", spdlog::pattern_time_type::utc);
   }
-  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_level(spdlog::level::from_str(o.log_level));
 
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   if (ec) {
     spdlog::error(Msg("cannot create data folder " + data_dir + ": " + ec.message()));
+    return 1;
+  }
+  // One server per data folder, before anything in it is touched.
+  StatusOr<DataDirLock> lock = DataDirLock::Acquire(data_dir);
+  if (!lock.ok()) {
+    spdlog::error(Msg(lock.status().message()));
     return 1;
   }
   auto token = LoadOrCreateToken(data_dir);
@@ -190,17 +148,17 @@ int RunServe(int argc, char** argv, int first) {
 
   service::ServiceOptions options;
   api::ApiOptions api_options;
-  api_options.max_body_bytes = static_cast<size_t>(max_body);
-  options.max_samples_per_request = static_cast<size_t>(max_samples);
-  options.step_workers = static_cast<int>(step_workers);
+  api_options.max_body_bytes = static_cast<size_t>(o.max_body_bytes);
+  options.max_samples_per_request = static_cast<size_t>(o.max_samples);
+  options.step_workers = o.step_workers;
   api_options.write_token = token->token;
   api_options.web_static_dir = web_static;
   api_options.vendor_uplot_dir = VendorUplotDir();
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };
-  if (read_token_file) {
-    auto read_token = ReadTokenFile(*read_token_file);
+  if (!o.read_token_file.empty()) {
+    auto read_token = ReadTokenFile(o.read_token_file);
     if (!read_token.ok()) {
       spdlog::error(Msg(read_token.status().message()));
       return 1;
@@ -250,9 +208,9 @@ int RunServe(int argc, char** argv, int first) {
   auto router = api::BuildRouter(&service, api_options);
   httplib::Server server;
   HttpOptions http;
-  http.threads = static_cast<int>(http_threads);
-  http.read_timeout_s = static_cast<int>(timeout_s);
-  http.write_timeout_s = static_cast<int>(timeout_s);
+  http.threads = o.http_threads;
+  http.read_timeout_s = o.timeout_s;
+  http.write_timeout_s = o.timeout_s;
   http.max_body_bytes = api_options.max_body_bytes;
   BindRouter(&server, router.get(), http,
              [](const std::string& method, const std::string& path, int status, double ms) {
@@ -260,10 +218,20 @@ int RunServe(int argc, char** argv, int first) {
                                  std::to_string(ms) + " ms"));
              });
 
+  // SO_REUSEADDR only: a restart may bind while old connections linger in TIME_WAIT, but
+  // httplib's default SO_REUSEPORT would let a second server share the port and split the
+  // requests between them.
+  server.set_socket_options([](int sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   const int bound_port =
       port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, port) ? port : -1);
   if (bound_port < 0) {
-    spdlog::error(Msg("cannot listen on " + listen));
+    spdlog::error(Msg("cannot listen on " + listen + ": " + std::strerror(errno) +
+                      (errno == EADDRINUSE ? " (another program, perhaps another heatmpc serve, "
+                                             "listens there; choose another --listen port)"
+                                           : "")));
     return 1;
   }
   if (WidenListenBacklog(bound_port, SOMAXCONN) == 0) {
@@ -317,6 +285,65 @@ int RunServe(int argc, char** argv, int first) {
   signal_thread.join();
   spdlog::info(Msg("stopped; every acknowledged write is committed"));
   return listened ? 0 : 1;
+}
+
+}  // namespace
+
+void AddServeCommand(CLI::App* parent, CommandRun* run) {
+  auto o = std::make_shared<ServeOptions>();
+  CLI::App* c = parent->add_subcommand(
+      kCommand,
+      "run the REST server (API.md; OpenAPI at /openapi.json, dashboard at /) for one or more "
+      "houses");
+  c->footer(
+      "Writes need 'Authorization: Bearer <token>': HEATMPC_TOKEN, or DIR/token (created on "
+      "first start, mode 0600). SIGTERM or SIGINT stops gracefully. One server per data folder "
+      "(DIR/heatmpc.lock).");
+  c->add_option("--listen", o->listen,
+                "HOST:PORT; a non-loopback host needs --allow-remote; port 0 picks a free one")
+      ->capture_default_str();
+  c->add_option("--data-dir", o->data_dir, "database (DIR/heatmpc.sqlite), token and lock")
+      ->capture_default_str();
+  c->add_option("--house", o->house_files,
+                "serve this house file (repeatable; default <share>/houses/bk2020.json)")
+      ->check(ReadableFile("house file"));
+  c->add_flag("--demo", o->demo,
+              "also drive the first house from the plant simulator in accelerated time");
+  c->add_option("--demo-slot-s", o->demo_slot_s, "wall seconds per simulated 15 minutes")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  c->add_flag("--allow-remote", o->allow_remote, "allow a non-loopback --listen address");
+  c->add_option("--read-token-file", o->read_token_file,
+                "require this token (or the write token) for API reads too")
+      ->check(ReadableFile("token file"));
+  c->add_option("--max-body-bytes", o->max_body_bytes, "request body limit (larger is 413)")
+      ->check(CLI::Range(1024LL, 1LL << 30))
+      ->capture_default_str();
+  c->add_option("--max-samples", o->max_samples, "samples per measurements request (more is 413)")
+      ->check(CLI::Range(1LL, 1000000LL))
+      ->capture_default_str();
+  c->add_option("--http-threads", o->http_threads, "HTTP worker threads, one per open connection")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  c->add_option("--step-workers", o->step_workers, "control-step threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c->add_option("--timeout-s", o->timeout_s, "read/write timeout per connection, s")
+      ->check(CLI::Range(1, 3600))
+      ->capture_default_str();
+  c->add_option("--log-format", o->log_format, "human or json (JSON lines)")
+      ->check(CLI::IsMember({"human", "json"}))
+      ->capture_default_str();
+  c->add_option("--log-level", o->log_level, "debug, info, warn or error")
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}))
+      ->capture_default_str();
+  c->add_option("--web-static", o->web_static, "dashboard folder (default <share>/web-static)")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--share-dir", o->share_dir,
+                "what the program ships with (default <bin>/../share/heatmpc or "
+                "$HEATMPC_SHARE_DIR)")
+      ->check(CLI::ExistingDirectory);
+  c->callback([o, run] { *run = [o] { return RunServe(*o); }; });
 }
 
 }  // namespace heatmpc::cli

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,8 @@
 #include "core/io/scenario_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
-#include "server/args.h"
 #include "server/bench.h"
+#include "server/cli.h"
 #include "server/commands.h"
 #include "server/resources.h"
 #include "service/wire_output.h"
@@ -28,42 +29,25 @@ namespace {
 
 constexpr const char* kCommand = "simulate";
 
-void PrintSimulateHelp() {
-  std::printf(
-      "usage: heatmpc simulate [--controller rbc|mpc | --compare] [--scenario NAME]\n"
-      "                        [--days N] [--seed S] [--house FILE] [--data-dir DIR]\n"
-      "                        [--json FILE] [--csv FILE] [--plot DIR] [--progress]\n"
-      "                        [--perturbation F] [--band K] [--perfect-forecasts]\n\n"
-      "Runs a controller in closed loop on the plant simulator (docs/simulation.md).\n"
-      "  --controller NAME  controller to run (default rbc); registered:");
-  for (const ControllerEntry& e : RegisteredControllers()) std::printf(" %s", e.name);
-  std::printf(
-      "\n  --compare          run rbc and mpc on the same plant, weather, prices and seeds\n"
-      "  --scenario NAME    synthetic (default), thesis (28 days from 1 Jan, 20 C then 22 C\n"
-      "                     after 14 days), dtu-2021-01, dtu-2024-12 (DTU Lyngby weather + DK2\n"
-      "                     prices)\n"
-      "  --days N           simulated days (default: the scenario's length)\n"
-      "  --seed S           plant perturbation, sensor noise, gains, forecast errors and\n"
-      "                     synthetic weather (default 1)\n"
-      "  --data-dir DIR     scenario data folder (default <share>/data; ../shared/data\n"
-      "                     has the same layout)\n"
-      "  --json FILE        KPIs as JSON, an object keyed by controller name\n"
-      "  --csv FILE         15-minute time series (with --compare: FILE per controller,\n"
-      "                     the name inserted before the extension)\n"
-      "  --plot DIR         PNG charts via gnuplot, and the script and data used\n"
-      "  --progress         progress on stderr (default only when stderr is a terminal)\n"
-      "  --perturbation F   plant parameter perturbation factor (default 0.1)\n"
-      "  --band K           comfort band half-width for discomfort, K (default 1.0)\n"
-      "  --perfect-forecasts  forecasts equal to the truth (the thesis's setting)\n"
-      "\n       heatmpc simulate --via-http http://HOST:PORT [--token T] [--house-id ID]\n"
-      "                        [--house FILE] [--days N] [--seed S] [--reference-storm P]\n"
-      "Drives house ID (default 'default') of a running server from the plant simulator:\n"
-      "measurements posted every 15 minutes, forecasts every hour, setpoints read back and\n"
-      "applied. The token defaults to $HEATMPC_TOKEN; --house is the plant's nominal house.\n"
-      "--reference-storm P: after each slot, with probability P, 1-3 rooms get a new\n"
-      "reference in [19, 23] C (an automation nudging rooms). Prints slots, control steps,\n"
-      "heat-pump switches and runs and setpoint sources as JSON; KPIs come from GET .../kpis.\n");
-}
+struct SimulateOptions {
+  std::string controller = "rbc";
+  bool compare = false;
+  std::string scenario = "synthetic";
+  int days = 0;  // 0: the scenario's own length
+  long long seed = 1;
+  std::string house;
+  std::string data_dir;
+  std::string json, csv, plot;
+  bool progress = false;
+  double perturbation = 0.1;
+  double band_k = 1.0;
+  bool perfect_forecasts = false;
+  std::string via_http;
+  std::string token;
+  std::string house_id = "default";
+  double reference_storm = 0.0;
+  std::string share_dir;
+};
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
   const std::filesystem::path p(path);
@@ -201,56 +185,29 @@ bool Plot(const std::string& dir, const std::string& csv, const HouseConfig& hou
   return true;
 }
 
-}  // namespace
-
-int RunSimulate(int argc, char** argv, int first) {
-  Args args(argc, argv, first, {"help", "compare", "progress", "perfect-forecasts"});
-  if (args.Has("help")) {
-    PrintSimulateHelp();
-    return 0;
-  }
-  std::string error;
-  long long days = 0, seed = 1;
-  double perturbation = 0.1, band_k = 1.0, reference_storm = 0.0;
-  if (!args.GetInt("days", 0, &days, &error) || !args.GetInt("seed", 1, &seed, &error) ||
-      !args.GetDouble("perturbation", 0.1, &perturbation, &error) ||
-      !args.GetDouble("band", 1.0, &band_k, &error) ||
-      !args.GetDouble("reference-storm", 0.0, &reference_storm, &error)) {
-    return UsageError(kCommand, error);
-  }
-  const bool compare = args.Has("compare");
-  const std::string controller_name = args.Get("controller").value_or("rbc");
-  const std::string scenario_name = args.Get("scenario").value_or("synthetic");
-  const std::string house_path = args.Get("house").value_or(DefaultHouseFile());
-  const std::string data_dir = args.Get("data-dir").value_or(ScenarioDataDir());
-  const std::optional<std::string> json_path = args.Get("json"), csv_path = args.Get("csv"),
-                                   plot_dir = args.Get("plot");
-  const bool progress = args.Has("progress") || isatty(STDERR_FILENO);
-  const bool perfect = args.Has("perfect-forecasts");
-  const std::optional<std::string> via_http = args.Get("via-http");
+int RunSimulate(const SimulateOptions& o) {
+  if (!o.share_dir.empty()) SetShareDir(o.share_dir);
+  const bool compare = o.compare;
+  const std::string& controller_name = o.controller;
+  const std::string& scenario_name = o.scenario;
+  const std::string house_path = o.house.empty() ? DefaultHouseFile() : o.house;
+  const std::string data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
+  auto given = [](const std::string& v) { return v.empty() ? std::nullopt : std::optional(v); };
+  const std::optional<std::string> json_path = given(o.json), csv_path = given(o.csv),
+                                   plot_dir = given(o.plot);
+  const bool progress = o.progress || isatty(STDERR_FILENO);
+  const bool perfect = o.perfect_forecasts;
+  const int days = o.days;
+  const long long seed = o.seed;
+  const double perturbation = o.perturbation, band_k = o.band_k;
   const char* token_env = std::getenv("HEATMPC_TOKEN");
-  const std::string token = args.Get("token").value_or(token_env ? token_env : "");
-  const std::string house_id = args.Get("house-id").value_or("default");
-  if (!args.parse_error().empty()) return UsageError(kCommand, args.parse_error());
-  if (auto unused = args.Unused(); !unused.empty()) {
-    return UsageError(kCommand, "unknown option " + unused.front());
-  }
-  if (!args.positional().empty()) return UsageError(kCommand, "unexpected " + args.positional()[0]);
-  if (days < 0 || days > 60) return UsageError(kCommand, "--days must be 1..60");
-  if (seed < 0) return UsageError(kCommand, "--seed must be >= 0");
-  if (compare && args.Get("controller")) {
-    return UsageError(kCommand, "--compare runs rbc and mpc; do not also give --controller");
-  }
+  const std::string token = !o.token.empty() ? o.token : (token_env ? token_env : "");
 
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
-  if (via_http) {
-    if (!(reference_storm >= 0.0 && reference_storm <= 1.0)) {
-      return UsageError(kCommand, "--reference-storm must be a probability in [0, 1]");
-    }
-    return SimulateViaHttp(*via_http, token, house_id, house,
-                           days == 0 ? 1 : static_cast<int>(days), static_cast<uint64_t>(seed),
-                           reference_storm);
+  if (!o.via_http.empty()) {
+    return SimulateViaHttp(o.via_http, token, o.house_id, house, days == 0 ? 1 : days,
+                           static_cast<uint64_t>(seed), o.reference_storm);
   }
 
   // Build every controller first, so a missing one fails before any simulation runs.
@@ -268,7 +225,7 @@ int RunSimulate(int argc, char** argv, int first) {
 
   ScenarioRequest request;
   request.name = scenario_name;
-  request.days = static_cast<int>(days);
+  request.days = days;
   request.seed = static_cast<uint64_t>(seed);
   request.shared_data_dir = data_dir;
   StatusOr<Scenario> scenario = BuildScenario(request, house);
@@ -347,6 +304,76 @@ int RunSimulate(int argc, char** argv, int first) {
     }
   }
   return 0;
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* c = parent->add_subcommand(
+      kCommand,
+      "closed-loop simulation of a controller on the plant simulator (docs/simulation.md)");
+  std::string registered;
+  for (const ControllerEntry& e : RegisteredControllers()) {
+    registered += (registered.empty() ? "" : ", ") + std::string(e.name);
+  }
+  c->footer(
+      "With --via-http http://HOST:PORT the plant simulator drives house --house-id (default "
+      "'default') of a running server instead: measurements every 15 minutes, forecasts every "
+      "hour, setpoints read back and applied; the token defaults to $HEATMPC_TOKEN, --house is "
+      "the plant's nominal house, and the run prints slots, control steps, heat-pump switches "
+      "and setpoint sources as JSON (KPIs come from GET .../kpis).");
+  CLI::Option* controller =
+      c->add_option("--controller", o->controller, "controller to run: " + registered)
+          ->capture_default_str();
+  c->add_flag("--compare", o->compare, "run rbc and mpc on the same plant, weather, prices, seeds")
+      ->excludes(controller);
+  c->add_option("--scenario", o->scenario,
+                "synthetic, thesis (28 days from 1 Jan, 20 C then 22 C after 14 days), "
+                "dtu-2021-01, dtu-2024-12 (DTU Lyngby weather + DK2 prices)")
+      ->check(CLI::IsMember({"synthetic", "thesis", "dtu-2021-01", "dtu-2024-12"}))
+      ->capture_default_str();
+  c->add_option("--days", o->days, "simulated days (default: the scenario's length)")
+      ->check(CLI::Range(1, 60));
+  c->add_option("--seed", o->seed,
+                "plant perturbation, sensor noise, gains, forecast errors, synthetic weather")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--house", o->house, "the house file (default <share>/houses/bk2020.json)")
+      ->check(ReadableFile("house file"));
+  c->add_option("--data-dir", o->data_dir,
+                "scenario data folder (default <share>/data; ../shared/data has the same layout)")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--json", o->json, "KPIs as JSON, an object keyed by controller name");
+  c->add_option("--csv", o->csv,
+                "15-minute time series (with --compare one file per controller, the name "
+                "before the extension)");
+  c->add_option("--plot", o->plot, "PNG charts via gnuplot, with the script and data used");
+  c->add_flag("--progress", o->progress, "progress on stderr (default: when it is a terminal)");
+  c->add_option("--perturbation", o->perturbation, "plant parameter perturbation factor")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  c->add_option("--band", o->band_k, "comfort band half-width for discomfort, K")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  c->add_flag("--perfect-forecasts", o->perfect_forecasts,
+              "forecasts equal to the truth (the thesis's setting)");
+  CLI::Option* via = c->add_option("--via-http", o->via_http,
+                                   "drive a running server at http://HOST:PORT instead");
+  c->add_option("--token", o->token, "write token for --via-http (default $HEATMPC_TOKEN)")
+      ->needs(via);
+  c->add_option("--house-id", o->house_id, "house driven with --via-http")
+      ->needs(via)
+      ->capture_default_str();
+  c->add_option("--reference-storm", o->reference_storm,
+                "with --via-http: after each slot, with this probability, 1-3 rooms get a new "
+                "reference in [19, 23] C")
+      ->needs(via)
+      ->check(CLI::Range(0.0, 1.0));
+  via->excludes(c->get_option("--compare"))->excludes(controller);
+  c->add_option("--share-dir", o->share_dir, "what the program ships with")
+      ->check(CLI::ExistingDirectory);
+  c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });
 }
 
 }  // namespace heatmpc::cli

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Writes without the token are refused and change nothing; a created token file is 0600;
-# a configured read token closes reads; non-loopback needs --allow-remote.
+# a configured read token closes API reads but not the dashboard's files; non-loopback
+# needs --allow-remote.
 source "$(dirname "$0")/common.bash"
 unset HEATMPC_TOKEN
 start_server
@@ -23,6 +24,11 @@ start_server --read-token-file "$WORK/read-token"
 [ "$(code -H 'Authorization: Bearer read-secret' "$BASE$H/setpoints")" = 200 ] || fail "read token refused"
 [ "$(code -H 'Authorization: Bearer read-secret' -X POST -H 'Content-Type: application/json' -d "$body" "$BASE$H/measurements")" = 401 ] || fail "read token wrote"
 [ "$(code "$BASE/api/v1/health")" = 200 ] || fail "health must stay open"
+# The dashboard's page and files load without a token (the page asks for it for reads).
+[ "$(code "$BASE/")" = 200 ] || fail "the dashboard page needs a token"
+[ "$(code "$BASE/static/app.js")" = 200 ] || fail "the dashboard's script needs a token"
+[ "$(code "$BASE/vendor/uplot/uPlot.iife.min.js")" = 200 ] || fail "uPlot needs a token"
+[ "$(code "$BASE/api/v1/houses")" = 401 ] || fail "house data without the read token"
 stop_server
 if "$HEATMPC" serve --listen 0.0.0.0:0 --data-dir "$WORK/data" >"$WORK/remote.log" 2>&1; then fail "non-loopback without --allow-remote started"; fi
 grep -q "allow-remote" "$WORK/remote.log" || fail "no explanation for refusing 0.0.0.0"
