@@ -134,6 +134,7 @@ void HouseRuntime::PublishLocked() {
   }
   s->setpoints_computed_at_s = fresh_ ? 0 : setpoints_computed_at_s_;
   s->notes = notes_;
+  s->rooms = rooms_;
   s->plan = state_.plan;
   s->estimates = estimates_;
   s->estimate_time_s = state_.ekf.time_s;
@@ -305,6 +306,7 @@ Status HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement) 
   state_ = std::move(next);
   fresh_ = false;
   notes_ = r.notes;
+  rooms_ = r.rooms;
   estimates_ = r.estimates;
   setpoints_computed_at_s_ = now_s;
   last_step_wall_s_ = now_s;

@@ -39,6 +39,7 @@ struct HouseSnapshot {
   Setpoints setpoints;
   int64_t setpoints_computed_at_s = 0;  // wall clock; 0 = initial
   std::vector<std::string> notes;       // of the last step
+  std::vector<RoomStatus> rooms;        // of the last step: each room cold, ok or warm, why
   std::optional<BudgetPlan> plan;
   std::vector<RoomEstimate> estimates;
   int64_t estimate_time_s = 0;
@@ -109,6 +110,7 @@ class HouseRuntime {
   int64_t last_step_wall_s_ = 0;
   int64_t steps_run_ = 0;
   std::vector<std::string> notes_;
+  std::vector<RoomStatus> rooms_;
   std::vector<RoomEstimate> estimates_;
 
   mutable std::mutex snapshot_mutex_;

@@ -26,6 +26,20 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house) {
                                                      : json(FormatTime(s.setpoints_computed_at_s))},
       {"solve_time_ms", sp.solve_time_ms},
       {"notes", s.notes}};
+  json rooms = json::object();
+  for (size_t i = 0; i < house.rooms.size() && i < s.rooms.size(); ++i) {
+    const RoomStatus& r = s.rooms[i];
+    if (r.comfort == RoomComfort::kUnknown) {
+      rooms[house.rooms[i].id] = {{"comfort", "unknown"}};
+      continue;
+    }
+    rooms[house.rooms[i].id] = {{"comfort", RoomComfortName(r.comfort)},
+                                {"temperature_c", CelsiusFromKelvin(r.temperature_k)},
+                                {"measured", r.measured},
+                                {"deviation_k", r.deviation_k},
+                                {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}};
+  }
+  j["rooms"] = rooms;
   return j;
 }
 
@@ -38,7 +52,9 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
             {"reason", nullptr}};
   }
   json points = json::array();
+  double energy_kwh = 0.0;
   for (const BudgetPoint& p : plan->points) {
+    energy_kwh += p.electric_power_w / 1000.0 * plan->time_step_s / 3600.0;
     points.push_back({{"time", FormatTime(p.time_s)},
                       {"heat_power_w", p.heat_power_w},
                       {"electric_power_w", p.electric_power_w},
@@ -55,6 +71,13 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
           {"expected_cost_dkk", plan->energy_cost_dkk},
           {"total_cost_dkk", plan->energy_cost_dkk},
           {"tracking_cost_dkk", plan->tracking_cost_dkk},
+          {"energy_kwh", energy_kwh},
+          {"baseline_estimate",
+           {{"energy_kwh", plan->baseline_energy_kwh},
+            {"cost_dkk", plan->baseline_cost_dkk},
+            {"description",
+             "the planner's estimate of a thermostat over the same hours: the steady-state heat "
+             "that holds the reference each hour, bought when needed at the plan's COP"}}},
           {"outcome", SolveOutcomeName(plan->outcome)},
           {"proven_optimal", plan->proven_optimal()},
           {"solve_time_ms", plan->solve_time_ms},

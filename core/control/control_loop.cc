@@ -77,6 +77,9 @@ struct ControlLoop::Impl {
   void GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s, ControlLoopState* st,
                       std::vector<std::string>* notes) const;
   std::vector<RoomEstimate> EstimatesOf(const ControlLoopState& st) const;
+  // Each room against its band after the step, and what the setpoints do about it.
+  std::vector<RoomStatus> RoomStatuses(int64_t slot, const ControlStepInputs& in, bool fresh,
+                                       const ControlLoopState& st, const Setpoints& s) const;
   void Finish(int64_t slot, std::chrono::steady_clock::time_point started, Setpoints s,
               ControlLoopState* next, ControlStepResult* out) const;
 };
@@ -454,8 +457,69 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
   Setpoints s = m.Decide(slot, in, stale, next, plan_failure, &out.notes);
 
   m.GuardSwitching(slot, in, &s, &next, &out.notes);
+  out.rooms = m.RoomStatuses(slot, in, fresh, next, s);
   m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
+  return out;
+}
+
+std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const ControlStepInputs& in,
+                                                        bool fresh, const ControlLoopState& st,
+                                                        const Setpoints& s) const {
+  const int n = rooms();
+  const double band_k = house.comfort.band_k;
+  // When the plan next has the heat pump on, for "off until" reasons.
+  std::string next_on;
+  if (st.plan) {
+    for (const BudgetPoint& p : st.plan->points) {
+      if (p.time_s > slot && p.heat_pump_on) {
+        next_on = FormatTime(p.time_s);
+        break;
+      }
+    }
+  }
+  std::vector<RoomStatus> out(n);
+  for (int i = 0; i < n; ++i) {
+    RoomStatus& r = out[i];
+    const std::optional<double>& measured =
+        i < static_cast<int>(in.measurement.room_temperature_k.size())
+            ? in.measurement.room_temperature_k[i]
+            : std::nullopt;
+    r.measured = fresh && measured.has_value();
+    if (r.measured) {
+      r.temperature_k = *measured;
+    } else if (st.ekf.mean.size() == 2 * n) {
+      r.temperature_k = st.ekf.mean(n + i);
+    } else {
+      continue;  // kUnknown
+    }
+    r.deviation_k = r.temperature_k - in.references_k[i];
+    r.comfort = r.deviation_k < -band_k  ? RoomComfort::kCold
+                : r.deviation_k > band_k ? RoomComfort::kWarm
+                                         : RoomComfort::kOk;
+    if (r.comfort == RoomComfort::kOk) continue;
+    const bool open = i < static_cast<int>(s.valves_open.size()) && s.valves_open[i];
+    if (s.stale) {
+      r.reason = s.reason;
+    } else if (s.source == SetpointSource::kFallback) {
+      r.reason = "fallback setpoint (" + s.reason + ")";
+    } else if (r.comfort == RoomComfort::kWarm) {
+      r.reason = open ? "its valve is open: the heat the plan buys goes to the floors now"
+                      : "its valve is closed; the room is warmed by sun, people or its floor";
+    } else if (!s.heat_pump_on) {
+      r.reason = s.source == SetpointSource::kFlexOff
+                     ? "the plan keeps the heat pump off this hour" +
+                           (next_on.empty() ? std::string(" and the next ones")
+                                            : " (it runs again from " + next_on + ")")
+                     : "the heat pump is off";
+    } else if (!open) {
+      r.reason =
+          "the heat pump runs but its valve is closed this quarter-hour: the comfort MPC "
+          "gives the planned heat to other rooms";
+    } else {
+      r.reason = "heating: its valve is open";
+    }
+  }
   return out;
 }
 
@@ -536,6 +600,11 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
   Setpoints s = m.Fallback(slot, safe, next, references_k, "control step failed: " + reason);
   out.notes.push_back("control step failed, fail-safe setpoint issued: " + reason);
   m.GuardSwitching(slot, safe, &s, &next, &out.notes);
+  if (usable) {
+    const bool fresh =
+        in.measurement.time_s > slot - m.slot_s && in.measurement.time_s <= slot + m.slot_s;
+    out.rooms = m.RoomStatuses(slot, safe, fresh, next, s);
+  }
   m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
   return out;

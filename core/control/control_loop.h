@@ -65,7 +65,8 @@ struct ControlStepResult {
   std::vector<RoomEstimate> estimates;
   double mean_room_temperature_k = 0.0;
   double mean_floor_temperature_k = 0.0;
-  double step_time_ms = 0.0;  // the whole step (estimators, solvers, guards), wall time
+  double step_time_ms = 0.0;      // the whole step (estimators, solvers, guards), wall time
+  std::vector<RoomStatus> rooms;  // one per room: cold, ok or warm, and why
 };
 
 struct ControlLoopOptions {

@@ -104,7 +104,8 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
     out << "plan " << p.computed_at_s << " " << Hex(p.time_step_s) << " " << Hex(p.energy_cost_dkk)
         << " " << Hex(p.tracking_cost_dkk) << " " << Hex(p.mean_reference_k) << " "
         << static_cast<int>(p.outcome) << " " << Hex(p.solve_time_ms) << " " << Escape(p.source)
-        << " " << p.points.size() << "\n";
+        << " " << p.points.size() << " " << Hex(p.baseline_energy_kwh) << " "
+        << Hex(p.baseline_cost_dkk) << "\n";
     for (const BudgetPoint& b : p.points) {
       out << "point " << b.time_s << " " << Hex(b.heat_power_w) << " " << Hex(b.electric_power_w)
           << " " << Hex(b.grid_power_w) << " " << Hex(b.pv_power_w) << " "
@@ -172,7 +173,9 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
           !ParseDouble(fields, &p.mean_reference_k) || !(fields >> outcome) ||
           !ParseDouble(fields, &p.solve_time_ms) || !(fields >> source) ||
           (v2 && !(fields >> reason)) || !(fields >> expected_points) ||
-          !Unescape(source, &p.source) || expected_points > 100000) {
+          !Unescape(source, &p.source) || expected_points > 100000 ||
+          (!v2 && (!ParseDouble(fields, &p.baseline_energy_kwh) ||
+                   !ParseDouble(fields, &p.baseline_cost_dkk)))) {
         return bad(key);
       }
       if (v2) {

@@ -216,6 +216,9 @@ StatusOr<FlexMpcResult> FlexMpc::Solve(const FlexMpcInput& input,
     search.best() = EvaluateFlexPlan(*problem, model_, input, off, heat);
   }
   FlexMpcResult result = std::move(search.best());
+  const FlexBaseline baseline = EstimateSteadyThermostat(*problem, house_, input);
+  result.baseline_energy_kwh = baseline.energy_kwh;
+  result.baseline_cost_dkk = baseline.cost_dkk;
   result.outcome = search.timed_out()                ? SolveOutcome::kBudgetReached
                    : search.unconverged_leaves() > 0 ? SolveOutcome::kNotConverged
                    : search.proven()                 ? SolveOutcome::kOptimal

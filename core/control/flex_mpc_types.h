@@ -71,6 +71,10 @@ struct FlexMpcResult {
   double terminal_cost_dkk = 0.0;  // S gamma^2 of the soft terminal constraint (eq. 9.39)
   double terminal_slack_k = 0.0;   // gamma = |y_H - r_H|
   double energy_cost_dkk = 0.0;    // money: sum price * P_grid * step at the given prices
+  // The plan's estimate of a thermostat over the same horizon (EstimateSteadyThermostat):
+  // electricity, kWh, and money at the given prices, DKK.
+  double baseline_energy_kwh = 0.0;
+  double baseline_cost_dkk = 0.0;
   double grid_energy_kwh = 0.0;
   // Best lower bound on objective_dkk that branch and bound proved.
   double lower_bound_dkk = 0.0;

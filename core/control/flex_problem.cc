@@ -156,6 +156,27 @@ bool FlexSwitchingRules::IsFeasible(const std::vector<int8_t>& schedule) const {
   return true;
 }
 
+FlexBaseline EstimateSteadyThermostat(const FlexProblem& p, const HouseConfig& house,
+                                      const FlexMpcInput& input) {
+  FlexBaseline b;
+  const SingleZoneConfig& z = house.single_zone;
+  for (int j = 0; j < p.horizon; ++j) {
+    const double heat_kw =
+        std::max(0.0, z.ambient_conductance_w_per_k *
+                              (input.reference_k[j] - input.ambient_temperature_k[j]) -
+                          z.solar_gain_w * input.solar_intensity[j]) /
+        1000.0;
+    const double min_kw = p.hours[j].heat_min_kw;
+    const double electric_kw = heat_kw <= 0.0      ? 0.0
+                               : heat_kw >= min_kw ? p.ElectricForHeatKw(j, heat_kw)
+                                                   : p.electric_min_kw * heat_kw / min_kw;
+    const double grid_kw = std::max(0.0, electric_kw - p.hours[j].pv_kw);
+    b.energy_kwh += electric_kw * p.step_h;
+    b.cost_dkk += p.hours[j].price_dkk_per_kwh * grid_kw * p.step_h;
+  }
+  return b;
+}
+
 double FlexProblem::ElectricForHeatKw(int hour, double heat_kw) const {
   // c2 COP e^2 + c1 COP e + (k0 + c0 COP - P_h) = 0; the rising branch is the smaller root
   // (eq. 4.22), written as 2c / (-b - sqrt(D)) to avoid cancellation.

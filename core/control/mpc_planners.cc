@@ -43,6 +43,8 @@ class FlexMpcPlanner : public FlexPlanner {
     plan.time_step_s = step_s;
     plan.energy_cost_dkk = result->energy_cost_dkk;
     plan.tracking_cost_dkk = result->tracking_cost_dkk;
+    plan.baseline_energy_kwh = result->baseline_energy_kwh;
+    plan.baseline_cost_dkk = result->baseline_cost_dkk;
     plan.outcome = result->outcome;
     plan.solve_time_ms = result->solve_time_ms;
     for (size_t j = 0; j < result->hours.size(); ++j) {

@@ -152,6 +152,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.InRange("/comfort/floor_temperature_max_c", cf.floor_temperature_max_c, 0.0, 50.0);
   c.Less("/comfort/floor_temperature_min_c", cf.floor_temperature_min_c, cf.floor_temperature_max_c,
          "floor_temperature_max_c");
+  c.InRange("/comfort/band_k", cf.band_k, 0.0, 10.0);
 
   c.Positive("/solar/irradiance_full_scale_w_m2", h.solar.irradiance_full_scale_w_m2);
   c.NonNegative("/solar/pv_area_m2", h.solar.pv_area_m2);

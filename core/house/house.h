@@ -68,6 +68,9 @@ struct ComfortConfig {
   double default_reference_c = 21.0;
   double floor_temperature_min_c = 19.0;
   double floor_temperature_max_c = 29.0;
+  // Half-width of the band around each room's reference that counts as comfortable: a
+  // room further off is reported cold or warm (room status, dashboards), K.
+  double band_k = 1.0;
 };
 
 // Solar intensity and PV (MODEL-NOTES.md "Solar intensity and PV").

@@ -214,6 +214,7 @@ void VisitComfort(V& v, ComfortConfig& c) {
   v.Field("default_reference_c", c.default_reference_c);
   v.Field("floor_temperature_min_c", c.floor_temperature_min_c);
   v.Field("floor_temperature_max_c", c.floor_temperature_max_c);
+  v.Field("band_k", c.band_k);
 }
 
 template <typename V>

@@ -18,6 +18,20 @@ const char* SetpointSourceName(SetpointSource source) {
   return "unknown";
 }
 
+const char* RoomComfortName(RoomComfort comfort) {
+  switch (comfort) {
+    case RoomComfort::kUnknown:
+      return "unknown";
+    case RoomComfort::kCold:
+      return "cold";
+    case RoomComfort::kOk:
+      return "ok";
+    case RoomComfort::kWarm:
+      return "warm";
+  }
+  return "unknown";
+}
+
 const char* SolveOutcomeName(SolveOutcome outcome) {
   switch (outcome) {
     case SolveOutcome::kOptimal:

@@ -109,6 +109,10 @@ struct BudgetPlan {
   std::vector<BudgetPoint> points;
   double energy_cost_dkk = 0.0;    // what the plan's grid energy costs at the given prices
   double tracking_cost_dkk = 0.0;  // its comfort term (sum Q (y - r)^2), DKK
+  // The planner's own estimate of a thermostat over the same horizon: electricity, kWh,
+  // and what it would cost, DKK. An estimate for people comparing, not a measurement.
+  double baseline_energy_kwh = 0.0;
+  double baseline_cost_dkk = 0.0;
   SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
   double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
@@ -118,6 +122,18 @@ struct BudgetPlan {
 
   // The point whose step [time_s, time_s + time_step_s) contains t, or nullptr.
   const BudgetPoint* PointAt(int64_t t) const;
+};
+
+// How one room is doing after a step, and why, for people (GET .../setpoints "rooms",
+// dashboards, MQTT): its temperature against the band reference +- ComfortConfig::band_k.
+enum class RoomComfort { kUnknown, kCold, kOk, kWarm };
+const char* RoomComfortName(RoomComfort comfort);  // "unknown", "cold", "ok", "warm"
+struct RoomStatus {
+  RoomComfort comfort = RoomComfort::kUnknown;
+  double temperature_k = 0.0;  // measured when fresh, else the estimate
+  bool measured = false;
+  double deviation_k = 0.0;  // temperature - reference
+  std::string reason;        // what the controller is doing about it; empty when ok
 };
 
 // The estimate of one room (API.md, "GET .../state").

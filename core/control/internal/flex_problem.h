@@ -118,6 +118,19 @@ struct FlexProblem {
 StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZoneModel& model,
                                        const FlexMpcInput& input);
 
+// The plan's own estimate of what a thermostat would use over the horizon, for people
+// comparing (labelled an estimate): every hour the heat that holds the single-zone model's
+// room at the reference in steady state, P_h = max(0, U_a (r_j - T_a,j) - s I_s,j) (eq. 4.1
+// with both derivatives zero), bought when it is needed, whatever the price; the
+// electricity for it at the same COP as the plan (eq. 4.22, below P_h,min the compressor
+// cycles at P_e,min), grid energy max(P_e - P_pv, 0), money at the given prices.
+struct FlexBaseline {
+  double energy_kwh = 0.0;  // electricity
+  double cost_dkk = 0.0;
+};
+FlexBaseline EstimateSteadyThermostat(const FlexProblem& problem, const HouseConfig& house,
+                                      const FlexMpcInput& input);
+
 // Exact evaluation of a schedule with heat per step (kW): the least electric power for that
 // heat, grid power, PV use, the predicted temperatures and all costs. heat_kw is clipped
 // into [P_h,min, P_h,max] when on and set to 0 when off, so the result is always a feasible

@@ -328,6 +328,35 @@ TEST(ControlLoop, MpcPathGivesFlexOffWhenWarmAndTheHourIsDear) {
   })) << "it heats later, when it is cheap";
 }
 
+TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
+  state.ekf.mean.tail(n).setConstant(KelvinFromCelsius(21.8));
+  state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.8);
+  ControlStepInputs in = Inputs(kT0, 21.8);
+  in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);
+  in.measurement.room_temperature_k[2] = KelvinFromCelsius(19.5);  // room 0.3 is cold
+  in.measurement.room_temperature_k[4] = KelvinFromCelsius(23.0);  // room 0.5 is warm
+  for (int h = 0; h < 48; ++h) in.forecasts.prices.push_back({kT0 + h * 3600, h < 3 ? 5.0 : 0.1});
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->rooms.size(), static_cast<size_t>(n));
+  ASSERT_EQ(r->setpoints.source, SetpointSource::kFlexOff);
+  EXPECT_EQ(r->rooms[0].comfort, RoomComfort::kOk);
+  EXPECT_TRUE(r->rooms[0].reason.empty());
+  EXPECT_TRUE(r->rooms[0].measured);
+  EXPECT_EQ(r->rooms[2].comfort, RoomComfort::kCold);
+  EXPECT_NEAR(r->rooms[2].deviation_k, -1.5, 1e-9);
+  EXPECT_NE(r->rooms[2].reason.find("the plan keeps the heat pump off this hour"),
+            std::string::npos)
+      << r->rooms[2].reason;
+  EXPECT_NE(r->rooms[2].reason.find("it runs again from"), std::string::npos);
+  EXPECT_EQ(r->rooms[4].comfort, RoomComfort::kWarm);
+  EXPECT_FALSE(r->rooms[4].reason.empty());
+}
+
 // Fakes that record what the loop hands them.
 class RecordingFlexPlanner : public FlexPlanner {
  public:
@@ -409,7 +438,8 @@ TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
   plan.source = "flex_mpc";
   state.plan = plan;
   std::string text = EncodeControlLoopState(state);
-  // The v2 plan line had "proven" (1) where v3 has the outcome, and a reason after the source.
+  // The v2 plan line had "proven" (1) where v3 has the outcome, a reason after the source,
+  // and no baseline estimate after the point count.
   text.replace(text.find("v3"), 2, "v2");
   const size_t plan_at = text.find("\nplan ") + 1;
   std::string line = text.substr(plan_at, text.find('\n', plan_at) - plan_at);
@@ -419,7 +449,8 @@ TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
     if (b == std::string::npos) b = line.size();
     f.push_back(line.substr(a, b - a));
   }
-  ASSERT_EQ(f.size(), 10u);
+  ASSERT_EQ(f.size(), 12u);
+  f.resize(10);
   f[6] = "1";
   f.insert(f.begin() + 9, "%");
   std::string v2_line = f[0];

@@ -236,3 +236,27 @@ TEST(FlexMpc, RejectsForecastsOfTheWrongLength) {
 
 }  // namespace
 }  // namespace heatmpc
+
+namespace heatmpc {
+namespace {
+
+// The plan's own thermostat estimate: the steady-state heat U_a (r - T_a) - s I_s bought
+// every hour it is needed, at the plan's COP; a flat price makes its cost energy x price.
+TEST(FlexMpc, BaselineEstimateIsTheSteadyHeatBoughtWhenNeeded) {
+  const HouseConfig& house = testing::DefaultHouse();
+  const FlexMpcInput flat = testing::FlatDay(24, 0.0, 1.0);
+  const FlexMpcResult r = MustSolve(house, flat);
+  const double heat_kw = house.single_zone.ambient_conductance_w_per_k * 21.0 / 1000.0;
+  EXPECT_GT(heat_kw, 0.5);
+  EXPECT_GT(r.baseline_energy_kwh, 24.0 * heat_kw / 6.0) << "COP below 6";
+  EXPECT_LT(r.baseline_energy_kwh, 24.0 * heat_kw / 1.5) << "COP above 1.5";
+  EXPECT_NEAR(r.baseline_cost_dkk, r.baseline_energy_kwh * 1.0, 1e-9);
+  // Cheap nights, dear evenings: the plan shifts heat and pays less than the estimate.
+  FlexMpcInput shifted = flat;
+  for (int j = 0; j < 24; ++j) shifted.price_dkk_per_kwh[j] = (j >= 16 && j < 21) ? 4.0 : 0.5;
+  const FlexMpcResult s = MustSolve(house, shifted);
+  EXPECT_LT(s.energy_cost_dkk, s.baseline_cost_dkk);
+}
+
+}  // namespace
+}  // namespace heatmpc
