@@ -61,11 +61,16 @@ Response CreateHouse(const Context& c, const Request& request) {
   if (!parsed_body.ok()) return StatusResponse(parsed_body.status());
   const json& body = *parsed_body;
   if (!body.is_object())
-    return ErrorResponse({422, "wrong_type", "must be a house file object", ""});
-  if (!body.contains("id") || !body["id"].is_string() ||
-      !ValidHouseId(body["id"].get<std::string>())) {
-    return ErrorResponse(
-        {422, "invalid", "id is required: 1-64 letters, digits, '-', '_' or '.'", "/id"});
+    return ErrorResponse({422, "wrong_type", "the body must be a house file object", ""});
+  const char* rule = "1-64 letters, digits, '-', '_' or '.' (it is part of the house's URL)";
+  if (!body.contains("id")) {
+    return ErrorResponse({422, "missing", std::string("id is required: ") + rule, "/id"});
+  }
+  if (!body["id"].is_string()) {
+    return ErrorResponse({422, "wrong_type", std::string("id must be a string of ") + rule, "/id"});
+  }
+  if (const std::string id = body["id"].get<std::string>(); !ValidHouseId(id)) {
+    return ErrorResponse({422, "invalid", "id '" + id + "' is not allowed: use " + rule, "/id"});
   }
   HouseFileResult parsed = ParseHouseJson(request.body);
   if (!parsed.ok()) {

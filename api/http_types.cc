@@ -10,7 +10,9 @@ Response ErrorResponse(const ApiError& error) {
   detail["field"] = error.field.empty() ? nlohmann::json(nullptr) : nlohmann::json(error.field);
   Response response;
   response.status = error.status;
-  response.body = nlohmann::json{{"error", detail}}.dump();
+  // Replace, never throw: a message may quote what the client sent.
+  response.body = nlohmann::json{{"error", detail}}.dump(-1, ' ', false,
+                                                         nlohmann::json::error_handler_t::replace);
   if (error.status == 401) response.headers["WWW-Authenticate"] = "Bearer";
   return response;
 }

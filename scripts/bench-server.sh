@@ -13,7 +13,7 @@ WORK=$(mktemp -d)
 export HEATMPC_TOKEN=bench-$$
 PID=""
 trap '[ -n "$PID" ] && kill -9 $PID 2>/dev/null; wait 2>/dev/null; rm -rf "$WORK"' EXIT
-"$HEATMPC" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --log-level warn --http-threads ${HTTP_THREADS:-128} >"$WORK/log" 2>&1 &
+"$HEATMPC" serve --replay --listen 127.0.0.1:0 --data-dir "$WORK/data" --log-level warn --http-threads ${HTTP_THREADS:-128} >"$WORK/log" 2>&1 &
 PID=$!
 # --log-level warn hides the "listening" line: find the port from /proc.
 for _ in $(seq 50); do

@@ -47,6 +47,9 @@ struct ServeOptions {
   std::vector<std::string> house_files;
   bool demo = false;
   double demo_slot_s = 0.5;
+  bool replay = false;
+  long long max_future_s = 600;
+  int retention_days = 30;
   bool allow_remote = false;
   std::string read_token_file;
   long long max_body_bytes = 1 << 20;
@@ -151,6 +154,10 @@ int RunServe(const ServeOptions& o) {
   api_options.max_body_bytes = static_cast<size_t>(o.max_body_bytes);
   options.max_samples_per_request = static_cast<size_t>(o.max_samples);
   options.step_workers = o.step_workers;
+  options.max_future_s = o.max_future_s;
+  options.retention_s = static_cast<int64_t>(o.retention_days) * 86400;
+  // The demo drives its house through a winter of 2021.
+  options.accept_past_data = o.replay || o.demo;
   api_options.write_token = token->token;
   api_options.web_static_dir = web_static;
   api_options.vendor_uplot_dir = VendorUplotDir();
@@ -313,6 +320,17 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   c->add_flag("--allow-remote", o->allow_remote, "allow a non-loopback --listen address");
+  c->add_flag("--replay", o->replay,
+              "accept data far in the past on houses without history (replays and simulations "
+              "such as simulate --via-http; implied by --demo)");
+  c->add_option("--max-future-s", o->max_future_s,
+                "samples and steps may be this far ahead of the server's clock, s")
+      ->check(CLI::Range(0LL, 86400LL))
+      ->capture_default_str();
+  c->add_option("--retention-days", o->retention_days,
+                "raw history kept; older data is refused on a house without history")
+      ->check(CLI::Range(1, 36500))
+      ->capture_default_str();
   c->add_option("--read-token-file", o->read_token_file,
                 "require this token (or the write token) for API reads too")
       ->check(ReadableFile("token file"));

@@ -156,6 +156,27 @@ Status HouseRuntime::CheckTimeLocked(int64_t time_s, const std::string& field) c
         .WithReason("time_in_future")
         .WithField(field);
   }
+  return CheckNotTooOldLocked(time_s, field);
+}
+
+Status HouseRuntime::CheckNotTooOldLocked(int64_t time_s, const std::string& field) const {
+  const int64_t now_s = options_->now_s();
+  if (time_s < options_->earliest_time_s) {
+    return InvalidArgument(FormatTime(time_s) + " is before " +
+                           FormatTime(options_->earliest_time_s) +
+                           ", before any plausible operation: check the client's clock")
+        .WithReason("time_too_early")
+        .WithField(field);
+  }
+  if (fresh_ && !options_->accept_past_data && time_s < now_s - options_->retention_s) {
+    return InvalidArgument(FormatTime(time_s) + " is more than " +
+                           std::to_string(options_->retention_s / 86400) +
+                           " days before the server's clock (" + FormatTime(now_s) +
+                           ") and the house has no history yet: check the client's clock "
+                           "(replays and simulations run the server with --replay)")
+        .WithReason("time_too_early")
+        .WithField(field);
+  }
   if (!fresh_ && time_s < state_.last_step_s - options_->max_backfill_s) {
     return InvalidArgument(
                FormatTime(time_s) + " is more than " + std::to_string(options_->max_backfill_s) +
@@ -333,12 +354,8 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
 
 Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& forecast) {
   std::lock_guard<std::mutex> lock(write_mutex_);
-  const int64_t first_s = forecast.first_time_s();
-  if (!fresh_ && first_s < state_.last_step_s - options_->max_backfill_s) {
-    return InvalidArgument("the first point (" + FormatTime(first_s) +
-                           ") is more than max_backfill_s before the last control step")
-        .WithReason("before_horizon")
-        .WithField("/points/0/time");
+  if (Status s = CheckNotTooOldLocked(forecast.first_time_s(), "/points/0/time"); !s.ok()) {
+    return s;
   }
   const int64_t limit_s =
       options_->now_s() + options_->max_future_s + options_->max_forecast_ahead_s;

@@ -87,7 +87,11 @@ class HouseRuntime {
   // The engine's step, behind the barrier: an exception becomes the fail-safe step.
   StatusOr<ControlStepResult> RunEngineLocked(const ControlStepInputs& inputs, int64_t slot_s,
                                               ControlLoopState* next, double* step_s);
+  // A sample or step time: not in the future (max_future_s) and not too old.
   Status CheckTimeLocked(int64_t time_s, const std::string& field) const;
+  // Not before plausible operation, not older than retention on a house without history,
+  // not more than max_backfill_s before its last step.
+  Status CheckNotTooOldLocked(int64_t time_s, const std::string& field) const;
   ControlStepInputs InputsLocked(int64_t time_s, const Measurement& measurement) const;
   void PublishLocked();
 

@@ -18,9 +18,19 @@ struct ServiceOptions {
   size_t max_samples_per_request = 1000;
   // Points in one forecast; more is kResourceExhausted. 2000 is 20 days of 15-minute points.
   size_t max_forecast_points = 2000;
-  // A sample or step time later than wall clock + this is refused ("far in the future"), s.
-  // Simulations may run in the past (2021) but never ahead of the real clock.
-  int64_t max_future_s = 2 * 86400;
+  // A sample or step time later than wall clock + this is refused ("in the future"), s: a
+  // clock a few minutes fast is tolerated, a wrong date is not (it would freeze the house:
+  // later samples at the right time could no longer step). Simulations may run in the
+  // past (2021) but never ahead of the real clock.
+  int64_t max_future_s = 600;
+  // No time before this is plausible operation (2000-01-01T00:00:00Z), s since the epoch.
+  int64_t earliest_time_s = 946684800;
+  // How long raw history is kept (retention); a house without history refuses data older
+  // than the wall clock minus this unless accept_past_data, s.
+  int64_t retention_s = 30 * 86400;
+  // Replays and simulations drive houses through past times (the demo starts in 2021):
+  // accept data older than retention_s on houses without history. Off for real houses.
+  bool accept_past_data = false;
   // Forecast points may reach this far beyond wall clock + max_future_s, s.
   int64_t max_forecast_ahead_s = 14 * 86400;
   // Data older than the house's last control step minus this is refused ("before the

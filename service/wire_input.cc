@@ -1,6 +1,8 @@
 #include "service/wire_input.h"
 
 #include <cmath>
+#include <optional>
+#include <set>
 
 #include "core/common/time.h"
 #include "core/common/units.h"
@@ -66,7 +68,8 @@ Status Time(const json& value, const std::string& field, int64_t* out) {
 
 Status Object(const json& value, const std::string& field) {
   if (value.is_object()) return Status::Ok();
-  return Invalid(field, "must be an object", "wrong_type");
+  return Invalid(field, field.empty() ? "the body must be a JSON object" : "must be an object",
+                 "wrong_type");
 }
 
 Status ParseSample(const json& j, const std::string& at, const HouseConfig& house,
@@ -144,11 +147,146 @@ std::string JsonPointer(const std::string& parent, const std::string& key) {
   return pointer;
 }
 
+namespace {
+
+// Offset of the first byte that is not part of well-formed UTF-8 (RFC 3629: no overlong
+// forms, no surrogates, at most U+10FFFF), or npos.
+size_t FirstInvalidUtf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const size_t n = s.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n || p[i + 1] < lo || p[i + 1] > hi) return i;
+    for (size_t k = 2; k < len; ++k) {
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
+
+// Thrown from the parser callback to stop at a structural problem nlohmann accepts.
+struct BodyProblem {
+  std::string reason, message, pointer;
+};
+
+// Tracks where the parser is (a JSON pointer) to name duplicate keys and refuses nesting
+// deeper than any body of ours needs. nlohmann accepts both (the last duplicate wins).
+class StructureCheck {
+ public:
+  static constexpr int kMaxDepth = 32;
+  bool operator()(int depth, json::parse_event_t event, const json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxDepth) {
+          throw BodyProblem{"too_deep",
+                            "nested deeper than " + std::to_string(kMaxDepth) + " levels", Path()};
+        }
+        frames_.push_back({event == json::parse_event_t::array_start, 0, {}, {}});
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(*f.key).second) {
+          throw BodyProblem{"duplicate_key",
+                            "the key '" + *f.key +
+                                "' appears twice in one object: send each "
+                                "field once",
+                            Path()};
+        }
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        Advance();
+        break;
+      case json::parse_event_t::value:
+        Advance();
+        break;
+    }
+    return true;
+  }
+
+  // Where the parser is now: the JSON pointer of the value being read ("" at the top).
+  std::string Path() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.array) {
+        p.append("/").append(std::to_string(f.index));
+      } else if (f.key) {
+        p = JsonPointer(p, *f.key);
+      }
+    }
+    return p;
+  }
+
+ private:
+  struct Frame {
+    bool array = false;
+    size_t index = 0;
+    std::optional<std::string> key;  // the current key of an object
+    std::set<std::string> keys;
+  };
+  void Advance() {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (f.array) {
+      ++f.index;
+    } else {
+      f.key.reset();
+    }
+  }
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
 StatusOr<json> ParseJsonBody(const std::string& body) {
+  if (const size_t bad = FirstInvalidUtf8(body); bad != std::string::npos) {
+    std::string message = "the body is not valid UTF-8 (byte ";
+    message.append(std::to_string(bad)).append(" of ").append(std::to_string(body.size()));
+    return Malformed(message.append(")")).WithReason("invalid_utf8");
+  }
+  StructureCheck check;
   try {
-    return json::parse(body);
+    return json::parse(body, [&check](int depth, json::parse_event_t event, json& parsed) {
+      return check(depth, event, parsed);
+    });
+  } catch (const BodyProblem& p) {
+    return Malformed(p.message).WithReason(p.reason).WithField(p.pointer);
+  } catch (const json::out_of_range& e) {
+    // A number beyond double (1e400): the field is known, the body is well-formed otherwise.
+    const std::string where = check.Path();
+    return Malformed((where.empty() ? std::string("the body is a number too large for a double: ")
+                                    : "a number too large for a double at " + where + ": ") +
+                     e.what())
+        .WithReason("number_too_large")
+        .WithField(where);
   } catch (const json::exception& e) {
-    return Malformed(std::string("malformed JSON: ") + e.what()).WithReason("malformed_json");
+    // Name where the parser was, too: the value being read when it broke.
+    return Malformed(std::string("malformed JSON: ") + e.what())
+        .WithReason("malformed_json")
+        .WithField(check.Path());
   }
 }
 

@@ -15,8 +15,10 @@ trap cleanup EXIT
 
 fail() { echo "FAIL: $*" >&2; [ -f "$WORK/server.log" ] && tail -20 "$WORK/server.log" >&2; exit 1; }
 
-# start_server [extra serve args...]: port 0 lets the kernel pick; the log says which.
-start_server() {
+# start_server [extra serve args...]: port 0 lets the kernel pick; the log says which. The
+# tests drive houses through 2021 (--replay); start_strict_server refuses such old data.
+start_server() { start_strict_server --replay "$@"; }
+start_strict_server() {
   : > "$WORK/server.log"
   "$HEATMPC" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" "$@" >>"$WORK/server.log" 2>&1 &
   SERVER_PID=$!
