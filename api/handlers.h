@@ -47,6 +47,8 @@ Response PutForecast(const Context& c, const Request& request, const PathParams&
 Response GetForecast(const Context& c, const Request& request, const PathParams& params,
                      ForecastKind kind);
 Response PostControlStep(const Context& c, const Request& request, const PathParams& params);
+Response DeleteMeasurements(const Context& c, const Request& request, const PathParams& params);
+Response PostClockRewind(const Context& c, const Request& request, const PathParams& params);
 
 Response GetSetpoints(const Context& c, const PathParams& params);
 Response GetBudget(const Context& c, const PathParams& params);

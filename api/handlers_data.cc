@@ -18,19 +18,64 @@ Response PostMeasurements(const Context& c, const Request& request, const PathPa
   StatusOr<json> body = ParseJsonBody(request.body);
   if (!body.ok()) return StatusResponse(body.status());
   std::vector<Measurement> samples;
-  std::vector<std::string> pointers;
+  std::vector<std::string> pointers, ignored;
   const ServiceOptions& o = c.service->options();
   if (Status s = ParseMeasurements(*body, house->house(), o.ranges, o.max_samples_per_request,
-                                   &samples, &pointers);
+                                   &samples, &pointers, &ignored);
       !s.ok()) {
     return StatusResponse(s);
   }
   const size_t accepted = samples.size();
-  int steps_run = 0;
-  if (Status s = house->AddMeasurements(std::move(samples), pointers, &steps_run); !s.ok()) {
+  MeasurementsOutcome outcome;
+  if (Status s = house->AddMeasurements(std::move(samples), pointers, &outcome); !s.ok()) {
     return StatusResponse(s);
   }
-  return JsonResponse(json{{"accepted", accepted}, {"control_steps_run", steps_run}}.dump());
+  json answer = {{"accepted", accepted}, {"control_steps_run", outcome.steps_run}};
+  // Fields sent without a value (null, "unavailable", "unknown") were left out; the rest
+  // of their sample stands.
+  if (!ignored.empty()) answer["ignored"] = ignored;
+  if (!outcome.warnings.empty()) answer["warnings"] = outcome.warnings;
+  return JsonResponse(answer.dump());
+}
+
+Response DeleteMeasurements(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  // Both ends required: deleting a house's whole history is DELETE /api/v1/houses/{id}.
+  if (!request.query.count("from") || !request.query.count("to")) {
+    return ErrorResponse({422, "missing", "from and to are required (ISO-8601)",
+                          request.query.count("from") ? "to" : "from"});
+  }
+  int64_t from_s = 0, to_s = 0;
+  if (!QueryTime(request, "from", 0, &from_s, &response) ||
+      !QueryTime(request, "to", 0, &to_s, &response)) {
+    return response;
+  }
+  if (to_s <= from_s) return ErrorResponse({422, "invalid", "'to' must be after 'from'", "to"});
+  int64_t deleted = 0;
+  if (Status s = house->DeleteMeasurements(from_s, to_s, &deleted); !s.ok()) {
+    return StatusResponse(s);
+  }
+  return JsonResponse(
+      json{{"deleted", deleted}, {"from", FormatTime(from_s)}, {"to", FormatTime(to_s)}}.dump());
+}
+
+Response PostClockRewind(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> body = ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  // {"to": "..."}: the same shape as a step request, under its own key.
+  if (!body->is_object() || body->size() != 1 || !body->contains("to")) {
+    return ErrorResponse({422, "invalid", "the body must be {\"to\": \"<ISO-8601 time>\"}",
+                          body->is_object() && !body->contains("to") ? "/to" : ""});
+  }
+  StatusOr<int64_t> to_s = ParseStepRequest(json{{"time", (*body)["to"]}});
+  if (!to_s.ok()) return StatusResponse(Status(to_s.status()).WithField("/to"));
+  if (Status s = house->Rewind(*to_s); !s.ok()) return StatusResponse(s);
+  return JsonResponse(SetpointsJson(*house->snapshot(), house->house()).dump());
 }
 
 Response PutForecast(const Context& c, const Request& request, const PathParams& params,
@@ -71,7 +116,7 @@ Response GetForecast(const Context& c, const Request& request, const PathParams&
     json point = {{"time", FormatTime(p.time_s)}};
     switch (kind) {
       case ForecastKind::kWeather:
-        point["outdoor_temperature_c"] = CelsiusFromKelvin(p.value_a);
+        point["outdoor_temperature_c"] = CelsiusForOutput(p.value_a);
         point["solar_irradiance_w_m2"] = p.value_b;
         break;
       case ForecastKind::kPrices:

@@ -165,10 +165,13 @@ json Schemas() {
                    {"maxItems", 1000},
                    {"description", "at most max_samples_per_request (default 1000) samples"}}}},
                 {"samples"})})}};
-  s["MeasurementsAccepted"] =
-      Obj({{"accepted", Int("samples stored (a repeated time replaces the sample)")},
-           {"control_steps_run",
-            Int("control steps run because a sample opened a new 15-minute slot")}});
+  s["MeasurementsAccepted"] = Obj(
+      {{"accepted", Int("samples stored (a repeated time is merged into the stored sample)")},
+       {"control_steps_run", Int("control steps run because a sample opened a new 15-minute slot")},
+       {"ignored", Array(Str("JSON pointer of a field sent as null, \"unavailable\" or "
+                             "\"unknown\": left out, the rest of its sample stored"))},
+       {"warnings", Array(Str("what the client should know, e.g. a sample older than the "
+                              "house's last control step could not step"))}});
   s["WeatherForecast"] =
       Obj({{"issued_at", Time("when the forecast was issued (default: received)")},
            {"points", Array(Obj({{"time", Time("point time")},
@@ -396,9 +399,13 @@ json OpenApiDocument() {
          Responses({{"200", Ok("the full set", Ref("References"))}}, true, true, true), hp,
          Body(Ref("References")), true);
   paths[h + "/measurements"]["post"] =
-      Op("one sample or {samples: [...]}; the same time replaces a sample; a sample opening a new "
-         "15-minute slot runs that slot's control step (and the hourly layer at a new hour) before "
-         "the response; data for an earlier slot is stored but never rewrites issued setpoints",
+      Op("one sample or {samples: [...]}, any subset of fields (one sensor per post is fine); a "
+         "sample at a time already stored is merged into it field by field; a field that is "
+         "null, \"unavailable\" or \"unknown\" counts as absent (listed in `ignored`); a sample "
+         "opening a new 15-minute slot runs that slot's control step (and the hourly layer at a "
+         "new hour) before the response, with the newest value of each field at most "
+         "operation.measurement_max_age_s old; data for an earlier slot is stored but never "
+         "rewrites issued setpoints (`warnings` says so)",
          Responses({{"200", Ok("stored (durably) and stepped", Ref("MeasurementsAccepted"))}}, true,
                    true, true),
          hp, Body(Ref("Measurements")), true);
@@ -426,6 +433,24 @@ json OpenApiDocument() {
          Responses({{"200", Ok("plan", Ref("Budget"))}}, false, true, false), hp);
   paths[h + "/state"]["get"] = Op(
       "the estimates", Responses({{"200", Ok("estimates", Ref("State"))}}, false, true, false), hp);
+  paths[h + "/measurements"]["delete"] =
+      Op("delete the stored samples in [from, to) and their history (a sensor that sent "
+         "rubbish); recorded as an event samples_deleted; issued setpoints stay",
+         Responses({{"200", Ok("deleted", Obj({{"deleted", Int("samples deleted")},
+                                               {"from", Time("window start")},
+                                               {"to", Time("window end")}}))},
+                    {"422", ErrorRef("from or to missing or not a time")}},
+                   true, true, false),
+         json::array({HouseParam(), QueryParam("from", "window start, ISO-8601", true),
+                      QueryParam("to", "window end, ISO-8601 (exclusive)", true)}));
+  paths[h + "/clock/rewind"]["post"] =
+      Op("rewind the house's clock to before `to`: everything it received or decided at or after "
+         "`to` is deleted and the control loop resumes from its newest state before it (a sample "
+         "with a wrong future date froze the house); recorded as an event clock_rewound; "
+         "references and forecasts stay",
+         Responses({{"200", Ok("the setpoints in force after the rewind", Ref("Setpoints"))}}, true,
+                   true, true),
+         hp, Body(Obj({{"to", Time("delete from here on")}}, {"to"})), true);
   paths[h + "/control/step"]["post"] = Op(
       "run the step due at a time with the newest stored sample; returns the setpoints",
       Responses({{"200", Ok("setpoints", Ref("Setpoints"))},

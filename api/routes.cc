@@ -50,6 +50,10 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetBudget(*s, p); });
   r.Add("GET", h + "/state", Access::kRead,
         [s](auto&, const PathParams& p) { return GetState(*s, p); });
+  r.Add("DELETE", h + "/measurements", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return DeleteMeasurements(*s, q, p); });
+  r.Add("POST", h + "/clock/rewind", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PostClockRewind(*s, q, p); });
   r.Add("POST", h + "/control/step", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PostControlStep(*s, q, p); });
   r.Add("GET", h + "/history", Access::kRead,

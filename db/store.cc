@@ -194,11 +194,11 @@ StatusOr<std::optional<LoopStateRecord>> Store::LatestLoopState(const std::strin
 StatusOr<std::optional<MeasurementRecord>> Store::LatestMeasurement(const std::string& house_id) {
   ReadLease lease(this);
   Statement select(lease.get(),
-                   "SELECT time_s, body FROM measurements WHERE house_id = ? "
+                   "SELECT time_s, body, received_at_s FROM measurements WHERE house_id = ? "
                    "ORDER BY time_s DESC LIMIT 1");
   select.Bind(1, house_id);
   std::optional<MeasurementRecord> record;
-  if (select.Step()) record = MeasurementRecord{select.Int(0), select.Text(1), {}};
+  if (select.Step()) record = MeasurementRecord{select.Int(0), select.Text(1), {}, select.Int(2)};
   if (!select.status().ok()) return select.status();
   return record;
 }
@@ -306,6 +306,118 @@ StatusOr<std::vector<SeriesPoint>> Store::Series(const std::string& house_id,
   while (select.Step()) points.push_back({select.Int(0), select.Double(1)});
   if (!select.status().ok()) return select.status();
   return points;
+}
+
+StatusOr<std::vector<MeasurementRecord>> Store::Measurements(const std::string& house_id,
+                                                             int64_t from_s, int64_t to_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, body, received_at_s FROM measurements WHERE house_id = ? AND "
+                   "time_s >= ? AND time_s < ? ORDER BY time_s");
+  select.Bind(1, house_id).Bind(2, from_s).Bind(3, to_s);
+  std::vector<MeasurementRecord> records;
+  while (select.Step()) records.push_back({select.Int(0), select.Text(1), {}, select.Int(2)});
+  if (!select.status().ok()) return select.status();
+  return records;
+}
+
+namespace {
+
+Status InsertEvent(sqlite3* db, const std::string& house_id, const EventRecord& e) {
+  Statement event(db, "INSERT INTO events (house_id, time_s, kind, message) VALUES (?, ?, ?, ?)");
+  event.Bind(1, house_id).Bind(2, e.time_s).Bind(3, e.kind).Bind(4, e.message);
+  return event.Run();
+}
+
+}  // namespace
+
+Status Store::DeleteMeasurements(const std::string& house_id, int64_t from_s, int64_t to_s,
+                                 const std::vector<std::string>& replaced_series,
+                                 const EventRecord& event, int64_t* deleted) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement remove(db,
+                   "DELETE FROM measurements WHERE house_id = ? AND time_s >= ? AND time_s < ?");
+  remove.Bind(1, house_id).Bind(2, from_s).Bind(3, to_s);
+  if (Status s = remove.Run(); !s.ok()) return s;
+  *deleted = sqlite3_changes(db);
+  Statement series(db,
+                   "DELETE FROM series_points WHERE house_id = ? AND series = ? AND time_s >= ? "
+                   "AND time_s < ?");
+  for (const std::string& name : replaced_series) {
+    series.Bind(1, house_id).Bind(2, name).Bind(3, from_s).Bind(4, to_s);
+    if (Status s = series.Run(); !s.ok()) return s;
+  }
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+Status Store::Rewind(const std::string& house_id, int64_t from_s, const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  for (const char* sql : {"DELETE FROM measurements WHERE house_id = ? AND time_s >= ?",
+                          "DELETE FROM series_points WHERE house_id = ? AND time_s >= ?",
+                          "DELETE FROM setpoints WHERE house_id = ? AND time_s >= ?",
+                          "DELETE FROM plans WHERE house_id = ? AND computed_at_s >= ?",
+                          "DELETE FROM loop_states WHERE house_id = ? AND time_s >= ?",
+                          "DELETE FROM events WHERE house_id = ? AND time_s >= ?"}) {
+    Statement remove(db, sql);
+    remove.Bind(1, house_id).Bind(2, from_s);
+    if (Status s = remove.Run(); !s.ok()) return s;
+  }
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+Status Store::ReplaceHouse(const std::string& house_id, const std::string& house_json,
+                           const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement update(db, "UPDATE houses SET house_json = ? WHERE id = ?");
+  update.Bind(1, house_json).Bind(2, house_id);
+  if (Status s = update.Run(); !s.ok()) return s;
+  if (sqlite3_changes(db) != 1) return NotFound("no house '" + house_id + "'");
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+Status Store::DeleteHouse(const std::string& house_id) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement house(db, "DELETE FROM houses WHERE id = ?");
+  house.Bind(1, house_id);
+  if (Status s = house.Run(); !s.ok()) return s;
+  if (sqlite3_changes(db) != 1) return NotFound("no house '" + house_id + "'");
+  for (const char* table : {"series_points", "measurements", "setpoints", "plans", "loop_states",
+                            "events", "reference_changes", "forecast_points", "forecast_issues"}) {
+    const std::string sql = std::string("DELETE FROM ") + table + " WHERE house_id = ?";
+    Statement remove(db, sql.c_str());
+    remove.Bind(1, house_id);
+    if (Status s = remove.Run(); !s.ok()) return s;
+  }
+  return txn.Commit();
+}
+
+StatusOr<std::vector<EventRecord>> Store::Events(const std::string& house_id,
+                                                 const std::string& kind, int64_t from_s,
+                                                 int64_t to_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT time_s, kind, message FROM events WHERE house_id = ? AND kind = ? AND "
+                   "time_s >= ? AND time_s < ? ORDER BY time_s, id");
+  select.Bind(1, house_id).Bind(2, kind).Bind(3, from_s).Bind(4, to_s);
+  std::vector<EventRecord> events;
+  while (select.Step()) events.push_back({select.Int(0), select.Text(1), select.Text(2)});
+  if (!select.status().ok()) return select.status();
+  return events;
 }
 
 StatusOr<std::optional<std::pair<int64_t, int64_t>>> Store::SeriesTimeSpan(

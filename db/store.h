@@ -48,6 +48,7 @@ struct MeasurementRecord {
   int64_t time_s = 0;
   std::string body;
   std::vector<SeriesValue> values;
+  int64_t received_at_s = 0;  // wall clock when stored (filled on read)
 };
 
 struct EventRecord {
@@ -126,6 +127,26 @@ class Store {
 
   // Points of one series with from_s <= time_s < to_s, in time order.
   StatusOr<std::vector<SeriesPoint>> Series(const std::string& house_id, const std::string& series,
+                                            int64_t from_s, int64_t to_s);
+  // Stored samples with from_s <= time_s < to_s, in time order (series values not filled).
+  StatusOr<std::vector<MeasurementRecord>> Measurements(const std::string& house_id, int64_t from_s,
+                                                        int64_t to_s);
+  // Deletes the samples in [from_s, to_s) and their series (replaced_series), and records
+  // the event; *deleted counts the samples. One transaction.
+  Status DeleteMeasurements(const std::string& house_id, int64_t from_s, int64_t to_s,
+                            const std::vector<std::string>& replaced_series,
+                            const EventRecord& event, int64_t* deleted);
+  // Rewinds the house's clock: deletes everything it received or decided at or after
+  // from_s (samples, history points, setpoints, plans, loop states, events), keeps its
+  // references and forecasts, and records the event. One transaction.
+  Status Rewind(const std::string& house_id, int64_t from_s, const EventRecord& event);
+  // Replaces the stored house file (the history stays) and records the event.
+  Status ReplaceHouse(const std::string& house_id, const std::string& house_json,
+                      const EventRecord& event);
+  // Deletes the house and everything stored for it. NotFound when it does not exist.
+  Status DeleteHouse(const std::string& house_id);
+  // Events of one kind in [from_s, to_s), oldest first.
+  StatusOr<std::vector<EventRecord>> Events(const std::string& house_id, const std::string& kind,
                                             int64_t from_s, int64_t to_s);
   // The first and last time of any history point of the house; nullopt when it has none.
   StatusOr<std::optional<std::pair<int64_t, int64_t>>> SeriesTimeSpan(const std::string& house_id);

@@ -39,7 +39,7 @@ StatusOr<std::vector<db::SeriesPoint>> ReadSeries(db::Store* store, const HouseC
   out.reserve(points->size());
   for (const db::ForecastPointRecord& p : *points) {
     double v = p.value_a;
-    if (name == series::kForecastOutdoor) v = CelsiusFromKelvin(p.value_a);
+    if (name == series::kForecastOutdoor) v = CelsiusForOutput(p.value_a);
     if (name == series::kForecastIrradiance) v = p.value_b;
     out.push_back({p.time_s, v});
   }
@@ -50,6 +50,7 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
                            double comfort_band_k, double hold_max_s) {
   KpiHistory h;
   h.hold_max_s = hold_max_s;
+  h.compressor_on_threshold_w = house.operation.heat_pump_on_threshold_w;
   // Reach back far enough to know the values in force at the window's start; references
   // are written at every step, so a day is plenty.
   const int64_t back_s = from_s - std::max<int64_t>(86400, static_cast<int64_t>(hold_max_s));

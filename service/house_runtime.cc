@@ -23,6 +23,32 @@ double WeightedMean(const HouseConfig& house, const std::vector<RoomEstimate>& e
   return area > 0.0 ? weighted / area : 0.0;
 }
 
+// The stored sample at the same time, with the incoming fields on top.
+Measurement Merged(Measurement stored, const Measurement& in) {
+  auto take = [](auto* to, const auto& from) {
+    if (from) *to = from;
+  };
+  for (size_t i = 0; i < stored.room_temperature_k.size() && i < in.room_temperature_k.size();
+       ++i) {
+    take(&stored.room_temperature_k[i], in.room_temperature_k[i]);
+  }
+  for (size_t i = 0; i < stored.valves_open.size() && i < in.valves_open.size(); ++i) {
+    take(&stored.valves_open[i], in.valves_open[i]);
+  }
+  take(&stored.outdoor_temperature_k, in.outdoor_temperature_k);
+  take(&stored.solar_irradiance_w_m2, in.solar_irradiance_w_m2);
+  take(&stored.supply_temperature_k, in.supply_temperature_k);
+  take(&stored.return_temperature_k, in.return_temperature_k);
+  take(&stored.heat_pump_electric_power_w, in.heat_pump_electric_power_w);
+  take(&stored.pv_power_w, in.pv_power_w);
+  return stored;
+}
+
+bool HasRoomTemperature(const Measurement& m) {
+  return std::any_of(m.room_temperature_k.begin(), m.room_temperature_k.end(),
+                     [](const auto& t) { return t.has_value(); });
+}
+
 Status StorageError(const Status& s) {
   return Internal("could not store: " + s.message()).WithReason("storage_error");
 }
@@ -44,7 +70,8 @@ HouseRuntime::HouseRuntime(const HouseConfig& house, std::unique_ptr<ControlEngi
       store_(store),
       options_(options),
       metrics_(metrics),
-      pool_(pool) {}
+      pool_(pool),
+      latest_(house_) {}
 
 StatusOr<std::unique_ptr<HouseRuntime>> HouseRuntime::Open(const HouseConfig& house,
                                                            std::unique_ptr<ControlEngine> engine,
@@ -80,23 +107,27 @@ Status HouseRuntime::Restore() {
   } else {
     state_ = engine_->InitialState(engine_->SlotStart(options_->now_s()));
   }
+  // The newest value of every field, from the samples that can still count for a step.
   auto latest = store_->LatestMeasurement(house_.id);
   if (!latest.ok()) return latest.status();
   if (*latest) {
-    std::vector<Measurement> samples;
-    std::vector<std::string> pointers;
-    StatusOr<nlohmann::json> body = ParseJsonBody((*latest)->body);
-    Status parsed = body.ok()
-                        ? ParseMeasurements(*body, house_, options_->ranges, 1, &samples, &pointers)
-                        : body.status();
-    if (!parsed.ok()) {
-      return Internal("house '" + house_.id + "': stored sample does not parse: " + parsed.field() +
-                      " " + parsed.message());
+    const int64_t back_s = static_cast<int64_t>(house_.operation.measurement_max_age_s) +
+                           static_cast<int64_t>(engine_->slot_s());
+    auto recent = store_->Measurements(house_.id, (*latest)->time_s - back_s, INT64_MAX);
+    if (!recent.ok()) return recent.status();
+    for (const db::MeasurementRecord& record : *recent) {
+      StatusOr<Measurement> m = DecodeStored(record.body);
+      if (!m.ok()) {
+        return Internal("house '" + house_.id + "': stored sample does not parse: " +
+                        m.status().field() + " " + m.status().message());
+      }
+      latest_.Add(*m);
+      if (HasRoomTemperature(*m)) {
+        last_room_received_wall_s_ = std::max(last_room_received_wall_s_, record.received_at_s);
+      }
     }
-    latest_measurement_ = samples.front();
-    has_measurement_ = true;
   }
-  const int64_t anchor_s = has_measurement_ ? latest_measurement_.time_s : state_.last_step_s;
+  const int64_t anchor_s = latest_.newest_s() > 0 ? latest_.newest_s() : state_.last_step_s;
   for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {
     auto points = store_->Forecast(house_.id, ForecastKindName(kind),
                                    anchor_s - ForecastBuffer::kKeepBehindS, INT64_MAX);
@@ -112,13 +143,25 @@ Status HouseRuntime::Restore() {
   PublishLocked();
   // A sample acknowledged just before a crash may have opened a slot whose step never
   // committed: run it now so the house gets the setpoints it is owed.
-  if (has_measurement_ &&
-      (fresh_ || engine_->SlotStart(latest_measurement_.time_s) > state_.last_step_s)) {
-    if (Status s = StepLocked(latest_measurement_.time_s, latest_measurement_); !s.ok()) {
+  if (const int64_t newest_s = latest_.newest_s();
+      newest_s > 0 && (fresh_ || engine_->SlotStart(newest_s) > state_.last_step_s)) {
+    if (Status s = StepLocked(newest_s); !s.ok()) {
       return Internal("house '" + house_.id + "': catch-up step failed: " + s.message());
     }
   }
   return Status::Ok();
+}
+
+StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const {
+  std::vector<Measurement> samples;
+  std::vector<std::string> pointers;
+  StatusOr<nlohmann::json> json = ParseJsonBody(body);
+  if (!json.ok()) return json.status();
+  if (Status s = ParseMeasurements(*json, house_, options_->ranges, 1, &samples, &pointers);
+      !s.ok()) {
+    return s;
+  }
+  return samples.front();
 }
 
 std::shared_ptr<const HouseSnapshot> HouseRuntime::snapshot() const {
@@ -141,7 +184,8 @@ void HouseRuntime::PublishLocked() {
   s->references_c = references_c_;
   s->last_step_s = fresh_ ? 0 : state_.last_step_s;
   s->last_step_wall_s = last_step_wall_s_;
-  s->last_measurement_s = has_measurement_ ? latest_measurement_.time_s : 0;
+  s->last_measurement_s = latest_.newest_s();
+  s->last_room_received_wall_s = last_room_received_wall_s_;
   s->steps_run = steps_run_;
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(s);
@@ -188,58 +232,141 @@ Status HouseRuntime::CheckNotTooOldLocked(int64_t time_s, const std::string& fie
 }
 
 Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
-                                     const std::vector<std::string>& pointers, int* steps_run) {
-  *steps_run = 0;
+                                     const std::vector<std::string>& pointers,
+                                     MeasurementsOutcome* outcome) {
+  *outcome = MeasurementsOutcome();
   std::lock_guard<std::mutex> lock(write_mutex_);
   for (size_t i = 0; i < samples.size(); ++i) {
     if (Status s = CheckTimeLocked(samples[i].time_s, pointers[i] + "/time"); !s.ok()) return s;
   }
-  // Same time twice in one request: the later one wins, as if posted one after the other.
+  // In time order; one time twice in one request merges as if posted one after the other.
   std::vector<size_t> order(samples.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return samples[a].time_s < samples[b].time_s; });
-  std::vector<Measurement> sorted;
+  std::vector<Measurement> merged;
   for (size_t i : order) {
-    if (!sorted.empty() && sorted.back().time_s == samples[i].time_s) {
-      sorted.back() = std::move(samples[i]);
+    if (!merged.empty() && merged.back().time_s == samples[i].time_s) {
+      merged.back() = Merged(std::move(merged.back()), samples[i]);
+      continue;
+    }
+    // A sample already stored at this time: merge into it, field by field.
+    auto stored = store_->Measurements(house_.id, samples[i].time_s, samples[i].time_s + 1);
+    if (!stored.ok()) return StorageError(stored.status());
+    if (!stored->empty()) {
+      StatusOr<Measurement> old = DecodeStored(stored->front().body);
+      if (!old.ok()) return Internal("the stored sample does not parse: " + old.status().message());
+      merged.push_back(Merged(std::move(*old), samples[i]));
     } else {
-      sorted.push_back(std::move(samples[i]));
+      merged.push_back(std::move(samples[i]));
     }
   }
   std::vector<db::MeasurementRecord> records;
-  for (const Measurement& m : sorted) {
+  for (const Measurement& m : merged) {
     records.push_back(
-        {m.time_s, MeasurementToJson(m, house_).dump(), SeriesValuesOfSample(house_, m)});
+        {m.time_s, MeasurementToJson(m, house_).dump(), SeriesValuesOfSample(house_, m), 0});
   }
-  if (Status s =
-          store_->AddMeasurements(house_.id, records, SampleSeriesNames(house_), options_->now_s());
+  const int64_t now_s = options_->now_s();
+  if (Status s = store_->AddMeasurements(house_.id, records, SampleSeriesNames(house_), now_s);
       !s.ok()) {
     return StorageError(s);
   }
   // Stored and durable from here on; the steps below only add to it.
-  for (const Measurement& m : sorted) {
-    if (!has_measurement_ || m.time_s >= latest_measurement_.time_s) {
-      latest_measurement_ = m;
-      has_measurement_ = true;
-    }
+  for (const Measurement& m : merged) {
+    latest_.Add(m);
+    if (HasRoomTemperature(m)) last_room_received_wall_s_ = now_s;
+  }
+  for (const Measurement& m : merged) {
     const int64_t slot_s = engine_->SlotStart(m.time_s);
     if (fresh_ || slot_s > state_.last_step_s) {
-      if (Status s = StepLocked(m.time_s, m); !s.ok()) {
+      if (Status s = StepLocked(m.time_s); !s.ok()) {
         PublishLocked();
         return s;
       }
-      ++*steps_run;
+      ++outcome->steps_run;
+    } else if (slot_s < state_.last_step_s) {
+      outcome->warnings.push_back(
+          "the sample at " + FormatTime(m.time_s) +
+          " is older than the house's last control step (" + FormatTime(state_.last_step_s) +
+          "): stored for history and KPIs, but it cannot step; if the house's clock is wrong, "
+          "rewind it (POST .../clock/rewind)");
     }
   }
   PublishLocked();
   return Status::Ok();
 }
 
-ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s, const Measurement& measurement) const {
+Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* deleted) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  const int64_t at_s = std::max<int64_t>(from_s, state_.last_step_s);
+  const db::EventRecord event{at_s, "samples_deleted",
+                              "samples from " + FormatTime(from_s) + " to " + FormatTime(to_s) +
+                                  " deleted at " + FormatTime(options_->now_s())};
+  if (Status s = store_->DeleteMeasurements(house_.id, from_s, to_s, SampleSeriesNames(house_),
+                                            event, deleted);
+      !s.ok()) {
+    return StorageError(s);
+  }
+  // What remains may hold older values of the deleted fields: rebuild from the store.
+  latest_.Clear();
+  auto recent = store_->Measurements(
+      house_.id, to_s - static_cast<int64_t>(house_.operation.measurement_max_age_s) - 86400,
+      INT64_MAX);
+  if (!recent.ok()) return StorageError(recent.status());
+  for (const db::MeasurementRecord& r : *recent) {
+    if (StatusOr<Measurement> m = DecodeStored(r.body); m.ok()) latest_.Add(*m);
+  }
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::Rewind(int64_t to_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  const db::EventRecord event{
+      to_s, "clock_rewound",
+      "clock rewound from " + FormatTime(std::max(state_.last_step_s, latest_.newest_s())) +
+          " to before " + FormatTime(to_s) + " at " + FormatTime(options_->now_s())};
+  if (Status s = store_->Rewind(house_.id, to_s, event); !s.ok()) return StorageError(s);
+  // Resume from the newest state stored before to_s, or as a fresh house.
+  auto stored = store_->LatestLoopState(house_.id);
+  if (!stored.ok()) return StorageError(stored.status());
+  if (*stored) {
+    auto decoded = engine_->Decode((*stored)->state);
+    if (!decoded.ok())
+      return Internal("stored loop state does not decode: " + decoded.status().message());
+    state_ = std::move(decoded).value();
+    fresh_ = false;
+  } else {
+    state_ = engine_->InitialState(engine_->SlotStart(options_->now_s()));
+    fresh_ = true;
+  }
+  latest_.Clear();
+  last_room_received_wall_s_ = 0;
+  auto recent = store_->Measurements(
+      house_.id, to_s - static_cast<int64_t>(house_.operation.measurement_max_age_s) - 86400, to_s);
+  if (!recent.ok()) return StorageError(recent.status());
+  for (const db::MeasurementRecord& r : *recent) {
+    if (StatusOr<Measurement> m = DecodeStored(r.body); m.ok()) latest_.Add(*m);
+  }
+  notes_.clear();
+  rooms_.clear();
+  estimates_ = engine_->Estimates(state_);
+  PublishLocked();
+  return Status::Ok();
+}
+
+ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
+                                             std::vector<std::string>* left_out) const {
   ControlStepInputs in;
   in.time_s = time_s;
-  in.measurement = measurement;
+  // The newest value of each field, if recent enough (home automation posts per sensor).
+  if (latest_.newest_s() > 0) {
+    in.measurement = latest_.At(time_s, house_.operation.measurement_max_age_s, left_out);
+  } else {
+    in.measurement.time_s = 0;  // nothing known at or before the step: the loop sees no data
+    in.measurement.room_temperature_k.assign(house_.rooms.size(), std::nullopt);
+    in.measurement.valves_open.assign(house_.rooms.size(), std::nullopt);
+  }
   in.forecasts = forecasts_.WindowFor(engine_->SlotStart(time_s));
   for (double c : references_c_) in.references_k.push_back(KelvinFromCelsius(c));
   return in;
@@ -285,7 +412,7 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
   return std::move(*result);
 }
 
-Status HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement) {
+Status HouseRuntime::StepLocked(int64_t time_s) {
   const int64_t slot_s = engine_->SlotStart(time_s);
   if (!fresh_ && slot_s <= state_.last_step_s) {
     return FailedPrecondition("the slot starting " + FormatTime(slot_s) +
@@ -296,8 +423,9 @@ Status HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement) 
   }
   ControlLoopState next = fresh_ ? engine_->InitialState(slot_s) : state_;
   double step_s = 0.0;
+  std::vector<std::string> left_out;
   StatusOr<ControlStepResult> result =
-      RunEngineLocked(InputsLocked(time_s, measurement), slot_s, &next, &step_s);
+      RunEngineLocked(InputsLocked(time_s, &left_out), slot_s, &next, &step_s);
   if (!result.ok()) {
     const Status& s = result.status();
     if (s.code() == StatusCode::kFailedPrecondition) {
@@ -305,7 +433,15 @@ Status HouseRuntime::StepLocked(int64_t time_s, const Measurement& measurement) 
     }
     return Internal(s.message()).WithReason("control_step_failed");
   }
-  const ControlStepResult& r = *result;
+  ControlStepResult& r = *result;
+  if (!left_out.empty()) {
+    std::string note =
+        "inputs left out (older than " +
+        std::to_string(static_cast<int>(house_.operation.measurement_max_age_s / 60)) +
+        " min or never sent): ";
+    for (size_t i = 0; i < left_out.size(); ++i) note += (i ? ", " : "") + left_out[i];
+    r.notes.push_back(note);
+  }
   const int64_t now_s = options_->now_s();
   db::StepRecord record;
   record.time_s = slot_s;
@@ -341,8 +477,9 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
   std::lock_guard<std::mutex> lock(write_mutex_);
   std::vector<db::ReferenceRecord> changes;
   for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
-  const int64_t house_time_s = has_measurement_ ? latest_measurement_.time_s
-                                                : (fresh_ ? options_->now_s() : state_.last_step_s);
+  const int64_t house_time_s = latest_.newest_s() > 0
+                                   ? latest_.newest_s()
+                                   : (fresh_ ? options_->now_s() : state_.last_step_s);
   if (Status s = store_->SaveReferences(house_.id, changes, house_time_s, options_->now_s());
       !s.ok()) {
     return StorageError(s);
@@ -394,15 +531,7 @@ Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& foreca
 Status HouseRuntime::RunStep(int64_t time_s) {
   std::lock_guard<std::mutex> lock(write_mutex_);
   if (Status s = CheckTimeLocked(time_s, "/time"); !s.ok()) return s;
-  Measurement measurement;
-  if (has_measurement_ && latest_measurement_.time_s <= time_s) {
-    measurement = latest_measurement_;
-  } else {
-    measurement.time_s = 0;  // nothing known at or before the step: the loop sees no data
-    measurement.room_temperature_k.assign(house_.rooms.size(), std::nullopt);
-    measurement.valves_open.assign(house_.rooms.size(), std::nullopt);
-  }
-  Status s = StepLocked(time_s, measurement);
+  Status s = StepLocked(time_s);
   PublishLocked();
   return s;
 }

@@ -27,6 +27,7 @@
 #include "db/store.h"
 #include "service/control_engine.h"
 #include "service/forecast_buffer.h"
+#include "service/latest_values.h"
 #include "service/metrics.h"
 #include "service/service_options.h"
 #include "service/wire_input.h"
@@ -47,7 +48,17 @@ struct HouseSnapshot {
   int64_t last_step_s = 0;           // house clock; 0 = never
   int64_t last_step_wall_s = 0;      // wall clock of the last step; 0 = never
   int64_t last_measurement_s = 0;    // newest sample stored (house clock)
-  int64_t steps_run = 0;             // since the server started
+  // Wall clock when the newest room temperature arrived; 0 = never (read-time staleness).
+  int64_t last_room_received_wall_s = 0;
+  int64_t steps_run = 0;  // since the server started
+};
+
+// What a measurements post did beyond storing: steps run, and what the client should know.
+struct MeasurementsOutcome {
+  int steps_run = 0;
+  // e.g. "the sample at 2021-01-04T05:00:00Z is older than the house's last control step
+  // (2021-01-05T00:00:00Z): stored for history, it cannot step"
+  std::vector<std::string> warnings;
 };
 
 // A stored forecast as read back (GET .../forecasts/<kind>).
@@ -68,10 +79,19 @@ class HouseRuntime {
   std::shared_ptr<const HouseSnapshot> snapshot() const;
 
   // Stores the samples, then runs the control step of each new slot a sample opens.
-  // *steps_run counts them. pointers[i] names sample i in the caller's input. Refused
-  // samples store nothing.
+  // pointers[i] names sample i in the caller's input. A sample at a time already stored is
+  // merged into it field by field (home automation posts one sensor per change); a step
+  // uses the newest value of each field at most operation.measurement_max_age_s old.
+  // Refused samples store nothing.
   Status AddMeasurements(std::vector<Measurement> samples, const std::vector<std::string>& pointers,
-                         int* steps_run);
+                         MeasurementsOutcome* outcome);
+  // Deletes the stored samples in [from_s, to_s) (a sensor that sent rubbish), recorded as
+  // an event "samples_deleted"; *deleted counts them. Issued setpoints stay.
+  Status DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* deleted);
+  // Rewinds the house's clock to before to_s: everything received or decided at or after
+  // to_s is deleted and the control loop resumes from its newest state before it (a
+  // sample with a wrong future date froze the house). Recorded as an event "clock_rewound".
+  Status Rewind(int64_t to_s);
   Status SetReferences(const std::vector<std::pair<int, double>>& references);
   Status PutForecast(ForecastKind kind, const ParsedForecast& forecast);
   // The step of the slot containing time_s, with the newest sample at or before it.
@@ -82,8 +102,11 @@ class HouseRuntime {
   HouseRuntime(const HouseConfig& house, std::unique_ptr<ControlEngine> engine, db::Store* store,
                const ServiceOptions* options, Metrics* metrics, WorkerPool* pool);
   Status Restore();
+  // The stored sample body as a Measurement.
+  StatusOr<Measurement> DecodeStored(const std::string& body) const;
   // Everything below requires write_mutex_.
-  Status StepLocked(int64_t time_s, const Measurement& measurement);
+  // The step of the slot containing time_s, with the newest fields known then.
+  Status StepLocked(int64_t time_s);
   // The engine's step, behind the barrier: an exception becomes the fail-safe step.
   StatusOr<ControlStepResult> RunEngineLocked(const ControlStepInputs& inputs, int64_t slot_s,
                                               ControlLoopState* next, double* step_s);
@@ -92,7 +115,8 @@ class HouseRuntime {
   // Not before plausible operation, not older than retention on a house without history,
   // not more than max_backfill_s before its last step.
   Status CheckNotTooOldLocked(int64_t time_s, const std::string& field) const;
-  ControlStepInputs InputsLocked(int64_t time_s, const Measurement& measurement) const;
+  // *left_out names the fields too old (or never sent) to count.
+  ControlStepInputs InputsLocked(int64_t time_s, std::vector<std::string>* left_out) const;
   void PublishLocked();
 
   const HouseConfig house_;
@@ -108,8 +132,8 @@ class HouseRuntime {
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
   std::vector<double> references_c_;
   ForecastBuffer forecasts_;
-  Measurement latest_measurement_;
-  bool has_measurement_ = false;
+  LatestValues latest_;
+  int64_t last_room_received_wall_s_ = 0;
   int64_t setpoints_computed_at_s_ = 0;
   int64_t last_step_wall_s_ = 0;
   int64_t steps_run_ = 0;

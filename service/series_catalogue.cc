@@ -140,7 +140,7 @@ std::vector<std::string> SampleSeriesNames(const HouseConfig& house) {
 std::vector<db::SeriesValue> SeriesValuesOfSample(const HouseConfig& house, const Measurement& m) {
   std::vector<db::SeriesValue> v;
   auto add = [&](const char* name, const std::optional<double>& value, bool kelvin) {
-    if (value) v.push_back({name, kelvin ? CelsiusFromKelvin(*value) : *value});
+    if (value) v.push_back({name, kelvin ? CelsiusForOutput(*value) : *value});
   };
   add(series::kOutdoorTemperature, m.outdoor_temperature_k, true);
   add(series::kSolarIrradiance, m.solar_irradiance_w_m2, false);
@@ -163,7 +163,7 @@ std::vector<db::SeriesValue> SeriesValuesOfSample(const HouseConfig& house, cons
   for (size_t i = 0; i < house.rooms.size(); ++i) {
     const std::string& id = house.rooms[i].id;
     if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
-      v.push_back({series::kRoomTemperature + id, CelsiusFromKelvin(*m.room_temperature_k[i])});
+      v.push_back({series::kRoomTemperature + id, CelsiusForOutput(*m.room_temperature_k[i])});
     }
     if (i < m.valves_open.size() && m.valves_open[i]) {
       v.push_back({series::kValveOpen + id, *m.valves_open[i] ? 1.0 : 0.0});
@@ -175,7 +175,7 @@ std::vector<db::SeriesValue> SeriesValuesOfSample(const HouseConfig& house, cons
 std::vector<db::SeriesValue> SeriesValuesOfStep(const HouseConfig& house, const StepValues& step) {
   const Setpoints& sp = *step.setpoints;
   std::vector<db::SeriesValue> v;
-  v.push_back({series::kSetpointSupply, CelsiusFromKelvin(sp.supply_temperature_k)});
+  v.push_back({series::kSetpointSupply, CelsiusForOutput(sp.supply_temperature_k)});
   v.push_back({series::kSetpointHeatPumpOn, sp.heat_pump_on ? 1.0 : 0.0});
   v.push_back({series::kSetpointFallback, sp.source == SetpointSource::kFallback ? 1.0 : 0.0});
   v.push_back({series::kSetpointStale, sp.stale ? 1.0 : 0.0});
@@ -191,8 +191,8 @@ std::vector<db::SeriesValue> SeriesValuesOfStep(const HouseConfig& house, const 
       v.push_back({series::kReference + id, (*step.references_c)[i]});
     if (i < step.estimates->size()) {
       const RoomEstimate& e = (*step.estimates)[i];
-      v.push_back({series::kEstimatedRoom + id, CelsiusFromKelvin(e.temperature_k)});
-      v.push_back({series::kEstimatedFloor + id, CelsiusFromKelvin(e.floor_temperature_k)});
+      v.push_back({series::kEstimatedRoom + id, CelsiusForOutput(e.temperature_k)});
+      v.push_back({series::kEstimatedFloor + id, CelsiusForOutput(e.floor_temperature_k)});
       const double a = house.rooms[i].floor_area_m2;
       area += a;
       room_sum += a * e.temperature_k;
@@ -201,8 +201,8 @@ std::vector<db::SeriesValue> SeriesValuesOfStep(const HouseConfig& house, const 
   }
   v.push_back({series::kSetpointOpenValves, static_cast<double>(open)});
   if (area > 0.0) {  // eq. 4.10
-    v.push_back({series::kEstimatedMeanRoom, CelsiusFromKelvin(room_sum / area)});
-    v.push_back({series::kEstimatedMeanFloor, CelsiusFromKelvin(floor_sum / area)});
+    v.push_back({series::kEstimatedMeanRoom, CelsiusForOutput(room_sum / area)});
+    v.push_back({series::kEstimatedMeanFloor, CelsiusForOutput(floor_sum / area)});
   }
   if (const BudgetPoint* p = step.plan ? step.plan->PointAt(step.slot_s) : nullptr) {
     v.push_back({series::kPlannedHeat, p->heat_power_w});

@@ -72,8 +72,16 @@ Status Object(const json& value, const std::string& field) {
                  "wrong_type");
 }
 
+// What Home Assistant and others send for a sensor that has no value right now.
+bool NoValue(const json& value) {
+  if (value.is_null()) return true;
+  if (!value.is_string()) return false;
+  const std::string& s = value.get_ref<const std::string&>();
+  return s == "unavailable" || s == "unknown";
+}
+
 Status ParseSample(const json& j, const std::string& at, const HouseConfig& house,
-                   const InputRanges& r, Measurement* m) {
+                   const InputRanges& r, Measurement* m, std::vector<std::string>* ignored) {
   if (Status st = Object(j, at); !st.ok()) return st;
   const size_t rooms = house.rooms.size();
   m->room_temperature_k.assign(rooms, std::nullopt);
@@ -84,6 +92,10 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
   for (const auto& [key, value] : j.items()) {
     const std::string field = at + Pointer("", key);
     double v = 0.0;
+    if (key != "time" && key != "room_temperatures_c" && key != "valves_open" && NoValue(value)) {
+      if (ignored != nullptr) ignored->push_back(field);
+      continue;
+    }
     if (key == "time") {
       if (Status st = Time(value, field, &m->time_s); !st.ok()) return st;
     } else if (key == "room_temperatures_c" || key == "valves_open") {
@@ -94,6 +106,10 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
         if (index < 0) {
           return Invalid(room_field, "house '" + house.id + "' has no room '" + room + "'",
                          "unknown_room");
+        }
+        if (NoValue(entry)) {
+          if (ignored != nullptr) ignored->push_back(room_field);
+          continue;
         }
         if (key == "valves_open") {
           if (!entry.is_boolean()) {
@@ -292,7 +308,8 @@ StatusOr<json> ParseJsonBody(const std::string& body) {
 
 Status ParseMeasurements(const json& body, const HouseConfig& house, const InputRanges& ranges,
                          size_t max_samples, std::vector<Measurement>* samples,
-                         std::vector<std::string>* pointers) {
+                         std::vector<std::string>* pointers, std::vector<std::string>* ignored) {
+  if (ignored != nullptr) ignored->clear();
   if (Status st = Object(body, ""); !st.ok()) return st;
   samples->clear();
   pointers->clear();
@@ -315,14 +332,14 @@ Status ParseMeasurements(const json& body, const HouseConfig& house, const Input
     for (size_t i = 0; i < list.size(); ++i) {
       Measurement m;
       const std::string at = "/samples/" + std::to_string(i);
-      if (Status st = ParseSample(list[i], at, house, ranges, &m); !st.ok()) return st;
+      if (Status st = ParseSample(list[i], at, house, ranges, &m, ignored); !st.ok()) return st;
       samples->push_back(std::move(m));
       pointers->push_back(at);
     }
     return Status::Ok();
   }
   Measurement m;
-  if (Status st = ParseSample(body, "", house, ranges, &m); !st.ok()) return st;
+  if (Status st = ParseSample(body, "", house, ranges, &m, ignored); !st.ok()) return st;
   samples->push_back(std::move(m));
   pointers->push_back("");
   return Status::Ok();

@@ -37,10 +37,14 @@ struct InputRanges {
 StatusOr<nlohmann::json> ParseJsonBody(const std::string& body);
 
 // One sample or {"samples": [...]}; at most max_samples. pointers[i] is the JSON pointer
-// of sample i ("" for a single sample, "/samples/3" in a list).
+// of sample i ("" for a single sample, "/samples/3" in a list). A field (or a room's entry)
+// that is null, "unavailable" or "unknown" (what Home Assistant sends for a sensor without a
+// value) counts as absent: the rest of the sample stands, and *ignored (when given) lists
+// the pointers of such fields.
 Status ParseMeasurements(const nlohmann::json& body, const HouseConfig& house,
                          const InputRanges& ranges, size_t max_samples,
-                         std::vector<Measurement>* samples, std::vector<std::string>* pointers);
+                         std::vector<Measurement>* samples, std::vector<std::string>* pointers,
+                         std::vector<std::string>* ignored = nullptr);
 // {"rooms": {"0.1": 21.5}}: (room index, reference in C), inside the house's comfort range.
 Status ParseReferences(const nlohmann::json& body, const HouseConfig& house,
                        std::vector<std::pair<int, double>>* references);

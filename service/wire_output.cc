@@ -17,7 +17,7 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house) {
       {"time", FormatTime(sp.time_s)},
       {"valid_until", FormatTime(sp.valid_until_s)},
       {"heat_pump_on", sp.heat_pump_on},
-      {"supply_temperature_c", CelsiusFromKelvin(sp.supply_temperature_k)},
+      {"supply_temperature_c", CelsiusForOutput(sp.supply_temperature_k)},
       {"valves_open", valves},
       {"source", SetpointSourceName(sp.source)},
       {"reason", sp.reason.empty() ? json(nullptr) : json(sp.reason)},
@@ -34,7 +34,7 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house) {
       continue;
     }
     rooms[house.rooms[i].id] = {{"comfort", RoomComfortName(r.comfort)},
-                                {"temperature_c", CelsiusFromKelvin(r.temperature_k)},
+                                {"temperature_c", CelsiusForOutput(r.temperature_k)},
                                 {"measured", r.measured},
                                 {"deviation_k", r.deviation_k},
                                 {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}};
@@ -62,8 +62,8 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
                       {"pv_power_w", p.pv_power_w},
                       {"heat_pump_on", p.heat_pump_on},
                       {"price_dkk_per_kwh", p.price_dkk_per_kwh},
-                      {"mean_room_temperature_c", CelsiusFromKelvin(p.mean_room_temperature_k)},
-                      {"mean_floor_temperature_c", CelsiusFromKelvin(p.mean_floor_temperature_k)}});
+                      {"mean_room_temperature_c", CelsiusForOutput(p.mean_room_temperature_k)},
+                      {"mean_floor_temperature_c", CelsiusForOutput(p.mean_floor_temperature_k)}});
   }
   return {{"computed_at", FormatTime(plan->computed_at_s)},
           {"time_step_s", plan->time_step_s},
@@ -90,15 +90,15 @@ json StateJson(const HouseSnapshot& s, const HouseConfig& house) {
   json rooms = json::object();
   for (size_t i = 0; i < house.rooms.size() && i < s.estimates.size(); ++i) {
     const RoomEstimate& e = s.estimates[i];
-    rooms[house.rooms[i].id] = {{"temperature_c", CelsiusFromKelvin(e.temperature_k)},
-                                {"floor_temperature_c", CelsiusFromKelvin(e.floor_temperature_k)},
+    rooms[house.rooms[i].id] = {{"temperature_c", CelsiusForOutput(e.temperature_k)},
+                                {"floor_temperature_c", CelsiusForOutput(e.floor_temperature_k)},
                                 {"temperature_std_k", e.temperature_std_k}};
   }
   return {
       {"time", FormatTime(s.estimate_time_s)},
       {"rooms", rooms},
-      {"mean_room_temperature_c", CelsiusFromKelvin(MeanRoomTemperatureK(house, s.estimates))},
-      {"mean_floor_temperature_c", CelsiusFromKelvin(MeanFloorTemperatureK(house, s.estimates))}};
+      {"mean_room_temperature_c", CelsiusForOutput(MeanRoomTemperatureK(house, s.estimates))},
+      {"mean_floor_temperature_c", CelsiusForOutput(MeanFloorTemperatureK(house, s.estimates))}};
 }
 
 json ReferencesJson(const HouseSnapshot& s, const HouseConfig& house) {
@@ -151,19 +151,17 @@ json MeasurementToJson(const Measurement& m, const HouseConfig& house) {
   json rooms = json::object(), valves = json::object();
   for (size_t i = 0; i < house.rooms.size(); ++i) {
     if (i < m.room_temperature_k.size() && m.room_temperature_k[i]) {
-      rooms[house.rooms[i].id] = CelsiusFromKelvin(*m.room_temperature_k[i]);
+      rooms[house.rooms[i].id] = CelsiusForOutput(*m.room_temperature_k[i]);
     }
     if (i < m.valves_open.size() && m.valves_open[i]) valves[house.rooms[i].id] = *m.valves_open[i];
   }
   if (!rooms.empty()) j["room_temperatures_c"] = rooms;
   if (!valves.empty()) j["valves_open"] = valves;
   if (m.outdoor_temperature_k)
-    j["outdoor_temperature_c"] = CelsiusFromKelvin(*m.outdoor_temperature_k);
+    j["outdoor_temperature_c"] = CelsiusForOutput(*m.outdoor_temperature_k);
   if (m.solar_irradiance_w_m2) j["solar_irradiance_w_m2"] = *m.solar_irradiance_w_m2;
-  if (m.supply_temperature_k)
-    j["supply_temperature_c"] = CelsiusFromKelvin(*m.supply_temperature_k);
-  if (m.return_temperature_k)
-    j["return_temperature_c"] = CelsiusFromKelvin(*m.return_temperature_k);
+  if (m.supply_temperature_k) j["supply_temperature_c"] = CelsiusForOutput(*m.supply_temperature_k);
+  if (m.return_temperature_k) j["return_temperature_c"] = CelsiusForOutput(*m.return_temperature_k);
   if (m.heat_pump_electric_power_w) j["heat_pump_electric_power_w"] = *m.heat_pump_electric_power_w;
   if (m.pv_power_w) j["pv_power_w"] = *m.pv_power_w;
   return j;

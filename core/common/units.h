@@ -2,6 +2,8 @@
 // Unit conversions and physical constants. Internally everything is SI and kelvin; people
 // and clients see degrees Celsius, watts, kWh and DKK (API.md). Names carry units.
 
+#include <cmath>
+
 namespace heatmpc {
 
 inline constexpr double kZeroCelsiusInKelvin = 273.15;
@@ -13,6 +15,12 @@ constexpr double KelvinFromCelsius(double temperature_c) {
 }
 constexpr double CelsiusFromKelvin(double temperature_k) {
   return temperature_k - kZeroCelsiusInKelvin;
+}
+// Celsius for people and clients: the kelvin round trip of a posted 20.4 C gives
+// 20.399999999999977; rounded to a micro-kelvin (far below any sensor's resolution) it
+// reads back as sent.
+inline double CelsiusForOutput(double temperature_k) {
+  return std::round(CelsiusFromKelvin(temperature_k) * 1e6) / 1e6;
 }
 // Energy of a constant power held for a duration.
 constexpr double KilowattHoursFromWattSeconds(double energy_ws) {

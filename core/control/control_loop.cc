@@ -150,7 +150,7 @@ MultiZoneInput ControlLoop::Impl::InputFor(const Setpoints& s, const Measurement
   }
   bool heating = s.heat_pump_on;
   if (measured_now && m.heat_pump_electric_power_w) {
-    heating = *m.heat_pump_electric_power_w > 0.0;
+    heating = *m.heat_pump_electric_power_w > house.operation.heat_pump_on_threshold_w;
   }
   MultiZoneInput u{model().FlowsForValves(open), supply_k};
   if (!heating) u.flow_kg_per_s.setZero();
@@ -330,7 +330,7 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
                                     const ControlLoopState& st, const std::string& plan_failure,
                                     std::vector<std::string>* notes) const {
   if (stale) {
-    std::vector<double> frost(rooms(), KelvinFromCelsius(options.frost_reference_c));
+    std::vector<double> frost(rooms(), KelvinFromCelsius(house.operation.frost_reference_c));
     Setpoints s = Fallback(
         slot, in, st, frost,
         st.last_measurement_s == 0
@@ -439,8 +439,9 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
       next.last_measurement_s = std::max(next.last_measurement_s, in.measurement.time_s);
     }
   }
-  const bool stale = next.last_measurement_s == 0 ||
-                     static_cast<double>(slot - next.last_measurement_s) > m.options.stale_after_s;
+  const bool stale =
+      next.last_measurement_s == 0 ||
+      static_cast<double>(slot - next.last_measurement_s) > m.house.operation.stale_after_s;
 
   const int64_t hour = FloorToMultiple(slot, m.hour_s);
   std::string plan_failure;
@@ -591,7 +592,8 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
   const bool usable = static_cast<int>(references_k.size()) == m.rooms() &&
                       std::all_of(references_k.begin(), references_k.end(),
                                   [](double r) { return std::isfinite(r); });
-  if (!usable) references_k.assign(m.rooms(), KelvinFromCelsius(m.options.frost_reference_c));
+  if (!usable)
+    references_k.assign(m.rooms(), KelvinFromCelsius(m.house.operation.frost_reference_c));
   ControlStepInputs safe = in;
   safe.measurement.room_temperature_k.resize(m.rooms());
   safe.measurement.valves_open.resize(m.rooms());

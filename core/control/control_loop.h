@@ -69,11 +69,8 @@ struct ControlStepResult {
   std::vector<RoomStatus> rooms;  // one per room: cold, ok or warm, and why
 };
 
+// Staleness and frost-safe heating come from the house's operation settings.
 struct ControlLoopOptions {
-  // No measurement for longer than this marks setpoints stale (frost-safe heating), s.
-  double stale_after_s = 3600.0;
-  // Frost-safe heating: the reference used for every room when stale, C.
-  double frost_reference_c = 16.0;
   // Run the MPC layers; false gives the rule-based fallback at every step (diagnostics).
   bool use_mpc = true;
 };

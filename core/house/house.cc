@@ -154,6 +154,13 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
          "floor_temperature_max_c");
   c.InRange("/comfort/band_k", cf.band_k, 0.0, 10.0);
 
+  const OperationConfig& op = h.operation;
+  c.InRange("/operation/stale_after_s", op.stale_after_s, 900.0, 7 * 86400.0);
+  c.InRange("/operation/frost_reference_c", op.frost_reference_c, 5.0, 20.0);
+  c.InRange("/operation/measurement_max_age_s", op.measurement_max_age_s, 60.0, 86400.0);
+  c.InRange("/operation/heat_pump_on_threshold_w", op.heat_pump_on_threshold_w, 0.0,
+            h.heat_pump.electric_power_min_w);
+
   c.Positive("/solar/irradiance_full_scale_w_m2", h.solar.irradiance_full_scale_w_m2);
   c.NonNegative("/solar/pv_area_m2", h.solar.pv_area_m2);
   c.InRange("/solar/pv_efficiency", h.solar.pv_efficiency, 0.0, 1.0);

@@ -80,6 +80,21 @@ struct SolarConfig {
   double pv_efficiency = 0.18;
 };
 
+// How the house's data arrive and when they count as missing (PRODUCT.md, "When things go
+// wrong"; docs/house-file.md).
+struct OperationConfig {
+  // No room measurement for longer than this: setpoints are stale and heating falls back to
+  // frost-safe, s. Judged at every step and at every read of the setpoints.
+  double stale_after_s = 3600.0;
+  // Frost-safe heating: the reference every room is held at while stale, C.
+  double frost_reference_c = 16.0;
+  // A field's newest value counts for a control step this long after its time (home
+  // automation posts one sensor per change), s; older fields are left out and named.
+  double measurement_max_age_s = 1800.0;
+  // Measured electric power above this means the heat pump runs, W (standby draws some).
+  double heat_pump_on_threshold_w = 50.0;
+};
+
 // A Kalman filter's tuning (thesis chapters 6 and 7; A.5).
 struct EstimatorConfig {
   double sample_time_s = 900.0;
@@ -100,6 +115,7 @@ struct HouseConfig {
   HeatPumpConfig heat_pump;
   ComfortConfig comfort;
   SolarConfig solar;
+  OperationConfig operation;
   EstimatorConfig ekf;                             // multi-zone EKF, default 900 s
   EstimatorConfig kf = {.sample_time_s = 3600.0};  // single-zone KF
   ComfortMpcConfig comfort_mpc;

@@ -218,6 +218,14 @@ void VisitComfort(V& v, ComfortConfig& c) {
 }
 
 template <typename V>
+void VisitOperation(V& v, OperationConfig& o) {
+  v.Field("stale_after_s", o.stale_after_s);
+  v.Field("frost_reference_c", o.frost_reference_c);
+  v.Field("measurement_max_age_s", o.measurement_max_age_s);
+  v.Field("heat_pump_on_threshold_w", o.heat_pump_on_threshold_w);
+}
+
+template <typename V>
 void VisitSolar(V& v, SolarConfig& s) {
   v.Field("irradiance_full_scale_w_m2", s.irradiance_full_scale_w_m2);
   v.Field("pv_area_m2", s.pv_area_m2);
@@ -272,6 +280,7 @@ void VisitHouse(V& v, HouseConfig& h) {
       kRequired);
   v.Section("heat_pump", h.heat_pump, [](auto& w, HeatPumpConfig& x) { VisitHeatPump(w, x); });
   v.Section("comfort", h.comfort, [](auto& w, ComfortConfig& x) { VisitComfort(w, x); });
+  v.Section("operation", h.operation, [](auto& w, OperationConfig& x) { VisitOperation(w, x); });
   v.Section("solar", h.solar, [](auto& w, SolarConfig& x) { VisitSolar(w, x); });
   v.Section("ekf", h.ekf, [](auto& w, EstimatorConfig& x) { VisitEstimator(w, x); });
   v.Section("kf", h.kf, [](auto& w, EstimatorConfig& x) { VisitEstimator(w, x); });

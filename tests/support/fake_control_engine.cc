@@ -26,6 +26,7 @@ StatusOr<ControlStepResult> FakeControlEngine::Step(const ControlStepInputs& in,
     throw std::length_error("vector<bool>::_M_fill_insert");
   }
   ++steps;
+  last_inputs = in;
   ControlStepResult r;
   Setpoints& sp = r.setpoints;
   sp.time_s = slot_s;

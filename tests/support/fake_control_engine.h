@@ -28,6 +28,8 @@ class FakeControlEngine : public service::ControlEngine {
   static std::atomic<int> steps;
   // Steps of houses with this id throw std::length_error (the barrier test); empty: none.
   static inline std::string throw_for_house;
+  // The inputs of the last Step (what the service handed the engine).
+  static inline ControlStepInputs last_inputs;
   // FailSafeStep throws too (the last line of defence fails).
   static inline std::atomic<bool> fail_safe_throws{false};
 
