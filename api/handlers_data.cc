@@ -75,7 +75,8 @@ Response PostClockRewind(const Context& c, const Request& request, const PathPar
   StatusOr<int64_t> to_s = ParseStepRequest(json{{"time", (*body)["to"]}});
   if (!to_s.ok()) return StatusResponse(Status(to_s.status()).WithField("/to"));
   if (Status s = house->Rewind(*to_s); !s.ok()) return StatusResponse(s);
-  return JsonResponse(SetpointsJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(
+      SetpointsJson(*house->snapshot(), house->house(), c.service->options().now_s()).dump());
 }
 
 Response PutForecast(const Context& c, const Request& request, const PathParams& params,
@@ -142,7 +143,8 @@ Response PostControlStep(const Context& c, const Request& request, const PathPar
   StatusOr<int64_t> time_s = ParseStepRequest(*body);
   if (!time_s.ok()) return StatusResponse(time_s.status());
   if (Status s = house->RunStep(*time_s); !s.ok()) return StatusResponse(s);
-  return JsonResponse(SetpointsJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(
+      SetpointsJson(*house->snapshot(), house->house(), c.service->options().now_s()).dump());
 }
 
 }  // namespace heatmpc::api::handlers

@@ -9,7 +9,9 @@ Response GetSetpoints(const Context& c, const PathParams& params) {
   Response response;
   auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(service::SetpointsJson(*house->snapshot(), house->house()).dump());
+  return JsonResponse(
+      service::SetpointsJson(*house->snapshot(), house->house(), c.service->options().now_s())
+          .dump());
 }
 
 Response GetBudget(const Context& c, const PathParams& params) {

@@ -6,6 +6,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/frost_safe.h"
 #include "service/series_catalogue.h"
 #include "service/wire_output.h"
 
@@ -57,6 +58,32 @@ Status StorageError(const Status& s) {
 
 double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
   return WeightedMean(house, estimates, false);
+}
+
+Setpoints ServedSetpoints(const HouseSnapshot& s, const HouseConfig& house, int64_t now_wall_s) {
+  if (s.last_step_s == 0) return s.setpoints;  // nothing computed yet: "initial"
+  const double stale_after_s = house.operation.stale_after_s;
+  const double slot_s = house.comfort_mpc.sample_time_s;
+  const bool no_rooms =
+      s.last_room_received_wall_s == 0 ||
+      static_cast<double>(now_wall_s - s.last_room_received_wall_s) > stale_after_s;
+  const bool no_steps =
+      static_cast<double>(now_wall_s - s.last_step_wall_s) > stale_after_s + slot_s;
+  if (s.setpoints.stale || (!no_rooms && !no_steps)) return s.setpoints;
+  // The house's clock runs on with the wall clock since its last step.
+  const int64_t house_now_s = s.last_step_s + std::max<int64_t>(0, now_wall_s - s.last_step_wall_s);
+  FrostSafeInputs in;
+  in.slot_s = FloorToMultiple(house_now_s, static_cast<int64_t>(slot_s));
+  for (const RoomEstimate& e : s.estimates) in.room_temperature_k.push_back(e.temperature_k);
+  if (s.outdoor_temperature_k) in.outdoor_temperature_k = *s.outdoor_temperature_k;
+  in.heat_pump_on = s.heat_pump_on;
+  in.heat_pump_switched_s = s.heat_pump_switched_s;
+  const std::string since =
+      no_rooms ? (s.last_room_measurement_s > 0
+                      ? "no room measurement since " + FormatTime(s.last_room_measurement_s)
+                      : std::string("no room measurement received yet"))
+               : "no control step since " + FormatTime(s.last_step_s);
+  return FrostSafeSetpoints(house, in, since + ": frost-safe heating");
 }
 double MeanFloorTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
   return WeightedMean(house, estimates, true);
@@ -186,6 +213,11 @@ void HouseRuntime::PublishLocked() {
   s->last_step_wall_s = last_step_wall_s_;
   s->last_measurement_s = latest_.newest_s();
   s->last_room_received_wall_s = last_room_received_wall_s_;
+  s->last_room_measurement_s = latest_.newest_room_s();
+  s->outdoor_temperature_k =
+      latest_.At(latest_.newest_s(), 86400.0 * 3650, nullptr).outdoor_temperature_k;
+  s->heat_pump_on = state_.heat_pump_on;
+  s->heat_pump_switched_s = state_.heat_pump_switched_s;
   s->steps_run = steps_run_;
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(s);

@@ -50,6 +50,11 @@ struct HouseSnapshot {
   int64_t last_measurement_s = 0;    // newest sample stored (house clock)
   // Wall clock when the newest room temperature arrived; 0 = never (read-time staleness).
   int64_t last_room_received_wall_s = 0;
+  // For the frost-safe setpoint a read gives once data have stopped (ServedSetpoints).
+  int64_t last_room_measurement_s = 0;          // house clock of the newest room temperature
+  std::optional<double> outdoor_temperature_k;  // newest known
+  bool heat_pump_on = false;                    // as last commanded
+  std::optional<int64_t> heat_pump_switched_s;
   int64_t steps_run = 0;  // since the server started
 };
 
@@ -144,6 +149,14 @@ class HouseRuntime {
   mutable std::mutex snapshot_mutex_;
   std::shared_ptr<const HouseSnapshot> snapshot_;  // GUARDED_BY(snapshot_mutex_)
 };
+
+// The setpoints a read serves now (GET .../setpoints, MQTT): the last step's, or, once no
+// room measurement has arrived for operation.stale_after_s of wall-clock time (or no step
+// has run for that long plus a slot), the frost-safe setpoint for the slot the house's
+// clock has reached, marked stale with the reason. Staleness is judged at read time, so a
+// house whose sensor feed died is told so even though no step runs.
+Setpoints ServedSetpoints(const HouseSnapshot& snapshot, const HouseConfig& house,
+                          int64_t now_wall_s);
 
 // Area-weighted means of the estimates (eq. 4.10), K.
 double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates);

@@ -7,25 +7,27 @@ namespace heatmpc::service {
 
 using nlohmann::json;
 
-json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house) {
-  const Setpoints& sp = s.setpoints;
+json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now_s) {
+  const Setpoints sp = ServedSetpoints(s, house, now_s);
   json valves = json::object();
   for (size_t i = 0; i < house.rooms.size(); ++i) {
     valves[house.rooms[i].id] = i < sp.valves_open.size() && sp.valves_open[i];
   }
-  json j = {
-      {"time", FormatTime(sp.time_s)},
-      {"valid_until", FormatTime(sp.valid_until_s)},
-      {"heat_pump_on", sp.heat_pump_on},
-      {"supply_temperature_c", CelsiusForOutput(sp.supply_temperature_k)},
-      {"valves_open", valves},
-      {"source", SetpointSourceName(sp.source)},
-      {"reason", sp.reason.empty() ? json(nullptr) : json(sp.reason)},
-      {"stale", sp.stale},
-      {"computed_at", s.setpoints_computed_at_s == 0 ? json(nullptr)
-                                                     : json(FormatTime(s.setpoints_computed_at_s))},
-      {"solve_time_ms", sp.solve_time_ms},
-      {"notes", s.notes}};
+  json j = {{"time", FormatTime(sp.time_s)},
+            {"valid_until", FormatTime(sp.valid_until_s)},
+            {"heat_pump_on", sp.heat_pump_on},
+            {"supply_temperature_c", CelsiusForOutput(sp.supply_temperature_k)},
+            {"valves_open", valves},
+            {"source", SetpointSourceName(sp.source)},
+            {"reason", sp.reason.empty() ? json(nullptr) : json(sp.reason)},
+            {"stale", sp.stale},
+            // Wall clock; a frost-safe setpoint judged stale at this read was computed now.
+            {"computed_at", sp.stale && !s.setpoints.stale ? json(FormatTime(now_s))
+                            : s.setpoints_computed_at_s == 0
+                                ? json(nullptr)
+                                : json(FormatTime(s.setpoints_computed_at_s))},
+            {"solve_time_ms", sp.solve_time_ms},
+            {"notes", s.notes}};
   json rooms = json::object();
   for (size_t i = 0; i < house.rooms.size() && i < s.rooms.size(); ++i) {
     const RoomStatus& r = s.rooms[i];

@@ -9,7 +9,9 @@
 
 namespace heatmpc::service {
 
-nlohmann::json SetpointsJson(const HouseSnapshot& snapshot, const HouseConfig& house);
+// The setpoints a read serves at wall-clock now_s (ServedSetpoints: stale judged now).
+nlohmann::json SetpointsJson(const HouseSnapshot& snapshot, const HouseConfig& house,
+                             int64_t now_s);
 nlohmann::json BudgetJson(const std::optional<BudgetPlan>& plan);
 nlohmann::json StateJson(const HouseSnapshot& snapshot, const HouseConfig& house);
 nlohmann::json ReferencesJson(const HouseSnapshot& snapshot, const HouseConfig& house);

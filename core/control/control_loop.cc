@@ -331,11 +331,11 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
                                     std::vector<std::string>* notes) const {
   if (stale) {
     std::vector<double> frost(rooms(), KelvinFromCelsius(house.operation.frost_reference_c));
-    Setpoints s = Fallback(
-        slot, in, st, frost,
-        st.last_measurement_s == 0
-            ? "no measurement received yet: frost-safe heating"
-            : "no measurement since " + FormatTime(st.last_measurement_s) + ": frost-safe heating");
+    Setpoints s = Fallback(slot, in, st, frost,
+                           st.last_measurement_s == 0
+                               ? "no room measurement received yet: frost-safe heating"
+                               : "no room measurement since " + FormatTime(st.last_measurement_s) +
+                                     ": frost-safe heating");
     s.stale = true;
     return s;
   }

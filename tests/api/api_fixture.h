@@ -42,7 +42,7 @@ class ApiFixture : public ::testing::Test {
     options.max_samples_per_request = 5;
     api_options.max_body_bytes = 64 * 1024;
     api_options.web_static_dir = (dir_ / "web").string();
-    options.now_s = [] { return kNowS; };
+    options.now_s = [this] { return now_s_; };
     options.accept_past_data = accept_past_data_;
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
     auto store = db::Store::Open((dir_ / "db.sqlite").string());
@@ -91,6 +91,7 @@ class ApiFixture : public ::testing::Test {
   std::filesystem::path dir_;
   std::string read_token_;
   bool accept_past_data_ = true;            // the fixtures post 2021 data at a 2023 wall clock
+  int64_t now_s_ = kNowS;                   // the injected wall clock; tests may move it
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
   std::unique_ptr<service::Service> service_;
   std::unique_ptr<api::Router> router_;
