@@ -38,6 +38,8 @@ Response VendorFile(const Context& c, const std::string& relative_path);
 Response ListHouses(const Context& c);
 Response GetHouse(const Context& c, const PathParams& params);
 Response CreateHouse(const Context& c, const Request& request);
+Response PutHouse(const Context& c, const Request& request, const PathParams& params);
+Response DeleteHouse(const Context& c, const PathParams& params);
 Response GetReferences(const Context& c, const PathParams& params);
 Response PutReferences(const Context& c, const Request& request, const PathParams& params);
 

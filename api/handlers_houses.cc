@@ -94,6 +94,53 @@ Response CreateHouse(const Context& c, const Request& request) {
   return response;
 }
 
+Response PutHouse(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> parsed_body = service::ParseJsonBody(request.body);
+  if (!parsed_body.ok()) return StatusResponse(parsed_body.status());
+  json body = *parsed_body;
+  if (!body.is_object()) {
+    return ErrorResponse({422, "wrong_type", "the body must be a house file object", ""});
+  }
+  const std::string& id = params.at("house");
+  if (body.contains("id") && body["id"] != id) {
+    return ErrorResponse(
+        {422, "invalid", "the id in the body must be the house's ('" + id + "') or absent", "/id"});
+  }
+  body["id"] = id;
+  HouseFileResult parsed = ParseHouseJson(body.dump());
+  if (!parsed.ok()) {
+    std::string message;
+    for (const HouseProblem& p : parsed.problems) {
+      message +=
+          (message.empty() ? "" : "; ") + (p.path.empty() ? "(file)" : p.path) + ": " + p.message;
+    }
+    return ErrorResponse({422, "invalid_house", message, parsed.problems.front().path});
+  }
+  std::vector<std::string> notes;
+  if (Status s = c.service->ReplaceHouse(parsed.house, HouseToJson(parsed.house), &notes);
+      !s.ok()) {
+    return StatusResponse(s);
+  }
+  const HouseConfig& h = parsed.house;
+  return JsonResponse(
+      json{{"id", h.id}, {"name", h.name}, {"rooms", RoomIds(h)}, {"notes", notes}}.dump());
+}
+
+Response DeleteHouse(const Context& c, const PathParams& params) {
+  if (Status s = c.service->DeleteHouse(params.at("house")); !s.ok()) {
+    if (s.code() == StatusCode::kNotFound) {
+      return ErrorResponse({404, "unknown_house", s.message(), ""});
+    }
+    return StatusResponse(s);
+  }
+  Response response;
+  response.status = 204;
+  return response;
+}
+
 Response GetReferences(const Context& c, const PathParams& params) {
   Response response;
   auto house = FindHouse(c, params, &response);

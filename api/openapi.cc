@@ -390,6 +390,21 @@ json OpenApiDocument() {
   paths[h]["get"] =
       Op("the house file and a status summary",
          Responses({{"200", Ok("house", Ref("HouseDetail"))}}, false, true, false), hp);
+  paths[h]["put"] = Op(
+      "replace the house file (validated; the id in the body must be the house's or absent); the "
+      "history stays; with the same rooms the estimators carry on, else they restart at the next "
+      "sample; references of rooms that remain are kept; recorded as an event house_replaced",
+      Responses({{"200", Ok("replaced", Obj({{"id", Str("house id")},
+                                             {"name", Str("name")},
+                                             {"rooms", Array(Str("room id"))},
+                                             {"notes", Array(Str("what happened to the "
+                                                                 "estimators, what to check"))}}))},
+                 {"422", ErrorRef("invalid house file (field names the problem)")}},
+                true, true, true),
+      hp, Body({{"type", "object"}, {"description", "a house file (docs/house-file.md)"}}), true);
+  paths[h]["delete"] =
+      Op("delete the house and everything stored for it",
+         Responses({{"204", {{"description", "deleted"}}}}, true, true, false), hp);
   paths[h + "/references"]["get"] =
       Op("room temperature references, C",
          Responses({{"200", Ok("all rooms", Ref("References"))}}, false, true, false), hp);

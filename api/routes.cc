@@ -31,6 +31,10 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
   r.Add("POST", "/api/v1/houses", Access::kWrite,
         [s](const Request& q, auto&) { return CreateHouse(*s, q); });
   r.Add("GET", h, Access::kRead, [s](auto&, const PathParams& p) { return GetHouse(*s, p); });
+  r.Add("PUT", h, Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutHouse(*s, q, p); });
+  r.Add("DELETE", h, Access::kWrite,
+        [s](auto&, const PathParams& p) { return DeleteHouse(*s, p); });
   r.Add("GET", h + "/references", Access::kRead,
         [s](auto&, const PathParams& p) { return GetReferences(*s, p); });
   r.Add("PUT", h + "/references", Access::kWrite,

@@ -48,6 +48,7 @@ struct ServeOptions {
   bool demo = false;
   double demo_slot_s = 0.5;
   bool replay = false;
+  bool replace_stored_houses = false;
   long long max_future_s = 600;
   int retention_days = 30;
   bool allow_remote = false;
@@ -192,14 +193,32 @@ int RunServe(const ServeOptions& o) {
   for (const std::string& file : house_files) {
     HouseConfig house;
     if (!LoadHouseForCommand(kCommand, file, &house)) return 1;
-    const bool known = service.Find(house.id) != nullptr;
-    if (Status s = service.AddHouse(house, HouseToJson(house)); !s.ok()) {
+    const std::string json = HouseToJson(house);
+    if (auto stored = service.Find(house.id); stored != nullptr) {
+      // The rule for a house already stored: the stored file is served unless the given one
+      // says the same, or the operator asked to replace it. Never silently the other one.
+      if (HouseToJson(stored->house()) != json) {
+        if (!o.replace_stored_houses) {
+          spdlog::error(
+              Msg("house '" + house.id + "' is stored with a different house file than " + file +
+                  ": start with --replace-stored-houses to replace the stored one (its history "
+                  "stays), or without --house to serve the stored one, or change it with PUT "
+                  "/api/v1/houses/" +
+                  house.id));
+          return 1;
+        }
+        std::vector<std::string> notes;
+        if (Status s = service.ReplaceHouse(house, json, &notes); !s.ok()) {
+          spdlog::error(Msg("house " + file + ": " + s.message()));
+          return 1;
+        }
+        std::string joined;
+        for (const std::string& n : notes) joined += "; " + n;
+        spdlog::info(Msg("house '" + house.id + "': stored file replaced by " + file + joined));
+      }
+    } else if (Status s = service.AddHouse(house, json); !s.ok()) {
       spdlog::error(Msg("house " + file + ": " + s.message()));
       return 1;
-    }
-    if (known) {
-      spdlog::warn(Msg("house '" + house.id +
-                       "' is already stored; serving the stored house file, not " + file));
     }
     if (demo_house_id.empty()) demo_house_id = house.id;
   }
@@ -314,6 +333,9 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--house", o->house_files,
                 "serve this house file (repeatable; default <share>/houses/bk2020.json)")
       ->check(ReadableFile("house file"));
+  c->add_flag("--replace-stored-houses", o->replace_stored_houses,
+              "a --house whose id is stored with a different file replaces the stored file "
+              "(history kept); without it such a start is refused");
   c->add_flag("--demo", o->demo,
               "also drive the first house from the plant simulator in accelerated time");
   c->add_option("--demo-slot-s", o->demo_slot_s, "wall seconds per simulated 15 minutes")

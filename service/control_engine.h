@@ -30,6 +30,8 @@ class ControlEngine {
                                                    ControlLoopState* state,
                                                    const std::string& reason) const = 0;
   virtual std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const = 0;
+  // Whether a (restored) state is of this house's model: estimator sizes match its rooms.
+  virtual bool Fits(const ControlLoopState& state) const = 0;
   virtual std::string Encode(const ControlLoopState& state) const = 0;
   virtual StatusOr<ControlLoopState> Decode(const std::string& text) const = 0;
 };

@@ -24,6 +24,7 @@ class ControlLoopEngine : public ControlEngine {
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const override {
     return loop_->Estimates(state);
   }
+  bool Fits(const ControlLoopState& state) const override { return loop_->Fits(state); }
   std::string Encode(const ControlLoopState& state) const override {
     return EncodeControlLoopState(state);
   }

@@ -131,6 +131,14 @@ Status HouseRuntime::Restore() {
     fresh_ = false;
     setpoints_computed_at_s_ = (*stored)->saved_at_s;
     last_step_wall_s_ = (*stored)->saved_at_s;
+    if (!engine_->Fits(state_)) {
+      // The house's rooms changed (PUT .../houses/{id}): the stored estimates are of another
+      // model. Start over at the next sample; the history stays.
+      const int64_t last_step_s = state_.last_step_s;
+      state_ = engine_->InitialState(engine_->SlotStart(last_step_s));
+      state_.last_step_s = last_step_s;
+      notes_.push_back("estimators restarted: the stored state is of another set of rooms");
+    }
   } else {
     state_ = engine_->InitialState(engine_->SlotStart(options_->now_s()));
   }
@@ -268,6 +276,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
                                      MeasurementsOutcome* outcome) {
   *outcome = MeasurementsOutcome();
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   for (size_t i = 0; i < samples.size(); ++i) {
     if (Status s = CheckTimeLocked(samples[i].time_s, pointers[i] + "/time"); !s.ok()) return s;
   }
@@ -330,6 +339,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
 
 Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* deleted) {
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   const int64_t at_s = std::max<int64_t>(from_s, state_.last_step_s);
   const db::EventRecord event{at_s, "samples_deleted",
                               "samples from " + FormatTime(from_s) + " to " + FormatTime(to_s) +
@@ -354,6 +364,7 @@ Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* d
 
 Status HouseRuntime::Rewind(int64_t to_s) {
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   const db::EventRecord event{
       to_s, "clock_rewound",
       "clock rewound from " + FormatTime(std::max(state_.last_step_s, latest_.newest_s())) +
@@ -507,6 +518,7 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
 
 Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& references) {
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   std::vector<db::ReferenceRecord> changes;
   for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
   const int64_t house_time_s = latest_.newest_s() > 0
@@ -523,6 +535,7 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
 
 Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& forecast) {
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   if (Status s = CheckNotTooOldLocked(forecast.first_time_s(), "/points/0/time"); !s.ok()) {
     return s;
   }
@@ -562,10 +575,27 @@ Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& foreca
 
 Status HouseRuntime::RunStep(int64_t time_s) {
   std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
   if (Status s = CheckTimeLocked(time_s, "/time"); !s.ok()) return s;
   Status s = StepLocked(time_s);
   PublishLocked();
   return s;
+}
+
+void HouseRuntime::Retire() {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  retired_ = true;
+}
+
+void HouseRuntime::Unretire() {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  retired_ = false;
+}
+
+Status HouseRuntime::RetiredError() const {
+  return FailedPrecondition("house '" + house_.id +
+                            "' was replaced or deleted while this request waited; send it again")
+      .WithReason("house_replaced");
 }
 
 StatusOr<ForecastReading> HouseRuntime::ReadForecast(ForecastKind kind, int64_t from_s,

@@ -102,6 +102,10 @@ class HouseRuntime {
   // The step of the slot containing time_s, with the newest sample at or before it.
   Status RunStep(int64_t time_s);
   StatusOr<ForecastReading> ReadForecast(ForecastKind kind, int64_t from_s, int64_t to_s) const;
+  // The house is being replaced or deleted: waits for a write in progress, then refuses
+  // every later write (FailedPrecondition "house_replaced": send it again).
+  void Retire();
+  void Unretire();  // the replacement failed: carry on
 
  private:
   HouseRuntime(const HouseConfig& house, std::unique_ptr<ControlEngine> engine, db::Store* store,
@@ -133,6 +137,8 @@ class HouseRuntime {
 
   std::mutex write_mutex_;
   // Everything below is GUARDED_BY(write_mutex_).
+  bool retired_ = false;
+  Status RetiredError() const;
   ControlLoopState state_;
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
   std::vector<double> references_c_;

@@ -68,6 +68,64 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   return Status::Ok();
 }
 
+Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_json,
+                             std::vector<std::string>* notes) {
+  std::lock_guard<std::mutex> create(create_mutex_);
+  std::shared_ptr<HouseRuntime> old = Find(house.id);
+  if (!old) return NotFound("no house '" + house.id + "'");
+  auto engine = factory_(house);
+  if (!engine.ok()) return engine.status();
+  const HouseConfig& before = old->house();
+  bool same_rooms = before.rooms.size() == house.rooms.size();
+  for (size_t i = 0; same_rooms && i < house.rooms.size(); ++i) {
+    same_rooms = before.rooms[i].id == house.rooms[i].id;
+  }
+  // Retire first: the old runtime's in-flight write completes and no later one lands in
+  // memory that is about to be dropped.
+  old->Retire();
+  if (Status s = store_->ReplaceHouse(
+          house.id, house_json,
+          {old->snapshot()->last_step_s, "house_replaced",
+           same_rooms ? "house file replaced; same rooms: estimators carried over"
+                      : "house file replaced; rooms changed: estimators restarted"});
+      !s.ok()) {
+    old->Unretire();
+    return s;
+  }
+  auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
+                                    &metrics_, &pool_);
+  if (!runtime.ok()) return runtime.status();
+  notes->push_back(same_rooms ? "same rooms: the estimators carry on from their state"
+                              : "the rooms changed: the estimators restart at the next sample");
+  if (!same_rooms &&
+      before.single_zone.floor_capacity_j_per_k == house.single_zone.floor_capacity_j_per_k &&
+      before.single_zone.ambient_conductance_w_per_k ==
+          house.single_zone.ambient_conductance_w_per_k) {
+    notes->push_back(
+        "the rooms changed but single_zone did not: check its parameters (the whole-house "
+        "model the hourly plan uses)");
+  }
+  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+  houses_[house.id] = std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+  house_json_[house.id] = house_json;
+  return Status::Ok();
+}
+
+Status Service::DeleteHouse(const std::string& id) {
+  std::lock_guard<std::mutex> create(create_mutex_);
+  std::shared_ptr<HouseRuntime> old = Find(id);
+  if (!old) return NotFound("no house '" + id + "'");
+  old->Retire();
+  if (Status s = store_->DeleteHouse(id); !s.ok()) {
+    old->Unretire();
+    return s;
+  }
+  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+  houses_.erase(id);
+  house_json_.erase(id);
+  return Status::Ok();
+}
+
 std::shared_ptr<HouseRuntime> Service::Find(const std::string& id) const {
   std::shared_lock<std::shared_mutex> lock(houses_mutex_);
   auto it = houses_.find(id);

@@ -34,6 +34,14 @@ class Service {
   Status AddHouse(const HouseConfig& house, const std::string& house_json);
   // POST /api/v1/houses: FailedPrecondition when the id exists.
   Status CreateHouse(const HouseConfig& house, const std::string& house_json);
+  // Replaces a stored house's file; its history stays. The running house is retired (its
+  // in-flight write finishes first; later writes to it are refused) and reopened from the
+  // store with the new file: the estimators carry on when the rooms are the same, else they
+  // restart. *notes says which, and what to check. NotFound for an unknown id.
+  Status ReplaceHouse(const HouseConfig& house, const std::string& house_json,
+                      std::vector<std::string>* notes);
+  // Deletes the house and everything stored for it. NotFound for an unknown id.
+  Status DeleteHouse(const std::string& id);
 
   std::shared_ptr<HouseRuntime> Find(const std::string& id) const;
   std::vector<std::shared_ptr<HouseRuntime>> Houses() const;

@@ -21,6 +21,10 @@ std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig& house);
 
 namespace {
 
+struct InitialLike {
+  EstimatorState ekf, kf;
+};
+
 // Runs a planner call; an exception becomes an Internal status, so a defect in one solver
 // gives this house a fallback setpoint instead of ending the process (and every house).
 template <typename Call>
@@ -610,6 +614,14 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
   m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
   return out;
+}
+
+bool ControlLoop::Fits(const ControlLoopState& st) const {
+  const InitialLike fresh = {impl_->ekf.InitialState(0), impl_->kf.InitialState(0)};
+  return st.ekf.mean.size() == fresh.ekf.mean.size() &&
+         st.ekf.covariance.rows() == fresh.ekf.covariance.rows() &&
+         st.kf.mean.size() == fresh.kf.mean.size() &&
+         st.kf.covariance.rows() == fresh.kf.covariance.rows();
 }
 
 std::vector<RoomEstimate> ControlLoop::Estimates(const ControlLoopState& st) const {

@@ -111,6 +111,8 @@ class ControlLoop {
   // already stepped.
   StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs, ControlLoopState* state,
                                            const std::string& reason) const;
+  // Whether state is of this loop's house: estimator sizes match its model.
+  bool Fits(const ControlLoopState& state) const;
   // The current estimates without stepping.
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const;
 

@@ -22,6 +22,9 @@ class FakeControlEngine : public service::ControlEngine {
   StatusOr<ControlStepResult> FailSafeStep(const ControlStepInputs& inputs, ControlLoopState* state,
                                            const std::string& reason) const override;
   std::vector<RoomEstimate> Estimates(const ControlLoopState& state) const override;
+  bool Fits(const ControlLoopState& state) const override {
+    return state.last_setpoints.valves_open.size() == house_.rooms.size();
+  }
   std::string Encode(const ControlLoopState& state) const override;
   StatusOr<ControlLoopState> Decode(const std::string& text) const override;
 
