@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "core/common/time.h"
@@ -265,7 +266,7 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   req.single_zone_state_k = st->kf.mean.head<2>();
   const WeatherProfile w = SampleWeather(
       in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
-  const Profile prices = SamplePrices(in.forecasts, times);
+  const Profile prices = SamplePrices(in.forecasts, times, hour_s);
   const Profile pv = SamplePv(in.forecasts, times, w.solar_irradiance_w_m2.values,
                               house.solar.pv_area_m2, house.solar.pv_efficiency);
   auto note = [&](const char* what, const Profile& p) {
@@ -275,8 +276,20 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
                            " hours");
     }
   };
-  note("weather", w.ambient_temperature_k);
-  note("price", prices);
+  // Inputs the plan has to assume are named with the value assumed.
+  if (in.forecasts.weather.empty() && !in.measurement.outdoor_temperature_k) {
+    out->notes.push_back("no outdoor temperature known (no sample, no forecast): 0.0 C assumed");
+  } else {
+    note("weather", w.ambient_temperature_k);
+  }
+  if (in.forecasts.prices.empty()) {
+    char text[96];
+    std::snprintf(text, sizeof text, "no price forecast: a flat %.2f DKK/kWh assumed",
+                  kFlatPriceDkkPerKwh);
+    out->notes.push_back(text);
+  } else {
+    note("price", prices);
+  }
   if (!in.forecasts.pv.empty()) note("PV", pv);
   req.ambient_temperature_k = w.ambient_temperature_k.values;
   for (double g : w.solar_irradiance_w_m2.values) {

@@ -1,6 +1,7 @@
 #include "core/control/internal/forecast_profile.h"
 
 #include <algorithm>
+#include <climits>
 
 namespace heatmpc {
 namespace {
@@ -30,8 +31,12 @@ Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
       ++out.extended;
       continue;
     }
-    // A price holds for the hour it starts, so the last price covers one more hour.
-    const int64_t covered_until = series.back().first + (step_hold ? 3600 : 0);
+    // A held value (a price) lasts until the next point; the last one for the series' own
+    // period (the spacing of its last two points: an hour, or 15 minutes since the Nordic
+    // day-ahead market cleared in quarter-hours), an hour when there is only one.
+    const int64_t period_s =
+        series.size() >= 2 ? series.back().first - series[series.size() - 2].first : 3600;
+    const int64_t covered_until = series.back().first + (step_hold ? period_s : 0);
     if (t < covered_until || t <= series.back().first) {
       out.values.push_back(Inside(series, t, step_hold));
       continue;
@@ -56,11 +61,35 @@ WeatherProfile SampleWeather(const Forecasts& f, const std::vector<int64_t>& tim
           SampleSeries(irradiance, times_s, false, 0.0)};
 }
 
-Profile SamplePrices(const Forecasts& f, const std::vector<int64_t>& times_s) {
+Profile SamplePrices(const Forecasts& f, const std::vector<int64_t>& times_s, int64_t step_s) {
   std::vector<std::pair<int64_t, double>> prices;
   for (const PricePoint& p : f.prices) prices.emplace_back(p.time_s, p.price_dkk_per_kwh);
-  // Without any price a flat price makes the plan purely about comfort.
-  return SampleSeries(prices, times_s, true, 1.0);
+  // The mean price over each step [t, t + step_s), at the prices' own resolution: sampled
+  // every 5 minutes, which is exact for hourly and quarter-hourly prices (their points fall
+  // on 5-minute boundaries). Without any price a flat price makes the plan about comfort.
+  constexpr int64_t kSubS = 300;
+  const int64_t subs = std::max<int64_t>(1, step_s / kSubS);
+  std::vector<int64_t> fine;
+  fine.reserve(times_s.size() * subs);
+  for (int64_t t : times_s) {
+    for (int64_t k = 0; k < subs; ++k) fine.push_back(t + k * kSubS);
+  }
+  const Profile sampled = SampleSeries(prices, fine, true, kFlatPriceDkkPerKwh);
+  // Known until the end of the last point's period (see SampleSeries).
+  const int64_t covered_until =
+      prices.empty()
+          ? INT64_MIN
+          : prices.back().first +
+                (prices.size() >= 2 ? prices.back().first - prices[prices.size() - 2].first : 3600);
+  Profile out;
+  for (size_t j = 0; j < times_s.size(); ++j) {
+    double sum = 0.0;
+    for (int64_t k = 0; k < subs; ++k) sum += sampled.values[j * subs + k];
+    out.values.push_back(sum / static_cast<double>(subs));
+    // A step counts as extended when any part of it lies beyond the prices known.
+    if (times_s[j] + step_s > covered_until) ++out.extended;
+  }
+  return out;
 }
 
 Profile SamplePv(const Forecasts& f, const std::vector<int64_t>& times_s,

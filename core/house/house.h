@@ -76,7 +76,7 @@ struct ComfortConfig {
 // Solar intensity and PV (MODEL-NOTES.md "Solar intensity and PV").
 struct SolarConfig {
   double irradiance_full_scale_w_m2 = 1000.0;  // I_s = G / this
-  double pv_area_m2 = 35.8;
+  double pv_area_m2 = 0.0;                     // panels; 0 = none (the thesis house declares 35.8)
   double pv_efficiency = 0.18;
 };
 

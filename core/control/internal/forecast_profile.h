@@ -5,7 +5,8 @@
 // Extension rule, for a time t after the last point: the value at the same time a day
 // earlier if that is known (prices and sunshine follow the day), else the last value
 // (persistence). Before the first point the first value holds. Weather and PV are
-// interpolated linearly between points; prices hold for the hour they start.
+// interpolated linearly between points; prices hold until the next point (the last one for
+// the series' own period).
 
 #include <cstdint>
 #include <string>
@@ -31,7 +32,12 @@ struct WeatherProfile {
 };
 WeatherProfile SampleWeather(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                              double fallback_ambient_k);
-Profile SamplePrices(const Forecasts& forecasts, const std::vector<int64_t>& times_s);
+// The price used when none is known at all, DKK/kWh (said in the step's notes).
+inline constexpr double kFlatPriceDkkPerKwh = 1.0;
+// The mean price over each step [t, t + step_s) at the prices' own resolution (hourly or
+// quarter-hourly points both work).
+Profile SamplePrices(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
+                     int64_t step_s);
 // PV power; without a PV forecast, P_pv = eta * A * G from the irradiance (MODEL-NOTES.md).
 Profile SamplePv(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                  const std::vector<double>& irradiance_w_m2, double pv_area_m2,

@@ -357,6 +357,22 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   EXPECT_FALSE(r->rooms[4].reason.empty());
 }
 
+// What the plan had to assume is named with the value assumed.
+TEST(ControlLoop, AssumedInputsAreNamedInTheNotes) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  ControlStepInputs in = Inputs(kT0, 20.0);
+  in.measurement.outdoor_temperature_k.reset();
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok());
+  const std::string notes = ::testing::PrintToString(r->notes);
+  EXPECT_NE(notes.find("no outdoor temperature known (no sample, no forecast): 0.0 C assumed"),
+            std::string::npos)
+      << notes;
+  EXPECT_NE(notes.find("no price forecast: a flat 1.00 DKK/kWh assumed"), std::string::npos)
+      << notes;
+}
+
 // Fakes that record what the loop hands them.
 class RecordingFlexPlanner : public FlexPlanner {
  public:
