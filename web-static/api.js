@@ -1,16 +1,20 @@
 // Talking to the heatmpc REST API (API.md): JSON in and out, UTC ISO-8601 times, the
-// bearer token for writes (kept for the browser session only), errors as ApiError.
+// bearer token (kept for the browser session only; sent with every call once known, for
+// servers that close reads too), errors as ApiError with messages in words.
 
 const TOKEN_KEY = 'heatmpc.token';
 
 export class ApiError extends Error {
   // status: HTTP status (0 when the server could not be reached); code, field: from the
   // API's {"error": {"code", "message", "field"}} body when it sent one.
-  constructor(status, code, message, field) {
+  // token: the token the request carried ('' for none), to tell a refusal of an old
+  // token from one of the current.
+  constructor(status, code, message, field, token = '') {
     super(message);
     this.status = status;
     this.code = code;
     this.field = field || null;
+    this.token = token;
   }
 }
 
@@ -58,12 +62,19 @@ async function request(method, path, body, { auth = false, signal } = {}) {
   if (text) {
     try { json = JSON.parse(text); } catch { json = null; }
   }
+  if (response.status === 401) {
+    // The server's own message speaks HTTP ("needs 'Authorization: Bearer <token>'"); a
+    // person needs to know whether a token was missing or not accepted.
+    throw new ApiError(401, token ? 'token_refused' : 'token_required', token
+      ? 'The server did not accept this token.'
+      : 'The server needs a token for this.', null, token);
+  }
   if (!response.ok) {
     const err = json && json.error ? json.error : {};
     throw new ApiError(response.status, err.code || `http_${response.status}`,
-                       err.message || `${method} ${path}: HTTP ${response.status}`, err.field);
+                       err.message || `The server could not answer (status ${response.status}).`, err.field);
   }
-  if (json === null && text) throw new ApiError(response.status, 'bad_json', `${path}: not JSON`, null);
+  if (json === null && text) throw new ApiError(response.status, 'bad_json', 'The server\'s answer was not JSON.', null);
   return json;
 }
 
@@ -78,7 +89,7 @@ export function houseApi(houseId) {
     budget: () => request('GET', `${base}/budget`),
     references: () => request('GET', `${base}/references`),
     putReferences: (rooms) => request('PUT', `${base}/references`, { rooms }, { auth: true }),
-    seriesNames: () => request('GET', `${base}/history/series`),
+    seriesCatalogue: () => request('GET', `${base}/history/series`),
     // The server caps the series per query (64 in the first server): ask in chunks of 32
     // and merge the answers into one {"series": {...}}.
     history: async (names, from, to) => {

@@ -1,13 +1,17 @@
-// The heatmpc dashboard: what the controller does now, what happened over a window, what
-// it plans for the next 24 h, and where the room references are changed. Everything on
-// the page comes from the REST API (API.md); it refreshes itself by polling.
+// The heatmpc dashboard: in one sentence how the rooms are and what the plan saves, what
+// the controller does now, what happened over a window, what it plans for the next 24 h,
+// and where the room references are changed. Everything on the page comes from the REST
+// API (API.md); it refreshes itself by polling. Times shown are the house's (its data's
+// clock), in the reader's time zone.
 import { listHouses, houseApi, ApiError, getToken, setToken } from './api.js';
-import {
-  normaliseSeriesListing, classifySeries, alignSeries, countOpen, lastPoint, seriesLabel, seriesUnit,
-} from './series.js';
+import { readCatalogue, lastPoint } from './series.js';
 import * as fmt from './format.js';
 import { Chart, PALETTE, registry, MISSING_LIBRARY } from './charts.js';
 import { ReferenceEditor, askToken, updateTokenButton } from './refs.js';
+import { renderKpis } from './figures.js';
+import { renderPlan } from './plan.js';
+import { renderSummary as fillSummary } from './summary.js';
+import { buildRoomTable, renderSetpoints, renderRooms } from './now.js';
 
 const $ = (id) => document.getElementById(id);
 const HOUR = 3600 * 1000;
@@ -18,19 +22,21 @@ const app = {
   houses: [],
   houseId: null,
   api: null,
-  rooms: [],          // [{id, name}]
+  comfort: {},        // the house file's "comfort"
+  rooms: [],          // [{id, name}] in house order
   roomNames: {},
-  series: null,       // classifySeries() of the listed names
-  seriesNames: [],
+  catalogue: new Map(), // GET .../history/series: name -> catalogue entry
   setpoints: null,
+  kpis: null,
+  budget: null,
   houseTime: null,    // Date of the house's newest data (its clock, not the wall clock)
   window: { kind: '24h', from: null, to: null },
-  selected: new Set(),
+  selection: { auto: true, rooms: new Set() }, // rooms on the room chart
   history: null,      // last GET .../history answer for the window
   errors: {},         // which refresh failed, for the banner
 };
 
-// For the console and the browser tests: the live uPlot charts and refresh times.
+// For the console and the browser tests: the live charts and refresh times.
 window.heatmpcDashboard = { app, charts: registry, refreshed: {} };
 
 // --- banner and live marker -------------------------------------------------------------
@@ -51,18 +57,38 @@ function pulse() {
   live.classList.add('pulse');
 }
 
-// Reads that need a token (when the server is set up so) ask for it once.
-let askingForReadToken = null;
+// A server started with --read-token-file refuses reads without a token: the page asks
+// for it once (one dialog for every refused read), and again only when the token given
+// was not accepted. Cancelled, it waits for "Sign in".
+let readTokenPrompt = null;
+let readPromptCancelled = false;
+function askReadToken(error) {
+  if (readTokenPrompt || readPromptCancelled) return;
+  if (getToken() && error.token !== getToken()) return; // sent before the token changed
+  const refused = error.code === 'token_refused';
+  if (refused) setToken('');
+  readTokenPrompt = askToken('This server needs a token for reading too.',
+    refused ? 'The server did not accept that token. Check it and try again.' : '')
+    .then((token) => {
+      readTokenPrompt = null;
+      if (!token) readPromptCancelled = true;
+      else if (app.api) refreshAll();
+    });
+}
+
 async function read(where, fn) {
   try {
     const result = await fn();
     setError(where, null);
+    setError('token', null);
     return result;
   } catch (e) {
-    if (e instanceof ApiError && e.status === 401 && !askingForReadToken) {
-      askingForReadToken = askToken('This server needs a token for reading too.').finally(() => {
-        askingForReadToken = null; updateTokenButton();
-      });
+    if (e instanceof ApiError && e.status === 401) {
+      askReadToken(e);
+      setError('token', new ApiError(401, e.code, e.code === 'token_refused'
+        ? 'The server did not accept the token: use "Sign in" to give another.'
+        : 'This server needs a token to show the house: use "Sign in".', null));
+      return undefined;
     }
     if (e instanceof ApiError && e.status === 404 && where !== 'house') {
       setError(where, null); // an endpoint with nothing yet (no plan, no history): shown in place
@@ -97,9 +123,7 @@ async function loadHouses() {
 async function selectHouse(id) {
   app.houseId = id;
   app.api = houseApi(id);
-  app.history = null;
-  app.setpoints = null;
-  app.houseTime = null;
+  Object.assign(app, { history: null, setpoints: null, kpis: null, budget: null, houseTime: null });
   if (app.houses.length > 1) history.replaceState(null, '', `#house=${encodeURIComponent(id)}`);
   const listed = app.houses.find((h) => h.id === id) || { id, rooms: [] };
   const detail = await read('house', () => app.api.house());
@@ -108,120 +132,101 @@ async function selectHouse(id) {
   const ids = fileRooms.length ? fileRooms.map((r) => r.id) : listed.rooms || [];
   app.rooms = ids.map((rid) => {
     const r = fileRooms.find((x) => x.id === rid);
-    return { id: rid, name: (r && r.name) || rid };
+    return { id: rid, name: (r && r.name) || `Room ${rid}` };
   });
   app.roomNames = Object.fromEntries(app.rooms.map((r) => [r.id, r.name]));
+  app.comfort = file.comfort || {};
   $('house-name').textContent = file.name || listed.name || id;
   const saved = sessionStorage.getItem(`heatmpc.rooms.${id}`);
-  app.selected = new Set(saved ? JSON.parse(saved).filter((r) => ids.includes(r)) : ids);
-  buildRoomTable();
+  app.selection = saved ? { auto: false, rooms: new Set(JSON.parse(saved).filter((r) => ids.includes(r))) }
+    : { auto: true, rooms: new Set() };
+  buildRoomTable(app.rooms);
   buildRoomPicker();
-  editor.build();
-  await refreshSeriesNames();
+  editor.build(app.comfort);
+  await refreshAll();
+}
+
+async function refreshAll() {
+  if (!app.api) return; // main() is still loading the houses
+  await refreshCatalogue();
   await refreshNow();
   await Promise.all([refreshWindow(), refreshPlan()]);
 }
 
-async function refreshSeriesNames() {
-  const listing = await read('series', () => app.api.seriesNames());
+// --- series catalogue and the charts' series --------------------------------------------
+
+// What the fixed history charts draw: the API's history series names
+// (GET .../history/series); label, unit, steps or lines come from the catalogue. `what`
+// names a series the server does not list, in the chart's note.
+const ROOM_MEASURED = (room) => `room_temperature_c.${room}`;
+const ROOM_REFERENCE = (room) => `reference_c.${room}`;
+const HEAT_PUMP_ON = { name: 'setpoint_heat_pump_on', color: '#e8590c', what: 'heat pump on/off' };
+const HISTORY_CHARTS = {
+  supply: [
+    { name: 'supply_temperature_c', color: '#d62728', what: 'supply temperature' },
+    { name: 'return_temperature_c', color: '#1f77b4', what: 'return temperature' },
+    { name: 'setpoint_supply_temperature_c', color: '#ff7f0e', dash: [5, 4], what: 'supply setpoint' },
+    { name: 'setpoint_open_valves', color: '#2ca02c', what: 'open valves' },
+    HEAT_PUMP_ON,
+  ],
+  heat: [
+    { name: 'delivered_heat_power_w', color: '#d62728', width: 2, what: 'delivered heat' },
+    { name: 'planned_heat_power_w', color: '#393b79', dash: [6, 3], what: 'planned heat' },
+    HEAT_PUMP_ON,
+  ],
+  grid: [
+    { name: 'forecast.price_dkk_per_kwh', color: '#9467bd', width: 2, what: 'price' },
+    { name: 'grid_power_w', color: '#2ca02c', what: 'grid power' },
+    { name: 'heat_pump_electric_power_w', color: '#e8590c', what: 'heat pump electric power' },
+    { name: 'pv_power_w', color: '#bcbd22', what: 'PV power' },
+  ],
+};
+
+function fixedChartNames() {
+  return new Set([
+    ...app.rooms.flatMap((r) => [ROOM_MEASURED(r.id), ROOM_REFERENCE(r.id)]),
+    ...Object.values(HISTORY_CHARTS).flat().map((s) => s.name),
+  ]);
+}
+
+async function refreshCatalogue() {
+  const listing = await read('series', () => app.api.seriesCatalogue());
   if (listing === undefined) return;
-  app.seriesNames = normaliseSeriesListing(listing);
-  app.series = classifySeries(app.seriesNames, app.rooms.map((r) => r.id));
+  app.catalogue = readCatalogue(listing);
+  buildOtherSelect();
+}
+
+// "More series": every listed series the charts above do not draw, by room, the
+// diagnostic ones (catalogue "advanced") only when asked for.
+function buildOtherSelect() {
   const select = $('other-select');
   const current = select.value;
-  const shown = new Set(app.series.other);
-  const options = [...app.series.other, ...app.seriesNames.filter((n) => !shown.has(n))];
-  if (select.options.length !== options.length) {
-    select.textContent = '';
-    if (!options.length) select.append(new Option('(the server lists no series)', ''));
-    for (const name of options) select.append(new Option(seriesLabel(name, app.roomNames), name));
-    select.value = options.includes(current) ? current : options[0] || '';
+  const fixed = fixedChartNames();
+  const advanced = $('advanced-toggle').checked;
+  const entries = [...app.catalogue.values()].filter((e) => !fixed.has(e.name) && (advanced || !e.advanced));
+  const key = entries.map((e) => e.name).join(',');
+  if (select.dataset.key === key) return;
+  select.dataset.key = key;
+  select.textContent = '';
+  if (!entries.length) select.append(new Option('(the server lists no further series)', ''));
+  const groups = [{ room: null, label: 'House' }, ...app.rooms.map((r) => ({ room: r.id, label: r.name }))];
+  for (const g of groups) {
+    const inGroup = entries.filter((e) => (e.room ?? null) === g.room);
+    if (!inGroup.length) continue;
+    const optgroup = document.createElement('optgroup');
+    optgroup.label = g.label;
+    for (const e of inGroup) {
+      const option = new Option(e.label, e.name);
+      option.title = e.description;
+      optgroup.append(option);
+    }
+    select.append(optgroup);
   }
+  const names = entries.map((e) => e.name);
+  select.value = names.includes(current) ? current : names[0] || '';
 }
 
 // --- now ------------------------------------------------------------------------------
-
-function buildRoomTable() {
-  const body = $('rooms').querySelector('tbody');
-  body.textContent = '';
-  for (const room of app.rooms) {
-    const tr = document.createElement('tr');
-    tr.dataset.room = room.id;
-    tr.innerHTML = `<th scope="row"><span class="room-name"></span> <span class="muted small room-id"></span></th>
-      <td class="measured">–</td><td class="estimated">–</td><td class="reference">–</td>
-      <td class="floor">–</td><td class="valve">–</td>`;
-    tr.querySelector('.room-name').textContent = room.name;
-    tr.querySelector('.room-id').textContent = room.name === room.id ? '' : room.id;
-    body.append(tr);
-  }
-}
-
-const SOURCE_TEXT = {
-  comfort_mpc: 'comfort MPC', flex_off: 'plan: heat pump off', fallback: 'fallback rule', initial: 'nothing computed yet',
-};
-
-function renderSetpoints(sp) {
-  const el = $('heatpump');
-  if (!sp) {
-    el.dataset.time = '';
-    $('hp-onoff').textContent = '–';
-    return;
-  }
-  el.dataset.time = sp.time || '';
-  el.dataset.computedAt = sp.computed_at || '';
-  const onoff = $('hp-onoff');
-  onoff.textContent = sp.heat_pump_on ? 'On' : 'Off';
-  onoff.dataset.value = String(!!sp.heat_pump_on);
-  el.classList.toggle('on', !!sp.heat_pump_on);
-  const supply = $('hp-supply');
-  supply.textContent = fmt.celsius(sp.supply_temperature_c);
-  supply.dataset.value = String(sp.supply_temperature_c);
-  const source = $('sp-source');
-  source.textContent = SOURCE_TEXT[sp.source] || sp.source || '–';
-  source.dataset.value = sp.source || '';
-  source.className = `badge source-${sp.source}`;
-  $('sp-stale').hidden = !sp.stale;
-  $('sp-stale').dataset.value = String(!!sp.stale);
-  $('sp-reason-row').hidden = !sp.reason;
-  $('sp-reason').textContent = sp.reason || '';
-  const valves = sp.valves_open || {};
-  const open = Object.values(valves).filter(Boolean).length;
-  $('sp-valves').textContent = `${open} of ${Object.keys(valves).length}`;
-  $('sp-valves').dataset.value = String(open);
-  $('sp-valid').textContent = sp.valid_until ? `${fmt.when(sp.time)} – ${fmt.clock(sp.valid_until)}` : fmt.when(sp.time);
-  $('sp-computed').textContent = `${fmt.when(sp.computed_at)}${Number.isFinite(sp.solve_time_ms) ? `, solved in ${fmt.ms(sp.solve_time_ms)}` : ''}`;
-  for (const tr of $('rooms').querySelectorAll('tbody tr')) {
-    const cell = tr.querySelector('.valve');
-    const v = valves[tr.dataset.room];
-    cell.dataset.value = v === undefined ? '' : String(!!v);
-    cell.innerHTML = v === undefined ? '–' : `<span class="valve ${v ? 'open' : 'closed'}">${v ? 'open' : 'closed'}</span>`;
-  }
-}
-
-function renderRooms(state, references, measured) {
-  const refs = (references && references.rooms) || {};
-  const est = (state && state.rooms) || {};
-  for (const tr of $('rooms').querySelectorAll('tbody tr')) {
-    const id = tr.dataset.room;
-    const m = measured[id];
-    const e = est[id] || {};
-    const ref = refs[id];
-    const cellM = tr.querySelector('.measured');
-    cellM.textContent = m ? fmt.num(m.value, 1) : '–';
-    cellM.title = m ? `measured ${fmt.when(m.time)}` : 'no measurement in the last hours';
-    const cellE = tr.querySelector('.estimated');
-    cellE.textContent = fmt.num(e.temperature_c, 1);
-    cellE.title = Number.isFinite(e.temperature_std_k) ? `± ${fmt.kelvin(e.temperature_std_k)} (1 σ)` : '';
-    tr.querySelector('.reference').textContent = fmt.num(ref, 1);
-    tr.querySelector('.reference').dataset.value = Number.isFinite(ref) ? String(ref) : '';
-    tr.querySelector('.floor').textContent = fmt.num(e.floor_temperature_c, 1);
-    const now = m ? m.value : e.temperature_c;
-    const dev = Number.isFinite(now) && Number.isFinite(ref) ? now - ref : null;
-    tr.classList.toggle('cold', dev !== null && dev < -0.5);
-    tr.classList.toggle('warm', dev !== null && dev > 0.5);
-    tr.title = dev === null ? '' : `${dev >= 0 ? '+' : ''}${fmt.num(dev, 1)} K from the reference`;
-  }
-}
 
 function latestTime(...times) {
   const ms = times.map((t) => Date.parse(t)).filter(Number.isFinite);
@@ -231,7 +236,7 @@ function latestTime(...times) {
 async function refreshNow() {
   if (!app.api) return;
   const api = app.api;
-  const measuredNames = app.series ? Object.values(app.series.roomMeasured) : [];
+  const measuredNames = app.rooms.map((r) => ROOM_MEASURED(r.id)).filter((n) => app.catalogue.has(n));
   const [sp, state, references] = await Promise.all([
     read('setpoints', () => api.setpoints()),
     read('state', () => api.state()),
@@ -240,25 +245,28 @@ async function refreshNow() {
   if (api !== app.api) return; // the house changed meanwhile
   if (sp !== undefined) app.setpoints = sp;
   const clockGuess = latestTime(sp && sp.time, state && state.time) || app.houseTime || new Date();
-  let measured = {};
+  const measured = {};
   if (measuredNames.length) {
     const h = await read('measured', () => api.history(measuredNames, new Date(clockGuess - 3 * HOUR), new Date(+clockGuess + HOUR)));
-    for (const [rid, name] of Object.entries(app.series.roomMeasured)) {
-      const p = h && h.series ? lastPoint(h.series[name]) : null;
-      if (p) measured[rid] = p;
+    for (const room of app.rooms) {
+      const p = h && h.series ? lastPoint(h.series[ROOM_MEASURED(room.id)]) : null;
+      if (p) measured[room.id] = p;
     }
   }
   const before = app.houseTime;
   app.houseTime = latestTime(sp && sp.time, state && state.time, ...Object.values(measured).map((p) => p.time)) || app.houseTime;
   $('house-clock').textContent = app.houseTime ? `House time ${fmt.when(app.houseTime)}` : '';
   renderSetpoints(app.setpoints);
-  renderRooms(state, references, measured);
+  renderRooms(state, references, measured, app.setpoints);
+  renderSummary();
   if (references) editor.show(references);
   editor.renderNext(app.setpoints);
   window.heatmpcDashboard.refreshed.now = Date.now();
   pulse();
   if (!before && app.houseTime && app.window.kind !== 'custom') await refreshWindow();
 }
+
+const renderSummary = () => fillSummary(app);
 
 // --- window: history charts and KPIs ----------------------------------------------------
 
@@ -272,13 +280,43 @@ function windowRange() {
   return [new Date(end - span), end];
 }
 
+// The rooms the room chart shows until the reader picks: those off their comfort band
+// now (setpoints "rooms") or at some time in the window (KPIs, per-room discomfort);
+// when every room stayed in its band, the one furthest from its reference now.
+function defaultRooms() {
+  const status = (app.setpoints && app.setpoints.rooms) || {};
+  const perRoom = (app.kpis && app.kpis.rooms) || {};
+  const chosen = app.rooms.filter((r) => {
+    const s = status[r.id];
+    const k = perRoom[r.id];
+    return (s && (s.comfort === 'cold' || s.comfort === 'warm')) || (k && k.discomfort_kh > 0);
+  }).map((r) => r.id);
+  if (chosen.length) return { rooms: chosen, why: 'off their comfort band now or in this window' };
+  const known = app.rooms.filter((r) => status[r.id] && Number.isFinite(status[r.id].deviation_k));
+  if (!known.length) return { rooms: app.rooms.slice(0, 3).map((r) => r.id), why: 'the first rooms (none judged yet)' };
+  known.sort((a, b) => Math.abs(status[b.id].deviation_k) - Math.abs(status[a.id].deviation_k));
+  return { rooms: [known[0].id], why: 'furthest from its reference now (every room is in its band)' };
+}
+
+function updateSelection() {
+  if (!app.selection.auto) {
+    $('room-picker-note').textContent = 'Your choice of rooms.';
+    return;
+  }
+  const { rooms, why } = defaultRooms();
+  app.selection.rooms = new Set(rooms);
+  for (const c of $('room-picker').querySelectorAll('input')) c.checked = app.selection.rooms.has(c.value);
+  $('room-picker-note').textContent = `Showing ${rooms.length === 1 ? 'the room' : `the ${fmt.integer(rooms.length)} rooms`} ${why}; pick others or all.`;
+}
+
 function buildRoomPicker() {
   const box = $('room-picker');
   box.textContent = '';
-  const toggleAll = (on) => {
-    app.selected = new Set(on ? app.rooms.map((r) => r.id) : []);
-    for (const c of box.querySelectorAll('input')) c.checked = on;
-    saveSelection();
+  const choose = (ids) => {
+    app.selection = { auto: false, rooms: new Set(ids) };
+    for (const c of box.querySelectorAll('input')) c.checked = app.selection.rooms.has(c.value);
+    sessionStorage.setItem(`heatmpc.rooms.${app.houseId}`, JSON.stringify(ids));
+    updateSelection();
     drawRoomChart();
   };
   app.rooms.forEach((room, i) => {
@@ -286,53 +324,49 @@ function buildRoomPicker() {
     label.className = 'chip';
     label.style.setProperty('--c', PALETTE[i % PALETTE.length]);
     label.innerHTML = '<input type="checkbox"><span></span>';
-    label.querySelector('span').textContent = room.name === room.id ? room.id : `${room.id}`;
-    label.title = room.name;
-    const box2 = label.querySelector('input');
-    box2.checked = app.selected.has(room.id);
-    box2.value = room.id;
-    box2.addEventListener('change', () => {
-      if (box2.checked) app.selected.add(room.id); else app.selected.delete(room.id);
-      saveSelection();
-      drawRoomChart();
+    label.querySelector('span').textContent = room.name;
+    const input = label.querySelector('input');
+    input.checked = app.selection.rooms.has(room.id);
+    input.value = room.id;
+    input.addEventListener('change', () => {
+      const ids = [...box.querySelectorAll('input')].filter((c) => c.checked).map((c) => c.value);
+      choose(ids);
     });
     box.append(label);
   });
-  for (const [text, on] of [['all', true], ['none', false]]) {
+  for (const [text, ids] of [['all rooms', () => app.rooms.map((r) => r.id)], ['none', () => []]]) {
     const b = document.createElement('button');
     b.type = 'button'; b.className = 'link small'; b.textContent = text;
-    b.addEventListener('click', () => toggleAll(on));
+    b.dataset.action = text;
+    b.addEventListener('click', () => choose(ids()));
     box.append(b);
   }
+  const auto = document.createElement('button');
+  auto.type = 'button'; auto.className = 'link small'; auto.textContent = 'rooms off their band';
+  auto.dataset.action = 'auto';
+  auto.addEventListener('click', () => {
+    sessionStorage.removeItem(`heatmpc.rooms.${app.houseId}`);
+    app.selection.auto = true;
+    updateSelection();
+    drawRoomChart();
+  });
+  box.append(auto);
 }
 
-function saveSelection() {
-  sessionStorage.setItem(`heatmpc.rooms.${app.houseId}`, JSON.stringify([...app.selected]));
-}
-
-// The series the window's charts need: measured room temperatures (estimates only for
-// rooms without a sensor series), references, one valve series (the count, else per
-// room), and the rest by kind.
+// The series the window needs: every room's measured temperature and reference (so
+// picking rooms needs no new request), the fixed charts', and the one "More series" shows.
 function windowNames() {
-  const s = app.series;
-  if (!s) return [];
-  const rooms = app.rooms.map((r) => r.id);
-  const names = new Set([
-    ...rooms.map((r) => s.roomMeasured[r] || s.roomEstimated[r]).filter(Boolean),
-    ...Object.values(s.roomReference),
-    ...(s.valveCount.length ? s.valveCount.slice(0, 1) : Object.values(s.roomValve)),
-    ...s.supply, ...s.heat, ...s.budget, ...s.price, ...s.grid, ...s.power,
-  ]);
+  const names = [...fixedChartNames()];
   const other = $('other-select').value;
-  if (other) names.add(other);
-  return [...names];
+  if (other) names.push(other);
+  return [...new Set(names)].filter((n) => app.catalogue.has(n));
 }
 
 async function refreshWindow() {
   if (!app.api) return;
   const api = app.api;
   const [from, to] = windowRange();
-  $('window-label').textContent = `${fmt.when(from)} – ${fmt.when(to)}`;
+  $('window-label').textContent = `${fmt.when(from)} – ${fmt.when(to)}, house time`;
   const names = windowNames();
   const [history, kpis] = await Promise.all([
     names.length ? read('history', () => api.history(names, from, to)) : Promise.resolve({ series: {} }),
@@ -340,190 +374,76 @@ async function refreshWindow() {
   ]);
   if (api !== app.api) return;
   if (history !== undefined) app.history = (history && history.series) || {};
-  if (kpis !== undefined) renderKpis(kpis);
+  if (kpis !== undefined) {
+    app.kpis = kpis;
+    renderKpis(kpis, { roomNames: app.roomNames, roomCount: app.rooms.length });
+  }
+  updateSelection();
   drawWindowCharts();
   window.heatmpcDashboard.refreshed.window = Date.now();
 }
 
-const KPI_FIELDS = [
-  ['comfort_rms_k', 'Comfort RMS', (v) => fmt.kelvin(v), 'Root mean square of room temperature minus reference'],
-  ['discomfort_kh', 'Discomfort', (v) => fmt.kh(v), 'Time integral of the deviation outside the comfort band, summed over rooms'],
-  ['energy_kwh', 'Energy', (v) => fmt.kwh(v), ''],
-  ['grid_energy_kwh', 'From the grid', (v) => fmt.kwh(v), ''],
-  ['cost_dkk', 'Cost', (v) => fmt.dkk(v), ''],
-  ['fallback_steps', 'Fallback steps', (v) => (Number.isFinite(v) ? fmt.num(v, 0) : '–'), 'Control steps decided by the rule-based fallback'],
-];
-
-function kpiCard(label, value, title = '', key = '') {
-  const div = document.createElement('div');
-  div.className = 'kpi';
-  if (key) div.dataset.key = key;
-  div.title = title;
-  div.innerHTML = '<span class="kpi-value"></span><span class="kpi-label"></span>';
-  div.firstChild.textContent = value;
-  div.lastChild.textContent = label;
-  return div;
-}
-
-function renderKpis(kpis) {
-  const box = $('kpis');
-  box.textContent = '';
-  if (!kpis) { box.append(kpiCard('KPIs', 'none yet')); return; }
-  const known = new Set();
-  for (const [key, label, f, title] of KPI_FIELDS) {
-    known.add(key);
-    if (key in kpis) box.append(kpiCard(label, f(kpis[key]), title, key));
-  }
-  for (const [key, v] of Object.entries(kpis)) {
-    if (known.has(key) || typeof v !== 'number') continue;
-    box.append(kpiCard(seriesLabel(key), fmt.num(v, 2), '', key));
-  }
-}
-
 const charts = {};
 function setUpCharts() {
-  charts.rooms = new Chart('rooms', $('chart-rooms'), {
-    height: 280, axes: { c: { unit: '°C', digits: 1 } }, readout: roomReadout,
-  });
-  charts.supply = new Chart('supply', $('chart-supply'), { axes: { c: { unit: '°C', digits: 0 }, n: { unit: '', digits: 0 } } });
-  charts.heat = new Chart('heat', $('chart-heat'), { axes: { kw: { unit: 'kW', digits: 1 } } });
-  charts.grid = new Chart('grid', $('chart-grid'), {
-    axes: { price: { unit: 'DKK/kWh', label: 'DKK/kWh', digits: 2 }, kw: { unit: 'kW', digits: 1 } },
-  });
-  charts.other = new Chart('other', $('chart-other'), { axes: { v: { unit: '', digits: 1 } } });
-  charts.planPower = new Chart('planPower', $('chart-plan-power'), {
-    axes: { kw: { unit: 'kW', digits: 1 }, on: { hidden: true, range: [0, 1] } },
-  });
-  charts.planPrice = new Chart('planPrice', $('chart-plan-price'), {
-    axes: { price: { unit: 'DKK/kWh', label: 'DKK/kWh', digits: 2 }, c: { unit: '°C', digits: 1 } },
-  });
+  charts.rooms = new Chart('rooms', $('chart-rooms'), { height: 280, readout: roomReadout });
+  for (const name of ['supply', 'heat', 'grid', 'other', 'planPower', 'planPrice']) {
+    const id = { planPower: 'chart-plan-power', planPrice: 'chart-plan-price' }[name] || `chart-${name}`;
+    charts[name] = new Chart(name, $(id));
+  }
 }
 
-// One line for the hovered time of the room chart: "0.1 20.3 °C (wants 21.0)" per room.
-function roomReadout(u, idx) {
+// One line for the hovered time of the room chart: "Ground floor room 1 20.3 °C (wants
+// 21.0 °C) · ..." for every room shown.
+function roomReadout(chart, idx) {
   const parts = [];
-  let last = null; // room id of the last measured entry, so its reference joins it
-  for (let i = 1; i < u.series.length; ++i) {
-    const label = u.series[i].label;
-    const room = label.split(' ')[0];
-    const v = u.data[i][idx];
-    const known = v !== null && v !== undefined;
-    if (label.endsWith(' reference')) {
-      if (last === room && known) parts[parts.length - 1] += ` (wants ${fmt.num(v, 1)})`;
-      else if (known) parts.push(`${room} wants ${fmt.celsius(v)}`);
-    } else {
-      parts.push(`${label} ${known ? fmt.celsius(v) : '–'}`);
-      last = room;
-    }
-  }
-  return `${fmt.when(u.data[0][idx])}: ${parts.join(' · ')}`;
+  chart.lines.forEach((line, i) => {
+    if (line.role !== 'measured') return;
+    const ref = chart.lines.findIndex((l) => l.role === 'reference' && l.room === line.room);
+    const wants = ref >= 0 ? chart.valueText(ref, idx) : '–';
+    parts.push(`${app.roomNames[line.room]} ${chart.valueText(i, idx)}${wants !== '–' ? ` (wants ${wants})` : ''}`);
+  });
+  return `${fmt.when(chart.plot.data[0][idx])}: ${parts.join(' · ')}`;
 }
 
 const pts = (name) => (app.history && app.history[name]) || [];
-const toKw = (points) => points.map((p) => [p[0], p[1] === null ? null : p[1] / 1000]);
-function missing(list) {
-  return list.length ? `The server lists no ${list.join(', ')} series.` : '';
+
+// The one chart-building function for history: a chart draws the listed series with the
+// catalogue's label, unit and held flag; the note says in words what the server does not
+// list and what has no data in the window.
+function drawHistory(chart, specs, note = '') {
+  const lines = []; const absent = []; const empty = [];
+  for (const spec of specs) {
+    const entry = app.catalogue.get(spec.name);
+    if (!entry) { absent.push(spec.what || spec.name); continue; }
+    const points = pts(spec.name);
+    if (!points.length) empty.push(entry.label);
+    lines.push({ ...spec, label: entry.label, unit: entry.unit, held: entry.held, points });
+  }
+  const notes = [note];
+  if (absent.length) notes.push(`The server lists no ${fmt.listWords([...new Set(absent)])} series.`);
+  if (empty.length && empty.length < lines.length) notes.push(`No data in this window for ${fmt.listWords(empty)}.`);
+  chart.update(lines, { range: windowRange(), note: notes.filter(Boolean).join(' ') });
 }
 
 function drawRoomChart() {
-  const s = app.series;
-  if (!s || !app.history) return;
-  const series = []; const lists = [];
+  if (!app.history) return;
+  const specs = [];
   app.rooms.forEach((room, i) => {
-    if (!app.selected.has(room.id)) return;
+    if (!app.selection.rooms.has(room.id)) return;
     const color = PALETTE[i % PALETTE.length];
-    const measured = s.roomMeasured[room.id] || s.roomEstimated[room.id];
-    if (measured) {
-      series.push({ label: `${room.id} ${s.roomMeasured[room.id] ? '' : 'estimate'}`.trim(), color, scale: 'c', unit: '°C' });
-      lists.push(pts(measured));
-    }
-    const ref = s.roomReference[room.id];
-    if (ref) {
-      series.push({ label: `${room.id} reference`, color, scale: 'c', kind: 'step', dash: [5, 4], width: 1.2, unit: '°C' });
-      lists.push(pts(ref));
-    }
+    specs.push({ name: ROOM_MEASURED(room.id), what: `${room.name} temperature`, color, room: room.id, role: 'measured' });
+    specs.push({ name: ROOM_REFERENCE(room.id), what: `${room.name} reference`, color, room: room.id, role: 'reference', dash: [5, 4], width: 1.2 });
   });
-  const absent = [];
-  if (!Object.keys(s.roomMeasured).length && !Object.keys(s.roomEstimated).length) absent.push('room temperature');
-  if (!Object.keys(s.roomReference).length) absent.push('reference');
-  const note = app.selected.size ? missing(absent) : 'Pick rooms above.';
-  charts.rooms.update(series, alignSeries(lists), note);
+  drawHistory(charts.rooms, specs, app.selection.rooms.size ? '' : 'Pick rooms above.');
 }
 
 function drawWindowCharts() {
-  const s = app.series;
-  if (!s || !app.history) return;
+  if (!app.history) return;
   drawRoomChart();
-
-  // Supply temperature(s) and open valves.
-  {
-    const series = []; const lists = [];
-    s.supply.forEach((name, i) => {
-      series.push({ label: seriesLabel(name).replace(' (°C)', ''), color: ['#d62728', '#ff7f0e', '#8c564b'][i % 3], scale: 'c', unit: '°C' });
-      lists.push(pts(name));
-    });
-    const valveRooms = Object.values(s.roomValve);
-    if (s.valveCount.length) {
-      series.push({ label: 'open valves', color: '#1f77b4', scale: 'n', kind: 'step', digits: 0, unit: '' });
-      lists.push(pts(s.valveCount[0]));
-    } else if (valveRooms.length) {
-      series.push({ label: 'open valves', color: '#1f77b4', scale: 'n', kind: 'step', digits: 0, unit: `of ${valveRooms.length}` });
-      const [xs, counts] = countOpen(valveRooms.map(pts));
-      lists.push(xs.map((x, i) => [new Date(x * 1000).toISOString(), counts[i]]));
-    }
-    const absent = [];
-    if (!s.supply.length) absent.push('supply temperature');
-    if (!s.valveCount.length && !valveRooms.length) absent.push('valve');
-    charts.supply.update(series, alignSeries(lists), missing(absent));
-  }
-
-  // Delivered heat against the planned budget.
-  {
-    const series = []; const lists = [];
-    s.heat.forEach((name, i) => {
-      series.push({ label: seriesLabel(name).replace(/ \((W|kWh)\)$/, ''), color: ['#d62728', '#e377c2'][i % 2], scale: 'kw', unit: 'kW' });
-      lists.push(name.endsWith('_w') ? toKw(pts(name)) : pts(name));
-    });
-    s.budget.forEach((name, i) => {
-      series.push({ label: seriesLabel(name).replace(/ \((W|kWh)\)$/, ''), color: ['#7f7f7f', '#393b79'][i % 2], scale: 'kw', kind: 'step', dash: [6, 3], unit: 'kW' });
-      lists.push(name.endsWith('_w') ? toKw(pts(name)) : pts(name));
-    });
-    const absent = [];
-    if (!s.heat.length) absent.push('delivered heat');
-    if (!s.budget.length) absent.push('planned budget');
-    charts.heat.update(series, alignSeries(lists), missing(absent));
-  }
-
-  // Price, grid power, and the heat pump's electric power and PV beside them.
-  {
-    const series = []; const lists = [];
-    s.price.forEach((name) => {
-      series.push({ label: seriesLabel(name).replace(' (DKK/kWh)', ''), color: '#9467bd', scale: 'price', kind: 'step', digits: 2, unit: 'DKK/kWh' });
-      lists.push(pts(name));
-    });
-    const powerColors = { grid: '#2ca02c', heat_pump_electric_power_w: '#e8590c', electric_power_w: '#e8590c', pv_power_w: '#bcbd22' };
-    [...s.grid, ...s.power].forEach((name) => {
-      const base = name.split('.')[0];
-      const color = powerColors[base] || (/grid/.test(base) ? powerColors.grid : '#17becf');
-      series.push({ label: seriesLabel(name).replace(' (W)', ''), color, scale: 'kw', unit: 'kW', digits: 2 });
-      lists.push(name.endsWith('_w') ? toKw(pts(name)) : pts(name));
-    });
-    const absent = [];
-    if (!s.price.length) absent.push('price');
-    if (!s.grid.length) absent.push('grid power');
-    charts.grid.update(series, alignSeries(lists), missing(absent));
-  }
-
-  // Any other series the server lists.
-  {
-    const name = $('other-select').value;
-    if (!name) charts.other.update([], [[]], 'The server lists no further series.');
-    else {
-      const unit = seriesUnit(name);
-      charts.other.axes.v.unit = unit;
-      charts.other.update([{ label: seriesLabel(name, app.roomNames), color: '#17becf', scale: 'v', unit }], alignSeries([pts(name)]));
-    }
-  }
+  for (const [name, specs] of Object.entries(HISTORY_CHARTS)) drawHistory(charts[name], specs);
+  const other = $('other-select').value;
+  if (other) drawHistory(charts.other, [{ name: other, color: '#17becf' }]);
+  else charts.other.update([], { note: 'The server lists no further series.' });
 }
 
 // --- the plan -------------------------------------------------------------------------
@@ -533,56 +453,10 @@ async function refreshPlan() {
   const api = app.api;
   const budget = await read('budget', () => api.budget());
   if (api !== app.api || budget === undefined) return;
-  renderPlan(budget);
+  app.budget = budget;
+  renderPlan(budget, charts);
+  renderSummary();
   window.heatmpcDashboard.refreshed.plan = Date.now();
-}
-
-function renderPlan(budget) {
-  const points = (budget && budget.points) || [];
-  const totals = $('plan-totals');
-  totals.textContent = '';
-  if (!points.length) {
-    $('plan-label').textContent = 'The flex MPC has not made a plan yet.';
-    charts.planPower.update([], [[]], 'No plan yet.');
-    charts.planPrice.update([], [[]], 'No plan yet.');
-    return;
-  }
-  const dtS = Number.isFinite(budget.time_step_s) ? budget.time_step_s : 3600;
-  const first = points[0].time; const last = points[points.length - 1].time;
-  $('plan-label').textContent = `Computed ${fmt.when(budget.computed_at)} for ${fmt.when(first)} – ` +
-    `${fmt.when(new Date(Date.parse(last) + dtS * 1000))}, ${points.length} steps of ${fmt.num(dtS / 60, 0)} min.`;
-  const sum = (f) => points.reduce((a, p) => a + (Number.isFinite(f(p)) ? f(p) : 0), 0);
-  const heatKwh = sum((p) => p.heat_power_w) * dtS / 3.6e6;
-  const elecKwh = sum((p) => p.electric_power_w) * dtS / 3.6e6;
-  const gridKwh = sum((p) => Math.max(0, p.grid_power_w)) * dtS / 3.6e6;
-  const cost = Number.isFinite(budget.expected_cost_dkk) ? budget.expected_cost_dkk
-    : sum((p) => Math.max(0, p.grid_power_w) * p.price_dkk_per_kwh) * dtS / 3.6e6;
-  const onHours = points.filter((p) => p.heat_pump_on).length * dtS / 3600;
-  totals.append(
-    kpiCard('Expected cost', fmt.dkk(cost), Number.isFinite(budget.expected_cost_dkk) ? 'From the plan'
-      : 'Grid power bought × price over the plan', 'expected_cost'),
-    kpiCard('Planned heat', fmt.kwh(heatKwh), '', 'heat'),
-    kpiCard('Heat pump electricity', fmt.kwh(elecKwh), '', 'electric'),
-    kpiCard('From the grid', fmt.kwh(gridKwh), '', 'grid'),
-    kpiCard('Heat pump on', `${fmt.num(onHours, 0)} h`, '', 'on_hours'),
-  );
-  const t = (p) => p.time;
-  const step = (f) => points.map((p) => [t(p), f(p)]);
-  // Step series end with the last step's value, so the final interval is drawn too.
-  const tail = (f) => [...step(f), [new Date(Date.parse(last) + dtS * 1000).toISOString(), f(points[points.length - 1])]];
-  const kW = (v) => (Number.isFinite(v) ? v / 1000 : null);
-  charts.planPower.update([
-    { label: 'heat pump on', color: '#ff7f0e', scale: 'on', kind: 'band', fill: 'rgba(255,127,14,0.12)',
-      value: (_u, v) => (v === null || v === undefined ? '–' : v ? 'on' : 'off') },
-    { label: 'planned heat', color: '#d62728', scale: 'kw', kind: 'step', unit: 'kW', digits: 2, width: 2 },
-    { label: 'PV', color: '#bcbd22', scale: 'kw', kind: 'step', unit: 'kW', digits: 2 },
-    { label: 'grid', color: '#2ca02c', scale: 'kw', kind: 'step', unit: 'kW', digits: 2, dash: [4, 3] },
-  ], alignSeries([tail((p) => (p.heat_pump_on ? 1 : 0)), tail((p) => kW(p.heat_power_w)),
-    tail((p) => kW(p.pv_power_w)), tail((p) => kW(p.grid_power_w))]));
-  charts.planPrice.update([
-    { label: 'price', color: '#9467bd', scale: 'price', kind: 'step', unit: 'DKK/kWh', digits: 2, width: 2 },
-    { label: 'mean room temperature', color: '#1f77b4', scale: 'c', unit: '°C', digits: 2 },
-  ], alignSeries([tail((p) => p.price_dkk_per_kwh), step((p) => p.mean_room_temperature_c)]));
 }
 
 // --- wiring ---------------------------------------------------------------------------
@@ -598,11 +472,14 @@ function setUpControls() {
   $('tz').textContent = `${fmt.timeZone} (${new Intl.DateTimeFormat().resolvedOptions().locale})`;
   updateTokenButton();
   $('token-button').addEventListener('click', async () => {
-    if (getToken()) setToken(''); else await askToken();
-    updateTokenButton();
+    if (getToken()) { setToken(''); updateTokenButton(); return; }
+    readPromptCancelled = false;
+    const token = await askToken(app.api ? 'Changes need the server\'s write token.' : 'This server needs a token for reading too.');
+    if (token) refreshAll();
   });
   $('house-select').addEventListener('change', (e) => selectHouse(e.target.value));
   $('other-select').addEventListener('change', () => refreshWindow());
+  $('advanced-toggle').addEventListener('change', () => { buildOtherSelect(); refreshWindow(); });
   const form = $('window-form');
   form.addEventListener('change', (e) => {
     if (e.target.name !== 'window') return;
@@ -629,10 +506,10 @@ function setUpControls() {
 }
 
 // Polling: a slow chain of timeouts (never two refreshes of a kind at once), paused while
-// the tab is hidden.
+// the tab is hidden or a token is being asked for.
 function poll(fn, every) {
   const run = async () => {
-    if (!document.hidden && app.api) {
+    if (!document.hidden && app.api && !readTokenPrompt) {
       try { await fn(); } catch (e) { setError('poll', new ApiError(0, 'error', String(e), null)); }
     }
     setTimeout(run, every);
@@ -644,14 +521,14 @@ async function main() {
   if (typeof uPlot === 'undefined') setError('uplot', new ApiError(0, 'no_uplot', MISSING_LIBRARY, null));
   setUpControls();
   setUpCharts();
-  let ok = await loadHouses();
-  while (!ok) { // the server is starting or unreachable: keep trying, the banner says why
-    await new Promise((r) => setTimeout(r, POLL_NOW_MS));
-    ok = await loadHouses();
+  // The server is starting, unreachable or wants a token: keep trying (at once when a
+  // token has been given).
+  while (!(await loadHouses())) {
+    await (readTokenPrompt || new Promise((r) => setTimeout(r, POLL_NOW_MS)));
   }
   poll(refreshNow, POLL_NOW_MS);
   poll(async () => {
-    await refreshSeriesNames();
+    await refreshCatalogue();
     if (app.window.kind !== 'custom') await refreshWindow();
     await refreshPlan();
   }, POLL_CHARTS_MS);

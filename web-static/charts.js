@@ -1,44 +1,55 @@
-// Thin wrapper around uPlot (loaded as the global `uPlot` from /vendor/uplot/): one
-// chart per card, resized with its card, rebuilt only when its set of series changes,
-// and an honest note in place of the plot when there is nothing to draw.
-import { timeTicks, num } from './format.js';
+// The one way the page draws a chart: a Chart is given lines (label, catalogue unit,
+// held or not, points) and makes everything else from them: an axis per unit (power in
+// kW, prices labelled, on/off states as shaded bands on their own 0-1 scale, counts as
+// integers), steps for held values, gaps where a line has no data, dates on axes that
+// span days, hover values that read a held value (an hourly price among 15-minute
+// series) as the value in force. uPlot is loaded as the global `uPlot` from /vendor/uplot/.
+import { timeTicks, num, integer, when } from './format.js';
+import { display, alignLines, valueAt } from './series.js';
 
 export const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf',
   '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#393b79', '#637939'];
 
 // Every chart the page draws, by name, for people poking in the console and for the
-// browser tests (which check the data really reached the plot).
+// browser tests (which check what reached the plot).
 export const registry = {};
 
 export const MISSING_LIBRARY = 'The chart library did not load: the server must serve ' +
   'node_modules/uplot/dist/ at /vendor/uplot/ (scripts/install-deps.sh installs it).';
 
-const stepped = () => uPlot.paths.stepped({ align: 1 });
-const bars = () => uPlot.paths.bars({ size: [0.7, 60] });
+const STATE_SCALE = 'state';
 
-function unitValues(unit, digits) {
-  return (_u, splits) => splits.map((v) => (v === null ? '' : `${num(v, digits)}${unit ? ` ${unit}` : ''}`));
+// Room for the longest tick label (about 7 px a character at the axis font).
+const axisSize = (_u, values) => (values && values.length
+  ? 14 + 7 * Math.max(...values.map((v) => String(v ?? '').length)) : 50);
+
+function tickValues(unit, digits, integerOnly) {
+  return (_u, splits) => splits.map((v) => {
+    if (v === null) return '';
+    if (integerOnly && !Number.isInteger(v)) return '';
+    return `${integerOnly ? integer(v) : num(v, digits)}${unit ? ` ${unit}` : ''}`;
+  });
 }
 
 export class Chart {
-  // name: registry key; el: the element to draw in. axes: {scaleKey: {unit, digits, side,
-  // range}}; the first listed scale gets the left axis, the second the right one.
-  // readout: (uplot, idx) => text; when given, uPlot's legend is replaced by one line of
-  // text under the chart (for charts with many series, like the rooms).
-  constructor(name, el, { height = 230, axes = {}, readout = null } = {}) {
+  // name: registry key; el: the element to draw in. readout: (chart, idx) => text; when
+  // given, uPlot's legend is replaced by one line of text under the chart (for charts
+  // with many lines, like the rooms).
+  constructor(name, el, { height = 230, readout = null } = {}) {
     this.name = name;
-    this.readout = readout;
-    this.readoutEl = document.createElement('p');
-    this.readoutEl.className = 'chart-readout';
     this.el = el;
     this.height = height;
-    this.axes = axes;
+    this.readout = readout;
     this.plot = null;
+    this.lines = [];      // what is drawn: [{name, label, unit, state, scale, held, threshold, room, role}]
+    this.range = null;    // [from_s, to_s] of the x axis
     this.signature = '';
-    this.note = document.createElement('p');
-    this.note.className = 'chart-note';
     this.holder = document.createElement('div');
     this.holder.className = 'chart-holder';
+    this.readoutEl = document.createElement('p');
+    this.readoutEl.className = 'chart-readout';
+    this.note = document.createElement('p');
+    this.note.className = 'chart-note';
     el.append(this.holder, this.readoutEl, this.note);
     registry[name] = this;
     this.resizer = new ResizeObserver(() => {
@@ -50,75 +61,107 @@ export class Chart {
   width() { return Math.max(240, Math.floor(this.el.clientWidth)); }
   plotHeight() { return window.innerWidth < 600 ? Math.round(this.height * 0.85) : this.height; }
 
-  // series: [{label, color, scale, dash, kind: 'line'|'step'|'bars'|'band', digits, unit}],
-  // data: [xs, ys...] aligned (seconds since the epoch). note: text under the chart.
-  update(series, data, note = '') {
-    const hasPoints = data.length > 1 && data[0].length > 0 &&
-      data.slice(1).some((ys) => ys.some((v) => v !== null && v !== undefined));
+  // lines: [{name, label, unit (as the catalogue spells it), held, points: [[iso, v]],
+  // color, dash, width}]. range: [from, to] Dates for the x axis (the window). note: text
+  // under the chart (what is missing, in words).
+  update(lines, { range = null, note = '' } = {}) {
     this.note.textContent = note;
     if (typeof uPlot === 'undefined') { // the library did not load: say so, draw nothing
       this.el.classList.add('empty');
       this.note.textContent = MISSING_LIBRARY;
       return;
     }
+    const shown = lines.map((l) => ({ ...l, ...display(l.unit) }));
+    const { data, thresholds } = alignLines(shown);
+    const hasPoints = data[0].length > 0 && data.slice(1).some((ys) => ys.some((v) => v !== null && v !== undefined));
     this.el.classList.toggle('empty', !hasPoints);
     if (!hasPoints) {
       if (this.plot) { this.plot.destroy(); this.plot = null; this.signature = ''; }
+      this.lines = [];
       this.holder.textContent = '';
-      if (!note) this.note.textContent = 'No data for this window yet.';
+      this.readoutEl.textContent = '';
+      if (!note) this.note.textContent = 'No data in this window.';
       return;
     }
-    const signature = JSON.stringify(series.map((s) => [s.label, s.scale, s.kind, s.color]));
+    this.range = range ? [range[0] / 1000, range[1] / 1000] : null;
+    const units = [...new Set(shown.filter((l) => !l.state).map((l) => l.unit))];
+    this.lines = shown.map((l, i) => ({
+      name: l.name || '', label: l.label, unit: l.unit, state: l.state, integer: l.integer,
+      digits: l.digits, held: !!l.held, threshold: thresholds[i],
+      scale: l.state ? STATE_SCALE : `u${units.indexOf(l.unit)}`, room: l.room ?? null, role: l.role || '',
+    }));
+    const signature = JSON.stringify([units, shown.map((l) => [l.label, l.unit, l.held, l.color, l.dash])]);
     if (this.plot && signature === this.signature) {
       this.plot.setData(data);
-      return;
+    } else {
+      if (this.plot) this.plot.destroy();
+      this.holder.textContent = '';
+      this.signature = signature;
+      this.plot = new uPlot(this.options(shown, units), data, this.holder);
     }
-    if (this.plot) this.plot.destroy();
-    this.holder.textContent = '';
-    this.signature = signature;
-    this.plot = new uPlot(this.options(series), data, this.holder);
   }
 
-  options(series) {
-    const scaleKeys = Object.keys(this.axes);
-    const scales = { x: { time: true } };
-    const axes = [{ values: timeTicks, space: 70, stroke: '#555', grid: { stroke: '#eee' } }];
-    scaleKeys.forEach((key, i) => {
-      const a = this.axes[key];
-      scales[key] = a.range ? { range: a.range } : { auto: true };
-      if (a.hidden) return;
+  // The text a line reads at index idx of the plot's data ("21.3 °C", "on", "–").
+  valueText(lineIdx, idx) {
+    if (!this.plot || idx === null || idx === undefined) return '–';
+    const line = this.lines[lineIdx];
+    const v = valueAt(this.plot.data[0], this.plot.data[lineIdx + 1], idx, line.threshold);
+    if (v === null) return '–';
+    if (line.state) return v > 0.5 ? 'on' : 'off';
+    if (line.integer) return integer(v);
+    return `${num(v, line.digits)}${line.unit ? ` ${line.unit}` : ''}`;
+  }
+
+  options(shown, units) {
+    const scales = { x: { time: true, range: (_u, min, max) => this.range || [min, max] } };
+    const axes = [{ values: timeTicks, space: 80, size: 44, stroke: '#555', grid: { stroke: '#eee' } }];
+    units.forEach((unit, i) => {
+      const key = `u${i}`;
+      const line = shown.find((l) => !l.state && l.unit === unit);
+      scales[key] = line.integer ? { range: (_u, _min, max) => [0, Math.max(1, Math.ceil(max))] } : { auto: true };
+      if (i > 1) return; // a third unit: read in the legend, no axis of its own
+      const long = unit.length > 3;
       axes.push({
-        scale: key, side: i === 0 ? 3 : 1, stroke: '#555', size: 62,
-        grid: { show: i === 0, stroke: '#eee' }, values: unitValues(a.label ? '' : a.unit, a.digits ?? 1),
-        ...(a.label ? { label: a.label, labelSize: 18, labelFont: '12px system-ui, sans-serif' } : {}),
+        scale: key, side: i === 0 ? 3 : 1, stroke: '#555', size: axisSize, grid: { show: i === 0, stroke: '#eee' },
+        values: tickValues(long ? '' : unit, line.digits, line.integer),
+        ...(long ? { label: unit, labelSize: 18, labelFont: '12px system-ui, sans-serif' } : {}),
       });
     });
-    const uSeries = [{ value: (_u, v) => (v === null ? '–' : new Date(v * 1000).toLocaleString()) }];
-    for (const s of series) {
-      const unit = s.unit ?? this.axes[s.scale]?.unit ?? '';
-      const digits = s.digits ?? this.axes[s.scale]?.digits ?? 1;
-      const u = {
-        label: s.label, scale: s.scale, stroke: s.color, width: s.width ?? 1.6,
-        spanGaps: s.kind !== 'band', points: { show: false },
-        value: s.value || ((_u, v) => (v === null || v === undefined ? '–' : `${num(v, digits)} ${unit}`)),
-      };
-      if (s.dash) u.dash = s.dash;
-      if (s.kind === 'step') u.paths = stepped();
-      if (s.kind === 'bars') { u.paths = bars(); u.fill = `${s.color}99`; }
-      if (s.kind === 'band') { u.paths = stepped(); u.fill = s.fill || `${s.color}33`; u.width = 0; }
-      uSeries.push(u);
+    if (shown.some((l) => l.state)) {
+      scales[STATE_SCALE] = { range: [0, 1] };
+      // Alone on a chart, a state gets an axis reading off/on; beside others, only its band.
+      if (!units.length) {
+        axes.push({ scale: STATE_SCALE, side: 3, size: 50, stroke: '#555', splits: () => [0, 1],
+          values: (_u, splits) => splits.map((v) => (v >= 0.5 ? 'on' : 'off')) });
+      }
     }
+    const uSeries = [{ value: (_u, v) => (v === null || v === undefined ? '–' : when(v)) }];
+    shown.forEach((l, i) => {
+      const s = {
+        label: l.label, scale: l.state ? STATE_SCALE : `u${units.indexOf(l.unit)}`, stroke: l.color,
+        width: l.width ?? 1.6, spanGaps: false, points: { show: false },
+        value: (_u, _v, _si, idx) => this.valueText(i, idx),
+      };
+      if (l.dash) s.dash = l.dash;
+      if (l.held || l.state) s.paths = uPlot.paths.stepped({ align: 1 });
+      if (l.state) { s.fill = l.fill || `${l.color}26`; s.width = 0; }
+      uSeries.push(s);
+    });
     const opts = {
       width: this.width(), height: this.plotHeight(), series: uSeries, scales, axes,
-      cursor: { points: { size: 5 } }, legend: { live: true },
+      // Every line reads the hovered time itself (valueText holds a value in force), not
+      // uPlot's nearest point of that line, which for an hourly price among 15-minute
+      // series is often the next hour's.
+      cursor: { points: { size: 5 }, dataIdx: (_u, _seriesIdx, idx) => idx }, legend: { live: true },
     };
     if (this.readout) {
       opts.legend = { show: false };
-      this.readoutEl.textContent = 'Point at the chart to read values.';
+      const idle = 'Point at the chart to read values.';
+      this.readoutEl.textContent = idle;
       opts.hooks = {
         setCursor: [(u) => {
           const idx = u.cursor.idx;
-          this.readoutEl.textContent = idx === null || idx === undefined ? 'Point at the chart to read values.' : this.readout(u, idx);
+          this.readoutEl.textContent = idx === null || idx === undefined ? idle : this.readout(this, idx);
         }],
       };
     }

@@ -16,6 +16,13 @@ export const timeZone = Intl.DateTimeFormat().resolvedOptions().timeZone || 'UTC
 export function num(v, digits = 1) {
   return typeof v === 'number' && Number.isFinite(v) ? nf(digits, digits).format(v) : '–';
 }
+// A number with up to `digits` decimals and no trailing zeros (21 -> "21", 21.5 -> "21.5").
+export function numShort(v, digits = 2) {
+  return typeof v === 'number' && Number.isFinite(v) ? nf(0, digits).format(v) : '–';
+}
+// A temperature for a text field: one or two decimals in the reader's locale ("21.5", "21,5").
+export const fieldNumber = (v) => (Number.isFinite(v) ? nf(1, 2).format(v) : '');
+export const integer = (v) => (Number.isFinite(v) ? nf(0, 0).format(Math.round(v)) : '–');
 export const celsius = (v, d = 1) => (Number.isFinite(v) ? `${num(v, d)} °C` : '–');
 export const kelvin = (v, d = 2) => (Number.isFinite(v) ? `${num(v, d)} K` : '–');
 export const kw = (w, d = 2) => (Number.isFinite(w) ? `${num(w / 1000, d)} kW` : '–');
@@ -53,7 +60,46 @@ export function fromLocalInput(value) {
   return Number.isNaN(d.getTime()) ? null : d;
 }
 
-// Tick labels for uPlot's time axis: clock times within a day, dates across days.
-export function timeTicks(_u, splits, _axisIdx, _space, incr) {
-  return splits.map((s) => (incr >= 86400 ? day(s) : clock(s)));
+// Tick labels for uPlot's time axis: clock times when the axis lies within one day;
+// across days every label carries its date ("Mon 4 Jan" and, below it, the time when
+// ticks fall inside a day), so days can be told apart.
+export function timeTicks(u, splits, _axisIdx, _space, incr) {
+  const { min, max } = u.scales.x;
+  const oneDay = Number.isFinite(min) && Number.isFinite(max) && day(min) === day(max);
+  if (oneDay) return splits.map((s) => clock(s));
+  return splits.map((s) => (incr >= 86400 ? day(s) : `${day(s)}\n${clock(s)}`));
 }
+
+// ISO-8601 UTC times inside a text from the server ("it runs again from
+// 2021-01-05T03:00:00Z") as local date and time.
+export function localiseTimes(text) {
+  if (typeof text !== 'string') return text;
+  return text.replace(/\b\d{4}-\d{2}-\d{2}T\d{2}:\d{2}(:\d{2})?(\.\d+)?Z\b/g, (iso) => when(iso));
+}
+
+// The reader's decimal separator ("," for da-DK, "." for en-US).
+export const decimalSeparator = nf(1, 1).formatToParts(1.5).find((p) => p.type === 'decimal')?.value || '.';
+
+// A temperature as typed: digits with one decimal separator, "." or "," whatever the
+// locale (a temperature never has thousands), an optional sign and "°C" after it.
+// Returns {value} or {error} in words.
+export function parseDecimal(text) {
+  const t = String(text ?? '').trim().replace(/\s*°?\s*C?$/i, '');
+  if (t === '') return { error: 'empty' };
+  if (!/^[+-]?(\d+([.,]\d*)?|[.,]\d+)$/.test(t)) return { error: 'not_a_number' };
+  const v = Number(t.replace(',', '.'));
+  return Number.isFinite(v) ? { value: v } : { error: 'not_a_number' };
+}
+
+// "a", "a and b", "a, b and c".
+export function listWords(items) {
+  if (items.length < 2) return items.join('');
+  return `${items.slice(0, -1).join(', ')} and ${items[items.length - 1]}`;
+}
+
+// Who decided the setpoints, in words (API.md: setpoints "source").
+const SOURCE_TEXT = {
+  comfort_mpc: 'comfort MPC', flex_off: 'the plan: heat pump off', fallback: 'fallback rule',
+  initial: 'nothing computed yet',
+};
+export const sourceText = (source) => SOURCE_TEXT[source] || source || '–';

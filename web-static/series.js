@@ -1,92 +1,126 @@
-// History series discovery. The page never assumes a series exists: it reads the names
-// the server lists (GET .../history/series) and sorts them into the charts by pattern.
-// Anything it does not recognise still appears under "More series".
+// History series as the server describes them. GET .../history/series serves the one
+// series catalogue (service/series_catalogue.cc): for every name its label in words
+// (with the room's name), unit, quantity, room, whether a value holds until the next one
+// (`held`) and whether it is a diagnostic (`advanced`). The page takes all of that from
+// the catalogue and derives nothing from the shape of a name.
 
-// GET .../history/series may answer ["a", ...], {"series": ["a", ...]} or the same with
-// objects carrying a "name"; all three give a plain list of names.
-export function normaliseSeriesListing(listing) {
-  let items = listing;
-  if (items && !Array.isArray(items)) items = items.series || items.names || [];
-  if (!Array.isArray(items)) return [];
-  return items
-    .map((s) => (typeof s === 'string' ? s : s && (s.name || s.id)))
-    .filter((s) => typeof s === 'string' && s.length > 0);
+// How a catalogue unit is shown: power in kW everywhere, temperatures in °C; on/off
+// series are states (drawn as shaded bands, read as "on"/"off"), counts are integers.
+const DISPLAY = {
+  C: { unit: '°C', digits: 1 },
+  K: { unit: 'K', digits: 2 },
+  W: { unit: 'kW', factor: 1e-3, digits: 2 },
+  'W/m2': { unit: 'W/m²', digits: 0 },
+  'DKK/kWh': { unit: 'DKK/kWh', digits: 2 },
+  ms: { unit: 'ms', digits: 1 },
+  'on/off': { unit: '', digits: 0, state: true },
+  count: { unit: '', digits: 0, integer: true },
+};
+
+// {unit, factor, digits, state, integer} for a catalogue unit (unknown units as served).
+export function display(unit) {
+  return { factor: 1, state: false, integer: false, ...(DISPLAY[unit] || { unit: unit || '', digits: 2 }) };
 }
 
-// Splits "room_temperature_c.0.1" into {base: "room_temperature_c", room: "0.1"} when the
-// suffix is one of the house's rooms; otherwise room is null.
-export function splitRoom(name, roomIds) {
-  const longestFirst = [...roomIds].sort((a, b) => b.length - a.length);
-  for (const id of longestFirst) {
-    if (name.length > id.length + 1 && name.endsWith(`.${id}`)) return { base: name.slice(0, -id.length - 1), room: id };
-  }
-  return { base: name, room: null };
-}
-
-const isReference = (b) => /(^|[._])(reference|setpoint_room|room_reference)/.test(b);
-const isEstimate = (b) => /(estimate|estimated|_est\b)/.test(b);
-const isFloor = (b) => /floor/.test(b);
-const isValve = (b) => /valve/.test(b);
-
-// Sorts the listed names into what each chart needs. Every field is a list (maybe empty).
-export function classifySeries(names, roomIds) {
-  const out = {
-    roomMeasured: {}, roomEstimated: {}, roomReference: {}, roomValve: {}, // room id -> name
-    supply: [], valveCount: [], heat: [], budget: [], price: [], grid: [], power: [], other: [],
-  };
-  for (const name of names) {
-    const { base, room } = splitRoom(name, roomIds);
-    if (room !== null) {
-      if (isValve(base)) out.roomValve[room] = name;
-      else if (isReference(base)) out.roomReference[room] = name;
-      else if (isFloor(base)) out.other.push(name);
-      else if (/temperature/.test(base) && isEstimate(base)) out.roomEstimated[room] = name;
-      else if (/temperature/.test(base)) out.roomMeasured[room] = name;
-      else out.other.push(name);
-      continue;
+// The catalogue as a Map(name -> entry). A server that lists only names (no
+// "catalogue") gets entries that say so: the name as label, no unit.
+export function readCatalogue(listing) {
+  const entries = new Map();
+  const catalogue = listing && Array.isArray(listing.catalogue) ? listing.catalogue : null;
+  if (catalogue) {
+    for (const e of catalogue) {
+      if (!e || typeof e.name !== 'string') continue;
+      entries.set(e.name, {
+        name: e.name, label: e.label || e.name, unit: e.unit || '', quantity: e.quantity || '',
+        room: e.room ?? null, origin: e.origin || '', description: e.description || '',
+        held: !!e.held, advanced: !!e.advanced,
+      });
     }
-    if (/supply_temperature/.test(base)) out.supply.push(name);
-    else if (isValve(base)) out.valveCount.push(name);
-    else if (/price/.test(base)) out.price.push(name);
-    else if (/grid/.test(base)) out.grid.push(name);
-    else if (/^(heat_pump_electric_power_w|electric_power_w|pv_power_w)$/.test(base)) out.power.push(name);
-    else if (/(budget|planned|plan_)/.test(base) && /(heat|_w$|kwh)/.test(base)) out.budget.push(name);
-    else if (/heat/.test(base) && !/electric/.test(base) && /(_w$|_kwh$)/.test(base)) out.heat.push(name);
-    else out.other.push(name);
   }
-  return out;
+  const listed = Array.isArray(listing) ? listing : (listing && listing.series) || [];
+  for (const n of listed) {
+    const name = typeof n === 'string' ? n : n && n.name;
+    if (typeof name === 'string' && !entries.has(name)) {
+      entries.set(name, { name, label: name, unit: '', quantity: '', room: null, origin: '', description: '', held: false, advanced: false });
+    }
+  }
+  return entries;
 }
 
-// Joins [[iso, value], ...] lists onto one sorted time axis (seconds since the epoch) the
-// way uPlot wants them: [xs, ys1, ys2, ...] with null where a series has no point.
-export function alignSeries(lists) {
-  const parsed = lists.map((points) => {
+// Series values that hold until the next one hold for at most this long (docs/kpis.md:
+// "references and prices until the next point (up to two days)").
+export const HELD_MAX_S = 2 * 86400;
+
+// Where a series has no value: for a held series, after HELD_MAX_S without a new point;
+// for any other series, where a point is missing from its own rhythm (two points further
+// apart than 1.5 times the series' median spacing). Returns the threshold in seconds.
+export function gapThreshold(times, held) {
+  if (held) return HELD_MAX_S;
+  const d = [];
+  for (let i = 1; i < times.length; ++i) d.push(times[i] - times[i - 1]);
+  if (!d.length) return Infinity;
+  d.sort((a, b) => a - b);
+  return 1.5 * d[Math.floor(d.length / 2)];
+}
+
+// [[iso, value], ...] -> sorted {times: [s], values: [v|null]} with factor applied.
+function parsePoints(points, factor) {
+  const m = new Map();
+  for (const p of points || []) {
+    const t = Array.isArray(p) ? p[0] : p && p.time;
+    const v = Array.isArray(p) ? p[1] : p && p.value;
+    const s = Date.parse(t) / 1000;
+    if (Number.isFinite(s)) m.set(s, typeof v === 'number' && Number.isFinite(v) ? v * factor : null);
+  }
+  const times = [...m.keys()].sort((a, b) => a - b);
+  return { times, values: times.map((t) => m.get(t)) };
+}
+
+// Joins lines onto one time axis the way uPlot wants them, [xs, ys1, ys2, ...]:
+// `undefined` where a line simply has no point at another line's time (uPlot joins over
+// those), `null` where the line has a gap (uPlot breaks the line there). Each line is
+// {points, factor, held}; returns {data, thresholds}.
+export function alignLines(lines) {
+  const parsed = lines.map((l) => {
+    const { times, values } = parsePoints(l.points, l.factor ?? 1);
+    const threshold = gapThreshold(times, l.held);
     const m = new Map();
-    for (const p of points || []) {
-      const t = Array.isArray(p) ? p[0] : p && p.time;
-      const v = Array.isArray(p) ? p[1] : p && p.value;
-      const s = Date.parse(t) / 1000;
-      if (Number.isFinite(s)) m.set(s, v === null || v === undefined ? null : Number(v));
+    for (let i = 0; i < times.length; ++i) {
+      m.set(times[i], values[i]);
+      const next = times[i + 1];
+      if (next !== undefined && next - times[i] > threshold) {
+        // The gap starts where the next value was due (held: where this one stops holding).
+        m.set(times[i] + (l.held ? HELD_MAX_S : threshold / 1.5), null);
+      }
     }
-    return m;
+    return { m, threshold };
   });
-  const xs = [...new Set(parsed.flatMap((m) => [...m.keys()]))].sort((a, b) => a - b);
-  return [xs, ...parsed.map((m) => xs.map((x) => (m.has(x) ? m.get(x) : null)))];
+  const xs = [...new Set(parsed.flatMap((p) => [...p.m.keys()]))].sort((a, b) => a - b);
+  const ys = parsed.map((p) => {
+    const y = xs.map((x) => (p.m.has(x) ? p.m.get(x) : undefined));
+    // uPlot clips a gap between the neighbours of a null: widen each null over the other
+    // lines' times next to it, so the gap runs from one point of this line to the next.
+    for (let i = 0; i < y.length; ++i) {
+      if (y[i] !== null) continue;
+      for (let j = i - 1; j >= 0 && y[j] === undefined; --j) y[j] = null;
+      for (let j = i + 1; j < y.length && y[j] === undefined; ++j) y[j] = null;
+    }
+    return y;
+  });
+  return { data: [xs, ...ys], thresholds: parsed.map((p) => p.threshold) };
 }
 
-// Number of open valves at each time of the per-room valve series (value > 0.5 is open).
-export function countOpen(lists) {
-  const [xs, ...ys] = alignSeries(lists);
-  const counts = xs.map((_, i) => {
-    let known = 0; let open = 0;
-    for (const y of ys) {
-      if (y[i] === null || y[i] === undefined) continue;
-      known += 1;
-      if (y[i] > 0.5) open += 1;
-    }
-    return known ? open : null;
-  });
-  return [xs, counts];
+// The value a line has at index idx of aligned data: its own point there, else the last
+// point before it while that one is in force (a held value until the next one; any other
+// within the line's gap threshold). null when unknown.
+export function valueAt(xs, ys, idx, threshold) {
+  for (let i = idx; i >= 0; --i) {
+    const v = ys[i];
+    if (v === undefined) continue;
+    if (v === null) return null;
+    return i === idx || xs[idx] - xs[i] <= threshold ? v : null;
+  }
+  return null;
 }
 
 // The last finite value of [[iso, value], ...], with its time, or null.
@@ -99,30 +133,4 @@ export function lastPoint(points) {
     if (typeof v === 'number' && Number.isFinite(v)) return { time: t, value: v };
   }
   return null;
-}
-
-// A readable label for a series name: "supply_temperature_c" -> "supply temperature (°C)".
-const UNIT_SUFFIXES = [
-  ['_dkk_per_kwh', 'DKK/kWh'], ['_w_m2', 'W/m²'], ['_kwh', 'kWh'], ['_dkk', 'DKK'],
-  ['_ms', 'ms'], ['_c', '°C'], ['_w', 'W'], ['_k', 'K'], ['_s', 's'],
-];
-export function seriesLabel(fullName, roomNames = {}) {
-  const forecast = fullName.startsWith('forecast.');
-  const name = forecast ? fullName.slice('forecast.'.length) : fullName;
-  const dot = name.indexOf('.');
-  let base = dot >= 0 ? name.slice(0, dot) : name;
-  const rest = dot >= 0 ? name.slice(dot + 1) : '';
-  let unit = '';
-  for (const [suffix, u] of UNIT_SUFFIXES) {
-    if (base.endsWith(suffix)) { base = base.slice(0, -suffix.length); unit = u; break; }
-  }
-  const room = rest ? ` ${roomNames[rest] || rest}` : '';
-  return `${forecast ? 'forecast ' : ''}${base.replace(/_/g, ' ')}${room}${unit ? ` (${unit})` : ''}`;
-}
-
-// The unit of a series name, for the axis ("" when the name has no unit suffix).
-export function seriesUnit(name) {
-  const base = name.replace(/^forecast\./, '').split('.')[0];
-  for (const [suffix, u] of UNIT_SUFFIXES) if (base.endsWith(suffix)) return u;
-  return '';
 }

@@ -1,0 +1,77 @@
+// Figure cards: the key figures of a window (GET .../kpis, docs/kpis.md) and the plan's
+// totals. A figure the server sends as null (no data for it in the window) reads "No
+// data" with the reason, never a 0 that looks perfect or free; counts are integers.
+import * as fmt from './format.js';
+
+const $ = (id) => document.getElementById(id);
+
+export function kpiCard(label, value, { title = '', key = '', detail = '', missing = false } = {}) {
+  const div = document.createElement('div');
+  div.className = `kpi${missing ? ' nodata' : ''}`;
+  if (key) div.dataset.key = key;
+  div.title = title;
+  div.innerHTML = '<span class="kpi-value"></span><span class="kpi-label"></span><span class="kpi-detail"></span>';
+  div.children[0].textContent = value;
+  div.children[1].textContent = label;
+  div.children[2].textContent = detail;
+  return div;
+}
+
+// A figure, or "No data" and why when v is not a number.
+export function figure(label, v, format, { key, title = '', why = '', detail = '' }) {
+  const known = typeof v === 'number' && Number.isFinite(v);
+  return kpiCard(label, known ? format(v) : 'No data', { key, title: known ? title : why, detail: known ? detail : why, missing: !known });
+}
+
+function worstRoomCard(k, roomNames, why) {
+  const v = k.discomfort_kh_worst_room;
+  const title = 'The room longest and furthest outside its comfort band';
+  if (!Number.isFinite(v)) return kpiCard('Worst room', 'No data', { key: 'worst_room', detail: why, title: why, missing: true });
+  const name = roomNames[k.worst_room];
+  if (v > 0 && name) return kpiCard('Worst room', fmt.kh(v), { key: 'worst_room', detail: name, title });
+  return kpiCard('Worst room', 'None', { key: 'worst_room', detail: 'no room left its band', title });
+}
+
+// Fills #kpis and #kpi-note from a GET .../kpis answer (null: none yet).
+export function renderKpis(k, { roomNames, roomCount }) {
+  const box = $('kpis');
+  const note = $('kpi-note');
+  box.textContent = '';
+  note.textContent = '';
+  if (!k) { box.append(kpiCard('Key figures', 'None yet', { missing: true })); return; }
+  const noRooms = 'no room temperatures in this window';
+  const noPower = 'no measured heat-pump power in this window';
+  const energyKnown = k.energy_known_hours > 0;
+  const split = Number.isFinite(k.discomfort_cold_kh) && Number.isFinite(k.discomfort_warm_kh)
+    ? `${fmt.kh(k.discomfort_cold_kh)} too cold, ${fmt.kh(k.discomfort_warm_kh)} too warm` : '';
+  box.append(
+    figure('Comfort RMS', k.comfort_rms_k, (v) => fmt.kelvin(v), {
+      key: 'comfort_rms_k', why: noRooms, title: 'Root mean square of room temperature minus reference, over rooms and time' }),
+    figure('Discomfort', k.discomfort_kh, (v) => fmt.kh(v), {
+      key: 'discomfort_kh', why: noRooms, detail: split,
+      title: 'Time integral of how far rooms were outside the comfort band, summed over rooms' }),
+    worstRoomCard(k, roomNames, noRooms),
+    figure('Electricity', k.energy_kwh, (v) => fmt.kwh(v), { key: 'energy_kwh', why: noPower, title: 'Heat pump electricity' }),
+    figure('From the grid', k.grid_energy_kwh, (v) => fmt.kwh(v), { key: 'grid_energy_kwh', why: noPower,
+      title: 'Heat pump electricity not covered by PV' }),
+    figure('Cost', k.cost_dkk, (v) => fmt.dkk(v), { key: 'cost_dkk', why: noPower, title: 'Grid electricity times the price in force' }),
+    // The server sends 0 delivered heat, compressor starts and fallback steps for a window
+    // without data too: read them as unknown when nothing they come from was there.
+    figure('Heat delivered', energyKnown ? k.heat_kwh : null, (v) => fmt.kwh(v), { key: 'heat_kwh', why: noPower,
+      title: 'Heat into the floors, from supply, return and open valves' }),
+    figure('Compressor starts', energyKnown ? k.compressor_starts : null, (v) => fmt.integer(v), {
+      key: 'compressor_starts', why: noPower }),
+    figure('Fallback steps', k.control_steps > 0 ? k.fallback_steps : null, (v) => fmt.integer(v), {
+      key: 'fallback_steps', why: 'no control steps in this window',
+      detail: k.control_steps > 0 ? `of ${fmt.integer(k.control_steps)} control steps` : '',
+      title: 'Control steps decided by the rule-based fallback' }),
+  );
+  const parts = [];
+  if (!(k.room_known_hours > 0) && !energyKnown && !(k.control_steps > 0)) parts.push('The server has no data for this window.');
+  if (Number.isFinite(k.comfort_band_k)) parts.push(`Comfort band: ±${fmt.numShort(k.comfort_band_k, 2)} K around each reference.`);
+  if (Number.isFinite(k.hours)) {
+    parts.push(`Room temperatures known for ${fmt.numShort(k.room_known_hours, 1)} of ${fmt.numShort(k.hours * roomCount, 1)} room-hours; ` +
+      `heat-pump power for ${fmt.numShort(k.energy_known_hours, 1)} of ${fmt.numShort(k.hours, 1)} h.`);
+  }
+  note.textContent = parts.join(' ');
+}
