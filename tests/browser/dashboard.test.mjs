@@ -1,16 +1,20 @@
-// Browser test of the dashboard (web-static/) against a running heatmpc server.
+// Browser test of the dashboard (web-static/) against a running heatmpc server, as a
+// homeowner uses it (issue 17): at desktop (1400x1000) and phone (390x844) size.
 //   node tests/browser/dashboard.test.mjs
-// Environment: HEATMPC_URL (http://127.0.0.1:PORT), HEATMPC_TOKEN (the server's write
-// token), HEATMPC_ARTIFACTS (folder for screenshots, default build/artifacts).
-// tests/integration/dashboard_browser.sh starts a real server in demo mode and runs this.
+// Environment: HEATMPC_URL (http://127.0.0.1:PORT, a `serve --demo` server),
+// HEATMPC_TOKEN (its write token), HEATMPC_READ_URL and HEATMPC_READ_TOKEN (optional: a
+// second server started with --read-token-file, for the read-token checks),
+// HEATMPC_ARTIFACTS (folder for screenshots, default build/artifacts).
+// tests/integration/dashboard_browser.sh starts the servers and runs this.
 // Every check prints "ok - ..." or "not ok - ..."; the exit status is 1 when any failed.
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 
 const base = process.env.HEATMPC_URL;
 const token = process.env.HEATMPC_TOKEN;
+const readBase = process.env.HEATMPC_READ_URL || '';
+const readToken = process.env.HEATMPC_READ_TOKEN || '';
 const artifacts = path.resolve(process.env.HEATMPC_ARTIFACTS || 'build/artifacts');
 const dataTimeoutMs = Number(process.env.HEATMPC_DATA_TIMEOUT_MS || 120000);
 if (!base || !token) {
@@ -37,66 +41,132 @@ async function until(fn, timeoutMs, everyMs = 500) {
   return last;
 }
 
-async function api(method, p, body, withToken = false) {
+async function api(method, p, body, withToken = false, server = base, bearer = token) {
   const headers = { Accept: 'application/json' };
   if (body !== undefined) headers['Content-Type'] = 'application/json';
-  if (withToken) headers.Authorization = `Bearer ${token}`;
-  const r = await fetch(`${base}${p}`, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+  if (withToken) headers.Authorization = `Bearer ${bearer}`;
+  const r = await fetch(`${server}${p}`, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
   const text = await r.text();
   let json = null;
   try { json = text ? JSON.parse(text) : null; } catch { json = null; }
   return { status: r.status, json };
 }
 
-const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'heatmpc-chromium-'));
-const context = await chromium.launchPersistentContext(userDataDir, {
+// The value in force at time t (s) of [[iso, v], ...]: the last point at or before t.
+function inForce(points, t) {
+  let v = null;
+  for (const [iso, y] of points) if (Date.parse(iso) / 1000 <= t) v = y; else break;
+  return v;
+}
+const firstNumber = (text) => {
+  const m = /-?\d+(?:[.,]\d+)?/.exec(text || '');
+  return m ? Number(m[0].replace(',', '.')) : NaN;
+};
+
+const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
   headless: true,
-  viewport: { width: 1280, height: 900 },
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
     '--disable-background-networking', '--disable-component-update', '--disable-sync'],
 });
 
-try {
-  const page = context.pages()[0] || await context.newPage();
-  const consoleErrors = [];
-  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
-  page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
-  page.on('response', (r) => { if (r.status() >= 400) consoleErrors.push(`(HTTP ${r.status()} for ${r.request().method()} ${r.url()})`); });
-  page.on('requestfailed', (r) => consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+// A page in a fresh context (own sessionStorage) that records what went wrong.
+async function openPage(url, { locale = 'en-US', width = 1400, height = 1000 } = {}) {
+  const context = await browser.newContext({ locale, timezoneId: 'Europe/Copenhagen', viewport: { width, height } });
+  const page = await context.newPage();
+  page.setDefaultTimeout(10000);
+  const problems = []; const requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(m.text()); });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('response', (r) => { if (r.status() >= 400) problems.push(`(HTTP ${r.status()} for ${r.request().method()} ${r.url()})`); });
+  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+  page.on('request', (r) => requests.push({ method: r.method(), url: r.url(), auth: r.headers().authorization || '' }));
+  await page.goto(url, { waitUntil: 'load' });
+  return { context, page, problems, requests };
+}
 
+// Points the mouse at a fraction of a chart's width and returns what a person reads
+// there: the time, uPlot's legend values by label and the one-line readout (and, with
+// `series`, that history series as the page has it at that moment).
+async function hover(page, chart, fraction, series = null) {
+  const over = page.locator(`#${chart} .u-over`).first();
+  await over.scrollIntoViewIfNeeded();
+  const box = await over.boundingBox();
+  await page.mouse.move(box.x + fraction * box.width, box.y + box.height / 2);
+  await sleep(80);
+  return page.evaluate(([id, name]) => {
+    const c = Object.values(window.heatmpcDashboard.charts).find((x) => x.el.id === id);
+    const idx = c.plot.cursor.idx;
+    const legend = {};
+    for (const row of c.el.querySelectorAll('.u-legend .u-series')) {
+      const label = row.querySelector('.u-label')?.textContent;
+      if (label) legend[label] = row.querySelector('.u-value')?.textContent;
+    }
+    return { idx, t: idx === null ? null : c.plot.data[0][idx], legend, readout: c.readoutEl.textContent,
+      points: name ? window.heatmpcDashboard.app.history?.[name] || [] : null };
+  }, [chart, series]);
+}
+
+const chartState = (page) => page.evaluate(() => {
+  const out = {};
+  for (const [name, c] of Object.entries(window.heatmpcDashboard.charts)) {
+    const d = c.plot ? c.plot.data : [];
+    const values = d.slice(1).flat().filter((v) => v !== null && v !== undefined);
+    let painted = 0;
+    const canvas = c.el.querySelector('canvas');
+    if (canvas && canvas.width && canvas.height) {
+      const px = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+      for (let i = 3; i < px.length; i += 4) if (px[i] !== 0) painted += 1;
+    }
+    out[name] = { points: d.length ? d[0].length : 0, values: values.length, min: Math.min(...values),
+      max: Math.max(...values), painted, note: c.note.textContent, lines: c.lines || [],
+      xs: c.plot ? [c.plot.scales.x.min, c.plot.scales.x.max] : null,
+      scales: c.plot ? Object.fromEntries(Object.entries(c.plot.scales).map(([k, s]) => [k, [s.min, s.max]])) : {},
+      ticks: c.plot ? c.plot.axes.map((a) => ({ scale: a.scale, values: a._values, splits: a._splits })) : [] };
+  }
+  return out;
+});
+
+const selectWindow = (page, kind) => page.evaluate((k) => document.querySelector(`input[name=window][value="${k}"]`).click(), kind);
+// The text of an element, '' when the page has no such element.
+const text = (page, selector) => page.locator(selector).first().textContent({ timeout: 2000 }).catch(() => '');
+// A step of the test that needs an element the page might lack: a failed check, not the
+// end of the run.
+async function act(what, action) {
+  try { await action(); return true; } catch (e) { check(false, what, e.message.split('\n')[0]); return false; }
+}
+// Waits for the window's next refresh after an action.
+async function windowRefreshed(page, action) {
+  const before = await page.evaluate(() => window.heatmpcDashboard.refreshed.window || 0);
+  if (!await act('the page has the control the test uses', action)) return false;
+  return until(() => page.evaluate((b) => (window.heatmpcDashboard.refreshed.window || 0) > b, before), 20000, 100);
+}
+
+let mainContext = null;
+try {
   const houses = (await api('GET', '/api/v1/houses')).json;
   const house = houses[0].id;
   const hp = `/api/v1/houses/${encodeURIComponent(house)}`;
+  const houseFile = (await api('GET', hp)).json;
+  const roomNames = Object.fromEntries(houseFile.rooms.map((r) => [r.id, r.name]));
+  const roomIds = houseFile.rooms.map((r) => r.id);
+  const catalogue = (await api('GET', `${hp}/history/series`)).json.catalogue;
+  const catalogueBy = Object.fromEntries(catalogue.map((e) => [e.name, e]));
 
-  await page.goto(`${base}/`, { waitUntil: 'load' });
+  const { context, page, problems, requests } = await openPage(`${base}/`);
+  mainContext = context;
   check(await until(() => page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000),
     'page loads its modules and the house list');
 
   // --- charts draw data -----------------------------------------------------------------
   // The demo's simulator needs a little while to post history and for the flex MPC to plan.
-  const chartState = () => page.evaluate(() => {
-    const out = {};
-    for (const [name, c] of Object.entries(window.heatmpcDashboard.charts)) {
-      const d = c.plot ? c.plot.data : [];
-      const values = d.slice(1).flat().filter((v) => v !== null && v !== undefined);
-      let painted = 0;
-      const canvas = c.el.querySelector('canvas');
-      if (canvas && canvas.width && canvas.height) {
-        const px = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
-        for (let i = 3; i < px.length; i += 4) if (px[i] !== 0) painted += 1;
-      }
-      out[name] = { points: d.length ? d[0].length : 0, values: values.length, min: Math.min(...values),
-        max: Math.max(...values), painted, note: c.note.textContent };
-    }
-    return out;
-  });
-  const required = ['rooms', 'supply', 'planPower', 'planPrice'];
+  const required = ['rooms', 'supply', 'heat', 'grid', 'planPower', 'planPrice'];
   const charts = await until(async () => {
-    await page.evaluate(() => document.querySelector('input[name=window][value="24h"]').click());
-    const s = await chartState();
-    return required.every((n) => s[n] && s[n].values > 0 && s[n].painted > 200) ? s : null;
-  }, dataTimeoutMs, 3000) || await chartState();
+    await selectWindow(page, '24h');
+    const s = await chartState(page);
+    // Enough of a day for gaps and hourly prices to show (15 h of 15-minute points).
+    return required.every((n) => s[n] && s[n].values > 0 && s[n].painted > 200) && s.rooms.points >= 60 ? s : null;
+  }, dataTimeoutMs, 3000) || await chartState(page);
   for (const name of required) {
     const c = charts[name] || {};
     check(c.values > 0 && c.painted > 200, `chart '${name}' draws data`,
@@ -104,18 +174,186 @@ try {
   }
   const rooms = charts.rooms || {};
   check(rooms.min > 5 && rooms.max < 40, 'room chart temperatures are plausible degrees Celsius', `${rooms.min} to ${rooms.max}`);
-  for (const name of ['heat', 'grid', 'other']) {
-    const c = charts[name] || {};
-    // Each chart either draws data or says in words what is missing, never a silent blank.
-    check((c.values > 0 && c.painted > 200) || (c.note || '').length > 10, `chart '${name}' draws data or says why not`,
-      c.values > 0 ? `${c.values} values` : `note "${c.note}"`);
-  }
-  const kpiCount = await page.locator('#kpis .kpi').count();
-  const kpi = (await api('GET', `${hp}/kpis?from=2000-01-01T00:00:00Z&to=2100-01-01T00:00:00Z`)).json || {};
-  check(kpiCount >= Object.keys(kpi).filter((k) => typeof kpi[k] === 'number').length && kpiCount > 0,
-    'KPI cards shown for the window', `${kpiCount} cards`);
+  const other = charts.other || {};
+  check((other.values > 0 && other.painted > 200) || (other.note || '').length > 10, 'chart \'other\' draws data or says why not',
+    other.values > 0 ? `${other.values} values` : `note "${other.note}"`);
+  check(problems.length === 0, 'no console errors while loading and drawing', problems.join(' | '));
 
-  check(consoleErrors.length === 0, 'no console errors while loading and drawing', consoleErrors.join(' | '));
+  // --- 3. charts say the right thing ----------------------------------------------------
+  // On/off series: on a 0-1 scale of their own, read as on/off, as the API has them.
+  const stateLines = Object.entries(charts).flatMap(([n, c]) => (c.lines || []).map((l) => ({ chart: n, ...l })))
+    .filter((l) => (l.name && catalogueBy[l.name]?.unit === 'on/off') || l.label === 'Heat pump on');
+  check(stateLines.length >= 3 && stateLines.every((l) => l.state && l.scale === 'state' &&
+      charts[l.chart].scales.state[0] === 0 && charts[l.chart].scales.state[1] === 1 &&
+      !charts[l.chart].lines.some((o) => !o.state && o.scale === 'state')),
+    'every on/off series (heat pump on, planned or set) sits on its own 0-1 scale, not a kW axis',
+    stateLines.map((l) => `${l.chart}: ${l.label} ${l.scale} ${JSON.stringify(charts[l.chart].scales[l.scale])}`).join('; '));
+  const hpLabel = catalogueBy.setpoint_heat_pump_on.label;
+  const readings = [];
+  for (const f of [0.2, 0.4, 0.6, 0.8, 0.95]) readings.push(await hover(page, 'chart-heat', f, 'setpoint_heat_pump_on'));
+  const onOff = (r) => { const v = inForce(r.points, r.t); return v === null ? '–' : v > 0.5 ? 'on' : 'off'; };
+  const wrongOnOff = readings.filter((r) => r.t !== null && r.legend[hpLabel] !== onOff(r));
+  check(readings.some((r) => /^(on|off)$/.test(r.legend[hpLabel] || '')) && wrongOnOff.length === 0,
+    `hovering the heat chart reads "${hpLabel}" as on/off, as GET .../history has it at that time`,
+    readings.map((r) => `${r.legend[hpLabel]}`).join(', '));
+  const planOn = [];
+  for (const f of [0.1, 0.5, 0.9]) planOn.push((await hover(page, 'chart-plan-power', f)).legend['Heat pump on']);
+  check(planOn.every((v) => v === 'on' || v === 'off'), 'hovering the plan reads "Heat pump on" as on/off, never as kW', planOn.join(', '));
+
+  // Power in kW everywhere: every power line of the history (catalogue unit W) and of
+  // the plan in kW, no axis in W.
+  const powerLines = Object.entries(charts).flatMap(([n, c]) => (c.lines || [])
+    .filter((l) => catalogueBy[l.name]?.unit === 'W' || (n.startsWith('plan') && ['kW', 'W'].includes(l.unit)))
+    .map((l) => ({ chart: n, ...l })));
+  const wattAxes = Object.entries(charts).flatMap(([n, c]) => (c.ticks || [])
+    .flatMap((a) => (a.values || []).filter((v) => / W$/.test(String(v))).map((v) => `${n} axis ${v}`)));
+  check(powerLines.length >= 8 && powerLines.every((l) => l.unit === 'kW') && wattAxes.length === 0,
+    'power is shown in kW on every chart (no W)', `${powerLines.map((l) => `${l.chart}: ${l.label} ${l.unit}`).join(', ')} ${wattAxes.join(', ')}`);
+
+  // Missing stretches are gaps: between two points of a series further apart than its own
+  // rhythm, the plot has no value to join (null at every time in between).
+  const gapReport = await page.evaluate(() => {
+    const out = [];
+    for (const [chartName, c] of Object.entries(window.heatmpcDashboard.charts)) {
+      if (!c.plot || chartName.startsWith('plan')) continue;
+      (c.lines || []).forEach((l, i) => {
+        if (l.held || l.state || !l.name) return;
+        const points = window.heatmpcDashboard.app.history[l.name] || [];
+        const ts = points.map((p) => Date.parse(p[0]) / 1000);
+        const d = ts.slice(1).map((t, k) => t - ts[k]).sort((a, b) => a - b);
+        if (!d.length) return;
+        const median = d[Math.floor(d.length / 2)];
+        const xs = c.plot.data[0]; const ys = c.plot.data[i + 1];
+        for (let k = 1; k < ts.length; ++k) {
+          const between = xs.map((x, j) => [x, ys[j]]).filter(([x]) => x > ts[k - 1] && x < ts[k]);
+          const gap = ts[k] - ts[k - 1] > 1.5 * median;
+          const joined = between.filter(([, y]) => y !== null).length;
+          if (gap) out.push({ chart: chartName, line: l.label, from: points[k - 1][0], to: points[k][0], joined, inside: between.length });
+          else if (between.some(([, y]) => y === null)) out.push({ chart: chartName, line: l.label, from: points[k - 1][0], to: points[k][0], brokenWithoutGap: true });
+        }
+      });
+    }
+    return out;
+  });
+  const gaps = gapReport.filter((g) => !g.brokenWithoutGap);
+  check(gaps.length > 0 && gaps.every((g) => g.joined === 0) && gapReport.every((g) => !g.brokenWithoutGap),
+    'missing stretches in a series are drawn as gaps, not joined, and only those',
+    `${gaps.length} gaps, e.g. ${gaps.slice(0, 3).map((g) => `${g.line} ${g.from} to ${g.to}`).join('; ')}` +
+    `${gapReport.some((g) => g.brokenWithoutGap) ? `; broken without a gap: ${JSON.stringify(gapReport.filter((g) => g.brokenWithoutGap).slice(0, 2))}` : ''}`);
+
+  // Hourly prices among 15-minute series read the price in force at every hover position.
+  const priceLabel = catalogueBy['forecast.price_dkk_per_kwh'].label;
+  const priceReads = [];
+  for (let f = 0.05; f < 1; f += 0.09) priceReads.push(await hover(page, 'chart-grid', f, 'forecast.price_dkk_per_kwh'));
+  const firstPrice = (r) => (r.points.length ? Date.parse(r.points[0][0]) / 1000 : Infinity);
+  const priced = priceReads.filter((r) => r.t !== null && r.t >= firstPrice(r));
+  const badPrices = priced.filter((r) => !(Math.abs(firstNumber(r.legend[priceLabel]) - inForce(r.points, r.t)) <= 0.0051));
+  check(priced.length >= 5 && badPrices.length === 0,
+    'hovering the electricity chart reads the hourly price in force at every position (never "–")',
+    `${priceReads.map((r) => r.legend[priceLabel]).join(', ')}` +
+    `${badPrices.length ? `; wrong at ${badPrices.map((r) => `${new Date(r.t * 1000).toISOString()} (${inForce(r.points, r.t)})`).join(', ')}` : ''}`);
+
+  // --- 4. room names, not ids; a few rooms by default, all in one click -----------------
+  const chips = await page.locator('#room-picker .chip').allTextContents();
+  check(chips.length === roomIds.length && chips.every((c, i) => c.trim() === roomNames[roomIds[i]]),
+    'room chips are labelled with the rooms\' names', chips.join(', '));
+  const picked = await page.evaluate(() => {
+    const { app } = window.heatmpcDashboard;
+    const checked = [...document.querySelectorAll('#room-picker input')].filter((c) => c.checked).map((c) => c.value);
+    return { checked, status: app.setpoints?.rooms || {}, perRoom: app.kpis?.rooms || {} };
+  });
+  const offBand = roomIds.filter((r) => ['cold', 'warm'].includes(picked.status[r]?.comfort) || picked.perRoom[r]?.discomfort_kh > 0);
+  const furthest = [...roomIds].filter((r) => Number.isFinite(picked.status[r]?.deviation_k))
+    .sort((a, b) => Math.abs(picked.status[b].deviation_k) - Math.abs(picked.status[a].deviation_k))[0];
+  const expectedPick = offBand.length ? offBand : [furthest];
+  check(picked.checked.length < roomIds.length || offBand.length === roomIds.length,
+    'the room chart does not start with every room at once', `${picked.checked.length} of ${roomIds.length}`);
+  check(JSON.stringify(picked.checked) === JSON.stringify(expectedPick),
+    'by default the room chart shows the rooms off their band (now or in the window), else the furthest from its reference',
+    `${picked.checked.join(',')} vs ${expectedPick.join(',')}`);
+  const hovered = await hover(page, 'chart-rooms', 0.6);
+  const idsInReadout = roomIds.filter((r) => new RegExp(`(^|[\\s(·:])${r.replace('.', '\\.')}(?=[\\s)·:]|$)`).test(hovered.readout));
+  check(picked.checked.every((r) => hovered.readout.includes(roomNames[r])) && idsInReadout.length === 0,
+    'the room chart readout names the rooms, not their ids', hovered.readout);
+  await act('the room chart has an "all rooms" button', () => page.click('#room-picker button[data-action="all rooms"]'));
+  const allLines = await until(() => page.evaluate(() => window.heatmpcDashboard.charts.rooms.lines?.length), 3000, 100);
+  const allChecked = await page.locator('#room-picker input:checked').count();
+  check(allChecked === roomIds.length && allLines === 2 * roomIds.length, 'one click on "all rooms" shows every room',
+    `${allChecked} chips, ${allLines} lines`);
+
+  // KPI cards: words and integers, no internal figures.
+  const cards = await page.evaluate(() => [...document.querySelectorAll('#kpis .kpi')].map((k) => ({
+    key: k.dataset.key, value: k.querySelector('.kpi-value').textContent, label: k.querySelector('.kpi-label').textContent })));
+  check(cards.length >= 6 && !cards.some((c) => /band|samples|hours/i.test(c.label)),
+    'KPI cards show figures for people (no comfort band or sample counts as cards)', cards.map((c) => `${c.label}=${c.value}`).join(', '));
+  const countCards = cards.filter((c) => ['compressor_starts', 'fallback_steps'].includes(c.key));
+  check(countCards.length === 2 && countCards.every((c) => /^(\d{1,3}(,\d{3})*|No data)$/.test(c.value)),
+    'counts are shown as integers', countCards.map((c) => c.value).join(', '));
+  const sourceText = await text(page, '#sp-source');
+  check(!/_/.test(sourceText) && sourceText.length > 0, 'the heat pump panel names who decided in words', sourceText);
+
+  // "More series": the catalogue's labels; diagnostic series only on request; kW.
+  const options = async () => page.evaluate(() => [...document.querySelectorAll('#other-select option')].map((o) => ({ value: o.value, text: o.textContent })));
+  const plain = await options();
+  check(plain.length > 0 && plain.every((o) => catalogueBy[o.value] && o.text === catalogueBy[o.value].label && !catalogueBy[o.value].advanced),
+    '"More series" lists the catalogue\'s labels and no diagnostic series by default', plain.map((o) => o.text).join(', '));
+  await windowRefreshed(page, () => page.check('#advanced-toggle'));
+  const withAdvanced = await options();
+  check(withAdvanced.some((o) => catalogueBy[o.value]?.advanced) && withAdvanced.length > plain.length,
+    'the "diagnostic series too" toggle adds the advanced series', `${plain.length} -> ${withAdvanced.length}`);
+
+  // "Stale setpoint" (0/1) on its own 0-1 axis reading off/on.
+  await windowRefreshed(page, () => page.selectOption('#other-select', 'setpoint_stale'));
+  const stale = (await chartState(page)).other;
+  const staleHover = stale.ticks.length ? await hover(page, 'chart-other', 0.5) : { legend: {} };
+  const staleAxis = stale.ticks.find((a) => a.scale === 'state');
+  check(stale.lines[0]?.state && stale.scales.state?.[0] === 0 && stale.scales.state?.[1] === 1 &&
+      JSON.stringify(staleAxis?.values) === '["off","on"]' && /^(on|off)$/.test(staleHover.legend[catalogueBy.setpoint_stale.label] || ''),
+    '"Stale setpoint" is drawn on an off/on axis and reads on/off',
+    `${JSON.stringify(stale.scales.state)} axis ${JSON.stringify(staleAxis?.values)} reads ${staleHover.legend[catalogueBy.setpoint_stale.label]}`);
+  await act('the diagnostic toggle unchecks', () => page.uncheck('#advanced-toggle'));
+
+  // --- 3. dates on a multi-day axis -----------------------------------------------------
+  await windowRefreshed(page, () => selectWindow(page, '7d'));
+  const week = await chartState(page);
+  const dayOk = await page.evaluate((state) => {
+    const month = new Intl.DateTimeFormat(undefined, { month: 'short' });
+    const date = new Intl.DateTimeFormat(undefined, { day: 'numeric' });
+    const out = {};
+    for (const name of ['rooms', 'supply', 'heat', 'grid', 'other']) {
+      const c = state[name];
+      if (!c.ticks.length) { out[name] = 'no plot'; continue; }
+      const x = c.ticks[0];
+      const labels = x.values.map((v, i) => [String(v), x.splits[i]]);
+      const bad = labels.filter(([v, s]) => !v.includes(month.format(new Date(s * 1000))) || !v.includes(date.format(new Date(s * 1000))));
+      out[name] = { span_d: (c.xs[1] - c.xs[0]) / 86400, labels: labels.map(([v]) => v.replace('\n', ' ')), bad: bad.length,
+        distinct: new Set(labels.map(([v]) => v)).size === labels.length };
+    }
+    return out;
+  }, week);
+  check(Object.values(dayOk).every((d) => d.span_d > 6.9 && d.bad === 0 && d.distinct && d.labels.length >= 3),
+    'over 7 days every chart\'s time axis spans the week and every tick label carries its date',
+    Object.entries(dayOk).map(([n, d]) => `${n}: ${d.labels ? d.labels.slice(0, 3).join(' | ') : d}`).join('; '));
+  await windowRefreshed(page, () => selectWindow(page, '24h'));
+
+  // --- 2. an empty window says "no data", never 0 ---------------------------------------
+  await selectWindow(page, 'custom');
+  await page.fill('#from-input', '2020-06-01T00:00');
+  await page.fill('#to-input', '2020-06-02T00:00');
+  await windowRefreshed(page, () => page.click('#custom-range button[type=submit]'));
+  const emptyKpis = (await api('GET', `${hp}/kpis?from=2020-05-31T22:00:00Z&to=2020-06-01T22:00:00Z`)).json;
+  const emptyCards = await page.evaluate(() => [...document.querySelectorAll('#kpis .kpi')].map((k) => ({
+    key: k.dataset.key, value: k.querySelector('.kpi-value').textContent })));
+  const nullKeys = ['comfort_rms_k', 'discomfort_kh', 'energy_kwh', 'grid_energy_kwh', 'cost_dkk'].filter((k) => emptyKpis[k] === null);
+  const zeroLooking = emptyCards.filter((c) => /(^|\s)0([.,]0+)?(\s|$)|DKK\s*0[.,]00/.test(c.value));
+  check(nullKeys.length === 5 && nullKeys.every((k) => emptyCards.find((c) => c.key === k)?.value === 'No data') && zeroLooking.length === 0,
+    'a window without data shows "No data" on every figure, no 0 that reads as perfect or free',
+    emptyCards.map((c) => `${c.key}=${c.value}`).join(', '));
+  const emptyNote = await text(page, '#kpi-note');
+  const emptyChart = (await chartState(page)).rooms;
+  check(/no data/i.test(emptyNote) && /no data/i.test(emptyChart.note) && emptyChart.values === 0,
+    'the empty window says so in words, above the figures and on the charts', `"${emptyNote}" / "${emptyChart.note}"`);
+  await windowRefreshed(page, () => selectWindow(page, '24h'));
 
   // --- setpoint panel matches GET .../setpoints -----------------------------------------
   // The demo's clock runs fast, so compare the panel with the very response the page got
@@ -125,11 +363,10 @@ try {
     const valves = {};
     for (const tr of document.querySelectorAll('#rooms tbody tr')) valves[tr.dataset.room] = tr.querySelector('.valve').dataset.value;
     return {
-      time: $('heatpump').dataset.time, computedAt: $('heatpump').dataset.computedAt,
-      on: $('hp-onoff').dataset.value, onText: $('hp-onoff').textContent,
+      time: $('heatpump').dataset.time, on: $('hp-onoff').dataset.value, onText: $('hp-onoff').textContent,
       supply: $('hp-supply').dataset.value, supplyText: $('hp-supply').textContent,
-      source: $('sp-source').dataset.value, stale: !$('sp-stale').hidden,
-      reasonShown: !$('sp-reason-row').hidden, reason: $('sp-reason').textContent, valves,
+      source: $('sp-source').dataset.value, stale: !$('sp-stale').hidden, solve: $('sp-solve')?.textContent,
+      reasonShown: !$('sp-reason-row').hidden, reason: $('sp-reason').dataset.value, valves,
     };
   });
   let compared = null;
@@ -139,7 +376,7 @@ try {
     const sp = await response.json();
     const panel = await until(async () => {
       const p = await readPanel();
-      return p.time === sp.time && p.computedAt === (sp.computed_at || '') ? p : null;
+      return p.time === sp.time ? p : null;
     }, 3000, 50);
     if (panel) compared = { sp, panel };
   }
@@ -159,26 +396,78 @@ try {
     const mismatched = Object.entries(sp.valves_open || {}).filter(([r, open]) => panel.valves[r] !== String(open));
     check(Object.keys(sp.valves_open || {}).length > 0 && mismatched.length === 0, 'every room valve matches',
       mismatched.map(([r]) => r).join(', '));
+    // --- 5. one clock: the house's; the solve time instead of the wall clock
+    check(Math.abs(firstNumber(panel.solve) - sp.solve_time_ms) < 0.051 * Math.max(1, sp.solve_time_ms) && / ms$/.test(panel.solve),
+      'the panel shows how long the solve took', `${panel.solve} vs ${sp.solve_time_ms} ms`);
+    const wallYear = new Date(sp.computed_at).getUTCFullYear();
+    const houseYear = new Date(sp.time).getUTCFullYear();
+    const text = await page.evaluate(() => document.body.innerText);
+    const years = [...new Set(text.match(/\b(19|20)\d\d\b/g) || [])];
+    check(wallYear !== houseYear && !years.includes(String(wallYear)),
+      'only the house clock is shown: no date from the server\'s wall clock (computed_at) on the page',
+      `house ${houseYear}, wall clock ${wallYear}, years on the page: ${years.join(', ')}`);
   }
 
-  // --- changing a reference in the form changes GET .../references ----------------------
+  // --- 7. the sentence at the top: the plan against the thermostat estimate --------------
+  const planCheck = await until(async () => {
+    const s = await page.evaluate(() => {
+      const b = window.heatmpcDashboard.app.budget;
+      const f = new Intl.NumberFormat(undefined, { style: 'currency', currency: 'DKK' });
+      return { text: document.getElementById('summary-plan')?.textContent || '', b,
+        cost: b && f.format(b.expected_cost_dkk), base: b?.baseline_estimate && f.format(b.baseline_estimate.cost_dkk) };
+    });
+    return s.b && s.text.includes(s.cost) && s.text.includes(s.base) ? s : null;
+  }, 20000) || {};
+  check(!!planCheck.text && /estimate/.test(planCheck.text) && /(saves|more)/.test(planCheck.text),
+    'the top of the page says what the plan costs against the planner\'s estimate of a thermostat, labelled as an estimate',
+    planCheck.text || 'no plan sentence with the budget\'s expected_cost_dkk and baseline_estimate.cost_dkk');
+  const directBudget = (await api('GET', `${hp}/budget`)).json;
+  check(planCheck.b && Date.parse(directBudget.computed_at) >= Date.parse(planCheck.b.computed_at) && planCheck.b.expected_cost_dkk !== undefined,
+    'the sentence uses the plan GET .../budget serves (expected_cost_dkk)', `${planCheck.b?.computed_at} / ${directBudget.computed_at}`);
+
+  // --- 1. what a homeowner types ------------------------------------------------------------
+  const comfort = houseFile.comfort;
+  const rangeText = await text(page, '#ref-range');
+  const described = await page.evaluate(() => [...document.querySelectorAll('#ref-rooms input, #ref-all')]
+    .every((i) => (i.getAttribute('aria-describedby') || '').split(' ').includes('ref-range')));
+  check(rangeText.includes(`${comfort.reference_min_c}–${comfort.reference_max_c} °C`) && described,
+    'the accepted range (from the house file) is shown beside the fields before any error', rangeText);
   const refsBefore = (await api('GET', `${hp}/references`)).json.rooms;
-  const room = Object.keys(refsBefore)[0];
-  const wanted = refsBefore[room] === 22.5 ? 21.5 : 22.5;
+  const room = roomIds[0];
   const input = page.locator(`#ref-rooms input[data-room="${room}"]`);
-  await input.fill(String(wanted));
+  const errorOf = (r) => page.locator(`#ref-rooms .field-error[data-room="${r}"]`);
+  const puts = () => requests.filter((r) => r.method === 'PUT').length;
+  for (const [typed, what] of [['2e', 'not a number'], ['', 'an emptied field'], ['21,5,0', 'two separators']]) {
+    const before = puts();
+    await act(`the room field takes "${typed}"`, () => input.fill(typed));
+    await page.click('#ref-form button[type=submit]');
+    const err = await until(async () => (await errorOf(room).textContent()) || null, 3000, 100);
+    const status = await text(page, '#ref-status');
+    check(!!err && await input.getAttribute('aria-invalid') === 'true' && !/nothing changed/i.test(status) && puts() === before,
+      `typing ${what} ("${typed}") is refused at the field, nothing is sent, never "Nothing changed"`, `"${err}" / "${status}"`);
+  }
+  check((await page.evaluate(() => document.getElementById('token-dialog').open)) === false, 'refused input asks for no token');
+
+  // A Danish decimal comma is a decimal comma: 21,5 is 21.5 (the first write asks for the
+  // token: a wrong one first, whose message must be in words).
+  const wanted = refsBefore[room] === 21.5 ? 22.5 : 21.5;
+  await act('the room field takes a decimal comma', () => input.fill(String(wanted).replace('.', ',')));
   await page.click('#ref-form button[type=submit]');
-  const dialogOpen = await until(() => page.evaluate(() => document.getElementById('token-dialog').open), 5000, 100);
-  check(dialogOpen, 'the first write asks for the token');
+  check(await until(() => page.evaluate(() => document.getElementById('token-dialog').open), 5000, 100), 'the first write asks for the token');
+  await page.fill('#token-input', `${token}-wrong`);
+  await page.click('#token-ok');
+  const wrongMessage = await until(async () => (await page.evaluate(() => document.getElementById('token-dialog').open)) &&
+    (await text(page, '#token-error')), 5000, 100);
+  check(!!wrongMessage && /did not accept/.test(wrongMessage) && !/Authorization|Bearer|<token>/i.test(wrongMessage),
+    'a wrong token is answered in words, not HTTP header syntax', wrongMessage || 'no message');
   await page.fill('#token-input', token);
   await page.click('#token-ok');
   const changed = await until(async () => (await api('GET', `${hp}/references`)).json.rooms[room] === wanted, 10000);
-  check(changed, `form change of room ${room} to ${wanted} °C reaches GET .../references`);
-  const stored = await page.evaluate(() => sessionStorage.getItem('heatmpc.token'));
-  check(stored === token, 'the token is kept in sessionStorage for the session');
+  check(changed, `"${String(wanted).replace('.', ',')}" typed with a decimal comma reaches GET .../references as ${wanted}`);
+  check(await page.evaluate(() => sessionStorage.getItem('heatmpc.token')) === token, 'the token is kept in sessionStorage for the session');
   const answer = await until(() => page.evaluate(() => !document.getElementById('next-table').hidden &&
     document.getElementById('next-status').textContent), 60000, 1000);
-  check(!!answer, 'the next setpoints after the change are shown', answer || '');
+  check(!!answer && /decided by [^._]+[.(]/.test(answer) && !/_/.test(answer), 'the next setpoints after the change are shown, in words', answer || '');
 
   // --- a bad value shows the API's message next to the field ----------------------------
   const bad = 99;
@@ -188,35 +477,115 @@ try {
   await input.fill(String(bad));
   await page.click('#ref-form button[type=submit]');
   check(!(await page.evaluate(() => document.getElementById('token-dialog').open)), 'the second write does not ask for the token again');
-  const errorText = await until(async () => (await page.locator(`#ref-rooms .field-error[data-room="${room}"]`).textContent()) || null, 10000, 200);
+  const errorText = await until(async () => (await errorOf(room).textContent()) || null, 10000, 200);
   check(errorText === expected.json?.error?.message, 'the API\'s message is shown next to the room\'s field',
     `"${errorText}" vs "${expected.json?.error?.message}" (field ${expected.json?.error?.field})`);
   check(await input.getAttribute('aria-invalid') === 'true', 'the field is marked invalid');
   check((await api('GET', `${hp}/references`)).json.rooms[room] === wanted, 'the refused value changed nothing');
 
+  // --- 6. all rooms at 99: the error is the all-rooms field's, no room is blamed ----------
+  const expectedAll = await api('PUT', `${hp}/references`, { rooms: Object.fromEntries(roomIds.map((r) => [r, bad])) }, true);
+  await page.reload({ waitUntil: 'load' }); // a fresh form, the token still in the tab
+  await until(() => page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
   await page.fill('#ref-all', String(bad));
   await page.click('#ref-all-form button[type=submit]');
-  const allError = await until(async () => (await page.locator('#ref-all-error').textContent()) || null, 10000, 200);
-  check(!!allError && allError.startsWith(expected.json?.error?.message ?? '\u0000'), 'the all-rooms field shows the API\'s message', allError || '');
+  const allError = await until(async () => (await text(page, '#ref-all-error')) || null, 10000, 200);
+  const blamed = await page.evaluate(() => [...document.querySelectorAll('#ref-rooms input')].filter((i) => i.getAttribute('aria-invalid') === 'true' ||
+    i.closest('.field').querySelector('.field-error').textContent).map((i) => i.dataset.room));
+  check(allError === expectedAll.json?.error?.message && blamed.length === 0 && await page.locator('#ref-all').getAttribute('aria-invalid') === 'true',
+    'all rooms at 99 °C: the API\'s message under the all-rooms field, as sent, and no single room blamed',
+    `"${allError}" vs "${expectedAll.json?.error?.message}", rooms marked: ${blamed.join(', ') || 'none'}`);
 
-  const unexpected = consoleErrors.filter((e) => !/status of (401|422)|HTTP (401|422) for PUT [^ ]*\/references\)$/.test(e));
+  // --- 7. which room is short of heat and why ---------------------------------------------
+  const coldRoom = roomIds[roomIds.length - 1];
+  const coldRef = comfort.reference_max_c;
+  await api('PUT', `${hp}/references`, { rooms: { [coldRoom]: coldRef } }, true);
+  const coldSummary = await until(async () => {
+    const s = await page.evaluate(() => ({ text: document.getElementById('summary-rooms')?.textContent || '',
+      status: window.heatmpcDashboard.app.setpoints?.rooms }));
+    return s.status?.[coldRoom]?.comfort === 'cold' && s.text.includes(roomNames[coldRoom]) ? s : null;
+  }, 30000, 500) || {};
+  const reason = coldSummary.status?.[coldRoom]?.reason || '';
+  const reasonPattern = new RegExp(reason.split(/\d{4}-\d{2}-\d{2}T\d{2}:\d{2}(?::\d{2})?Z/)
+    .map((s) => s.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')).join('.+?'));
+  check(!!coldSummary.text && /below its reference/.test(coldSummary.text) && !!reason && reasonPattern.test(coldSummary.text) &&
+      !/\d{4}-\d{2}-\d{2}T/.test(coldSummary.text),
+    'the top of the page names the room short of heat and the controller\'s reason, with times in words',
+    `${coldSummary.text || 'no sentence naming the cold room'} (server reason: ${reason})`);
+
+  // Labels for every control, for screen readers and the keyboard.
+  const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, button')]
+    .filter((el) => el.offsetParent !== null || el.closest('dialog'))
+    .filter((el) => !((el.labels && el.labels.length) || el.getAttribute('aria-label') || el.getAttribute('aria-labelledby') ||
+      (el.tagName === 'BUTTON' && el.textContent.trim())))
+    .map((el) => el.id || el.outerHTML.slice(0, 60)));
+  check(unlabelled.length === 0, 'every field, list and button has a label', unlabelled.join(', '));
+
+  const unexpected = problems.filter((e) => !/status of (401|422)|HTTP (401|422) for PUT [^ ]*\/references\)$/.test(e));
   check(unexpected.length === 0, 'no console errors but the refused writes', unexpected.join(' | '));
 
-  // --- screenshots; the page fits a phone -----------------------------------------------
-  await page.fill('#ref-all', '');
+  // --- the decimal comma where the locale writes one ------------------------------------
+  const da = await openPage(`${base}/`, { locale: 'da-DK' });
+  await until(() => da.page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+  const daRoom = roomIds[1];
+  const daInput = da.page.locator(`#ref-rooms input[data-room="${daRoom}"]`);
+  const stored = (await api('GET', `${hp}/references`)).json.rooms[daRoom];
+  const daShown = await until(async () => (await daInput.inputValue()) || null, 10000, 200);
+  check(daShown === stored.toFixed(1).replace('.', ','), 'in a Danish browser the fields show the decimal comma', `${daShown} for ${stored}`);
+  const daWanted = stored === 22.5 ? 21.5 : 22.5;
+  await act('the room field takes a decimal comma', () => daInput.fill(String(daWanted).replace('.', ',')));
+  await da.page.click('#ref-form button[type=submit]');
+  await until(() => da.page.evaluate(() => document.getElementById('token-dialog').open), 5000, 100);
+  await da.page.fill('#token-input', token);
+  await da.page.click('#token-ok');
+  check(await until(async () => (await api('GET', `${hp}/references`)).json.rooms[daRoom] === daWanted, 10000),
+    `a Danish browser saves "${String(daWanted).replace('.', ',')}" as ${daWanted}`);
+  await da.context.close();
+
+  // --- screenshots at both sizes; the page fits a phone -----------------------------------
+  await act('the room chart goes back to the rooms off their band', () => page.click('#room-picker button[data-action="auto"]'));
+  await windowRefreshed(page, () => selectWindow(page, '24h'));
   await page.evaluate(() => window.scrollTo(0, 0));
   await page.screenshot({ path: path.join(artifacts, 'dashboard.png'), fullPage: true });
   await page.setViewportSize({ width: 390, height: 844 });
-  await sleep(500);
+  await sleep(800);
   const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
   check(overflow <= 1, 'nothing sticks out sideways on a 390 px phone screen', `${overflow} px`);
   await page.screenshot({ path: path.join(artifacts, 'dashboard-phone.png'), fullPage: true });
   console.log(`screenshots in ${artifacts}`);
+
+  // --- a server that closes reads: the token asked once, refusals in words ---------------
+  if (readBase) {
+    const r = await openPage(`${readBase}/`);
+    const asked = await until(() => r.page.evaluate(() => document.getElementById('token-dialog').open), 15000, 100);
+    check(asked, 'a server that needs a token for reads: the page asks for it');
+    await r.page.fill('#token-input', `${readToken}-wrong`);
+    await r.page.click('#token-ok');
+    const again = await until(async () => (await r.page.evaluate(() => document.getElementById('token-dialog').open)) &&
+      (await text(r.page, '#token-error')), 15000, 100);
+    check(!!again && /did not accept/.test(again) && !/Authorization|Bearer|<token>/i.test(again),
+      'a wrong read token is answered in words and asked for again', again || 'no second request for the token');
+    await r.page.fill('#token-input', readToken);
+    await r.page.click('#token-ok');
+    const readHouses = (await api('GET', '/api/v1/houses', undefined, true, readBase, readToken)).json;
+    const name = await until(async () => (await text(r.page, '#house-name')) || null, 15000, 200);
+    check(name === readHouses[0].name, 'with the read token the page shows the house', name || '');
+    const prompts = await until(() => r.page.evaluate(() => document.getElementById('token-dialog').open), 12000, 200);
+    const afterToken = r.requests.filter((q) => new URL(q.url).pathname.startsWith('/api/v1/') && !q.url.endsWith('/health'));
+    const lastReads = afterToken.slice(-5);
+    check(!prompts && lastReads.length > 0 && lastReads.every((q) => q.auth === `Bearer ${readToken}`),
+      'the token is asked for once and sent with every read after', `${lastReads.length} reads, dialog open again: ${!!prompts}`);
+    const readProblems = r.problems.filter((e) => !/status of 401|HTTP 401 for GET/.test(e));
+    check(readProblems.length === 0, 'no console errors on the read-token server but the refused reads', readProblems.join(' | '));
+    await r.context.close();
+  } else {
+    check(false, 'the read-token checks ran', 'HEATMPC_READ_URL and HEATMPC_READ_TOKEN are not set');
+  }
 } catch (e) {
   check(false, 'test ran to the end', e.stack || String(e));
 } finally {
-  await context.close();
-  fs.rmSync(userDataDir, { recursive: true, force: true });
+  if (mainContext) await mainContext.close();
+  await browser.close();
 }
 console.log(failures ? `${failures} check(s) failed` : 'all checks passed');
 process.exit(failures ? 1 : 0);
