@@ -33,6 +33,7 @@ const app = {
   window: { kind: '24h', from: null, to: null },
   selection: { auto: true, rooms: new Set() }, // rooms on the room chart
   history: null,      // last GET .../history answer for the window
+  historyRange: null, // [from, to] that answer covers: the charts' time axis
   errors: {},         // which refresh failed, for the banner
 };
 
@@ -123,7 +124,7 @@ async function loadHouses() {
 async function selectHouse(id) {
   app.houseId = id;
   app.api = houseApi(id);
-  Object.assign(app, { history: null, setpoints: null, kpis: null, budget: null, houseTime: null });
+  Object.assign(app, { history: null, historyRange: null, setpoints: null, kpis: null, budget: null, houseTime: null });
   if (app.houses.length > 1) history.replaceState(null, '', `#house=${encodeURIComponent(id)}`);
   const listed = app.houses.find((h) => h.id === id) || { id, rooms: [] };
   const detail = await read('house', () => app.api.house());
@@ -362,9 +363,13 @@ function windowNames() {
   return [...new Set(names)].filter((n) => app.catalogue.has(n));
 }
 
+// Each window refresh has a number; an answer that arrives after a later refresh began
+// (a poll that started before the reader chose 7 days) is dropped.
+let windowRequest = 0;
 async function refreshWindow() {
   if (!app.api) return;
   const api = app.api;
+  const request = ++windowRequest;
   const [from, to] = windowRange();
   $('window-label').textContent = `${fmt.when(from)} – ${fmt.when(to)}, house time`;
   const names = windowNames();
@@ -372,8 +377,11 @@ async function refreshWindow() {
     names.length ? read('history', () => api.history(names, from, to)) : Promise.resolve({ series: {} }),
     read('kpis', () => api.kpis(from, to)),
   ]);
-  if (api !== app.api) return;
-  if (history !== undefined) app.history = (history && history.series) || {};
+  if (api !== app.api || request !== windowRequest) return;
+  if (history !== undefined) {
+    app.history = (history && history.series) || {};
+    app.historyRange = [from, to];
+  }
   if (kpis !== undefined) {
     app.kpis = kpis;
     renderKpis(kpis, { roomNames: app.roomNames, roomCount: app.rooms.length });
@@ -422,7 +430,7 @@ function drawHistory(chart, specs, note = '') {
   const notes = [note];
   if (absent.length) notes.push(`The server lists no ${fmt.listWords([...new Set(absent)])} series.`);
   if (empty.length && empty.length < lines.length) notes.push(`No data in this window for ${fmt.listWords(empty)}.`);
-  chart.update(lines, { range: windowRange(), note: notes.filter(Boolean).join(' ') });
+  chart.update(lines, { range: app.historyRange, note: notes.filter(Boolean).join(' ') });
 }
 
 function drawRoomChart() {
