@@ -25,13 +25,11 @@ export const fieldNumber = (v) => (Number.isFinite(v) ? nf(1, 2).format(v) : '')
 export const integer = (v) => (Number.isFinite(v) ? nf(0, 0).format(Math.round(v)) : '–');
 export const celsius = (v, d = 1) => (Number.isFinite(v) ? `${num(v, d)} °C` : '–');
 export const kelvin = (v, d = 2) => (Number.isFinite(v) ? `${num(v, d)} K` : '–');
-export const kw = (w, d = 2) => (Number.isFinite(w) ? `${num(w / 1000, d)} kW` : '–');
 export const kwh = (v, d = 1) => (Number.isFinite(v) ? `${num(v, d)} kWh` : '–');
 export const kh = (v, d = 1) => (Number.isFinite(v) ? `${num(v, d)} K·h` : '–');
 export const ms = (v) => (Number.isFinite(v) ? `${num(v, v < 10 ? 1 : 0)} ms` : '–');
 const dkkFormat = new Intl.NumberFormat(locale, { style: 'currency', currency: 'DKK' });
 export const dkk = (v) => (Number.isFinite(v) ? dkkFormat.format(v) : '–');
-export const pricePerKwh = (v) => (Number.isFinite(v) ? `${num(v, 2)} DKK/kWh` : '–');
 
 const dateTime = new Intl.DateTimeFormat(locale, { dateStyle: 'medium', timeStyle: 'short' });
 const timeOnly = new Intl.DateTimeFormat(locale, { hour: 'numeric', minute: '2-digit' });
@@ -77,12 +75,9 @@ export function localiseTimes(text) {
   return text.replace(/\b\d{4}-\d{2}-\d{2}T\d{2}:\d{2}(:\d{2})?(\.\d+)?Z\b/g, (iso) => when(iso));
 }
 
-// The reader's decimal separator ("," for da-DK, "." for en-US).
-export const decimalSeparator = nf(1, 1).formatToParts(1.5).find((p) => p.type === 'decimal')?.value || '.';
-
 // A temperature as typed: digits with one decimal separator, "." or "," whatever the
 // locale (a temperature never has thousands), an optional sign and "°C" after it.
-// Returns {value} or {error} in words.
+// Returns {value}, or {error: 'empty' | 'not_a_number'}.
 export function parseDecimal(text) {
   const t = String(text ?? '').trim().replace(/\s*°?\s*C?$/i, '');
   if (t === '') return { error: 'empty' };
