@@ -260,6 +260,7 @@ async function refreshNow() {
   renderSetpoints(app.setpoints);
   renderRooms(state, references, measured, app.setpoints);
   renderSummary();
+  if (updateSelection()) drawRoomChart(); // a room left or came back to its band
   if (references) editor.show(references);
   editor.renderNext(app.setpoints);
   window.heatmpcDashboard.refreshed.now = Date.now();
@@ -299,15 +300,18 @@ function defaultRooms() {
   return { rooms: [known[0].id], why: 'furthest from its reference now (every room is in its band)' };
 }
 
+// Applies the default choice while the reader has not picked; true when it changed.
 function updateSelection() {
   if (!app.selection.auto) {
     $('room-picker-note').textContent = 'Your choice of rooms.';
-    return;
+    return false;
   }
   const { rooms, why } = defaultRooms();
+  const changed = rooms.join() !== [...app.selection.rooms].join();
   app.selection.rooms = new Set(rooms);
   for (const c of $('room-picker').querySelectorAll('input')) c.checked = app.selection.rooms.has(c.value);
   $('room-picker-note').textContent = `Showing ${rooms.length === 1 ? 'the room' : `the ${fmt.integer(rooms.length)} rooms`} ${why}; pick others or all.`;
+  return changed;
 }
 
 function buildRoomPicker() {

@@ -257,15 +257,24 @@ try {
   const chips = await page.locator('#room-picker .chip').allTextContents();
   check(chips.length === roomIds.length && chips.every((c, i) => c.trim() === roomNames[roomIds[i]]),
     'room chips are labelled with the rooms\' names', chips.join(', '));
-  const picked = await page.evaluate(() => {
+  // Compared with the setpoints and KPIs the page holds (it refreshes them on its own,
+  // so read until both come from one refresh).
+  const pickOf = (picked) => {
+    const offBand = roomIds.filter((r) => ['cold', 'warm'].includes(picked.status[r]?.comfort) || picked.perRoom[r]?.discomfort_kh > 0);
+    const furthest = [...roomIds].filter((r) => Number.isFinite(picked.status[r]?.deviation_k))
+      .sort((a, b) => Math.abs(picked.status[b].deviation_k) - Math.abs(picked.status[a].deviation_k))[0];
+    return { offBand, expected: offBand.length ? offBand : [furthest] };
+  };
+  const readPick = () => page.evaluate(() => {
     const { app } = window.heatmpcDashboard;
     const checked = [...document.querySelectorAll('#room-picker input')].filter((c) => c.checked).map((c) => c.value);
     return { checked, status: app.setpoints?.rooms || {}, perRoom: app.kpis?.rooms || {} };
   });
-  const offBand = roomIds.filter((r) => ['cold', 'warm'].includes(picked.status[r]?.comfort) || picked.perRoom[r]?.discomfort_kh > 0);
-  const furthest = [...roomIds].filter((r) => Number.isFinite(picked.status[r]?.deviation_k))
-    .sort((a, b) => Math.abs(picked.status[b].deviation_k) - Math.abs(picked.status[a].deviation_k))[0];
-  const expectedPick = offBand.length ? offBand : [furthest];
+  const picked = await until(async () => {
+    const p = await readPick();
+    return JSON.stringify(p.checked) === JSON.stringify(pickOf(p).expected) ? p : null;
+  }, 6000, 200) || await readPick();
+  const { offBand, expected: expectedPick } = pickOf(picked);
   check(picked.checked.length < roomIds.length || offBand.length === roomIds.length,
     'the room chart does not start with every room at once', `${picked.checked.length} of ${roomIds.length}`);
   check(JSON.stringify(picked.checked) === JSON.stringify(expectedPick),
