@@ -181,6 +181,35 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.NonNegative("/flex_mpc/terminal_slack_weight_dkk_per_k2", fm.terminal_slack_weight_dkk_per_k2);
   c.Positive("/flex_mpc/time_budget_ms", fm.time_budget_ms);
   c.Positive("/flex_mpc/optimality_gap_dkk", fm.optimality_gap_dkk);
+  for (HouseProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
+    problems.push_back(std::move(p));
+  }
+  return problems;
+}
+
+std::vector<HouseProblem> ValidateForecastSources(const ForecastSourcesConfig& f,
+                                                  const std::string& prefix) {
+  std::vector<HouseProblem> problems;
+  Checker c(&problems);
+  const std::string p = prefix + "/prices", w = prefix + "/weather", t = prefix + "/tariffs";
+  if (f.prices.provider != "energi_data_service") {
+    c.Fail(p + "/provider", "must be \"energi_data_service\"");
+  }
+  if (f.prices.area != "DK1" && f.prices.area != "DK2") c.Fail(p + "/area", "must be DK1 or DK2");
+  c.InRange(p + "/refresh_interval_s", f.prices.refresh_interval_s, 300.0, 86400.0);
+  if (f.weather.provider != "open_meteo") c.Fail(w + "/provider", "must be \"open_meteo\"");
+  c.InRange(w + "/latitude_deg", f.weather.latitude_deg, -90.0, 90.0);
+  c.InRange(w + "/longitude_deg", f.weather.longitude_deg, -180.0, 180.0);
+  c.InRange(w + "/refresh_interval_s", f.weather.refresh_interval_s, 300.0, 86400.0);
+  const std::vector<double>& n = f.tariffs.network_tariff_dkk_per_kwh;
+  if (!n.empty() && n.size() != 24) {
+    c.Fail(t + "/network_tariff_dkk_per_kwh", "must hold 24 values (one per local hour) or none");
+  }
+  for (size_t i = 0; i < n.size(); ++i) {
+    c.InRange(t + "/network_tariff_dkk_per_kwh/" + std::to_string(i), n[i], -5.0, 20.0);
+  }
+  c.InRange(t + "/other_dkk_per_kwh", f.tariffs.other_dkk_per_kwh, -5.0, 20.0);
+  c.InRange(t + "/vat_factor", f.tariffs.vat_factor, 1.0, 2.0);
   return problems;
 }
 

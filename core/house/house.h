@@ -90,6 +90,43 @@ struct EstimatorConfig {
   double measurement_variance_k2 = 1.0;    // R diagonal (thesis: I)
 };
 
+// Forecasts the server fetches for the house itself (docs/home-automation.md), each off
+// unless enabled; what it fetches is stored as an uploaded forecast of the same kind is.
+struct PriceSourceConfig {
+  bool enabled = false;
+  std::string provider = "energi_data_service";  // Energi Data Service's DayAheadPrices
+  std::string area = "DK1";                      // bidding zone: "DK1" (west) or "DK2" (east)
+  double refresh_interval_s = 3600.0;            // between successful fetches, 300-86400
+};
+
+struct WeatherSourceConfig {
+  bool enabled = false;
+  std::string provider = "open_meteo";  // Open-Meteo's forecast API
+  double latitude_deg = 55.79;          // -90..90 (default: DTU Lyngby)
+  double longitude_deg = 12.52;         // -180..180
+  double refresh_interval_s = 3600.0;   // 300-86400
+};
+
+// What the bill adds to the day-ahead price, so a fetched price is the price paid per kWh:
+//   (spot + network_tariff_dkk_per_kwh[Danish local hour] + other_dkk_per_kwh) * vat_factor.
+// An uploaded price (PUT .../forecasts/prices) is taken as given; tariffs apply only to
+// fetched prices.
+struct TariffConfig {
+  // The grid company's tariff by hour of the Danish local day (CET/CEST), 24 values, or
+  // empty for none, DKK/kWh (e.g. 0.13 at night, 0.39 in the 17-21 peak).
+  std::vector<double> network_tariff_dkk_per_kwh;
+  // Every per-kWh charge the same at all hours: electricity tax, the system operator's
+  // tariffs, the supplier's markup, DKK/kWh.
+  double other_dkk_per_kwh = 0.0;
+  double vat_factor = 1.0;  // 1.25 in Denmark; 1-2
+};
+
+struct ForecastSourcesConfig {
+  PriceSourceConfig prices;
+  WeatherSourceConfig weather;
+  TariffConfig tariffs;
+};
+
 struct HouseConfig {
   std::string id;
   std::string name;
@@ -104,6 +141,7 @@ struct HouseConfig {
   EstimatorConfig kf = {.sample_time_s = 3600.0};  // single-zone KF
   ComfortMpcConfig comfort_mpc;
   FlexMpcConfig flex_mpc;
+  ForecastSourcesConfig forecast_sources;  // optional section "forecast_sources"
 
   // Index of a room by id, or -1.
   int RoomIndex(const std::string& room_id) const;
@@ -120,5 +158,10 @@ struct HouseProblem {
 // Checks everything a model needs: positive capacities and conductances, walls joining
 // known distinct rooms, unique ids, ranges that make physical sense. Empty means valid.
 std::vector<HouseProblem> ValidateHouse(const HouseConfig& house);
+
+// The rules of the "forecast_sources" section; paths start with prefix
+// ("/forecast_sources" in a house file, "" for the body of PUT .../forecast-sources).
+std::vector<HouseProblem> ValidateForecastSources(const ForecastSourcesConfig& config,
+                                                  const std::string& prefix);
 
 }  // namespace heatmpc

@@ -38,6 +38,26 @@ class Reader {
     if (v < -1000000000LL || v > 1000000000LL) return Fail(key, "integer out of range");
     value = static_cast<int>(v);
   }
+  void Field(const char* key, bool& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_boolean()) return Fail(key, "must be true or false");
+    value = item->get<bool>();
+  }
+  void Field(const char* key, std::vector<double>& values, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    if (!item->is_array()) return Fail(key, "must be an array of numbers");
+    values.clear();
+    for (size_t i = 0; i < item->size(); ++i) {
+      if (!(*item)[i].is_number()) {
+        problems_->push_back(
+            {path_ + "/" + Escape(key) + "/" + std::to_string(i), "must be a number"});
+        continue;
+      }
+      values.push_back((*item)[i].get<double>());
+    }
+  }
   void Field(const char* key, std::string& value, Need need = Need::kOptional) {
     const json* item = Find(key, need);
     if (item == nullptr) return;
@@ -260,6 +280,28 @@ void VisitFlexMpc(V& v, FlexMpcConfig& f) {
 }
 
 template <typename V>
+void VisitForecastSources(V& v, ForecastSourcesConfig& f) {
+  v.Section("prices", f.prices, [](auto& w, PriceSourceConfig& p) {
+    w.Field("enabled", p.enabled);
+    w.Field("provider", p.provider);
+    w.Field("area", p.area);
+    w.Field("refresh_interval_s", p.refresh_interval_s);
+  });
+  v.Section("weather", f.weather, [](auto& w, WeatherSourceConfig& x) {
+    w.Field("enabled", x.enabled);
+    w.Field("provider", x.provider);
+    w.Field("latitude_deg", x.latitude_deg);
+    w.Field("longitude_deg", x.longitude_deg);
+    w.Field("refresh_interval_s", x.refresh_interval_s);
+  });
+  v.Section("tariffs", f.tariffs, [](auto& w, TariffConfig& t) {
+    w.Field("network_tariff_dkk_per_kwh", t.network_tariff_dkk_per_kwh);
+    w.Field("other_dkk_per_kwh", t.other_dkk_per_kwh);
+    w.Field("vat_factor", t.vat_factor);
+  });
+}
+
+template <typename V>
 void VisitHouse(V& v, HouseConfig& h) {
   v.Field("id", h.id, kRequired);
   v.Field("name", h.name);
@@ -278,6 +320,8 @@ void VisitHouse(V& v, HouseConfig& h) {
   v.Section("comfort_mpc", h.comfort_mpc,
             [](auto& w, ComfortMpcConfig& x) { VisitComfortMpc(w, x); });
   v.Section("flex_mpc", h.flex_mpc, [](auto& w, FlexMpcConfig& x) { VisitFlexMpc(w, x); });
+  v.Section("forecast_sources", h.forecast_sources,
+            [](auto& w, ForecastSourcesConfig& x) { VisitForecastSources(w, x); });
 }
 
 }  // namespace
@@ -314,6 +358,37 @@ HouseFileResult LoadHouseFile(const std::string& path) {
   std::ostringstream buffer;
   buffer << in.rdbuf();
   return ParseHouseJson(buffer.str());
+}
+
+std::vector<HouseProblem> ParseForecastSourcesJson(const std::string& text,
+                                                   ForecastSourcesConfig* config) {
+  std::vector<HouseProblem> problems;
+  json document;
+  try {
+    document = json::parse(text);
+  } catch (const json::parse_error& e) {
+    problems.push_back({"", std::string("malformed JSON: ") + e.what()});
+    return problems;
+  }
+  if (!document.is_object()) {
+    problems.push_back({"", "must be a JSON object"});
+    return problems;
+  }
+  ForecastSourcesConfig parsed;
+  Reader reader(document, "", &problems);
+  VisitForecastSources(reader, parsed);
+  reader.RejectUnknownKeys();
+  if (problems.empty()) problems = ValidateForecastSources(parsed, "");
+  if (problems.empty()) *config = std::move(parsed);
+  return problems;
+}
+
+std::string ForecastSourcesToJson(const ForecastSourcesConfig& config) {
+  json document = json::object();
+  ForecastSourcesConfig copy = config;
+  Writer writer(&document);
+  VisitForecastSources(writer, copy);
+  return document.dump();
 }
 
 std::string HouseToJson(const HouseConfig& house, int indent) {

@@ -27,6 +27,13 @@ HouseFileResult ParseHouseJson(const std::string& text);
 // Reads a file and parses it; a read error is reported at path "".
 HouseFileResult LoadHouseFile(const std::string& path);
 
+// The "forecast_sources" section alone (the body of PUT .../forecast-sources): parsed and
+// validated with the house file's rules, problems with pointers relative to the body.
+// *config is changed only when there is no problem.
+std::vector<HouseProblem> ParseForecastSourcesJson(const std::string& text,
+                                                   ForecastSourcesConfig* config);
+std::string ForecastSourcesToJson(const ForecastSourcesConfig& config);
+
 // Serialises a house back to house-file JSON (round-trips through ParseHouseJson).
 std::string HouseToJson(const HouseConfig& house, int indent = 2);
 
