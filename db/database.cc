@@ -52,6 +52,10 @@ const std::vector<std::string>& Migrations() {
       "  id INTEGER PRIMARY KEY, house_id TEXT NOT NULL, kind TEXT NOT NULL,"
       "  issued_at_s INTEGER NOT NULL, received_at_s INTEGER NOT NULL,"
       "  first_time_s INTEGER NOT NULL, point_count INTEGER NOT NULL)",
+      // 3: a house's forecast-source settings as PUT .../forecast-sources set them (they
+      // override the house file's section; docs/home-automation.md).
+      "CREATE TABLE forecast_source_settings ("
+      "  house_id TEXT PRIMARY KEY, settings_json TEXT NOT NULL, updated_at_s INTEGER NOT NULL)",
   };
   return migrations;
 }

@@ -334,4 +334,27 @@ StatusOr<int64_t> Store::CountEvents(const std::string& house_id, const std::str
   return count;
 }
 
+Status Store::SaveForecastSourceSettings(const std::string& house_id,
+                                         const std::string& settings_json, int64_t updated_at_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Statement upsert(db,
+                   "INSERT INTO forecast_source_settings (house_id, settings_json, updated_at_s) "
+                   "VALUES (?, ?, ?) ON CONFLICT (house_id) DO UPDATE SET "
+                   "settings_json = excluded.settings_json, updated_at_s = excluded.updated_at_s");
+  upsert.Bind(1, house_id).Bind(2, settings_json).Bind(3, updated_at_s);
+  return upsert.Run();
+}
+
+StatusOr<std::optional<std::string>> Store::ForecastSourceSettings(const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT settings_json FROM forecast_source_settings WHERE house_id = ?");
+  select.Bind(1, house_id);
+  std::optional<std::string> settings;
+  if (select.Step()) settings = select.Text(0);
+  if (!select.status().ok()) return select.status();
+  return settings;
+}
+
 }  // namespace heatmpc::db

@@ -132,6 +132,12 @@ class Store {
   StatusOr<int64_t> CountEvents(const std::string& house_id, const std::string& kind,
                                 int64_t from_s, int64_t to_s);
 
+  // A house's forecast-source settings (JSON of the house file's "forecast_sources"
+  // section) as the API set them, replacing earlier ones; nullopt when never set.
+  Status SaveForecastSourceSettings(const std::string& house_id, const std::string& settings_json,
+                                    int64_t updated_at_s);
+  StatusOr<std::optional<std::string>> ForecastSourceSettings(const std::string& house_id);
+
  private:
   class ReadLease;
   Store() = default;
