@@ -3,9 +3,12 @@
 // service/service_options.h). Defaults, units and trade-offs beside each field.
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 namespace heatmpc::api {
+
+class Automation;  // api/automation.h
 
 struct ApiOptions {
   // Largest request body accepted, bytes; larger is 413. 1 MiB holds about 3000 samples.
@@ -20,6 +23,9 @@ struct ApiOptions {
   // not exist (the page then says its charts cannot draw).
   std::string vendor_uplot_dir;
 
+  // What the MQTT bridge and the forecast fetchers share with the API (forecast-source
+  // settings, their reports for health and metrics); null: the router makes its own.
+  std::shared_ptr<Automation> automation;
   // Empty when valid, else "field: rule".
   std::string Validate() const {
     if (max_body_bytes < 1024) return "max_body_bytes: must be at least 1024";

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "api/automation.h"
 #include "api/handlers.h"
 #include "api/health.h"
 #include "api/openapi.h"
@@ -41,7 +42,13 @@ Response NotFoundFile(const std::string& relative) {
 }  // namespace
 
 Response Health(const Context& c) {
-  return JsonResponse(HealthJson(c.service->options().version, c.service->uptime_s()));
+  std::string body = HealthJson(c.service->options().version, c.service->uptime_s());
+  if (c.options.automation) {  // the MQTT bridge and forecast fetchers (api/automation.h)
+    nlohmann::json health = nlohmann::json::parse(body);
+    health["automation"] = c.options.automation->HealthJson();
+    body = health.dump();
+  }
+  return JsonResponse(std::move(body));
 }
 
 Response OpenApi() { return JsonResponse(OpenApiDocument().dump(2)); }
@@ -65,6 +72,7 @@ Response MetricsText(const Context& c) {
     steps += "heatmpc_house_steps_total" + label + " " + std::to_string(snapshot->steps_run) + "\n";
   }
   text += steps;
+  if (c.options.automation) text += c.options.automation->MetricsText();
   text += "# HELP heatmpc_houses Houses served.\n# TYPE heatmpc_houses gauge\nheatmpc_houses " +
           std::to_string(c.service->Houses().size()) + "\n";
   Response response;

@@ -1,5 +1,7 @@
 #include "api/openapi.h"
 
+#include "api/handlers_automation.h"
+
 namespace heatmpc::api {
 namespace {
 
@@ -456,6 +458,7 @@ json OpenApiDocument() {
          Responses({{"200", Ok("KPIs", Ref("Kpis"))}, {"422", ErrorRef("bad time")}}, false, true,
                    false),
          window(hp));
+  AddAutomationOpenApi(&paths);  // forecast sources, MQTT status (api/openapi_automation.cc)
   return {{"openapi", "3.0.3"},
           {"info",
            {{"title", "heatmpc"},

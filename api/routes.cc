@@ -1,6 +1,7 @@
 #include "api/routes.h"
 
 #include "api/handlers.h"
+#include "api/handlers_automation.h"
 
 namespace heatmpc::api {
 
@@ -58,6 +59,8 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetSeriesNames(*s, p); });
   r.Add("GET", h + "/kpis", Access::kRead,
         [s](const Request& q, const PathParams& p) { return GetKpis(*s, q, p); });
+  // Forecast sources and the MQTT bridge's status (docs/home-automation.md).
+  AddAutomationRoutes(&r, s);
   return router;
 }
 
