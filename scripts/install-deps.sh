@@ -10,6 +10,7 @@ packages=(
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev
+  libmosquitto-dev mosquitto mosquitto-clients
   curl jq wrk
   gnuplot-nox
   chromium

@@ -16,10 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "api/automation.h"
 #include "api/routes.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "db/store.h"
+#include "server/automation_adapters.h"
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
@@ -58,6 +60,7 @@ struct ServeOptions {
   std::string log_level = "info";
   std::string web_static;
   std::string share_dir;
+  AutomationCliOptions automation;  // --mqtt-*, fetchers (server/automation_adapters.h)
 };
 
 bool json_logs = false;
@@ -205,6 +208,9 @@ int RunServe(const ServeOptions& o) {
             (snapshot->last_step_s ? FormatTime(snapshot->last_step_s) : std::string("none"))));
   }
 
+  // Home automation: MQTT bridge and forecast fetchers share settings and reports with the API.
+  auto automation = std::make_shared<api::Automation>(service.store());
+  api_options.automation = automation;
   auto router = api::BuildRouter(&service, api_options);
   httplib::Server server;
   HttpOptions http;
@@ -239,6 +245,15 @@ int RunServe(const ServeOptions& o) {
   }
   spdlog::info(Msg("listening on http://" + host + ":" + std::to_string(bound_port) + " (data " +
                    db_path + ")"));
+  AutomationAdapters adapters;
+  const std::string adapters_error =
+      adapters.Start(&service, automation.get(), o.automation, api_options.max_body_bytes,
+                     HEATMPC_VERSION, [](int level, const std::string& m) {
+                       if (level == 0) spdlog::info(Msg(m));
+                       if (level == 1) spdlog::warn(Msg(m));
+                       if (level >= 2) spdlog::error(Msg(m));
+                     });
+  if (!adapters_error.empty()) return UsageError(kCommand, adapters_error);
   std::atomic<bool> stopping{false};
   std::thread signal_thread([&] {
     int signal_number = 0;
@@ -280,6 +295,7 @@ int RunServe(const ServeOptions& o) {
   }
   const bool listened = server.listen_after_bind();
   stopping = true;
+  adapters.Stop();  // MQTT: "offline", then the commands already received run
   if (demo_thread.joinable()) demo_thread.join();
   pthread_kill(signal_thread.native_handle(), SIGTERM);
   signal_thread.join();
@@ -343,6 +359,7 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
                 "what the program ships with (default <bin>/../share/heatmpc or "
                 "$HEATMPC_SHARE_DIR)")
       ->check(CLI::ExistingDirectory);
+  AddAutomationOptions(c, &o->automation);
   c->callback([o, run] { *run = [o] { return RunServe(*o); }; });
 }
 

@@ -15,6 +15,8 @@ heatmpc_warnings(heatmpc_test_support)
 add_executable(heatmpc_tests ${HEATMPC_UNIT_TESTS})
 target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main
                                     SQLite::SQLite3)
+# tests/server/: the MQTT bridge's command handling, discovery, fetchers and tariffs.
+target_link_libraries(heatmpc_tests PRIVATE heatmpc_automation)
 heatmpc_warnings(heatmpc_tests)
 gtest_discover_tests(heatmpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

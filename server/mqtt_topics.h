@@ -1,0 +1,43 @@
+#pragma once
+// The MQTT topic layout of heatmpc (docs/home-automation.md). With prefix P (default
+// "heatmpc") and house H:
+//   P/status                         availability: "online", the last will "offline" (retained)
+//   P/H/setpoints, P/H/budget,       the REST bodies of GET .../setpoints, budget, state,
+//   P/H/state, P/H/references        references (retained, QoS 1)
+//   P/H/kpis                         GET .../kpis over the house clock's UTC day so far
+//   P/H/step                         {"time", "source", "reason", "stale", "notes"}
+//   P/H/measurements                 in: the body of POST .../measurements
+//   P/H/references/set               in: the body of PUT .../references
+//   P/H/rooms/R/reference/set        in: one room's reference as a bare number ("21.5")
+//   P/H/forecasts/K/set              in: the body of PUT .../forecasts/K (weather, prices, pv)
+//   P/H/result                       out: what a command did ({"topic", ...the REST body})
+//   P/H/error                        out: {"topic", "http_status", "error": REST's error}
+//
+// Thread-safety: a plain value.
+
+#include <string>
+
+namespace heatmpc::cli {
+
+struct MqttTopics {
+  std::string prefix = "heatmpc";
+
+  std::string Availability() const { return prefix + "/status"; }
+  std::string House(const std::string& house_id, const std::string& leaf) const {
+    return prefix + "/" + house_id + "/" + leaf;
+  }
+  std::string RoomReferenceSet(const std::string& house_id, const std::string& room_id) const {
+    return prefix + "/" + house_id + "/rooms/" + room_id + "/reference/set";
+  }
+};
+
+// True when text can stand as one topic level: not empty, no '/', '+', '#' or NUL.
+inline bool IsTopicLevel(const std::string& text) {
+  if (text.empty()) return false;
+  for (char c : text) {
+    if (c == '/' || c == '+' || c == '#' || c == '\0') return false;
+  }
+  return true;
+}
+
+}  // namespace heatmpc::cli
