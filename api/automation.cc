@@ -44,6 +44,10 @@ Status Automation::Put(const std::string& house_id, const ForecastSourcesConfig&
   std::lock_guard<std::mutex> lock(mutex_);
   overrides_[house_id] = config;
   loaded_[house_id] = true;
+  // New settings are fetched with at once, not at the old schedule's next time.
+  for (auto& [key, report] : fetches_) {
+    if (key.first == house_id) report.next_attempt_s = 0;
+  }
   return Status::Ok();
 }
 

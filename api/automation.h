@@ -63,7 +63,8 @@ class Automation {
   ForecastSourcesConfig Effective(const HouseConfig& house) const;
   // "api" or "house_file".
   std::string Origin(const std::string& house_id) const;
-  // Validated settings (ValidateForecastSources) from PUT: stored first, then in force.
+  // Validated settings (ValidateForecastSources) from PUT: stored first, then in force; the
+  // house's fetchers are due at once.
   Status Put(const std::string& house_id, const ForecastSourcesConfig& config, int64_t now_s);
 
   void ReportFetch(const std::string& house_id, const std::string& kind, const FetchReport& report);
