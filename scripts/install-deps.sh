@@ -38,8 +38,9 @@ else
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# npm packages of the dashboard (uPlot, served by the server under /vendor/uplot/) and of
-# its browser tests (playwright-core), exactly as package-lock.json pins them. Runs only
+# npm packages of the dashboard (uPlot, served by the server under /vendor/uplot/), of
+# its browser tests (playwright-core) and of the Node-RED integration test (node-red, 4.1:
+# Node-RED 5 needs Node.js 22), exactly as package-lock.json pins them. Runs only
 # when node_modules is missing or older than the lock file, so a second run does nothing.
 cd "$(dirname "$0")/.."
 if [ ! -d node_modules ] || [ package-lock.json -nt node_modules ]; then
