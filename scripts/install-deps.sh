@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev
   libmosquitto-dev mosquitto mosquitto-clients
+  systemd
   curl jq wrk
   gnuplot-nox
   chromium
