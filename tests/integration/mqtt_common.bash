@@ -4,6 +4,9 @@ BROKER_PID=""
 BROKER_PORT=""
 BROKER_CONF="$WORK/mosquitto.conf"
 LISTENER_PIDS=()
+# Extra mosquitto_pub/_sub arguments (TLS, user name) when the broker needs them.
+MQTT_ARGS=()
+MQTT_HOST=127.0.0.1
 
 broker_cleanup() {
   for pid in "${LISTENER_PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
@@ -21,7 +24,7 @@ write_broker_conf() {
   local port=$1; shift
   {
     echo "listener $port 127.0.0.1"
-    echo "allow_anonymous true"
+    [ "${BROKER_AUTH:-}" = 1 ] || echo "allow_anonymous true"
     echo "persistence true"
     echo "persistence_location $WORK/"
     echo "log_dest file $WORK/mosquitto.log"
@@ -49,7 +52,7 @@ start_broker() {
   mosquitto -c "$BROKER_CONF" >>"$WORK/mosquitto.out" 2>&1 &
   BROKER_PID=$!
   for _ in $(seq 1 100); do
-    if mosquitto_pub -h 127.0.0.1 -p "$BROKER_PORT" -t heatmpc-test/ping -m x -q 0 2>/dev/null; then return 0; fi
+    if mosquitto_pub -h "$MQTT_HOST" -p "$BROKER_PORT" "${MQTT_ARGS[@]}" -t heatmpc-test/ping -m x -q 0 2>/dev/null; then return 0; fi
     kill -0 "$BROKER_PID" 2>/dev/null || fail "mosquitto exited: $(cat "$WORK/mosquitto.out" "$WORK/mosquitto.log" 2>/dev/null)"
     sleep 0.1
   done
@@ -63,10 +66,10 @@ stop_broker() { # a clean stop: mosquitto writes its persistence file
 }
 
 # pub TOPIC PAYLOAD: QoS 1, so it returns once the broker acknowledged the message.
-pub() { mosquitto_pub -h 127.0.0.1 -p "$BROKER_PORT" -q 1 -t "$1" -m "$2"; }
+pub() { mosquitto_pub -h "$MQTT_HOST" -p "$BROKER_PORT" "${MQTT_ARGS[@]}" -q 1 -t "$1" -m "$2"; }
 
 # retained TOPIC: the retained message on TOPIC (empty after 1 s without one).
-retained() { mosquitto_sub -h 127.0.0.1 -p "$BROKER_PORT" -t "$1" -C 1 -W 1 2>/dev/null || true; }
+retained() { mosquitto_sub -h "$MQTT_HOST" -p "$BROKER_PORT" "${MQTT_ARGS[@]}" -t "$1" -C 1 -W 1 2>/dev/null || true; }
 
 # wait_retained TOPIC JQ_FILTER [TRIES]: until the retained payload satisfies the filter.
 wait_retained() {

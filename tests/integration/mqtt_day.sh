@@ -123,6 +123,9 @@ jq -e '.mqtt.connected and .mqtt.disconnects_total == 0 and .mqtt.commands_rejec
   fail "the bridge lost its 5 s keep-alive or miscounted: $automation"
 curl -s "$BASE/metrics" > "$WORK/metrics"
 grep -q '^heatmpc_mqtt_connected 1' "$WORK/metrics" || fail "metrics lack heatmpc_mqtt_connected"
+# How long the steps held a worker while the network loop kept the 5 s keep-alive.
+step_mean_ms=$(awk '/^heatmpc_control_step_duration_seconds_sum/ {s=$2} /^heatmpc_control_step_duration_seconds_count/ {n=$2} END { printf "%.0f", 1000 * s / n }' "$WORK/metrics")
+step_over_100ms=$(awk '/^heatmpc_control_step_duration_seconds_bucket\{le="0.1"\}/ {a=$2} /^heatmpc_control_step_duration_seconds_count/ {n=$2} END { print n - a }' "$WORK/metrics")
 api GET /api/v1/health | jq -e '.automation.mqtt.connected' >/dev/null || fail "health: $(cat "$WORK/body")"
 
 # A burst of 200 samples inside one slot (no control step): messages per second end to end.
@@ -138,4 +141,4 @@ stop_server
 [ "$(retained heatmpc/status)" = offline ] || fail "no offline after SIGTERM"
 day_s=$(awk -v a="$start_s" -v b="$end_s" 'BEGIN { printf "%.1f", b - a }')
 burst_rate=$(awk -v a="$burst_start" -v b="$burst_end" 'BEGIN { printf "%.0f", 200 / (b - a) }')
-echo "mqtt_day: ok (96 slots and 192 samples through MQTT in ${day_s} s, burst of 200 samples at ${burst_rate} messages/s, 4 bad messages answered on the error topic)"
+echo "mqtt_day: ok (96 slots and 192 samples through MQTT in ${day_s} s, burst of 200 samples at ${burst_rate} messages/s, 4 bad messages answered on the error topic; control steps ${step_mean_ms} ms mean, $step_over_100ms over 100 ms, no disconnect at a 5 s keep-alive)"
