@@ -20,7 +20,12 @@ namespace {
 
 using nlohmann::json;
 
+// Commands are subscribed with QoS 1 (in a persistent session: nothing acknowledged is
+// lost). Outputs go out with QoS 0: they are state, republished whole at every
+// (re)connection and whenever they change, so nothing piles up in libmosquitto's outgoing
+// queue while the broker is away.
 constexpr int kQos = 1;
+constexpr int kOutputQos = 0;
 
 int64_t WallNow() { return static_cast<int64_t>(std::time(nullptr)); }
 
@@ -101,36 +106,79 @@ Status MqttBridge::Start() {
     }
     if (options_.tls_insecure) mosquitto_tls_insecure_set(mosq_, true);
   }
-  mosquitto_reconnect_delay_set(mosq_, options_.reconnect_min_s, options_.reconnect_max_s, true);
+  // The network thread below, not mosquitto_loop_start: libmosquitto's own loop does not
+  // retry a first connection that failed (a broker that starts after heatmpc).
+  mosquitto_threaded_set(mosq_, true);
   for (int i = 0; i < options_.workers; ++i) {
     workers_.push_back(std::make_unique<Worker>());
     Worker* w = workers_.back().get();
     w->thread = std::thread([this, w] { RunWorker(w); });
   }
   publisher_ = std::thread([this] { RunPublisher(); });
-  const int rc =
-      mosquitto_connect_async(mosq_, options_.host.c_str(), options_.port, options_.keepalive_s);
-  if (rc != MOSQ_ERR_SUCCESS) {
-    // Not fatal: the network loop retries with backoff.
-    log_(1,
-         "MQTT: cannot reach " + report_.broker + " yet (" +
-             (rc == MOSQ_ERR_ERRNO ? std::string(std::strerror(errno)) : mosquitto_strerror(rc)) +
-             "); retrying with backoff");
-    std::lock_guard<std::mutex> lock(report_mutex_);
-    report_.last_error = "connect: " + std::string(mosquitto_strerror(rc));
-  }
-  if (int loop = mosquitto_loop_start(mosq_); loop != MOSQ_ERR_SUCCESS) {
-    return Internal(std::string("mosquitto_loop_start: ") + mosquitto_strerror(loop));
-  }
+  network_ = std::thread([this] { RunNetwork(); });
   Report();
   return Status::Ok();
 }
 
+void MqttBridge::RunNetwork() {
+  int delay_s = options_.reconnect_min_s;
+  bool socket_up = false;
+  int failures = 0;  // connection attempts that failed since the last connection
+  auto wait = [&](int seconds) {
+    std::unique_lock<std::mutex> lock(network_mutex_);
+    network_wake_.wait_for(lock, std::chrono::seconds(seconds), [&] { return stopping_.load(); });
+  };
+  while (true) {
+    if (stopping_ && (!socket_up || std::chrono::steady_clock::now() > stop_deadline_.load())) {
+      return;
+    }
+    if (connected_once_.exchange(false)) {
+      delay_s = options_.reconnect_min_s;
+      failures = 0;
+    }
+    if (!socket_up) {
+      if (stopping_) return;
+      const int rc =
+          mosquitto_connect(mosq_, options_.host.c_str(), options_.port, options_.keepalive_s);
+      if (rc == MOSQ_ERR_SUCCESS) {
+        socket_up = true;  // the broker's CONNACK arrives in the loop (Connected)
+        continue;
+      }
+      const std::string why =
+          rc == MOSQ_ERR_ERRNO ? std::string(std::strerror(errno)) : mosquitto_strerror(rc);
+      if (failures++ == 0) {
+        log_(1, "MQTT: cannot reach " + report_.broker + " (" + why +
+                    "); retrying with backoff up to " + std::to_string(options_.reconnect_max_s) +
+                    " s");
+      }
+      {
+        std::lock_guard<std::mutex> lock(report_mutex_);
+        report_.last_error = "connect: " + why;
+      }
+      Report();
+      wait(delay_s);
+      delay_s = std::min(2 * delay_s, options_.reconnect_max_s);
+      continue;
+    }
+    const int rc = mosquitto_loop(mosq_, 100, 1);
+    if (rc != MOSQ_ERR_SUCCESS) {
+      socket_up = false;  // Disconnected has run (the library calls it)
+      if (stopping_) return;
+      wait(delay_s);
+      delay_s = std::min(2 * delay_s, options_.reconnect_max_s);
+    }
+  }
+}
+
 void MqttBridge::Stop() {
-  if (mosq_ == nullptr || stopping_.exchange(true)) return;
-  // A clean disconnect sends no last will: say "offline" first.
+  if (mosq_ == nullptr) return;
+  stop_deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  if (stopping_.exchange(true)) return;
+  // A clean disconnect sends no last will: say "offline" first (the network thread sends
+  // both before it ends).
   Publish(topics_.Availability(), "offline", true);
   mosquitto_disconnect(mosq_);
+  network_wake_.notify_all();
   // The commands already received (acknowledged to the broker) still run.
   for (auto& w : workers_) {
     { std::lock_guard<std::mutex> lock(w->mutex); }
@@ -142,7 +190,7 @@ void MqttBridge::Stop() {
   }
   publish_wake_.notify_all();
   if (publisher_.joinable()) publisher_.join();
-  mosquitto_loop_stop(mosq_, true);
+  if (network_.joinable()) network_.join();
   mosquitto_destroy(mosq_);
   mosq_ = nullptr;
 }
@@ -179,6 +227,7 @@ void MqttBridge::Connected(int rc) {
     mosquitto_subscribe(mosq_, nullptr, (options_.discovery_prefix + "/status").c_str(), kQos);
   }
   connected_ = true;
+  connected_once_ = true;  // the network thread resets its backoff
   Publish(topics_.Availability(), "online", true);
   {
     std::lock_guard<std::mutex> lock(report_mutex_);
@@ -320,8 +369,8 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
     }
   }
   auto snapshot = house.snapshot();
-  if (announced && last_snapshot_[config.id] == snapshot.get()) return;
-  last_snapshot_[config.id] = snapshot.get();
+  if (announced && last_snapshot_[config.id] == snapshot) return;
+  last_snapshot_[config.id] = snapshot;
   const json setpoints = service::SetpointsJson(*snapshot, config);
   const std::pair<std::string, std::string> topics[] = {
       {"setpoints", setpoints.dump()},
@@ -363,7 +412,7 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
 bool MqttBridge::Publish(const std::string& topic, const std::string& payload, bool retain) {
   if (mosq_ == nullptr) return false;
   const int rc = mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()),
-                                   payload.data(), kQos, retain);
+                                   payload.data(), kOutputQos, retain);
   if (rc != MOSQ_ERR_SUCCESS) return false;
   std::lock_guard<std::mutex> lock(report_mutex_);
   ++report_.publishes_total;

@@ -4,7 +4,8 @@
 // topics (server/mqtt_commands.h: the same service calls and validation as REST), and
 // announces every house to Home Assistant by MQTT discovery (server/home_assistant.h).
 //
-// Threads: libmosquitto's network loop (mosquitto_loop_start) only queues incoming
+// Threads: the network thread (mosquitto_loop; it also makes the first connection and every
+// reconnection, with backoff) only queues incoming
 // commands, so a control step never holds up keep-alive; `workers` threads run the
 // commands (a house always on the same worker, so its messages keep their order); one
 // publisher thread publishes whatever changed, every publish_poll_ms or as soon as a
@@ -20,6 +21,7 @@
 // Thread-safety: Start and Stop from one thread; everything else is internal.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -101,6 +103,7 @@ class MqttBridge {
   void Connected(int rc);
   void Disconnected(int rc);
   void Received(const std::string& topic, const std::string& payload, bool retained);
+  void RunNetwork();
   void RunWorker(Worker* worker);
   void RunPublisher();
   void PublishHouse(const service::HouseRuntime& house, bool discovery);
@@ -115,8 +118,13 @@ class MqttBridge {
   mosquitto* mosq_ = nullptr;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::thread publisher_;
+  std::thread network_;  // connects, reconnects with backoff, runs mosquitto_loop
+  std::mutex network_mutex_;
+  std::condition_variable network_wake_;  // stopping: cut a backoff wait short
   std::atomic<bool> stopping_{false};
   std::atomic<bool> connected_{false};
+  std::atomic<bool> connected_once_{false};  // a CONNACK since the network thread last looked
+  std::atomic<std::chrono::steady_clock::time_point> stop_deadline_{};
 
   std::mutex publish_mutex_;
   std::condition_variable publish_wake_;
@@ -125,7 +133,9 @@ class MqttBridge {
   bool discovery_due_ = true;     // GUARDED_BY(publish_mutex_)
   // Publisher thread only: what each topic last carried, and which houses were announced.
   std::map<std::string, std::string> last_published_;
-  std::map<std::string, const void*> last_snapshot_;
+  // The snapshot itself, not its address: a freed snapshot's address can come back for the
+  // next one, and an address compare would then skip a change.
+  std::map<std::string, std::shared_ptr<const service::HouseSnapshot>> last_snapshot_;
   std::map<std::string, int64_t> last_kpi_step_;
   std::set<std::string> skipped_houses_;
 

@@ -3,7 +3,7 @@
 // "heatmpc") and house H:
 //   P/status                         availability: "online", the last will "offline" (retained)
 //   P/H/setpoints, P/H/budget,       the REST bodies of GET .../setpoints, budget, state,
-//   P/H/state, P/H/references        references (retained, QoS 1)
+//   P/H/state, P/H/references        references (retained, QoS 0, republished at reconnect)
 //   P/H/kpis                         GET .../kpis over the house clock's UTC day so far
 //   P/H/step                         {"time", "source", "reason", "stale", "notes"}
 //   P/H/measurements                 in: the body of POST .../measurements

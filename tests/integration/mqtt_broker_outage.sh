@@ -6,14 +6,20 @@
 #    are queued by the broker in the bridge's persistent session and delivered after;
 #  - nothing acknowledged is lost, nothing is stored twice, every slot stepped once;
 #  - the bridge republishes "online" and the retained state after reconnecting;
-#  - kill -9 of heatmpc leaves the last will "offline" on the availability topic.
+#  - kill -9 of heatmpc leaves the last will "offline" on the availability topic;
+#  - and first of all: heatmpc started before its broker connects once the broker is up.
 source "$(dirname "$0")/common.bash"
 source "$(dirname "$0")/mqtt_common.bash"
-start_broker
+# 0. heatmpc starts before its broker (as at boot): it keeps trying, then connects.
+pick_broker_port
 start_server --mqtt-host 127.0.0.1 --mqtt-port "$BROKER_PORT" --mqtt-client-id "it-outage-$$" \
   --mqtt-reconnect-max-s 4
 P=heatmpc/default
-wait_text heatmpc/status online
+sleep 1.5
+api GET /api/v1/automation | jq -e '.mqtt.connected == false and (.mqtt.last_error | test("connect"))' >/dev/null ||
+  fail "no broker yet, but: $(cat "$WORK/body")"
+start_broker
+wait_text heatmpc/status online 100
 put_forecasts "$T0" 48
 
 count_samples() {
@@ -61,11 +67,11 @@ hist=$(api GET "$H/history?series=room_temperature_c.0.1,setpoint_supply_tempera
 sqlite3_count=$(api GET "$H/kpis?from=$(iso "$T0")&to=$(iso $((T0 + 48 * 900)))" | jq .control_steps)
 [ "$sqlite3_count" = 48 ] || fail "$sqlite3_count control steps, expected 48"
 wait_retained "$P/setpoints" ".time == \"$(iso $((T0 + 47 * 900)))\"" >/dev/null
-api GET /api/v1/automation | jq -e '.mqtt.connected and .mqtt.connects_total == 2' >/dev/null ||
+api GET /api/v1/automation | jq -e '.mqtt.connected and .mqtt.connects_total == 2 and .mqtt.disconnects_total == 1' >/dev/null ||
   fail "reconnect: $(cat "$WORK/body")"
 
 # 4. kill -9: the broker publishes the last will.
-kill -9 "$SERVER_PID"
+{ kill -9 "$SERVER_PID"; wait "$SERVER_PID"; } 2>/dev/null || true
 wait "$SERVER_PID" 2>/dev/null || true
 SERVER_PID=""
 wait_text heatmpc/status offline 50

@@ -39,16 +39,21 @@ write_broker_conf() {
   } > "$BROKER_CONF"
 }
 
+# pick_broker_port [extra conf lines]: a free port and the broker's configuration for it.
+pick_broker_port() {
+  for _ in $(seq 1 50); do
+    local p=$((20000 + RANDOM % 40000))
+    local listening
+    listening=$(ss -ltn "sport = :$p")
+    if ! grep -q LISTEN <<<"$listening"; then BROKER_PORT=$p; break; fi
+  done
+  [ -n "$BROKER_PORT" ] || fail "no free port for the broker"
+  write_broker_conf "$BROKER_PORT" "$@"
+}
+
 # start_broker [extra conf lines]: picks a free port the first time, keeps it on restarts.
 start_broker() {
-  if [ -z "$BROKER_PORT" ]; then
-    for _ in $(seq 1 50); do
-      local p=$((20000 + RANDOM % 40000))
-      if ! ss -ltn "sport = :$p" | grep -q LISTEN; then BROKER_PORT=$p; break; fi
-    done
-    [ -n "$BROKER_PORT" ] || fail "no free port for the broker"
-    write_broker_conf "$BROKER_PORT" "$@"
-  fi
+  if [ -z "$BROKER_PORT" ]; then pick_broker_port "$@"; fi
   mosquitto -c "$BROKER_CONF" >>"$WORK/mosquitto.out" 2>&1 &
   BROKER_PID=$!
   for _ in $(seq 1 100); do

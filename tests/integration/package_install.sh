@@ -6,7 +6,7 @@
 #    /usr/share/heatmpc with houses, dashboard and chart library, docs);
 #  - the unit passes systemd-analyze verify and its hardening scores "OK" offline;
 #  - the program, started from the root with the unit's arguments as an unprivileged user
-#    (what DynamicUser gives it), creates its token and database in the state directory,
+#    (what DynamicUser gives it; as the current user when not run as root), creates its token and database in the state directory,
 #    serves health, the dashboard, the chart library and a control step.
 # Not covered here: running under systemd itself (this machine's tests have no systemd
 # as PID 1), so DynamicUser and the syscall filter are checked by systemd-analyze only.
@@ -27,7 +27,9 @@ touch "$ROOT/var/lib/dpkg/status" "$ROOT/var/lib/dpkg/available"
 # --force-depends: the root has none of the libraries (they come from this machine, where
 # the build found them); --force-script-chrootless: the maintainer scripts see DPKG_ROOT
 # and leave systemd alone, as they must inside an image being built.
-dpkg --root="$ROOT" --force-script-chrootless --force-depends -i "$DEB" > "$WORK/dpkg.log" 2>&1 ||
+NOT_ROOT=()
+[ "$(id -u)" = 0 ] || NOT_ROOT=(--force-not-root)
+dpkg --root="$ROOT" "${NOT_ROOT[@]}" --force-script-chrootless --force-depends -i "$DEB" > "$WORK/dpkg.log" 2>&1 ||
   fail "dpkg -i: $(cat "$WORK/dpkg.log")"
 dpkg --root="$ROOT" -s heatmpc | grep -q '^Status: install ok installed' || fail "not installed"
 for f in usr/bin/heatmpc usr/lib/systemd/system/heatmpc.service usr/share/heatmpc/houses/bk2020.json \
@@ -70,13 +72,20 @@ exposure=$(grep -o 'Overall exposure level for heatmpc.service: [0-9.]*' <<<"$se
 # Start it as the unit does, from the root, as a user that owns nothing but the state
 # directory (uid 61234, no supplementary groups), on a free loopback port.
 STATE=$ROOT/var/lib/heatmpc
-mkdir -p "$STATE" && chown 61234:61234 "$STATE" && chmod 700 "$STATE"
-chmod 755 "$WORK"
+mkdir -p "$STATE" && chmod 700 "$STATE"
+AS_USER=()
+OWNER=$(id -u)
+if [ "$(id -u)" = 0 ]; then  # as root: a made-up user, as DynamicUser gives the service
+  chown 61234:61234 "$STATE"
+  chmod 755 "$WORK"
+  AS_USER=(setpriv --reuid=61234 --regid=61234 --clear-groups)
+  OWNER=61234
+fi
 args=$(sed -n 's|^ExecStart=/usr/bin/heatmpc ||p' "$UNIT" | sed "s|/var/lib/heatmpc|$STATE|; s| \$HEATMPC_ARGS||")
 unset HEATMPC_TOKEN
 : > "$WORK/server.log"
 # shellcheck disable=SC2086
-setpriv --reuid=61234 --regid=61234 --clear-groups "$ROOT/usr/bin/heatmpc" $args \
+"${AS_USER[@]}" "$ROOT/usr/bin/heatmpc" $args \
   --listen 127.0.0.1:0 >>"$WORK/server.log" 2>&1 &
 SERVER_PID=$!
 for _ in $(seq 1 100); do
@@ -86,11 +95,12 @@ for _ in $(seq 1 100); do
   sleep 0.1
 done
 [ -n "$BASE" ] || fail "the installed program did not listen"
-[ "$(stat -c '%u %a' "$STATE/token")" = "61234 600" ] || fail "token: $(stat -c '%u %a' "$STATE/token")"
+[ "$(stat -c '%u %a' "$STATE/token")" = "$OWNER 600" ] || fail "token: $(stat -c '%u %a' "$STATE/token")"
 HEATMPC_TOKEN=$(cat "$STATE/token")
 [ -f "$STATE/heatmpc.sqlite" ] || fail "no database in the state directory"
 api GET /api/v1/health | jq -e '.status == "ok" and .version == "0.1.0"' >/dev/null || fail "health: $(cat "$WORK/body")"
-curl -s "$BASE/" | grep -qi '<html' || fail "dashboard page"
+page=$(curl -s "$BASE/")  # the whole body first: grep -q would cut the pipe (pipefail)
+grep -qi '<html' <<<"$page" || fail "dashboard page"
 [ "$(curl -s -o /dev/null -w '%{http_code}' "$BASE/vendor/uplot/uPlot.iife.min.js")" = 200 ] || fail "chart library"
 put_forecasts "$T0" 24
 out=$(api POST "$H/measurements" "$(sample "$T0" 20.5)")
@@ -98,7 +108,7 @@ out=$(api POST "$H/measurements" "$(sample "$T0" 20.5)")
 api GET "$H/setpoints" | jq -e '.source == "comfort_mpc" or .source == "flex_off"' >/dev/null || fail "setpoints: $(cat "$WORK/body")"
 grep -q '"level":"info"' "$WORK/server.log" || fail "not JSON logs as the unit asks"
 stop_server
-dpkg --root="$ROOT" --force-script-chrootless -r heatmpc > "$WORK/dpkg-r.log" 2>&1 || fail "dpkg -r: $(cat "$WORK/dpkg-r.log")"
+dpkg --root="$ROOT" "${NOT_ROOT[@]}" --force-script-chrootless -r heatmpc > "$WORK/dpkg-r.log" 2>&1 || fail "dpkg -r: $(cat "$WORK/dpkg-r.log")"
 [ ! -e "$ROOT/usr/bin/heatmpc" ] || fail "dpkg -r left the program"
 [ -f "$STATE/heatmpc.sqlite" ] || fail "dpkg -r removed the data"
 echo "package_install: ok ($(basename "$DEB"), $(du -k "$DEB" | cut -f1) kB; Depends: $depends; unit exposure $exposure)"
