@@ -369,9 +369,15 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
     }
   }
   auto snapshot = house.snapshot();
-  if (announced && last_snapshot_[config.id] == snapshot) return;
+  // Setpoints are judged at read time (they go stale when data stop, with no new snapshot),
+  // so they are re-rendered at every poll and published when they differ.
+  const json setpoints = service::SetpointsJson(*snapshot, config, service_->options().now_s());
+  const std::string setpoints_text = setpoints.dump();
+  if (announced && last_snapshot_[config.id] == snapshot &&
+      last_published_[topics_.House(config.id, "setpoints")] == setpoints_text) {
+    return;
+  }
   last_snapshot_[config.id] = snapshot;
-  const json setpoints = service::SetpointsJson(*snapshot, config);
   const std::pair<std::string, std::string> topics[] = {
       {"setpoints", setpoints.dump()},
       {"budget", service::BudgetJson(snapshot->plan).dump()},

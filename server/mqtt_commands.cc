@@ -41,19 +41,24 @@ MqttReply Measurements(service::Service* service, const MqttTopics& topics,
                        service::HouseRuntime* house, const std::string& topic, const json& body) {
   const std::string& id = house->house().id;
   std::vector<Measurement> samples;
-  std::vector<std::string> pointers;
+  std::vector<std::string> pointers, ignored;
   const service::ServiceOptions& o = service->options();
   if (Status s = service::ParseMeasurements(body, house->house(), o.ranges,
-                                            o.max_samples_per_request, &samples, &pointers);
+                                            o.max_samples_per_request, &samples, &pointers,
+                                            &ignored);
       !s.ok()) {
     return StatusReply(topics, id, topic, s);
   }
   const size_t accepted = samples.size();
-  int steps_run = 0;
-  if (Status s = house->AddMeasurements(std::move(samples), pointers, &steps_run); !s.ok()) {
+  service::MeasurementsOutcome outcome;
+  if (Status s = house->AddMeasurements(std::move(samples), pointers, &outcome); !s.ok()) {
     return StatusReply(topics, id, topic, s);
   }
-  json result = {{"topic", topic}, {"accepted", accepted}, {"control_steps_run", steps_run}};
+  // The same answer as REST's (POST .../measurements).
+  json result = {
+      {"topic", topic}, {"accepted", accepted}, {"control_steps_run", outcome.steps_run}};
+  if (!ignored.empty()) result["ignored"] = ignored;
+  if (!outcome.warnings.empty()) result["warnings"] = outcome.warnings;
   return {topics.House(id, "result"), result.dump(), true};
 }
 

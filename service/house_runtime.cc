@@ -60,6 +60,13 @@ double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEsti
   return WeightedMean(house, estimates, false);
 }
 
+int64_t StaleAtReadFromWallS(const HouseSnapshot& s, const HouseConfig& house) {
+  const auto stale_after_s = static_cast<int64_t>(house.operation.stale_after_s);
+  const auto slot_s = static_cast<int64_t>(house.comfort_mpc.sample_time_s);
+  return std::min(s.last_room_received_wall_s + stale_after_s,
+                  s.last_step_wall_s + stale_after_s + slot_s);
+}
+
 Setpoints ServedSetpoints(const HouseSnapshot& s, const HouseConfig& house, int64_t now_wall_s) {
   if (s.last_step_s == 0) return s.setpoints;  // nothing computed yet: "initial"
   const double stale_after_s = house.operation.stale_after_s;

@@ -163,6 +163,8 @@ class HouseRuntime {
 // house whose sensor feed died is told so even though no step runs.
 Setpoints ServedSetpoints(const HouseSnapshot& snapshot, const HouseConfig& house,
                           int64_t now_wall_s);
+// When (wall clock) the last step's setpoints go stale at read time.
+int64_t StaleAtReadFromWallS(const HouseSnapshot& snapshot, const HouseConfig& house);
 
 // Area-weighted means of the estimates (eq. 4.10), K.
 double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates);

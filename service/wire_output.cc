@@ -21,8 +21,10 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
             {"source", SetpointSourceName(sp.source)},
             {"reason", sp.reason.empty() ? json(nullptr) : json(sp.reason)},
             {"stale", sp.stale},
-            // Wall clock; a frost-safe setpoint judged stale at this read was computed now.
-            {"computed_at", sp.stale && !s.setpoints.stale ? json(FormatTime(now_s))
+            // Wall clock; a frost-safe setpoint judged stale at a read counts from when the
+            // data went stale (the same for every read, so MQTT publishes it once).
+            {"computed_at", sp.stale && !s.setpoints.stale
+                                ? json(FormatTime(std::min(now_s, StaleAtReadFromWallS(s, house))))
                             : s.setpoints_computed_at_s == 0
                                 ? json(nullptr)
                                 : json(FormatTime(s.setpoints_computed_at_s))},

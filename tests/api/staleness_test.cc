@@ -28,7 +28,7 @@ TEST_F(StaleAtReadTime, SetpointsGoStaleWhenDataStopAndRecoverWhenTheyReturn) {
             std::string::npos)
       << sp.dump();
   EXPECT_EQ(sp["time"], FormatTime(kT0 + 3600)) << "the slot the house's clock has reached";
-  EXPECT_EQ(sp["computed_at"], FormatTime(now_s_));
+  EXPECT_EQ(sp["computed_at"], FormatTime(kNowS + 3600)) << "when the data went stale";
   // The rooms were at 19 C, above the 16 C frost reference: no heating needed.
   EXPECT_FALSE(sp["heat_pump_on"].get<bool>());
 

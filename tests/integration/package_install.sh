@@ -102,8 +102,11 @@ api GET /api/v1/health | jq -e '.status == "ok" and .version == "0.1.0"' >/dev/n
 page=$(curl -s "$BASE/")  # the whole body first: grep -q would cut the pipe (pipefail)
 grep -qi '<html' <<<"$page" || fail "dashboard page"
 [ "$(curl -s -o /dev/null -w '%{http_code}' "$BASE/vendor/uplot/uPlot.iife.min.js")" = 200 ] || fail "chart library"
-put_forecasts "$T0" 24
-out=$(api POST "$H/measurements" "$(sample "$T0" 20.5)")
+# The installed service runs like a real house (no --replay): data of today, not of 2021.
+now=$(date -u +%s)
+today=$((now - now % 900 - 900))
+put_forecasts "$today" 24
+out=$(api POST "$H/measurements" "$(sample "$today" 20.5)")
 [ "$(jq .control_steps_run <<<"$out")" = 1 ] || fail "control step: $out"
 api GET "$H/setpoints" | jq -e '.source == "comfort_mpc" or .source == "flex_off"' >/dev/null || fail "setpoints: $(cat "$WORK/body")"
 grep -q '"level":"info"' "$WORK/server.log" || fail "not JSON logs as the unit asks"
