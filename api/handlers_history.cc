@@ -56,6 +56,7 @@ Response GetSeriesNames(const Context& c, const PathParams& params) {
                          {"origin", service::SeriesOriginName(s.origin)},
                          {"description", s.description},
                          {"held", s.held},
+                         {"hold_s", s.hold_s},
                          {"advanced", s.advanced}});
   }
   return JsonResponse(json{{"series", names}, {"catalogue", catalogue}}.dump());

@@ -226,7 +226,10 @@ json Schemas() {
                      {"nullable", true},
                      {"description",
                       "what the setpoints do about a cold or warm "
-                      "room; null when ok"}}}}),
+                      "room; null when ok"}}},
+                   {"until", NullableTime("when what the reason describes ends (the plan's next "
+                                          "heat-pump hour, the end of the minimum off-time); "
+                                          "null when it has no known end")}}),
               "room id -> how the room is doing after the step, and why")},
        {"notes", Array(Str("e.g. forecast extended by persistence"))}});
   s["BudgetPoint"] = Obj({{"time", Time("start of the hour")},
@@ -245,6 +248,14 @@ json Schemas() {
        {"expected_cost_dkk", Num("what the plan's grid energy costs at the forecast prices, DKK")},
        {"total_cost_dkk", Num("the same as expected_cost_dkk (kept for older clients)")},
        {"tracking_cost_dkk", Num("the plan's comfort term in the flex MPC's objective, DKK")},
+       {"energy_kwh", Num("planned heat-pump electric energy over the horizon, kWh")},
+       {"heat_kwh", Num("planned heat over the horizon, kWh")},
+       {"grid_energy_kwh", Num("planned energy from the grid over the horizon, kWh")},
+       {"heat_pump_on_hours", Num("hours the plan has the heat pump on")},
+       {"baseline_estimate",
+        Obj({{"energy_kwh", Num("electric energy a thermostat would use, kWh")},
+             {"cost_dkk", Num("what that costs at the forecast prices, DKK")},
+             {"description", Str("how the estimate is made")}})},
        {"outcome",
         {{"type", "string"},
          {"enum", json::array({"optimal", "budget_reached", "not_converged"})},
@@ -297,7 +308,9 @@ json Schemas() {
                  {"description", Str("how the series is made")},
                  {"held", Bool("a value holds until the next one (setpoints, states, prices): "
                                "draw as steps")},
-                 {"advanced", Bool("diagnostic; dashboards show it only when asked")}}))}});
+                 {"advanced", Bool("diagnostic; dashboards show it only when asked")},
+                 {"hold_s", Num("how long one point counts for, s: a longer pause between "
+                                "points is a gap (no data) for charts and the KPIs")}}))}});
   auto nullable = [](json schema) {
     schema["nullable"] = true;
     return schema;
@@ -331,15 +344,21 @@ json Schemas() {
        {"energy_kwh", nullable(Num("heat-pump electric energy, kWh" + no_power))},
        {"grid_energy_kwh", nullable(Num("integral of max(0, electric - PV), kWh" + no_power))},
        {"cost_dkk", nullable(Num("grid energy times the price in force, DKK" + no_power))},
-       {"heat_kwh", Num("delivered heat (from supply, return and valves), kWh")},
-       {"pv_kwh", Num("PV energy reported, kWh")},
+       {"heat_kwh", nullable(Num("delivered heat (from supply, return and valves), kWh; null "
+                                 "when the window has no delivered heat"))},
+       {"pv_kwh", nullable(Num("PV energy reported, kWh; null when the window has no PV data"))},
        {"control_steps", Int("control steps in the window")},
        {"fallback_steps", Int("control steps that issued a fallback setpoint")},
-       {"compressor_starts", Int("rises of the electric power above zero between samples")},
-       {"low_load_stops", Int("stops of the compressor at low load (simulations)")},
+       {"compressor_starts", nullable(Int("rises of the electric power above zero between "
+                                          "samples" +
+                                          no_power))},
+       {"low_load_stops", nullable(Int("stops of the compressor at low load; known only to "
+                                       "simulations, null for measured data"))},
        {"hours", Num("length of the window, h")},
        {"room_known_hours", Num("room-hours with a temperature and a reference known")},
        {"energy_known_hours", Num("hours with the electric power known")},
+       {"heat_known_hours", Num("hours with the delivered heat known")},
+       {"pv_known_hours", Num("hours with the PV power known")},
        {"comfort_band_k", Num("half-width of the comfort band, K")}});
   return s;
 }

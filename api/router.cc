@@ -66,19 +66,28 @@ void Router::Add(const std::string& method, const std::string& pattern, Access a
   routes_.push_back({method, pattern, access, std::move(handler)});
 }
 
-bool Router::Authorised(const Request& request, Access access) const {
-  if (access == Access::kPublic) return true;
-  if (access == Access::kRead && options_.read_token.empty()) return true;
+std::optional<ApiError> Router::Refusal(const Request& request, Access access) const {
+  if (access == Access::kPublic) return std::nullopt;
+  if (access == Access::kRead && options_.read_token.empty()) return std::nullopt;
   const std::string header = request.Header("authorization");
   const std::string prefix = "Bearer ";
   if (header.size() <= prefix.size() || header.compare(0, prefix.size(), prefix) != 0) {
-    return false;
+    return ApiError{401, "token_missing",
+                    access == Access::kWrite ? "changes need the write token"
+                                             : "reading this server needs a token",
+                    ""};
   }
   const std::string token = header.substr(prefix.size());
   // Evaluate both comparisons so the time does not reveal which token matched.
   const bool write_ok = TokensEqual(token, options_.write_token);
-  const bool read_ok = access == Access::kRead && TokensEqual(token, options_.read_token);
-  return write_ok || read_ok;
+  const bool read_ok = TokensEqual(token, options_.read_token);
+  if (write_ok || (read_ok && access == Access::kRead)) return std::nullopt;
+  if (read_ok) {
+    return ApiError{403, "read_only_token",
+                    "this token may read but not change anything: changes need the write token",
+                    ""};
+  }
+  return ApiError{401, "token_refused", "the token is not this server's", ""};
 }
 
 Response Router::Handle(const Request& request) const {
@@ -102,11 +111,8 @@ Response Router::Handle(const Request& request) const {
                    ? ErrorResponse({405, "method_not_allowed",
                                     request.method + " is not allowed on " + request.path, ""})
                    : ErrorResponse({404, "not_found", "no such path: " + request.path, ""});
-  } else if (!Authorised(request, route->access)) {
-    response = ErrorResponse({401, "unauthorized",
-                              "this request needs 'Authorization: Bearer <token>' with a valid "
-                              "token",
-                              ""});
+  } else if (std::optional<ApiError> refused = Refusal(request, route->access)) {
+    response = ErrorResponse(*refused);
   } else if (request.body.size() > options_.max_body_bytes) {
     response = ErrorResponse({413, "body_too_large",
                               "the body has " + std::to_string(request.body.size()) +

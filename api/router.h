@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,7 +50,9 @@ class Router {
   void KeepAlive(std::shared_ptr<const void> owned) { owned_.push_back(std::move(owned)); }
 
  private:
-  bool Authorised(const Request& request, Access access) const;
+  // Why the request may not use the route (401 token missing or not this server's, 403 a
+  // read token used for a write), or nullopt when it may.
+  std::optional<ApiError> Refusal(const Request& request, Access access) const;
   RouterOptions options_;
   service::Metrics* metrics_;
   std::vector<Route> routes_;

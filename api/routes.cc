@@ -19,7 +19,8 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
   Router& r = *router;
   const std::string h = "/api/v1/houses/{house}";
   r.Add("GET", "/api/v1/health", Access::kPublic, [s](auto&, auto&) { return Health(*s); });
-  r.Add("GET", "/openapi.json", Access::kRead, [](auto&, auto&) { return OpenApi(); });
+  // The API's description holds no house data: open like the dashboard's files.
+  r.Add("GET", "/openapi.json", Access::kPublic, [](auto&, auto&) { return OpenApi(); });
   r.Add("GET", "/metrics", Access::kRead, [s](auto&, auto&) { return MetricsText(*s); });
   // The dashboard's page and files hold no house data and must load without a token: with
   // a read token configured, the page asks for it and sends it with its API reads.

@@ -86,9 +86,20 @@ constexpr Entry kRoomSeries[] = {
 };
 
 SeriesInfo Info(const Entry& e, const std::string& name, const std::string& label,
-                const std::string& room_id) {
-  return SeriesInfo{name,     e.unit,        e.quantity, label,     room_id,
-                    e.origin, e.description, e.held,     e.advanced};
+                const std::string& room_id, double slot_s) {
+  SeriesInfo info{name,     e.unit,        e.quantity, label,     room_id,
+                  e.origin, e.description, e.held,     e.advanced};
+  // Prices are published a day ahead and hold until the next point; other forecasts come
+  // hourly; samples and step values come every slot.
+  const bool price = info.name == series::kForecastPrice;
+  if (price) {
+    info.hold_s = 2.0 * 86400.0;
+  } else if (e.origin == SeriesOrigin::kForecast) {
+    info.hold_s = 2.0 * 3600.0;
+  } else {
+    info.hold_s = 2.0 * slot_s;
+  }
+  return info;
 }
 
 }  // namespace
@@ -109,11 +120,12 @@ const char* SeriesOriginName(SeriesOrigin origin) {
 
 std::vector<SeriesInfo> SeriesCatalogue(const HouseConfig& house) {
   std::vector<SeriesInfo> out;
-  for (const Entry& e : kHouseSeries) out.push_back(Info(e, e.name, e.label, ""));
+  const double slot_s = house.comfort_mpc.sample_time_s;
+  for (const Entry& e : kHouseSeries) out.push_back(Info(e, e.name, e.label, "", slot_s));
   for (const RoomConfig& room : house.rooms) {
     const std::string who = room.name.empty() ? "Room " + room.id : room.name;
     for (const Entry& e : kRoomSeries) {
-      out.push_back(Info(e, e.name + room.id, who + ": " + e.label, room.id));
+      out.push_back(Info(e, e.name + room.id, who + ": " + e.label, room.id, slot_s));
     }
   }
   std::sort(out.begin(), out.end(),

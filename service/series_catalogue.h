@@ -35,6 +35,10 @@ struct SeriesInfo {
   std::string description;  // how it is made
   bool held = false;        // a value holds until the next one (setpoints, states, prices)
   bool advanced = false;    // diagnostic: a dashboard shows it only when asked
+  // How long one point counts for, s: a longer pause between points is a gap (no data),
+  // for charts and the KPIs alike. Samples and step values: two slots; forecasts: two of
+  // their hourly points; prices: until the next point, at most two days.
+  double hold_s = 0.0;
 };
 
 // Every series of the house, sorted by name.

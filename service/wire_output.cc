@@ -37,11 +37,13 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
       rooms[house.rooms[i].id] = {{"comfort", "unknown"}};
       continue;
     }
-    rooms[house.rooms[i].id] = {{"comfort", RoomComfortName(r.comfort)},
-                                {"temperature_c", CelsiusForOutput(r.temperature_k)},
-                                {"measured", r.measured},
-                                {"deviation_k", r.deviation_k},
-                                {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}};
+    rooms[house.rooms[i].id] = {
+        {"comfort", RoomComfortName(r.comfort)},
+        {"temperature_c", CelsiusForOutput(r.temperature_k)},
+        {"measured", r.measured},
+        {"deviation_k", r.deviation_k},
+        {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)},
+        {"until", r.until_s ? json(FormatTime(*r.until_s)) : json(nullptr)}};
   }
   j["rooms"] = rooms;
   return j;
@@ -56,9 +58,13 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
             {"reason", nullptr}};
   }
   json points = json::array();
-  double energy_kwh = 0.0;
+  double energy_kwh = 0.0, heat_kwh = 0.0, grid_kwh = 0.0, on_hours = 0.0;
   for (const BudgetPoint& p : plan->points) {
-    energy_kwh += p.electric_power_w / 1000.0 * plan->time_step_s / 3600.0;
+    const double step_h = plan->time_step_s / 3600.0;
+    energy_kwh += p.electric_power_w / 1000.0 * step_h;
+    heat_kwh += p.heat_power_w / 1000.0 * step_h;
+    grid_kwh += p.grid_power_w / 1000.0 * step_h;
+    on_hours += p.heat_pump_on ? step_h : 0.0;
     points.push_back({{"time", FormatTime(p.time_s)},
                       {"heat_power_w", p.heat_power_w},
                       {"electric_power_w", p.electric_power_w},
@@ -76,6 +82,9 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
           {"total_cost_dkk", plan->energy_cost_dkk},
           {"tracking_cost_dkk", plan->tracking_cost_dkk},
           {"energy_kwh", energy_kwh},
+          {"heat_kwh", heat_kwh},
+          {"grid_energy_kwh", grid_kwh},
+          {"heat_pump_on_hours", on_hours},
           {"baseline_estimate",
            {{"energy_kwh", plan->baseline_energy_kwh},
             {"cost_dkk", plan->baseline_cost_dkk},
@@ -138,15 +147,18 @@ json KpisJson(const Kpis& k, const HouseConfig& house) {
           {"energy_kwh", energy_figure(k.energy_kwh)},
           {"grid_energy_kwh", energy_figure(k.grid_energy_kwh)},
           {"cost_dkk", energy_figure(k.cost_dkk)},
-          {"heat_kwh", k.heat_kwh},
-          {"pv_kwh", k.pv_kwh},
+          {"heat_kwh", k.heat_known_hours > 0.0 ? json(k.heat_kwh) : json(nullptr)},
+          {"pv_kwh", k.pv_known_hours > 0.0 ? json(k.pv_kwh) : json(nullptr)},
           {"control_steps", k.control_steps},
           {"fallback_steps", k.fallback_steps},
-          {"compressor_starts", k.compressor_starts},
-          {"low_load_stops", k.low_load_stops},
+          // Starts are read off the electric power: unknown without it.
+          {"compressor_starts", energy_figure(static_cast<double>(k.compressor_starts))},
+          {"low_load_stops", k.low_load_stops_counted ? json(k.low_load_stops) : json(nullptr)},
           {"hours", k.hours},
           {"room_known_hours", k.room_known_hours},
           {"energy_known_hours", k.energy_known_hours},
+          {"heat_known_hours", k.heat_known_hours},
+          {"pv_known_hours", k.pv_known_hours},
           {"comfort_band_k", k.band_k}};
 }
 

@@ -429,7 +429,7 @@ function drawHistory(chart, specs, note = '') {
     if (!entry) { absent.push(spec.what || spec.name); continue; }
     const points = pts(spec.name);
     if (!points.length) empty.push(entry.label);
-    lines.push({ ...spec, label: entry.label, unit: entry.unit, held: entry.held, points });
+    lines.push({ ...spec, label: entry.label, unit: entry.unit, held: entry.held, holdS: entry.holdS, points });
   }
   const notes = [note];
   if (absent.length) notes.push(`The server lists no ${fmt.listWords([...new Set(absent)])} series.`);

@@ -55,11 +55,12 @@ export function renderKpis(k, { roomNames, roomCount }) {
     figure('From the grid', k.grid_energy_kwh, (v) => fmt.kwh(v), { key: 'grid_energy_kwh', why: noPower,
       title: 'Heat pump electricity not covered by PV' }),
     figure('Cost', k.cost_dkk, (v) => fmt.dkk(v), { key: 'cost_dkk', why: noPower, title: 'Grid electricity times the price in force' }),
-    // The server sends 0 delivered heat, compressor starts and fallback steps for a window
-    // without data too: read them as unknown when nothing they come from was there.
-    figure('Heat delivered', energyKnown ? k.heat_kwh : null, (v) => fmt.kwh(v), { key: 'heat_kwh', why: noPower,
+    // The server answers null for delivered heat and starts without their data; fallback
+    // steps are 0 in a window without steps, so read that as unknown.
+    figure('Heat delivered', k.heat_kwh, (v) => fmt.kwh(v), { key: 'heat_kwh',
+      why: 'no delivered heat (supply, return and valves) in this window',
       title: 'Heat into the floors, from supply, return and open valves' }),
-    figure('Compressor starts', energyKnown ? k.compressor_starts : null, (v) => fmt.integer(v), {
+    figure('Compressor starts', k.compressor_starts, (v) => fmt.integer(v), {
       key: 'compressor_starts', why: noPower }),
     figure('Fallback steps', k.control_steps > 0 ? k.fallback_steps : null, (v) => fmt.integer(v), {
       key: 'fallback_steps', why: 'no control steps in this window',

@@ -34,6 +34,7 @@ export function readCatalogue(listing) {
         name: e.name, label: e.label || e.name, unit: e.unit || '', quantity: e.quantity || '',
         room: e.room ?? null, origin: e.origin || '', description: e.description || '',
         held: !!e.held, advanced: !!e.advanced,
+        holdS: typeof e.hold_s === 'number' && e.hold_s > 0 ? e.hold_s : null,
       });
     }
   }
@@ -51,10 +52,13 @@ export function readCatalogue(listing) {
 // "references and prices until the next point (up to two days)").
 export const HELD_MAX_S = 2 * 86400;
 
-// Where a series has no value: for a held series, after HELD_MAX_S without a new point;
-// for any other series, where a point is missing from its own rhythm (two points further
-// apart than 1.5 times the series' median spacing). Returns the threshold in seconds.
-export function gapThreshold(times, held) {
+// Where a series has no value: after the catalogue's hold_s without a new point (the
+// server's own rule, which its KPIs use too); from a server without hold_s, for a held
+// series after HELD_MAX_S, for any other where a point is missing from its own rhythm
+// (two points further apart than 1.5 times the series' median spacing). Returns the
+// threshold in seconds.
+export function gapThreshold(times, held, holdS = null) {
+  if (holdS) return holdS;
   if (held) return HELD_MAX_S;
   const d = [];
   for (let i = 1; i < times.length; ++i) d.push(times[i] - times[i - 1]);
@@ -79,18 +83,18 @@ function parsePoints(points, factor) {
 // Joins lines onto one time axis the way uPlot wants them, [xs, ys1, ys2, ...]:
 // `undefined` where a line simply has no point at another line's time (uPlot joins over
 // those), `null` where the line has a gap (uPlot breaks the line there). Each line is
-// {points, factor, held}; returns {data, thresholds}.
+// {points, factor, held, holdS}; returns {data, thresholds}.
 export function alignLines(lines) {
   const parsed = lines.map((l) => {
     const { times, values } = parsePoints(l.points, l.factor ?? 1);
-    const threshold = gapThreshold(times, l.held);
+    const threshold = gapThreshold(times, l.held, l.holdS);
     const m = new Map();
     for (let i = 0; i < times.length; ++i) {
       m.set(times[i], values[i]);
       const next = times[i + 1];
       if (next !== undefined && next - times[i] > threshold) {
         // The gap starts where the next value was due (held: where this one stops holding).
-        m.set(times[i] + (l.held ? HELD_MAX_S : threshold / 1.5), null);
+        m.set(times[i] + (l.holdS || l.held ? threshold : threshold / 1.5), null);
       }
     }
     return { m, threshold };

@@ -487,11 +487,11 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
   const int n = rooms();
   const double band_k = house.comfort.band_k;
   // When the plan next has the heat pump on, for "off until" reasons.
-  std::string next_on;
+  std::optional<int64_t> next_on_s;
   if (st.plan) {
     for (const BudgetPoint& p : st.plan->points) {
       if (p.time_s > slot && p.heat_pump_on) {
-        next_on = FormatTime(p.time_s);
+        next_on_s = p.time_s;
         break;
       }
     }
@@ -521,15 +521,24 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
       r.reason = s.reason;
     } else if (s.source == SetpointSource::kFallback) {
       r.reason = "fallback setpoint (" + s.reason + ")";
+      // The minimum off-time ends at a known time.
+      if (!s.heat_pump_on && st.heat_pump_switched_s && !st.heat_pump_on) {
+        const int64_t allowed_s =
+            *st.heat_pump_switched_s + std::llround(house.heat_pump.min_off_time_s);
+        if (allowed_s > slot) r.until_s = allowed_s;
+      }
     } else if (r.comfort == RoomComfort::kWarm) {
       r.reason = open ? "its valve is open: the heat the plan buys goes to the floors now"
                       : "its valve is closed; the room is warmed by sun, people or its floor";
     } else if (!s.heat_pump_on) {
-      r.reason = s.source == SetpointSource::kFlexOff
-                     ? "the plan keeps the heat pump off this hour" +
-                           (next_on.empty() ? std::string(" and the next ones")
-                                            : " (it runs again from " + next_on + ")")
-                     : "the heat pump is off";
+      if (s.source == SetpointSource::kFlexOff) {
+        r.reason = "the plan keeps the heat pump off this hour" +
+                   (next_on_s ? " (it runs again from " + FormatTime(*next_on_s) + ")"
+                              : std::string(" and the next ones"));
+        r.until_s = next_on_s;
+      } else {
+        r.reason = "the heat pump is off";
+      }
     } else if (!open) {
       r.reason =
           "the heat pump runs but its valve is closed this quarter-hour: the comfort MPC "

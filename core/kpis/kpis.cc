@@ -89,8 +89,14 @@ void KpiAccumulator::AddInterval(const KpiInterval& in) {
       kpis_.cost_dkk += in.price_dkk_per_kwh * KilowattHoursFromWattSeconds(grid_w * dt);
     }
   }
-  if (Known(in.pv_power_w)) kpis_.pv_kwh += KilowattHoursFromWattSeconds(in.pv_power_w * dt);
-  if (Known(in.heat_power_w)) kpis_.heat_kwh += KilowattHoursFromWattSeconds(in.heat_power_w * dt);
+  if (Known(in.pv_power_w)) {
+    kpis_.pv_kwh += KilowattHoursFromWattSeconds(in.pv_power_w * dt);
+    pv_known_s_ += dt;
+  }
+  if (Known(in.heat_power_w)) {
+    kpis_.heat_kwh += KilowattHoursFromWattSeconds(in.heat_power_w * dt);
+    heat_known_s_ += dt;
+  }
 }
 
 void KpiAccumulator::AddControlStep(bool fallback, double step_ms, bool commanded_start) {
@@ -124,6 +130,8 @@ Kpis KpiAccumulator::Finish() const {
   k.hours = time_s_ / kSecondsPerHour;
   k.room_known_hours = room_known_s_ / kSecondsPerHour;
   k.energy_known_hours = energy_known_s_ / kSecondsPerHour;
+  k.heat_known_hours = heat_known_s_ / kSecondsPerHour;
+  k.pv_known_hours = pv_known_s_ / kSecondsPerHour;
   k.step_ms_median = NearestRankPercentile(step_ms_, 0.5);
   k.step_ms_p99 = NearestRankPercentile(step_ms_, 0.99);
   k.step_ms_max = step_ms_.empty() ? 0.0 : *std::max_element(step_ms_.begin(), step_ms_.end());

@@ -57,6 +57,10 @@ struct Kpis {
   double hours = 0.0;               // length of the window that was accumulated
   double room_known_hours = 0.0;    // room-hours with both temperature and reference known
   double energy_known_hours = 0.0;  // hours with the electric power known
+  double heat_known_hours = 0.0;    // hours with the delivered heat known
+  double pv_known_hours = 0.0;      // hours with the PV power known
+  // Whether low-load stops were counted (the plant knows them; measured data does not).
+  bool low_load_stops_counted = false;
   // Controller time per control step, ms (nearest rank; simulations only).
   double step_ms_median = 0.0;
   double step_ms_p99 = 0.0;
@@ -83,6 +87,7 @@ class KpiAccumulator {
   void AddControlStep(bool fallback, double step_ms, bool commanded_start);
   void AddCompressorStart() { ++kpis_.compressor_starts; }
   void AddLowLoadStop() { ++kpis_.low_load_stops; }
+  void CountLowLoadStops() { kpis_.low_load_stops_counted = true; }
   void AddRefusedRestart() { ++kpis_.refused_restarts; }
   Kpis Finish() const;
 
@@ -93,7 +98,7 @@ class KpiAccumulator {
   std::vector<double> cold_ks_, warm_ks_;  // per room, K s
   double room_squared_k2s_ = 0.0, room_known_s_ = 0.0;
   double mean_squared_k2s_ = 0.0, mean_known_s_ = 0.0;
-  double time_s_ = 0.0, energy_known_s_ = 0.0;
+  double time_s_ = 0.0, energy_known_s_ = 0.0, heat_known_s_ = 0.0, pv_known_s_ = 0.0;
   std::vector<double> step_ms_;
 };
 

@@ -134,6 +134,9 @@ struct RoomStatus {
   bool measured = false;
   double deviation_k = 0.0;  // temperature - reference
   std::string reason;        // what the controller is doing about it; empty when ok
+  // When what the reason describes ends (the plan's next heat-pump hour, the end of the
+  // minimum off-time), if it has an end.
+  std::optional<int64_t> until_s;
 };
 
 // The estimate of one room (API.md, "GET .../state").

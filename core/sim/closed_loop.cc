@@ -27,6 +27,7 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
                               first.outdoor_temperature_k);
   Forecaster forecaster(scenario, house.solar, options.forecast);
   KpiAccumulator kpis(plant.area_weights(), options.kpis);
+  kpis.CountLowLoadStops();  // the plant knows them
 
   ClosedLoopResult result;
   result.controller = controller.name();
@@ -83,6 +84,7 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     const double price = PriceAt(scenario.prices, t);
     kpis.AddInterval({r.step_s, &room_k, &ref_k, r.electric_w, r.pv_w, r.heat_w, price});
     if (r.compressor_started) kpis.AddCompressorStart();
+    if (r.low_load_stop) kpis.AddLowLoadStop();
     if (r.restart_refused) kpis.AddRefusedRestart();
 
     ++row_steps;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 namespace {
@@ -284,6 +284,7 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
     if (supply_end_k > commanded_k + options_.cycling_hysteresis_k) {
       // Low-load stop: the compressor rests, the controller's command stays on.
       compressor_on_ = false;
+      result.low_load_stop = true;
       internal_off_until_s_ = time_s_ + static_cast<int64_t>(dt + options_.internal_min_off_s);
     }
   } else {

@@ -44,10 +44,10 @@
 #include <vector>
 
 #include "core/common/status.h"
-#include "core/signals/signals.h"
 #include "core/house/house.h"
 #include "core/model/discretisation.h"
 #include "core/model/heat_pump_model.h"
+#include "core/signals/signals.h"
 #include "core/sim/internal_gains.h"
 
 namespace heatmpc {
@@ -93,6 +93,7 @@ struct PlantStepResult {
   bool heat_pump_enabled = false;  // the controller's on-command as accepted by the plant
   bool compressor_on = false;
   bool compressor_started = false;
+  bool low_load_stop = false;    // the compressor stopped on its own: too little load
   bool restart_refused = false;  // commanded on inside the minimum off-time
 };
 

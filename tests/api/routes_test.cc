@@ -2,6 +2,7 @@
 // engine (no sockets, no solvers).
 #include <algorithm>
 #include <fstream>
+#include <map>
 
 #include "api/openapi.h"
 #include "tests/api/api_fixture.h"
@@ -53,6 +54,31 @@ TEST_F(ApiRoutes, ReadTokenClosesReadsButNotHealth) {
   EXPECT_EQ(Call("GET", kH + "/setpoints", "", false).status, 401);
   EXPECT_EQ(Call("GET", kH + "/setpoints").status, 200);  // the write token reads too
   EXPECT_EQ(Call("GET", "/api/v1/health", "", false).status, 200);
+  EXPECT_EQ(Call("GET", "/openapi.json", "", false).status, 200) << "no house data in it";
+}
+
+// A refusal says which kind it is, in words a person can act on.
+TEST_F(ApiRoutes, MissingRefusedAndReadOnlyTokensAreToldApart) {
+  read_token_ = "reader";
+  Open();
+  api::Request r;
+  r.method = "PUT";
+  r.path = kH + "/references";
+  r.body = R"({"rooms":{"0.1":22}})";
+  r.headers["content-type"] = "application/json";
+  api::Response missing = router_->Handle(r);
+  EXPECT_EQ(missing.status, 401);
+  EXPECT_EQ(Json(missing)["error"]["code"], "token_missing");
+  EXPECT_EQ(missing.headers["WWW-Authenticate"], "Bearer");
+  r.headers["authorization"] = "Bearer nonsense";
+  api::Response refused = router_->Handle(r);
+  EXPECT_EQ(refused.status, 401);
+  EXPECT_EQ(Json(refused)["error"]["code"], "token_refused");
+  r.headers["authorization"] = "Bearer reader";
+  api::Response read_only = router_->Handle(r);
+  EXPECT_EQ(read_only.status, 403);
+  EXPECT_EQ(Json(read_only)["error"]["code"], "read_only_token");
+  EXPECT_EQ(Json(Call("GET", kH + "/references"))["rooms"]["0.1"], 21.0) << "nothing changed";
 }
 
 TEST_F(ApiRoutes, BodyLimitsAndContentTypeAndMalformedJson) {
@@ -187,6 +213,29 @@ TEST_F(ApiRoutes, HistoryJsonCsvAndKpis) {
   // 1000 W for 2 x 15 minutes.
   EXPECT_NEAR(k["energy_kwh"].get<double>(), 0.5, 1e-12);
   EXPECT_EQ(k["fallback_steps"], 2);
+  EXPECT_EQ(k["compressor_starts"], 0) << "known (the power was on throughout), not null";
+  // What the samples did not carry is unknown, not zero.
+  EXPECT_TRUE(k["heat_kwh"].is_null()) << "no supply, return or valves";
+  EXPECT_TRUE(k["pv_kwh"].is_null()) << "no PV reported";
+  EXPECT_TRUE(k["low_load_stops"].is_null()) << "measured data cannot tell them";
+  EXPECT_EQ(k["heat_known_hours"], 0.0);
+  // A window with no data at all knows no energy and no starts either.
+  const nlohmann::json empty =
+      Json(Call("GET", kH + "/kpis?from=2021-01-05T00:00:00Z&to=2021-01-05T01:00:00Z"));
+  EXPECT_TRUE(empty["energy_kwh"].is_null());
+  EXPECT_TRUE(empty["compressor_starts"].is_null());
+  EXPECT_TRUE(empty["comfort_rms_k"].is_null());
+}
+
+// The catalogue says how long a point counts for: the dashboard breaks lines where the
+// KPIs stop counting.
+TEST_F(ApiRoutes, CatalogueGivesEachSeriesItsHoldTime) {
+  const auto catalogue = Json(Call("GET", kH + "/history/series"))["catalogue"];
+  std::map<std::string, double> hold_s;
+  for (const auto& e : catalogue) hold_s[e["name"]] = e["hold_s"].get<double>();
+  EXPECT_EQ(hold_s.at("room_temperature_c.0.1"), 1800.0) << "two 15-minute slots";
+  EXPECT_EQ(hold_s.at("forecast.price_dkk_per_kwh"), 2.0 * 86400.0);
+  EXPECT_EQ(hold_s.at("forecast.outdoor_temperature_c"), 7200.0);
 }
 
 TEST_F(ApiRoutes, CreateHouseFromAHouseFileAndRefuseDuplicates) {

@@ -353,6 +353,8 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
             std::string::npos)
       << r->rooms[2].reason;
   EXPECT_NE(r->rooms[2].reason.find("it runs again from"), std::string::npos);
+  ASSERT_TRUE(r->rooms[2].until_s.has_value());
+  EXPECT_GE(*r->rooms[2].until_s, kT0 + 3 * 3600) << "not in the dear hours";
   EXPECT_EQ(r->rooms[4].comfort, RoomComfort::kWarm);
   EXPECT_FALSE(r->rooms[4].reason.empty());
 }
