@@ -83,7 +83,7 @@ std::optional<ApiError> Router::Refusal(const Request& request, Access access) c
   const bool read_ok = TokensEqual(token, options_.read_token);
   if (write_ok || (read_ok && access == Access::kRead)) return std::nullopt;
   if (read_ok) {
-    return ApiError{403, "read_only_token",
+    return ApiError{401, "read_only_token",
                     "this token may read but not change anything: changes need the write token",
                     ""};
   }

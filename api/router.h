@@ -50,8 +50,9 @@ class Router {
   void KeepAlive(std::shared_ptr<const void> owned) { owned_.push_back(std::move(owned)); }
 
  private:
-  // Why the request may not use the route (401 token missing or not this server's, 403 a
-  // read token used for a write), or nullopt when it may.
+  // Why the request may not use the route (token missing, not this server's, or a
+  // read token used for a write: 401 as API.md has it, code read_only_token), or nullopt
+  // when it may.
   std::optional<ApiError> Refusal(const Request& request, Access access) const;
   RouterOptions options_;
   service::Metrics* metrics_;

@@ -76,7 +76,8 @@ TEST_F(ApiRoutes, MissingRefusedAndReadOnlyTokensAreToldApart) {
   EXPECT_EQ(Json(refused)["error"]["code"], "token_refused");
   r.headers["authorization"] = "Bearer reader";
   api::Response read_only = router_->Handle(r);
-  EXPECT_EQ(read_only.status, 403);
+  EXPECT_EQ(read_only.status, 401)
+      << "API.md: 401 for a missing or wrong token; the code tells which";
   EXPECT_EQ(Json(read_only)["error"]["code"], "read_only_token");
   EXPECT_EQ(Json(Call("GET", kH + "/references"))["rooms"]["0.1"], 21.0) << "nothing changed";
 }

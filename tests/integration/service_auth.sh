@@ -22,7 +22,7 @@ echo "read-secret" > "$WORK/read-token"
 start_server --read-token-file "$WORK/read-token"
 [ "$(code "$BASE$H/setpoints")" = 401 ] || fail "read without read token"
 [ "$(code -H 'Authorization: Bearer read-secret' "$BASE$H/setpoints")" = 200 ] || fail "read token refused"
-[ "$(code -H 'Authorization: Bearer read-secret' -X POST -H 'Content-Type: application/json' -d "$body" "$BASE$H/measurements")" = 403 ] || fail "read token wrote (or was not told it is read-only)"
+[ "$(code -H 'Authorization: Bearer read-secret' -X POST -H 'Content-Type: application/json' -d "$body" "$BASE$H/measurements")" = 401 ] || fail "read token wrote (or was not told it is read-only)"
 [ "$(code "$BASE/api/v1/health")" = 200 ] || fail "health must stay open"
 # The dashboard's page and files load without a token (the page asks for it for reads).
 [ "$(code "$BASE/")" = 200 ] || fail "the dashboard page needs a token"
