@@ -18,7 +18,8 @@ Response GetBudget(const Context& c, const PathParams& params) {
   Response response;
   auto house = FindHouse(c, params, &response);
   if (!house) return response;
-  return JsonResponse(service::BudgetJson(house->snapshot()->plan).dump());
+  const auto snapshot = house->snapshot();
+  return JsonResponse(service::BudgetJson(snapshot->plan, snapshot->plan_computed_wall_s).dump());
 }
 
 Response GetState(const Context& c, const PathParams& params) {

@@ -242,7 +242,9 @@ json Schemas() {
                           {"mean_room_temperature_c", Num("predicted, C")},
                           {"mean_floor_temperature_c", Num("predicted, C")}});
   s["Budget"] = Obj(
-      {{"computed_at", NullableTime("house time the plan was computed")},
+      {{"computed_at", NullableTime("wall-clock time the plan was computed (as the setpoints' "
+                                    "computed_at); null when not known")},
+       {"planned_at", NullableTime("house time of the control step that computed the plan")},
        {"time_step_s", Num("s, 3600")},
        {"points", Array(Ref("BudgetPoint"))},
        {"expected_cost_dkk", Num("what the plan's grid energy costs at the forecast prices, DKK")},

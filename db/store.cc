@@ -191,6 +191,18 @@ StatusOr<std::optional<LoopStateRecord>> Store::LatestLoopState(const std::strin
   return record;
 }
 
+StatusOr<std::optional<int64_t>> Store::StepComputedAt(const std::string& house_id,
+                                                       int64_t time_s) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT computed_at_s FROM setpoints WHERE house_id = ? AND time_s = ?");
+  select.Bind(1, house_id).Bind(2, time_s);
+  std::optional<int64_t> computed_at_s;
+  if (select.Step()) computed_at_s = select.Int(0);
+  if (!select.status().ok()) return select.status();
+  return computed_at_s;
+}
+
 StatusOr<std::optional<MeasurementRecord>> Store::LatestMeasurement(const std::string& house_id) {
   ReadLease lease(this);
   Statement select(lease.get(),

@@ -107,6 +107,8 @@ class Store {
                          const std::vector<std::string>& replaced_series, int64_t received_at_s);
   Status SaveStep(const std::string& house_id, const StepRecord& step);
   StatusOr<std::optional<LoopStateRecord>> LatestLoopState(const std::string& house_id);
+  // Wall clock at which the step of slot time_s ran, if it is stored.
+  StatusOr<std::optional<int64_t>> StepComputedAt(const std::string& house_id, int64_t time_s);
   StatusOr<std::optional<MeasurementRecord>> LatestMeasurement(const std::string& house_id);
 
   // Deletes the kind's points from points.front().time_s on and inserts points.

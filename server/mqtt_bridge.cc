@@ -380,7 +380,7 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
   last_snapshot_[config.id] = snapshot;
   const std::pair<std::string, std::string> topics[] = {
       {"setpoints", setpoints.dump()},
-      {"budget", service::BudgetJson(snapshot->plan).dump()},
+      {"budget", service::BudgetJson(snapshot->plan, snapshot->plan_computed_wall_s).dump()},
       {"state", service::StateJson(*snapshot, config).dump()},
       {"references", service::ReferencesJson(*snapshot, config).dump()},
       {"step", StepJson(setpoints).dump()}};

@@ -138,6 +138,12 @@ Status HouseRuntime::Restore() {
     fresh_ = false;
     setpoints_computed_at_s_ = (*stored)->saved_at_s;
     last_step_wall_s_ = (*stored)->saved_at_s;
+    if (state_.plan) {
+      // The plan was computed by the step of its slot; that step's row has the wall time.
+      auto wall = store_->StepComputedAt(house_.id, state_.plan->computed_at_s);
+      if (!wall.ok()) return wall.status();
+      plan_computed_wall_s_ = wall->value_or(0);
+    }
     if (!engine_->Fits(state_)) {
       // The house's rooms changed (PUT .../houses/{id}): the stored estimates are of another
       // model. Start over at the next sample; the history stays.
@@ -221,6 +227,7 @@ void HouseRuntime::PublishLocked() {
   s->notes = notes_;
   s->rooms = rooms_;
   s->plan = state_.plan;
+  s->plan_computed_wall_s = state_.plan ? plan_computed_wall_s_ : 0;
   s->estimates = estimates_;
   s->estimate_time_s = state_.ekf.time_s;
   s->references_c = references_c_;
@@ -499,7 +506,7 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   record.setpoints = r.setpoints;
   record.loop_state = engine_->Encode(next);
   if (r.hourly_ran && r.plan) {
-    record.plan = BudgetJson(r.plan).dump();
+    record.plan = BudgetJson(r.plan, now_s).dump();
     record.plan_computed_at_s = r.plan->computed_at_s;
   }
   const Setpoints& sp = r.setpoints;
@@ -517,6 +524,7 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   estimates_ = r.estimates;
   setpoints_computed_at_s_ = now_s;
   last_step_wall_s_ = now_s;
+  if (r.hourly_ran && r.plan) plan_computed_wall_s_ = now_s;
   ++steps_run_;
   forecasts_.DropBefore(slot_s - ForecastBuffer::kKeepBehindS);
   metrics_->ObserveStep(house_.id, step_s, fallback);

@@ -42,6 +42,7 @@ struct HouseSnapshot {
   std::vector<std::string> notes;       // of the last step
   std::vector<RoomStatus> rooms;        // of the last step: each room cold, ok or warm, why
   std::optional<BudgetPlan> plan;
+  int64_t plan_computed_wall_s = 0;  // wall clock the plan was computed; 0 = unknown
   std::vector<RoomEstimate> estimates;
   int64_t estimate_time_s = 0;
   std::vector<double> references_c;  // house order
@@ -146,6 +147,7 @@ class HouseRuntime {
   LatestValues latest_;
   int64_t last_room_received_wall_s_ = 0;
   int64_t setpoints_computed_at_s_ = 0;
+  int64_t plan_computed_wall_s_ = 0;  // wall clock; 0 = unknown
   int64_t last_step_wall_s_ = 0;
   int64_t steps_run_ = 0;
   std::vector<std::string> notes_;

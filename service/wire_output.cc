@@ -49,13 +49,10 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
   return j;
 }
 
-json BudgetJson(const std::optional<BudgetPlan>& plan) {
+json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) {
   if (!plan) {
-    return {{"computed_at", nullptr},
-            {"time_step_s", 3600},
-            {"points", json::array()},
-            {"source", nullptr},
-            {"reason", nullptr}};
+    return {{"computed_at", nullptr},  {"planned_at", nullptr}, {"time_step_s", 3600},
+            {"points", json::array()}, {"source", nullptr},     {"reason", nullptr}};
   }
   json points = json::array();
   double energy_kwh = 0.0, heat_kwh = 0.0, grid_kwh = 0.0, on_hours = 0.0;
@@ -75,7 +72,9 @@ json BudgetJson(const std::optional<BudgetPlan>& plan) {
                       {"mean_room_temperature_c", CelsiusForOutput(p.mean_room_temperature_k)},
                       {"mean_floor_temperature_c", CelsiusForOutput(p.mean_floor_temperature_k)}});
   }
-  return {{"computed_at", FormatTime(plan->computed_at_s)},
+  // computed_at is the wall clock, as the setpoints' is; planned_at the house time.
+  return {{"computed_at", computed_wall_s ? json(FormatTime(computed_wall_s)) : json(nullptr)},
+          {"planned_at", FormatTime(plan->computed_at_s)},
           {"time_step_s", plan->time_step_s},
           {"points", points},
           {"expected_cost_dkk", plan->energy_cost_dkk},

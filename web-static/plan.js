@@ -59,7 +59,7 @@ export function renderPlan(b, charts) {
   const from = Date.parse(points[0].time);
   const to = Date.parse(points[points.length - 1].time) + dtS * 1000;
   const outcome = b.outcome ? `, ${b.outcome === 'optimal' ? 'proven optimal' : fmt.localiseTimes(b.reason || b.outcome)}` : '';
-  $('plan-label').textContent = `Planned at ${fmt.when(b.computed_at)} for ${fmt.when(new Date(from))} – ${fmt.when(new Date(to))}, ` +
+  $('plan-label').textContent = `Planned at ${fmt.when(b.planned_at ?? b.computed_at)} for ${fmt.when(new Date(from))} – ${fmt.when(new Date(to))}, ` +
     `${fmt.integer(points.length)} steps of ${fmt.integer(dtS / 60)} min` +
     `${Number.isFinite(b.solve_time_ms) ? `; solved in ${fmt.ms(b.solve_time_ms)}` : ''}${outcome}.`;
   const cost = planCost(b);

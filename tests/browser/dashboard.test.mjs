@@ -431,8 +431,8 @@ try {
     'the top of the page says what the plan costs against the planner\'s estimate of a thermostat, labelled as an estimate',
     planCheck.text || 'no plan sentence with the budget\'s expected_cost_dkk and baseline_estimate.cost_dkk');
   const directBudget = (await api('GET', `${hp}/budget`)).json;
-  check(planCheck.b && Date.parse(directBudget.computed_at) >= Date.parse(planCheck.b.computed_at) && planCheck.b.expected_cost_dkk !== undefined,
-    'the sentence uses the plan GET .../budget serves (expected_cost_dkk)', `${planCheck.b?.computed_at} / ${directBudget.computed_at}`);
+  check(planCheck.b && Date.parse(directBudget.planned_at) >= Date.parse(planCheck.b.planned_at) && planCheck.b.expected_cost_dkk !== undefined,
+    'the sentence uses the plan GET .../budget serves (expected_cost_dkk)', `${planCheck.b?.planned_at} / ${directBudget.planned_at}`);
 
   // --- 1. what a homeowner types ------------------------------------------------------------
   const comfort = houseFile.comfort;

@@ -68,11 +68,18 @@ api GET "$H/budget" | jq -e '[.points[].heat_pump_on] | any' >/dev/null ||
   fail "after raising 0.x to 28 C the plan does not heat: $(cat "$WORK/body")"
 api GET "$H/history?series=reference_c.0.1&from=$(iso "$t")" | jq -e '.series["reference_c.0.1"] | map(.[1]) | index(15) and index(28)' >/dev/null || fail "reference history"
 
+# The plan's computed_at is the wall clock (as the setpoints'), planned_at the house time.
+budget=$(api GET "$H/budget")
+jq -e '(.computed_at | startswith("2021") | not) and (.planned_at | startswith("2021"))' <<<"$budget" >/dev/null ||
+  fail "budget clocks: $(jq -c '{computed_at, planned_at}' <<<"$budget")"
+
 # Restart resumes: same last step, references kept, the next slot steps.
 before=$(api GET "$H/setpoints" | jq -r .time)
 stop_server
 start_server
 [ "$(api GET "$H/setpoints" | jq -r .time)" = "$before" ] || fail "setpoints lost on restart"
+[ "$(api GET "$H/budget" | jq -c '{computed_at, planned_at}')" = "$(jq -c '{computed_at, planned_at}' <<<"$budget")" ] ||
+  fail "the plan's times changed on restart: $(cat "$WORK/body")"
 [ "$(api GET "$H/references" | jq '.rooms["0.1"]')" = 28 ] || fail "references lost on restart"
 out=$(api POST "$H/measurements" "$(sample $((t + 1800)) 20.5)")
 [ "$(jq .control_steps_run <<<"$out")" = 1 ] || fail "no step after restart"
