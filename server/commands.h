@@ -9,10 +9,11 @@
 namespace heatmpc::cli {
 
 // simulate --via-http: drives house_id in the server at url from the plant simulator;
-// reference_change_probability > 0 adds a reference storm (DriveOptions).
+// reference_change_probability > 0 adds a reference storm (DriveOptions); start (ISO-8601)
+// is the first slot, empty: the slot after the house's newest stored data.
 int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
                     const HouseConfig& house, int days, uint64_t seed,
-                    double reference_change_probability);
+                    double reference_change_probability, const std::string& start);
 
 // Path of the default house file: <share>/houses/bk2020.json (server/resources.h).
 std::string DefaultHouseFile();

@@ -43,9 +43,8 @@ MqttReply Measurements(service::Service* service, const MqttTopics& topics,
   std::vector<Measurement> samples;
   std::vector<std::string> pointers, ignored;
   const service::ServiceOptions& o = service->options();
-  if (Status s = service::ParseMeasurements(body, house->house(), o.ranges,
-                                            o.max_samples_per_request, &samples, &pointers,
-                                            &ignored);
+  if (Status s = service::ParseMeasurements(
+          body, house->house(), o.ranges, o.max_samples_per_request, &samples, &pointers, &ignored);
       !s.ok()) {
     return StatusReply(topics, id, topic, s);
   }

@@ -48,6 +48,35 @@ bool Send(httplib::Client& client, const std::string& method, const std::string&
 
 }  // namespace
 
+StoredTimeResult NewestStoredTime(const DriveOptions& o) {
+  StoredTimeResult result;
+  httplib::Client client(o.host, o.port);
+  client.set_read_timeout(30, 0);
+  const std::string path = "/api/v1/houses/" + o.house_id;
+  auto res = client.Get(path, {{"Authorization", "Bearer " + o.token}});
+  if (!res) {
+    result.error = "GET " + path + ": " + httplib::to_string(res.error());
+    return result;
+  }
+  if (res->status != 200) {
+    result.error = "GET " + path + ": HTTP " + std::to_string(res->status) + " " + res->body;
+    return result;
+  }
+  const json house = json::parse(res->body, nullptr, false);
+  const json status = house.is_object() ? house.value("status", json::object()) : json();
+  if (!status.is_object()) {
+    result.error = "GET " + path + ": the answer has no status object";
+    return result;
+  }
+  for (const char* key : {"last_step", "last_measurement"}) {
+    if (!status.contains(key) || !status[key].is_string()) continue;
+    if (std::optional<int64_t> t = ParseTime(status[key].get<std::string>())) {
+      result.newest_s = std::max(result.newest_s, *t);
+    }
+  }
+  return result;
+}
+
 DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) {
   DriveResult result;
   const auto wall_start = std::chrono::steady_clock::now();

@@ -54,4 +54,13 @@ struct DriveResult {
 
 DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& options);
 
+// The newest time the server holds for the house (its last control step or newest sample,
+// house clock; 0 when it has neither), so a drive can resume after it; an error message
+// when the house cannot be read.
+struct StoredTimeResult {
+  int64_t newest_s = 0;
+  std::string error;
+};
+StoredTimeResult NewestStoredTime(const DriveOptions& options);
+
 }  // namespace heatmpc::cli

@@ -19,9 +19,9 @@ void SetShareDir(const std::string& dir);
 // The share folder as found; never empty (it may not exist: then every lookup below names
 // the missing path in its error).
 std::string ShareDir();
-std::string HousesDir();       // <share>/houses
-std::string WebStaticDir();    // <share>/web-static
-std::string VendorUplotDir();  // <share>/vendor/uplot (uPlot's dist folder)
+std::string HousesDir();        // <share>/houses
+std::string WebStaticDir();     // <share>/web-static
+std::string VendorUplotDir();   // <share>/vendor/uplot (uPlot's dist folder)
 std::string ScenarioDataDir();  // <share>/data (the data sets the named scenarios use)
 
 }  // namespace heatmpc::cli

@@ -46,6 +46,7 @@ struct SimulateOptions {
   std::string token;
   std::string house_id = "default";
   double reference_storm = 0.0;
+  std::string start;
   std::string share_dir;
 };
 
@@ -207,7 +208,7 @@ int RunSimulate(const SimulateOptions& o) {
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
   if (!o.via_http.empty()) {
     return SimulateViaHttp(o.via_http, token, o.house_id, house, days == 0 ? 1 : days,
-                           static_cast<uint64_t>(seed), o.reference_storm);
+                           static_cast<uint64_t>(seed), o.reference_storm, o.start);
   }
 
   // Build every controller first, so a missing one fails before any simulation runs.
@@ -370,6 +371,10 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "reference in [19, 23] C")
       ->needs(via)
       ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--start", o->start,
+                "with --via-http: first slot to drive (ISO-8601); default: the slot after the "
+                "house's newest stored data, and 2021-01-01 for a house without any")
+      ->needs(via);
   via->excludes(c->get_option("--compare"))->excludes(controller);
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/common/time.h"
 #include "server/commands.h"
 #include "server/plant_driver.h"
 
@@ -13,7 +14,7 @@ namespace heatmpc::cli {
 
 int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
                     const HouseConfig& house, int days, uint64_t seed,
-                    double reference_change_probability) {
+                    double reference_change_probability, const std::string& start) {
   // Only plain http://host:port is accepted: the server binds loopback by default.
   const std::string prefix = "http://";
   std::string rest = url.rfind(prefix, 0) == 0 ? url.substr(prefix.size()) : "";
@@ -39,10 +40,31 @@ int SimulateViaHttp(const std::string& url, const std::string& token, const std:
   drive.seed = seed;
   drive.verbose = false;
   drive.reference_change_probability = reference_change_probability;
+  auto fail = [&](const std::string& error) {
+    // One JSON line on stdout either way, so a script can read what happened.
+    std::printf("%s\n", nlohmann::json{{"via_http", url}, {"house", house_id}, {"error", error}}
+                            .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+                            .c_str());
+    std::fprintf(stderr, "heatmpc simulate --via-http: %s\n", error.c_str());
+    return 1;
+  };
+  if (!start.empty()) {
+    const std::optional<int64_t> t = ParseTime(start);
+    if (!t) return UsageError("simulate", "--start: '" + start + "' is not an ISO-8601 time");
+    drive.start_time_s = FloorToMultiple(*t, 900);
+  } else {
+    // Resume after what the server already holds: a slot it has stepped cannot step again.
+    const StoredTimeResult stored = NewestStoredTime(drive);
+    if (!stored.error.empty()) return fail(stored.error);
+    if (stored.newest_s >= drive.start_time_s) {
+      drive.start_time_s = FloorToMultiple(stored.newest_s, 900) + 900;
+    }
+  }
   const DriveResult r = DriveHouseOverHttp(house, drive);
   const nlohmann::json report = {
       {"via_http", url},
       {"house", house_id},
+      {"start", FormatTime(drive.start_time_s)},
       {"days", days},
       {"slots", r.slots},
       {"control_steps", r.control_steps},
@@ -56,9 +78,17 @@ int SimulateViaHttp(const std::string& url, const std::string& token, const std:
       {"plant_restart_refusals", r.plant_restart_refusals},
       {"sources", r.sources},
       {"error", r.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.error)}};
-  std::printf("%s\n", report.dump().c_str());
+  std::printf("%s\n",
+              report.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
   if (!r.error.empty()) {
     std::fprintf(stderr, "heatmpc simulate --via-http: %s\n", r.error.c_str());
+    return 1;
+  }
+  if (r.control_steps == 0) {
+    std::fprintf(stderr,
+                 "heatmpc simulate --via-http: the server ran no control step for %d slots "
+                 "from %s\n",
+                 r.slots, FormatTime(drive.start_time_s).c_str());
     return 1;
   }
   return 0;
