@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/common/time.h"
@@ -22,6 +23,7 @@
 #include "server/cli.h"
 #include "server/commands.h"
 #include "server/resources.h"
+#include "server/simulate_campaign.h"
 #include "service/wire_output.h"
 
 namespace heatmpc::cli {
@@ -48,6 +50,12 @@ struct SimulateOptions {
   double reference_storm = 0.0;
   std::string start;
   std::string share_dir;
+  bool campaign = false;
+  int seeds = 6;
+  double low_load_lockout_s = 600.0;
+  bool perturbation_given = false, lockout_given = false;
+  int jobs = 0;
+  std::vector<std::string> campaign_scenarios;
 };
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -211,6 +219,21 @@ int RunSimulate(const SimulateOptions& o) {
                            static_cast<uint64_t>(seed), o.reference_storm, o.start);
   }
 
+  if (o.campaign) {
+    CampaignOptions campaign;
+    if (!o.campaign_scenarios.empty()) campaign.scenarios = o.campaign_scenarios;
+    campaign.seeds = o.seeds;
+    campaign.first_seed = static_cast<uint64_t>(seed);
+    if (o.perturbation_given) campaign.perturbation = perturbation;
+    if (o.lockout_given) campaign.low_load_lockout_s = o.low_load_lockout_s;
+    campaign.band_k = band_k;
+    campaign.days = days;
+    campaign.jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+    campaign.data_dir = data_dir;
+    campaign.json = o.json;
+    return RunCampaign(house, campaign);
+  }
+
   // Build every controller first, so a missing one fails before any simulation runs.
   const std::vector<std::string> names =
       compare ? std::vector<std::string>{"rbc", "mpc"} : std::vector<std::string>{controller_name};
@@ -241,6 +264,7 @@ int RunSimulate(const SimulateOptions& o) {
   ClosedLoopOptions options;
   options.plant.seed = static_cast<uint64_t>(seed);
   options.plant.parameter_perturbation = perturbation;
+  options.plant.internal_min_off_s = o.low_load_lockout_s;
   options.forecast.seed = static_cast<uint64_t>(seed) + 1000;
   options.forecast.perfect = perfect;
   options.kpis.band_k = band_k;
@@ -353,6 +377,7 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
   c->add_flag("--progress", o->progress, "progress on stderr (default: when it is a terminal)");
   c->add_option("--perturbation", o->perturbation, "plant parameter perturbation factor")
       ->check(CLI::Range(0.0, 0.9))
+      ->each([o](const std::string&) { o->perturbation_given = true; })
       ->capture_default_str();
   c->add_option("--band", o->band_k, "comfort band half-width for discomfort, K")
       ->check(CLI::Range(0.0, 10.0))
@@ -376,6 +401,27 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "house's newest stored data, and 2021-01-01 for a house without any")
       ->needs(via);
   via->excludes(c->get_option("--compare"))->excludes(controller);
+  CLI::Option* campaign = c->add_flag(
+      "--campaign", o->campaign,
+      "rbc against mpc on --seeds plant seeds (from --seed) x --scenarios, perturbation 0.25 and "
+      "a 3 h low-load lockout unless given, in parallel (docs/simulation.md, Campaign)");
+  campaign->excludes(controller)->excludes(c->get_option("--compare"))->excludes(via);
+  c->add_option("--seeds", o->seeds, "with --campaign: number of plant seeds")
+      ->needs(campaign)
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  c->add_option("--scenarios", o->campaign_scenarios,
+                "with --campaign: periods (default dtu-2021-01 dtu-2024-12)")
+      ->needs(campaign)
+      ->check(CLI::IsMember({"synthetic", "thesis", "dtu-2021-01", "dtu-2024-12"}));
+  c->add_option("--jobs", o->jobs, "with --campaign: parallel runs (default: the cores)")
+      ->needs(campaign)
+      ->check(CLI::Range(1, 64));
+  c->add_option("--low-load-lockout", o->low_load_lockout_s,
+                "plant: compressor rest after a low-load stop, s (default 600; 10800 with "
+                "--campaign)")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->each([o](const std::string&) { o->lockout_given = true; });
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);
   c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });

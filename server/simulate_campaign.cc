@@ -1,0 +1,261 @@
+// heatmpc simulate --campaign: the MPC against the rule-based thermostat on many houses that
+// are not its model (plant seeds x periods of measured weather and prices), in parallel over
+// the cores, with per-room comfort split cold / warm and the targets of docs/results.
+#include "server/simulate_campaign.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/io/scenario_files.h"
+#include "core/sim/closed_loop.h"
+#include "core/sim/controller_factory.h"
+#include "service/wire_output.h"
+
+namespace heatmpc::cli {
+namespace {
+
+struct RunResult {
+  std::string scenario;
+  uint64_t seed = 0;
+  std::string error;  // empty when both controllers ran
+  Kpis rbc, mpc;
+  double wall_s = 0.0;
+};
+
+// Mean over rooms of the cold and warm parts, and the room worst on each.
+struct RoomSplit {
+  double mean_cold_kh = 0.0, mean_warm_kh = 0.0, worst_cold_kh = 0.0, worst_warm_kh = 0.0;
+  int worst_cold_room = -1, worst_warm_room = -1;
+};
+
+RoomSplit SplitRooms(const Kpis& k) {
+  RoomSplit s;
+  const size_t n = k.discomfort_cold_kh_per_room.size();
+  for (size_t i = 0; i < n; ++i) {
+    const double cold = k.discomfort_cold_kh_per_room[i], warm = k.discomfort_warm_kh_per_room[i];
+    s.mean_cold_kh += cold / static_cast<double>(n);
+    s.mean_warm_kh += warm / static_cast<double>(n);
+    if (s.worst_cold_room < 0 || cold > s.worst_cold_kh) {
+      s.worst_cold_kh = cold;
+      s.worst_cold_room = static_cast<int>(i);
+    }
+    if (s.worst_warm_room < 0 || warm > s.worst_warm_kh) {
+      s.worst_warm_kh = warm;
+      s.worst_warm_room = static_cast<int>(i);
+    }
+  }
+  return s;
+}
+
+StatusOr<Kpis> RunOne(const HouseConfig& house, const Scenario& scenario, const std::string& name,
+                      const CampaignOptions& o, uint64_t seed) {
+  StatusOr<std::unique_ptr<Controller>> controller = MakeController(name, house);
+  if (!controller.ok()) return controller.status();
+  ClosedLoopOptions options;
+  options.plant.seed = seed;
+  options.plant.parameter_perturbation = o.perturbation;
+  options.plant.internal_min_off_s = o.low_load_lockout_s;
+  options.forecast.seed = seed + 1000;
+  options.kpis.band_k = o.band_k;
+  StatusOr<ClosedLoopResult> r = RunClosedLoop(house, scenario, **controller, options);
+  if (!r.ok()) return r.status();
+  return r->kpis;
+}
+
+// A target holds when measured <= limit; a baseline of zero needs the MPC at zero too.
+bool Within(double mpc, double rbc, double factor) { return mpc <= factor * rbc + 1e-9; }
+
+struct Totals {
+  int runs = 0;
+  double rbc_cost = 0, mpc_cost = 0, rbc_grid = 0, mpc_grid = 0;
+  double rbc_mean_zone = 0, mpc_mean_zone = 0;
+  int64_t rbc_starts = 0, mpc_starts = 0, mpc_fallbacks = 0;
+  int cost_met = 0, mean_zone_met = 0, worst_zone_met = 0, starts_met = 0, fallback_met = 0;
+};
+
+void Add(const RunResult& r, Totals* t) {
+  ++t->runs;
+  t->rbc_cost += r.rbc.cost_dkk;
+  t->mpc_cost += r.mpc.cost_dkk;
+  t->rbc_grid += r.rbc.grid_energy_kwh;
+  t->mpc_grid += r.mpc.grid_energy_kwh;
+  t->rbc_mean_zone += r.rbc.discomfort_kh_mean_room;
+  t->mpc_mean_zone += r.mpc.discomfort_kh_mean_room;
+  t->rbc_starts += r.rbc.compressor_starts;
+  t->mpc_starts += r.mpc.compressor_starts;
+  t->mpc_fallbacks += r.mpc.fallback_steps;
+  t->cost_met += Within(r.mpc.cost_dkk, r.rbc.cost_dkk, 0.85) ? 1 : 0;
+  t->mean_zone_met +=
+      Within(r.mpc.discomfort_kh_mean_room, r.rbc.discomfort_kh_mean_room, 0.7) ? 1 : 0;
+  t->worst_zone_met +=
+      Within(r.mpc.discomfort_kh_worst_room, r.rbc.discomfort_kh_worst_room, 1.0) ? 1 : 0;
+  t->starts_met += r.mpc.compressor_starts <= r.rbc.compressor_starts ? 1 : 0;
+  t->fallback_met += r.mpc.fallback_steps == 0 ? 1 : 0;
+}
+
+void PrintTotals(const std::string& label, const Totals& t) {
+  if (t.runs == 0) return;
+  std::printf(
+      "%-12s %2d runs: cost %.1f / %.1f DKK (x%.3f), grid %.0f / %.0f kWh, mean zone %.2f / "
+      "%.2f K h (x%.3f), starts %lld / %lld, MPC fallback steps %lld | targets met: cost %d/%d, "
+      "mean zone %d/%d, worst zone %d/%d, starts %d/%d, no fallback %d/%d\n",
+      label.c_str(), t.runs, t.mpc_cost, t.rbc_cost, t.mpc_cost / std::max(t.rbc_cost, 1e-9),
+      t.mpc_grid, t.rbc_grid, t.mpc_mean_zone / t.runs, t.rbc_mean_zone / t.runs,
+      t.mpc_mean_zone / std::max(t.rbc_mean_zone, 1e-9), static_cast<long long>(t.mpc_starts),
+      static_cast<long long>(t.rbc_starts), static_cast<long long>(t.mpc_fallbacks), t.cost_met,
+      t.runs, t.mean_zone_met, t.runs, t.worst_zone_met, t.runs, t.starts_met, t.runs,
+      t.fallback_met, t.runs);
+}
+
+nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
+  nlohmann::json j = {{"scenario", r.scenario}, {"seed", r.seed}, {"wall_s", r.wall_s}};
+  if (!r.error.empty()) {
+    j["error"] = r.error;
+    return j;
+  }
+  for (const auto& [name, k] :
+       {std::pair<const char*, const Kpis*>{"rbc", &r.rbc}, {"mpc", &r.mpc}}) {
+    nlohmann::json kj = service::KpisJson(*k, house);
+    kj["commanded_starts"] = k->commanded_starts;
+    kj["refused_restarts"] = k->refused_restarts;
+    kj["step_ms_p99"] = k->step_ms_p99;
+    j[name] = kj;
+  }
+  j["targets"] = {
+      {"cost_ratio", r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9)},
+      {"cost", Within(r.mpc.cost_dkk, r.rbc.cost_dkk, 0.85)},
+      {"mean_zone", Within(r.mpc.discomfort_kh_mean_room, r.rbc.discomfort_kh_mean_room, 0.7)},
+      {"worst_zone", Within(r.mpc.discomfort_kh_worst_room, r.rbc.discomfort_kh_worst_room, 1.0)},
+      {"starts", r.mpc.compressor_starts <= r.rbc.compressor_starts},
+      {"no_fallback", r.mpc.fallback_steps == 0}};
+  return j;
+}
+
+}  // namespace
+
+int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
+  // Scenarios are built once (file reading) and shared read-only by the workers.
+  std::vector<Scenario> scenarios;
+  for (const std::string& name : o.scenarios) {
+    ScenarioRequest request;
+    request.name = name;
+    request.days = o.days;
+    request.seed = 1;  // measured scenarios do not depend on it
+    request.shared_data_dir = o.data_dir;
+    StatusOr<Scenario> s = BuildScenario(request, house);
+    if (!s.ok()) {
+      std::fprintf(stderr, "heatmpc simulate: scenario %s: %s\n", name.c_str(),
+                   s.status().message().c_str());
+      return s.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
+    }
+    scenarios.push_back(std::move(s).value());
+  }
+  std::vector<RunResult> runs;
+  for (const Scenario& s : scenarios) {
+    for (int i = 0; i < o.seeds; ++i) {
+      RunResult r;
+      r.scenario = s.name;
+      r.seed = o.first_seed + static_cast<uint64_t>(i);
+      runs.push_back(r);
+    }
+  }
+  std::fprintf(stderr,
+               "campaign: %zu runs (%zu periods x %d plant seeds from %llu), perturbation %.2f, "
+               "low-load lockout %.0f s, %d workers\n",
+               runs.size(), scenarios.size(), o.seeds,
+               static_cast<unsigned long long>(o.first_seed), o.perturbation, o.low_load_lockout_s,
+               o.jobs);
+
+  std::atomic<size_t> next{0};
+  std::mutex print_mutex;
+  auto worker = [&] {
+    for (size_t i = next++; i < runs.size(); i = next++) {
+      RunResult& r = runs[i];
+      const Scenario& scenario = scenarios[i / static_cast<size_t>(o.seeds)];
+      const auto start = std::chrono::steady_clock::now();
+      StatusOr<Kpis> rbc = RunOne(house, scenario, "rbc", o, r.seed);
+      StatusOr<Kpis> mpc = rbc.ok() ? RunOne(house, scenario, "mpc", o, r.seed) : rbc;
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (!rbc.ok() || !mpc.ok()) {
+        r.error = (!rbc.ok() ? rbc.status() : mpc.status()).message();
+      } else {
+        r.rbc = *rbc;
+        r.mpc = *mpc;
+      }
+      std::lock_guard<std::mutex> lock(print_mutex);
+      std::fprintf(stderr, "  %s seed %llu done in %.1f s%s\n", r.scenario.c_str(),
+                   static_cast<unsigned long long>(r.seed), r.wall_s,
+                   r.error.empty() ? "" : (": " + r.error).c_str());
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, o.jobs); ++t) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+
+  bool failed = false;
+  std::printf("%-12s %4s  %8s %8s %6s  %-23s  %-23s  %-30s  %-30s  %5s  %9s  %9s  %4s\n",
+              "scenario", "seed", "cost mpc", "cost rbc", "ratio", "mean zone cold mpc/rbc",
+              "mean zone warm mpc/rbc", "worst cold mpc/rbc K h (room)",
+              "worst zone mpc/rbc K h (room)", "rms", "starts", "low-load", "fb");
+  auto room = [&](int i) { return i >= 0 ? house.rooms[static_cast<size_t>(i)].id : "-"; };
+  std::map<std::string, Totals> per_scenario;
+  Totals all;
+  for (const RunResult& r : runs) {
+    if (!r.error.empty()) {
+      failed = true;
+      std::printf("%-12s %4llu  failed: %s\n", r.scenario.c_str(),
+                  static_cast<unsigned long long>(r.seed), r.error.c_str());
+      continue;
+    }
+    const RoomSplit m = SplitRooms(r.mpc), b = SplitRooms(r.rbc);
+    char worst_cold[64], worst_zone[64];
+    std::snprintf(worst_cold, sizeof(worst_cold), "%.2f (%s) / %.2f (%s)", m.worst_cold_kh,
+                  room(m.worst_cold_room).c_str(), b.worst_cold_kh,
+                  room(b.worst_cold_room).c_str());
+    std::snprintf(worst_zone, sizeof(worst_zone), "%.2f (%s) / %.2f (%s)",
+                  r.mpc.discomfort_kh_worst_room, room(r.mpc.worst_room).c_str(),
+                  r.rbc.discomfort_kh_worst_room, room(r.rbc.worst_room).c_str());
+    std::printf(
+        "%-12s %4llu  %8.2f %8.2f %6.3f  %10.2f / %-10.2f  %10.2f / %-10.2f  %-30s  %-30s  "
+        "%.3f  %4lld/%-4lld  %4lld/%-4lld  %4lld\n",
+        r.scenario.c_str(), static_cast<unsigned long long>(r.seed), r.mpc.cost_dkk, r.rbc.cost_dkk,
+        r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9), m.mean_cold_kh, b.mean_cold_kh,
+        m.mean_warm_kh, b.mean_warm_kh, worst_cold, worst_zone, r.mpc.comfort_rms_mean_k,
+        static_cast<long long>(r.mpc.compressor_starts),
+        static_cast<long long>(r.rbc.compressor_starts),
+        static_cast<long long>(r.mpc.low_load_stops), static_cast<long long>(r.rbc.low_load_stops),
+        static_cast<long long>(r.mpc.fallback_steps));
+    Add(r, &per_scenario[r.scenario]);
+    Add(r, &all);
+  }
+  std::printf("\n");
+  for (const auto& [name, totals] : per_scenario) PrintTotals(name, totals);
+  PrintTotals("all", all);
+
+  if (!o.json.empty()) {
+    nlohmann::json doc = {{"perturbation", o.perturbation},
+                          {"perturbation_distribution", "uniform: (1 + f u), u ~ U[-1, 1]"},
+                          {"low_load_lockout_s", o.low_load_lockout_s},
+                          {"discomfort_band_k", o.band_k},
+                          {"targets",
+                           "per run: cost <= 0.85 x rbc, mean zone discomfort <= 0.7 x rbc, worst "
+                           "zone <= rbc, compressor starts <= rbc, no MPC fallback steps"},
+                          {"runs", nlohmann::json::array()}};
+    for (const RunResult& r : runs) doc["runs"].push_back(RunJson(r, house));
+    std::ofstream out(o.json);
+    out << doc.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "heatmpc simulate: cannot write %s\n", o.json.c_str());
+      return 1;
+    }
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace heatmpc::cli

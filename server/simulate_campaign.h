@@ -1,0 +1,30 @@
+#pragma once
+// heatmpc simulate --campaign (docs/simulation.md, "Campaign").
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/house/house.h"
+
+namespace heatmpc::cli {
+
+struct CampaignOptions {
+  std::vector<std::string> scenarios = {"dtu-2021-01", "dtu-2024-12"};
+  int seeds = 6;  // plant seeds first_seed .. first_seed + seeds - 1
+  uint64_t first_seed = 1;
+  double perturbation = 0.25;  // every plant parameter times (1 + f u), u ~ U[-1, 1]
+  // Compressor rest after a low-load stop, s: a real pump locks out for 3 h (thesis 4.3).
+  double low_load_lockout_s = 10800.0;
+  double band_k = 1.0;
+  int days = 0;  // 0: each scenario's own length
+  int jobs = 2;
+  std::string data_dir;
+  std::string json;  // every run's KPIs, per room, and the targets
+};
+
+// Runs rbc and mpc on every (scenario, seed), prints the table and the totals; 0 when every
+// run finished (targets missed are reported, not an error).
+int RunCampaign(const HouseConfig& house, const CampaignOptions& options);
+
+}  // namespace heatmpc::cli
