@@ -42,7 +42,11 @@ class ComfortSolveContext {
     c_ = m_.water_specific_heat_j_per_kg_k();
     k_ = c_ * m_.nominal_flow_kg_per_s().cwiseProduct(m_.floor_bias());
     disturbance_term_.resize(2 * n_, hp_);
-    for (int l = 0; l < hp_; ++l) disturbance_term_.col(l) = m_.e_d() * in.forecast[l].AsVector();
+    for (int l = 0; l < hp_; ++l) disturbance_term_.col(l) = mpc.KnownStepTermK(in, l);
+    heat_flow_ = m_.nominal_flow_kg_per_s().cwiseProduct(mpc.heat_flow_weight());
+    heat_return_ = mpc.heat_return_factor();
+    first_lower_ = std::clamp(in.min_first_supply_k - mpc.supply_min_k(), 0.0,
+                              mpc.supply_max_k() - mpc.supply_min_k());
     // Open valve j (eq. 8.22/8.25 with z = v T exact): P_j = k_j (T_out - T_f,j) enters
     // through B_d(:, j), so floor column j of the state matrix becomes A_d(:, j) - B_d(:, j)
     // k_j and T_out enters through B_d(:, j) k_j.
@@ -77,14 +81,14 @@ class ComfortSolveContext {
     ++qps_solved_;
     const ComfortWeights& w = mpc_.weights();
     const double t_min = mpc_.supply_min_k(), width_k = mpc_.supply_max_k() - t_min;
-    const Eigen::VectorXd& q = m_.nominal_flow_kg_per_s();
-    const Eigen::VectorXd& a_ret = m_.return_factor();
+    const Eigen::VectorXd& q = heat_flow_;
+    const Eigen::VectorXd& a_ret = heat_return_;
 
     // Dynamics for these valves: x_{l+1} = A_v x_l + b_v T_out,l + E_d d_l.
     state_matrix_ = m_.a_d();
     Eigen::VectorXd supply_gain = Eigen::VectorXd::Zero(2 * n_);  // b_v
-    Eigen::VectorXd flow_return = Eigen::VectorXd::Zero(n_);      // q_i a_i v_i
-    double flow_total = 0.0;                                      // sum_i q_i v_i
+    Eigen::VectorXd flow_return = Eigen::VectorXd::Zero(n_);      // q_i w_i r_i v_i
+    double flow_total = 0.0;                                      // sum_i q_i w_i v_i
     for (int i = 0; i < n_; ++i) {
       if (valves[i] != kOpen) continue;
       state_matrix_.col(i) = open_floor_column_.col(i);
@@ -112,7 +116,7 @@ class ComfortSolveContext {
     lifted_.col(0) = in_.state_k;
     for (int l = 0; l < hp_; ++l) {
       const bool terminal = l == hp_ - 1;
-      // P_h,l = c sum_i q_i v_i (T_out,l - a_i T_f,l,i) (eq. 8.27 / 3.34).
+      // P_h,l = c sum_i q_i w_i v_i (T_out,l - r_i T_f,l,i) (eq. 3.17 or eq. 8.27 / 3.34).
       ph_row_.noalias() = -c_ * (flow_return.transpose() * lifted_.topRows(n_));
       const double ph_c = ph_row_(0) + c_ * flow_total * t_min;
       ph_row_(1 + l) += c_ * flow_total;
@@ -122,8 +126,9 @@ class ComfortSolveContext {
       hessian.noalias() += (2.0 * heat_weight) * ph_g.transpose() * ph_g;
       gradient.noalias() += (2.0 * heat_weight * heat_error) * ph_g.transpose();
       constant += heat_weight * heat_error * heat_error;
+      // P_h,l >= P_min (the compressor's least output; 0 without one).
       heat_rows.row(l) = -1e-3 * ph_g;
-      heat_bound(l) = 1e-3 * ph_c;
+      heat_bound(l) = 1e-3 * (ph_c - in_.min_heat_w);
       // R T_out,l^2 with T_out,l = t_min + t_l.
       hessian(l, l) += 2.0 * w.supply_per_k2;
       gradient(l) += 2.0 * w.supply_per_k2 * t_min;
@@ -150,6 +155,7 @@ class ComfortSolveContext {
     // Stage 1 start: the warm supply temperatures if they keep P_h >= 0, else the greedy
     // lowest ones (FeasibleHeatStart).
     Eigen::VectorXd t0 = (warm_supply_k.array() - t_min).cwiseMax(0.0).cwiseMin(width_k).matrix();
+    t0(0) = std::max(t0(0), first_lower_);
     // Warm start on the previous leaf's active set: put the rows P_h,l >= 0 that were
     // active there on their boundary (each t_l in turn, P_h,l depends on t_0..t_l only), so
     // the QP starts with them in its working set.
@@ -158,17 +164,19 @@ class ComfortSolveContext {
       if (!previous_active_[l] || !(heat_rows(l, l) < 0.0)) continue;
       const double rest = heat_bound(l) - heat_rows.row(l).head(l).dot(on_active.head(l));
       const double t_l = rest / heat_rows(l, l);
-      if (t_l >= 0.0 && t_l <= width_k) on_active(l) = t_l;
+      if (t_l >= (l == 0 ? first_lower_ : 0.0) && t_l <= width_k) on_active(l) = t_l;
     }
     if (RowsHold(heat_rows, heat_bound, on_active)) t0 = on_active;
     if (!RowsHold(heat_rows, heat_bound, t0)) {
       bool proven_infeasible = false;
-      if (!FeasibleHeatStart(heat_rows, heat_bound, width_k, &t0, &proven_infeasible)) {
+      if (!FeasibleHeatStart(heat_rows, heat_bound, first_lower_, width_k, &t0,
+                             &proven_infeasible)) {
         leaf.ok = proven_infeasible;
         return leaf;
       }
     }
     reduced_.lower.setZero(hp_);
+    reduced_.lower(0) = first_lower_;
     reduced_.upper.setConstant(hp_, width_k);
     DenseQpOptions warm;
     warm.start_with_active_rows = true;
@@ -219,6 +227,7 @@ class ComfortSolveContext {
     qp.inequality.bottomLeftCorner(hp_, hp_) = heat_rows;
     qp.inequality_bound.tail(hp_) = heat_bound;
     qp.lower = Eigen::VectorXd::Zero(nv);
+    qp.lower(0) = first_lower_;
     qp.upper = Eigen::VectorXd::Constant(nv, kInf);
     qp.upper.head(hp_).setConstant(width_k);
     // Feasible start: stage 1's supply temperatures (they keep P_h >= 0), slacks at the
@@ -269,8 +278,8 @@ class ComfortSolveContext {
   double LowerBound(const std::vector<int8_t>& valves, double incumbent) {
     const ComfortWeights& w = mpc_.weights();
     const double t_min = mpc_.supply_min_k(), t_max = mpc_.supply_max_k();
-    const Eigen::VectorXd& q = m_.nominal_flow_kg_per_s();
-    const Eigen::VectorXd& a_ret = m_.return_factor();
+    const Eigen::VectorXd& q = heat_flow_;
+    const Eigen::VectorXd& a_ret = heat_return_;
     double flow_fixed = 0.0, flow_max = 0.0, flow_free_min = kInf;
     bool any_open = false, any_free = false;
     for (int j = 0; j < n_; ++j) {
@@ -292,11 +301,12 @@ class ComfortSolveContext {
     for (int l = 0; l < hp_; ++l) {
       const double heat_weight = w.heat_per_w2 + (l == hp_ - 1 ? w.terminal_heat_per_w2 : 0.0);
       const double reach_w = std::isfinite(incumbent) ? std::sqrt(incumbent / heat_weight) : kInf;
-      const double p_lo = std::max(0.0, in_.heat_budget_w(l) - reach_w);
+      const double p_lo = std::max(in_.min_heat_w, in_.heat_budget_w(l) - reach_w);
       const double p_hi = in_.heat_budget_w(l) + reach_w;
       if (p_hi < -kHeatInfeasibleW) return kInf;
-      // (1) Supply range for this step.
-      double t_lo = t_min, t_hi = t_max;
+      // (1) Supply range for this step (step 0 has the ramp-down bound).
+      const double t_floor = l == 0 ? t_min + first_lower_ : t_min;
+      double t_lo = t_floor, t_hi = t_max;
       if (any_open || any_free) {
         double mean_lo = kInf, mean_hi = -kInf;
         for (int j = 0; j < n_; ++j) {
@@ -304,19 +314,19 @@ class ComfortSolveContext {
           mean_lo = std::min(mean_lo, a_ret(j) * lo_(j));
           mean_hi = std::max(mean_hi, a_ret(j) * hi_(j));
         }
-        t_lo = std::max(t_min, p_lo / (c_ * flow_max) + mean_lo);
+        t_lo = std::max(t_floor, p_lo / (c_ * flow_max) + mean_lo);
         t_hi = std::min(t_max, p_hi / (c_ * flow_min) + mean_hi);
         if (t_lo > t_hi) {
           // No open set reaches the heat window: only the all-closed leaf is left, if it
           // is below this node (P_h = 0 there).
           if (any_open || p_lo > 0.0) return kInf;
-          t_lo = t_min;
+          t_lo = t_floor;
           t_hi = t_max;
         }
       }
       // The supply penalty R T_out^2; T_out >= t_lo > 0 K when a valve is open and >= t_min
       // always.
-      bound += w.supply_per_k2 * (any_open ? t_lo * t_lo : t_min * t_min);
+      bound += w.supply_per_k2 * (any_open ? t_lo * t_lo : t_floor * t_floor);
       // (2) P_h,l enclosure.
       double ph_lo = 0.0, ph_hi = 0.0;
       for (int j = 0; j < n_; ++j) {
@@ -403,11 +413,16 @@ class ComfortSolveContext {
   // earlier t_j are <= 0 (a warmer past supply warms the floors and lowers the later P_h,
   // which holds for A_d, B_d >= 0): then every feasible t' has t'_j >= t_j by induction,
   // so if t_l must exceed its range so must t'_l. Otherwise failure is not a proof.
-  static bool FeasibleHeatStart(const Eigen::MatrixXd& g, const Eigen::VectorXd& h, double width_k,
-                                Eigen::VectorXd* t, bool* proven_infeasible) {
+  // t_0 also has the lower bound first_lower (the supply may not drop faster than the
+  // compressor's stop hysteresis); raising t_0 only lowers later P_h in the monotone case,
+  // so the argument still holds.
+  static bool FeasibleHeatStart(const Eigen::MatrixXd& g, const Eigen::VectorXd& h,
+                                double first_lower, double width_k, Eigen::VectorXd* t,
+                                bool* proven_infeasible) {
     const int hp = static_cast<int>(h.size());
     bool monotone = true;
     t->setZero(hp);
+    (*t)(0) = first_lower;
     for (int l = 0; l < hp; ++l) {
       double rest = h(l);  // g(l, l) t_l <= h(l) - sum_{j<l} g(l, j) t_j, g(l, l) < 0
       for (int j = 0; j < l; ++j) {
@@ -415,9 +430,10 @@ class ComfortSolveContext {
         monotone = monotone && g(l, j) >= 0.0;
       }
       if (!(g(l, l) < 0.0)) {
-        // No open valve: P_h,l = 0 identically, the row reads 0 <= 0.
+        // No open valve: P_h,l = 0 identically, the row reads 0 <= rest. Below zero beyond
+        // rounding it cannot hold (a minimum heat with all valves closed).
         if (rest < -1e-10 * (1.0 + std::abs(h(l)))) {
-          *proven_infeasible = false;
+          *proven_infeasible = rest < -1e-6;
           return false;
         }
         continue;
@@ -427,7 +443,7 @@ class ComfortSolveContext {
         *proven_infeasible = monotone;
         return false;
       }
-      (*t)(l) = std::max(0.0, needed);
+      (*t)(l) = std::max(l == 0 ? first_lower : 0.0, needed);
     }
     return RowsHold(g, h, *t);
   }
@@ -437,7 +453,8 @@ class ComfortSolveContext {
   const MultiZoneModel& m_;
   const int n_, hp_;
   double c_ = 0.0;
-  Eigen::VectorXd k_;
+  Eigen::VectorXd k_, heat_flow_, heat_return_;
+  double first_lower_ = 0.0;  // lower bound of t_0 = T_out,0 - T_out,min, K
   Eigen::MatrixXd disturbance_term_, supply_column_, open_floor_column_;
   Eigen::MatrixXd a_plus_, a_minus_, open_plus_, open_minus_, supply_plus_, supply_minus_;
   // Scratch (reused between nodes to avoid allocations).
@@ -473,6 +490,31 @@ ComfortMpc::ComfortMpc(MultiZoneModel model, const HouseConfig& house)
   supply_max_k_ = KelvinFromCelsius(house.heat_pump.supply_temperature_max_c);
   floor_min_k_ = KelvinFromCelsius(house.comfort.floor_temperature_min_c) - c.big_m_epsilon_k;
   floor_max_k_ = KelvinFromCelsius(house.comfort.floor_temperature_max_c) + c.big_m_epsilon_k;
+  const int n = model_.room_count();
+  if (c.heat_tracking == HeatTracking::kDeliveredToFloors) {
+    heat_flow_weight_ = model_.floor_bias();
+    heat_return_factor_ = Eigen::VectorXd::Ones(n);
+  } else {
+    heat_flow_weight_ = Eigen::VectorXd::Ones(n);
+    heat_return_factor_ = model_.return_factor();
+  }
+}
+
+double ComfortMpc::TrackedHeatW(const Eigen::VectorXd& x, const MultiZoneInput& u) const {
+  const int n = model_.room_count();
+  const double c = model_.water_specific_heat_j_per_kg_k();
+  double p = 0.0;
+  for (int i = 0; i < n; ++i) {
+    p += c * u.flow_kg_per_s(i) * heat_flow_weight_(i) *
+         (u.supply_temperature_k - heat_return_factor_(i) * x(i));
+  }
+  return p;
+}
+
+Eigen::VectorXd ComfortMpc::KnownStepTermK(const ComfortMpcInputs& in, int l) const {
+  Eigen::VectorXd term = model_.e_d() * in.forecast[l].AsVector();
+  if (in.room_heat_w.size() > 0) term.noalias() += model_.g_d() * in.room_heat_w;
+  return term;
 }
 
 Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
@@ -494,6 +536,13 @@ Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
   if (in.heat_budget_w.size() != hp || !in.heat_budget_w.allFinite()) {
     return InvalidArgument("heat_budget_w must hold " + std::to_string(hp) + " finite values");
   }
+  if ((in.room_heat_w.size() != 0 && in.room_heat_w.size() != n) || !in.room_heat_w.allFinite()) {
+    return InvalidArgument("room_heat_w must be empty or hold " + std::to_string(n) +
+                           " finite values");
+  }
+  if (!std::isfinite(in.min_heat_w) || in.min_heat_w < 0.0) {
+    return InvalidArgument("min_heat_w must be finite and >= 0");
+  }
   return Status::Ok();
 }
 
@@ -513,11 +562,12 @@ ComfortMpcResult ComfortMpc::Evaluate(const ComfortMpcInputs& in,
   const ComfortWeights& w = weights_;
   for (int l = 0; l < hp; ++l) {
     const MultiZoneInput u{flows, supply_temperature_k(l)};
-    r.heat_power_w(l) = model_.HeatConsumptionW(x, u);
+    r.heat_power_w(l) = TrackedHeatW(x, u);
     const double heat_error = r.heat_power_w(l) - in.heat_budget_w(l);
     r.cost.heat_tracking += w.heat_per_w2 * heat_error * heat_error;
     r.cost.supply_penalty += w.supply_per_k2 * u.supply_temperature_k * u.supply_temperature_k;
     x = model_.Step(x, u, in.forecast[l]);
+    if (in.room_heat_w.size() > 0) x.noalias() += model_.g_d() * in.room_heat_w;
     r.predicted_floor_temperature_k.col(l) = x.head(n);
     r.predicted_room_temperature_k.col(l) = x.tail(n);
     const Eigen::VectorXd room_error = x.tail(n) - in.room_reference_k;
@@ -596,6 +646,21 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
       Eigen::VectorXd::Constant(horizon_steps(), 0.5 * (supply_min_k_ + supply_max_k_));
   ComfortSolveContext::Leaf best = context.SolveLeaf(best_valves, mid_supply_k);
   bool all_leaves_exact = best.ok;
+  if (best.supply_k.size() == 0 && in.min_heat_w > 0.0) {
+    // All valves open take the most heat at any supply temperature.
+    std::fill(best_valves.begin(), best_valves.end(), kOpen);
+    best = context.SolveLeaf(best_valves, mid_supply_k);
+    all_leaves_exact = all_leaves_exact && best.ok;
+    if (best.supply_k.size() == 0) {
+      // Not even every circuit takes the minimum output (floors near the supply limit):
+      // solve without it and say so; the compressor may then stop at low load.
+      ComfortMpcInputs relaxed = in;
+      relaxed.min_heat_w = 0.0;
+      StatusOr<ComfortMpcResult> r = Solve(relaxed, options);
+      if (r.ok()) r->min_heat_relaxed = true;
+      return r;
+    }
+  }
   if (best.supply_k.size() == 0) {
     std::fill(best_valves.begin(), best_valves.end(), kClosed);
     best = context.SolveLeaf(best_valves, mid_supply_k);

@@ -49,6 +49,17 @@ struct ComfortMpcInputs {
   std::vector<Disturbance> forecast;  // d_l for l = 0..Hp-1 (I_s, T_a per quarter)
   Eigen::VectorXd room_reference_k;   // r_i, N, K (constant over the horizon, sec. 10.1)
   Eigen::VectorXd heat_budget_w;      // B_l = flex plan's P_h for quarter l, Hp, W
+  // Heat into each room's air besides the modelled gains, W, held over the horizon: the
+  // EKF's disturbance estimate (offset-free MPC). Empty: none.
+  Eigen::VectorXd room_heat_w;
+  // The least heat the heat pump gives while its compressor runs, W (P_h at P_e,min, eq.
+  // 4.18-4.19): every quarter's tracked heat P_h,l must reach it (hard), so the valves chosen
+  // can take the pump's minimum output instead of stopping it at low load. 0: no minimum.
+  double min_heat_w = 0.0;
+  // Lower bound of the first supply temperature T_out,0, K: the water is already at T_s and
+  // a compressor stops when the supply runs more than its hysteresis above the command, so
+  // the command may drop only that fast (ControlLoop: T_s - max_supply_drop_k). 0: none.
+  double min_first_supply_k = 0.0;
 };
 
 struct ComfortMpcOptions {
@@ -91,6 +102,8 @@ struct ComfortMpcResult {
   double objective = 0.0;  // V as the solver's QP computed it (equals cost.total)
   std::vector<SoftConstraintViolation> violations;
   SolveOutcome outcome = SolveOutcome::kOptimal;
+  // No valve set could take min_heat_w; the result is the optimum without that minimum.
+  bool min_heat_relaxed = false;
   int64_t nodes = 0;       // branch-and-bound nodes whose bound was evaluated
   int64_t qps_solved = 0;  // fixed-valve QPs solved
   double solve_time_ms = 0.0;
@@ -128,6 +141,16 @@ class ComfortMpc {
   // Checks sizes and finiteness of the inputs.
   Status ValidateInputs(const ComfortMpcInputs& inputs) const;
 
+  // The tracked heat is P_h,l = c sum_i q_i v_i w_i (T_out,l - r_i T_f,l,i) with
+  // (w_i, r_i) = (b_i, 1) for kDeliveredToFloors (eq. 3.17) and (1, a_i) for
+  // kConsumptionEq334 (eq. 3.34); the reference solvers use the same vectors.
+  const Eigen::VectorXd& heat_flow_weight() const { return heat_flow_weight_; }
+  const Eigen::VectorXd& heat_return_factor() const { return heat_return_factor_; }
+  // P_h for state x and input u under this definition, W.
+  double TrackedHeatW(const Eigen::VectorXd& x, const MultiZoneInput& u) const;
+  // The part of x_{l+1} that does not depend on x_l or the inputs: E_d d_l + G_d w, K.
+  Eigen::VectorXd KnownStepTermK(const ComfortMpcInputs& inputs, int l) const;
+
   const MultiZoneModel& model() const { return model_; }
   const ComfortMpcConfig& config() const { return config_; }
   const ComfortWeights& weights() const { return weights_; }
@@ -146,6 +169,7 @@ class ComfortMpc {
   ComfortWeights weights_;
   double supply_min_k_ = 0.0, supply_max_k_ = 0.0, floor_min_k_ = 0.0, floor_max_k_ = 0.0;
   Eigen::VectorXd heat_gain_w_per_k_;  // k_i = c qbar_i b_i
+  Eigen::VectorXd heat_flow_weight_, heat_return_factor_;
 };
 
 }  // namespace heatmpc

@@ -13,6 +13,7 @@
 #include "core/control/planners.h"
 #include "core/estimation/multizone_ekf.h"
 #include "core/estimation/single_zone_kf.h"
+#include "core/model/heat_pump_model.h"
 
 namespace heatmpc {
 
@@ -59,6 +60,10 @@ struct ControlLoop::Impl {
 
   MultiZoneInput InputFor(const Setpoints& s, const Measurement& m, int64_t slot) const;
   Disturbance DisturbanceFor(const Measurement& m, const Forecasts& f, int64_t t) const;
+  double HeatIntoFloorsW(const Measurement& m, int64_t slot, const EstimatorState& ekf_state,
+                         const MultiZoneInput& u) const;
+  double MinimumHeatW(const Eigen::VectorXd& temperatures_k, const ControlStepInputs& in,
+                      int64_t slot) const;
   void PredictEkfTo(int64_t slot, const ControlStepInputs& in, ControlLoopState* st,
                     std::vector<std::string>* notes) const;
   // Both leave the reason in *plan_failure when the flex MPC gave no plan.
@@ -174,6 +179,45 @@ Disturbance ControlLoop::Impl::DisturbanceFor(const Measurement& m, const Foreca
   return {std::max(0.0, irradiance) / house.solar.irradiance_full_scale_w_m2, ambient_k};
 }
 
+double ControlLoop::Impl::HeatIntoFloorsW(const Measurement& m, int64_t slot,
+                                          const EstimatorState& ekf_state,
+                                          const MultiZoneInput& u) const {
+  // The KF's input is the heat the house received over the slot (eq. 7.3). Measured when
+  // the house reports supply and return temperatures with the heat pump running:
+  // c q_tot (T_s - T_r), q_tot the nominal flows of the open circuits (the true flows are
+  // not known; their error scales this heat). Otherwise the model's heat into the floors
+  // (eq. 3.17) or, for a house that tracks eq. 3.34, that regression.
+  const bool measured_now = m.time_s > slot - slot_s && m.time_s <= slot + slot_s;
+  const double flow_kg_per_s = u.flow_kg_per_s.sum();
+  if (measured_now && m.supply_temperature_k && m.return_temperature_k &&
+      std::isfinite(*m.supply_temperature_k) && std::isfinite(*m.return_temperature_k)) {
+    if (flow_kg_per_s <= 0.0) return 0.0;
+    return std::max(0.0,
+                    HeatPowerFromWaterW(model().water_specific_heat_j_per_kg_k(), flow_kg_per_s,
+                                        *m.supply_temperature_k, *m.return_temperature_k));
+  }
+  const Eigen::VectorXd x = MultiZoneEkf::Temperatures(ekf_state, rooms());
+  if (house.comfort_mpc.heat_tracking == HeatTracking::kConsumptionEq334) {
+    return std::max(0.0, model().HeatConsumptionW(x, u));
+  }
+  return std::max(0.0, model().HeatInflowsW(x, u).sum());
+}
+
+double ControlLoop::Impl::MinimumHeatW(const Eigen::VectorXd& temperatures_k,
+                                       const ControlStepInputs& in, int64_t slot) const {
+  // P_h at P_e,min (eqs. 4.18-4.19): below it the compressor cannot modulate and stops at
+  // low load (and a real pump then locks out for hours, thesis 4.3). The Carnot COP is
+  // taken at the lowest supply temperature that still heats the warmest floor (2 K above
+  // it): the COP falls as the supply rises, so this is the largest minimum the chosen
+  // supply can have.
+  const double ambient_k = DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k;
+  const double supply_k = std::max(KelvinFromCelsius(house.heat_pump.supply_temperature_min_c),
+                                   temperatures_k.head(rooms()).maxCoeff() + 2.0);
+  StatusOr<double> cop = HeatPumpModel::CarnotCop(supply_k, ambient_k);
+  if (!cop.ok()) return 0.0;
+  return HeatPumpModel(house.heat_pump).MinHeatPowerW(*cop);
+}
+
 void ControlLoop::Impl::PredictEkfTo(int64_t slot, const ControlStepInputs& in,
                                      ControlLoopState* st, std::vector<std::string>* notes) const {
   if (slot - st->ekf.time_s > kMaxGapS || st->ekf.time_s > slot) {
@@ -188,7 +232,7 @@ void ControlLoop::Impl::PredictEkfTo(int64_t slot, const ControlStepInputs& in,
     const int64_t from = st->ekf.time_s;
     const MultiZoneInput u = InputFor(st->last_setpoints, in.measurement, from + slot_s);
     const Disturbance d = DisturbanceFor(in.measurement, in.forecasts, from);
-    const double heat_w = std::max(0.0, model().HeatConsumptionW(st->ekf.mean, u));
+    const double heat_w = HeatIntoFloorsW(in.measurement, from + slot_s, st->ekf, u);
     if (!ekf.Predict(u, d, &st->ekf).ok()) {
       notes->push_back("EKF prediction failed; estimator restarted");
       st->ekf = ekf.InitialState(slot);
@@ -264,6 +308,7 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   FlexRequest req;
   req.hour_start_s = hour;
   req.single_zone_state_k = st->kf.mean.head<2>();
+  req.heat_disturbance_w = kf.HeatDisturbanceW(st->kf);
   const WeatherProfile w = SampleWeather(
       in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
   const Profile prices = SamplePrices(in.forecasts, times, hour_s);
@@ -377,7 +422,27 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   }
   const int steps = house.comfort_mpc.horizon_steps;
   ComfortRequest req;
-  req.multizone_state_k = st.ekf.mean;
+  req.multizone_state_k = MultiZoneEkf::Temperatures(st.ekf, rooms());
+  if (ekf.disturbance_count() > 0) {
+    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st.ekf);
+    req.room_heat_disturbance_w.assign(w.data(), w.data() + w.size());
+  }
+  if (house.comfort_mpc.min_heat_while_running) {
+    req.min_heat_w = MinimumHeatW(req.multizone_state_k, in, slot);
+  }
+  // The water is as warm as measured while the compressor runs; commanding it much cooler
+  // stops the compressor (max_supply_drop_k).
+  const bool running =
+      st.heat_pump_on && st.last_setpoints.heat_pump_on &&
+      (!in.measurement.heat_pump_electric_power_w ||
+       *in.measurement.heat_pump_electric_power_w > house.operation.heat_pump_on_threshold_w);
+  const bool fresh_supply = in.measurement.supply_temperature_k &&
+                            in.measurement.time_s > slot - slot_s &&
+                            in.measurement.time_s <= slot + slot_s;
+  if (house.comfort_mpc.max_supply_drop_k > 0.0 && running && fresh_supply) {
+    req.min_first_supply_k =
+        *in.measurement.supply_temperature_k - house.comfort_mpc.max_supply_drop_k;
+  }
   std::vector<int64_t> times(steps);
   for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
   const WeatherProfile w = SampleWeather(
@@ -413,6 +478,9 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     notes->push_back(std::string("comfort MPC: ") + SolveOutcomeMessage(decision->outcome));
   }
   if (!decision->violated.empty()) notes->push_back("comfort MPC violated: " + decision->violated);
+  if (decision->min_heat_relaxed) {
+    notes->push_back("no valve set takes the heat pump's minimum output: it may stop at low load");
+  }
   return s;
 }
 
@@ -437,6 +505,9 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
   }
   ControlStepResult out;
   ControlLoopState next = *st;
+  if (m.ekf.Upgrade(&next.ekf) | m.kf.Upgrade(&next.kf)) {
+    out.notes.push_back("estimators extended with heat disturbances (zero to start)");
+  }
 
   m.PredictEkfTo(slot, in, &next, &out.notes);
   const bool fresh =
@@ -506,7 +577,7 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
     r.measured = fresh && measured.has_value();
     if (r.measured) {
       r.temperature_k = *measured;
-    } else if (st.ekf.mean.size() == 2 * n) {
+    } else if (st.ekf.mean.size() >= 2 * n) {
       r.temperature_k = st.ekf.mean(n + i);
     } else {
       continue;  // kUnknown
@@ -597,9 +668,10 @@ void ControlLoop::Impl::Finish(int64_t slot, std::chrono::steady_clock::time_poi
   next->last_step_s = slot;
   out->setpoints = std::move(s);
   out->estimates = EstimatesOf(*next);
-  if (next->ekf.mean.size() == 2 * rooms()) {
-    out->mean_room_temperature_k = model().MeanRoomTemperatureK(next->ekf.mean);
-    out->mean_floor_temperature_k = model().MeanFloorTemperatureK(next->ekf.mean);
+  if (next->ekf.mean.size() >= 2 * rooms()) {
+    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(next->ekf, rooms());
+    out->mean_room_temperature_k = model().MeanRoomTemperatureK(x);
+    out->mean_floor_temperature_k = model().MeanFloorTemperatureK(x);
   }
 }
 
@@ -625,6 +697,8 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
   safe.measurement.valves_open.resize(m.rooms());
   ControlStepResult out;
   ControlLoopState next = *st;
+  m.ekf.Upgrade(&next.ekf);
+  m.kf.Upgrade(&next.kf);
   Setpoints s = m.Fallback(slot, safe, next, references_k, "control step failed: " + reason);
   out.notes.push_back("control step failed, fail-safe setpoint issued: " + reason);
   m.GuardSwitching(slot, safe, &s, &next, &out.notes);
@@ -638,7 +712,11 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
   return out;
 }
 
-bool ControlLoop::Fits(const ControlLoopState& st) const {
+bool ControlLoop::Fits(const ControlLoopState& stored) const {
+  // A state stored before the estimators learnt disturbances fits once extended.
+  ControlLoopState st = stored;
+  impl_->ekf.Upgrade(&st.ekf);
+  impl_->kf.Upgrade(&st.kf);
   const InitialLike fresh = {impl_->ekf.InitialState(0), impl_->kf.InitialState(0)};
   return st.ekf.mean.size() == fresh.ekf.mean.size() &&
          st.ekf.covariance.rows() == fresh.ekf.covariance.rows() &&
@@ -653,8 +731,10 @@ std::vector<RoomEstimate> ControlLoop::Estimates(const ControlLoopState& st) con
 std::vector<RoomEstimate> ControlLoop::Impl::EstimatesOf(const ControlLoopState& st) const {
   const int n = rooms();
   std::vector<RoomEstimate> out(n);
-  if (st.ekf.mean.size() != 2 * n) return out;
+  if (st.ekf.mean.size() < 2 * n) return out;
+  const Eigen::VectorXd w = ekf.HeatDisturbanceW(st.ekf);
   for (int i = 0; i < n; ++i) {
+    out[i].heat_disturbance_w = w(i);
     out[i].temperature_k = st.ekf.mean(n + i);
     out[i].floor_temperature_k = st.ekf.mean(i);
     out[i].temperature_std_k = std::sqrt(std::max(0.0, st.ekf.covariance(n + i, n + i)));

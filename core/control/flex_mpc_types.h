@@ -25,6 +25,9 @@ struct FlexMpcInput {
   std::vector<double> price_dkk_per_kwh;      // may be negative (see docs/flex-mpc.md)
   std::vector<double> pv_power_w;             // P_pv forecast, W, >= 0
   std::vector<double> reference_k;            // area-weighted mean room reference, K
+  // Heat into the room air besides the modelled gains, W, held over the horizon: the KF's
+  // disturbance estimate (offset-free MPC; 0 without one).
+  double heat_disturbance_w = 0.0;
   // Supply temperature T_out used in COP_carnot over the whole horizon (eq. 9.19: the
   // current value, as in the thesis), K. Clamped into the heat pump's supply range.
   double supply_temperature_k = 0.0;

@@ -225,6 +225,9 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
     if (Status s = check_size(*v, name); !s.ok()) return s;
   }
   if (!input.state_k.allFinite()) return InvalidArgument("state_k must be finite");
+  if (!std::isfinite(input.heat_disturbance_w)) {
+    return InvalidArgument("heat_disturbance_w must be finite");
+  }
   if (!std::isfinite(input.supply_temperature_k) || input.supply_temperature_k <= 0.0) {
     return InvalidArgument("supply_temperature_k must be finite and positive (kelvin)");
   }
@@ -281,7 +284,10 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   p.free_room_k.resize(h);
   Eigen::Vector2d x = input.state_k;
   for (int i = 0; i < h; ++i) {
-    x = model.Step(x, 0.0, Disturbance{input.solar_intensity[i], input.ambient_temperature_k[i]});
+    // The KF's heat disturbance (offset-free estimation) is a known input held over the
+    // horizon; it only shifts the free response, so the problem's structure is unchanged.
+    x = model.Step(x, 0.0, Disturbance{input.solar_intensity[i], input.ambient_temperature_k[i]}) +
+        model.g_d() * input.heat_disturbance_w;
     p.free_room_k(i) = x(1);
   }
   p.tracking_weight_dkk_per_k2 = config.tracking_weight_dkk_per_k2;
@@ -323,7 +329,8 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
     plan.price_dkk_per_kwh = d.price_dkk_per_kwh;
     plan.reference_k = d.reference_k;
     x = model.Step(x, plan.heat_power_w,
-                   Disturbance{input.solar_intensity[j], input.ambient_temperature_k[j]});
+                   Disturbance{input.solar_intensity[j], input.ambient_temperature_k[j]}) +
+        model.g_d() * input.heat_disturbance_w;
     plan.floor_temperature_k = x(0);
     plan.mean_room_temperature_k = x(1);
     const double error = x(1) - d.reference_k;

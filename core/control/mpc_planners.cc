@@ -24,6 +24,7 @@ class FlexMpcPlanner : public FlexPlanner {
     in.price_dkk_per_kwh = r.price_dkk_per_kwh;
     in.pv_power_w = r.pv_power_w;
     in.reference_k = r.mean_reference_k;
+    in.heat_disturbance_w = r.heat_disturbance_w;
     in.supply_temperature_k = r.supply_temperature_k;
     // eqs. 9.24-9.25 need how long the heat pump has been in its present state; a switch
     // inside the first hour (a replan within the hour) decides the leading steps instead.
@@ -82,6 +83,12 @@ class ComfortMpcPlanner : public ComfortPlanner {
         Eigen::Map<const Eigen::VectorXd>(r.references_k.data(), r.references_k.size());
     in.heat_budget_w =
         Eigen::Map<const Eigen::VectorXd>(r.heat_budget_w.data(), r.heat_budget_w.size());
+    if (!r.room_heat_disturbance_w.empty()) {
+      in.room_heat_w = Eigen::Map<const Eigen::VectorXd>(r.room_heat_disturbance_w.data(),
+                                                         r.room_heat_disturbance_w.size());
+    }
+    in.min_heat_w = r.min_heat_w;
+    in.min_first_supply_k = r.min_first_supply_k;
     ComfortMpcOptions options;
     options.time_budget_ms = r.time_budget_ms;
     StatusOr<ComfortMpcResult> result = mpc_.Solve(in, options);
@@ -93,6 +100,7 @@ class ComfortMpcPlanner : public ComfortPlanner {
         result->supply_temperature_k.data() + result->supply_temperature_k.size());
     d.outcome = result->outcome;
     d.solve_time_ms = result->solve_time_ms;
+    d.min_heat_relaxed = result->min_heat_relaxed;
     for (const SoftConstraintViolation& v : result->violations) {
       if (!d.violated.empty()) d.violated += ", ";
       d.violated += v.constraint + " room " + mpc_.model().room_ids()[v.room] + " by " +

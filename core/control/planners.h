@@ -24,6 +24,7 @@ struct FlexRequest {
   std::vector<double> price_dkk_per_kwh;
   std::vector<double> pv_power_w;
   std::vector<double> mean_reference_k;
+  double heat_disturbance_w = 0.0;    // the KF's estimate, W into the air (0: none)
   double supply_temperature_k = 0.0;  // for COP_carnot, as in the thesis
   bool heat_pump_on = false;
   // How long the heat pump has been in heat_pump_on at hour_start_s, s: hour_start_s minus
@@ -48,6 +49,12 @@ struct ComfortRequest {
   std::vector<double> solar_intensity;
   std::vector<double> heat_budget_w;  // the plan's P_h for each quarter-hour ahead
   std::vector<double> references_k;   // one per room
+  // The EKF's heat disturbance per room, W into the air (empty: none).
+  std::vector<double> room_heat_disturbance_w;
+  // The least heat the running compressor gives, W (0: no minimum).
+  double min_heat_w = 0.0;
+  // The lowest first supply command that does not stop the running compressor, K (0: none).
+  double min_first_supply_k = 0.0;
   double time_budget_ms = 0.0;
 };
 
@@ -56,7 +63,8 @@ struct ComfortDecision {
   std::vector<double> supply_temperature_k;  // one per step; the first is applied
   SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
-  std::string violated;  // soft constraints violated, comma separated; empty if none
+  std::string violated;           // soft constraints violated, comma separated; empty if none
+  bool min_heat_relaxed = false;  // no valve set could take the minimum heat
 };
 
 class ComfortPlanner {

@@ -16,23 +16,55 @@ StatusOr<MultiZoneEkf> MultiZoneEkf::Create(const HouseConfig& house) {
 MultiZoneEkf::MultiZoneEkf(MultiZoneModel model, const EstimatorConfig& config)
     : model_(std::move(model)), config_(config) {
   const int n = model_.room_count();
-  Eigen::VectorXd q(2 * n);
+  Eigen::VectorXd q(state_count());
   q.head(n).setConstant(config_.floor_process_variance_k2);
-  q.tail(n).setConstant(config_.room_process_variance_k2);
+  q.segment(n, n).setConstant(config_.room_process_variance_k2);
+  q.tail(disturbance_count()).setConstant(config_.heat_disturbance_variance_w2);
   process_covariance_ = q.asDiagonal();
 }
 
+int MultiZoneEkf::disturbance_count() const {
+  return config_.estimates_heat_disturbance() ? model_.room_count() : 0;
+}
+
 EstimatorState MultiZoneEkf::InitialState(int64_t time_s) const {
-  const int n = model_.state_count();
+  const int n = model_.state_count(), nd = disturbance_count();
   EstimatorState state;
-  state.mean = Eigen::VectorXd::Constant(n, KelvinFromCelsius(config_.initial_temperature_c));
-  state.covariance = config_.initial_variance_k2 * Eigen::MatrixXd::Identity(n, n);
+  state.mean = Eigen::VectorXd::Zero(n + nd);
+  state.mean.head(n).setConstant(KelvinFromCelsius(config_.initial_temperature_c));
+  Eigen::VectorXd p0(n + nd);
+  p0.head(n).setConstant(config_.initial_variance_k2);
+  p0.tail(nd).setConstant(config_.initial_heat_disturbance_variance_w2);
+  state.covariance = p0.asDiagonal();
   state.time_s = time_s;
   return state;
 }
 
+bool MultiZoneEkf::Upgrade(EstimatorState* state) const {
+  const int n = model_.state_count(), nd = disturbance_count();
+  if (nd == 0 || state->mean.size() != n || state->covariance.rows() != n ||
+      state->covariance.cols() != n) {
+    return false;
+  }
+  // A state stored before the filter estimated disturbances: they start at zero with the
+  // prior variance, uncorrelated with the temperatures.
+  state->mean.conservativeResize(n + nd);
+  state->mean.tail(nd).setZero();
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(n + nd, n + nd);
+  p.topLeftCorner(n, n) = state->covariance;
+  p.bottomRightCorner(nd, nd).diagonal().setConstant(config_.initial_heat_disturbance_variance_w2);
+  state->covariance = std::move(p);
+  return true;
+}
+
+Eigen::VectorXd MultiZoneEkf::HeatDisturbanceW(const EstimatorState& state) const {
+  const int n = model_.state_count(), nd = disturbance_count();
+  if (nd == 0 || state.mean.size() != n + nd) return Eigen::VectorXd::Zero(model_.room_count());
+  return state.mean.tail(nd);
+}
+
 Status MultiZoneEkf::CheckState(const EstimatorState& state) const {
-  const int n = model_.state_count();
+  const int n = state_count();
   if (state.mean.size() != n || state.covariance.rows() != n || state.covariance.cols() != n) {
     return InvalidArgument("estimator state has the wrong size for this house");
   }
@@ -61,7 +93,7 @@ Status MultiZoneEkf::Correct(const RoomTemperatureMeasurement& y, EstimatorState
   if (rooms.empty()) return Status::Ok();
 
   const int m = static_cast<int>(rooms.size());
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(m, 2 * n);
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(m, state_count());
   Eigen::VectorXd values(m);
   for (int row = 0; row < m; ++row) {
     c(row, n + rooms[row]) = 1.0;  // C_d picks T_r (eq. 3.27)
@@ -90,9 +122,17 @@ Status MultiZoneEkf::Predict(const MultiZoneInput& u, const Disturbance& d,
     return InvalidArgument("inputs and disturbances must be finite");
   }
   if ((u.flow_kg_per_s.array() < 0.0).any()) return InvalidArgument("flows must be >= 0");
-  // The Jacobian is taken at x_{k|k} before the mean moves (eq. 6.7).
-  const Eigen::MatrixXd jacobian = model_.StateJacobian(u);
-  state->mean = model_.Step(state->mean, u, d);
+  // The Jacobian is taken at x_{k|k} before the mean moves (eq. 6.7). With disturbances the
+  // augmented step is [x; w]+ = [f(x, u, d) + G_d w; w], Jacobian [[df/dx^T, G_d]; [0, I]].
+  const int nx = model_.state_count(), nd = disturbance_count();
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Identity(nx + nd, nx + nd);
+  jacobian.topLeftCorner(nx, nx) = model_.StateJacobian(u);
+  Eigen::VectorXd next = model_.Step(state->mean.head(nx), u, d);
+  if (nd > 0) {
+    jacobian.topRightCorner(nx, nd) = model_.g_d();
+    next += model_.g_d() * state->mean.tail(nd);
+  }
+  state->mean.head(nx) = next;
   KalmanCovariancePredict(jacobian, process_covariance_, &state->covariance);
   state->time_s += static_cast<int64_t>(std::llround(model_.sample_time_s()));
   state->corrected = false;

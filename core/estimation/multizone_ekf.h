@@ -3,6 +3,14 @@
 //
 //   x_{k+1} = f(x_k, u_k, d_k) + w_k,  w ~ N(0, Q)      (eq. 6.3)
 //   y_k     = C_d x_k + v_k,           v ~ N(0, R)      (eq. 6.4)
+// When the house's ekf section sets heat_disturbance_variance_w2 > 0 the state is augmented
+// with one heat disturbance per room, w (W into the room air, a random walk):
+//   x_{k+1} = f(x_k, u_k, d_k) + G_d w_k,  w_{k+1} = w_k + n_k
+// (offset-free estimation: Pannocchia & Rawlings 2003; Maeder, Borrelli & Morari 2009).
+// The pair is detectable whenever every room is measured (test
+// MultiZoneEkf.AugmentedPairIsDetectable), so a persistent model error in a room becomes
+// its w instead of a standing prediction error, and the MPCs take w as a known input.
+// State layout: [T_f (N); T_r (N); w (N, only when augmented)].
 // Measurement update (eq. 6.6) with the Joseph-form covariance
 //   P_{k|k} = (I - K C) P (I - K C)^T + K R K^T,
 // time update (eq. 6.7) with A_k = df/dx^T (eq. 6.8).
@@ -44,6 +52,18 @@ class MultiZoneEkf {
 
   const MultiZoneModel& model() const { return model_; }
   const EstimatorConfig& config() const { return config_; }
+  // Disturbance states: N when augmented, else 0; state_count() = 2N + that.
+  int disturbance_count() const;
+  int state_count() const { return model_.state_count() + disturbance_count(); }
+  // The temperatures [T_f; T_r] of a state (the first 2N entries).
+  static Eigen::VectorXd Temperatures(const EstimatorState& state, int room_count) {
+    return state.mean.head(2 * room_count);
+  }
+  // The estimated heat disturbance per room, W (zeros when not augmented).
+  Eigen::VectorXd HeatDisturbanceW(const EstimatorState& state) const;
+  // Extends a state stored without disturbances (2N) to this filter's layout; false when
+  // nothing was to be done.
+  bool Upgrade(EstimatorState* state) const;
 
   // x_0 = initial_temperature_c everywhere, P_0 = initial_variance_k2 I (section 6.2).
   EstimatorState InitialState(int64_t time_s) const;

@@ -41,23 +41,53 @@ StatusOr<SingleZoneKf> SingleZoneKf::Create(const HouseConfig& house) {
   return SingleZoneKf(std::move(model).value(), house.kf);
 }
 
+int SingleZoneKf::state_count() const { return config_.estimates_heat_disturbance() ? 3 : 2; }
+
 EstimatorState SingleZoneKf::InitialState(int64_t time_s) const {
+  const int n = state_count();
   EstimatorState state;
-  state.mean = Eigen::VectorXd::Constant(2, KelvinFromCelsius(config_.initial_temperature_c));
-  state.covariance = config_.initial_variance_k2 * Eigen::MatrixXd::Identity(2, 2);
+  state.mean = Eigen::VectorXd::Zero(n);
+  state.mean.head(2).setConstant(KelvinFromCelsius(config_.initial_temperature_c));
+  state.covariance = config_.initial_variance_k2 * Eigen::MatrixXd::Identity(n, n);
+  if (n == 3) state.covariance(2, 2) = config_.initial_heat_disturbance_variance_w2;
   state.time_s = time_s;
   return state;
 }
 
-Status SingleZoneKf::Correct(double y_k, EstimatorState* state, double* innovation_k) const {
-  if (state->mean.size() != 2 || state->covariance.rows() != 2 || state->covariance.cols() != 2) {
+bool SingleZoneKf::Upgrade(EstimatorState* state) const {
+  if (state_count() != 3 || state->mean.size() != 2 || state->covariance.rows() != 2 ||
+      state->covariance.cols() != 2) {
+    return false;
+  }
+  state->mean.conservativeResize(3);
+  state->mean(2) = 0.0;
+  Eigen::MatrixXd p = Eigen::MatrixXd::Zero(3, 3);
+  p.topLeftCorner(2, 2) = state->covariance;
+  p(2, 2) = config_.initial_heat_disturbance_variance_w2;
+  state->covariance = std::move(p);
+  return true;
+}
+
+double SingleZoneKf::HeatDisturbanceW(const EstimatorState& state) const {
+  return state_count() == 3 && state.mean.size() == 3 ? state.mean(2) : 0.0;
+}
+
+Status SingleZoneKf::CheckState(const EstimatorState& state) const {
+  const int n = state_count();
+  if (state.mean.size() != n || state.covariance.rows() != n || state.covariance.cols() != n) {
     return InvalidArgument("estimator state has the wrong size for the single-zone model");
   }
+  return Status::Ok();
+}
+
+Status SingleZoneKf::Correct(double y_k, EstimatorState* state, double* innovation_k) const {
+  if (Status s = CheckState(*state); !s.ok()) return s;
   if (!std::isfinite(y_k)) return InvalidArgument("mean room temperature is not finite");
   if (state->corrected) {
     return FailedPrecondition("estimate already corrected at this time; predict first");
   }
-  const Eigen::MatrixXd c = SingleZoneModel::c();
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(1, state_count());
+  c.leftCols(2) = SingleZoneModel::c();
   const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, config_.measurement_variance_k2);
   const Eigen::VectorXd residual = KalmanMeasurementUpdate(
       c, r, Eigen::VectorXd::Constant(1, y_k), &state->mean, &state->covariance, nullptr);
@@ -68,16 +98,26 @@ Status SingleZoneKf::Correct(double y_k, EstimatorState* state, double* innovati
 
 Status SingleZoneKf::Predict(double heat_power_w, const Disturbance& d,
                              EstimatorState* state) const {
-  if (state->mean.size() != 2 || state->covariance.rows() != 2 || state->covariance.cols() != 2) {
-    return InvalidArgument("estimator state has the wrong size for the single-zone model");
-  }
+  if (Status s = CheckState(*state); !s.ok()) return s;
   if (!std::isfinite(heat_power_w) || !std::isfinite(d.solar_intensity) ||
       !std::isfinite(d.ambient_temperature_k)) {
     return InvalidArgument("inputs and disturbances must be finite");
   }
-  state->mean = model_.Step(state->mean, heat_power_w, d);
-  Eigen::Vector2d q(config_.floor_process_variance_k2, config_.room_process_variance_k2);
-  KalmanCovariancePredict(model_.a_d(), q.asDiagonal().toDenseMatrix(), &state->covariance);
+  // Augmented: [x; w]+ = [A_d x + B_d P_h + E_d d + G_d w; w] (see MultiZoneEkf).
+  const int n = state_count();
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n);
+  a.topLeftCorner(2, 2) = model_.a_d();
+  Eigen::Vector2d next = model_.Step(state->mean.head<2>(), heat_power_w, d);
+  Eigen::VectorXd q(n);
+  q(0) = config_.floor_process_variance_k2;
+  q(1) = config_.room_process_variance_k2;
+  if (n == 3) {
+    a.block(0, 2, 2, 1) = model_.g_d();
+    next += model_.g_d() * state->mean(2);
+    q(2) = config_.heat_disturbance_variance_w2;
+  }
+  state->mean.head<2>() = next;
+  KalmanCovariancePredict(a, q.asDiagonal().toDenseMatrix(), &state->covariance);
   state->time_s += static_cast<int64_t>(std::llround(model_.sample_time_s()));
   state->corrected = false;
   return Status::Ok();

@@ -32,7 +32,13 @@ class SingleZoneKf {
   static StatusOr<SingleZoneKf> Create(const HouseConfig& house);
 
   const SingleZoneModel& model() const { return model_; }
+  // [T_f; T_r], plus the heat disturbance w (W into the air, a random walk) when the
+  // house's kf section sets heat_disturbance_variance_w2 > 0 (offset-free, as MultiZoneEkf).
+  int state_count() const;
   EstimatorState InitialState(int64_t time_s) const;
+  double HeatDisturbanceW(const EstimatorState& state) const;
+  // Extends a 2-state estimate stored before disturbances were estimated.
+  bool Upgrade(EstimatorState* state) const;
 
   // eq. 7.7 with y = the mean room temperature, K.
   Status Correct(double mean_room_temperature_k, EstimatorState* state,
@@ -43,6 +49,7 @@ class SingleZoneKf {
  private:
   SingleZoneKf(SingleZoneModel model, const EstimatorConfig& config)
       : model_(std::move(model)), config_(config) {}
+  Status CheckState(const EstimatorState& state) const;
   SingleZoneModel model_;
   EstimatorConfig config_;
 };

@@ -5,6 +5,17 @@
 
 namespace heatmpc {
 
+// Which heat the comfort MPC tracks against the flex plan's budget (docs/comfort-mpc.md,
+// "The heat it tracks").
+enum class HeatTracking {
+  // sum_i c q_i b_i (T_out - T_f,i): the heat the model delivers into the floor slabs
+  // (eq. 3.17), the single-zone model's P_h (eq. 4.1) that the flex MPC plans.
+  kDeliveredToFloors,
+  // c sum_i q_i (T_out - a_i T_f,i): the thesis's regression of the heat drawn from the heat
+  // pump (eq. 3.34 / 8.27), with the return temperature a_i T_f,i in kelvin.
+  kConsumptionEq334,
+};
+
 struct ComfortMpcConfig {
   // Control period of the lower layer, s (thesis: 900 s).
   double sample_time_s = 900.0;
@@ -30,6 +41,18 @@ struct ComfortMpcConfig {
   // the thesis's own; 1e8 is far above the terminal slack's 1e6 scale.
   double floor_violation_weight_per_k = 1e8;
   double floor_violation_weight_per_k2 = 1e8;
+  // The heat tracked against the budget; the thesis's is kConsumptionEq334 (house file:
+  // "heat_tracking": "delivered" or "eq_3_34").
+  HeatTracking heat_tracking = HeatTracking::kConsumptionEq334;
+  // While the heat pump runs, make every quarter's tracked heat reach the compressor's least
+  // output (P_h at P_e,min, eq. 4.18-4.19), so the chosen valves take it instead of the pump
+  // stopping at low load (not in the thesis; docs/comfort-mpc.md).
+  bool min_heat_while_running = false;
+  // While the compressor runs, the first supply command stays at most this far below the
+  // measured supply temperature, K: a heat pump stops when its supply runs more than its
+  // hysteresis above the command (a low-load stop, and a real pump then locks out for
+  // hours). 0: no limit (the thesis).
+  double max_supply_drop_k = 0.0;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 2000.0;
 };

@@ -64,6 +64,9 @@ void CheckEstimator(Checker& c, const std::string& p, const EstimatorConfig& e) 
   c.Positive(p + "/floor_process_variance_k2", e.floor_process_variance_k2);
   c.Positive(p + "/room_process_variance_k2", e.room_process_variance_k2);
   c.Positive(p + "/measurement_variance_k2", e.measurement_variance_k2);
+  c.InRange(p + "/heat_disturbance_variance_w2", e.heat_disturbance_variance_w2, 0.0, 1.0e8);
+  c.InRange(p + "/initial_heat_disturbance_variance_w2", e.initial_heat_disturbance_variance_w2,
+            1.0, 1.0e10);
 }
 
 }  // namespace
@@ -175,6 +178,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.Positive("/comfort_mpc/room_error_scale_k", cm.room_error_scale_k);
   c.Positive("/comfort_mpc/heat_error_scale_w", cm.heat_error_scale_w);
   c.NonNegative("/comfort_mpc/heat_weight_factor", cm.heat_weight_factor);
+  c.InRange("/comfort_mpc/max_supply_drop_k", cm.max_supply_drop_k, 0.0, 50.0);
   c.Positive("/comfort_mpc/supply_temperature_scale_k", cm.supply_temperature_scale_k);
   c.Positive("/comfort_mpc/slack_weight", cm.slack_weight);
   c.Positive("/comfort_mpc/floor_violation_weight_per_k", cm.floor_violation_weight_per_k);

@@ -103,6 +103,13 @@ struct EstimatorConfig {
   double floor_process_variance_k2 = 1.0;  // Q diagonal for floor states (thesis: I)
   double room_process_variance_k2 = 1.0;   // Q diagonal for room states (thesis: I)
   double measurement_variance_k2 = 1.0;    // R diagonal (thesis: I)
+  // Offset-free estimation (Pannocchia & Rawlings 2003): one heat disturbance per zone, W,
+  // entering the room air, modelled as a random walk with this variance per sample, W^2.
+  // It learns what the model gets wrong about a room (a slab with two layers, occupants,
+  // wrong parameters) so that the MPCs plan with it. 0 turns it off (the thesis's filter).
+  double heat_disturbance_variance_w2 = 0.0;
+  double initial_heat_disturbance_variance_w2 = 1.0e4;  // P_0 for the disturbances, W^2
+  bool estimates_heat_disturbance() const { return heat_disturbance_variance_w2 > 0.0; }
 };
 
 // Forecasts the server fetches for the house itself (docs/home-automation.md), each off

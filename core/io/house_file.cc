@@ -64,6 +64,18 @@ class Reader {
     if (!item->is_string()) return Fail(key, "must be a string");
     value = item->get<std::string>();
   }
+  void Field(const char* key, HeatTracking& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
+    if (text == "delivered") {
+      value = HeatTracking::kDeliveredToFloors;
+    } else if (text == "eq_3_34") {
+      value = HeatTracking::kConsumptionEq334;
+    } else {
+      Fail(key, "must be \"delivered\" or \"eq_3_34\"");
+    }
+  }
   // A two-element array of strings, e.g. the rooms an inner wall joins.
   void Pair(const char* key, std::string& first, std::string& second) {
     const json* item = Find(key, Need::kRequired);
@@ -151,6 +163,9 @@ class Writer {
   template <typename T>
   void Field(const char* key, T& value, Need = Need::kOptional) {
     (*object_)[key] = value;
+  }
+  void Field(const char* key, HeatTracking& value, Need = Need::kOptional) {
+    (*object_)[key] = value == HeatTracking::kDeliveredToFloors ? "delivered" : "eq_3_34";
   }
   void Pair(const char* key, std::string& first, std::string& second) {
     (*object_)[key] = json::array({first, second});
@@ -260,6 +275,8 @@ void VisitEstimator(V& v, EstimatorConfig& e) {
   v.Field("floor_process_variance_k2", e.floor_process_variance_k2);
   v.Field("room_process_variance_k2", e.room_process_variance_k2);
   v.Field("measurement_variance_k2", e.measurement_variance_k2);
+  v.Field("heat_disturbance_variance_w2", e.heat_disturbance_variance_w2);
+  v.Field("initial_heat_disturbance_variance_w2", e.initial_heat_disturbance_variance_w2);
 }
 
 template <typename V>
@@ -274,6 +291,9 @@ void VisitComfortMpc(V& v, ComfortMpcConfig& c) {
   v.Field("slack_weight", c.slack_weight);
   v.Field("floor_violation_weight_per_k", c.floor_violation_weight_per_k);
   v.Field("floor_violation_weight_per_k2", c.floor_violation_weight_per_k2);
+  v.Field("heat_tracking", c.heat_tracking);
+  v.Field("min_heat_while_running", c.min_heat_while_running);
+  v.Field("max_supply_drop_k", c.max_supply_drop_k);
   v.Field("time_budget_ms", c.time_budget_ms);
 }
 

@@ -75,6 +75,12 @@ StatusOr<MultiZoneModel> MultiZoneModel::Create(const HouseConfig& house, double
   m.a_d_ = std::move(discrete.a_d);
   m.b_d_ = discrete.b_d.leftCols(n);
   m.e_d_ = discrete.b_d.rightCols(2);
+  // Heat straight into the room air (occupants, appliances, model error: the disturbance
+  // the estimator learns, docs/models.md). Discretised on its own so that A_d, B_d and E_d
+  // are exactly those of eq. 3.23.
+  Eigen::MatrixXd g_rc = Eigen::MatrixXd::Zero(2 * n, n);
+  g_rc.bottomRows(n).setIdentity();
+  m.g_d_ = DiscretiseZeroOrderHold(m.a_, inverse_capacity.asDiagonal() * g_rc, sample_time_s).b_d;
   return m;
 }
 

@@ -61,6 +61,9 @@ class MultiZoneModel {
   const Eigen::MatrixXd& b_d() const { return b_d_; }  // 2N x N, K per W held one step
   const Eigen::MatrixXd& e_d() const { return e_d_; }  // 2N x 2
   Eigen::MatrixXd c_d() const;                         // N x 2N, picks T_r
+  // Heat into the room air nodes held over one step, K per W (2N x N): the input matrix of
+  // the per-room heat disturbance w in x+ = f(x, u, d) + G_d w (offset-free estimation).
+  const Eigen::MatrixXd& g_d() const { return g_d_; }
 
   // Per-room parameters in state order.
   const Eigen::VectorXd& nominal_flow_kg_per_s() const { return nominal_flow_; }
@@ -97,7 +100,7 @@ class MultiZoneModel {
   double specific_heat_ = 0.0;
   std::vector<std::string> room_ids_;
   Eigen::VectorXd capacities_, nominal_flow_, floor_bias_, return_factor_, area_weights_;
-  Eigen::MatrixXd a_rc_, e_rc_, a_, b_, e_, a_d_, b_d_, e_d_;
+  Eigen::MatrixXd a_rc_, e_rc_, a_, b_, e_, a_d_, b_d_, e_d_, g_d_;
 };
 
 // Formats a house's validation problems as one message ("path: message; ...").

@@ -26,6 +26,8 @@ StatusOr<SingleZoneModel> SingleZoneModel::Create(const SingleZoneConfig& s, dou
   m.a_d_ = discrete.a_d;
   m.b_d_ = discrete.b_d.col(0);
   m.e_d_ = discrete.b_d.rightCols(2);
+  // Heat straight into the room air (the KF's disturbance), discretised on its own.
+  m.g_d_ = DiscretiseZeroOrderHold(m.a_, Eigen::Vector2d(0.0, 1.0 / cr), sample_time_s).b_d.col(0);
   return m;
 }
 

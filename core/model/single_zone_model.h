@@ -25,6 +25,7 @@ class SingleZoneModel {
   const Eigen::Matrix2d& a_d() const { return a_d_; }  // discrete (eq. 4.8)
   const Eigen::Vector2d& b_d() const { return b_d_; }  // K per W held one step
   const Eigen::Matrix2d& e_d() const { return e_d_; }
+  const Eigen::Vector2d& g_d() const { return g_d_; }   // K per W into the air, held one step
   static Eigen::RowVector2d c() { return {0.0, 1.0}; }  // y = T_r
 
   Eigen::Vector2d Step(const Eigen::Vector2d& x, double heat_power_w, const Disturbance& d) const {
@@ -34,7 +35,7 @@ class SingleZoneModel {
  private:
   double sample_time_s_ = 0.0;
   Eigen::Matrix2d a_, e_, a_d_, e_d_;
-  Eigen::Vector2d b_, b_d_;
+  Eigen::Vector2d b_, b_d_, g_d_;
 };
 
 }  // namespace heatmpc

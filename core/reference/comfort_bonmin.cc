@@ -152,9 +152,10 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
   const ComfortWeights& w = mpc.weights();
   const int n = L.n, hp = L.hp, ns = L.ns;
   const double c = m.water_specific_heat_j_per_kg_k();
-  const Eigen::VectorXd& q = m.nominal_flow_kg_per_s();
-  const Eigen::VectorXd& a = m.return_factor();
-  const Eigen::VectorXd k = c * q.cwiseProduct(m.floor_bias());  // eq. 8.22
+  // The tracked heat's flows and return factors (ComfortMpc::heat_flow_weight).
+  const Eigen::VectorXd q = m.nominal_flow_kg_per_s().cwiseProduct(mpc.heat_flow_weight());
+  const Eigen::VectorXd& a = mpc.heat_return_factor();
+  const Eigen::VectorXd k = c * m.nominal_flow_kg_per_s().cwiseProduct(m.floor_bias());  // eq. 8.22
   const double t_lo_c = CelsiusFromKelvin(mpc.supply_min_k());
   const double t_hi_c = CelsiusFromKelvin(mpc.supply_max_k());
 
@@ -180,6 +181,9 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
   for (int l = 0; l < hp; ++l) {
     p.lower(L.t0 + l) = t_lo_c;
     p.upper(L.t0 + l) = t_hi_c;
+    if (l == 0 && in.min_first_supply_k > 0.0) {
+      p.lower(L.t0) = std::clamp(CelsiusFromKelvin(in.min_first_supply_k), t_lo_c, t_hi_c);
+    }
   }
   for (int i = 0; i < n; ++i) {
     p.lower(L.v0 + i) = 0.0;
@@ -195,7 +199,7 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
   const Eigen::VectorXd x_init_c = in.state_k.array() - kZeroCelsiusInKelvin;
   Eigen::VectorXd row(L.nv);
   for (int l = 0; l < hp; ++l) {
-    const Eigen::VectorXd rhs_const = m.e_d() * in.forecast[l].AsVector() + shift;
+    const Eigen::VectorXd rhs_const = mpc.KnownStepTermK(in, l) + shift;
     for (int r = 0; r < ns; ++r) {
       row.setZero();
       row(L.x(l + 1, r)) = 1.0;
@@ -252,7 +256,7 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
       heat_row(L.zf(l, i)) = -c * q(i) * a(i);
       heat_row(L.v0 + i) = c * q(i) * kZeroCelsiusInKelvin * (1.0 - a(i));
     }
-    add_row(1e-3 * heat_row, 0.0, kIpoptInf);  // in kW
+    add_row(1e-3 * heat_row, 1e-3 * in.min_heat_w, kIpoptInf);  // in kW, P_h >= P_min
     add_residual(w.heat_per_w2, -in.heat_budget_w(l), heat_row);
     // R T_out^2 on the kelvin supply temperature.
     row.setZero();
@@ -307,9 +311,10 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
   // Start: all valves closed, mid supply, simulated free-running states.
   p.start = Eigen::VectorXd::Zero(L.nv);
   p.start.segment(L.t0, hp).setConstant(0.5 * (t_lo_c + t_hi_c));
+  p.start(L.t0) = std::max(p.start(L.t0), p.lower(L.t0));
   Eigen::VectorXd x = x_init_c;
   for (int l = 0; l < hp; ++l) {
-    x = m.a_d() * x + m.e_d() * in.forecast[l].AsVector() + shift;
+    x = m.a_d() * x + mpc.KnownStepTermK(in, l) + shift;
     p.start.segment(L.x(l + 1, 0), ns) = x;
   }
   return p;

@@ -50,7 +50,7 @@ StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const Comfor
     const int row = l * ns;
     qp.equality.block(row, x_index(l + 1, 0), ns, ns) = Eigen::MatrixXd::Identity(ns, ns);
     qp.equality.block(row, t0 + l, ns, 1) = -supply_column;
-    qp.equality_rhs.segment(row, ns) = m.e_d() * in.forecast[l].AsVector();
+    qp.equality_rhs.segment(row, ns) = mpc.KnownStepTermK(in, l);
     if (l == 0) {
       qp.equality_rhs.segment(row, ns) += closed_loop * in.state_k;
     } else {
@@ -61,12 +61,13 @@ StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const Comfor
   // Cost of eq. 8.56: stage room and P_h errors, R T_out^2, gamma^T S gamma, floor slack.
   Eigen::VectorXd g(nv);
   for (int l = 0; l < hp; ++l) {
-    // P_h,l = c sum_i qbar_i v_i (T_out,l - a_i T_f,l,i) (eq. 8.27 / 3.34).
+    // P_h,l = c sum_i qbar_i v_i w_i (T_out,l - r_i T_f,l,i) (ComfortMpc::heat_flow_weight).
     g.setZero();
-    g(t0 + l) = c * qv.sum();
+    g(t0 + l) = c * qv.dot(mpc.heat_flow_weight());
     double c0 = -in.heat_budget_w(l);
     for (int i = 0; i < n; ++i) {
-      const double coefficient = -c * qv(i) * m.return_factor()(i);
+      const double coefficient =
+          -c * qv(i) * mpc.heat_flow_weight()(i) * mpc.heat_return_factor()(i);
       if (l == 0) {
         c0 += coefficient * in.state_k(i);
       } else {
@@ -81,7 +82,7 @@ StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const Comfor
       qp.inequality_bound.conservativeResize(qp.inequality_bound.size() + 1);
       const int r = static_cast<int>(qp.inequality.rows()) - 1;
       qp.inequality.row(r) = -1e-3 * g.transpose();
-      qp.inequality_bound(r) = 1e-3 * (c0 + in.heat_budget_w(l));
+      qp.inequality_bound(r) = 1e-3 * (c0 + in.heat_budget_w(l) - in.min_heat_w);
     }
     if (l == hp - 1) {
       // -gamma_P <= P_h - B <= gamma_P, scaled by the Bryson scale of P_h.
@@ -138,14 +139,18 @@ StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const Comfor
   qp.upper = Eigen::VectorXd::Constant(nv, kInf);
   qp.lower.segment(t0, hp).setConstant(mpc.supply_min_k());
   qp.upper.segment(t0, hp).setConstant(mpc.supply_max_k());
+  if (in.min_first_supply_k > 0.0) {
+    qp.lower(t0) = std::clamp(in.min_first_supply_k, mpc.supply_min_k(), mpc.supply_max_k());
+  }
   qp.lower.segment(s0, 2 * n + 1).setZero();
 
   // Start: mid supply temperature, simulated states, slacks just feasible.
   Eigen::VectorXd start = Eigen::VectorXd::Zero(nv);
   start.segment(t0, hp).setConstant(0.5 * (mpc.supply_min_k() + mpc.supply_max_k()));
+  start(t0) = std::max(start(t0), qp.lower(t0));
   Eigen::VectorXd x = in.state_k;
   for (int l = 0; l < hp; ++l) {
-    x = closed_loop * x + supply_column * start(t0 + l) + m.e_d() * in.forecast[l].AsVector();
+    x = closed_loop * x + supply_column * start(t0 + l) + mpc.KnownStepTermK(in, l);
     start.segment(x_index(l + 1, 0), ns) = x;
   }
   const Eigen::VectorXd excess = qp.inequality * start - qp.inequality_bound;

@@ -144,6 +144,9 @@ struct RoomEstimate {
   double temperature_k = 0.0;
   double floor_temperature_k = 0.0;
   double temperature_std_k = 0.0;
+  // Heat the estimator finds entering the room beyond what the model explains, W
+  // (positive: the room is warmer than modelled; 0 when not estimated).
+  double heat_disturbance_w = 0.0;
 };
 
 }  // namespace heatmpc

@@ -211,6 +211,73 @@ TEST(ComfortMpc, WarmFloorsNeverPlanNegativeHeat) {
   }
 }
 
+// Compressor care: with the minimum output and the ramp-down bound set, warm rooms that
+// want no heat still get valves opened to take the compressor's least output, and the
+// first supply command stays within the hysteresis below the water's temperature; the
+// branch and bound stays exact under both (checked against enumeration).
+TEST(ComfortMpc, KeepsTheCompressorsMinimumOutputAndRampsSupplyDownSlowly) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count();
+  ComfortMpcInputs in = SteadyInputs(mpc, 300.0);           // a budget below the minimum output
+  in.state_k.tail(n).setConstant(KelvinFromCelsius(22.0));  // rooms a little warm
+  StatusOr<ComfortMpcResult> free = mpc.Solve(in);
+  ASSERT_TRUE(free.ok());
+  in.min_heat_w = 1000.0;
+  in.min_first_supply_k = KelvinFromCelsius(33.0);  // water at 34.5 C, 1.5 K hysteresis
+  StatusOr<ComfortMpcResult> r = mpc.Solve(in);
+  StatusOr<ComfortMpcResult> all = mpc.Solve(in, {.exhaustive = true});
+  ASSERT_TRUE(r.ok() && all.ok()) << r.status().message();
+  EXPECT_TRUE(r->proven_optimal());
+  EXPECT_FALSE(r->min_heat_relaxed);
+  EXPECT_LT(free->heat_power_w.minCoeff(), 999.0) << "without a minimum it tracks 300 W";
+  EXPECT_GE(r->heat_power_w.minCoeff(), 1000.0 - 1e-6) << r->heat_power_w.transpose();
+  EXPECT_GE(r->supply_temperature_k(0), KelvinFromCelsius(33.0) - 1e-9);
+  EXPECT_LT(RelativeDifference(r->objective, all->objective), 1e-9);
+}
+
+// The heat the comfort layer tracks is, by default in the product's house file, the heat
+// the model delivers into the floors (eq. 3.17), the single-zone model's P_h; the
+// thesis's eq. 3.34 regression is kept as an option.
+TEST(ComfortMpc, TracksHeatDeliveredIntoTheFloorsOrTheThesisRegression) {
+  const ComfortMpc& mpc = DefaultMpc();
+  ASSERT_EQ(mpc.config().heat_tracking, HeatTracking::kDeliveredToFloors);
+  HouseConfig thesis_house = testing::DefaultHouse();
+  thesis_house.comfort_mpc.heat_tracking = HeatTracking::kConsumptionEq334;
+  StatusOr<ComfortMpc> thesis = ComfortMpc::Create(thesis_house);
+  ASSERT_TRUE(thesis.ok());
+  const ComfortMpcInputs in = SteadyInputs(mpc, 2000.0);
+  for (const ComfortMpc* m : std::vector<const ComfortMpc*>{&mpc, &*thesis}) {
+    StatusOr<ComfortMpcResult> r = m->Solve(in);
+    ASSERT_TRUE(r.ok());
+    Eigen::VectorXd x = in.state_k;
+    const Eigen::VectorXd flows = m->model().FlowsForValves(r->valves_open);
+    for (int l = 0; l < m->horizon_steps(); ++l) {
+      const MultiZoneInput u{flows, r->supply_temperature_k(l)};
+      const double expected =
+          m == &mpc ? m->model().HeatInflowsW(x, u).sum() : m->model().HeatConsumptionW(x, u);
+      EXPECT_NEAR(r->heat_power_w(l), expected, 1e-6);
+      x = m->model().Step(x, u, in.forecast[l]);
+    }
+  }
+}
+
+// A room known to receive less heat than modelled (the EKF's disturbance) is predicted
+// colder, so its valve opens where it would not without that knowledge.
+TEST(ComfortMpc, UsesTheEstimatedRoomHeatDisturbance) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count();
+  ComfortMpcInputs in = SteadyInputs(mpc, 1500.0);
+  StatusOr<ComfortMpcResult> without = mpc.Solve(in);
+  in.room_heat_w = Eigen::VectorXd::Zero(n);
+  in.room_heat_w(n - 3) = -400.0;
+  StatusOr<ComfortMpcResult> with = mpc.Solve(in);
+  ASSERT_TRUE(without.ok() && with.ok());
+  EXPECT_LT(with->predicted_room_temperature_k(n - 3, 0),
+            without->predicted_room_temperature_k(n - 3, 0) - 0.05);
+  EXPECT_TRUE(with->valves_open[n - 3]);
+  EXPECT_TRUE(with->proven_optimal());
+}
+
 TEST(ComfortMpc, RejectsMalformedInputs) {
   const ComfortMpc& mpc = DefaultMpc();
   ComfortMpcInputs in = SteadyInputs(mpc, 1000.0);

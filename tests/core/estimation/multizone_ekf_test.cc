@@ -66,7 +66,93 @@ HouseConfig HouseWithNoise(double process_var, double sensor_var) {
   house.ekf.floor_process_variance_k2 = process_var;
   house.ekf.room_process_variance_k2 = process_var;
   house.ekf.measurement_variance_k2 = sensor_var;
+  house.ekf.heat_disturbance_variance_w2 = 0.0;  // the thesis's filter
   return house;
+}
+
+// Offset-free estimation: with per-room heat disturbances in the state, the augmented pair
+// (A_aug, C_aug) must be detectable. The disturbances add eigenvalues at 1 and A_d is
+// stable, so that is the Hautus condition at lambda = 1: rank [A_d - I, G_d; C_d, 0] = 3N
+// (Pannocchia & Rawlings 2003, Lemma 1). Checked at all valves closed and all open.
+TEST(MultiZoneEkf, AugmentedPairIsDetectable) {
+  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(testing::DefaultHouse());
+  ASSERT_TRUE(ekf.ok());
+  const MultiZoneModel& m = ekf->model();
+  const int n = m.room_count();
+  ASSERT_EQ(ekf->disturbance_count(), n) << "the default house estimates disturbances";
+  for (bool open : {false, true}) {
+    const MultiZoneInput u{m.FlowsForValves(std::vector<bool>(n, open)), KelvinFromCelsius(30.0)};
+    const Eigen::MatrixXd a = m.StateJacobian(u);
+    Eigen::MatrixXd hautus = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+    hautus.topLeftCorner(2 * n, 2 * n) = a - Eigen::MatrixXd::Identity(2 * n, 2 * n);
+    hautus.topRightCorner(2 * n, n) = m.g_d();
+    hautus.bottomLeftCorner(n, 2 * n) = m.c_d();
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(hautus);
+    lu.setThreshold(1e-10);
+    EXPECT_EQ(lu.rank(), 3 * n) << (open ? "valves open" : "valves closed");
+    // And A_d itself is stable, so 1 is the only eigenvalue that needs the condition.
+    EXPECT_LT(a.eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+  }
+}
+
+// A room that receives less heat than modelled (a slab with two layers, a draught) and one
+// that receives more (occupants): the augmented filter learns both, within 30 W, and its
+// one-step predictions are unbiased.
+TEST(MultiZoneEkf, LearnsPersistentPerRoomHeatErrorsAndPredictsWithoutBias) {
+  // A filter whose state noise is that of a real house (0.05 K per step, not the thesis's
+  // 1 K, which lets the floor states soak up any error).
+  const double sensor_std = 0.05, state_var = 0.05 * 0.05;
+  HouseConfig augmented_house = HouseWithNoise(state_var, sensor_std * sensor_std);
+  augmented_house.ekf.heat_disturbance_variance_w2 = 100.0;
+  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(augmented_house);
+  ASSERT_TRUE(ekf.ok());
+  const MultiZoneModel& m = ekf->model();
+  const int n = m.room_count();
+  Eigen::VectorXd true_heat_w = Eigen::VectorXd::Zero(n);
+  true_heat_w(n - 3) = -150.0;                   // upstairs room short of heat
+  true_heat_w(2) = 80.0;                         // a ground-floor room with occupants
+  SimulatedHouse house(m, 1e-6, sensor_std, 3);  // inputs and weather only
+  Eigen::VectorXd truth = house.state();
+  EstimatorState state = ekf->InitialState(0);
+  state.mean.head(2 * n) = truth;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, sensor_std);
+  Eigen::VectorXd bias = Eigen::VectorXd::Zero(n);
+  const int days = 6, steps = days * 96, scored_from = 4 * 96;
+  for (int k = 0; k < steps; ++k) {
+    RoomTemperatureMeasurement y{truth.tail(n), std::vector<bool>(n, true)};
+    for (int i = 0; i < n; ++i) y.temperature_k(i) += noise(rng);
+    if (k >= scored_from) {
+      // One-step prediction error of the room temperatures, before the update.
+      bias += (state.mean.segment(n, n) - truth.tail(n)) / (steps - scored_from);
+    }
+    ASSERT_TRUE(ekf->Correct(y, &state).ok());
+    const MultiZoneInput u = house.Input(k);
+    const Disturbance d = house.Weather(k);
+    ASSERT_TRUE(ekf->Predict(u, d, &state).ok());
+    truth = m.Step(truth, u, d) + m.g_d() * true_heat_w;
+  }
+  const Eigen::VectorXd learnt = ekf->HeatDisturbanceW(state);
+  for (int i : {n - 3, 2}) {
+    EXPECT_NEAR(learnt(i), true_heat_w(i), 30.0) << "room " << m.room_ids()[i];
+    EXPECT_LT(std::abs(bias(i)), 0.02) << "room " << m.room_ids()[i];
+  }
+}
+
+TEST(MultiZoneEkf, AStateStoredWithoutDisturbancesIsExtended) {
+  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(testing::DefaultHouse());
+  ASSERT_TRUE(ekf.ok());
+  const int n = ekf->model().room_count();
+  EstimatorState old;
+  old.mean = Eigen::VectorXd::Constant(2 * n, KelvinFromCelsius(21.0));
+  old.covariance = 0.5 * Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  EstimatorState upgraded = old;
+  ASSERT_TRUE(ekf->Upgrade(&upgraded));
+  EXPECT_EQ(upgraded.mean.size(), 3 * n);
+  EXPECT_EQ(upgraded.mean.head(2 * n), old.mean);
+  EXPECT_EQ(upgraded.covariance.topLeftCorner(2 * n, 2 * n), old.covariance);
+  EXPECT_TRUE(ekf->HeatDisturbanceW(upgraded).isZero());
+  EXPECT_FALSE(ekf->Upgrade(&upgraded)) << "already extended";
 }
 
 TEST(MultiZoneEkf, ConvergesFromFloorTemperaturesThreeKelvinWrongWithinADay) {
