@@ -138,7 +138,11 @@ class ComfortSolveContext {
       // Room errors after the step (terminal one weighted by S, eq. 8.59).
       const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
       const auto room_gain = lifted_.bottomRightCorner(n_, hp_);
-      room_error_ = lifted_.col(0).tail(n_) - in_.room_reference_k;
+      if (in_.room_reference_per_step_k.size() == 0) {
+        room_error_ = lifted_.col(0).tail(n_) - in_.room_reference_k;
+      } else {
+        room_error_ = lifted_.col(0).tail(n_) - in_.room_reference_per_step_k.col(l);
+      }
       hessian.noalias() += (2.0 * room_weight) * room_gain.transpose().lazyProduct(room_gain);
       gradient.noalias() += (2.0 * room_weight) * room_gain.transpose() * room_error_;
       constant += room_weight * room_error_.squaredNorm();
@@ -370,7 +374,7 @@ class ComfortSolveContext {
       const bool terminal = l == hp_ - 1;
       const double room_weight = w.room_per_k2 + (terminal ? w.terminal_room_per_k2 : 0.0);
       for (int i = 0; i < n_; ++i) {
-        bound += room_weight * DistanceSquared(in_.room_reference_k(i), lo_(n_ + i), hi_(n_ + i));
+        bound += room_weight * DistanceSquared(in_.RoomReferenceK(i, l), lo_(n_ + i), hi_(n_ + i));
         slack_(i) = std::max({slack_(i), lo_(i) - mpc_.floor_max_k(), mpc_.floor_min_k() - hi_(i)});
       }
     }
@@ -491,6 +495,11 @@ Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
   if (in.room_reference_k.size() != n || !in.room_reference_k.allFinite()) {
     return InvalidArgument("room_reference_k must hold " + std::to_string(n) + " finite values");
   }
+  if (in.room_reference_per_step_k.size() != 0 &&
+      (in.room_reference_per_step_k.rows() != n || in.room_reference_per_step_k.cols() != hp ||
+       !in.room_reference_per_step_k.allFinite())) {
+    return InvalidArgument("room_reference_per_step_k must be empty or N x Hp finite values");
+  }
   if (in.heat_budget_w.size() != hp || !in.heat_budget_w.allFinite()) {
     return InvalidArgument("heat_budget_w must hold " + std::to_string(hp) + " finite values");
   }
@@ -520,7 +529,10 @@ ComfortMpcResult ComfortMpc::Evaluate(const ComfortMpcInputs& in,
     x = model_.Step(x, u, in.forecast[l]);
     r.predicted_floor_temperature_k.col(l) = x.head(n);
     r.predicted_room_temperature_k.col(l) = x.tail(n);
-    const Eigen::VectorXd room_error = x.tail(n) - in.room_reference_k;
+    const Eigen::VectorXd room_error =
+        in.room_reference_per_step_k.size() == 0
+            ? Eigen::VectorXd(x.tail(n) - in.room_reference_k)
+            : Eigen::VectorXd(x.tail(n) - in.room_reference_per_step_k.col(l));
     r.cost.room_tracking += w.room_per_k2 * room_error.squaredNorm();
     if (l == hp - 1) {
       r.cost.terminal_slack = w.terminal_room_per_k2 * room_error.squaredNorm() +

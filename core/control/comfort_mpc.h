@@ -49,6 +49,13 @@ struct ComfortMpcInputs {
   std::vector<Disturbance> forecast;  // d_l for l = 0..Hp-1 (I_s, T_a per quarter)
   Eigen::VectorXd room_reference_k;   // r_i, N, K (constant over the horizon, sec. 10.1)
   Eigen::VectorXd heat_budget_w;      // B_l = flex plan's P_h for quarter l, Hp, W
+  // A schedule's references for the state at the end of each step, N x Hp, K; empty (the
+  // thesis's case): room_reference_k at every step.
+  Eigen::MatrixXd room_reference_per_step_k;
+  double RoomReferenceK(int room, int step) const {
+    return room_reference_per_step_k.size() == 0 ? room_reference_k(room)
+                                                 : room_reference_per_step_k(room, step);
+  }
 };
 
 struct ComfortMpcOptions {

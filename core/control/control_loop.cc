@@ -71,6 +71,13 @@ struct ControlLoop::Impl {
     return model().area_weights().dot(
         Eigen::Map<const Eigen::VectorXd>(references_k.data(), rooms()));
   }
+  // The references in force at time t (at or after the slot of in.time_s), house order.
+  const std::vector<double>& ReferencesAt(const ControlStepInputs& in, int64_t t) const {
+    if (in.reference_trajectory_k.empty()) return in.references_k;
+    const int64_t j = (t - FloorToMultiple(in.time_s, slot_s)) / slot_s;
+    const int64_t last = static_cast<int64_t>(in.reference_trajectory_k.size()) - 1;
+    return in.reference_trajectory_k[std::clamp<int64_t>(j, 0, last)];
+  }
   std::vector<double> BestRoomTemperatures(const Measurement& m, const EstimatorState& e) const;
   Setpoints Decide(int64_t slot, const ControlStepInputs& in, bool stale,
                    const ControlLoopState& st, const std::string& plan_failure,
@@ -122,6 +129,10 @@ const HouseConfig& ControlLoop::house() const { return impl_->house; }
 double ControlLoop::slot_s() const { return static_cast<double>(impl_->slot_s); }
 int64_t ControlLoop::SlotStart(int64_t time_s) const {
   return FloorToMultiple(time_s, impl_->slot_s);
+}
+int ControlLoop::ReferenceTrajectorySlots() const {
+  return static_cast<int>(impl_->house.flex_mpc.horizon_steps * (impl_->hour_s / impl_->slot_s) +
+                          1);
 }
 
 ControlLoopState ControlLoop::InitialState(int64_t time_s) const {
@@ -298,7 +309,10 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   req.price_dkk_per_kwh = prices.values;
   req.pv_power_w = pv.values;
   const double mean_ref = MeanReferenceK(in.references_k);
-  req.mean_reference_k.assign(horizon, mean_ref);
+  // Eq. 9.15 compares y at the end of hour h with reference_k[h]: the one in force then.
+  for (int h = 0; h < horizon; ++h) {
+    req.mean_reference_k.push_back(MeanReferenceK(ReferencesAt(in, hour + (h + 1) * hour_s)));
+  }
   req.supply_temperature_k = in.measurement.supply_temperature_k.value_or(
       st->last_setpoints.heat_pump_on
           ? st->last_setpoints.supply_temperature_k
@@ -395,6 +409,11 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     req.heat_budget_w.push_back(p ? p->heat_power_w : 0.0);
   }
   req.references_k = in.references_k;
+  if (!in.reference_trajectory_k.empty()) {
+    // Step j's room errors are those of the state at its end (eq. 8.56).
+    for (int j = 0; j < steps; ++j)
+      req.step_references_k.push_back(ReferencesAt(in, times[j] + slot_s));
+  }
   req.time_budget_ms = house.comfort_mpc.time_budget_ms;
   StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
   if (!decision.ok()) {
@@ -430,6 +449,12 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
   }
   for (double r : in.references_k) {
     if (!std::isfinite(r)) return InvalidArgument("references must be finite");
+  }
+  for (const std::vector<double>& entry : in.reference_trajectory_k) {
+    if (static_cast<int>(entry.size()) != n ||
+        !std::all_of(entry.begin(), entry.end(), [](double r) { return std::isfinite(r); })) {
+      return InvalidArgument("every reference trajectory entry needs one finite value per room");
+    }
   }
   if (!in.measurement.room_temperature_k.empty() &&
       static_cast<int>(in.measurement.room_temperature_k.size()) != n) {

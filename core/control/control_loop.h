@@ -54,7 +54,16 @@ struct ControlStepInputs {
   int64_t time_s = 0;                // any time inside the slot; the slot start is derived
   Measurement measurement;           // newest sample in or before the slot (any subset)
   Forecasts forecasts;               // as known now
-  std::vector<double> references_k;  // one per room, house order
+  std::vector<double> references_k;  // one per room, house order: in force now
+  // The references over the horizon when a schedule is known (issue 16, item 11): entry j
+  // holds every room's reference in force at slot + j * slot_s (house order), j = 0 at the
+  // slot of time_s, so entry 0 should equal references_k. The flex MPC tracks the
+  // area-weighted mean in force at the end of each of its hours and the comfort MPC each
+  // room's at the end of each of its steps, so the house is warm when a setback ends
+  // rather than starting to heat then. Past the last entry the last one holds. Empty:
+  // references_k over the whole horizon (what a PUT .../references alone gives).
+  // ReferenceTrajectorySlots() says how many entries cover both horizons.
+  std::vector<std::vector<double>> reference_trajectory_k;
 };
 
 struct ControlStepResult {
@@ -97,6 +106,9 @@ class ControlLoop {
   double slot_s() const;
   // Start of the slot containing time_s.
   int64_t SlotStart(int64_t time_s) const;
+  // Entries of ControlStepInputs::reference_trajectory_k that cover the flex MPC's horizon
+  // from any slot of its first hour, up to the end of its last hour.
+  int ReferenceTrajectorySlots() const;
 
   ControlLoopState InitialState(int64_t time_s) const;
   // Runs the step for the slot containing inputs.time_s. A slot at or before

@@ -17,12 +17,17 @@ class ControlLoopController : public Controller {
   double period_s() const override { return loop_->slot_s(); }
   Setpoints Step(int64_t time_s, const Measurement& latest, const Forecasts& forecasts,
                  const std::vector<double>& references_k) override;
+  int UpcomingReferencePeriods() const override { return loop_->ReferenceTrajectorySlots(); }
+  void SetUpcomingReferences(std::vector<std::vector<double>> trajectory_k) override {
+    upcoming_k_ = std::move(trajectory_k);
+  }
   const ControlLoopState& state() const { return state_; }
 
  private:
   std::unique_ptr<ControlLoop> loop_;
   ControlLoopState state_;
   bool started_ = false;
+  std::vector<std::vector<double>> upcoming_k_;  // for the next Step only
 };
 
 }  // namespace heatmpc

@@ -22,6 +22,13 @@ class Controller {
   // references_k: one per room, house order. Must always return a safe instruction.
   virtual Setpoints Step(int64_t time_s, const Measurement& latest, const Forecasts& forecasts,
                          const std::vector<double>& references_k) = 0;
+  // How many periods of scheduled references ahead the controller can use; 0 (the default:
+  // a thermostat has no look-ahead and follows the reference in force).
+  virtual int UpcomingReferencePeriods() const { return 0; }
+  // The scheduled references for the next Step: entry j is every room's reference in force
+  // at time_s + j * period_s (ControlStepInputs::reference_trajectory_k). Called before
+  // Step when the references come from a schedule; the default ignores them.
+  virtual void SetUpcomingReferences(std::vector<std::vector<double>> /*trajectory_k*/) {}
 };
 
 }  // namespace heatmpc

@@ -80,6 +80,18 @@ class ComfortMpcPlanner : public ComfortPlanner {
     }
     in.room_reference_k =
         Eigen::Map<const Eigen::VectorXd>(r.references_k.data(), r.references_k.size());
+    if (!r.step_references_k.empty()) {
+      in.room_reference_per_step_k.resize(in.room_reference_k.size(),
+                                          static_cast<Eigen::Index>(r.step_references_k.size()));
+      for (size_t l = 0; l < r.step_references_k.size(); ++l) {
+        if (r.step_references_k[l].size() != r.references_k.size()) {
+          return InvalidArgument("step_references_k needs one value per room at every step");
+        }
+        in.room_reference_per_step_k.col(static_cast<Eigen::Index>(l)) =
+            Eigen::Map<const Eigen::VectorXd>(r.step_references_k[l].data(),
+                                              r.step_references_k[l].size());
+      }
+    }
     in.heat_budget_w =
         Eigen::Map<const Eigen::VectorXd>(r.heat_budget_w.data(), r.heat_budget_w.size());
     ComfortMpcOptions options;

@@ -48,6 +48,9 @@ struct ComfortRequest {
   std::vector<double> solar_intensity;
   std::vector<double> heat_budget_w;  // the plan's P_h for each quarter-hour ahead
   std::vector<double> references_k;   // one per room
+  // Per step, one per room: the references in force at the end of each step (a schedule);
+  // empty: references_k at every step.
+  std::vector<std::vector<double>> step_references_k;
   double time_budget_ms = 0.0;
 };
 

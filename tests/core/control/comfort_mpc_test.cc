@@ -43,6 +43,41 @@ TEST(ComfortMpc, QpObjectiveEqualsSimulatedCost) {
   }
 }
 
+// Issue 16, item 11: a schedule gives each step its own references. The condensed QP, the
+// bounds and the simulated cost must all use the same ones, and a constant per-step matrix
+// must be the thesis's constant reference exactly.
+TEST(ComfortMpc, PerStepReferencesAgreeInQpBoundsAndSimulation) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count(), hp = mpc.horizon_steps();
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    ComfortMpcInputs in = MakeRandomComfortInputs(mpc, seed);
+    StatusOr<ComfortMpcResult> constant = mpc.Solve(in);
+    ComfortMpcInputs same = in;
+    same.room_reference_per_step_k = in.room_reference_k.replicate(1, hp);
+    StatusOr<ComfortMpcResult> repeated = mpc.Solve(same);
+    ASSERT_TRUE(constant.ok() && repeated.ok());
+    EXPECT_EQ(constant->objective, repeated->objective);
+    EXPECT_EQ(constant->valves_open, repeated->valves_open);
+
+    ComfortMpcInputs rising = in;  // a setback ending: 3 K more from the third step
+    rising.room_reference_per_step_k = in.room_reference_k.replicate(1, hp);
+    rising.room_reference_per_step_k.rightCols(hp - 2).array() += 3.0;
+    std::vector<bool> valves(n);
+    for (int i = 0; i < n; ++i) valves[i] = ((seed + i) % 2) != 0;
+    StatusOr<ComfortMpcResult> r = mpc.SolveForValves(rising, valves);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_LT(RelativeDifference(r->objective, r->cost.total), 1e-9);
+    StatusOr<ComfortMpcResult> bnb = mpc.Solve(rising);
+    StatusOr<ComfortMpcResult> all = mpc.Solve(rising, {.exhaustive = true});
+    ASSERT_TRUE(bnb.ok() && all.ok());
+    EXPECT_LT(RelativeDifference(bnb->objective, all->objective), 1e-9) << "seed " << seed;
+    EXPECT_NE(bnb->objective, constant->objective);
+  }
+  ComfortMpcInputs wrong = MakeRandomComfortInputs(mpc, 1);
+  wrong.room_reference_per_step_k = Eigen::MatrixXd::Zero(n, hp + 1);
+  EXPECT_FALSE(mpc.Solve(wrong).ok());
+}
+
 TEST(ComfortMpc, BranchAndBoundMatchesEnumerationWithOwnQp) {
   const ComfortMpc& mpc = DefaultMpc();
   for (uint64_t seed = 100; seed < 106; ++seed) {

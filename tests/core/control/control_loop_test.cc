@@ -381,6 +381,7 @@ class RecordingFlexPlanner : public FlexPlanner {
   explicit RecordingFlexPlanner(std::vector<double> heat_w) : heat_w_(std::move(heat_w)) {}
   StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
     ++calls;
+    last = r;
     BudgetPlan plan;
     for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
       BudgetPoint p;
@@ -392,6 +393,7 @@ class RecordingFlexPlanner : public FlexPlanner {
     return plan;
   }
   mutable int calls = 0;
+  mutable FlexRequest last;
 
  private:
   std::vector<double> heat_w_;
@@ -424,6 +426,60 @@ TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
   EXPECT_EQ(comfort->last.heat_budget_w, (std::vector<double>{1000.0, 1000.0, 3000.0, 3000.0}));
   EXPECT_EQ(comfort->last.references_k.size(), testing::DefaultHouse().rooms.size());
   EXPECT_EQ(state.last_setpoints.planned_heat_power_w, 1000.0);
+}
+
+// Issue 16, item 11: with a schedule, the flex MPC tracks the area-weighted mean reference
+// in force at the end of each of its hours and the comfort MPC each room's at the end of
+// each of its steps, so the house is warm when a setback ends.
+TEST(ControlLoop, PlansWithTheScheduledReferencesOverBothHorizons) {
+  auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{2000.0});
+  auto comfort = std::make_shared<RecordingComfortPlanner>();
+  auto loop = MakeLoop({}, {flex, comfort});
+  const int64_t t = kT0 + 2 * 3600 + 1800;  // 02:30
+  ControlStepInputs in = Inputs(t, 18.0, 18.0);
+  const size_t n = in.references_k.size();
+  // 18 C until 03:15, then 21 C in every room but the first, which stays at 18 C.
+  std::vector<double> morning(n, KelvinFromCelsius(21.0));
+  morning[0] = KelvinFromCelsius(18.0);
+  for (int j = 0; j < loop->ReferenceTrajectorySlots(); ++j) {
+    in.reference_trajectory_k.push_back(j < 3 ? in.references_k : morning);
+  }
+  ControlLoopState state = loop->InitialState(t);
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->setpoints.source, SetpointSource::kComfortMpc);
+  const HouseConfig& house = testing::DefaultHouse();
+  double area_m2 = 0.0;
+  for (const RoomConfig& room : house.rooms) area_m2 += room.floor_area_m2;
+  const double morning_mean_k =
+      KelvinFromCelsius(21.0) - 3.0 * house.rooms[0].floor_area_m2 / area_m2;
+  // Hours from 02:00: the first ends at 03:00 (18 C), the others after 03:15.
+  const std::vector<double>& mean = flex->last.mean_reference_k;
+  ASSERT_EQ(mean.size(), static_cast<size_t>(house.flex_mpc.horizon_steps));
+  EXPECT_NEAR(mean[0], KelvinFromCelsius(18.0), 1e-9);
+  for (size_t h = 1; h < mean.size(); ++h) EXPECT_NEAR(mean[h], morning_mean_k, 1e-9) << h;
+  // Comfort steps end at 02:45, 03:00, 03:15, 03:30.
+  const auto& steps = comfort->last.step_references_k;
+  ASSERT_EQ(steps.size(), 4u);
+  EXPECT_EQ(steps[0], in.references_k);
+  EXPECT_EQ(steps[1], in.references_k);
+  EXPECT_EQ(steps[2], morning);
+  EXPECT_EQ(steps[3], morning);
+  EXPECT_EQ(comfort->last.references_k, in.references_k);  // the ones in force now
+
+  // Without a trajectory both hold the current references, as before schedules.
+  ControlLoopState plain = loop->InitialState(t);
+  ASSERT_TRUE(loop->Step(Inputs(t, 18.0, 18.0), &plain).ok());
+  EXPECT_TRUE(comfort->last.step_references_k.empty());
+  for (double m : flex->last.mean_reference_k) EXPECT_NEAR(m, KelvinFromCelsius(18.0), 1e-9);
+}
+
+TEST(ControlLoop, RefusesATrajectoryEntryWithoutOneFiniteReferencePerRoom) {
+  auto loop = MakeLoop();
+  ControlStepInputs in = Inputs(kT0, 20.0);
+  in.reference_trajectory_k = {in.references_k, std::vector<double>(2, 294.0)};
+  ControlLoopState state = loop->InitialState(kT0);
+  EXPECT_EQ(loop->Step(in, &state).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(ControlLoop, ReplansAtEachNewHourAndWhenReferencesChangeOnly) {
