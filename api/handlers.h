@@ -42,6 +42,10 @@ Response PutHouse(const Context& c, const Request& request, const PathParams& pa
 Response DeleteHouse(const Context& c, const PathParams& params);
 Response GetReferences(const Context& c, const PathParams& params);
 Response PutReferences(const Context& c, const Request& request, const PathParams& params);
+Response GetSchedule(const Context& c, const PathParams& params);
+Response PutSchedule(const Context& c, const Request& request, const PathParams& params);
+Response PutAway(const Context& c, const Request& request, const PathParams& params);
+Response DeleteAway(const Context& c, const PathParams& params);
 
 Response PostMeasurements(const Context& c, const Request& request, const PathParams& params);
 Response PutForecast(const Context& c, const Request& request, const PathParams& params,

@@ -5,6 +5,7 @@
 #include "core/common/time.h"
 #include "core/io/house_file.h"
 #include "service/wire_output.h"
+#include "service/wire_schedule.h"
 
 namespace heatmpc::api::handlers {
 namespace {
@@ -160,6 +161,49 @@ Response PutReferences(const Context& c, const Request& request, const PathParam
   }
   if (Status s = house->SetReferences(references); !s.ok()) return StatusResponse(s);
   return JsonResponse(service::ReferencesJson(*house->snapshot(), house->house()).dump());
+}
+
+Response GetSchedule(const Context& c, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  return JsonResponse(service::ScheduleResourceJson(*house->snapshot(), house->house()).dump());
+}
+
+Response PutSchedule(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> body = service::ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  ReferenceSchedule schedule;
+  if (Status s = service::ParseSchedule(*body, house->house(), &schedule); !s.ok()) {
+    return StatusResponse(s);
+  }
+  if (Status s = house->SetSchedule(schedule); !s.ok()) return StatusResponse(s);
+  return JsonResponse(service::ScheduleResourceJson(*house->snapshot(), house->house()).dump());
+}
+
+Response PutAway(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> body = service::ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  AwayOverride away;
+  if (Status s = service::ParseAway(*body, house->house(), &away); !s.ok()) {
+    return StatusResponse(s);
+  }
+  if (Status s = house->SetAway(away); !s.ok()) return StatusResponse(s);
+  return JsonResponse(service::ScheduleResourceJson(*house->snapshot(), house->house()).dump());
+}
+
+Response DeleteAway(const Context& c, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  if (Status s = house->SetAway(std::nullopt); !s.ok()) return StatusResponse(s);
+  return JsonResponse(service::ScheduleResourceJson(*house->snapshot(), house->house()).dump());
 }
 
 }  // namespace heatmpc::api::handlers

@@ -145,6 +145,38 @@ json Schemas() {
         MapOf(Num("reference temperature, C; within the house's comfort range (default 15-28 C)"),
               "room id -> reference_c")}},
       {"rooms"});
+  // Reference schedules (docs/schedules.md).
+  s["SwitchPoint"] =
+      Obj({{"days", Array({{"type", "string"},
+                           {"enum", json::array({"mon", "tue", "wed", "thu", "fri", "sat", "sun"})},
+                           {"description", "weekday (distinct, at least one)"}})},
+           {"time",
+            {{"type", "string"},
+             {"pattern", "^([01][0-9]|2[0-3]):[0-5][0-9]$"},
+             {"description", "local time of day (Europe/Copenhagen), HH:MM"}}},
+           {"reference_c", Num("the room's reference from then until the next switch point, C; "
+                               "within the house's comfort range")}},
+          {"days", "time", "reference_c"});
+  s["SwitchPoint"]["additionalProperties"] = false;
+  s["Schedule"] = Obj(
+      {{"rooms", MapOf(Array(Ref("SwitchPoint")),
+                       "room id -> weekly switch points (at most 700; no two on one day at one "
+                       "time); a room left out has no schedule and keeps its manual reference")}},
+      {"rooms"});
+  s["Schedule"]["additionalProperties"] = false;
+  s["Away"] = Obj({{"until", Time("the override ends here; after the house's clock")},
+                   {"reference_c", Num("reference while away, C; within the comfort range")},
+                   {"rooms", Array(Str("room id (distinct); absent: every room"))}},
+                  {"until", "reference_c"});
+  s["Away"]["additionalProperties"] = false;
+  s["ScheduleResource"] =
+      Obj({{"time_zone", Str("the time zone of the switch points' times: Europe/Copenhagen (CET, "
+                             "CEST from the last Sunday of March to the last Sunday of October)")},
+           {"rooms", MapOf(Array(Ref("SwitchPoint")), "room id -> weekly switch points")},
+           {"away",
+            {{"oneOf", json::array({Ref("Away"), {{"type", "null"}}})},
+             {"description", "the away override as set (also after it ended), or null"}}}},
+          {"time_zone", "rooms", "away"});
   s["Sample"] =
       Obj({{"time", Time("sample time")},
            {"room_temperatures_c", MapOf(Num("room air temperature, C (-30..60)"), "room id -> C")},
@@ -429,13 +461,35 @@ json OpenApiDocument() {
       Op("delete the house and everything stored for it",
          Responses({{"204", {{"description", "deleted"}}}}, true, true, false), hp);
   paths[h + "/references"]["get"] =
-      Op("room temperature references, C",
+      Op("room temperature references in force at the house's clock (schedule, away and manual "
+         "values combined as PUT .../schedule says), C",
          Responses({{"200", Ok("all rooms", Ref("References"))}}, false, true, false), hp);
   paths[h + "/references"]["put"] =
       Op("change some or all references; unknown rooms and values outside the comfort range are "
          "422 and change nothing",
          Responses({{"200", Ok("the full set", Ref("References"))}}, true, true, true), hp,
          Body(Ref("References")), true);
+  paths[h + "/schedule"]["get"] =
+      Op("the weekly reference schedule per room and the away override (docs/schedules.md)",
+         Responses({{"200", Ok("schedule", Ref("ScheduleResource"))}}, false, true, false), hp);
+  paths[h + "/schedule"]["put"] =
+      Op("replace the weekly schedule of every room (rooms left out have none). A room's "
+         "reference is, first match wins: the away override while it lasts; a manual reference "
+         "(PUT .../references) from when it was set until the room's next switch point; the "
+         "schedule's switch point in force; the manual reference. Both MPCs plan with the "
+         "scheduled references over their horizons. Unknown rooms, bad days, times or "
+         "references are 422 naming the field and store nothing; recorded as an event "
+         "schedule_set",
+         Responses({{"200", Ok("the schedule now", Ref("ScheduleResource"))}}, true, true, true),
+         hp, Body(Ref("Schedule")), true);
+  paths[h + "/away"]["put"] =
+      Op("set the away override: reference_c in the given rooms (or all) until `until`; it "
+         "beats the schedule and manual references; recorded as an event away_set",
+         Responses({{"200", Ok("the schedule now", Ref("ScheduleResource"))}}, true, true, true),
+         hp, Body(Ref("Away")), true);
+  paths[h + "/away"]["delete"] = Op(
+      "end the away override now; recorded as an event away_cleared",
+      Responses({{"200", Ok("the schedule now", Ref("ScheduleResource"))}}, true, true, false), hp);
   paths[h + "/measurements"]["post"] =
       Op("one sample or {samples: [...]}, any subset of fields (one sensor per post is fine); a "
          "sample at a time already stored is merged into it field by field; a field that is "

@@ -41,6 +41,14 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetReferences(*s, p); });
   r.Add("PUT", h + "/references", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PutReferences(*s, q, p); });
+  r.Add("GET", h + "/schedule", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetSchedule(*s, p); });
+  r.Add("PUT", h + "/schedule", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutSchedule(*s, q, p); });
+  r.Add("PUT", h + "/away", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutAway(*s, q, p); });
+  r.Add("DELETE", h + "/away", Access::kWrite,
+        [s](auto&, const PathParams& p) { return DeleteAway(*s, p); });
   r.Add("POST", h + "/measurements", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PostMeasurements(*s, q, p); });
   for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {

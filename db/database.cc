@@ -56,6 +56,13 @@ const std::vector<std::string>& Migrations() {
       // override the house file's section; docs/home-automation.md).
       "CREATE TABLE forecast_source_settings ("
       "  house_id TEXT PRIMARY KEY, settings_json TEXT NOT NULL, updated_at_s INTEGER NOT NULL)",
+      // 4: a house's weekly reference schedule and its away override (kind "schedule" or
+      // "away"), each as its API JSON, as the last PUT set them (docs/schedules.md). Every
+      // change is also an event (schedule_set, away_set, away_cleared) with the body.
+      "CREATE TABLE reference_settings ("
+      "  house_id TEXT NOT NULL, kind TEXT NOT NULL, body TEXT NOT NULL,"
+      "  house_time_s INTEGER NOT NULL, updated_at_s INTEGER NOT NULL,"
+      "  PRIMARY KEY (house_id, kind))",
   };
   return migrations;
 }

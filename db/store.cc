@@ -306,6 +306,61 @@ StatusOr<std::map<std::string, double>> Store::References(const std::string& hou
   return references;
 }
 
+StatusOr<std::map<std::string, StoredReference>> Store::ReferencesWithTimes(
+    const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT room_id, reference_c, house_time_s FROM reference_changes WHERE id IN "
+                   "(SELECT MAX(id) FROM reference_changes WHERE house_id = ? GROUP BY room_id)");
+  select.Bind(1, house_id);
+  std::map<std::string, StoredReference> references;
+  while (select.Step()) references[select.Text(0)] = {select.Double(1), select.Int(2)};
+  if (!select.status().ok()) return select.status();
+  return references;
+}
+
+Status Store::SaveReferenceSetting(const std::string& house_id, const std::string& kind,
+                                   const std::optional<std::string>& body, int64_t house_time_s,
+                                   int64_t updated_at_s, const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  if (body) {
+    Statement upsert(db,
+                     "INSERT INTO reference_settings (house_id, kind, body, house_time_s, "
+                     "updated_at_s) VALUES (?, ?, ?, ?, ?) ON CONFLICT (house_id, kind) DO UPDATE "
+                     "SET body = excluded.body, house_time_s = excluded.house_time_s, "
+                     "updated_at_s = excluded.updated_at_s");
+    upsert.Bind(1, house_id)
+        .Bind(2, kind)
+        .Bind(3, *body)
+        .Bind(4, house_time_s)
+        .Bind(5, updated_at_s);
+    if (Status s = upsert.Run(); !s.ok()) return s;
+  } else {
+    Statement remove(db, "DELETE FROM reference_settings WHERE house_id = ? AND kind = ?");
+    remove.Bind(1, house_id).Bind(2, kind);
+    if (Status s = remove.Run(); !s.ok()) return s;
+  }
+  Statement insert(db, "INSERT INTO events (house_id, time_s, kind, message) VALUES (?, ?, ?, ?)");
+  insert.Bind(1, house_id).Bind(2, event.time_s).Bind(3, event.kind).Bind(4, event.message);
+  if (Status s = insert.Run(); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::optional<std::string>> Store::ReferenceSetting(const std::string& house_id,
+                                                             const std::string& kind) {
+  ReadLease lease(this);
+  Statement select(lease.get(),
+                   "SELECT body FROM reference_settings WHERE house_id = ? AND kind = ?");
+  select.Bind(1, house_id).Bind(2, kind);
+  std::optional<std::string> body;
+  if (select.Step()) body = select.Text(0);
+  if (!select.status().ok()) return select.status();
+  return body;
+}
+
 StatusOr<std::vector<SeriesPoint>> Store::Series(const std::string& house_id,
                                                  const std::string& series, int64_t from_s,
                                                  int64_t to_s) {
@@ -408,8 +463,9 @@ Status Store::DeleteHouse(const std::string& house_id) {
   house.Bind(1, house_id);
   if (Status s = house.Run(); !s.ok()) return s;
   if (sqlite3_changes(db) != 1) return NotFound("no house '" + house_id + "'");
-  for (const char* table : {"series_points", "measurements", "setpoints", "plans", "loop_states",
-                            "events", "reference_changes", "forecast_points", "forecast_issues"}) {
+  for (const char* table :
+       {"series_points", "measurements", "setpoints", "plans", "loop_states", "events",
+        "reference_changes", "forecast_points", "forecast_issues", "reference_settings"}) {
     const std::string sql = std::string("DELETE FROM ") + table + " WHERE house_id = ?";
     Statement remove(db, sql.c_str());
     remove.Bind(1, house_id);

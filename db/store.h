@@ -80,6 +80,12 @@ struct ReferenceRecord {
   double reference_c = 0.0;
 };
 
+// A reference change as stored: the value and the house time it was made at.
+struct StoredReference {
+  double reference_c = 0.0;
+  int64_t house_time_s = 0;
+};
+
 struct LoopStateRecord {
   int64_t time_s = 0;
   int64_t saved_at_s = 0;  // wall clock
@@ -126,6 +132,17 @@ class Store {
                         int64_t house_time_s, int64_t changed_at_s);
   // The newest reference per room that has one.
   StatusOr<std::map<std::string, double>> References(const std::string& house_id);
+  // The same with the house time of each (a manual reference holds until the room's next
+  // scheduled switch point after it).
+  StatusOr<std::map<std::string, StoredReference>> ReferencesWithTimes(const std::string& house_id);
+  // Replaces (body) or deletes (nullopt) the house's reference setting of kind "schedule"
+  // or "away" and records event, in one transaction.
+  Status SaveReferenceSetting(const std::string& house_id, const std::string& kind,
+                              const std::optional<std::string>& body, int64_t house_time_s,
+                              int64_t updated_at_s, const EventRecord& event);
+  // The body the last SaveReferenceSetting stored; nullopt when none (or deleted).
+  StatusOr<std::optional<std::string>> ReferenceSetting(const std::string& house_id,
+                                                        const std::string& kind);
 
   // Points of one series with from_s <= time_s < to_s, in time order.
   StatusOr<std::vector<SeriesPoint>> Series(const std::string& house_id, const std::string& series,

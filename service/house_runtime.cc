@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "core/common/time.h"
 #include "core/common/units.h"
 #include "core/control/frost_safe.h"
 #include "service/series_catalogue.h"
 #include "service/wire_output.h"
+#include "service/wire_schedule.h"
 
 namespace heatmpc::service {
 namespace {
@@ -120,12 +122,7 @@ StatusOr<std::unique_ptr<HouseRuntime>> HouseRuntime::Open(const HouseConfig& ho
 
 Status HouseRuntime::Restore() {
   std::lock_guard<std::mutex> lock(write_mutex_);
-  references_c_.assign(house_.rooms.size(), house_.comfort.default_reference_c);
-  auto references = store_->References(house_.id);
-  if (!references.ok()) return references.status();
-  for (const auto& [room, value] : *references) {
-    if (int i = house_.RoomIndex(room); i >= 0) references_c_[i] = value;
-  }
+  if (Status s = RestoreReferencesLocked(); !s.ok()) return s;
   auto stored = store_->LatestLoopState(house_.id);
   if (!stored.ok()) return stored.status();
   if (*stored) {
@@ -200,6 +197,47 @@ Status HouseRuntime::Restore() {
   return Status::Ok();
 }
 
+Status HouseRuntime::RestoreReferencesLocked() {
+  // The default reference counts as set before any schedule, so a schedule governs it.
+  manual_.assign(house_.rooms.size(), {KelvinFromCelsius(house_.comfort.default_reference_c),
+                                       std::numeric_limits<int64_t>::min()});
+  auto references = store_->ReferencesWithTimes(house_.id);
+  if (!references.ok()) return references.status();
+  for (const auto& [room, stored] : *references) {
+    if (int i = house_.RoomIndex(room); i >= 0) {
+      manual_[i] = {KelvinFromCelsius(stored.reference_c), stored.house_time_s};
+    }
+  }
+  schedule_ = ReferenceSchedule();
+  schedule_.rooms.resize(house_.rooms.size());
+  // Stored as the API gave them back; a house file replaced with other rooms may make a
+  // stored setting invalid: it is then dropped with a note rather than blocking the house.
+  for (const char* kind : {"schedule", "away"}) {
+    auto body = store_->ReferenceSetting(house_.id, kind);
+    if (!body.ok()) return body.status();
+    if (!*body) continue;
+    StatusOr<nlohmann::json> json = ParseJsonBody(**body);
+    Status parsed = json.ok() ? Status::Ok() : json.status();
+    if (parsed.ok() && std::string(kind) == "schedule") {
+      parsed = ParseSchedule(*json, house_, &schedule_);
+    } else if (parsed.ok()) {
+      AwayOverride away;
+      parsed = ParseAway(*json, house_, &away);
+      if (parsed.ok()) schedule_.away = away;
+    }
+    if (!parsed.ok()) {
+      notes_.push_back(std::string("stored ") + kind + " ignored: " + parsed.field() + " " +
+                       parsed.message());
+    }
+  }
+  return Status::Ok();
+}
+
+int64_t HouseRuntime::HouseTimeLocked() const {
+  return latest_.newest_s() > 0 ? latest_.newest_s()
+                                : (fresh_ ? options_->now_s() : state_.last_step_s);
+}
+
 StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const {
   std::vector<Measurement> samples;
   std::vector<std::string> pointers;
@@ -230,7 +268,10 @@ void HouseRuntime::PublishLocked() {
   s->plan_computed_wall_s = state_.plan ? plan_computed_wall_s_ : 0;
   s->estimates = estimates_;
   s->estimate_time_s = state_.ekf.time_s;
-  s->references_c = references_c_;
+  for (double k : ReferencesInForce(schedule_, manual_, HouseTimeLocked())) {
+    s->references_c.push_back(CelsiusForOutput(k));
+  }
+  s->schedule = schedule_;
   s->last_step_s = fresh_ ? 0 : state_.last_step_s;
   s->last_step_wall_s = last_step_wall_s_;
   s->last_measurement_s = latest_.newest_s();
@@ -425,7 +466,17 @@ ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
     in.measurement.valves_open.assign(house_.rooms.size(), std::nullopt);
   }
   in.forecasts = forecasts_.WindowFor(engine_->SlotStart(time_s));
-  for (double c : references_c_) in.references_k.push_back(KelvinFromCelsius(c));
+  // The references in force at the slot, and over the horizon when there is a schedule
+  // (without one the loop holds the current ones, as it always did).
+  const int64_t slot_s = engine_->SlotStart(time_s);
+  in.references_k = ReferencesInForce(schedule_, manual_, slot_s);
+  if (!schedule_.empty()) {
+    const int64_t period_s = std::llround(engine_->slot_s());
+    const int slots = static_cast<int>(house_.flex_mpc.horizon_steps *
+                                       std::llround(house_.flex_mpc.sample_time_s) / period_s) +
+                      1;
+    in.reference_trajectory_k = ReferenceTrajectory(schedule_, manual_, slot_s, period_s, slots);
+  }
   return in;
 }
 
@@ -481,8 +532,10 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   ControlLoopState next = fresh_ ? engine_->InitialState(slot_s) : state_;
   double step_s = 0.0;
   std::vector<std::string> left_out;
-  StatusOr<ControlStepResult> result =
-      RunEngineLocked(InputsLocked(time_s, &left_out), slot_s, &next, &step_s);
+  const ControlStepInputs inputs = InputsLocked(time_s, &left_out);
+  std::vector<double> references_c;  // the references this step used, for history
+  for (double k : inputs.references_k) references_c.push_back(CelsiusForOutput(k));
+  StatusOr<ControlStepResult> result = RunEngineLocked(inputs, slot_s, &next, &step_s);
   if (!result.ok()) {
     const Status& s = result.status();
     if (s.code() == StatusCode::kFailedPrecondition) {
@@ -511,7 +564,7 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   }
   const Setpoints& sp = r.setpoints;
   record.values = SeriesValuesOfStep(
-      house_, {&sp, &references_c_, &r.estimates, next.plan ? &*next.plan : nullptr, slot_s});
+      house_, {&sp, &references_c, &r.estimates, next.plan ? &*next.plan : nullptr, slot_s});
   const bool fallback = sp.source == SetpointSource::kFallback;
   if (fallback) record.events.push_back({slot_s, "fallback", sp.reason});
   if (sp.stale) record.events.push_back({slot_s, "stale", sp.reason});
@@ -536,14 +589,58 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
   if (retired_) return RetiredError();
   std::vector<db::ReferenceRecord> changes;
   for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
-  const int64_t house_time_s = latest_.newest_s() > 0
-                                   ? latest_.newest_s()
-                                   : (fresh_ ? options_->now_s() : state_.last_step_s);
+  const int64_t house_time_s = HouseTimeLocked();
   if (Status s = store_->SaveReferences(house_.id, changes, house_time_s, options_->now_s());
       !s.ok()) {
     return StorageError(s);
   }
-  for (const auto& [index, value] : references) references_c_[index] = value;
+  for (const auto& [index, value] : references) {
+    manual_[index] = {KelvinFromCelsius(value), house_time_s};
+  }
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::SetSchedule(const ReferenceSchedule& schedule) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
+  ReferenceSchedule next = schedule;
+  next.rooms.resize(house_.rooms.size());
+  next.away = schedule_.away;
+  if (Status s = ValidateReferenceSchedule(next, static_cast<int>(house_.rooms.size())); !s.ok()) {
+    return InvalidArgument(s.message()).WithReason("invalid_schedule").WithField("/rooms");
+  }
+  const int64_t house_time_s = HouseTimeLocked();
+  const std::string body = ScheduleJson(next, house_).dump();
+  if (Status s =
+          store_->SaveReferenceSetting(house_.id, "schedule", body, house_time_s, options_->now_s(),
+                                       {house_time_s, "schedule_set", body});
+      !s.ok()) {
+    return StorageError(s);
+  }
+  schedule_ = std::move(next);
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
+  const int64_t house_time_s = HouseTimeLocked();
+  if (away && away->until_s <= house_time_s) {
+    return InvalidArgument("must be after the house's clock (" + FormatTime(house_time_s) + ")")
+        .WithReason("until_in_past")
+        .WithField("/until");
+  }
+  std::optional<std::string> body;
+  if (away) body = AwayJson(*away, house_).dump();
+  const db::EventRecord event{house_time_s, away ? "away_set" : "away_cleared", body.value_or("")};
+  if (Status s = store_->SaveReferenceSetting(house_.id, "away", body, house_time_s,
+                                              options_->now_s(), event);
+      !s.ok()) {
+    return StorageError(s);
+  }
+  schedule_.away = away;
   PublishLocked();
   return Status::Ok();
 }

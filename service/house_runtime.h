@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/signals/reference_schedule.h"
 #include "db/store.h"
 #include "service/control_engine.h"
 #include "service/forecast_buffer.h"
@@ -45,7 +46,8 @@ struct HouseSnapshot {
   int64_t plan_computed_wall_s = 0;  // wall clock the plan was computed; 0 = unknown
   std::vector<RoomEstimate> estimates;
   int64_t estimate_time_s = 0;
-  std::vector<double> references_c;  // house order
+  std::vector<double> references_c;  // house order: in force at the house's clock
+  ReferenceSchedule schedule;        // weekly switch points and away override, as set
   int64_t last_step_s = 0;           // house clock; 0 = never
   int64_t last_step_wall_s = 0;      // wall clock of the last step; 0 = never
   int64_t last_measurement_s = 0;    // newest sample stored (house clock)
@@ -98,7 +100,16 @@ class HouseRuntime {
   // to_s is deleted and the control loop resumes from its newest state before it (a
   // sample with a wrong future date froze the house). Recorded as an event "clock_rewound".
   Status Rewind(int64_t to_s);
+  // Manual references: each holds from the house's clock until the room's next scheduled
+  // switch point (for a room without a schedule: until the next change).
   Status SetReferences(const std::vector<std::pair<int, double>>& references);
+  // Replaces the weekly schedule (schedule.rooms; its away is ignored), stored and recorded
+  // as an event "schedule_set" with the body. docs/schedules.md.
+  Status SetSchedule(const ReferenceSchedule& schedule);
+  // Sets (or with nullopt clears) the away override: events "away_set", "away_cleared".
+  // An override that ends at or before the house's clock is refused (InvalidArgument,
+  // field /until).
+  Status SetAway(const std::optional<AwayOverride>& away);
   Status PutForecast(ForecastKind kind, const ParsedForecast& forecast);
   // The step of the slot containing time_s, with the newest sample at or before it.
   Status RunStep(int64_t time_s);
@@ -128,6 +139,9 @@ class HouseRuntime {
   // *left_out names the fields too old (or never sent) to count.
   ControlStepInputs InputsLocked(int64_t time_s, std::vector<std::string>* left_out) const;
   void PublishLocked();
+  // The house's clock: its newest sample, else its last step, else (never stepped) now.
+  int64_t HouseTimeLocked() const;
+  Status RestoreReferencesLocked();
 
   const HouseConfig house_;
   const std::unique_ptr<ControlEngine> engine_;
@@ -142,7 +156,8 @@ class HouseRuntime {
   Status RetiredError() const;
   ControlLoopState state_;
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
-  std::vector<double> references_c_;
+  std::vector<ManualReference> manual_;  // house order, K, with the house time set
+  ReferenceSchedule schedule_;
   ForecastBuffer forecasts_;
   LatestValues latest_;
   int64_t last_room_received_wall_s_ = 0;

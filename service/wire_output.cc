@@ -2,6 +2,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "service/wire_schedule.h"
 
 namespace heatmpc::service {
 
@@ -119,6 +120,13 @@ json ReferencesJson(const HouseSnapshot& s, const HouseConfig& house) {
     rooms[house.rooms[i].id] = s.references_c[i];
   }
   return {{"rooms", rooms}};
+}
+
+json ScheduleResourceJson(const HouseSnapshot& s, const HouseConfig& house) {
+  json out = ScheduleJson(s.schedule, house);
+  out["time_zone"] = "Europe/Copenhagen";
+  out["away"] = s.schedule.away ? AwayJson(*s.schedule.away, house) : json(nullptr);
+  return out;
 }
 
 json KpisJson(const Kpis& k, const HouseConfig& house) {

@@ -16,6 +16,9 @@ nlohmann::json SetpointsJson(const HouseSnapshot& snapshot, const HouseConfig& h
 nlohmann::json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s);
 nlohmann::json StateJson(const HouseSnapshot& snapshot, const HouseConfig& house);
 nlohmann::json ReferencesJson(const HouseSnapshot& snapshot, const HouseConfig& house);
+// GET .../schedule: {"time_zone": "Europe/Copenhagen", "rooms": {...}, "away": {...} | null}
+// (docs/schedules.md).
+nlohmann::json ScheduleResourceJson(const HouseSnapshot& snapshot, const HouseConfig& house);
 
 // KPIs (GET .../kpis and `heatmpc simulate --json`; docs/kpis.md). Figures that need data
 // the window did not have are null, never 0: comfort figures without room data, energy

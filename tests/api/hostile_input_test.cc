@@ -153,6 +153,42 @@ std::vector<std::string> ForecastBodies() {
   };
 }
 
+// Issue 16, item 11: schedules and away overrides.
+std::vector<std::string> ScheduleBodies() {
+  return {
+      R"({"rooms": {"9.9": []}})",
+      R"({"rooms": {"0.1": {}}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "6:30", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "24:00", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:60", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": ["monday"], "time": "06:30", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": [], "time": "06:30", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon", "mon"], "time": "06:30", "reference_c": 21}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:30", "reference_c": 29}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:30", "reference_c": "21"}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:30"}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:30", "reference_c": 21, "x": 1}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon", "tue"], "time": "06:30", "reference_c": 21},
+                            {"days": ["tue"], "time": "06:30", "reference_c": 19}]}})",
+      R"({"rooms": {"0.1": [{"days": ["mon"], "time": "06:30", "reference_c": 21}], "0.2": 5}})",
+      R"({"room": {}})",
+  };
+}
+std::vector<std::string> AwayBodies() {
+  return {
+      R"({"until": "2021-01-09T00:00:00Z"})",
+      R"({"reference_c": 17})",
+      R"({"until": "tomorrow", "reference_c": 17})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 10})",
+      R"({"until": "2021-01-03T00:00:00Z", "reference_c": 17})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 17, "rooms": []})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 17, "rooms": ["9.9"]})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 17, "rooms": ["0.1", "0.1"]})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 17, "rooms": "0.1"})",
+      R"({"until": "2021-01-09T00:00:00Z", "reference_c": 17, "why": "holiday"})",
+  };
+}
+
 struct Endpoint {
   std::string method, path;
   std::vector<std::string> specific;
@@ -202,6 +238,8 @@ TEST_F(HostileInput, EveryWriteEndpointRefusesEveryHostileBodyAndStoresNothing) 
   const std::vector<Endpoint> endpoints = {
       {"POST", kH + "/measurements", MeasurementBodies()},
       {"PUT", kH + "/references", ReferenceBodies()},
+      {"PUT", kH + "/schedule", ScheduleBodies()},
+      {"PUT", kH + "/away", AwayBodies()},
       {"PUT", kH + "/forecasts/weather", ForecastBodies()},
       {"PUT", kH + "/forecasts/prices", ForecastBodies()},
       {"PUT", kH + "/forecasts/pv", ForecastBodies()},
