@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,9 @@
 #include "server/cli.h"
 #include "server/commands.h"
 #include "server/resources.h"
+#include "service/wire_input.h"
 #include "service/wire_output.h"
+#include "service/wire_schedule.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -48,6 +51,7 @@ struct SimulateOptions {
   double reference_storm = 0.0;
   std::string start;
   std::string share_dir;
+  std::string schedule;  // a PUT .../schedule body (docs/schedules.md); empty: none
 };
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -235,6 +239,28 @@ int RunSimulate(const SimulateOptions& o) {
                  scenario.status().message().c_str());
     return scenario.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
+  if (!o.schedule.empty()) {
+    // The same JSON and the same rules as PUT .../schedule: the scenario's references become
+    // the manual ones the schedule overrides, for every controller and for the KPIs.
+    std::ifstream in(o.schedule);
+    std::stringstream text;
+    text << in.rdbuf();
+    StatusOr<nlohmann::json> body = service::ParseJsonBody(text.str());
+    ReferenceSchedule schedule;
+    Status parsed =
+        !in ? NotFound("cannot read the file")
+            : (body.ok() ? service::ParseSchedule(*body, house, &schedule) : body.status());
+    if (parsed.ok()) {
+      parsed = ApplySchedule(schedule, static_cast<int>(house.rooms.size()), &*scenario);
+    }
+    if (!parsed.ok()) {
+      std::fprintf(stderr, "heatmpc simulate: --schedule %s: %s%s%s\n", o.schedule.c_str(),
+                   parsed.field().c_str(), parsed.field().empty() ? "" : ": ",
+                   parsed.message().c_str());
+      return 2;
+    }
+    scenario->description += "; references from the schedule " + o.schedule;
+  }
   std::fprintf(stderr, "scenario %s: %s, %.1f days\n", scenario->name.c_str(),
                scenario->description.c_str(), scenario->duration_s() / 86400.0);
 
@@ -296,6 +322,7 @@ int RunSimulate(const SimulateOptions& o) {
                           {"seed", seed},
                           {"plant_perturbation", perturbation},
                           {"discomfort_band_k", band_k}};
+    if (!o.schedule.empty()) doc["schedule"] = o.schedule;
     for (const ClosedLoopResult& r : results) doc[r.controller] = KpiJson(r, house);
     std::ofstream out(*json_path);
     out << doc.dump(2) << "\n";
@@ -376,6 +403,10 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "house's newest stored data, and 2021-01-01 for a house without any")
       ->needs(via);
   via->excludes(c->get_option("--compare"))->excludes(controller);
+  c->add_option("--schedule", o->schedule,
+                "weekly reference schedule, the JSON of PUT .../schedule (docs/schedules.md): "
+                "every controller follows it and the MPC plans with it ahead")
+      ->check(ReadableFile("schedule file"));
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);
   c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <limits>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 namespace {
@@ -98,11 +100,45 @@ double PvAt(const std::vector<PvPoint>& pv, int64_t time_s) {
 }
 
 const std::vector<double>& ReferencesAt(const Scenario& scenario, int64_t time_s) {
-  const ReferenceChange* current = &scenario.references.front();
-  for (const ReferenceChange& r : scenario.references) {
-    if (r.time_s <= time_s) current = &r;
+  // The last change at or before time_s (the first when all are later); a schedule makes
+  // hundreds of changes, so search rather than scan.
+  auto after = std::upper_bound(scenario.references.begin(), scenario.references.end(), time_s,
+                                [](int64_t t, const ReferenceChange& r) { return t < r.time_s; });
+  if (after == scenario.references.begin()) return after->references_k;
+  return std::prev(after)->references_k;
+}
+
+Status ApplySchedule(const ReferenceSchedule& schedule, int room_count, Scenario* scenario) {
+  if (Status s = ValidateReferenceSchedule(schedule, room_count); !s.ok()) return s;
+  if (scenario->references.empty()) return InvalidArgument("the scenario has no references");
+  constexpr int64_t kEvaluateEveryS = 60;
+  std::vector<ReferenceChange> scheduled;
+  for (int64_t t = scenario->start_time_s; t <= scenario->end_time_s; t += kEvaluateEveryS) {
+    const ReferenceChange& manual_change = [&]() -> const ReferenceChange& {
+      const ReferenceChange* c = &scenario->references.front();
+      for (const ReferenceChange& r : scenario->references) {
+        if (r.time_s <= t) c = &r;
+      }
+      return *c;
+    }();
+    if (static_cast<int>(manual_change.references_k.size()) != room_count) {
+      return InvalidArgument("the scenario's references need one value per room");
+    }
+    std::vector<ManualReference> manual;
+    // The scenario's first references are the defaults the schedule starts from, as if
+    // set before it; a later change holds until the next switch point, like a PUT.
+    const int64_t set_s = &manual_change == &scenario->references.front()
+                              ? std::numeric_limits<int64_t>::min()
+                              : manual_change.time_s;
+    for (double r : manual_change.references_k) manual.push_back({r, set_s});
+    std::vector<double> now = ReferencesInForce(schedule, manual, t);
+    if (scheduled.empty() || scheduled.back().references_k != now) {
+      scheduled.push_back({t, std::move(now)});
+    }
   }
-  return current->references_k;
+  scenario->references = std::move(scheduled);
+  scenario->references_scheduled = true;
+  return Status::Ok();
 }
 
 std::vector<ReferenceChange> UniformReferences(int room_count, int64_t start_time_s,

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/signals/reference_schedule.h"
 #include "core/signals/signals.h"
 
 namespace heatmpc {
@@ -34,6 +35,10 @@ struct Scenario {
   std::vector<PricePoint> prices;           // day-ahead spot price, hourly, DKK/kWh
   std::vector<PvPoint> pv;                  // optional; empty: PV from irradiance (house solar)
   std::vector<ReferenceChange> references;  // sorted; the first at or before start
+  // The references follow a schedule the occupants set in advance (ApplySchedule), so a
+  // controller that looks ahead may be told them before they are in force; otherwise
+  // each change is news when it happens.
+  bool references_scheduled = false;
 
   double duration_s() const { return static_cast<double>(end_time_s - start_time_s); }
 };
@@ -49,6 +54,11 @@ double PriceAt(const std::vector<PricePoint>& prices, int64_t time_s);
 double PvAt(const std::vector<PvPoint>& pv, int64_t time_s);
 // The references in force at time_s.
 const std::vector<double>& ReferencesAt(const Scenario& scenario, int64_t time_s);
+
+// Replaces scenario->references by those in force under schedule from start to end, the
+// scenario's own references acting as the manual ones (ReferencesInForce), evaluated every
+// minute (the plant's step), and marks them scheduled.
+Status ApplySchedule(const ReferenceSchedule& schedule, int room_count, Scenario* scenario);
 
 // Every room at reference_c from start, then (if change_after_s > 0) second_c.
 std::vector<ReferenceChange> UniformReferences(int room_count, int64_t start_time_s,

@@ -52,6 +52,14 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
           plant.Measure(now.outdoor_temperature_k, now.solar_irradiance_w_m2);
       const Forecasts& forecasts = forecaster.At(t);
       const std::vector<double>& references = ReferencesAt(scenario, t);
+      if (scenario.references_scheduled && controller.UpcomingReferencePeriods() > 0) {
+        // The schedule is known in advance; the references as data, not yet in force.
+        std::vector<std::vector<double>> upcoming;
+        for (int j = 0; j < controller.UpcomingReferencePeriods(); ++j) {
+          upcoming.push_back(ReferencesAt(scenario, t + j * period_s));
+        }
+        controller.SetUpcomingReferences(std::move(upcoming));
+      }
       const auto t0 = Clock::now();
       Setpoints sp = controller.Step(t, measured, forecasts, references);
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
