@@ -51,7 +51,8 @@ struct SimulateOptions {
   double reference_storm = 0.0;
   std::string start;
   std::string share_dir;
-  std::string schedule;  // a PUT .../schedule body (docs/schedules.md); empty: none
+  std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
+  bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
 };
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -260,6 +261,10 @@ int RunSimulate(const SimulateOptions& o) {
       return 2;
     }
     scenario->description += "; references from the schedule " + o.schedule;
+    if (o.schedule_unseen) {
+      scenario->references_scheduled = false;
+      scenario->description += " (not told ahead)";
+    }
   }
   std::fprintf(stderr, "scenario %s: %s, %.1f days\n", scenario->name.c_str(),
                scenario->description.c_str(), scenario->duration_s() / 86400.0);
@@ -407,6 +412,10 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "weekly reference schedule, the JSON of PUT .../schedule (docs/schedules.md): "
                 "every controller follows it and the MPC plans with it ahead")
       ->check(ReadableFile("schedule file"));
+  c->add_flag("--schedule-unseen", o->schedule_unseen,
+              "with --schedule: the MPC is not told the schedule ahead, only the references in "
+              "force (to measure what the look-ahead is worth)")
+      ->needs("--schedule");
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);
   c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });
