@@ -88,6 +88,7 @@ export function houseApi(houseId) {
     state: () => request('GET', `${base}/state`),
     budget: () => request('GET', `${base}/budget`),
     references: () => request('GET', `${base}/references`),
+    schedule: () => request('GET', `${base}/schedule`),
     putReferences: (rooms) => request('PUT', `${base}/references`, { rooms }, { auth: true }),
     seriesCatalogue: () => request('GET', `${base}/history/series`),
     // The server caps the series per query (64 in the first server): ask in chunks of 32

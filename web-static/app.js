@@ -238,10 +238,11 @@ async function refreshNow() {
   if (!app.api) return;
   const api = app.api;
   const measuredNames = app.rooms.map((r) => ROOM_MEASURED(r.id)).filter((n) => app.catalogue.has(n));
-  const [sp, state, references] = await Promise.all([
+  const [sp, state, references, schedule] = await Promise.all([
     read('setpoints', () => api.setpoints()),
     read('state', () => api.state()),
     read('references', () => api.references()),
+    read('schedule', () => api.schedule()),
   ]);
   if (api !== app.api) return; // the house changed meanwhile
   if (sp !== undefined) app.setpoints = sp;
@@ -258,7 +259,7 @@ async function refreshNow() {
   app.houseTime = latestTime(sp && sp.time, state && state.time, ...Object.values(measured).map((p) => p.time)) || app.houseTime;
   $('house-clock').textContent = app.houseTime ? `House time ${fmt.when(app.houseTime)}` : '';
   renderSetpoints(app.setpoints);
-  renderRooms(state, references, measured, app.setpoints);
+  renderRooms(state, references, measured, app.setpoints, schedule);
   renderSummary();
   if (updateSelection()) drawRoomChart(); // a room left or came back to its band
   if (references) editor.show(references);

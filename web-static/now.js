@@ -57,8 +57,24 @@ export function renderSetpoints(sp) {
   }
 }
 
-// measured: {room id: {time, value}} of the newest sensor values; sp: GET .../setpoints.
-export function renderRooms(state, references, measured, sp) {
+// What the reference follows, for the reference cell's tooltip (GET .../schedule, read
+// only: schedules are set through the API, docs/schedules.md).
+function scheduleText(schedule, id) {
+  if (!schedule) return '';
+  const lines = [];
+  const away = schedule.away;
+  if (away && (!away.rooms || away.rooms.includes(id))) {
+    lines.push(`away until ${fmt.when(away.until)}: ${fmt.num(away.reference_c, 1)} °C`);
+  }
+  const points = (schedule.rooms && schedule.rooms[id]) || [];
+  for (const p of points) lines.push(`${p.days.join(' ')} ${p.time}: ${fmt.num(p.reference_c, 1)} °C`);
+  if (points.length) lines.push(`(local time, ${schedule.time_zone}; a manual change holds until the next switch)`);
+  return lines.join('\n');
+}
+
+// measured: {room id: {time, value}} of the newest sensor values; sp: GET .../setpoints;
+// schedule: GET .../schedule (may be undefined).
+export function renderRooms(state, references, measured, sp, schedule) {
   const refs = (references && references.rooms) || {};
   const est = (state && state.rooms) || {};
   const status = (sp && sp.rooms) || {};
@@ -75,6 +91,7 @@ export function renderRooms(state, references, measured, sp) {
     cellE.title = Number.isFinite(e.temperature_std_k) ? `± ${fmt.kelvin(e.temperature_std_k)} (1 σ)` : '';
     tr.querySelector('.reference').textContent = fmt.num(ref, 1);
     tr.querySelector('.reference').dataset.value = Number.isFinite(ref) ? String(ref) : '';
+    tr.querySelector('.reference').title = scheduleText(schedule, id);
     tr.querySelector('.floor').textContent = fmt.num(e.floor_temperature_c, 1);
     // Cold or warm as the controller judged the room at its last step (setpoints "rooms").
     const s = status[id] || {};
