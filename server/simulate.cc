@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,7 +25,9 @@
 #include "server/commands.h"
 #include "server/resources.h"
 #include "server/simulate_campaign.h"
+#include "service/wire_input.h"
 #include "service/wire_output.h"
+#include "service/wire_schedule.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -56,6 +59,8 @@ struct SimulateOptions {
   bool perturbation_given = false, lockout_given = false;
   int jobs = 0;
   std::vector<std::string> campaign_scenarios;
+  std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
+  bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
 };
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -258,6 +263,32 @@ int RunSimulate(const SimulateOptions& o) {
                  scenario.status().message().c_str());
     return scenario.status().code() == StatusCode::kInvalidArgument ? 2 : 1;
   }
+  if (!o.schedule.empty()) {
+    // The same JSON and the same rules as PUT .../schedule: the scenario's references become
+    // the manual ones the schedule overrides, for every controller and for the KPIs.
+    std::ifstream in(o.schedule);
+    std::stringstream text;
+    text << in.rdbuf();
+    StatusOr<nlohmann::json> body = service::ParseJsonBody(text.str());
+    ReferenceSchedule schedule;
+    Status parsed =
+        !in ? NotFound("cannot read the file")
+            : (body.ok() ? service::ParseSchedule(*body, house, &schedule) : body.status());
+    if (parsed.ok()) {
+      parsed = ApplySchedule(schedule, static_cast<int>(house.rooms.size()), &*scenario);
+    }
+    if (!parsed.ok()) {
+      std::fprintf(stderr, "heatmpc simulate: --schedule %s: %s%s%s\n", o.schedule.c_str(),
+                   parsed.field().c_str(), parsed.field().empty() ? "" : ": ",
+                   parsed.message().c_str());
+      return 2;
+    }
+    scenario->description += "; references from the schedule " + o.schedule;
+    if (o.schedule_unseen) {
+      scenario->references_scheduled = false;
+      scenario->description += " (not told ahead)";
+    }
+  }
   std::fprintf(stderr, "scenario %s: %s, %.1f days\n", scenario->name.c_str(),
                scenario->description.c_str(), scenario->duration_s() / 86400.0);
 
@@ -320,6 +351,7 @@ int RunSimulate(const SimulateOptions& o) {
                           {"seed", seed},
                           {"plant_perturbation", perturbation},
                           {"discomfort_band_k", band_k}};
+    if (!o.schedule.empty()) doc["schedule"] = o.schedule;
     for (const ClosedLoopResult& r : results) doc[r.controller] = KpiJson(r, house);
     std::ofstream out(*json_path);
     out << doc.dump(2) << "\n";
@@ -422,6 +454,14 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "--campaign)")
       ->check(CLI::Range(0.0, 86400.0))
       ->each([o](const std::string&) { o->lockout_given = true; });
+  c->add_option("--schedule", o->schedule,
+                "weekly reference schedule, the JSON of PUT .../schedule (docs/schedules.md): "
+                "every controller follows it and the MPC plans with it ahead")
+      ->check(ReadableFile("schedule file"));
+  c->add_flag("--schedule-unseen", o->schedule_unseen,
+              "with --schedule: the MPC is not told the schedule ahead, only the references in "
+              "force (to measure what the look-ahead is worth)")
+      ->needs("--schedule");
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);
   c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });

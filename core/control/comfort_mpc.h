@@ -60,6 +60,13 @@ struct ComfortMpcInputs {
   // a compressor stops when the supply runs more than its hysteresis above the command, so
   // the command may drop only that fast (ControlLoop: T_s - max_supply_drop_k). 0: none.
   double min_first_supply_k = 0.0;
+  // A schedule's references for the state at the end of each step, N x Hp, K; empty (the
+  // thesis's case): room_reference_k at every step.
+  Eigen::MatrixXd room_reference_per_step_k;
+  double RoomReferenceK(int room, int step) const {
+    return room_reference_per_step_k.size() == 0 ? room_reference_k(room)
+                                                 : room_reference_per_step_k(room, step);
+  }
 };
 
 struct ComfortMpcOptions {

@@ -55,6 +55,9 @@ struct ComfortRequest {
   double min_heat_w = 0.0;
   // The lowest first supply command that does not stop the running compressor, K (0: none).
   double min_first_supply_k = 0.0;
+  // Per step, one per room: the references in force at the end of each step (a schedule);
+  // empty: references_k at every step.
+  std::vector<std::vector<double>> step_references_k;
   double time_budget_ms = 0.0;
 };
 
