@@ -309,7 +309,12 @@ json Schemas() {
            {"rooms",
             MapOf(Obj({{"temperature_c", Num("estimated room air, C")},
                        {"floor_temperature_c", Num("estimated floor, C")},
-                       {"temperature_std_k", Num("standard deviation of the room estimate, K")}}),
+                       {"temperature_std_k", Num("standard deviation of the room estimate, K")},
+                       {"heat_disturbance_w",
+                        Num("heat the estimator finds entering the room beyond what the model "
+                            "explains, W (negative: the room gets less heat than modelled; 0 when "
+                            "the house file does not estimate disturbances; "
+                            "docs/comfort-every-room.md)")}}),
                   "room id -> estimate")},
            {"mean_room_temperature_c", Num("area-weighted mean, C")},
            {"mean_floor_temperature_c", Num("area-weighted mean, C")}});

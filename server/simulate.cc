@@ -55,7 +55,7 @@ struct SimulateOptions {
   std::string share_dir;
   bool campaign = false;
   int seeds = 6;
-  double low_load_lockout_s = 600.0;
+  double low_load_lockout_s = 10800.0;
   bool perturbation_given = false, lockout_given = false;
   int jobs = 0;
   std::vector<std::string> campaign_scenarios;
@@ -450,8 +450,8 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
       ->needs(campaign)
       ->check(CLI::Range(1, 64));
   c->add_option("--low-load-lockout", o->low_load_lockout_s,
-                "plant: compressor rest after a low-load stop, s (default 600; 10800 with "
-                "--campaign)")
+                "plant: compressor rest after a low-load stop, s (default 10800: a real pump "
+                "locks out for 3 h, thesis 4.3)")
       ->check(CLI::Range(0.0, 86400.0))
       ->each([o](const std::string&) { o->lockout_given = true; });
   c->add_option("--schedule", o->schedule,

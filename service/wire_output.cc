@@ -105,7 +105,8 @@ json StateJson(const HouseSnapshot& s, const HouseConfig& house) {
     const RoomEstimate& e = s.estimates[i];
     rooms[house.rooms[i].id] = {{"temperature_c", CelsiusForOutput(e.temperature_k)},
                                 {"floor_temperature_c", CelsiusForOutput(e.floor_temperature_k)},
-                                {"temperature_std_k", e.temperature_std_k}};
+                                {"temperature_std_k", e.temperature_std_k},
+                                {"heat_disturbance_w", e.heat_disturbance_w}};
   }
   return {
       {"time", FormatTime(s.estimate_time_s)},

@@ -294,8 +294,20 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   p.terminal_weight_dkk_per_k2 = config.terminal_slack_weight_dkk_per_k2;
   p.weight_dkk_per_k2 = Eigen::VectorXd::Constant(h, config.tracking_weight_dkk_per_k2);
   p.weight_dkk_per_k2(h - 1) += config.terminal_slack_weight_dkk_per_k2;
+  // A lower reference (a night setback, an away period) is a floor, not a target: the
+  // house may coast down to it. Tracking it symmetrically would charge the warmth the slab
+  // keeps from the evening as much as a cold morning, and make pre-heating for the next
+  // comfort period cost twice. So in an hour whose reference is below the horizon's highest,
+  // the target is the free response (no heat from now on) clamped into [reference,
+  // highest]: coasting costs nothing, heating above the coast costs, and falling below the
+  // setback costs as before. With one reference over the horizon (no schedule) the target
+  // is the reference itself, exactly as eq. 9.15.
+  const double highest_k = *std::max_element(input.reference_k.begin(), input.reference_k.end());
   Eigen::VectorXd r(h);
-  for (int i = 0; i < h; ++i) r(i) = input.reference_k[i];
+  for (int i = 0; i < h; ++i) {
+    r(i) = std::max(input.reference_k[i], std::min(p.free_room_k(i), highest_k));
+    p.hours[i].reference_k = r(i);
+  }
   const Eigen::VectorXd e0 = p.free_room_k - r;
   const Eigen::MatrixXd wg = p.weight_dkk_per_k2.asDiagonal() * p.room_gain_k_per_kw;
   p.hessian = 2.0 * p.room_gain_k_per_kw.transpose() * wg;

@@ -104,6 +104,34 @@ TEST(FlexSwitchingRules, AgreesWithEq924OnAllSchedulesAndHistories) {
   EXPECT_LT(feasible, 31 * 256);
 }
 
+// A night setback is a floor: a warm house coasting down towards 18 C costs nothing while
+// the reference is 18 C, falling below it costs as before, and with one reference over the
+// horizon the target is that reference (eq. 9.15 unchanged).
+TEST(FlexMpc, ASetbackIsAFloorTheHouseMayCoastDownTo) {
+  const int h = 12;
+  const HouseConfig house = WithHorizon(DefaultHouse(), h);
+  StatusOr<SingleZoneModel> model = SingleZoneModel::Create(house.single_zone, 3600.0);
+  ASSERT_TRUE(model.ok());
+  FlexMpcInput constant = FlatDay(h, 0.0, 1.0);
+  StatusOr<FlexProblem> p = BuildFlexProblem(house, *model, constant);
+  ASSERT_TRUE(p.ok());
+  for (int j = 0; j < h; ++j) EXPECT_EQ(p->hours[j].reference_k, constant.reference_k[j]);
+
+  FlexMpcInput setback = constant;
+  for (int j = 0; j < 8; ++j) setback.reference_k[j] = KelvinFromCelsius(18.0);
+  p = BuildFlexProblem(house, *model, setback);
+  ASSERT_TRUE(p.ok());
+  for (int j = 0; j < 8; ++j) {
+    // The house at 21 C over a 22 C floor cools slowly: the target is its free response,
+    // clamped into [18, 21] C.
+    const double coast_k =
+        std::clamp(p->free_room_k(j), KelvinFromCelsius(18.0), KelvinFromCelsius(21.0));
+    EXPECT_NEAR(p->hours[j].reference_k, coast_k, 1e-12) << "hour " << j;
+    EXPECT_GT(p->hours[j].reference_k, KelvinFromCelsius(18.0) + 0.5) << "hour " << j;
+  }
+  for (int j = 8; j < h; ++j) EXPECT_EQ(p->hours[j].reference_k, KelvinFromCelsius(21.0));
+}
+
 TEST(FlexMpc, ShiftsHeatIntoTheNightValleyAndAwayFromTheEveningPeak) {
   const HouseConfig& house = DefaultHouse();
   FlexMpcInput flat = FlatDay(24, -2.0, 1.5);
