@@ -23,6 +23,9 @@ std::unique_ptr<ComfortPlanner> MakeComfortPlanner(const HouseConfig& house);
 
 namespace {
 
+// A learnt room disturbance this large is worth a homeowner's attention, W.
+constexpr double kReportedDisturbanceW = 50.0;
+
 struct InitialLike {
   EstimatorState ekf, kf;
 };
@@ -641,6 +644,15 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
           "gives the planned heat to other rooms";
     } else {
       r.reason = "heating: its valve is open";
+    }
+    // What the estimator has learnt about this room (offset-free estimation): a room that
+    // persistently gets less heat than its model, or more, is told so with the amount.
+    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st.ekf);
+    if (w.size() == n && std::abs(w(i)) >= kReportedDisturbanceW) {
+      char text[128];
+      std::snprintf(text, sizeof text, "; it gets about %.0f W %s than its model expects",
+                    std::abs(w(i)), w(i) < 0.0 ? "less heat" : "more heat");
+      r.reason += text;
     }
   }
   return out;

@@ -312,7 +312,7 @@ TEST(ControlLoop, MpcPathGivesFlexOffWhenWarmAndTheHourIsDear) {
   // A house that has been warm for a while: floors at 24 C, rooms at 21.8 C.
   const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
   state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
-  state.ekf.mean.tail(n).setConstant(KelvinFromCelsius(21.8));
+  state.ekf.mean.segment(n, n).setConstant(KelvinFromCelsius(21.8));  // rooms
   state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.8);
   ControlStepInputs in = Inputs(kT0, 21.8);
   in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);  // a cold day: it must heat
@@ -333,7 +333,7 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   ControlLoopState state = loop->InitialState(kT0);
   const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
   state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
-  state.ekf.mean.tail(n).setConstant(KelvinFromCelsius(21.8));
+  state.ekf.mean.segment(n, n).setConstant(KelvinFromCelsius(21.8));  // rooms
   state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.8);
   ControlStepInputs in = Inputs(kT0, 21.8);
   in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);
@@ -357,6 +357,29 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   EXPECT_GE(*r->rooms[2].until_s, kT0 + 3 * 3600) << "not in the dear hours";
   EXPECT_EQ(r->rooms[4].comfort, RoomComfort::kWarm);
   EXPECT_FALSE(r->rooms[4].reason.empty());
+}
+
+// A room the estimator finds short of heat says so, with the amount, beside the reason.
+TEST(ControlLoop, AColdRoomSaysHowMuchLessHeatItGetsThanModelled) {
+  auto loop = MakeLoop();
+  ControlLoopState state = loop->InitialState(kT0);
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  ASSERT_EQ(state.ekf.mean.size(), 3 * n) << "the default house estimates disturbances";
+  state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
+  state.ekf.mean.segment(n, n).setConstant(KelvinFromCelsius(21.0));
+  state.ekf.mean(2 * n + 2) = -300.0;  // room 0.3 loses 300 W the model does not know
+  ControlStepInputs in = Inputs(kT0, 21.0);
+  in.measurement.room_temperature_k[2] = KelvinFromCelsius(19.5);
+  in.measurement.room_temperature_k[4] = KelvinFromCelsius(19.5);
+  auto r = loop->Step(in, &state);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->rooms[2].comfort, RoomComfort::kCold);
+  EXPECT_NE(r->rooms[2].reason.find("W less heat than its model expects"), std::string::npos)
+      << r->rooms[2].reason;
+  ASSERT_EQ(r->rooms[4].comfort, RoomComfort::kCold);
+  EXPECT_EQ(r->rooms[4].reason.find("than its model expects"), std::string::npos)
+      << r->rooms[4].reason;
+  EXPECT_LT(r->estimates[2].heat_disturbance_w, -100.0);
 }
 
 // What the plan had to assume is named with the value assumed.
