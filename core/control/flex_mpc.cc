@@ -87,7 +87,11 @@ class Search {
     FlexRelaxationResult relaxed = SolveFlexRelaxation(p_, node.fixed);
     ++nodes_;
     ++convex_solves_;
-    if (relaxed.converged) node.bound = std::max(node.bound, relaxed.lower_bound_dkk);
+    // The relaxation bounds the convex part; the starts every completion of the fixed steps
+    // has add their cost to it (a sum of lower bounds).
+    if (relaxed.converged) {
+      node.bound = std::max(node.bound, relaxed.lower_bound_dkk + p_.StartCostDkk(node.fixed));
+    }
     if (node.bound >= best_cost_ - gap_) {
       Close(node.bound);
       return;

@@ -72,6 +72,7 @@ struct FlexMpcResult {
   double objective_dkk = 0.0;
   double tracking_cost_dkk = 0.0;  // sum of Q (y - r)^2 over the horizon
   double terminal_cost_dkk = 0.0;  // S gamma^2 of the soft terminal constraint (eq. 9.39)
+  double start_cost_dkk = 0.0;     // start_cost_dkk per compressor start planned
   double terminal_slack_k = 0.0;   // gamma = |y_H - r_H|
   double energy_cost_dkk = 0.0;    // money: sum price * P_grid * step at the given prices
   // The plan's estimate of a thermostat over the same horizon (EstimateSteadyThermostat):

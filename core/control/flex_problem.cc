@@ -290,6 +290,8 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
         model.g_d() * input.heat_disturbance_w;
     p.free_room_k(i) = x(1);
   }
+  p.start_cost_dkk = config.start_cost_dkk;
+  p.on_before_horizon = !input.heat_pump_on_history.empty() && input.heat_pump_on_history.back();
   p.tracking_weight_dkk_per_k2 = config.tracking_weight_dkk_per_k2;
   p.terminal_weight_dkk_per_k2 = config.terminal_slack_weight_dkk_per_k2;
   p.weight_dkk_per_k2 = Eigen::VectorXd::Constant(h, config.tracking_weight_dkk_per_k2);
@@ -355,8 +357,20 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
       r.hours.back().mean_room_temperature_k - problem.hours.back().reference_k;
   r.terminal_slack_k = std::abs(terminal_error);
   r.terminal_cost_dkk = problem.terminal_weight_dkk_per_k2 * terminal_error * terminal_error;
-  r.objective_dkk += r.tracking_cost_dkk + r.terminal_cost_dkk;
+  r.start_cost_dkk = problem.StartCostDkk(schedule);
+  r.objective_dkk += r.tracking_cost_dkk + r.terminal_cost_dkk + r.start_cost_dkk;
   return r;
+}
+
+double FlexProblem::StartCostDkk(const std::vector<int8_t>& schedule) const {
+  if (start_cost_dkk <= 0.0) return 0.0;
+  int starts = 0;
+  int8_t previous = on_before_horizon ? 1 : 0;
+  for (int8_t v : schedule) {
+    if (previous == 0 && v == 1) ++starts;
+    previous = v;
+  }
+  return start_cost_dkk * starts;
 }
 
 }  // namespace heatmpc

@@ -15,6 +15,10 @@ struct FlexMpcConfig {
   double tracking_weight_dkk_per_k2 = 2.0;
   // Weight on the soft terminal constraint's slack, DKK per K^2.
   double terminal_slack_weight_dkk_per_k2 = 100.0;
+  // What one compressor start costs, DKK (wear; not in the thesis): each off -> on switch of
+  // a plan adds it to the objective, so the plan merges on-periods when shifting load earns
+  // less than a start costs. 0: starts are free (the thesis).
+  double start_cost_dkk = 0.0;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 5000.0;
   // Branch and bound stops when no open node can beat the best plan by more than this, DKK.

@@ -179,6 +179,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.Positive("/comfort_mpc/heat_error_scale_w", cm.heat_error_scale_w);
   c.NonNegative("/comfort_mpc/heat_weight_factor", cm.heat_weight_factor);
   c.InRange("/comfort_mpc/max_supply_drop_k", cm.max_supply_drop_k, 0.0, 50.0);
+  c.InRange("/flex_mpc/start_cost_dkk", h.flex_mpc.start_cost_dkk, 0.0, 1000.0);
   c.Positive("/comfort_mpc/supply_temperature_scale_k", cm.supply_temperature_scale_k);
   c.Positive("/comfort_mpc/slack_weight", cm.slack_weight);
   c.Positive("/comfort_mpc/floor_violation_weight_per_k", cm.floor_violation_weight_per_k);

@@ -92,10 +92,15 @@ struct FlexProblem {
   Eigen::VectorXd free_room_k;              // y_free, H
   double tracking_weight_dkk_per_k2 = 0.0;  // Q_i (eq. 9.31: equal over the horizon)
   double terminal_weight_dkk_per_k2 = 0.0;  // S (eq. 9.32)
-  Eigen::VectorXd weight_dkk_per_k2;        // Q_i, plus S on the last step; H
-  Eigen::MatrixXd hessian;                  // 2 G' W G
-  Eigen::VectorXd gradient;                 // 2 G' W (y_free - r)
-  double constant_dkk = 0.0;                // (y_free - r)' W (y_free - r)
+  double start_cost_dkk = 0.0;              // per off -> on switch (FlexMpcConfig)
+  bool on_before_horizon = false;           // the heat pump's state just before step 0
+  // Starts of a schedule's fixed steps that every completion has (both ends of a switch
+  // fixed; -1 free), times start_cost_dkk: a valid lower bound on its start cost.
+  double StartCostDkk(const std::vector<int8_t>& schedule) const;
+  Eigen::VectorXd weight_dkk_per_k2;  // Q_i, plus S on the last step; H
+  Eigen::MatrixXd hessian;            // 2 G' W G
+  Eigen::VectorXd gradient;           // 2 G' W (y_free - r)
+  double constant_dkk = 0.0;          // (y_free - r)' W (y_free - r)
   int min_on_steps = 1, min_off_steps = 1;
 
   // Heat the curve allows at electric power e (kW) and on/off value delta in [0, 1]:

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numeric>
 
 #include "core/control/internal/flex_problem.h"
+#include "core/control/internal/flex_relaxation.h"
 #include "core/model/heat_pump_model.h"
 #include "core/reference/flex_reference.h"
 #include "tests/core/control/flex_test_support.h"
@@ -130,6 +132,49 @@ TEST(FlexMpc, ASetbackIsAFloorTheHouseMayCoastDownTo) {
     EXPECT_GT(p->hours[j].reference_k, KelvinFromCelsius(18.0) + 0.5) << "hour " << j;
   }
   for (int j = 8; j < h; ++j) EXPECT_EQ(p->hours[j].reference_k, KelvinFromCelsius(21.0));
+}
+
+// A start cost merges on-periods, and the branch and bound stays exact with it: its plan
+// is the best of every schedule the switching rules allow, each solved on its own.
+TEST(FlexMpc, AStartCostMergesOnPeriodsAndStaysExact) {
+  const int h = 10;
+  HouseConfig house = WithHorizon(DefaultHouse(), h);
+  house.heat_pump.min_off_time_s = 3600.0;  // let short off-periods be worth considering
+  FlexMpcInput in = FlatDay(h, 2.0, 1.0);
+  const double prices[h] = {0.3, 2.5, 0.3, 2.5, 0.3, 2.5, 0.3, 2.5, 0.3, 0.3};
+  in.price_dkk_per_kwh.assign(prices, prices + h);
+  in.heat_pump_on_history = {false, false, false, false};
+  auto starts = [&](const FlexMpcResult& r) {
+    int n = 0;
+    bool previous = false;
+    for (const FlexHourPlan& p : r.hours) {
+      n += p.heat_pump_on && !previous;
+      previous = p.heat_pump_on;
+    }
+    return n;
+  };
+  const FlexMpcResult free_starts = MustSolve(house, in);
+  house.flex_mpc.start_cost_dkk = 3.0;
+  const FlexMpcResult costly = MustSolve(house, in);
+  ASSERT_TRUE(costly.proven_optimal());
+  EXPECT_LT(starts(costly), starts(free_starts));
+  EXPECT_NEAR(costly.start_cost_dkk, 3.0 * starts(costly), 1e-12);
+
+  StatusOr<SingleZoneModel> model = SingleZoneModel::Create(house.single_zone, 3600.0);
+  ASSERT_TRUE(model.ok());
+  StatusOr<FlexProblem> p = BuildFlexProblem(house, *model, in);
+  ASSERT_TRUE(p.ok());
+  const FlexSwitchingRules rules(p->min_on_steps, p->min_off_steps, in.heat_pump_on_history);
+  double best = std::numeric_limits<double>::infinity();
+  for (int mask = 0; mask < (1 << h); ++mask) {
+    std::vector<int8_t> schedule(h);
+    for (int j = 0; j < h; ++j) schedule[j] = (mask >> j) & 1;
+    if (!rules.IsFeasible(schedule)) continue;
+    const FlexRelaxationResult relaxed = SolveFlexRelaxation(*p, schedule);
+    best =
+        std::min(best, EvaluateFlexPlan(*p, *model, in, schedule, relaxed.heat_kw).objective_dkk);
+  }
+  EXPECT_NEAR(costly.objective_dkk, best, 1e-6);
 }
 
 TEST(FlexMpc, ShiftsHeatIntoTheNightValleyAndAwayFromTheEveningPeak) {
