@@ -16,7 +16,7 @@ if(NOT ROOT)
 endif()
 
 set(core_all core/common core/house core/signals core/model core/estimation core/solvers
-             core/control core/kpis core/scenario core/sim core/io)
+             core/control core/kpis core/scenario core/sim core/io core/identification)
 set(allowed_core/common core/common)
 set(allowed_core/house core/house core/common)
 set(allowed_core/signals core/signals core/common)
@@ -31,6 +31,8 @@ set(allowed_core/scenario core/scenario core/signals core/common)
 set(allowed_core/kpis core/kpis core/common)
 set(allowed_core/sim core/sim core/control core/kpis core/scenario core/estimation core/model
                      core/house core/signals core/common)
+set(allowed_core/identification core/identification core/estimation core/model core/house
+                                core/common)
 set(allowed_core/io core/io core/scenario core/house core/signals core/common)
 set(allowed_db db core/house core/signals core/common)
 set(allowed_service service db ${core_all})
@@ -45,7 +47,8 @@ set(third_coin core/solvers core/reference)
 
 set(violations "")
 foreach(folder core/common core/house core/signals core/model core/estimation core/solvers
-               core/control core/reference core/kpis core/scenario core/sim core/io db service
+               core/control core/reference core/kpis core/scenario core/sim core/io core/identification db
+               service
                api server)
   file(GLOB_RECURSE files "${ROOT}/${folder}/*.h" "${ROOT}/${folder}/*.cc")
   foreach(file ${files})

@@ -15,6 +15,7 @@
 #   kpis      the one KPI implementation                 common
 #   sim       plant twin, forecaster, closed loop        control scenario model kpis
 #   io        house files, EPW, price and CSV readers    scenario house signals, nlohmann-json
+#   identification grey-box fit of the multi-zone model   estimation model house common
 
 # heatmpc_module(NAME folder [DEPS targets...] [PRIVATE_DEPS targets...])
 function(heatmpc_module name folder)
@@ -48,3 +49,5 @@ heatmpc_module(heatmpc_kpis kpis DEPS heatmpc_common)
 heatmpc_module(heatmpc_sim sim DEPS heatmpc_control heatmpc_scenario heatmpc_model heatmpc_kpis)
 heatmpc_module(heatmpc_io io DEPS heatmpc_scenario heatmpc_house heatmpc_signals
                PRIVATE_DEPS nlohmann_json::nlohmann_json)
+heatmpc_module(heatmpc_identification identification
+               DEPS heatmpc_estimation heatmpc_model heatmpc_house heatmpc_common)

@@ -7,7 +7,7 @@ list(FILTER HEATMPC_UNIT_TESTS EXCLUDE REGEX "/tests/(slow|integration|layering)
 file(GLOB_RECURSE HEATMPC_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
 
 add_library(heatmpc_test_support STATIC ${HEATMPC_TEST_SUPPORT})
-target_link_libraries(heatmpc_test_support PUBLIC heatmpc_api heatmpc_sim heatmpc_reference GTest::gtest)
+target_link_libraries(heatmpc_test_support PUBLIC heatmpc_api heatmpc_sim heatmpc_identification heatmpc_reference GTest::gtest)
 target_compile_definitions(heatmpc_test_support PUBLIC
   HEATMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 heatmpc_warnings(heatmpc_test_support)

@@ -1,0 +1,225 @@
+// The simulation-error least-squares problem (thesis eqs. 3.35-3.40) and its solver.
+#include "core/identification/internal/grey_box_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/model/multizone_model.h"
+
+namespace heatmpc::identification_internal {
+namespace {
+
+const char* const kRoomFields[] = {
+    "floor_capacity_j_per_k",    "air_capacity_j_per_k",        "solar_gain_w",
+    "floor_conductance_w_per_k", "ambient_conductance_w_per_k", "floor_bias"};
+
+double& RoomField(RoomConfig& r, int field) {
+  switch (field) {
+    case 0:
+      return r.floor_capacity_j_per_k;
+    case 1:
+      return r.air_capacity_j_per_k;
+    case 2:
+      return r.solar_gain_w;
+    case 3:
+      return r.floor_conductance_w_per_k;
+    case 4:
+      return r.ambient_conductance_w_per_k;
+    default:
+      return r.floor_bias;
+  }
+}
+
+}  // namespace
+
+GreyBoxProblem::GreyBoxProblem(const HouseConfig& prior, const IdentificationData& data,
+                               int fit_end, const IdentificationOptions& options)
+    : prior_(prior),
+      data_(data),
+      fit_end_(fit_end),
+      measurement_std_k_(options.measurement_std_k),
+      n_(static_cast<int>(prior.rooms.size())) {
+  const double m = options.max_log_factor;
+  for (int i = 0; i < n_; ++i) {
+    RoomConfig room = prior.rooms[i];
+    for (int f = 0; f < 6; ++f) {
+      const double v = RoomField(room, f);
+      if (!(v > 0.0)) continue;  // a zero (no solar gain) stays zero: no log factor
+      FreeParameter p{FreeParameter::Kind::kRoom,
+                      i,
+                      f,
+                      v,
+                      -m,
+                      m,
+                      options.prior_log_std,
+                      "/rooms/" + std::to_string(i) + "/" + kRoomFields[f]};
+      // The house file requires b <= 1 (eq. 3.17: the floor cannot take more than the
+      // water gives up).
+      if (f == 5) p.upper = std::min(m, std::log(1.0 / v));
+      parameters_.push_back(p);
+    }
+  }
+  for (size_t l = 0; l < prior.inner_walls.size(); ++l) {
+    const double v = prior.inner_walls[l].conductance_w_per_k;
+    if (!(v > 0.0)) continue;
+    parameters_.push_back({FreeParameter::Kind::kWall, static_cast<int>(l), 0, v, -m, m,
+                           options.prior_log_std,
+                           "/inner_walls/" + std::to_string(l) + "/conductance_w_per_k"});
+  }
+  // Initial room air from the first measurement of each room; the floor starts as a free
+  // parameter around the air temperature (the slab holds hours of history the data
+  // cannot show at the first sample).
+  room_initial_k_ = Eigen::VectorXd::Zero(n_);
+  for (int i = 0; i < n_; ++i) {
+    for (int k = 0; k < fit_end_; ++k) {
+      if (data.samples[k].room_temperature_k[i]) {
+        room_initial_k_(i) = *data.samples[k].room_temperature_k[i];
+        break;
+      }
+    }
+  }
+  floor_guess_k_ = room_initial_k_;
+  for (int i = 0; i < n_; ++i) {
+    parameters_.push_back({FreeParameter::Kind::kFloorInitial, i, 0, floor_guess_k_(i), -15.0, 15.0,
+                           options.floor_initial_std_k, ""});
+  }
+  data_residuals_ = (fit_end_ - 1) * n_;
+  for (int k = 1; k < fit_end_; ++k) {
+    for (int i = 0; i < n_; ++i) measured_count_ += data.samples[k].room_temperature_k[i] ? 1 : 0;
+  }
+}
+
+HouseConfig GreyBoxProblem::HouseFor(const Eigen::VectorXd& theta) const {
+  HouseConfig house = prior_;
+  for (int j = 0; j < parameter_count(); ++j) {
+    const FreeParameter& p = parameters_[j];
+    if (p.kind == FreeParameter::Kind::kRoom) {
+      RoomField(house.rooms[p.index], p.field) = p.prior_value * std::exp(theta(j));
+    } else if (p.kind == FreeParameter::Kind::kWall) {
+      house.inner_walls[p.index].conductance_w_per_k = p.prior_value * std::exp(theta(j));
+    }
+  }
+  return house;
+}
+
+Eigen::VectorXd GreyBoxProblem::FloorInitialK(const Eigen::VectorXd& theta) const {
+  Eigen::VectorXd floor = floor_guess_k_;
+  for (int j = 0; j < parameter_count(); ++j) {
+    const FreeParameter& p = parameters_[j];
+    if (p.kind == FreeParameter::Kind::kFloorInitial) floor(p.index) += theta(j);
+  }
+  return floor;
+}
+
+bool GreyBoxProblem::Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r) const {
+  StatusOr<MultiZoneModel> model = MultiZoneModel::Create(HouseFor(theta), data_.sample_time_s);
+  if (!model.ok()) return false;
+  r->resize(residual_count());
+  Eigen::VectorXd x(2 * n_);
+  x << FloorInitialK(theta), room_initial_k_;
+  const double full_scale = prior_.solar.irradiance_full_scale_w_m2;
+  MultiZoneInput u{Eigen::VectorXd::Zero(n_), 0.0};
+  int row = 0;
+  for (int k = 0; k + 1 < fit_end_; ++k) {
+    const IdentificationSample& s = data_.samples[k];
+    u.flow_kg_per_s = model->FlowsForValves(s.valves_open);
+    if (!s.heat_pump_on) u.flow_kg_per_s.setZero();  // unheated water carries no heat
+    u.supply_temperature_k = s.supply_temperature_k;
+    const Disturbance d{std::max(0.0, s.solar_irradiance_w_m2) / full_scale,
+                        s.outdoor_temperature_k};
+    x = model->Step(x, u, d);
+    const IdentificationSample& next = data_.samples[k + 1];
+    for (int i = 0; i < n_; ++i, ++row) {
+      const std::optional<double>& y = next.room_temperature_k[i];
+      (*r)(row) = y ? (x(n_ + i) - *y) / measurement_std_k_ : 0.0;
+    }
+  }
+  if (!x.allFinite()) return false;
+  for (int j = 0; j < parameter_count(); ++j) {
+    (*r)(data_residuals_ + j) = theta(j) / parameters_[j].prior_std;
+  }
+  return true;
+}
+
+LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
+                            const std::vector<bool>& free, int max_iterations,
+                            double relative_tolerance) {
+  const std::vector<FreeParameter>& params = problem.parameters();
+  std::vector<int> columns;
+  for (int j = 0; j < problem.parameter_count(); ++j) {
+    if (free[j]) columns.push_back(j);
+  }
+  const int p = static_cast<int>(columns.size());
+  LmResult out;
+  out.theta = theta0;
+  Eigen::VectorXd r, r_trial, r_step;
+  problem.Residuals(out.theta, &r);
+  ++out.evaluations;
+  double cost = 0.5 * r.squaredNorm();
+  out.initial_cost = cost;
+  double lambda = 1e-2;
+  Eigen::MatrixXd& jac = out.jacobian;
+  auto jacobian = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& r0) {
+    // Forward differences: one simulation per free parameter. Steps: 1e-4 in ln (a 0.01 %
+    // change) and 1e-3 K for the floor temperatures, well above the simulation's rounding.
+    jac.resize(r0.size(), p);
+    for (int c = 0; c < p; ++c) {
+      const int j = columns[c];
+      const double h = params[j].kind == FreeParameter::Kind::kFloorInitial ? 1e-3 : 1e-4;
+      Eigen::VectorXd t = theta;
+      t(j) += h;
+      if (!problem.Residuals(t, &r_step)) {
+        t(j) -= 2 * h;
+        problem.Residuals(t, &r_step);
+        jac.col(c) = (r0 - r_step) / h;
+      } else {
+        jac.col(c) = (r_step - r0) / h;
+      }
+      ++out.evaluations;
+    }
+  };
+  for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
+    jacobian(out.theta, r);
+    const Eigen::MatrixXd h = jac.transpose() * jac;
+    const Eigen::VectorXd g = jac.transpose() * r;
+    bool improved = false;
+    double new_cost = cost;
+    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+      Eigen::MatrixXd a = h;
+      for (int c = 0; c < p; ++c) a(c, c) += lambda * std::max(h(c, c), 1e-9);
+      const Eigen::VectorXd step = a.ldlt().solve(-g);
+      Eigen::VectorXd trial = out.theta;
+      for (int c = 0; c < p; ++c) {
+        const int j = columns[c];
+        trial(j) = std::clamp(trial(j) + step(c), params[j].lower, params[j].upper);
+      }
+      ++out.evaluations;
+      if (problem.Residuals(trial, &r_trial) && 0.5 * r_trial.squaredNorm() < cost) {
+        new_cost = 0.5 * r_trial.squaredNorm();
+        out.theta = trial;
+        r = r_trial;
+        lambda = std::max(lambda / 3.0, 1e-7);
+        improved = true;
+      } else {
+        lambda *= 4.0;
+      }
+    }
+    if (!improved) {
+      out.converged = true;  // no descent left at any damping: a (local) minimum
+      break;
+    }
+    const double drop = (cost - new_cost) / std::max(cost, 1e-300);
+    cost = new_cost;
+    if (drop < relative_tolerance) {
+      out.converged = true;
+      ++out.iterations;
+      break;
+    }
+  }
+  jacobian(out.theta, r);
+  out.final_cost = cost;
+  return out;
+}
+
+}  // namespace heatmpc::identification_internal

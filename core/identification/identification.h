@@ -1,0 +1,157 @@
+#pragma once
+// Grey-box identification of the multi-zone model (thesis section 3.6, eqs. 3.35-3.40):
+// learn the house's RC parameters from its own history and adopt them only when they
+// predict better.
+//
+// Data: 15-minute samples of room temperatures (each room optional per sample), outdoor
+// temperature, irradiance, supply temperature, valves and whether the heat pump delivered
+// heat. Fit: per room C_f, C_r, s, U_f, U_a, b and every inner wall's U_w, as log factors
+// on the current house's values (positive by construction, bounded), with a Gaussian
+// prior towards the current values so that what the data do not determine stays put.
+// Criterion: the multi-step (open-loop simulation) error of the room temperatures over the
+// fit window (eq. 3.39), the initial floor temperatures estimated as extra parameters.
+// Solver: Levenberg-Marquardt on the residual vector with a forward-difference Jacobian
+// (docs/identification.md says why and what it costs).
+// Validation: the last holdout_s of the data are not fitted; on them the EKF-initialised
+// open-loop predictions 1, 6 and 24 h ahead of the old and the new model are compared per
+// room, and the fit is accepted only when no room predicts worse at 24 h and the mean
+// over rooms improves by at least min_total_improvement_fraction.
+//
+// Thread-safety: free functions on plain values; call from any thread.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/house/house.h"
+
+namespace heatmpc {
+
+// One sample; inputs are held over the sample that starts at time_s (zero-order hold, as
+// the model of eq. 3.26 assumes); room temperatures are the values at time_s.
+struct IdentificationSample {
+  int64_t time_s = 0;
+  std::vector<std::optional<double>> room_temperature_k;  // N entries; nullopt: missing
+  double outdoor_temperature_k = 0.0;                     // T_a (eq. 3.10)
+  double solar_irradiance_w_m2 = 0.0;                     // G; I_s = G / full scale
+  double supply_temperature_k = 0.0;                      // T_out (eq. 3.17), period mean
+  std::vector<bool> valves_open;                          // N entries
+  bool heat_pump_on = false;  // the heat pump heated the water: else q = 0 in eq. 3.17
+};
+
+struct IdentificationData {
+  std::vector<std::string> room_ids;  // in the house's room order
+  double sample_time_s = 900.0;
+  std::vector<IdentificationSample> samples;  // equally spaced by sample_time_s
+  std::string source;                         // where the data came from, for the record
+};
+
+// How the validation initialises each prediction: an EKF (chapter 6) runs over the data
+// before the origin with this tuning, not the house's own (Q = R = I there is meant for
+// control, and smooths the unmeasured floor states so much that the filter, not the model,
+// would decide the 24 h error).
+struct PredictionOptions {
+  std::vector<double> horizons_h = {1.0, 6.0, 24.0};  // validation horizons, h
+  int origin_stride = 4;                              // origins every this many samples (1 h)
+  double measurement_variance_k2 = 0.01;              // R: sensors of about 0.1 K
+  double floor_process_variance_k2 = 1e-4;            // Q, floor states, per sample
+  double room_process_variance_k2 = 1e-3;             // Q, room states, per sample
+  // Offset-free heat disturbances (docs/models.md), W^2 per sample; 0: the model alone
+  // predicts, so the figures judge the model and not the disturbance estimate.
+  double heat_disturbance_variance_w2 = 0.0;
+};
+
+struct IdentificationOptions {
+  double holdout_s = 3 * 86400.0;       // the last part of the data, not fitted: validation
+  double min_fit_s = 2 * 86400.0;       // less fit data than this is an error
+  double measurement_std_k = 0.2;       // scales the simulation error (noise plus mismatch)
+  double prior_log_std = 0.5;           // prior on ln(value / current): factor e^0.5 = 1.65
+  double max_log_factor = 2.302585093;  // bounds: value within current x/ 10 (ln 10)
+  double floor_initial_std_k = 5.0;     // weak prior of the initial floor temperatures
+  int max_iterations = 40;              // Levenberg-Marquardt iterations per stage
+  double relative_tolerance = 1e-5;     // stop when the cost falls by less than this share
+  // Staged start (thesis section 3.6.3): first the room parameters with the inner walls at
+  // their current values, then everything.
+  bool staged = true;
+  PredictionOptions prediction;
+  // Acceptance: the mean over rooms of the last horizon's RMS must fall by this share...
+  double min_total_improvement_fraction = 0.05;
+  // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
+  double room_tolerance_k = 0.005;
+
+  // Empty when valid; else names the field and the rule.
+  std::string Validate() const;
+};
+
+// One fitted parameter, named by its house-file JSON pointer.
+struct IdentifiedParameter {
+  std::string path;  // e.g. "/rooms/3/floor_capacity_j_per_k", "/inner_walls/4/conductance_w_per_k"
+  double old_value = 0.0;
+  double new_value = 0.0;
+  // Standard error from the Gauss-Newton curvature J^T J at the optimum (same unit as the
+  // value; NaN when singular). Optimistic: simulation errors are serially correlated.
+  double std_error = 0.0;
+};
+
+// Open-loop prediction RMS of one room at each horizon, K.
+struct RoomPredictionRms {
+  std::string room_id;
+  std::vector<double> old_rms_k;  // one per horizon
+  std::vector<double> new_rms_k;
+  int predictions = 0;  // origin-horizon pairs compared at the last horizon
+};
+
+struct IdentificationFit {
+  int iterations = 0;
+  int simulations = 0;        // model simulations over the window (cost and Jacobian)
+  double initial_cost = 0.0;  // 0.5 |r|^2 with the prior terms
+  double final_cost = 0.0;
+  double fit_rms_old_k = 0.0;  // simulation RMS over the fit window, all rooms
+  double fit_rms_new_k = 0.0;
+  double wall_s = 0.0;
+  bool converged = false;  // tolerance reached (else the iteration limit)
+};
+
+// Everything a model-version store needs: the parameters (the fitted house), where they
+// came from, how they validate and whether they were adopted.
+struct IdentificationResult {
+  HouseConfig house;  // the prior house with the fitted values
+  std::vector<IdentifiedParameter> parameters;
+  // Origin: the data window.
+  std::string source;
+  int64_t first_time_s = 0, holdout_start_s = 0, end_time_s = 0;
+  int fit_samples = 0, holdout_samples = 0;
+  // Validation.
+  std::vector<double> horizons_h;
+  std::vector<RoomPredictionRms> rooms;
+  double old_total_rms_k = 0.0;  // mean over rooms at the last horizon
+  double new_total_rms_k = 0.0;
+  IdentificationFit fit;
+  bool accepted = false;
+  std::string reason;  // why accepted or rejected
+};
+
+// Checks sizes, spacing, finiteness and that the data can say anything at all; the error
+// names the sample and field, or the room. Called by Identify.
+Status CheckIdentificationData(const HouseConfig& house, const IdentificationData& data,
+                               const IdentificationOptions& options);
+
+// Fits, validates and decides. Errors: invalid options or data (kInvalidArgument), a house
+// the model rejects (kInvalidArgument). A fit that does not predict better is not an
+// error: it is returned with accepted = false and the reason.
+StatusOr<IdentificationResult> Identify(const HouseConfig& house, const IdentificationData& data,
+                                        const IdentificationOptions& options);
+
+// Open-loop prediction RMS per room and horizon of one house over samples [from, end), K
+// (NaN where a room has no measurement at that horizon): an EKF of the house's model with
+// the options' tuning runs over all samples before each origin; from every
+// origin_stride-th origin the model predicts ahead, heat disturbances (if any) held.
+// counts, if given, gets the compared predictions per room at the last horizon.
+StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& house,
+                                                          const IdentificationData& data, int from,
+                                                          const PredictionOptions& options,
+                                                          std::vector<int>* counts);
+
+}  // namespace heatmpc

@@ -1,0 +1,286 @@
+// Identify: checks the data, fits (grey_box_fit.cc), validates (prediction.cc), decides.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "core/identification/identification.h"
+#include "core/identification/internal/grey_box_fit.h"
+#include "core/model/multizone_model.h"
+
+namespace heatmpc {
+namespace {
+
+using identification_internal::FreeParameter;
+using identification_internal::GreyBoxProblem;
+using identification_internal::LevenbergMarquardt;
+using identification_internal::LmResult;
+
+int HoldoutSamples(const IdentificationData& data, const IdentificationOptions& options) {
+  return static_cast<int>(std::lround(options.holdout_s / data.sample_time_s));
+}
+
+std::string Format(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char text[256];
+  std::snprintf(text, sizeof(text), format, a, b, c);
+  return text;
+}
+
+// RMS of the data residuals (scaled back to kelvin) over the measured samples.
+double SimulationRmsK(const GreyBoxProblem& problem, const Eigen::VectorXd& r,
+                      double measurement_std_k) {
+  const int m = std::max(1, problem.measured_count());
+  return measurement_std_k * std::sqrt(r.head(problem.data_residuals()).squaredNorm() / m);
+}
+
+}  // namespace
+
+std::string IdentificationOptions::Validate() const {
+  if (!(holdout_s > 0.0)) return "holdout_s: must be > 0";
+  if (!(min_fit_s > 0.0)) return "min_fit_s: must be > 0";
+  if (!(measurement_std_k > 0.0)) return "measurement_std_k: must be > 0";
+  if (!(prior_log_std > 0.0)) return "prior_log_std: must be > 0";
+  if (!(max_log_factor > 0.0)) return "max_log_factor: must be > 0";
+  if (!(floor_initial_std_k > 0.0)) return "floor_initial_std_k: must be > 0";
+  if (max_iterations < 1) return "max_iterations: must be >= 1";
+  if (!(relative_tolerance > 0.0)) return "relative_tolerance: must be > 0";
+  if (prediction.horizons_h.empty()) return "prediction.horizons_h: must not be empty";
+  for (double h : prediction.horizons_h) {
+    if (!(h > 0.0)) return "prediction.horizons_h: every horizon must be > 0";
+  }
+  if (prediction.origin_stride < 1) return "prediction.origin_stride: must be >= 1";
+  if (!(prediction.measurement_variance_k2 > 0.0)) {
+    return "prediction.measurement_variance_k2: must be > 0";
+  }
+  if (!(prediction.floor_process_variance_k2 > 0.0 && prediction.room_process_variance_k2 > 0.0)) {
+    return "prediction: process variances must be > 0";
+  }
+  if (!(prediction.heat_disturbance_variance_w2 >= 0.0)) {
+    return "prediction.heat_disturbance_variance_w2: must be >= 0";
+  }
+  if (!(min_total_improvement_fraction >= 0.0 && min_total_improvement_fraction < 1.0)) {
+    return "min_total_improvement_fraction: must be in [0, 1)";
+  }
+  if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
+  return "";
+}
+
+Status CheckIdentificationData(const HouseConfig& house, const IdentificationData& data,
+                               const IdentificationOptions& options) {
+  const size_t n = house.rooms.size();
+  if (data.room_ids.size() != n) {
+    return InvalidArgument("data have " + std::to_string(data.room_ids.size()) +
+                           " rooms, the house " + std::to_string(n));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (data.room_ids[i] != house.rooms[i].id) {
+      return InvalidArgument("data room " + std::to_string(i) + " is '" + data.room_ids[i] +
+                             "', the house's is '" + house.rooms[i].id + "'");
+    }
+  }
+  if (!(data.sample_time_s > 0.0)) return InvalidArgument("sample_time_s must be > 0");
+  const int holdout = HoldoutSamples(data, options);
+  const int min_fit = static_cast<int>(std::ceil(options.min_fit_s / data.sample_time_s));
+  const int samples = static_cast<int>(data.samples.size());
+  const int longest =
+      static_cast<int>(std::lround(*std::max_element(options.prediction.horizons_h.begin(),
+                                                     options.prediction.horizons_h.end()) *
+                                   3600.0 / data.sample_time_s));
+  if (holdout <= longest) {
+    return InvalidArgument(
+        Format("the holdout (%.1f h) must be longer than the longest horizon (%.1f h)",
+               options.holdout_s / 3600.0, longest * data.sample_time_s / 3600.0));
+  }
+  if (samples < min_fit + holdout) {
+    return InvalidArgument("too few samples: " + std::to_string(samples) + ", need at least " +
+                           std::to_string(min_fit + holdout) + " (" +
+                           Format("%.1f days to fit and %.1f to validate)",
+                                  min_fit * data.sample_time_s / 86400.0,
+                                  holdout * data.sample_time_s / 86400.0));
+  }
+  std::vector<int> measured(n, 0);
+  std::vector<double> lo(n, std::numeric_limits<double>::infinity()), hi(n, -lo[0]);
+  bool heated = false;
+  for (int k = 0; k < samples; ++k) {
+    const IdentificationSample& s = data.samples[k];
+    const std::string at = "sample " + std::to_string(k) + ": ";
+    if (k > 0 && std::abs(static_cast<double>(s.time_s - data.samples[k - 1].time_s) -
+                          data.sample_time_s) > 1e-6) {
+      return InvalidArgument(at + "not " + Format("%.0f s", data.sample_time_s) +
+                             " after the previous one (gaps must be filled as missing rooms)");
+    }
+    if (s.room_temperature_k.size() != n || s.valves_open.size() != n) {
+      return InvalidArgument(at + "needs one room temperature and one valve per room");
+    }
+    if (!std::isfinite(s.outdoor_temperature_k))
+      return InvalidArgument(at + "outdoor temperature is not finite");
+    if (!std::isfinite(s.solar_irradiance_w_m2))
+      return InvalidArgument(at + "irradiance is not finite");
+    if (!std::isfinite(s.supply_temperature_k))
+      return InvalidArgument(at + "supply temperature is not finite");
+    for (size_t i = 0; i < n; ++i) {
+      const std::optional<double>& t = s.room_temperature_k[i];
+      if (!t) continue;
+      if (!std::isfinite(*t)) {
+        return InvalidArgument(at + "room " + house.rooms[i].id +
+                               ": temperature is not finite (leave it out to mark it missing)");
+      }
+      ++measured[i];
+      lo[i] = std::min(lo[i], *t);
+      hi[i] = std::max(hi[i], *t);
+    }
+    if (k < samples - holdout && s.heat_pump_on &&
+        std::find(s.valves_open.begin(), s.valves_open.end(), true) != s.valves_open.end()) {
+      heated = true;
+    }
+  }
+  bool varies = false;
+  for (size_t i = 0; i < n; ++i) {
+    if (measured[i] == 0) {
+      return InvalidArgument("room " + house.rooms[i].id + " has no measurement in the data");
+    }
+    if (hi[i] - lo[i] > 0.05) varies = true;
+  }
+  if (!varies) {
+    return InvalidArgument(
+        "the room temperatures are constant (no room varies by 0.05 K): "
+        "the data cannot tell the parameters apart");
+  }
+  if (!heated) {
+    return InvalidArgument(
+        "the heat pump never heated an open circuit in the fit window: the "
+        "floor parameters cannot be learnt");
+  }
+  return Status::Ok();
+}
+
+StatusOr<IdentificationResult> Identify(const HouseConfig& house, const IdentificationData& data,
+                                        const IdentificationOptions& options) {
+  if (std::string e = options.Validate(); !e.empty()) return InvalidArgument(e);
+  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument("house: " + DescribeHouseProblems(problems));
+  }
+  if (Status s = CheckIdentificationData(house, data, options); !s.ok()) return s;
+  const auto start = std::chrono::steady_clock::now();
+  const int samples = static_cast<int>(data.samples.size());
+  const int holdout = HoldoutSamples(data, options);
+  const int fit_end = samples - holdout;
+
+  GreyBoxProblem problem(house, data, fit_end, options);
+  const int p = problem.parameter_count();
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(p);
+  Eigen::VectorXd r0;
+  if (!problem.Residuals(theta, &r0)) return InvalidArgument("the model rejects the house");
+
+  IdentificationResult result;
+  result.fit.fit_rms_old_k = SimulationRmsK(problem, r0, options.measurement_std_k);
+  LmResult lm;
+  std::vector<bool> all(p, true);
+  if (options.staged && !house.inner_walls.empty()) {
+    // Staged start (section 3.6.3): rooms first, walls held.
+    std::vector<bool> rooms_only(p, true);
+    for (int j = 0; j < p; ++j) {
+      rooms_only[j] = problem.parameters()[j].kind != FreeParameter::Kind::kWall;
+    }
+    lm = LevenbergMarquardt(problem, theta, rooms_only, options.max_iterations,
+                            options.relative_tolerance);
+    result.fit.iterations += lm.iterations;
+    result.fit.simulations += lm.evaluations;
+    result.fit.initial_cost = lm.initial_cost;
+    theta = lm.theta;
+  }
+  {
+    const double initial = result.fit.simulations > 0 ? result.fit.initial_cost : 0.0;
+    lm =
+        LevenbergMarquardt(problem, theta, all, options.max_iterations, options.relative_tolerance);
+    result.fit.iterations += lm.iterations;
+    result.fit.simulations += lm.evaluations;
+    result.fit.initial_cost = result.fit.simulations > lm.evaluations ? initial : lm.initial_cost;
+    result.fit.final_cost = lm.final_cost;
+    result.fit.converged = lm.converged;
+    theta = lm.theta;
+  }
+  Eigen::VectorXd r;
+  problem.Residuals(theta, &r);
+  result.fit.fit_rms_new_k = SimulationRmsK(problem, r, options.measurement_std_k);
+  result.house = problem.HouseFor(theta);
+
+  // Standard errors from the Gauss-Newton curvature: Cov(theta) = s^2 (J^T J)^-1 with s^2
+  // the data residuals' variance (the measurement_std_k scaling cancels). theta is a log
+  // factor, so the value's standard error is value * std(theta).
+  const Eigen::MatrixXd jtj = lm.jacobian.transpose() * lm.jacobian;
+  const int dof = std::max(1, problem.measured_count() - p);
+  const double s2 = r.head(problem.data_residuals()).squaredNorm() / dof;
+  Eigen::VectorXd variance = Eigen::VectorXd::Constant(p, NAN);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+  if (eig.info() == Eigen::Success &&
+      eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
+    const Eigen::MatrixXd inverse = eig.eigenvectors() *
+                                    eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                    eig.eigenvectors().transpose();
+    variance = s2 * inverse.diagonal();
+  }
+  for (int j = 0; j < p; ++j) {
+    const FreeParameter& fp = problem.parameters()[j];
+    if (fp.kind == FreeParameter::Kind::kFloorInitial) continue;
+    const double value = fp.prior_value * std::exp(theta(j));
+    result.parameters.push_back({fp.path, fp.prior_value, value, value * std::sqrt(variance(j))});
+  }
+
+  result.source = data.source;
+  result.first_time_s = data.samples.front().time_s;
+  result.holdout_start_s = data.samples[fit_end].time_s;
+  result.end_time_s = data.samples.back().time_s + static_cast<int64_t>(data.sample_time_s);
+  result.fit_samples = fit_end;
+  result.holdout_samples = holdout;
+  result.horizons_h = options.prediction.horizons_h;
+
+  std::vector<int> counts;
+  StatusOr<std::vector<std::vector<double>>> old_rms =
+      PredictionRmsK(house, data, fit_end, options.prediction, &counts);
+  if (!old_rms.ok()) return old_rms.status();
+  StatusOr<std::vector<std::vector<double>>> new_rms =
+      PredictionRmsK(result.house, data, fit_end, options.prediction, nullptr);
+  if (!new_rms.ok()) return new_rms.status();
+  const size_t last = options.prediction.horizons_h.size() - 1;
+  std::string worse;
+  int rooms_compared = 0;
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    result.rooms.push_back({house.rooms[i].id, (*old_rms)[i], (*new_rms)[i], counts[i]});
+    const double o = (*old_rms)[i][last], nw = (*new_rms)[i][last];
+    if (!std::isfinite(o) || !std::isfinite(nw)) continue;  // not measured in the holdout
+    ++rooms_compared;
+    result.old_total_rms_k += o;
+    result.new_total_rms_k += nw;
+    if (nw > o + options.room_tolerance_k) {
+      worse += (worse.empty() ? "" : ", ") + house.rooms[i].id + Format(" (%.3f -> %.3f K)", o, nw);
+    }
+  }
+  result.fit.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string horizon = Format("%g h", options.prediction.horizons_h[last]);
+  if (rooms_compared == 0) {
+    result.reason = "no room is measured in the holdout: nothing to validate against";
+    return result;
+  }
+  result.old_total_rms_k /= rooms_compared;
+  result.new_total_rms_k /= rooms_compared;
+  const double improvement = 1.0 - result.new_total_rms_k / result.old_total_rms_k;
+  const std::string totals =
+      "mean " + horizon +
+      Format("-ahead RMS %.3f -> %.3f K", result.old_total_rms_k, result.new_total_rms_k) +
+      Format(" (%.1f %% better, need %.1f %%)", 100.0 * improvement,
+             100.0 * options.min_total_improvement_fraction);
+  if (!worse.empty()) {
+    result.reason = "rejected: predicts worse " + horizon + " ahead in " + worse + "; " + totals;
+  } else if (improvement < options.min_total_improvement_fraction) {
+    result.reason = "rejected: too little improvement, " + totals;
+  } else {
+    result.accepted = true;
+    result.reason = "accepted: no room worse " + horizon + " ahead; " + totals;
+  }
+  return result;
+}
+
+}  // namespace heatmpc

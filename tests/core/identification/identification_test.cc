@@ -1,0 +1,207 @@
+#include "core/identification/identification.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/common/units.h"
+#include "core/model/multizone_model.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+// The first three ground-floor rooms of the thesis house and the walls between them: small
+// enough to fit in a second.
+HouseConfig ThreeRoomHouse() {
+  HouseConfig house = testing::DefaultHouse();
+  house.rooms.resize(3);
+  std::vector<InnerWallConfig> walls;
+  for (const InnerWallConfig& w : house.inner_walls) {
+    if (house.RoomIndex(w.room_a) >= 0 && house.RoomIndex(w.room_b) >= 0) walls.push_back(w);
+  }
+  house.inner_walls = walls;
+  return house;
+}
+
+// `truth` simulated by the controller's own model with a varied heating pattern, sensor
+// noise noise_k, every room measured.
+IdentificationData Simulate(const HouseConfig& truth, int days, double noise_k, uint64_t seed,
+                            bool sun = true) {
+  const MultiZoneModel model = MultiZoneModel::Create(truth, 900.0).value();
+  const int n = model.room_count();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_int_distribution<int> coin(0, 3);
+  IdentificationData data;
+  for (const RoomConfig& r : truth.rooms) data.room_ids.push_back(r.id);
+  data.source = "test";
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(2 * n, KelvinFromCelsius(21.0));
+  std::vector<bool> valves(n, false);
+  for (int k = 0; k < days * 96; ++k) {
+    const double hour = (k % 96) / 4.0;
+    IdentificationSample s;
+    s.time_s = 1609459200 + 900 * k;
+    for (int i = 0; i < n; ++i) s.room_temperature_k.push_back(x(n + i) + noise_k * noise(rng));
+    s.outdoor_temperature_k = KelvinFromCelsius(2.0 + 4.0 * std::sin(2 * M_PI * (hour - 9) / 24));
+    s.solar_irradiance_w_m2 = sun ? std::max(0.0, 500.0 * std::sin(M_PI * (hour - 8) / 8)) : 0.0;
+    if (k % 8 == 0) {
+      for (int i = 0; i < n; ++i) valves[i] = coin(rng) != 0;
+    }
+    s.valves_open = valves;
+    s.heat_pump_on = (k / 16) % 3 != 2;
+    s.supply_temperature_k = KelvinFromCelsius(s.heat_pump_on ? 30.0 : 22.0);
+    MultiZoneInput u{model.FlowsForValves(valves), s.supply_temperature_k};
+    if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
+    x = model.Step(x, u, {s.solar_irradiance_w_m2 / 1000.0, s.outdoor_temperature_k});
+    data.samples.push_back(s);
+  }
+  return data;
+}
+
+IdentificationOptions ShortOptions() {
+  IdentificationOptions o;
+  o.holdout_s = 2 * 86400.0;
+  o.min_fit_s = 2 * 86400.0;
+  return o;
+}
+
+HouseConfig Perturbed(HouseConfig house) {
+  const double factors[] = {1.3, 0.75, 1.25, 0.7, 1.35, 0.8};
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    RoomConfig& r = house.rooms[i];
+    r.floor_capacity_j_per_k *= factors[i % 6];
+    r.air_capacity_j_per_k *= factors[(i + 1) % 6];
+    r.floor_conductance_w_per_k *= factors[(i + 2) % 6];
+    r.ambient_conductance_w_per_k *= factors[(i + 3) % 6];
+    r.solar_gain_w *= factors[(i + 4) % 6];
+    r.floor_bias = std::min(1.0, r.floor_bias * factors[(i + 5) % 6]);
+  }
+  return house;
+}
+
+TEST(Identification, LearnsAPerturbedHouseAndPredictsBetter) {
+  const HouseConfig prior = ThreeRoomHouse();
+  const IdentificationData data = Simulate(Perturbed(prior), 6, 0.05, 7);
+  StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->accepted) << r->reason;
+  EXPECT_LT(r->fit.fit_rms_new_k, 0.5 * r->fit.fit_rms_old_k);
+  ASSERT_EQ(r->rooms.size(), 3u);
+  for (const RoomPredictionRms& room : r->rooms) {
+    ASSERT_EQ(room.new_rms_k.size(), 3u);
+    EXPECT_LT(room.new_rms_k[2], room.old_rms_k[2]) << room.room_id;
+    EXPECT_GT(room.predictions, 0);
+  }
+  // Every fitted parameter is named by its house-file pointer and has a standard error.
+  ASSERT_FALSE(r->parameters.empty());
+  EXPECT_EQ(r->parameters[0].path, "/rooms/0/floor_capacity_j_per_k");
+  for (const IdentifiedParameter& p : r->parameters) {
+    EXPECT_GT(p.new_value, 0.0) << p.path;
+    EXPECT_TRUE(std::isfinite(p.std_error)) << p.path;
+  }
+  EXPECT_TRUE(ValidateHouse(r->house).empty());
+  EXPECT_EQ(r->fit_samples + r->holdout_samples, static_cast<int>(data.samples.size()));
+}
+
+TEST(Identification, MovesAirCapacityTowardsTheTruth) {
+  // The dominant time constant of a room is well determined: its error must shrink.
+  const HouseConfig prior = ThreeRoomHouse();
+  const HouseConfig truth = Perturbed(prior);
+  StatusOr<IdentificationResult> r = Identify(prior, Simulate(truth, 6, 0.02, 3), ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (int i = 0; i < 3; ++i) {
+    const double before = std::abs(std::log(prior.rooms[i].ambient_conductance_w_per_k /
+                                            truth.rooms[i].ambient_conductance_w_per_k));
+    const double after = std::abs(std::log(r->house.rooms[i].ambient_conductance_w_per_k /
+                                           truth.rooms[i].ambient_conductance_w_per_k));
+    EXPECT_LT(after, before) << "room " << i;
+  }
+}
+
+TEST(Identification, RejectsAFitThatGainsNothing) {
+  // The data come from the house itself: the fit cannot improve by 5 %.
+  const HouseConfig prior = ThreeRoomHouse();
+  StatusOr<IdentificationResult> r = Identify(prior, Simulate(prior, 6, 0.05, 11), ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_FALSE(r->accepted);
+  EXPECT_NE(r->reason.find("rejected"), std::string::npos) << r->reason;
+}
+
+TEST(Identification, LeavesWhatTheDataCannotSeeAtThePrior) {
+  // Without sun the solar gains do not enter the simulation: the prior holds them.
+  const HouseConfig prior = ThreeRoomHouse();
+  StatusOr<IdentificationResult> r =
+      Identify(prior, Simulate(Perturbed(prior), 6, 0.05, 5, /*sun=*/false), ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r->house.rooms[i].solar_gain_w, prior.rooms[i].solar_gain_w,
+                1e-6 * prior.rooms[i].solar_gain_w);
+  }
+}
+
+TEST(Identification, RoomsMissingSometimesAreFine) {
+  const HouseConfig prior = ThreeRoomHouse();
+  IdentificationData data = Simulate(Perturbed(prior), 6, 0.05, 7);
+  for (size_t k = 0; k < data.samples.size(); k += 3) data.samples[k].room_temperature_k[1].reset();
+  StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->accepted) << r->reason;
+}
+
+void ExpectError(const IdentificationData& data, const std::string& words) {
+  StatusOr<IdentificationResult> r = Identify(ThreeRoomHouse(), data, ShortOptions());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find(words), std::string::npos) << r.status().message();
+}
+
+TEST(Identification, BadDataGiveClearErrors) {
+  const HouseConfig prior = ThreeRoomHouse();
+  const IdentificationData good = Simulate(prior, 6, 0.05, 1);
+
+  IdentificationData few = good;
+  few.samples.resize(300);
+  ExpectError(few, "too few samples");
+
+  IdentificationData nan = good;
+  nan.samples[40].outdoor_temperature_k = NAN;
+  ExpectError(nan, "sample 40: outdoor temperature is not finite");
+
+  IdentificationData nan_room = good;
+  nan_room.samples[41].room_temperature_k[2] = NAN;
+  ExpectError(nan_room, "sample 41: room 0.3: temperature is not finite");
+
+  IdentificationData missing = good;
+  for (IdentificationSample& s : missing.samples) s.room_temperature_k[1].reset();
+  ExpectError(missing, "room 0.2 has no measurement");
+
+  IdentificationData constant = good;
+  for (IdentificationSample& s : constant.samples) {
+    for (auto& t : s.room_temperature_k) t = 294.15;
+  }
+  ExpectError(constant, "constant");
+
+  IdentificationData gap = good;
+  gap.samples.erase(gap.samples.begin() + 100);
+  ExpectError(gap, "sample 100: not 900 s after");
+
+  IdentificationData cold = good;
+  for (IdentificationSample& s : cold.samples) s.heat_pump_on = false;
+  ExpectError(cold, "never heated");
+
+  IdentificationData wrong_rooms = good;
+  wrong_rooms.room_ids[0] = "9.9";
+  ExpectError(wrong_rooms, "data room 0 is '9.9'");
+}
+
+TEST(Identification, OptionsNameTheBrokenField) {
+  IdentificationOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.prior_log_std = 0.0;
+  EXPECT_NE(o.Validate().find("prior_log_std"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace heatmpc
