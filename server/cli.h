@@ -16,6 +16,7 @@ using CommandRun = std::function<int()>;
 void AddServeCommand(CLI::App* parent, CommandRun* run);
 void AddSimulateCommand(CLI::App* parent, CommandRun* run);
 void AddBenchCommand(CLI::App* parent, CommandRun* run);
+void AddIdentifyCommand(CLI::App* parent, CommandRun* run);
 
 // CLI11 validators with our messages.
 // A file that exists and can be read ("cannot read house file X: no such file").

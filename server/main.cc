@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   AddServeCommand(&app, &run);
   AddSimulateCommand(&app, &run);
   AddBenchCommand(&app, &run);
+  AddIdentifyCommand(&app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

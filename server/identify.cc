@@ -1,0 +1,309 @@
+// heatmpc identify: grey-box identification of the multi-zone model (issue 10,
+// docs/identification.md) from closed-loop history generated on the plant twin or read
+// from a `heatmpc simulate --csv` file. Writes the fitted house file and a JSON report.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/common/time.h"
+#include "core/common/units.h"
+#include "core/identification/identification.h"
+#include "core/io/house_file.h"
+#include "core/io/scenario_files.h"
+#include "core/io/time_series_files.h"
+#include "core/sim/closed_loop.h"
+#include "core/sim/controller_factory.h"
+#include "server/bench.h"
+#include "server/cli.h"
+#include "server/commands.h"
+#include "server/resources.h"
+
+namespace heatmpc::cli {
+namespace {
+
+constexpr const char* kCommand = "identify";
+
+struct IdentifyCommandOptions {
+  std::string house;
+  long long simulate_seed = -1;  // >= 0: generate the history on the twin with this seed
+  double perturbation = 0.25;
+  int days = 14;  // fit window
+  double holdout_days = 3.0;
+  std::string controller = "rbc";
+  std::string scenario = "synthetic";
+  std::string data_dir;
+  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
+  std::string out_house, json;
+  int max_iterations = 40;
+  bool single_stage = false;
+};
+
+// Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
+// sample k takes its inputs from row k and its room temperatures from row k - 1 (the value
+// at the start of its period): the zero-order-hold convention of IdentificationSample.
+IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeriesRow>& rows,
+                            const std::string& source) {
+  IdentificationData data;
+  for (const RoomConfig& r : house.rooms) data.room_ids.push_back(r.id);
+  data.sample_time_s = 900.0;
+  data.source = source;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    IdentificationSample s;
+    s.time_s = rows[k].time_s;
+    for (double t : rows[k - 1].room_temperature_k) s.room_temperature_k.emplace_back(t);
+    s.outdoor_temperature_k = rows[k].outdoor_temperature_k;
+    s.solar_irradiance_w_m2 = rows[k].solar_irradiance_w_m2;
+    s.supply_temperature_k = rows[k].supply_temperature_k;
+    s.valves_open = rows[k].valves_open;
+    // The compressor ran in the period: the water carried heat (the command alone does not
+    // say so; the twin stops at low load on its own).
+    s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
+    data.samples.push_back(std::move(s));
+  }
+  return data;
+}
+
+StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
+                                                     const std::string& path) {
+  std::vector<std::string> columns = {"outdoor_c", "irradiance_w_m2", "supply_c",
+                                      "compressor_on_fraction"};
+  for (const RoomConfig& r : house.rooms) columns.push_back("room_" + r.id + "_c");
+  for (const RoomConfig& r : house.rooms) columns.push_back("valve_" + r.id);
+  StatusOr<NamedColumnTable> table = ReadNamedColumnCsv(path, "time", columns);
+  if (!table.ok()) return table.status();
+  const size_t n = house.rooms.size();
+  std::vector<TimeSeriesRow> rows;
+  for (size_t k = 0; k < table->time_s.size(); ++k) {
+    auto value = [&](size_t c) { return table->columns[c][k].value_or(NAN); };
+    TimeSeriesRow row;
+    row.time_s = table->time_s[k];
+    row.outdoor_temperature_k = KelvinFromCelsius(value(0));
+    row.solar_irradiance_w_m2 = value(1);
+    row.supply_temperature_k = KelvinFromCelsius(value(2));
+    row.compressor_on_fraction = value(3);
+    for (size_t i = 0; i < n; ++i) {
+      row.room_temperature_k.push_back(KelvinFromCelsius(value(4 + i)));
+      row.valves_open.push_back(value(4 + n + i) > 0.5);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+nlohmann::json RmsJson(const std::vector<double>& horizons, const std::vector<double>& rms) {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t h = 0; h < horizons.size(); ++h) {
+    char key[32];
+    std::snprintf(key, sizeof(key), "%gh", horizons[h]);
+    j[key] = std::isfinite(rms[h]) ? nlohmann::json(rms[h]) : nlohmann::json();
+  }
+  return j;
+}
+
+nlohmann::json ReportJson(const IdentificationResult& r,
+                          const std::vector<std::vector<double>>* physical) {
+  nlohmann::json j;
+  j["accepted"] = r.accepted;
+  j["reason"] = r.reason;
+  j["source"] = r.source;
+  j["first_time"] = FormatTime(r.first_time_s);
+  j["holdout_start"] = FormatTime(r.holdout_start_s);
+  j["end_time"] = FormatTime(r.end_time_s);
+  j["fit_samples"] = r.fit_samples;
+  j["holdout_samples"] = r.holdout_samples;
+  j["horizons_h"] = r.horizons_h;
+  j["old_total_rms_k"] = r.old_total_rms_k;
+  j["new_total_rms_k"] = r.new_total_rms_k;
+  j["fit"] = {{"iterations", r.fit.iterations},
+              {"simulations", r.fit.simulations},
+              {"initial_cost", r.fit.initial_cost},
+              {"final_cost", r.fit.final_cost},
+              {"fit_rms_old_k", r.fit.fit_rms_old_k},
+              {"fit_rms_new_k", r.fit.fit_rms_new_k},
+              {"wall_s", r.fit.wall_s},
+              {"converged", r.fit.converged}};
+  nlohmann::json rooms = nlohmann::json::array();
+  double physical_total = 0.0;
+  int physical_rooms = 0;
+  for (size_t i = 0; i < r.rooms.size(); ++i) {
+    const RoomPredictionRms& room = r.rooms[i];
+    nlohmann::json jr = {{"room", room.room_id},
+                         {"old_rms_k", RmsJson(r.horizons_h, room.old_rms_k)},
+                         {"new_rms_k", RmsJson(r.horizons_h, room.new_rms_k)},
+                         {"predictions", room.predictions}};
+    if (physical) {
+      jr["physical_rms_k"] = RmsJson(r.horizons_h, (*physical)[i]);
+      if (std::isfinite((*physical)[i].back())) {
+        physical_total += (*physical)[i].back();
+        ++physical_rooms;
+      }
+    }
+    rooms.push_back(jr);
+  }
+  j["rooms"] = rooms;
+  if (physical && physical_rooms > 0) j["physical_total_rms_k"] = physical_total / physical_rooms;
+  nlohmann::json params = nlohmann::json::array();
+  for (const IdentifiedParameter& p : r.parameters) {
+    params.push_back({{"path", p.path},
+                      {"old", p.old_value},
+                      {"new", p.new_value},
+                      {"std_error", std::isfinite(p.std_error) ? nlohmann::json(p.std_error)
+                                                               : nlohmann::json()}});
+  }
+  j["parameters"] = params;
+  return j;
+}
+
+int RunIdentify(const IdentifyCommandOptions& o) {
+  const bool simulate = o.simulate_seed >= 0;
+  if (simulate == !o.csv.empty()) {
+    return UsageError(kCommand, "give exactly one of --simulate-seed and --csv");
+  }
+  HouseConfig house;
+  if (!LoadHouseForCommand(kCommand, o.house.empty() ? DefaultHouseFile() : o.house, &house)) {
+    return 1;
+  }
+  std::vector<TimeSeriesRow> rows;
+  std::string source;
+  std::optional<HouseConfig> physical_house;
+  if (simulate) {
+    StatusOr<std::unique_ptr<Controller>> controller = MakeController(o.controller, house);
+    if (!controller.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s\n", controller.status().message().c_str());
+      return controller.status().code() == StatusCode::kNotFound ? 2 : 1;
+    }
+    ScenarioRequest request;
+    request.name = o.scenario;
+    // One more day than asked: the first row has no temperature before it (FromRows).
+    request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
+    request.seed = static_cast<uint64_t>(o.simulate_seed);
+    request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
+    StatusOr<Scenario> scenario = BuildScenario(request, house);
+    if (!scenario.ok()) {
+      std::fprintf(stderr, "heatmpc identify: scenario %s: %s\n", o.scenario.c_str(),
+                   scenario.status().message().c_str());
+      return 1;
+    }
+    ClosedLoopOptions options;
+    options.plant.seed = static_cast<uint64_t>(o.simulate_seed);
+    options.plant.parameter_perturbation = o.perturbation;
+    options.forecast.seed = static_cast<uint64_t>(o.simulate_seed) + 1000;
+    StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, **controller, options);
+    if (!run.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s\n", run.status().message().c_str());
+      return 1;
+    }
+    rows = std::move(run->rows);
+    // Trim to days + holdout (the scenario may be longer than asked).
+    const size_t wanted = static_cast<size_t>((o.days + o.holdout_days) * 96.0) + 1;
+    if (rows.size() > wanted) rows.resize(wanted);
+    StatusOr<Plant> plant =
+        Plant::Create(house, options.plant, scenario->start_time_s, request.days);
+    if (plant.ok()) physical_house = plant->perturbed_house();
+    char text[200];
+    std::snprintf(text, sizeof(text),
+                  "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s",
+                  o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str());
+    source = text;
+    std::fprintf(stderr, "%s: %zu rows in %.1f s\n", source.c_str(), rows.size(), run->wall_s);
+  } else {
+    StatusOr<std::vector<TimeSeriesRow>> read = ReadSimulateCsv(house, o.csv);
+    if (!read.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s: %s\n", o.csv.c_str(),
+                   read.status().message().c_str());
+      return 1;
+    }
+    rows = std::move(read).value();
+    source = "csv: " + o.csv;
+  }
+
+  const IdentificationData data = FromRows(house, rows, source);
+  IdentificationOptions options;
+  options.holdout_s = o.holdout_days * 86400.0;
+  options.max_iterations = o.max_iterations;
+  options.staged = !o.single_stage;
+  StatusOr<IdentificationResult> result = Identify(house, data, options);
+  if (!result.ok()) {
+    std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
+    return 1;
+  }
+  std::vector<std::vector<double>> physical;
+  if (physical_house) {
+    StatusOr<std::vector<std::vector<double>>> rms =
+        PredictionRmsK(*physical_house, data, result->fit_samples, options.prediction, nullptr);
+    if (rms.ok()) physical = std::move(rms).value();
+  }
+  const nlohmann::json report = ReportJson(*result, physical.empty() ? nullptr : &physical);
+  std::fprintf(stderr,
+               "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
+               result->reason.c_str(), result->fit.iterations, result->fit.simulations,
+               result->fit.wall_s, result->fit.fit_rms_old_k, result->fit.fit_rms_new_k);
+  std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
+  for (size_t i = 0; i < result->rooms.size(); ++i) {
+    const RoomPredictionRms& room = result->rooms[i];
+    std::fprintf(stderr, "%-5s  %.3f -> %.3f", room.room_id.c_str(), room.old_rms_k.back(),
+                 room.new_rms_k.back());
+    if (!physical.empty()) std::fprintf(stderr, " (%.3f)", physical[i].back());
+    std::fprintf(stderr, "\n");
+  }
+  if (!o.json.empty()) {
+    std::ofstream out(o.json);
+    out << report.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "heatmpc identify: cannot write %s\n", o.json.c_str());
+      return 1;
+    }
+  } else {
+    std::printf("%s\n", report.dump(2).c_str());
+  }
+  if (!o.out_house.empty()) {
+    // Written whether or not accepted: the report says whether to adopt it.
+    std::ofstream out(o.out_house);
+    out << HouseToJson(result->house) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "heatmpc identify: cannot write %s\n", o.out_house.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
+  auto o = std::make_shared<IdentifyCommandOptions>();
+  CLI::App* c = parent->add_subcommand(
+      kCommand,
+      "fit the multi-zone model's parameters to history (twin or CSV), validate on held-out "
+      "days, write the fitted house and a JSON report (docs/identification.md)");
+  c->add_option("--house", o->house, "the current house file, the prior (default bk2020)")
+      ->check(ReadableFile("house file"));
+  c->add_option("--simulate-seed", o->simulate_seed,
+                "generate the history on the plant twin with this seed")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--perturbation", o->perturbation, "twin parameter perturbation (default 0.25)")
+      ->check(CLI::Range(0.0, 0.9));
+  c->add_option("--days", o->days, "days of history to fit (default 14)")
+      ->check(CLI::Range(1, 365));
+  c->add_option("--holdout-days", o->holdout_days,
+                "days after the fit window for validation (default 3; with --csv the last ones)")
+      ->check(CLI::Range(1.1, 60.0));
+  c->add_option("--controller", o->controller, "controller on the twin: rbc (default) or mpc");
+  c->add_option("--scenario", o->scenario, "scenario for the twin (default synthetic)");
+  c->add_option("--data-dir", o->data_dir, "scenario data folder (default <share>/data)");
+  c->add_option("--csv", o->csv, "fit a `heatmpc simulate --csv` file instead")
+      ->check(ReadableFile("CSV file"));
+  c->add_option("--out-house", o->out_house, "write the fitted house file here");
+  c->add_option("--json", o->json, "write the report here (default: stdout)");
+  c->add_option("--max-iterations", o->max_iterations,
+                "Levenberg-Marquardt iterations per stage (default 40)")
+      ->check(CLI::Range(1, 1000));
+  c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
+  c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
+}
+
+}  // namespace heatmpc::cli
