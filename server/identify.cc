@@ -40,6 +40,7 @@ struct IdentifyCommandOptions {
   std::string out_house, json;
   int max_iterations = 40;
   bool single_stage = false;
+  bool no_internal_gains = false;
 };
 
 // Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
@@ -191,6 +192,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     ClosedLoopOptions options;
     options.plant.seed = static_cast<uint64_t>(o.simulate_seed);
     options.plant.parameter_perturbation = o.perturbation;
+    options.plant.internal_gains = !o.no_internal_gains;
     options.forecast.seed = static_cast<uint64_t>(o.simulate_seed) + 1000;
     StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, **controller, options);
     if (!run.ok()) {
@@ -206,8 +208,9 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     if (plant.ok()) physical_house = plant->perturbed_house();
     char text[200];
     std::snprintf(text, sizeof(text),
-                  "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s",
-                  o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str());
+                  "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s%s",
+                  o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str(),
+                  o.no_internal_gains ? ", no internal gains" : "");
     source = text;
     std::fprintf(stderr, "%s: %zu rows in %.1f s\n", source.c_str(), rows.size(), run->wall_s);
   } else {
@@ -302,6 +305,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--max-iterations", o->max_iterations,
                 "Levenberg-Marquardt iterations per stage (default 40)")
       ->check(CLI::Range(1, 1000));
+  c->add_flag("--no-internal-gains", o->no_internal_gains,
+              "twin without occupants, cooking and appliances (what the model cannot know)");
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
