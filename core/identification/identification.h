@@ -39,6 +39,9 @@ struct IdentificationSample {
   double supply_temperature_k = 0.0;                      // T_out (eq. 3.17), period mean
   std::vector<bool> valves_open;                          // N entries
   bool heat_pump_on = false;  // the heat pump heated the water: else q = 0 in eq. 3.17
+  // Heat the heat pump delivered over the sample, P_h of eq. 3.34, W; nullopt: not measured
+  // (then the return factors are not fitted).
+  std::optional<double> heat_w;
 };
 
 struct IdentificationData {
@@ -76,6 +79,11 @@ struct IdentificationOptions {
   // their current values, then everything.
   bool staged = true;
   PredictionOptions prediction;
+  // Return factors a_i (section 3.6.6), fitted after the dynamic parameters when the data
+  // carry the heat: the heat residual's scale, W, and the prior std of each a_i.
+  bool fit_return_factors = true;
+  double heat_std_w = 200.0;
+  double return_factor_prior_std = 0.05;
   // Acceptance: the mean over rooms of the last horizon's RMS must fall by this share...
   double min_total_improvement_fraction = 0.05;
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
@@ -128,6 +136,11 @@ struct IdentificationResult {
   std::vector<RoomPredictionRms> rooms;
   double old_total_rms_k = 0.0;  // mean over rooms at the last horizon
   double new_total_rms_k = 0.0;
+  // The heat model (eq. 3.34) on the heated holdout samples with measured heat, W (NaN
+  // when none): reported, not part of the acceptance rule.
+  int heat_samples = 0;
+  double heat_rms_old_w = 0.0;
+  double heat_rms_new_w = 0.0;
   IdentificationFit fit;
   bool accepted = false;
   std::string reason;  // why accepted or rejected

@@ -7,15 +7,20 @@
 
 #include "core/identification/identification.h"
 #include "core/identification/internal/grey_box_fit.h"
+#include "core/identification/internal/return_factors.h"
 #include "core/model/multizone_model.h"
 
 namespace heatmpc {
 namespace {
 
+using identification_internal::FilteredTemperatures;
+using identification_internal::FitReturnFactors;
 using identification_internal::FreeParameter;
 using identification_internal::GreyBoxProblem;
+using identification_internal::HeatRmsW;
 using identification_internal::LevenbergMarquardt;
 using identification_internal::LmResult;
+using identification_internal::ReturnFactorFit;
 
 int HoldoutSamples(const IdentificationData& data, const IdentificationOptions& options) {
   return static_cast<int>(std::lround(options.holdout_s / data.sample_time_s));
@@ -32,6 +37,37 @@ double SimulationRmsK(const GreyBoxProblem& problem, const Eigen::VectorXd& r,
                       double measurement_std_k) {
   const int m = std::max(1, problem.measured_count());
   return measurement_std_k * std::sqrt(r.head(problem.data_residuals()).squaredNorm() / m);
+}
+
+// Fits the return factors on the fit window (eqs. 3.48-3.51) with the newly fitted
+// dynamics' floor estimates and scores eq. 3.34 of the old and the new house on the holdout.
+Status FitHeatModel(const HouseConfig& house, const IdentificationData& data, int fit_end,
+                    const IdentificationOptions& options, IdentificationResult* result) {
+  result->heat_rms_old_w = result->heat_rms_new_w = NAN;
+  bool any = false;
+  for (const IdentificationSample& s : data.samples) any = any || s.heat_w.has_value();
+  if (!any) return Status::Ok();
+  StatusOr<std::vector<Eigen::VectorXd>> filtered_new =
+      FilteredTemperatures(result->house, data, options.prediction);
+  if (!filtered_new.ok()) return filtered_new.status();
+  const ReturnFactorFit fit = FitReturnFactors(result->house, data, *filtered_new, fit_end,
+                                               options.heat_std_w, options.return_factor_prior_std);
+  if (fit.samples == 0) return Status::Ok();
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    const double a = fit.return_factor(static_cast<int>(i));
+    result->parameters.push_back({"/rooms/" + std::to_string(i) + "/return_factor",
+                                  house.rooms[i].return_factor, a,
+                                  fit.std_error(static_cast<int>(i))});
+    result->house.rooms[i].return_factor = a;
+  }
+  StatusOr<std::vector<Eigen::VectorXd>> filtered_old =
+      FilteredTemperatures(house, data, options.prediction);
+  if (!filtered_old.ok()) return filtered_old.status();
+  const int end = static_cast<int>(data.samples.size());
+  result->heat_rms_old_w = HeatRmsW(house, data, *filtered_old, fit_end, end, nullptr);
+  result->heat_rms_new_w =
+      HeatRmsW(result->house, data, *filtered_new, fit_end, end, &result->heat_samples);
+  return Status::Ok();
 }
 
 }  // namespace
@@ -63,6 +99,8 @@ std::string IdentificationOptions::Validate() const {
     return "min_total_improvement_fraction: must be in [0, 1)";
   }
   if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
+  if (!(heat_std_w > 0.0)) return "heat_std_w: must be > 0";
+  if (!(return_factor_prior_std > 0.0)) return "return_factor_prior_std: must be > 0";
   return "";
 }
 
@@ -119,6 +157,7 @@ Status CheckIdentificationData(const HouseConfig& house, const IdentificationDat
       return InvalidArgument(at + "irradiance is not finite");
     if (!std::isfinite(s.supply_temperature_k))
       return InvalidArgument(at + "supply temperature is not finite");
+    if (s.heat_w && !std::isfinite(*s.heat_w)) return InvalidArgument(at + "heat is not finite");
     for (size_t i = 0; i < n; ++i) {
       const std::optional<double>& t = s.room_temperature_k[i];
       if (!t) continue;
@@ -226,6 +265,10 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
     if (fp.kind == FreeParameter::Kind::kFloorInitial) continue;
     const double value = fp.prior_value * std::exp(theta(j));
     result.parameters.push_back({fp.path, fp.prior_value, value, value * std::sqrt(variance(j))});
+  }
+
+  if (options.fit_return_factors) {
+    if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
 
   result.source = data.source;

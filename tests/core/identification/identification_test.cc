@@ -54,6 +54,7 @@ IdentificationData Simulate(const HouseConfig& truth, int days, double noise_k, 
     s.supply_temperature_k = KelvinFromCelsius(s.heat_pump_on ? 30.0 : 22.0);
     MultiZoneInput u{model.FlowsForValves(valves), s.supply_temperature_k};
     if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
+    if (s.heat_pump_on) s.heat_w = model.HeatConsumptionW(x, u);  // eq. 3.34
     x = model.Step(x, u, {s.solar_irradiance_w_m2 / 1000.0, s.outdoor_temperature_k});
     data.samples.push_back(s);
   }
@@ -120,6 +121,20 @@ TEST(Identification, MovesAirCapacityTowardsTheTruth) {
   }
 }
 
+TEST(Identification, RecoversReturnFactorsFromTheHeat) {
+  // Section 3.6.6: with the heat measured, a_i comes from eqs. 3.48-3.51.
+  const HouseConfig prior = ThreeRoomHouse();
+  HouseConfig truth = Perturbed(prior);
+  const double a[] = {1.03, 0.96, 1.01};
+  for (int i = 0; i < 3; ++i) truth.rooms[i].return_factor = a[i];
+  StatusOr<IdentificationResult> r = Identify(prior, Simulate(truth, 6, 0.02, 9), ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r->house.rooms[i].return_factor, a[i], 0.005) << i;
+  EXPECT_GT(r->heat_samples, 0);
+  EXPECT_LT(r->heat_rms_new_w, 0.2 * r->heat_rms_old_w);
+  EXPECT_EQ(r->parameters.back().path, "/rooms/2/return_factor");
+}
+
 TEST(Identification, RejectsAFitThatGainsNothing) {
   // The data come from the house itself: the fit cannot improve by 5 %.
   const HouseConfig prior = ThreeRoomHouse();
@@ -168,6 +183,10 @@ TEST(Identification, BadDataGiveClearErrors) {
   IdentificationData nan = good;
   nan.samples[40].outdoor_temperature_k = NAN;
   ExpectError(nan, "sample 40: outdoor temperature is not finite");
+
+  IdentificationData nan_heat = good;
+  nan_heat.samples[42].heat_w = NAN;
+  ExpectError(nan_heat, "sample 42: heat is not finite");
 
   IdentificationData nan_room = good;
   nan_room.samples[41].room_temperature_k[2] = NAN;
