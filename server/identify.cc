@@ -41,6 +41,7 @@ struct IdentifyCommandOptions {
   int max_iterations = 40;
   bool single_stage = false;
   bool no_internal_gains = false;
+  double validation_disturbance_w2 = 0.0;
 };
 
 // Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
@@ -63,6 +64,8 @@ IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeri
     // The compressor ran in the period: the water carried heat (the command alone does not
     // say so; the twin stops at low load on its own).
     s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
+    // Heat into the floors, the period's mean: P_h of eq. 3.34 for the return factors.
+    if (std::isfinite(rows[k].heat_w)) s.heat_w = rows[k].heat_w;
     data.samples.push_back(std::move(s));
   }
   return data;
@@ -71,7 +74,7 @@ IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeri
 StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
                                                      const std::string& path) {
   std::vector<std::string> columns = {"outdoor_c", "irradiance_w_m2", "supply_c",
-                                      "compressor_on_fraction"};
+                                      "compressor_on_fraction", "heat_w"};
   for (const RoomConfig& r : house.rooms) columns.push_back("room_" + r.id + "_c");
   for (const RoomConfig& r : house.rooms) columns.push_back("valve_" + r.id);
   StatusOr<NamedColumnTable> table = ReadNamedColumnCsv(path, "time", columns);
@@ -86,9 +89,10 @@ StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
     row.solar_irradiance_w_m2 = value(1);
     row.supply_temperature_k = KelvinFromCelsius(value(2));
     row.compressor_on_fraction = value(3);
+    row.heat_w = value(4);
     for (size_t i = 0; i < n; ++i) {
-      row.room_temperature_k.push_back(KelvinFromCelsius(value(4 + i)));
-      row.valves_open.push_back(value(4 + n + i) > 0.5);
+      row.room_temperature_k.push_back(KelvinFromCelsius(value(5 + i)));
+      row.valves_open.push_back(value(5 + n + i) > 0.5);
     }
     rows.push_back(std::move(row));
   }
@@ -119,6 +123,10 @@ nlohmann::json ReportJson(const IdentificationResult& r,
   j["horizons_h"] = r.horizons_h;
   j["old_total_rms_k"] = r.old_total_rms_k;
   j["new_total_rms_k"] = r.new_total_rms_k;
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  j["heat"] = {{"samples", r.heat_samples},
+               {"rms_old_w", number(r.heat_rms_old_w)},
+               {"rms_new_w", number(r.heat_rms_new_w)}};
   j["fit"] = {{"iterations", r.fit.iterations},
               {"simulations", r.fit.simulations},
               {"initial_cost", r.fit.initial_cost},
@@ -229,6 +237,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   options.holdout_s = o.holdout_days * 86400.0;
   options.max_iterations = o.max_iterations;
   options.staged = !o.single_stage;
+  options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
   StatusOr<IdentificationResult> result = Identify(house, data, options);
   if (!result.ok()) {
     std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
@@ -245,6 +254,10 @@ int RunIdentify(const IdentifyCommandOptions& o) {
                "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
                result->reason.c_str(), result->fit.iterations, result->fit.simulations,
                result->fit.wall_s, result->fit.fit_rms_old_k, result->fit.fit_rms_new_k);
+  if (result->heat_samples > 0) {
+    std::fprintf(stderr, "heat model (eq. 3.34) on the holdout: RMS %.0f -> %.0f W (%d samples)\n",
+                 result->heat_rms_old_w, result->heat_rms_new_w, result->heat_samples);
+  }
   std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
   for (size_t i = 0; i < result->rooms.size(); ++i) {
     const RoomPredictionRms& room = result->rooms[i];
@@ -307,6 +320,10 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
       ->check(CLI::Range(1, 1000));
   c->add_flag("--no-internal-gains", o->no_internal_gains,
               "twin without occupants, cooking and appliances (what the model cannot know)");
+  c->add_option("--validation-disturbance-w2", o->validation_disturbance_w2,
+                "predict with the EKF's offset-free heat disturbances of this random-walk "
+                "variance, W^2 per sample (default 0: the model alone)")
+      ->check(CLI::Range(0.0, 1e6));
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
