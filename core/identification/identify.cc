@@ -214,32 +214,27 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
 
   IdentificationResult result;
   result.fit.fit_rms_old_k = SimulationRmsK(problem, r0, options.measurement_std_k);
-  LmResult lm;
-  std::vector<bool> all(p, true);
+  result.fit.initial_cost = 0.5 * r0.squaredNorm();
+  // Staged start (section 3.6.3): the rooms first with the walls held, then everything.
+  std::vector<std::vector<bool>> stages;
   if (options.staged && !house.inner_walls.empty()) {
-    // Staged start (section 3.6.3): rooms first, walls held.
     std::vector<bool> rooms_only(p, true);
     for (int j = 0; j < p; ++j) {
       rooms_only[j] = problem.parameters()[j].kind != FreeParameter::Kind::kWall;
     }
-    lm = LevenbergMarquardt(problem, theta, rooms_only, options.max_iterations,
+    stages.push_back(rooms_only);
+  }
+  stages.push_back(std::vector<bool>(p, true));
+  LmResult lm;
+  for (const std::vector<bool>& free : stages) {
+    lm = LevenbergMarquardt(problem, theta, free, options.max_iterations,
                             options.relative_tolerance);
     result.fit.iterations += lm.iterations;
     result.fit.simulations += lm.evaluations;
-    result.fit.initial_cost = lm.initial_cost;
     theta = lm.theta;
   }
-  {
-    const double initial = result.fit.simulations > 0 ? result.fit.initial_cost : 0.0;
-    lm =
-        LevenbergMarquardt(problem, theta, all, options.max_iterations, options.relative_tolerance);
-    result.fit.iterations += lm.iterations;
-    result.fit.simulations += lm.evaluations;
-    result.fit.initial_cost = result.fit.simulations > lm.evaluations ? initial : lm.initial_cost;
-    result.fit.final_cost = lm.final_cost;
-    result.fit.converged = lm.converged;
-    theta = lm.theta;
-  }
+  result.fit.final_cost = lm.final_cost;
+  result.fit.converged = lm.converged;
   Eigen::VectorXd r;
   problem.Residuals(theta, &r);
   result.fit.fit_rms_new_k = SimulationRmsK(problem, r, options.measurement_std_k);
