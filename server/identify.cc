@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ struct IdentifyCommandOptions {
   bool single_stage = false;
   bool no_internal_gains = false;
   double validation_disturbance_w2 = 0.0;
+  bool sensor_noise = false;
 };
 
 // Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
@@ -232,7 +234,25 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     source = "csv: " + o.csv;
   }
 
-  const IdentificationData data = FromRows(house, rows, source);
+  IdentificationData data = FromRows(house, rows, source);
+  if (o.sensor_noise) {
+    // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
+    // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
+    // so the history is the same for every controller.
+    const PlantOptions sensors;
+    std::mt19937_64 rng(static_cast<uint64_t>(o.simulate_seed) * 7919 + 17);
+    std::uniform_real_distribution<double> bias(-sensors.room_sensor_bias_k,
+                                                sensors.room_sensor_bias_k);
+    std::normal_distribution<double> noise(0.0, sensors.room_sensor_noise_k);
+    std::vector<double> offset_k(house.rooms.size());
+    for (double& b : offset_k) b = bias(rng);
+    for (IdentificationSample& s : data.samples) {
+      for (size_t i = 0; i < offset_k.size(); ++i) {
+        if (s.room_temperature_k[i]) *s.room_temperature_k[i] += offset_k[i] + noise(rng);
+      }
+    }
+    data.source += ", room sensors with noise and bias";
+  }
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
   options.max_iterations = o.max_iterations;
@@ -324,6 +344,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
                 "predict with the EKF's offset-free heat disturbances of this random-walk "
                 "variance, W^2 per sample (default 0: the model alone)")
       ->check(CLI::Range(0.0, 1e6));
+  c->add_flag("--sensor-noise", o->sensor_noise,
+              "add the twin's room-sensor noise (0.1 K) and bias (+-0.1 K) to the history");
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }

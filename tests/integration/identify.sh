@@ -7,13 +7,14 @@ bin=$1
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-"$bin" identify --simulate-seed 2 --days 4 --holdout-days 2 --json "$out/r.json" \
+"$bin" identify --simulate-seed 2 --days 4 --holdout-days 2 --sensor-noise --json "$out/r.json" \
   --out-house "$out/house.json" 2> "$out/err" || { cat "$out/err"; exit 1; }
 jq -e '(.accepted | type) == "boolean" and (.reason | length) > 0 and (.rooms | length) == 11
        and ([.rooms[] | .old_rms_k["24h"], .new_rms_k["24h"], .physical_rms_k["24h"]]
             | all(. > 0))
        and (.parameters | length) > 60 and .parameters[0].path == "/rooms/0/floor_capacity_j_per_k"
-       and .fit.wall_s > 0 and .holdout_samples == 192' "$out/r.json" > /dev/null ||
+       and .fit.wall_s > 0 and .holdout_samples == 192 and (.source | endswith("noise and bias"))
+       and .heat.samples > 0 and .heat.rms_new_w > 0' "$out/r.json" > /dev/null ||
   { echo "implausible report"; head -c 2000 "$out/r.json"; exit 1; }
 "$bin" bench ekf --house "$out/house.json" --steps 10 > /dev/null 2> "$out/ekf.err" ||
   { echo "fitted house does not load"; cat "$out/ekf.err"; exit 1; }
