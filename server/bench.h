@@ -25,5 +25,6 @@ void AddBenchEkf(CLI::App* bench, CommandRun* run);
 void AddBenchFlex(CLI::App* bench, CommandRun* run);
 void AddBenchComfort(CLI::App* bench, CommandRun* run);
 void AddBenchServer(CLI::App* bench, CommandRun* run);
+void AddBenchIdentify(CLI::App* bench, CommandRun* run);  // server/identify.cc
 
 }  // namespace heatmpc::cli

@@ -169,6 +169,53 @@ nlohmann::json ReportJson(const IdentificationResult& r,
   return j;
 }
 
+struct TwinHistory {
+  std::vector<TimeSeriesRow> rows;            // days + holdout_days, plus the row before the first
+  std::optional<HouseConfig> physical_house;  // Plant::perturbed_house()
+  std::string source;
+};
+
+// Runs the controller against the twin for the fit and holdout days. kNotFound: unknown
+// controller.
+StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
+                                          const IdentifyCommandOptions& o) {
+  StatusOr<std::unique_ptr<Controller>> controller = MakeController(o.controller, house);
+  if (!controller.ok()) return controller.status();
+  ScenarioRequest request;
+  request.name = o.scenario;
+  // One more day than asked: the first row has no temperature before it (FromRows).
+  request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
+  request.seed = static_cast<uint64_t>(o.simulate_seed);
+  request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
+  StatusOr<Scenario> scenario = BuildScenario(request, house);
+  if (!scenario.ok()) {
+    return Status(scenario.status().code(),
+                  "scenario " + o.scenario + ": " + scenario.status().message());
+  }
+  ClosedLoopOptions options;
+  options.plant.seed = static_cast<uint64_t>(o.simulate_seed);
+  options.plant.parameter_perturbation = o.perturbation;
+  options.plant.internal_gains = !o.no_internal_gains;
+  options.forecast.seed = static_cast<uint64_t>(o.simulate_seed) + 1000;
+  StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, **controller, options);
+  if (!run.ok()) return run.status();
+  TwinHistory history;
+  history.rows = std::move(run->rows);
+  // Trim to days + holdout (the scenario may be longer than asked).
+  const size_t wanted = static_cast<size_t>((o.days + o.holdout_days) * 96.0) + 1;
+  if (history.rows.size() > wanted) history.rows.resize(wanted);
+  StatusOr<Plant> plant = Plant::Create(house, options.plant, scenario->start_time_s, request.days);
+  if (plant.ok()) history.physical_house = plant->perturbed_house();
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s%s",
+                o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str(),
+                o.no_internal_gains ? ", no internal gains" : "");
+  history.source = text;
+  std::fprintf(stderr, "%s: %zu rows in %.1f s\n", text, history.rows.size(), run->wall_s);
+  return history;
+}
+
 int RunIdentify(const IdentifyCommandOptions& o) {
   const bool simulate = o.simulate_seed >= 0;
   if (simulate == !o.csv.empty()) {
@@ -182,47 +229,14 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   std::string source;
   std::optional<HouseConfig> physical_house;
   if (simulate) {
-    StatusOr<std::unique_ptr<Controller>> controller = MakeController(o.controller, house);
-    if (!controller.ok()) {
-      std::fprintf(stderr, "heatmpc identify: %s\n", controller.status().message().c_str());
-      return controller.status().code() == StatusCode::kNotFound ? 2 : 1;
+    StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
+    if (!history.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s\n", history.status().message().c_str());
+      return history.status().code() == StatusCode::kNotFound ? 2 : 1;
     }
-    ScenarioRequest request;
-    request.name = o.scenario;
-    // One more day than asked: the first row has no temperature before it (FromRows).
-    request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
-    request.seed = static_cast<uint64_t>(o.simulate_seed);
-    request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
-    StatusOr<Scenario> scenario = BuildScenario(request, house);
-    if (!scenario.ok()) {
-      std::fprintf(stderr, "heatmpc identify: scenario %s: %s\n", o.scenario.c_str(),
-                   scenario.status().message().c_str());
-      return 1;
-    }
-    ClosedLoopOptions options;
-    options.plant.seed = static_cast<uint64_t>(o.simulate_seed);
-    options.plant.parameter_perturbation = o.perturbation;
-    options.plant.internal_gains = !o.no_internal_gains;
-    options.forecast.seed = static_cast<uint64_t>(o.simulate_seed) + 1000;
-    StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, **controller, options);
-    if (!run.ok()) {
-      std::fprintf(stderr, "heatmpc identify: %s\n", run.status().message().c_str());
-      return 1;
-    }
-    rows = std::move(run->rows);
-    // Trim to days + holdout (the scenario may be longer than asked).
-    const size_t wanted = static_cast<size_t>((o.days + o.holdout_days) * 96.0) + 1;
-    if (rows.size() > wanted) rows.resize(wanted);
-    StatusOr<Plant> plant =
-        Plant::Create(house, options.plant, scenario->start_time_s, request.days);
-    if (plant.ok()) physical_house = plant->perturbed_house();
-    char text[200];
-    std::snprintf(text, sizeof(text),
-                  "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s%s",
-                  o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str(),
-                  o.no_internal_gains ? ", no internal gains" : "");
-    source = text;
-    std::fprintf(stderr, "%s: %zu rows in %.1f s\n", source.c_str(), rows.size(), run->wall_s);
+    rows = std::move(history->rows);
+    source = history->source;
+    physical_house = history->physical_house;
   } else {
     StatusOr<std::vector<TimeSeriesRow>> read = ReadSimulateCsv(house, o.csv);
     if (!read.ok()) {
@@ -309,6 +323,65 @@ int RunIdentify(const IdentifyCommandOptions& o) {
 }
 
 }  // namespace
+
+// heatmpc bench identify: the fit time of Identify on twin history, repeated.
+int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
+  HouseConfig house;
+  if (!LoadHouseForCommand("bench identify", o.house.empty() ? DefaultHouseFile() : o.house,
+                           &house)) {
+    return 1;
+  }
+  StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
+  if (!history.ok()) {
+    std::fprintf(stderr, "heatmpc bench identify: %s\n", history.status().message().c_str());
+    return 1;
+  }
+  const IdentificationData data = FromRows(house, history->rows, history->source);
+  IdentificationOptions options;
+  options.holdout_s = o.holdout_days * 86400.0;
+  std::vector<double> wall_s;
+  IdentificationResult last;
+  for (int i = 0; i < repeats; ++i) {
+    StatusOr<IdentificationResult> r = Identify(house, data, options);
+    if (!r.ok()) {
+      std::fprintf(stderr, "heatmpc bench identify: %s\n", r.status().message().c_str());
+      return 1;
+    }
+    wall_s.push_back(r->fit.wall_s);
+    last = std::move(r).value();
+  }
+  const TimingSummary t = Summarise(wall_s);
+  nlohmann::json j = {{"rooms", house.rooms.size()},
+                      {"inner_walls", house.inner_walls.size()},
+                      {"fit_samples", last.fit_samples},
+                      {"holdout_samples", last.holdout_samples},
+                      {"repeats", repeats},
+                      {"wall_s_median", t.median},
+                      {"wall_s_max", t.max},
+                      {"iterations", last.fit.iterations},
+                      {"simulations", last.fit.simulations},
+                      {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
+                      {"accepted", last.accepted}};
+  std::printf("%s\n", j.dump(2).c_str());
+  return 0;
+}
+
+void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<IdentifyCommandOptions>();
+  o->simulate_seed = 1;
+  auto repeats = std::make_shared<int>(3);
+  CLI::App* c = bench->add_subcommand(
+      "identify", "time the grey-box fit (heatmpc identify) on twin history, as JSON");
+  c->add_option("--house", o->house, "house file (default bk2020)")
+      ->check(ReadableFile("house file"));
+  c->add_option("--days", o->days, "days of history to fit (default 14)")
+      ->check(CLI::Range(2, 365));
+  c->add_option("--seed", o->simulate_seed, "plant seed (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
+  c->callback(
+      [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
+}
 
 void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   auto o = std::make_shared<IdentifyCommandOptions>();
