@@ -170,9 +170,11 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       Eigen::VectorXd t = theta;
       t(j) += h;
       if (!problem.Residuals(t, &r_step)) {
+        // The model rejects the forward point (a bound of the house file): look backwards;
+        // if both fail the column is zero and the step leaves the parameter alone.
         t(j) -= 2 * h;
-        problem.Residuals(t, &r_step);
-        jac.col(c) = (r0 - r_step) / h;
+        jac.col(c) = problem.Residuals(t, &r_step) ? Eigen::VectorXd((r0 - r_step) / h)
+                                                   : Eigen::VectorXd::Zero(r0.size());
       } else {
         jac.col(c) = (r_step - r0) / h;
       }
@@ -206,7 +208,8 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       }
     }
     if (!improved) {
-      out.converged = true;  // no descent left at any damping: a (local) minimum
+      // No descent at any damping: a (local) minimum up to the finite-difference accuracy.
+      out.converged = true;
       break;
     }
     const double drop = (cost - new_cost) / std::max(cost, 1e-300);

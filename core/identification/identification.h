@@ -16,6 +16,8 @@
 // open-loop predictions 1, 6 and 24 h ahead of the old and the new model are compared per
 // room, and the fit is accepted only when no room predicts worse at 24 h and the mean
 // over rooms improves by at least min_total_improvement_fraction.
+// Return factors a_i (section 3.6.6, eqs. 3.48-3.51): when the samples carry the heat,
+// fitted afterwards by linear least squares on the fitted model's EKF floor estimates.
 //
 // Thread-safety: free functions on plain values; call from any thread.
 
