@@ -1,0 +1,426 @@
+// heatmpc identify: grey-box identification of the multi-zone model (issue 10,
+// docs/identification.md) from closed-loop history generated on the plant twin or read
+// from a `heatmpc simulate --csv` file. Writes the fitted house file and a JSON report.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/common/time.h"
+#include "core/common/units.h"
+#include "core/identification/identification.h"
+#include "core/io/house_file.h"
+#include "core/io/scenario_files.h"
+#include "core/io/time_series_files.h"
+#include "core/sim/closed_loop.h"
+#include "core/sim/controller_factory.h"
+#include "server/bench.h"
+#include "server/cli.h"
+#include "server/commands.h"
+#include "server/resources.h"
+
+namespace heatmpc::cli {
+namespace {
+
+constexpr const char* kCommand = "identify";
+
+struct IdentifyCommandOptions {
+  std::string house;
+  long long simulate_seed = -1;  // >= 0: generate the history on the twin with this seed
+  double perturbation = 0.25;
+  int days = 14;  // fit window
+  double holdout_days = 3.0;
+  std::string controller = "rbc";
+  std::string scenario = "synthetic";
+  std::string data_dir;
+  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
+  std::string out_house, json;
+  int max_iterations = 40;
+  bool single_stage = false;
+  bool no_internal_gains = false;
+  double validation_disturbance_w2 = 0.0;
+  bool sensor_noise = false;
+};
+
+// Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
+// sample k takes its inputs from row k and its room temperatures from row k - 1 (the value
+// at the start of its period): the zero-order-hold convention of IdentificationSample.
+IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeriesRow>& rows,
+                            const std::string& source) {
+  IdentificationData data;
+  for (const RoomConfig& r : house.rooms) data.room_ids.push_back(r.id);
+  data.sample_time_s = 900.0;
+  data.source = source;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    IdentificationSample s;
+    s.time_s = rows[k].time_s;
+    for (double t : rows[k - 1].room_temperature_k) s.room_temperature_k.emplace_back(t);
+    s.outdoor_temperature_k = rows[k].outdoor_temperature_k;
+    s.solar_irradiance_w_m2 = rows[k].solar_irradiance_w_m2;
+    s.supply_temperature_k = rows[k].supply_temperature_k;
+    s.valves_open = rows[k].valves_open;
+    // The compressor ran in the period: the water carried heat (the command alone does not
+    // say so; the twin stops at low load on its own).
+    s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
+    // Heat into the floors, the period's mean: P_h of eq. 3.34 for the return factors.
+    if (std::isfinite(rows[k].heat_w)) s.heat_w = rows[k].heat_w;
+    data.samples.push_back(std::move(s));
+  }
+  return data;
+}
+
+StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
+                                                     const std::string& path) {
+  std::vector<std::string> columns = {"outdoor_c", "irradiance_w_m2", "supply_c",
+                                      "compressor_on_fraction", "heat_w"};
+  for (const RoomConfig& r : house.rooms) columns.push_back("room_" + r.id + "_c");
+  for (const RoomConfig& r : house.rooms) columns.push_back("valve_" + r.id);
+  StatusOr<NamedColumnTable> table = ReadNamedColumnCsv(path, "time", columns);
+  if (!table.ok()) return table.status();
+  const size_t n = house.rooms.size();
+  std::vector<TimeSeriesRow> rows;
+  for (size_t k = 0; k < table->time_s.size(); ++k) {
+    auto value = [&](size_t c) { return table->columns[c][k].value_or(NAN); };
+    TimeSeriesRow row;
+    row.time_s = table->time_s[k];
+    row.outdoor_temperature_k = KelvinFromCelsius(value(0));
+    row.solar_irradiance_w_m2 = value(1);
+    row.supply_temperature_k = KelvinFromCelsius(value(2));
+    row.compressor_on_fraction = value(3);
+    row.heat_w = value(4);
+    for (size_t i = 0; i < n; ++i) {
+      row.room_temperature_k.push_back(KelvinFromCelsius(value(5 + i)));
+      row.valves_open.push_back(value(5 + n + i) > 0.5);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+nlohmann::json RmsJson(const std::vector<double>& horizons, const std::vector<double>& rms) {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t h = 0; h < horizons.size(); ++h) {
+    char key[32];
+    std::snprintf(key, sizeof(key), "%gh", horizons[h]);
+    j[key] = std::isfinite(rms[h]) ? nlohmann::json(rms[h]) : nlohmann::json();
+  }
+  return j;
+}
+
+nlohmann::json ReportJson(const IdentificationResult& r,
+                          const std::vector<std::vector<double>>* physical) {
+  nlohmann::json j;
+  j["accepted"] = r.accepted;
+  j["reason"] = r.reason;
+  j["source"] = r.source;
+  j["first_time"] = FormatTime(r.first_time_s);
+  j["holdout_start"] = FormatTime(r.holdout_start_s);
+  j["end_time"] = FormatTime(r.end_time_s);
+  j["fit_samples"] = r.fit_samples;
+  j["holdout_samples"] = r.holdout_samples;
+  j["horizons_h"] = r.horizons_h;
+  j["old_total_rms_k"] = r.old_total_rms_k;
+  j["new_total_rms_k"] = r.new_total_rms_k;
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  j["heat"] = {{"samples", r.heat_samples},
+               {"rms_old_w", number(r.heat_rms_old_w)},
+               {"rms_new_w", number(r.heat_rms_new_w)}};
+  j["fit"] = {{"iterations", r.fit.iterations},
+              {"simulations", r.fit.simulations},
+              {"initial_cost", r.fit.initial_cost},
+              {"final_cost", r.fit.final_cost},
+              {"fit_rms_old_k", r.fit.fit_rms_old_k},
+              {"fit_rms_new_k", r.fit.fit_rms_new_k},
+              {"wall_s", r.fit.wall_s},
+              {"converged", r.fit.converged}};
+  nlohmann::json rooms = nlohmann::json::array();
+  double physical_total = 0.0;
+  int physical_rooms = 0;
+  for (size_t i = 0; i < r.rooms.size(); ++i) {
+    const RoomPredictionRms& room = r.rooms[i];
+    nlohmann::json jr = {{"room", room.room_id},
+                         {"old_rms_k", RmsJson(r.horizons_h, room.old_rms_k)},
+                         {"new_rms_k", RmsJson(r.horizons_h, room.new_rms_k)},
+                         {"predictions", room.predictions}};
+    if (physical) {
+      jr["physical_rms_k"] = RmsJson(r.horizons_h, (*physical)[i]);
+      if (std::isfinite((*physical)[i].back())) {
+        physical_total += (*physical)[i].back();
+        ++physical_rooms;
+      }
+    }
+    rooms.push_back(jr);
+  }
+  j["rooms"] = rooms;
+  if (physical && physical_rooms > 0) j["physical_total_rms_k"] = physical_total / physical_rooms;
+  nlohmann::json params = nlohmann::json::array();
+  for (const IdentifiedParameter& p : r.parameters) {
+    params.push_back({{"path", p.path},
+                      {"old", p.old_value},
+                      {"new", p.new_value},
+                      {"std_error", std::isfinite(p.std_error) ? nlohmann::json(p.std_error)
+                                                               : nlohmann::json()}});
+  }
+  j["parameters"] = params;
+  return j;
+}
+
+struct TwinHistory {
+  std::vector<TimeSeriesRow> rows;            // days + holdout_days, plus the row before the first
+  std::optional<HouseConfig> physical_house;  // Plant::perturbed_house()
+  std::string source;
+};
+
+// Runs the controller against the twin for the fit and holdout days. kNotFound: unknown
+// controller.
+StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
+                                          const IdentifyCommandOptions& o) {
+  StatusOr<std::unique_ptr<Controller>> controller = MakeController(o.controller, house);
+  if (!controller.ok()) return controller.status();
+  ScenarioRequest request;
+  request.name = o.scenario;
+  // One more day than asked: the first row has no temperature before it (FromRows).
+  request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
+  request.seed = static_cast<uint64_t>(o.simulate_seed);
+  request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
+  StatusOr<Scenario> scenario = BuildScenario(request, house);
+  if (!scenario.ok()) {
+    return Status(scenario.status().code(),
+                  "scenario " + o.scenario + ": " + scenario.status().message());
+  }
+  ClosedLoopOptions options;
+  options.plant.seed = static_cast<uint64_t>(o.simulate_seed);
+  options.plant.parameter_perturbation = o.perturbation;
+  options.plant.internal_gains = !o.no_internal_gains;
+  options.forecast.seed = static_cast<uint64_t>(o.simulate_seed) + 1000;
+  StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, **controller, options);
+  if (!run.ok()) return run.status();
+  TwinHistory history;
+  history.rows = std::move(run->rows);
+  // Trim to days + holdout (the scenario may be longer than asked).
+  const size_t wanted = static_cast<size_t>((o.days + o.holdout_days) * 96.0) + 1;
+  if (history.rows.size() > wanted) history.rows.resize(wanted);
+  StatusOr<Plant> plant = Plant::Create(house, options.plant, scenario->start_time_s, request.days);
+  if (plant.ok()) history.physical_house = plant->perturbed_house();
+  char text[200];
+  std::snprintf(text, sizeof(text),
+                "twin: scenario %s, plant seed %lld, perturbation %.2f, controller %s%s",
+                o.scenario.c_str(), o.simulate_seed, o.perturbation, o.controller.c_str(),
+                o.no_internal_gains ? ", no internal gains" : "");
+  history.source = text;
+  std::fprintf(stderr, "%s: %zu rows in %.1f s\n", text, history.rows.size(), run->wall_s);
+  return history;
+}
+
+int RunIdentify(const IdentifyCommandOptions& o) {
+  const bool simulate = o.simulate_seed >= 0;
+  if (simulate == !o.csv.empty()) {
+    return UsageError(kCommand, "give exactly one of --simulate-seed and --csv");
+  }
+  HouseConfig house;
+  if (!LoadHouseForCommand(kCommand, o.house.empty() ? DefaultHouseFile() : o.house, &house)) {
+    return 1;
+  }
+  std::vector<TimeSeriesRow> rows;
+  std::string source;
+  std::optional<HouseConfig> physical_house;
+  if (simulate) {
+    StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
+    if (!history.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s\n", history.status().message().c_str());
+      return history.status().code() == StatusCode::kNotFound ? 2 : 1;
+    }
+    rows = std::move(history->rows);
+    source = history->source;
+    physical_house = history->physical_house;
+  } else {
+    StatusOr<std::vector<TimeSeriesRow>> read = ReadSimulateCsv(house, o.csv);
+    if (!read.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s: %s\n", o.csv.c_str(),
+                   read.status().message().c_str());
+      return 1;
+    }
+    rows = std::move(read).value();
+    source = "csv: " + o.csv;
+  }
+
+  IdentificationData data = FromRows(house, rows, source);
+  if (o.sensor_noise) {
+    // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
+    // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
+    // so the history is the same for every controller.
+    const PlantOptions sensors;
+    std::mt19937_64 rng(static_cast<uint64_t>(o.simulate_seed) * 7919 + 17);
+    std::uniform_real_distribution<double> bias(-sensors.room_sensor_bias_k,
+                                                sensors.room_sensor_bias_k);
+    std::normal_distribution<double> noise(0.0, sensors.room_sensor_noise_k);
+    std::vector<double> offset_k(house.rooms.size());
+    for (double& b : offset_k) b = bias(rng);
+    for (IdentificationSample& s : data.samples) {
+      for (size_t i = 0; i < offset_k.size(); ++i) {
+        if (s.room_temperature_k[i]) *s.room_temperature_k[i] += offset_k[i] + noise(rng);
+      }
+    }
+    data.source += ", room sensors with noise and bias";
+  }
+  IdentificationOptions options;
+  options.holdout_s = o.holdout_days * 86400.0;
+  options.max_iterations = o.max_iterations;
+  options.staged = !o.single_stage;
+  options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
+  StatusOr<IdentificationResult> result = Identify(house, data, options);
+  if (!result.ok()) {
+    std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
+    return 1;
+  }
+  std::vector<std::vector<double>> physical;
+  if (physical_house) {
+    StatusOr<std::vector<std::vector<double>>> rms =
+        PredictionRmsK(*physical_house, data, result->fit_samples, options.prediction, nullptr);
+    if (rms.ok()) physical = std::move(rms).value();
+  }
+  const nlohmann::json report = ReportJson(*result, physical.empty() ? nullptr : &physical);
+  std::fprintf(stderr,
+               "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
+               result->reason.c_str(), result->fit.iterations, result->fit.simulations,
+               result->fit.wall_s, result->fit.fit_rms_old_k, result->fit.fit_rms_new_k);
+  if (result->heat_samples > 0) {
+    std::fprintf(stderr, "heat model (eq. 3.34) on the holdout: RMS %.0f -> %.0f W (%d samples)\n",
+                 result->heat_rms_old_w, result->heat_rms_new_w, result->heat_samples);
+  }
+  std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
+  for (size_t i = 0; i < result->rooms.size(); ++i) {
+    const RoomPredictionRms& room = result->rooms[i];
+    std::fprintf(stderr, "%-5s  %.3f -> %.3f", room.room_id.c_str(), room.old_rms_k.back(),
+                 room.new_rms_k.back());
+    if (!physical.empty()) std::fprintf(stderr, " (%.3f)", physical[i].back());
+    std::fprintf(stderr, "\n");
+  }
+  if (!o.json.empty()) {
+    std::ofstream out(o.json);
+    out << report.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "heatmpc identify: cannot write %s\n", o.json.c_str());
+      return 1;
+    }
+  } else {
+    std::printf("%s\n", report.dump(2).c_str());
+  }
+  if (!o.out_house.empty()) {
+    // Written whether or not accepted: the report says whether to adopt it.
+    std::ofstream out(o.out_house);
+    out << HouseToJson(result->house) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "heatmpc identify: cannot write %s\n", o.out_house.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+// heatmpc bench identify: the fit time of Identify on twin history, repeated.
+int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
+  HouseConfig house;
+  if (!LoadHouseForCommand("bench identify", o.house.empty() ? DefaultHouseFile() : o.house,
+                           &house)) {
+    return 1;
+  }
+  StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
+  if (!history.ok()) {
+    std::fprintf(stderr, "heatmpc bench identify: %s\n", history.status().message().c_str());
+    return 1;
+  }
+  const IdentificationData data = FromRows(house, history->rows, history->source);
+  IdentificationOptions options;
+  options.holdout_s = o.holdout_days * 86400.0;
+  std::vector<double> wall_s;
+  IdentificationResult last;
+  for (int i = 0; i < repeats; ++i) {
+    StatusOr<IdentificationResult> r = Identify(house, data, options);
+    if (!r.ok()) {
+      std::fprintf(stderr, "heatmpc bench identify: %s\n", r.status().message().c_str());
+      return 1;
+    }
+    wall_s.push_back(r->fit.wall_s);
+    last = std::move(r).value();
+  }
+  const TimingSummary t = Summarise(wall_s);
+  nlohmann::json j = {{"rooms", house.rooms.size()},
+                      {"inner_walls", house.inner_walls.size()},
+                      {"fit_samples", last.fit_samples},
+                      {"holdout_samples", last.holdout_samples},
+                      {"repeats", repeats},
+                      {"wall_s_median", t.median},
+                      {"wall_s_max", t.max},
+                      {"iterations", last.fit.iterations},
+                      {"simulations", last.fit.simulations},
+                      {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
+                      {"accepted", last.accepted}};
+  std::printf("%s\n", j.dump(2).c_str());
+  return 0;
+}
+
+void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
+  auto o = std::make_shared<IdentifyCommandOptions>();
+  o->simulate_seed = 1;
+  auto repeats = std::make_shared<int>(3);
+  CLI::App* c = bench->add_subcommand(
+      "identify", "time the grey-box fit (heatmpc identify) on twin history, as JSON");
+  c->add_option("--house", o->house, "house file (default bk2020)")
+      ->check(ReadableFile("house file"));
+  c->add_option("--days", o->days, "days of history to fit (default 14)")
+      ->check(CLI::Range(2, 365));
+  c->add_option("--seed", o->simulate_seed, "plant seed (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
+  c->callback(
+      [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
+}
+
+void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
+  auto o = std::make_shared<IdentifyCommandOptions>();
+  CLI::App* c = parent->add_subcommand(
+      kCommand,
+      "fit the multi-zone model's parameters to history (twin or CSV), validate on held-out "
+      "days, write the fitted house and a JSON report (docs/identification.md)");
+  c->add_option("--house", o->house, "the current house file, the prior (default bk2020)")
+      ->check(ReadableFile("house file"));
+  c->add_option("--simulate-seed", o->simulate_seed,
+                "generate the history on the plant twin with this seed")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--perturbation", o->perturbation, "twin parameter perturbation (default 0.25)")
+      ->check(CLI::Range(0.0, 0.9));
+  c->add_option("--days", o->days, "days of history to fit (default 14)")
+      ->check(CLI::Range(1, 365));
+  c->add_option("--holdout-days", o->holdout_days,
+                "days after the fit window for validation (default 3; with --csv the last ones)")
+      ->check(CLI::Range(1.1, 60.0));
+  c->add_option("--controller", o->controller, "controller on the twin: rbc (default) or mpc");
+  c->add_option("--scenario", o->scenario, "scenario for the twin (default synthetic)");
+  c->add_option("--data-dir", o->data_dir, "scenario data folder (default <share>/data)");
+  c->add_option("--csv", o->csv, "fit a `heatmpc simulate --csv` file instead")
+      ->check(ReadableFile("CSV file"));
+  c->add_option("--out-house", o->out_house, "write the fitted house file here");
+  c->add_option("--json", o->json, "write the report here (default: stdout)");
+  c->add_option("--max-iterations", o->max_iterations,
+                "Levenberg-Marquardt iterations per stage (default 40)")
+      ->check(CLI::Range(1, 1000));
+  c->add_flag("--no-internal-gains", o->no_internal_gains,
+              "twin without occupants, cooking and appliances (what the model cannot know)");
+  c->add_option("--validation-disturbance-w2", o->validation_disturbance_w2,
+                "predict with the EKF's offset-free heat disturbances of this random-walk "
+                "variance, W^2 per sample (default 0: the model alone)")
+      ->check(CLI::Range(0.0, 1e6));
+  c->add_flag("--sensor-noise", o->sensor_noise,
+              "add the twin's room-sensor noise (0.1 K) and bias (+-0.1 K) to the history");
+  c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
+  c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
+}
+
+}  // namespace heatmpc::cli
