@@ -153,6 +153,7 @@ TEST(FlexMpc, AStartCostMergesOnPeriodsAndStaysExact) {
     }
     return n;
   };
+  house.flex_mpc.start_cost_dkk = 0.0;
   const FlexMpcResult free_starts = MustSolve(house, in);
   house.flex_mpc.start_cost_dkk = 3.0;
   const FlexMpcResult costly = MustSolve(house, in);
