@@ -17,6 +17,7 @@ void AddServeCommand(CLI::App* parent, CommandRun* run);
 void AddSimulateCommand(CLI::App* parent, CommandRun* run);
 void AddBenchCommand(CLI::App* parent, CommandRun* run);
 void AddIdentifyCommand(CLI::App* parent, CommandRun* run);
+void AddBackupCommands(CLI::App* parent, CommandRun* run);  // backup, restore
 
 // CLI11 validators with our messages.
 // A file that exists and can be read ("cannot read house file X: no such file").

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   AddSimulateCommand(&app, &run);
   AddBenchCommand(&app, &run);
   AddIdentifyCommand(&app, &run);
+  AddBackupCommands(&app, &run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
