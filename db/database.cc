@@ -2,6 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <filesystem>
+#include <fstream>
+
 namespace heatmpc::db {
 namespace {
 
@@ -81,6 +84,40 @@ std::string QueryText(sqlite3* db, const char* sql) {
 
 }  // namespace
 
+namespace {
+
+Status CheckIsOurs(sqlite3* handle, const std::string& path) {
+  std::error_code error;
+  const auto size = std::filesystem::file_size(path, error);
+  if (error || size == 0) return Status::Ok();  // a new database
+  char header[16] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(header, sizeof header);
+  if (!in || std::string(header, sizeof header) != std::string("SQLite format 3\0", 16)) {
+    return FailedPrecondition("'" + path +
+                              "' is not an SQLite database; heatmpc will not touch it (move it "
+                              "away or choose another --data-dir)");
+  }
+  const std::string version = QueryText(handle, "PRAGMA user_version");
+  if (version.empty()) {
+    return FailedPrecondition("cannot read '" + path + "': " + sqlite3_errmsg(handle));
+  }
+  const std::string tables = QueryText(handle, "SELECT count(*) FROM sqlite_master");
+  if (std::stoi(version) == 0 && !tables.empty() && std::stoi(tables) > 0) {
+    return FailedPrecondition("'" + path +
+                              "' is an SQLite database of another program (tables, no heatmpc "
+                              "schema); heatmpc will not touch it");
+  }
+  if (std::stoi(version) > Database::LatestSchemaVersion()) {
+    return FailedPrecondition(
+        "'" + path + "' has heatmpc schema version " + version + ", newer than this build's " +
+        std::to_string(Database::LatestSchemaVersion()) + "; run the heatmpc that wrote it");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   sqlite3* handle = nullptr;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
@@ -91,6 +128,12 @@ StatusOr<std::unique_ptr<Database>> Database::Open(const std::string& path) {
   }
   std::unique_ptr<Database> db(new Database(handle));
   sqlite3_busy_timeout(handle, 5000);
+  // Before anything writes (even the WAL pragma changes the file header): a file that is not
+  // SQLite, a SQLite database of another program, or one of a newer heatmpc is refused and
+  // left exactly as it was.
+  if (path != ":memory:") {
+    if (Status s = CheckIsOurs(handle, path); !s.ok()) return s;
+  }
   // WAL lets readers proceed while a writer commits; FULL makes every commit durable
   // across power loss (an acknowledged write must survive), at the cost of an fsync.
   for (const char* pragma :

@@ -1,8 +1,10 @@
 #include "db/database.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
+#include <fstream>
 
 namespace heatmpc::db {
 namespace {
@@ -25,6 +27,44 @@ TEST(Database, FileDatabaseUsesWalAndAppliesMigrationsOnce) {
     ASSERT_TRUE(db.ok()) << db.status().message();
     EXPECT_EQ((*db)->schema_version(), Database::LatestSchemaVersion());
     EXPECT_FALSE((*db)->Execute("INSERT INTO houses VALUES ('a', '{}', 2)").ok());
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// A data folder holding someone else's file: refused with a clear message, and the file is
+// left byte for byte as it was (a foreign SQLite database would otherwise get our tables).
+TEST(Database, AForeignOrCorruptOrNewerFileIsRefusedAndLeftUntouched) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("heatmpc_db_foreign_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto read_all = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string text = (dir / "text.sqlite").string();
+  std::ofstream(text) << "not a database at all";
+  const std::string foreign = (dir / "foreign.sqlite").string();
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(foreign.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "CREATE TABLE photos (id INTEGER)", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(h);
+  }
+  const std::string newer = (dir / "newer.sqlite").string();
+  {
+    auto db = Database::Open(newer);
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE((*db)->Execute("PRAGMA user_version=999").ok());
+  }
+  for (const auto& [path, words] : {std::pair<std::string, std::string>{text, "not an SQLite"},
+                                    {foreign, "another program"},
+                                    {newer, "newer than this build"}}) {
+    const std::string before = read_all(path);
+    auto db = Database::Open(path);
+    ASSERT_FALSE(db.ok()) << path;
+    EXPECT_NE(db.status().message().find(words), std::string::npos) << db.status().message();
+    EXPECT_EQ(read_all(path), before) << path << " was changed";
   }
   std::filesystem::remove_all(dir);
 }
