@@ -12,11 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-Status Invalid(const std::string& field, const std::string& message,
-               const std::string& reason = "invalid") {
-  return InvalidArgument(message).WithReason(reason).WithField(field);
-}
-
 // JSON pointer escaping (RFC 6901) for keys such as room ids.
 std::string Escape(const std::string& key) {
   std::string out;
@@ -38,16 +33,16 @@ std::string Pointer(const std::string& parent, const std::string& key) {
 
 Status Number(const json& value, const std::string& field, double min, double max, double* out) {
   if (!value.is_number()) {
-    return Invalid(field, "must be a number", "wrong_type");
+    return InvalidField(field, "must be a number", "wrong_type");
   }
   const double v = value.get<double>();
   if (!std::isfinite(v)) {
-    return Invalid(field, "must be finite", "not_finite");
+    return InvalidField(field, "must be finite", "not_finite");
   }
   if (v < min || v > max) {
     char text[160];
     std::snprintf(text, sizeof text, "%g is outside the accepted range [%g, %g]", v, min, max);
-    return Invalid(field, text, "out_of_range");
+    return InvalidField(field, text, "out_of_range");
   }
   *out = v;
   return Status::Ok();
@@ -55,12 +50,12 @@ Status Number(const json& value, const std::string& field, double min, double ma
 
 Status Time(const json& value, const std::string& field, int64_t* out) {
   if (!value.is_string()) {
-    return Invalid(field, "must be an ISO-8601 time string such as 2021-01-04T06:15:00Z",
-                   "wrong_type");
+    return InvalidField(field, "must be an ISO-8601 time string such as 2021-01-04T06:15:00Z",
+                        "wrong_type");
   }
   auto t = ParseTime(value.get<std::string>());
   if (!t) {
-    return Invalid(field, "is not an ISO-8601 time with Z or an offset", "bad_time");
+    return InvalidField(field, "is not an ISO-8601 time with Z or an offset", "bad_time");
   }
   *out = *t;
   return Status::Ok();
@@ -68,8 +63,8 @@ Status Time(const json& value, const std::string& field, int64_t* out) {
 
 Status Object(const json& value, const std::string& field) {
   if (value.is_object()) return Status::Ok();
-  return Invalid(field, field.empty() ? "the body must be a JSON object" : "must be an object",
-                 "wrong_type");
+  return InvalidField(field, field.empty() ? "the body must be a JSON object" : "must be an object",
+                      "wrong_type");
 }
 
 // What Home Assistant and others send for a sensor that has no value right now.
@@ -87,7 +82,7 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
   m->room_temperature_k.assign(rooms, std::nullopt);
   m->valves_open.assign(rooms, std::nullopt);
   if (!j.contains("time")) {
-    return Invalid(at + "/time", "is required", "missing");
+    return InvalidField(at + "/time", "is required", "missing");
   }
   for (const auto& [key, value] : j.items()) {
     const std::string field = at + Pointer("", key);
@@ -104,8 +99,8 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
         const std::string room_field = Pointer(field, room);
         const int index = house.RoomIndex(room);
         if (index < 0) {
-          return Invalid(room_field, "house '" + house.id + "' has no room '" + room + "'",
-                         "unknown_room");
+          return InvalidField(room_field, "house '" + house.id + "' has no room '" + room + "'",
+                              "unknown_room");
         }
         if (NoValue(entry)) {
           if (ignored != nullptr) ignored->push_back(room_field);
@@ -113,7 +108,7 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
         }
         if (key == "valves_open") {
           if (!entry.is_boolean()) {
-            return Invalid(room_field, "must be true or false", "wrong_type");
+            return InvalidField(room_field, "must be true or false", "wrong_type");
           }
           m->valves_open[index] = entry.get<bool>();
         } else {
@@ -148,13 +143,18 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
       if (Status st = Number(value, field, 0.0, r.pv_power_max_w, &v); !st.ok()) return st;
       m->pv_power_w = v;
     } else {
-      return Invalid(field, "unknown field '" + key + "'", "unknown_field");
+      return InvalidField(field, "unknown field '" + key + "'", "unknown_field");
     }
   }
   return Status::Ok();
 }
 
 }  // namespace
+
+Status InvalidField(const std::string& field, const std::string& message,
+                    const std::string& reason) {
+  return InvalidArgument(message).WithReason(reason).WithField(field);
+}
 
 std::string JsonPointer(const std::string& parent, const std::string& key) {
   std::string pointer = parent;
@@ -315,14 +315,14 @@ Status ParseMeasurements(const json& body, const HouseConfig& house, const Input
   pointers->clear();
   if (body.contains("samples")) {
     if (body.size() != 1) {
-      return Invalid("", "a body with \"samples\" may carry nothing else", "unknown_field");
+      return InvalidField("", "a body with \"samples\" may carry nothing else", "unknown_field");
     }
     const json& list = body["samples"];
     if (!list.is_array()) {
-      return Invalid("/samples", "must be an array", "wrong_type");
+      return InvalidField("/samples", "must be an array", "wrong_type");
     }
     if (list.empty()) {
-      return Invalid("/samples", "must hold at least one sample", "empty");
+      return InvalidField("/samples", "must hold at least one sample", "empty");
     }
     if (list.size() > max_samples) {
       return ResourceExhausted("at most " + std::to_string(max_samples) + " samples per request")
@@ -350,11 +350,11 @@ Status ParseReferences(const json& body, const HouseConfig& house,
   if (Status st = Object(body, ""); !st.ok()) return st;
   for (const auto& [key, value] : body.items()) {
     if (key != "rooms") {
-      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+      return InvalidField(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
     }
   }
   if (!body.contains("rooms")) {
-    return Invalid("/rooms", "is required", "missing");
+    return InvalidField("/rooms", "is required", "missing");
   }
   if (Status st = Object(body["rooms"], "/rooms"); !st.ok()) return st;
   references->clear();
@@ -362,7 +362,8 @@ Status ParseReferences(const json& body, const HouseConfig& house,
     const std::string field = Pointer("/rooms", room);
     const int index = house.RoomIndex(room);
     if (index < 0) {
-      return Invalid(field, "house '" + house.id + "' has no room '" + room + "'", "unknown_room");
+      return InvalidField(field, "house '" + house.id + "' has no room '" + room + "'",
+                          "unknown_room");
     }
     double v = 0.0;
     if (Status st =
@@ -403,12 +404,12 @@ Status ParseForecast(const json& body, ForecastKind kind, const InputRanges& r, 
     if (key == "issued_at") {
       if (Status st = Time(value, "/issued_at", &forecast->issued_at_s); !st.ok()) return st;
     } else if (key != "points") {
-      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+      return InvalidField(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
     }
   }
   if (!body.contains("points") || !body["points"].is_array() || body["points"].empty()) {
-    return Invalid("/points", "must be a non-empty array",
-                   body.contains("points") ? "wrong_type" : "missing");
+    return InvalidField("/points", "must be a non-empty array",
+                        body.contains("points") ? "wrong_type" : "missing");
   }
   const json& points = body["points"];
   if (points.size() > max_points) {
@@ -422,7 +423,7 @@ Status ParseForecast(const json& body, ForecastKind kind, const InputRanges& r, 
     const json& p = points[i];
     if (Status st = Object(p, at); !st.ok()) return st;
     if (!p.contains("time")) {
-      return Invalid(at + "/time", "is required", "missing");
+      return InvalidField(at + "/time", "is required", "missing");
     }
     int64_t time_s = 0;
     double a = 0.0, b = 0.0;
@@ -450,17 +451,17 @@ Status ParseForecast(const json& body, ForecastKind kind, const InputRanges& r, 
         if (Status st = Number(value, field, 0.0, r.pv_power_max_w, &a); !st.ok()) return st;
         has_a = true;
       } else {
-        return Invalid(field, "unknown field '" + key + "'", "unknown_field");
+        return InvalidField(field, "unknown field '" + key + "'", "unknown_field");
       }
     }
     const char* required = kind == ForecastKind::kWeather  ? "outdoor_temperature_c"
                            : kind == ForecastKind::kPrices ? "price_dkk_per_kwh"
                                                            : "pv_power_w";
     if (!has_a) {
-      return Invalid(at + "/" + required, "is required", "missing");
+      return InvalidField(at + "/" + required, "is required", "missing");
     }
     if (i > 0 && time_s <= previous_s) {
-      return Invalid(at + "/time", "points must be strictly increasing in time", "not_sorted");
+      return InvalidField(at + "/time", "points must be strictly increasing in time", "not_sorted");
     }
     previous_s = time_s;
     switch (kind) {
@@ -482,11 +483,11 @@ StatusOr<int64_t> ParseStepRequest(const json& body) {
   if (Status st = Object(body, ""); !st.ok()) return st;
   for (const auto& [key, value] : body.items()) {
     if (key != "time") {
-      return Invalid(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
+      return InvalidField(Pointer("", key), "unknown field '" + key + "'", "unknown_field");
     }
   }
   if (!body.contains("time")) {
-    return Invalid("/time", "is required", "missing");
+    return InvalidField("/time", "is required", "missing");
   }
   int64_t time_s = 0;
   if (Status st = Time(body["time"], "/time", &time_s); !st.ok()) return st;

@@ -67,6 +67,11 @@ Status ParseForecast(const nlohmann::json& body, ForecastKind kind, const InputR
 // {"time": "..."} for POST .../control/step.
 StatusOr<int64_t> ParseStepRequest(const nlohmann::json& body);
 
+// The 422 every parser here answers for a bad value: message, reason code and the JSON
+// pointer of the field to blame.
+Status InvalidField(const std::string& field, const std::string& message,
+                    const std::string& reason = "invalid");
+
 // JSON pointer of key under parent (RFC 6901 escaping: "~" -> "~0", "/" -> "~1").
 std::string JsonPointer(const std::string& parent, const std::string& key);
 

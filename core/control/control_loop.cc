@@ -595,6 +595,7 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
       }
     }
   }
+  const Eigen::VectorXd disturbance_w = ekf.HeatDisturbanceW(st.ekf);  // zeros if not estimated
   std::vector<RoomStatus> out(n);
   for (int i = 0; i < n; ++i) {
     RoomStatus& r = out[i];
@@ -647,11 +648,10 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
     }
     // What the estimator has learnt about this room (offset-free estimation): a room that
     // persistently gets less heat than its model, or more, is told so with the amount.
-    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st.ekf);
-    if (w.size() == n && std::abs(w(i)) >= kReportedDisturbanceW) {
+    if (std::abs(disturbance_w(i)) >= kReportedDisturbanceW) {
       char text[128];
       std::snprintf(text, sizeof text, "; it gets about %.0f W %s than its model expects",
-                    std::abs(w(i)), w(i) < 0.0 ? "less heat" : "more heat");
+                    std::abs(disturbance_w(i)), disturbance_w(i) < 0.0 ? "less heat" : "more heat");
       r.reason += text;
     }
   }

@@ -6,6 +6,7 @@
 // Thread-safety: plain values.
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -90,5 +91,17 @@ struct FlexMpcResult {
 
   bool proven_optimal() const { return outcome == SolveOutcome::kOptimal; }
 };
+
+// Off -> on switches of a schedule (1 on, 0 off, -1 not decided: a switch counts only when
+// both its steps are decided), the heat pump being on before step 0 when on_before.
+inline int CountHeatPumpStarts(bool on_before, const std::vector<int8_t>& schedule) {
+  int starts = 0;
+  int8_t previous = on_before ? 1 : 0;
+  for (int8_t v : schedule) {
+    starts += previous == 0 && v == 1 ? 1 : 0;
+    previous = v;
+  }
+  return starts;
+}
 
 }  // namespace heatmpc

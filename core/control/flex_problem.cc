@@ -364,13 +364,7 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
 
 double FlexProblem::StartCostDkk(const std::vector<int8_t>& schedule) const {
   if (start_cost_dkk <= 0.0) return 0.0;
-  int starts = 0;
-  int8_t previous = on_before_horizon ? 1 : 0;
-  for (int8_t v : schedule) {
-    if (previous == 0 && v == 1) ++starts;
-    previous = v;
-  }
-  return start_cost_dkk * starts;
+  return start_cost_dkk * CountHeatPumpStarts(on_before_horizon, schedule);
 }
 
 }  // namespace heatmpc

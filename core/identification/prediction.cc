@@ -4,8 +4,20 @@
 
 #include "core/estimation/multizone_ekf.h"
 #include "core/identification/identification.h"
+#include "core/identification/internal/prediction_ekf.h"
 
 namespace heatmpc {
+
+StatusOr<MultiZoneEkf> PredictionEkf(const HouseConfig& house, const IdentificationData& data,
+                                     const PredictionOptions& options) {
+  HouseConfig h = house;
+  h.ekf.sample_time_s = data.sample_time_s;  // the filter runs at the data's period
+  h.ekf.measurement_variance_k2 = options.measurement_variance_k2;
+  h.ekf.floor_process_variance_k2 = options.floor_process_variance_k2;
+  h.ekf.room_process_variance_k2 = options.room_process_variance_k2;
+  h.ekf.heat_disturbance_variance_w2 = options.heat_disturbance_variance_w2;
+  return MultiZoneEkf::Create(h);
+}
 
 StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& house,
                                                           const IdentificationData& data, int from,
@@ -13,13 +25,7 @@ StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& hou
                                                           std::vector<int>* counts) {
   const std::vector<double>& horizons_h = options.horizons_h;
   const int origin_stride = std::max(1, options.origin_stride);
-  HouseConfig h = house;
-  h.ekf.sample_time_s = data.sample_time_s;  // the filter runs at the data's period
-  h.ekf.measurement_variance_k2 = options.measurement_variance_k2;
-  h.ekf.floor_process_variance_k2 = options.floor_process_variance_k2;
-  h.ekf.room_process_variance_k2 = options.room_process_variance_k2;
-  h.ekf.heat_disturbance_variance_w2 = options.heat_disturbance_variance_w2;
-  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(h);
+  StatusOr<MultiZoneEkf> ekf = PredictionEkf(house, data, options);
   if (!ekf.ok()) return ekf.status();
   const MultiZoneModel& model = ekf->model();
   const int n = model.room_count();
@@ -39,8 +45,9 @@ StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& hou
     return u;
   };
   auto disturbance = [&](const IdentificationSample& s) {
-    return Disturbance{std::max(0.0, s.solar_irradiance_w_m2) / h.solar.irradiance_full_scale_w_m2,
-                       s.outdoor_temperature_k};
+    return Disturbance{
+        std::max(0.0, s.solar_irradiance_w_m2) / house.solar.irradiance_full_scale_w_m2,
+        s.outdoor_temperature_k};
   };
 
   EstimatorState state = ekf->InitialState(data.samples.front().time_s);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/estimation/multizone_ekf.h"
+#include "core/identification/internal/prediction_ekf.h"
 
 namespace heatmpc::identification_internal {
 namespace {
@@ -28,13 +29,7 @@ Eigen::VectorXd Flows(const HouseConfig& house, const IdentificationSample& s) {
 StatusOr<std::vector<Eigen::VectorXd>> FilteredTemperatures(const HouseConfig& house,
                                                             const IdentificationData& data,
                                                             const PredictionOptions& options) {
-  HouseConfig h = house;
-  h.ekf.sample_time_s = data.sample_time_s;
-  h.ekf.measurement_variance_k2 = options.measurement_variance_k2;
-  h.ekf.floor_process_variance_k2 = options.floor_process_variance_k2;
-  h.ekf.room_process_variance_k2 = options.room_process_variance_k2;
-  h.ekf.heat_disturbance_variance_w2 = options.heat_disturbance_variance_w2;
-  StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(h);
+  StatusOr<MultiZoneEkf> ekf = PredictionEkf(house, data, options);
   if (!ekf.ok()) return ekf.status();
   const MultiZoneModel& model = ekf->model();
   const int n = model.room_count();
@@ -51,8 +46,9 @@ StatusOr<std::vector<Eigen::VectorXd>> FilteredTemperatures(const HouseConfig& h
     out.push_back(MultiZoneEkf::Temperatures(state, n));
     MultiZoneInput u{model.FlowsForValves(s.valves_open), s.supply_temperature_k};
     if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
-    const Disturbance d{std::max(0.0, s.solar_irradiance_w_m2) / h.solar.irradiance_full_scale_w_m2,
-                        s.outdoor_temperature_k};
+    const Disturbance d{
+        std::max(0.0, s.solar_irradiance_w_m2) / house.solar.irradiance_full_scale_w_m2,
+        s.outdoor_temperature_k};
     if (Status p = ekf->Predict(u, d, &state); !p.ok()) return p;
   }
   return out;

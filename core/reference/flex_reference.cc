@@ -525,13 +525,8 @@ StatusOr<FlexReferenceResult> SolveFlexByEnumeration(const HouseConfig& house,
     StatusOr<FlexReferenceResult> r = SolveScheduleLocked(house, *model, input, schedule);
     if (!r.ok()) return r.status();
     // The start cost (flex_mpc.start_cost_dkk) is a constant of the schedule.
-    int starts = 0;
-    bool previous = !input.heat_pump_on_history.empty() && input.heat_pump_on_history.back();
-    for (int8_t v : schedule) {
-      starts += v == 1 && !previous;
-      previous = v == 1;
-    }
-    r->objective_dkk += house.flex_mpc.start_cost_dkk * starts;
+    const bool on_before = !input.heat_pump_on_history.empty() && input.heat_pump_on_history.back();
+    r->objective_dkk += house.flex_mpc.start_cost_dkk * CountHeatPumpStarts(on_before, schedule);
     ++best.schedules_solved;
     if (r->objective_dkk < best.objective_dkk) {
       const int solved = best.schedules_solved;
