@@ -64,4 +64,15 @@ Response GetHistory(const Context& c, const Request& request, const PathParams& 
 Response GetSeriesNames(const Context& c, const PathParams& params);
 Response GetKpis(const Context& c, const Request& request, const PathParams& params);
 
+Response PostModelFit(const Context& c, const Request& request, const PathParams& params);
+Response ListModelFits(const Context& c, const PathParams& params);
+Response GetModelFit(const Context& c, const PathParams& params);
+Response DeleteModelFit(const Context& c, const PathParams& params);
+Response GetModel(const Context& c, const PathParams& params);
+Response ListModelVersions(const Context& c, const PathParams& params);
+Response GetModelVersion(const Context& c, const PathParams& params);
+Response PutModelActive(const Context& c, const Request& request, const PathParams& params);
+Response GetMode(const Context& c, const PathParams& params);
+Response PutMode(const Context& c, const Request& request, const PathParams& params);
+
 }  // namespace heatmpc::api::handlers

@@ -245,6 +245,9 @@ json Schemas() {
        {"stale", Bool("no recent measurements: frost-safe heating")},
        {"computed_at", NullableTime("wall-clock time the step ran")},
        {"solve_time_ms", Num("time the MPC solvers took in the step that issued these, ms")},
+       {"advisory",
+        Bool("shadow mode (PUT .../mode): the setpoints are advice, the house's own thermostats "
+             "act (docs/identification.md)")},
        {"rooms",
         MapOf(Obj({{"comfort",
                     {{"type", "string"},
@@ -579,6 +582,7 @@ json OpenApiDocument() {
                    false),
          window(hp));
   AddAutomationOpenApi(&paths);  // forecast sources, MQTT status (api/openapi_automation.cc)
+  AddModelOpenApi(&paths);       // model versions, fits, mode (api/openapi_model.cc)
   return {{"openapi", "3.0.3"},
           {"info",
            {{"title", "heatmpc"},

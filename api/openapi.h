@@ -7,5 +7,7 @@
 namespace heatmpc::api {
 
 nlohmann::json OpenApiDocument();
+// The model-version, fit and mode paths (api/openapi_model.cc).
+void AddModelOpenApi(nlohmann::json* paths);
 
 }  // namespace heatmpc::api

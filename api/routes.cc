@@ -76,6 +76,27 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetSeriesNames(*s, p); });
   r.Add("GET", h + "/kpis", Access::kRead,
         [s](const Request& q, const PathParams& p) { return GetKpis(*s, q, p); });
+  // Model versions, fits and mode (docs/identification.md).
+  r.Add("GET", h + "/model", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetModel(*s, p); });
+  r.Add("POST", h + "/model/fits", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PostModelFit(*s, q, p); });
+  r.Add("GET", h + "/model/fits", Access::kRead,
+        [s](auto&, const PathParams& p) { return ListModelFits(*s, p); });
+  r.Add("GET", h + "/model/fits/{job}", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetModelFit(*s, p); });
+  r.Add("DELETE", h + "/model/fits/{job}", Access::kWrite,
+        [s](auto&, const PathParams& p) { return DeleteModelFit(*s, p); });
+  r.Add("GET", h + "/model/versions", Access::kRead,
+        [s](auto&, const PathParams& p) { return ListModelVersions(*s, p); });
+  r.Add("GET", h + "/model/versions/{version}", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetModelVersion(*s, p); });
+  r.Add("PUT", h + "/model/active", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutModelActive(*s, q, p); });
+  r.Add("GET", h + "/mode", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetMode(*s, p); });
+  r.Add("PUT", h + "/mode", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutMode(*s, q, p); });
   // Forecast sources and the MQTT bridge's status (docs/home-automation.md).
   AddAutomationRoutes(&r, s);
   return router;

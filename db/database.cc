@@ -66,6 +66,24 @@ const std::vector<std::string>& Migrations() {
       "  house_id TEXT NOT NULL, kind TEXT NOT NULL, body TEXT NOT NULL,"
       "  house_time_s INTEGER NOT NULL, updated_at_s INTEGER NOT NULL,"
       "  PRIMARY KEY (house_id, kind))",
+      // 5: model versions (docs/identification.md): every house file a house ran with and
+      // every fit, with origin, validation report and verdict; which one is active and
+      // whether the house is in shadow or active mode; and the fit jobs.
+      "CREATE TABLE model_versions ("
+      "  house_id TEXT NOT NULL, version INTEGER NOT NULL, created_at_s INTEGER NOT NULL,"
+      "  origin TEXT NOT NULL, description TEXT NOT NULL, window_from_s INTEGER NOT NULL,"
+      "  window_to_s INTEGER NOT NULL, house_json TEXT NOT NULL, report_json TEXT NOT NULL,"
+      "  accepted INTEGER NOT NULL, reason TEXT NOT NULL, fit_job INTEGER NOT NULL,"
+      "  PRIMARY KEY (house_id, version));"
+      "CREATE TABLE house_models ("
+      "  house_id TEXT PRIMARY KEY, active_version INTEGER NOT NULL, mode TEXT NOT NULL,"
+      "  updated_at_s INTEGER NOT NULL);"
+      "CREATE TABLE fit_jobs ("
+      "  id INTEGER PRIMARY KEY, house_id TEXT NOT NULL, state TEXT NOT NULL,"
+      "  requested_by TEXT NOT NULL, from_s INTEGER NOT NULL, to_s INTEGER NOT NULL,"
+      "  created_at_s INTEGER NOT NULL, started_at_s INTEGER NOT NULL,"
+      "  finished_at_s INTEGER NOT NULL, version INTEGER NOT NULL, reason TEXT NOT NULL);"
+      "CREATE INDEX fit_jobs_by_house ON fit_jobs (house_id, id)",
   };
   return migrations;
 }

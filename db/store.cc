@@ -463,9 +463,9 @@ Status Store::DeleteHouse(const std::string& house_id) {
   house.Bind(1, house_id);
   if (Status s = house.Run(); !s.ok()) return s;
   if (sqlite3_changes(db) != 1) return NotFound("no house '" + house_id + "'");
-  for (const char* table :
-       {"series_points", "measurements", "setpoints", "plans", "loop_states", "events",
-        "reference_changes", "forecast_points", "forecast_issues", "reference_settings"}) {
+  for (const char* table : {"series_points", "measurements", "setpoints", "plans", "loop_states",
+                            "events", "reference_changes", "forecast_points", "forecast_issues",
+                            "reference_settings", "model_versions", "house_models", "fit_jobs"}) {
     const std::string sql = std::string("DELETE FROM ") + table + " WHERE house_id = ?";
     Statement remove(db, sql.c_str());
     remove.Bind(1, house_id);
@@ -535,6 +535,255 @@ StatusOr<std::optional<std::string>> Store::ForecastSourceSettings(const std::st
   if (select.Step()) settings = select.Text(0);
   if (!select.status().ok()) return select.status();
   return settings;
+}
+
+namespace {
+
+constexpr const char* kVersionColumns =
+    "version, created_at_s, origin, description, window_from_s, window_to_s, house_json, "
+    "accepted, reason, fit_job";
+
+ModelVersionRecord ReadVersion(const Statement& row, bool with_report) {
+  ModelVersionRecord v;
+  v.version = static_cast<int>(row.Int(0));
+  v.created_at_s = row.Int(1);
+  v.origin = row.Text(2);
+  v.description = row.Text(3);
+  v.window_from_s = row.Int(4);
+  v.window_to_s = row.Int(5);
+  v.house_json = row.Text(6);
+  v.accepted = row.Int(7) != 0;
+  v.reason = row.Text(8);
+  v.fit_job = row.Int(9);
+  if (with_report) v.report_json = row.Text(10);
+  return v;
+}
+
+constexpr const char* kJobColumns =
+    "id, house_id, state, requested_by, from_s, to_s, created_at_s, started_at_s, "
+    "finished_at_s, version, reason";
+
+FitJobRecord ReadJob(const Statement& row) {
+  FitJobRecord j;
+  j.id = row.Int(0);
+  j.house_id = row.Text(1);
+  j.state = row.Text(2);
+  j.requested_by = row.Text(3);
+  j.from_s = row.Int(4);
+  j.to_s = row.Int(5);
+  j.created_at_s = row.Int(6);
+  j.started_at_s = row.Int(7);
+  j.finished_at_s = row.Int(8);
+  j.version = static_cast<int>(row.Int(9));
+  j.reason = row.Text(10);
+  return j;
+}
+
+// Makes version the house's file and active version (inside the caller's transaction).
+Status ActivateLocked(sqlite3* db, const std::string& house_id, int version,
+                      const std::string& house_json, int64_t now_s) {
+  Statement update(db, "UPDATE houses SET house_json = ? WHERE id = ?");
+  update.Bind(1, house_json).Bind(2, house_id);
+  if (Status s = update.Run(); !s.ok()) return s;
+  if (sqlite3_changes(db) != 1) return NotFound("no house '" + house_id + "'");
+  Statement upsert(
+      db,
+      "INSERT INTO house_models (house_id, active_version, mode, updated_at_s) "
+      "VALUES (?, ?, 'active', ?) ON CONFLICT (house_id) DO UPDATE SET "
+      "active_version = excluded.active_version, updated_at_s = excluded.updated_at_s");
+  upsert.Bind(1, house_id).Bind(2, static_cast<int64_t>(version)).Bind(3, now_s);
+  return upsert.Run();
+}
+
+}  // namespace
+
+Status Store::AddModelVersion(const std::string& house_id, ModelVersionRecord* v, bool activate,
+                              const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement newest(db, "SELECT COALESCE(MAX(version), 0) FROM model_versions WHERE house_id = ?");
+  newest.Bind(1, house_id);
+  if (!newest.Step()) return newest.status().ok() ? Internal("no max version") : newest.status();
+  v->version = static_cast<int>(newest.Int(0)) + 1;
+  Statement insert(db,
+                   "INSERT INTO model_versions (house_id, version, created_at_s, origin, "
+                   "description, window_from_s, window_to_s, house_json, report_json, accepted, "
+                   "reason, fit_job) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.Bind(1, house_id)
+      .Bind(2, static_cast<int64_t>(v->version))
+      .Bind(3, v->created_at_s)
+      .Bind(4, v->origin)
+      .Bind(5, v->description)
+      .Bind(6, v->window_from_s)
+      .Bind(7, v->window_to_s)
+      .Bind(8, v->house_json)
+      .Bind(9, v->report_json.empty() ? std::string("{}") : v->report_json)
+      .Bind(10, static_cast<int64_t>(v->accepted ? 1 : 0))
+      .Bind(11, v->reason)
+      .Bind(12, v->fit_job);
+  if (Status s = insert.Run(); !s.ok()) return s;
+  if (activate) {
+    if (Status s = ActivateLocked(db, house_id, v->version, v->house_json, v->created_at_s);
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+Status Store::ActivateModelVersion(const std::string& house_id, int version,
+                                   const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement select(db, "SELECT house_json FROM model_versions WHERE house_id = ? AND version = ?");
+  select.Bind(1, house_id).Bind(2, static_cast<int64_t>(version));
+  if (!select.Step()) {
+    if (!select.status().ok()) return select.status();
+    return NotFound("house '" + house_id + "' has no model version " + std::to_string(version));
+  }
+  const std::string house_json = select.Text(0);
+  if (Status s = ActivateLocked(db, house_id, version, house_json, event.time_s); !s.ok()) {
+    return s;
+  }
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+StatusOr<std::vector<ModelVersionRecord>> Store::ModelVersions(const std::string& house_id,
+                                                               bool with_reports) {
+  ReadLease lease(this);
+  const std::string sql = std::string("SELECT ") + kVersionColumns +
+                          (with_reports ? ", report_json" : "") +
+                          " FROM model_versions WHERE house_id = ? ORDER BY version";
+  Statement select(lease.get(), sql.c_str());
+  select.Bind(1, house_id);
+  std::vector<ModelVersionRecord> versions;
+  while (select.Step()) versions.push_back(ReadVersion(select, with_reports));
+  if (!select.status().ok()) return select.status();
+  return versions;
+}
+
+StatusOr<std::optional<ModelVersionRecord>> Store::ModelVersion(const std::string& house_id,
+                                                                int version) {
+  ReadLease lease(this);
+  const std::string sql = std::string("SELECT ") + kVersionColumns +
+                          ", report_json FROM model_versions WHERE house_id = ? AND version = ?";
+  Statement select(lease.get(), sql.c_str());
+  select.Bind(1, house_id).Bind(2, static_cast<int64_t>(version));
+  std::optional<ModelVersionRecord> v;
+  if (select.Step()) v = ReadVersion(select, true);
+  if (!select.status().ok()) return select.status();
+  return v;
+}
+
+StatusOr<HouseModelRecord> Store::HouseModel(const std::string& house_id) {
+  ReadLease lease(this);
+  Statement select(
+      lease.get(),
+      "SELECT active_version, mode, updated_at_s FROM house_models WHERE house_id = ?");
+  select.Bind(1, house_id);
+  HouseModelRecord m;
+  if (select.Step()) {
+    m.active_version = static_cast<int>(select.Int(0));
+    m.mode = select.Text(1);
+    m.updated_at_s = select.Int(2);
+  }
+  if (!select.status().ok()) return select.status();
+  return m;
+}
+
+Status Store::SetHouseMode(const std::string& house_id, const std::string& mode,
+                           int64_t updated_at_s, const EventRecord& event) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Transaction txn(db);
+  if (!txn.status().ok()) return txn.status();
+  Statement upsert(db,
+                   "INSERT INTO house_models (house_id, active_version, mode, updated_at_s) "
+                   "VALUES (?, 0, ?, ?) ON CONFLICT (house_id) DO UPDATE SET "
+                   "mode = excluded.mode, updated_at_s = excluded.updated_at_s");
+  upsert.Bind(1, house_id).Bind(2, mode).Bind(3, updated_at_s);
+  if (Status s = upsert.Run(); !s.ok()) return s;
+  if (Status s = InsertEvent(db, house_id, event); !s.ok()) return s;
+  return txn.Commit();
+}
+
+Status Store::AddFitJob(FitJobRecord* job) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Statement insert(db,
+                   "INSERT INTO fit_jobs (house_id, state, requested_by, from_s, to_s, "
+                   "created_at_s, started_at_s, finished_at_s, version, reason) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  insert.Bind(1, job->house_id)
+      .Bind(2, job->state)
+      .Bind(3, job->requested_by)
+      .Bind(4, job->from_s)
+      .Bind(5, job->to_s)
+      .Bind(6, job->created_at_s)
+      .Bind(7, job->started_at_s)
+      .Bind(8, job->finished_at_s)
+      .Bind(9, static_cast<int64_t>(job->version))
+      .Bind(10, job->reason);
+  if (Status s = insert.Run(); !s.ok()) return s;
+  job->id = sqlite3_last_insert_rowid(db);
+  return Status::Ok();
+}
+
+Status Store::UpdateFitJob(const FitJobRecord& job) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Statement update(db,
+                   "UPDATE fit_jobs SET state = ?, started_at_s = ?, finished_at_s = ?, "
+                   "version = ?, reason = ? WHERE id = ?");
+  update.Bind(1, job.state)
+      .Bind(2, job.started_at_s)
+      .Bind(3, job.finished_at_s)
+      .Bind(4, static_cast<int64_t>(job.version))
+      .Bind(5, job.reason)
+      .Bind(6, job.id);
+  return update.Run();
+}
+
+StatusOr<std::optional<FitJobRecord>> Store::FitJob(const std::string& house_id, int64_t id) {
+  ReadLease lease(this);
+  const std::string sql =
+      std::string("SELECT ") + kJobColumns + " FROM fit_jobs WHERE house_id = ? AND id = ?";
+  Statement select(lease.get(), sql.c_str());
+  select.Bind(1, house_id).Bind(2, id);
+  std::optional<FitJobRecord> job;
+  if (select.Step()) job = ReadJob(select);
+  if (!select.status().ok()) return select.status();
+  return job;
+}
+
+StatusOr<std::vector<FitJobRecord>> Store::FitJobs(const std::string& house_id, int limit) {
+  ReadLease lease(this);
+  const std::string sql = std::string("SELECT ") + kJobColumns +
+                          " FROM fit_jobs WHERE house_id = ? ORDER BY id DESC LIMIT ?";
+  Statement select(lease.get(), sql.c_str());
+  select.Bind(1, house_id).Bind(2, static_cast<int64_t>(limit));
+  std::vector<FitJobRecord> jobs;
+  while (select.Step()) jobs.push_back(ReadJob(select));
+  if (!select.status().ok()) return select.status();
+  return jobs;
+}
+
+Status Store::FailUnfinishedFitJobs(int64_t now_s, const std::string& reason, int* marked) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  sqlite3* db = writer_->handle();
+  Statement update(db,
+                   "UPDATE fit_jobs SET state = 'failed', finished_at_s = ?, reason = ? "
+                   "WHERE state IN ('queued', 'running')");
+  update.Bind(1, now_s).Bind(2, reason);
+  if (Status s = update.Run(); !s.ok()) return s;
+  *marked = sqlite3_changes(db);
+  return Status::Ok();
 }
 
 }  // namespace heatmpc::db

@@ -92,6 +92,40 @@ struct LoopStateRecord {
   std::string state;
 };
 
+// One model version of a house (docs/identification.md, "Model versions"): a house file
+// the house ran with or a fit, numbered 1, 2, ... per house.
+struct ModelVersionRecord {
+  int version = 0;           // assigned by AddModelVersion
+  int64_t created_at_s = 0;  // wall clock
+  std::string origin;        // "house_file", "fit" or "manual"
+  std::string description;   // e.g. "fit of 2021-01-04T00:00:00Z .. 2021-01-18T00:00:00Z"
+  int64_t window_from_s = 0, window_to_s = 0;  // the data window of a fit (0 otherwise)
+  std::string house_json;
+  std::string report_json;  // the validation report ("{}" when none); empty when not read
+  bool accepted = true;     // a house file is accepted by whoever wrote it
+  std::string reason;
+  int64_t fit_job = 0;  // the job that made it (0: none)
+};
+
+// Which version a house runs with and whether its setpoints are advisory.
+struct HouseModelRecord {
+  int active_version = 0;       // 0: no version recorded yet
+  std::string mode = "active";  // "shadow" or "active"
+  int64_t updated_at_s = 0;
+};
+
+// A fit job (POST .../model/fits or the nightly run).
+struct FitJobRecord {
+  int64_t id = 0;  // assigned by AddFitJob
+  std::string house_id;
+  std::string state;         // queued, running, done, failed, cancelled
+  std::string requested_by;  // "api" or "nightly"
+  int64_t from_s = 0, to_s = 0;
+  int64_t created_at_s = 0, started_at_s = 0, finished_at_s = 0;  // wall clock; 0 = not yet
+  int version = 0;                                                // the version it stored (0: none)
+  std::string reason;
+};
+
 struct StoreOptions {
   // Read connections in the pool; more lets more history queries run at once.
   int read_connections = 4;
@@ -177,6 +211,34 @@ class Store {
   Status SaveForecastSourceSettings(const std::string& house_id, const std::string& settings_json,
                                     int64_t updated_at_s);
   StatusOr<std::optional<std::string>> ForecastSourceSettings(const std::string& house_id);
+
+  // Model versions (docs/identification.md). Appends a version (numbered after the newest)
+  // and records the event; with activate, the version also becomes the house's file and its
+  // active version. One transaction. *version gets the number.
+  Status AddModelVersion(const std::string& house_id, ModelVersionRecord* version, bool activate,
+                         const EventRecord& event);
+  // Makes a stored version the house's file and active version, records the event.
+  // NotFound for an unknown version.
+  Status ActivateModelVersion(const std::string& house_id, int version, const EventRecord& event);
+  // All versions, oldest first; report_json left empty unless with_reports.
+  StatusOr<std::vector<ModelVersionRecord>> ModelVersions(const std::string& house_id,
+                                                          bool with_reports);
+  StatusOr<std::optional<ModelVersionRecord>> ModelVersion(const std::string& house_id,
+                                                           int version);
+  // The house's active version and mode ({0, "active"} when never recorded).
+  StatusOr<HouseModelRecord> HouseModel(const std::string& house_id);
+  // Sets the mode ("shadow" or "active") and records the event.
+  Status SetHouseMode(const std::string& house_id, const std::string& mode, int64_t updated_at_s,
+                      const EventRecord& event);
+  // Fit jobs. AddFitJob assigns job->id.
+  Status AddFitJob(FitJobRecord* job);
+  Status UpdateFitJob(const FitJobRecord& job);
+  StatusOr<std::optional<FitJobRecord>> FitJob(const std::string& house_id, int64_t id);
+  // Newest first, at most limit.
+  StatusOr<std::vector<FitJobRecord>> FitJobs(const std::string& house_id, int limit);
+  // At start: every job left queued or running by a stop or crash is marked failed with
+  // the reason (nothing it would have changed was changed). *marked counts them.
+  Status FailUnfinishedFitJobs(int64_t now_s, const std::string& reason, int* marked);
 
  private:
   class ReadLease;

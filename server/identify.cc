@@ -22,6 +22,7 @@
 #include "server/cli.h"
 #include "server/commands.h"
 #include "server/resources.h"
+#include "service/model_report.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -99,74 +100,6 @@ StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
     rows.push_back(std::move(row));
   }
   return rows;
-}
-
-nlohmann::json RmsJson(const std::vector<double>& horizons, const std::vector<double>& rms) {
-  nlohmann::json j = nlohmann::json::object();
-  for (size_t h = 0; h < horizons.size(); ++h) {
-    char key[32];
-    std::snprintf(key, sizeof(key), "%gh", horizons[h]);
-    j[key] = std::isfinite(rms[h]) ? nlohmann::json(rms[h]) : nlohmann::json();
-  }
-  return j;
-}
-
-nlohmann::json ReportJson(const IdentificationResult& r,
-                          const std::vector<std::vector<double>>* physical) {
-  nlohmann::json j;
-  j["accepted"] = r.accepted;
-  j["reason"] = r.reason;
-  j["source"] = r.source;
-  j["first_time"] = FormatTime(r.first_time_s);
-  j["holdout_start"] = FormatTime(r.holdout_start_s);
-  j["end_time"] = FormatTime(r.end_time_s);
-  j["fit_samples"] = r.fit_samples;
-  j["holdout_samples"] = r.holdout_samples;
-  j["horizons_h"] = r.horizons_h;
-  j["old_total_rms_k"] = r.old_total_rms_k;
-  j["new_total_rms_k"] = r.new_total_rms_k;
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  j["heat"] = {{"samples", r.heat_samples},
-               {"rms_old_w", number(r.heat_rms_old_w)},
-               {"rms_new_w", number(r.heat_rms_new_w)}};
-  j["fit"] = {{"iterations", r.fit.iterations},
-              {"simulations", r.fit.simulations},
-              {"initial_cost", r.fit.initial_cost},
-              {"final_cost", r.fit.final_cost},
-              {"fit_rms_old_k", r.fit.fit_rms_old_k},
-              {"fit_rms_new_k", r.fit.fit_rms_new_k},
-              {"wall_s", r.fit.wall_s},
-              {"converged", r.fit.converged}};
-  nlohmann::json rooms = nlohmann::json::array();
-  double physical_total = 0.0;
-  int physical_rooms = 0;
-  for (size_t i = 0; i < r.rooms.size(); ++i) {
-    const RoomPredictionRms& room = r.rooms[i];
-    nlohmann::json jr = {{"room", room.room_id},
-                         {"old_rms_k", RmsJson(r.horizons_h, room.old_rms_k)},
-                         {"new_rms_k", RmsJson(r.horizons_h, room.new_rms_k)},
-                         {"predictions", room.predictions}};
-    if (physical) {
-      jr["physical_rms_k"] = RmsJson(r.horizons_h, (*physical)[i]);
-      if (std::isfinite((*physical)[i].back())) {
-        physical_total += (*physical)[i].back();
-        ++physical_rooms;
-      }
-    }
-    rooms.push_back(jr);
-  }
-  j["rooms"] = rooms;
-  if (physical && physical_rooms > 0) j["physical_total_rms_k"] = physical_total / physical_rooms;
-  nlohmann::json params = nlohmann::json::array();
-  for (const IdentifiedParameter& p : r.parameters) {
-    params.push_back({{"path", p.path},
-                      {"old", p.old_value},
-                      {"new", p.new_value},
-                      {"std_error", std::isfinite(p.std_error) ? nlohmann::json(p.std_error)
-                                                               : nlohmann::json()}});
-  }
-  j["parameters"] = params;
-  return j;
 }
 
 struct TwinHistory {
@@ -283,7 +216,8 @@ int RunIdentify(const IdentifyCommandOptions& o) {
         PredictionRmsK(*physical_house, data, result->fit_samples, options.prediction, nullptr);
     if (rms.ok()) physical = std::move(rms).value();
   }
-  const nlohmann::json report = ReportJson(*result, physical.empty() ? nullptr : &physical);
+  const nlohmann::json report =
+      service::IdentificationReportJson(*result, physical.empty() ? nullptr : &physical);
   std::fprintf(stderr,
                "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
                result->reason.c_str(), result->fit.iterations, result->fit.simulations,

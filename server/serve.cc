@@ -65,6 +65,12 @@ struct ServeOptions {
   std::string web_static;
   std::string share_dir;
   AutomationCliOptions automation;  // --mqtt-*, fetchers (server/automation_adapters.h)
+  // Model versions and fits (docs/identification.md).
+  std::string new_house_mode = "shadow";
+  bool adopt_accepted_fits = false;
+  std::string identify_at;  // HH:MM UTC; empty: no nightly fit
+  int identify_days = 14;
+  int identify_max_iterations = 40;
 };
 
 bool json_logs = false;
@@ -168,6 +174,20 @@ int RunServe(const ServeOptions& o) {
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };
+  options.log_info = [](const std::string& message) { spdlog::info(Msg(message)); };
+  options.new_house_mode = o.new_house_mode;
+  options.adopt_accepted_fits = o.adopt_accepted_fits;
+  options.identify_days = o.identify_days;
+  options.identify_max_iterations = o.identify_max_iterations;
+  if (!o.identify_at.empty()) {
+    int hours = -1, minutes = -1;
+    char tail = 0;
+    if (std::sscanf(o.identify_at.c_str(), "%2d:%2d%c", &hours, &minutes, &tail) != 2 ||
+        hours < 0 || hours > 23 || minutes < 0 || minutes > 59) {
+      return UsageError(kCommand, "--identify-at needs HH:MM (UTC), got '" + o.identify_at + "'");
+    }
+    options.identify_at_minute = hours * 60 + minutes;
+  }
   if (!o.read_token_file.empty()) {
     auto read_token = ReadTokenFile(o.read_token_file);
     if (!read_token.ok()) {
@@ -200,7 +220,21 @@ int RunServe(const ServeOptions& o) {
     if (auto stored = service.Find(house.id); stored != nullptr) {
       // The rule for a house already stored: the stored file is served unless the given one
       // says the same, or the operator asked to replace it. Never silently the other one.
-      if (HouseToJson(stored->house()) != json) {
+      // A file that is one of the house's model versions (the file it was created with, say,
+      // with a fit adopted since) is not an edit: the active version is served.
+      int file_version = 0;
+      if (auto versions = service.ModelVersions(house.id); versions.ok()) {
+        for (const db::ModelVersionRecord& v : *versions) {
+          if (v.house_json == json) file_version = v.version;
+        }
+      }
+      if (HouseToJson(stored->house()) != json && file_version > 0 && !o.replace_stored_houses) {
+        spdlog::info(Msg("house '" + house.id + "': " + file + " is its model version " +
+                         std::to_string(file_version) + "; serving the active version " +
+                         std::to_string(stored->model_version()) +
+                         " (choose versions with PUT /api/v1/houses/" + house.id +
+                         "/model/active)"));
+      } else if (HouseToJson(stored->house()) != json) {
         if (!o.replace_stored_houses) {
           spdlog::error(
               Msg("house '" + house.id + "' is stored with a different house file than " + file +
@@ -399,6 +433,25 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
                 "what the program ships with (default <bin>/../share/heatmpc or "
                 "$HEATMPC_SHARE_DIR)")
       ->check(CLI::ExistingDirectory);
+  c->add_option("--new-house-mode", o->new_house_mode,
+                "mode of a house created on this server: shadow (setpoints advisory until a fit "
+                "passes validation and the house is switched to active) or active")
+      ->check(CLI::IsMember({"shadow", "active"}))
+      ->capture_default_str();
+  c->add_flag("--adopt-accepted-fits", o->adopt_accepted_fits,
+              "an accepted fit becomes the active model version at once, and a house in shadow "
+              "mode switches to active (default: the user chooses, PUT .../model/active)");
+  c->add_option("--identify-at", o->identify_at,
+                "HH:MM UTC (wall clock): fit every house nightly from its last --identify-days "
+                "when its data are rich enough (default: no nightly fit)");
+  c->add_option("--identify-days", o->identify_days,
+                "window of the nightly fit and the default of POST .../model/fits, days")
+      ->check(CLI::Range(6, 365))
+      ->capture_default_str();
+  c->add_option("--identify-max-iterations", o->identify_max_iterations,
+                "a fit's budget: Levenberg-Marquardt iterations per stage")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   AddAutomationOptions(c, &o->automation);
   c->callback([o, run] { *run = [o] { return RunServe(*o); }; });
 }

@@ -250,6 +250,22 @@ StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const 
   return samples.front();
 }
 
+StatusOr<std::vector<Measurement>> HouseRuntime::StoredSamples(int64_t from_s, int64_t to_s) const {
+  auto records = store_->Measurements(house_.id, from_s, to_s);
+  if (!records.ok()) return StorageError(records.status());
+  std::vector<Measurement> samples;
+  samples.reserve(records->size());
+  for (const db::MeasurementRecord& r : *records) {
+    StatusOr<Measurement> m = DecodeStored(r.body);
+    if (!m.ok()) {
+      return Internal("stored sample at " + FormatTime(r.time_s) +
+                      " does not parse: " + m.status().field() + " " + m.status().message());
+    }
+    samples.push_back(std::move(m).value());
+  }
+  return samples;
+}
+
 std::shared_ptr<const HouseSnapshot> HouseRuntime::snapshot() const {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   return snapshot_;
@@ -282,6 +298,7 @@ void HouseRuntime::PublishLocked() {
   s->heat_pump_on = state_.heat_pump_on;
   s->heat_pump_switched_s = state_.heat_pump_switched_s;
   s->steps_run = steps_run_;
+  s->advisory = advisory_.load();
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(s);
 }
@@ -692,6 +709,12 @@ Status HouseRuntime::RunStep(int64_t time_s) {
   Status s = StepLocked(time_s);
   PublishLocked();
   return s;
+}
+
+void HouseRuntime::SetAdvisory(bool advisory) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  advisory_.store(advisory);
+  PublishLocked();
 }
 
 void HouseRuntime::Retire() {

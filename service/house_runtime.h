@@ -17,6 +17,7 @@
 // call returns; a control step's outcome (setpoints, loop state, plan, events) is committed
 // in one transaction, and memory moves on only after it did.
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -59,6 +60,8 @@ struct HouseSnapshot {
   bool heat_pump_on = false;                    // as last commanded
   std::optional<int64_t> heat_pump_switched_s;
   int64_t steps_run = 0;  // since the server started
+  // Shadow mode: the setpoints are advice, the house's own thermostats act.
+  bool advisory = false;
 };
 
 // What a measurements post did beyond storing: steps run, and what the client should know.
@@ -114,6 +117,16 @@ class HouseRuntime {
   // The step of the slot containing time_s, with the newest sample at or before it.
   Status RunStep(int64_t time_s);
   StatusOr<ForecastReading> ReadForecast(ForecastKind kind, int64_t from_s, int64_t to_s) const;
+  // The stored samples with from_s <= time < to_s, decoded, in time order (identification
+  // reads them; takes no write mutex, so it never waits for a control step).
+  StatusOr<std::vector<Measurement>> StoredSamples(int64_t from_s, int64_t to_s) const;
+  // Shadow mode (docs/identification.md): the setpoints are advisory, the house keeps its
+  // own thermostats. Set by the service from the stored mode.
+  bool advisory() const { return advisory_.load(); }
+  void SetAdvisory(bool advisory);
+  // The model version the house runs with (0: none recorded).
+  int model_version() const { return model_version_.load(); }
+  void SetModelVersion(int version) { model_version_.store(version); }
   // The house is being replaced or deleted: waits for a write in progress, then refuses
   // every later write (FailedPrecondition "house_replaced": send it again).
   void Retire();
@@ -149,6 +162,9 @@ class HouseRuntime {
   const ServiceOptions* const options_;
   Metrics* const metrics_;
   WorkerPool* const pool_;
+
+  std::atomic<bool> advisory_{false};
+  std::atomic<int> model_version_{0};
 
   std::mutex write_mutex_;
   // Everything below is GUARDED_BY(write_mutex_).

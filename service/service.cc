@@ -1,5 +1,6 @@
 #include "service/service.h"
 
+#include <algorithm>
 #include <mutex>
 
 #include "core/io/house_file.h"
@@ -12,9 +13,23 @@ Service::Service(ServiceOptions options, std::unique_ptr<db::Store> store,
       store_(std::move(store)),
       factory_(std::move(factory)),
       pool_(options_.step_workers),
-      started_(std::chrono::steady_clock::now()) {}
+      started_(std::chrono::steady_clock::now()) {
+  fit_jobs_ = std::make_unique<service::FitJobs>(
+      [this](db::FitJobRecord job, const std::atomic<bool>& cancelled) {
+        RunFitJob(std::move(job), cancelled);
+      });
+  if (options_.identify_at_minute >= 0) nightly_ = std::thread([this] { NightlyLoop(); });
+}
 
-Service::~Service() = default;
+Service::~Service() {
+  {
+    std::lock_guard<std::mutex> lock(nightly_mutex_);
+    stopping_ = true;
+  }
+  nightly_wake_.notify_all();
+  if (nightly_.joinable()) nightly_.join();
+  fit_jobs_.reset();  // waits for a running fit; it uses the houses and the store
+}
 
 double Service::uptime_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
@@ -26,13 +41,26 @@ StatusOr<std::shared_ptr<HouseRuntime>> Service::OpenRuntime(const HouseConfig& 
   auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
                                     &metrics_, &pool_);
   if (!runtime.ok()) return runtime.status();
-  return std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+  std::shared_ptr<HouseRuntime> shared(std::move(runtime).value());
+  if (Status s = ApplyModel(shared.get()); !s.ok()) return s;
+  return shared;
 }
 
 Status Service::LoadStoredHouses() {
+  // A fit that was queued or running when the server stopped changed nothing (a version is
+  // stored in one transaction at its end): say so on the job.
+  int interrupted = 0;
+  if (Status s = store_->FailUnfinishedFitJobs(
+          options_.now_s(),
+          "interrupted: the server stopped before the fit finished; nothing changed", &interrupted);
+      !s.ok()) {
+    return s;
+  }
   auto stored = store_->Houses();
   if (!stored.ok()) return stored.status();
   for (const db::StoredHouse& h : *stored) {
+    // Houses stored before model versions existed ran as active houses.
+    if (Status s = EnsureModelRecord(h.id, h.house_json, "active"); !s.ok()) return s;
     HouseFileResult parsed = ParseHouseJson(h.house_json);
     if (!parsed.ok()) {
       return Internal("stored house '" + h.id + "' no longer loads: " + parsed.problems[0].path +
@@ -59,11 +87,16 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   auto engine = factory_(house);
   if (!engine.ok()) return engine.status();
   if (Status s = store_->CreateHouse({house.id, house_json, options_.now_s()}); !s.ok()) return s;
+  if (Status s = EnsureModelRecord(house.id, house_json, options_.new_house_mode); !s.ok()) {
+    return s;
+  }
   auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
                                     &metrics_, &pool_);
   if (!runtime.ok()) return runtime.status();
+  std::shared_ptr<HouseRuntime> shared(std::move(runtime).value());
+  if (Status s = ApplyModel(shared.get()); !s.ok()) return s;
   std::unique_lock<std::shared_mutex> lock(houses_mutex_);
-  houses_[house.id] = std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+  houses_[house.id] = shared;
   house_json_[house.id] = house_json;
   return Status::Ok();
 }
@@ -71,6 +104,28 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
 Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_json,
                              std::vector<std::string>* notes) {
   std::lock_guard<std::mutex> create(create_mutex_);
+  // A new house file is a new model version (origin "house_file"), active at once.
+  return SwitchLocked(
+      house, house_json,
+      [&](int64_t house_time_s, bool same_rooms) {
+        db::ModelVersionRecord version;
+        version.created_at_s = options_.now_s();
+        version.origin = "house_file";
+        version.description = "house file replaced (PUT or --replace-stored-houses)";
+        version.house_json = house_json;
+        version.reason = "a house file is taken as given";
+        return store_->AddModelVersion(
+            house.id, &version, true,
+            {house_time_s, "house_replaced",
+             same_rooms ? "house file replaced; same rooms: estimators carried over"
+                        : "house file replaced; rooms changed: estimators restarted"});
+      },
+      notes);
+}
+
+Status Service::SwitchLocked(const HouseConfig& house, const std::string& house_json,
+                             const std::function<Status(int64_t, bool)>& commit,
+                             std::vector<std::string>* notes) {
   std::shared_ptr<HouseRuntime> old = Find(house.id);
   if (!old) return NotFound("no house '" + house.id + "'");
   auto engine = factory_(house);
@@ -83,18 +138,20 @@ Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_
   // Retire first: the old runtime's in-flight write completes and no later one lands in
   // memory that is about to be dropped.
   old->Retire();
-  if (Status s = store_->ReplaceHouse(
-          house.id, house_json,
-          {old->snapshot()->last_step_s, "house_replaced",
-           same_rooms ? "house file replaced; same rooms: estimators carried over"
-                      : "house file replaced; rooms changed: estimators restarted"});
-      !s.ok()) {
+  const auto snapshot = old->snapshot();
+  const int64_t house_time_s = std::max(snapshot->last_step_s, snapshot->last_measurement_s);
+  if (Status s = commit(house_time_s, same_rooms); !s.ok()) {
     old->Unretire();
     return s;
   }
+  // The new runtime restores the loop state the old one committed last: the estimators
+  // (room and floor temperatures, heat disturbances, covariance) and the hourly plan carry
+  // on under the new model, so the next step starts where the last one ended.
   auto runtime = HouseRuntime::Open(house, std::move(engine).value(), store_.get(), &options_,
                                     &metrics_, &pool_);
   if (!runtime.ok()) return runtime.status();
+  std::shared_ptr<HouseRuntime> shared(std::move(runtime).value());
+  if (Status s = ApplyModel(shared.get()); !s.ok()) return s;
   notes->push_back(same_rooms ? "same rooms: the estimators carry on from their state"
                               : "the rooms changed: the estimators restart at the next sample");
   if (!same_rooms &&
@@ -106,7 +163,7 @@ Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_
         "model the hourly plan uses)");
   }
   std::unique_lock<std::shared_mutex> lock(houses_mutex_);
-  houses_[house.id] = std::shared_ptr<HouseRuntime>(std::move(runtime).value());
+  houses_[house.id] = shared;
   house_json_[house.id] = house_json;
   return Status::Ok();
 }

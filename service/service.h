@@ -6,15 +6,20 @@
 // by a shared mutex (lookups share it; adding a house takes it briefly); each house guards
 // itself (see HouseRuntime).
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <map>
 #include <memory>
 #include <shared_mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "db/store.h"
 #include "service/control_engine.h"
+#include "service/fit_jobs.h"
 #include "service/house_runtime.h"
 #include "service/metrics.h"
 #include "service/service_options.h"
@@ -43,6 +48,33 @@ class Service {
   // Deletes the house and everything stored for it. NotFound for an unknown id.
   Status DeleteHouse(const std::string& id);
 
+  // Model versions, fits and mode (docs/identification.md). Every call names the house;
+  // NotFound for an unknown house (field empty) or version/job.
+  StatusOr<std::vector<db::ModelVersionRecord>> ModelVersions(const std::string& id) const;
+  StatusOr<db::ModelVersionRecord> ModelVersion(const std::string& id, int version) const;
+  StatusOr<db::HouseModelRecord> HouseModel(const std::string& id) const;
+  // Makes a stored version the house's model: the running house is retired and reopened
+  // with the version's house file, the estimators carrying on from their state (same
+  // rooms), so the setpoints do not jump. *notes says what to know.
+  Status ActivateModelVersion(const std::string& id, int version, std::vector<std::string>* notes);
+  // "shadow" or "active" (InvalidArgument, field /mode, otherwise).
+  Status SetMode(const std::string& id, const std::string& mode);
+  // Queues a fit of the stored samples in [from_s, to_s) after checking the window and its
+  // data (InvalidArgument naming /from or /to and why; FailedPrecondition with reason
+  // "fit_in_progress" when the house has a fit queued or running). Stores the job.
+  StatusOr<db::FitJobRecord> StartFit(const std::string& id, int64_t from_s, int64_t to_s,
+                                      const std::string& requested_by);
+  StatusOr<db::FitJobRecord> FitJob(const std::string& id, int64_t job) const;
+  StatusOr<std::vector<db::FitJobRecord>> FitJobs(const std::string& id) const;
+  // A queued job is cancelled at once; a running one when its fit returns (the result is
+  // discarded). FailedPrecondition "job_finished" for a job that already ended.
+  StatusOr<db::FitJobRecord> CancelFit(const std::string& id, int64_t job);
+  // The nightly run: for every house, a fit of its last identify_days when its data are
+  // rich enough (the same checks as StartFit); one line per house says what happened.
+  std::vector<std::string> RunNightlyFits();
+  // Blocks until no fit is queued or running (tests).
+  void WaitForFits();
+
   std::shared_ptr<HouseRuntime> Find(const std::string& id) const;
   std::vector<std::shared_ptr<HouseRuntime>> Houses() const;
   std::string StoredHouseJson(const std::string& id) const;
@@ -54,6 +86,21 @@ class Service {
 
  private:
   StatusOr<std::shared_ptr<HouseRuntime>> OpenRuntime(const HouseConfig& house);
+  // Records version 1 (the house file) and the mode for a house that has none yet.
+  Status EnsureModelRecord(const std::string& id, const std::string& house_json,
+                           const std::string& mode);
+  // Sets the runtime's advisory flag and model version from the store.
+  Status ApplyModel(HouseRuntime* runtime);
+  // Retires the running house, commits the switch (commit), reopens it with house and
+  // publishes it. Requires create_mutex_.
+  Status SwitchLocked(const HouseConfig& house, const std::string& house_json,
+                      const std::function<Status(int64_t house_time_s, bool same_rooms)>& commit,
+                      std::vector<std::string>* notes);
+  // The fit window's data, checked (StartFit and the job).
+  StatusOr<IdentificationData> FitData(const HouseRuntime& house, int64_t from_s, int64_t to_s,
+                                       IdentificationOptions* options) const;
+  void RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled);
+  void NightlyLoop();
 
   const ServiceOptions options_;
   const std::unique_ptr<db::Store> store_;
@@ -65,6 +112,13 @@ class Service {
   std::map<std::string, std::shared_ptr<HouseRuntime>> houses_;  // GUARDED_BY(houses_mutex_)
   std::map<std::string, std::string> house_json_;                // GUARDED_BY(houses_mutex_)
   std::mutex create_mutex_;  // serialises house creation (not lookups)
+  // The nightly scheduler (only with identify_at_minute >= 0).
+  std::mutex nightly_mutex_;
+  std::condition_variable nightly_wake_;
+  bool stopping_ = false;  // GUARDED_BY(nightly_mutex_)
+  std::thread nightly_;
+  // Last: destroyed first, so a running fit finishes while everything it uses exists.
+  std::unique_ptr<service::FitJobs> fit_jobs_;
 };
 
 }  // namespace heatmpc::service

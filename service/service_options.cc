@@ -11,6 +11,15 @@ std::string ServiceOptions::Validate() const {
   if (!(comfort_band_k >= 0.0)) return "comfort_band_k: must not be negative";
   if (step_workers < 1) return "step_workers: must be at least 1";
   if (!now_s) return "now_s: a clock is required";
+  if (new_house_mode != "shadow" && new_house_mode != "active") {
+    return "new_house_mode: must be shadow or active";
+  }
+  if (identify_at_minute < -1 || identify_at_minute >= 24 * 60) {
+    return "identify_at_minute: must be -1 (off) or 0-1439";
+  }
+  if (identify_days < 1) return "identify_days: must be at least 1";
+  if (!(identify_holdout_days > 1.0)) return "identify_holdout_days: must be more than 1 day";
+  if (identify_max_iterations < 1) return "identify_max_iterations: must be at least 1";
   return "";
 }
 

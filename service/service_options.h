@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 
+#include "core/identification/identification.h"
 #include "service/wire_input.h"
 
 namespace heatmpc::service {
@@ -47,6 +48,30 @@ struct ServiceOptions {
   // Where the service reports what an operator must see (a control step that threw);
   // the server logs it. May be empty.
   std::function<void(const std::string& message)> log_error;
+  // What an operator may want to read (the nightly fits). May be empty.
+  std::function<void(const std::string& message)> log_info;
+
+  // Model versions, fits and shadow mode (docs/identification.md).
+  // The mode of a house created on this server: "shadow" (setpoints advisory until a fit
+  // passes validation and the house is switched to active) or "active". Houses stored
+  // before model versions existed are active.
+  std::string new_house_mode = "shadow";
+  // An accepted fit becomes the active model version, and a house in shadow mode switches
+  // to active; off: the user chooses (PUT .../model/active, PUT .../mode).
+  bool adopt_accepted_fits = false;
+  // The nightly fit: minutes after 00:00 UTC of the wall clock (-1: off), and its window,
+  // days, ending at the house's newest sample.
+  int identify_at_minute = -1;
+  int identify_days = 14;
+  // Held out for validation, days (the fit window is the rest).
+  double identify_holdout_days = 3.0;
+  // A fit's time budget: Levenberg-Marquardt iterations per stage (a fit of 14 days of the
+  // 11-room house takes 2-5 s at 40; docs/identification.md).
+  int identify_max_iterations = 40;
+  // The identification itself; null: core's Identify. Injectable for tests.
+  std::function<StatusOr<IdentificationResult>(const HouseConfig&, const IdentificationData&,
+                                               const IdentificationOptions&)>
+      identify;
 
   // Empty when valid, else "field: rule".
   std::string Validate() const;

@@ -30,6 +30,9 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
                                 ? json(nullptr)
                                 : json(FormatTime(s.setpoints_computed_at_s))},
             {"solve_time_ms", sp.solve_time_ms},
+            // Shadow mode (docs/identification.md): advice only, the house's own
+            // thermostats act.
+            {"advisory", s.advisory},
             {"notes", s.notes}};
   json rooms = json::object();
   for (size_t i = 0; i < house.rooms.size() && i < s.rooms.size(); ++i) {

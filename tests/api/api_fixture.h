@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "api/routes.h"
@@ -45,10 +46,11 @@ class ApiFixture : public ::testing::Test {
     options.now_s = [this] { return now_s_; };
     options.accept_past_data = accept_past_data_;
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
+    if (configure_) configure_(&options);
     auto store = db::Store::Open((dir_ / "db.sqlite").string());
     ASSERT_TRUE(store.ok()) << store.status().message();
     service_ = std::make_unique<service::Service>(options, std::move(store).value(),
-                                                  FakeControlEngineFactory());
+                                                  factory_ ? factory_ : FakeControlEngineFactory());
     ASSERT_TRUE(service_->LoadStoredHouses().ok());
     const HouseConfig& house = DefaultHouse();
     ASSERT_TRUE(service_->AddHouse(house, HouseToJson(house)).ok());
@@ -93,6 +95,10 @@ class ApiFixture : public ::testing::Test {
   bool accept_past_data_ = true;            // the fixtures post 2021 data at a 2023 wall clock
   int64_t now_s_ = kNowS;                   // the injected wall clock; tests may move it
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
+  // Applied to the service options before each Open (tests set fits, modes, limits).
+  std::function<void(service::ServiceOptions*)> configure_;
+  // The control engine (default: the fake one).
+  service::ControlEngineFactory factory_;
   std::unique_ptr<service::Service> service_;
   std::unique_ptr<api::Router> router_;
   static inline int counter_ = 0;

@@ -1,0 +1,186 @@
+// OpenAPI paths of model versions, fit jobs and the house's mode (docs/identification.md).
+#include "api/openapi.h"
+
+namespace heatmpc::api {
+namespace {
+
+using nlohmann::json;
+
+json Error(const std::string& description) {
+  return {
+      {"description", description},
+      {"content", {{"application/json", {{"schema", {{"$ref", "#/components/schemas/Error"}}}}}}}};
+}
+json Typed(const char* type, const std::string& description, bool nullable = false) {
+  json j = {{"type", type}, {"description", description}};
+  if (nullable) j["nullable"] = true;
+  return j;
+}
+json Time(const std::string& description, bool nullable = false) {
+  json j = Typed("string", description + " (ISO-8601 UTC)", nullable);
+  j["format"] = "date-time";
+  return j;
+}
+json Obj(json properties) { return {{"type", "object"}, {"properties", std::move(properties)}}; }
+json Ok(const std::string& description, json schema) {
+  return {{"description", description},
+          {"content", {{"application/json", {{"schema", std::move(schema)}}}}}};
+}
+json Param(const std::string& name, const std::string& description) {
+  return {{"name", name},
+          {"in", "path"},
+          {"required", true},
+          {"schema", {{"type", "string"}}},
+          {"description", description}};
+}
+json Body(json schema) {
+  return {{"required", true}, {"content", {{"application/json", {{"schema", std::move(schema)}}}}}};
+}
+// The errors every route here may answer, plus its own.
+json Responses(json own, bool write, bool body) {
+  own["404"] = Error("unknown house, version or job");
+  own["405"] = Error("method not allowed on this path");
+  own["500"] = Error("internal or storage error");
+  own["401"] = Error(write ? "missing or wrong bearer token"
+                           : "missing or wrong bearer token (only with a read token)");
+  if (body) {
+    own["400"] = Error("malformed JSON");
+    own["413"] = Error("body larger than the configured limit");
+    own["415"] = Error("Content-Type is not application/json");
+  }
+  return own;
+}
+json Op(const std::string& summary, json responses, json parameters, json body = nullptr,
+        bool write = false) {
+  json op = {{"summary", summary}, {"responses", std::move(responses)}, {"parameters", parameters}};
+  if (!body.is_null()) op["requestBody"] = std::move(body);
+  if (write) op["security"] = json::array({{{"bearer", json::array()}}});
+  return op;
+}
+
+json JobSchema() {
+  return Obj({{"id", Typed("integer", "job id")},
+              {"house", Typed("string", "house id")},
+              {"state",
+               {{"type", "string"},
+                {"enum", json::array({"queued", "running", "done", "failed", "cancelled"})},
+                {"description",
+                 "done: a version was stored (accepted or rejected, see accepted); failed: "
+                 "reason says why, nothing changed (also a job interrupted by a restart)"}}},
+              {"requested_by", Typed("string", "api or nightly")},
+              {"from", Time("window start")},
+              {"to", Time("window end (exclusive)")},
+              {"created_at", Time("wall clock", true)},
+              {"started_at", Time("wall clock", true)},
+              {"finished_at", Time("wall clock", true)},
+              {"version", Typed("integer", "the model version the fit stored", true)},
+              {"accepted", Typed("boolean", "the stored version passed validation", true)},
+              {"reason", Typed("string", "the verdict with its reason, or why the job failed")}});
+}
+
+json VersionSchema() {
+  return Obj({{"version", Typed("integer", "1, 2, ... per house")},
+              {"created_at", Time("wall clock")},
+              {"origin",
+               {{"type", "string"},
+                {"enum", json::array({"house_file", "fit", "manual"})},
+                {"description", "a house file (created, PUT) or a fit"}}},
+              {"description", Typed("string", "where it came from")},
+              {"window_from", Time("a fit's data window", true)},
+              {"window_to", Time("a fit's data window (exclusive)", true)},
+              {"accepted", Typed("boolean", "a fit passed validation (house files: true)")},
+              {"reason", Typed("string", "why accepted or rejected")},
+              {"fit_job", Typed("integer", "the job that made it", true)},
+              {"active", Typed("boolean", "the version the filters and both MPCs use")}});
+}
+
+}  // namespace
+
+void AddModelOpenApi(json* paths) {
+  json& p = *paths;
+  const std::string h = "/api/v1/houses/{house}";
+  const json hp = json::array({Param("house", "house id, e.g. default")});
+  json jp = hp;
+  jp.push_back(Param("job", "fit job id"));
+  json vp = hp;
+  vp.push_back(Param("version", "model version number"));
+  const json model = Obj({{"active_version", Typed("integer", "the version in use")},
+                          {"mode", Typed("string", "shadow or active")}});
+  p[h + "/model"]["get"] = Op("the active model version and the mode",
+                              Responses({{"200", Ok("model", model)}}, false, false), hp);
+  p[h + "/model/fits"]["post"] = Op(
+      "start a fit of the stored samples in [from, to) (default: the last identify_days up to the "
+      "newest sample); the window and its data are checked first (422 naming /from or /to: too "
+      "short, in the future, a gap, a room never measured, constant or unheated data). 202 with "
+      "the job; poll GET .../model/fits/{job}. One fit runs at a time, process-wide",
+      Responses({{"202", Ok("queued", JobSchema())},
+                 {"409", Error("the house has a fit queued or running (code fit_in_progress)")},
+                 {"422", Error("bad window or data not rich enough; field names /from or /to")}},
+                true, true),
+      hp,
+      Body(Obj({{"from", Time("window start; default to - identify_days")},
+                {"to", Time("window end; default the newest sample's slot")}})),
+      true);
+  p[h + "/model/fits"]["get"] = Op(
+      "the house's fit jobs, newest first (at most 100)",
+      Responses({{"200", Ok("jobs", Obj({{"jobs", {{"type", "array"}, {"items", JobSchema()}}}}))}},
+                false, false),
+      hp);
+  p[h + "/model/fits/{job}"]["get"] =
+      Op("one fit job", Responses({{"200", Ok("job", JobSchema())}}, false, false), jp);
+  p[h + "/model/fits/{job}"]["delete"] =
+      Op("cancel a fit job: a queued job at once; a running fit cannot be interrupted, its "
+         "result is discarded when it returns (state cancelled then)",
+         Responses({{"200", Ok("the job", JobSchema())},
+                    {"409", Error("the job already ended (code job_finished)")}},
+                   true, false),
+         jp, nullptr, true);
+  json list = VersionSchema();
+  p[h + "/model/versions"]["get"] =
+      Op("every model version of the house (house files and fits, accepted or rejected), oldest "
+         "first",
+         Responses(
+             {{"200", Ok("versions", Obj({{"active_version", Typed("integer", "in use")},
+                                          {"mode", Typed("string", "shadow or active")},
+                                          {"versions", {{"type", "array"}, {"items", list}}}}))}},
+             false, false),
+         hp);
+  json detail = VersionSchema();
+  detail["properties"]["report"] = Typed(
+      "object",
+      "the validation report of a fit (as heatmpc identify --json writes it: per room old/new "
+      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary); {} for "
+      "a house file");
+  detail["properties"]["house"] = Typed("object", "the version's house file");
+  p[h + "/model/versions/{version}"]["get"] =
+      Op("one model version with its validation report and house file",
+         Responses({{"200", Ok("version", detail)}}, false, false), vp);
+  p[h + "/model/active"]["put"] =
+      Op("choose the active model version (adopt a fit, or roll back to an older version): the "
+         "house is reopened with it and the estimators carry on from their state, so the setpoints "
+         "do not jump; recorded as an event model_activated",
+         Responses(
+             {{"200", Ok("the model now",
+                         Obj({{"active_version", Typed("integer", "in use")},
+                              {"mode", Typed("string", "shadow or active")},
+                              {"notes", {{"type", "array"}, {"items", {{"type", "string"}}}}}}))},
+              {"422", Error("no such version, or version not a positive integer (/version)")}},
+             true, true),
+         hp, Body(Obj({{"version", Typed("integer", "a stored version")}})), true);
+  const json mode = Obj({{"mode",
+                          {{"type", "string"},
+                           {"enum", json::array({"shadow", "active"})},
+                           {"description",
+                            "shadow: setpoints are computed and marked advisory, the "
+                            "house keeps its own thermostats; active: the house follows "
+                            "them"}}}});
+  p[h + "/mode"]["get"] =
+      Op("the house's mode", Responses({{"200", Ok("mode", mode)}}, false, false), hp);
+  p[h + "/mode"]["put"] =
+      Op("switch shadow/active; recorded as an event mode_set",
+         Responses({{"200", Ok("mode", mode)}, {"422", Error("not shadow or active (/mode)")}},
+                   true, true),
+         hp, Body(mode), true);
+}
+
+}  // namespace heatmpc::api

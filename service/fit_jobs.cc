@@ -1,0 +1,80 @@
+#include "service/fit_jobs.h"
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+namespace heatmpc::service {
+
+FitJobs::FitJobs(Work work) : work_(std::move(work)), thread_([this] { Loop(); }) {}
+
+FitJobs::~FitJobs() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    queue_.clear();
+  }
+  changed_.notify_all();
+  thread_.join();
+}
+
+void FitJobs::Enqueue(const db::FitJobRecord& job) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(job);
+  }
+  changed_.notify_all();
+}
+
+FitJobs::Cancelled FitJobs::Cancel(int64_t id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(queue_.begin(), queue_.end(),
+                         [id](const db::FitJobRecord& j) { return j.id == id; });
+  if (it != queue_.end()) {
+    queue_.erase(it);
+    return Cancelled::kFromQueue;
+  }
+  if (running_id_ == id) {
+    cancel_running_ = true;
+    return Cancelled::kWhileRunning;
+  }
+  return Cancelled::kNotActive;
+}
+
+bool FitJobs::Active(const std::string& house_id) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (running_id_ != 0 && running_house_ == house_id) return true;
+  return std::any_of(queue_.begin(), queue_.end(),
+                     [&](const db::FitJobRecord& j) { return j.house_id == house_id; });
+}
+
+void FitJobs::WaitIdle() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] { return stopping_ || (queue_.empty() && running_id_ == 0); });
+}
+
+void FitJobs::Loop() {
+  // Below the control steps (nice 10 on this thread only; Linux schedules threads by their
+  // own nice value): a fit takes the CPU the steps leave.
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    db::FitJobRecord job = queue_.front();
+    queue_.pop_front();
+    running_id_ = job.id;
+    running_house_ = job.house_id;
+    cancel_running_ = false;
+    lock.unlock();
+    work_(job, cancel_running_);
+    lock.lock();
+    running_id_ = 0;
+    running_house_.clear();
+    changed_.notify_all();
+  }
+}
+
+}  // namespace heatmpc::service

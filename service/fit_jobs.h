@@ -1,0 +1,53 @@
+#pragma once
+// The fit queue (docs/identification.md, "Fit jobs"): one thread, process-wide, runs one
+// identification at a time, at a lower scheduling priority than the control steps, so a
+// fit never delays a setpoint read (reads take no lock) or a control step (the step
+// workers win the CPU). Identification is Levenberg-Marquardt, not Ipopt, so it takes no
+// solver lock (SOLVERS.md). A running fit cannot be interrupted: cancelling it flags it
+// and its result is discarded when it returns.
+//
+// Thread-safety: every method may be called from any thread.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "db/store.h"
+
+namespace heatmpc::service {
+
+class FitJobs {
+ public:
+  // Runs one job; cancelled turns true when the job is cancelled while it runs.
+  using Work = std::function<void(db::FitJobRecord job, const std::atomic<bool>& cancelled)>;
+  explicit FitJobs(Work work);
+  ~FitJobs();  // waits for the running fit, drops the queue (the store marks it at start)
+  FitJobs(const FitJobs&) = delete;
+  FitJobs& operator=(const FitJobs&) = delete;
+
+  void Enqueue(const db::FitJobRecord& job);
+  enum class Cancelled { kFromQueue, kWhileRunning, kNotActive };
+  Cancelled Cancel(int64_t id);
+  // Whether a job of the house is queued or running.
+  bool Active(const std::string& house_id) const;
+  // Blocks until the queue is empty and nothing runs (tests, shutdown).
+  void WaitIdle();
+
+ private:
+  void Loop();
+  const Work work_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<db::FitJobRecord> queue_;  // GUARDED_BY(mutex_)
+  int64_t running_id_ = 0;              // GUARDED_BY(mutex_)
+  std::string running_house_;           // GUARDED_BY(mutex_)
+  std::atomic<bool> cancel_running_{false};
+  bool stopping_ = false;  // GUARDED_BY(mutex_)
+  std::thread thread_;
+};
+
+}  // namespace heatmpc::service

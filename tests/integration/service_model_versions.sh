@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Model versions end to end (docs/identification.md): the plant simulator drives the default
+# house through the real server for 16 days; a fit of the last 14 days runs as a job (202,
+# polled), stores version 2 with its validation report; activating it makes the house run
+# with the fitted parameters; after a restart version 2 is still active; rollback works;
+# bad windows are 422 naming the field and store nothing.
+source "$(dirname "$0")/common.bash"
+start_server
+
+[ "$(api GET "$H/mode" | jq -r .mode)" = shadow ] || fail "a new house starts in shadow mode"
+out=$("$HEATMPC" simulate --via-http "$BASE" --days 16 --seed 2) || fail "simulate --via-http: $out"
+api GET "$H/setpoints" | jq -e '.advisory == true' >/dev/null || fail "shadow setpoints not advisory"
+
+# Bad windows: 422 naming the field, no job.
+api POST "$H/model/fits" '{"from":"2021-01-01T00:00:00Z","to":"2021-01-02T00:00:00Z"}' >/dev/null
+expect_status 422 "too short a window"
+jq -e '.error.field == "/from"' "$WORK/body" >/dev/null || fail "field: $(cat "$WORK/body")"
+api POST "$H/model/fits" '{"from":"2021-01-10T00:00:00Z","to":"2030-01-01T00:00:00Z"}' >/dev/null
+expect_status 422 "a window in the future"
+jq -e '.error.field == "/to"' "$WORK/body" >/dev/null || fail "field: $(cat "$WORK/body")"
+[ "$(api GET "$H/model/fits" | jq '.jobs | length')" = 0 ] || fail "a refused fit stored a job"
+
+job=$(api POST "$H/model/fits" '{}')
+expect_status 202 "POST model/fits"
+id=$(jq -r .id <<<"$job")
+for _ in $(seq 1 600); do
+  state=$(api GET "$H/model/fits/$id" | jq -r .state)
+  [ "$state" = queued ] || [ "$state" = running ] || break
+  sleep 0.5
+done
+job=$(api GET "$H/model/fits/$id")
+jq -e '.state == "done" and .version == 2' <<<"$job" >/dev/null || fail "fit job: $job"
+version=$(api GET "$H/model/versions/2")
+jq -e '.origin == "fit" and (.report.rooms | length) == 11 and (.report.parameters | length) > 50' \
+  <<<"$version" >/dev/null || fail "version 2: $(jq -c '{origin, accepted, reason}' <<<"$version")"
+fitted=$(jq '.house.rooms[0].floor_capacity_j_per_k' <<<"$version")
+api PUT "$H/model/active" '{"version":2}' >/dev/null
+expect_status 200 "PUT model/active"
+api PUT "$H/mode" '{"mode":"active"}' >/dev/null
+expect_status 200 "PUT mode"
+[ "$(api GET "$H" | jq '.rooms[0].floor_capacity_j_per_k')" = "$fitted" ] ||
+  fail "the house does not run with the fitted parameters"
+# The house keeps stepping after the switch, with MPC setpoints (no fallback from the switch).
+out=$("$HEATMPC" simulate --via-http "$BASE" --days 1 --seed 5) || fail "after the switch: $out"
+jq -e '.control_steps == 96' <<<"$out" >/dev/null || fail "steps after the switch: $out"
+
+stop_server
+start_server
+models=$(api GET "$H/model/versions")
+jq -e '.active_version == 2 and .mode == "active" and (.versions | length) == 2' <<<"$models" \
+  >/dev/null || fail "after restart: $(jq -c '{active_version, mode}' <<<"$models")"
+[ "$(api GET "$H" | jq '.rooms[0].floor_capacity_j_per_k')" = "$fitted" ] ||
+  fail "after restart the fitted parameters are gone"
+api GET "$H/setpoints" | jq -e '.advisory == false' >/dev/null || fail "active setpoints advisory"
+api PUT "$H/model/active" '{"version":1}' >/dev/null
+expect_status 200 "rollback"
+[ "$(api GET "$H/model" | jq .active_version)" = 1 ] || fail "rollback did not take"
+echo "service_model_versions: ok ($(jq -c '{accepted, reason}' <<<"$job"))"
