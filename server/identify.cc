@@ -18,11 +18,15 @@
 #include "core/io/time_series_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
+#include "db/store.h"
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
+#include "server/data_dir_lock.h"
 #include "server/resources.h"
+#include "service/identification_data.h"
 #include "service/model_report.h"
+#include "service/wire_input.h"
 
 namespace heatmpc::cli {
 namespace {
@@ -38,7 +42,10 @@ struct IdentifyCommandOptions {
   std::string controller = "rbc";
   std::string scenario = "synthetic";
   std::string data_dir;
-  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
+  std::string csv;          // a `heatmpc simulate --csv` file to fit instead
+  std::string server_data;  // a `heatmpc serve` data folder to fit a stored house from
+  std::string house_id = "default";
+  std::string from, to;  // ISO-8601; default: the newest days + holdout-days
   std::string out_house, json;
   int max_iterations = 40;
   bool single_stage = false;
@@ -149,19 +156,89 @@ StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
   return history;
 }
 
+// The stored samples of a house in a server's data folder (the server stopped: the folder's
+// lock is taken), as the service's fit jobs read them (service/identification_data.h). The
+// prior is the house's active model version unless --house is given.
+StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseConfig* house) {
+  StatusOr<DataDirLock> lock = DataDirLock::Acquire(o.server_data);
+  if (!lock.ok()) {
+    return FailedPrecondition(lock.status().message() +
+                              " (a running server fits with POST /api/v1/houses/" + o.house_id +
+                              "/model/fits)");
+  }
+  auto store = db::Store::Open(o.server_data + "/heatmpc.sqlite");
+  if (!store.ok()) return store.status();
+  auto houses = (*store)->Houses();
+  if (!houses.ok()) return houses.status();
+  const db::StoredHouse* stored = nullptr;
+  for (const db::StoredHouse& h : *houses) {
+    if (h.id == o.house_id) stored = &h;
+  }
+  if (stored == nullptr) return NotFound("no house '" + o.house_id + "' in " + o.server_data);
+  if (o.house.empty()) {
+    HouseFileResult parsed = ParseHouseJson(stored->house_json);
+    if (!parsed.ok()) return Internal("the stored house file does not load");
+    *house = parsed.house;
+  }
+  auto newest = (*store)->LatestMeasurement(o.house_id);
+  if (!newest.ok()) return newest.status();
+  if (!*newest) return InvalidArgument("house '" + o.house_id + "' has no stored samples");
+  int64_t to_s = (*newest)->time_s / 900 * 900;
+  if (!o.to.empty()) {
+    auto t = ParseTime(o.to);
+    if (!t) return InvalidArgument("--to: not an ISO-8601 time: " + o.to);
+    to_s = *t;
+  }
+  int64_t from_s = to_s - static_cast<int64_t>((o.days + o.holdout_days) * 86400.0);
+  if (!o.from.empty()) {
+    auto t = ParseTime(o.from);
+    if (!t) return InvalidArgument("--from: not an ISO-8601 time: " + o.from);
+    from_s = *t;
+  }
+  const double max_age_s = house->operation.measurement_max_age_s;
+  auto records =
+      (*store)->Measurements(o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
+  if (!records.ok()) return records.status();
+  std::vector<Measurement> samples;
+  for (const db::MeasurementRecord& r : *records) {
+    StatusOr<nlohmann::json> body = service::ParseJsonBody(r.body);
+    std::vector<Measurement> one;
+    std::vector<std::string> pointers;
+    if (!body.ok() ||
+        !service::ParseMeasurements(*body, *house, service::InputRanges{}, 1, &one, &pointers)
+             .ok()) {
+      return Internal("the stored sample at " + FormatTime(r.time_s) + " does not parse");
+    }
+    samples.push_back(one.front());
+  }
+  return service::BuildIdentificationData(*house, samples, from_s, to_s, max_age_s);
+}
+
 int RunIdentify(const IdentifyCommandOptions& o) {
   const bool simulate = o.simulate_seed >= 0;
-  if (simulate == !o.csv.empty()) {
-    return UsageError(kCommand, "give exactly one of --simulate-seed and --csv");
+  if (int(simulate) + int(!o.csv.empty()) + int(!o.server_data.empty()) != 1) {
+    return UsageError(kCommand, "give exactly one of --simulate-seed, --csv and --server-data");
   }
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, o.house.empty() ? DefaultHouseFile() : o.house, &house)) {
     return 1;
   }
+  std::optional<IdentificationData> stored_data;
+  if (!o.server_data.empty()) {
+    StatusOr<IdentificationData> read = FromDataDir(o, &house);
+    if (!read.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s%s%s\n", read.status().message().c_str(),
+                   read.status().field().empty() ? "" : " ", read.status().field().c_str());
+      return 1;
+    }
+    stored_data = std::move(read).value();
+  }
   std::vector<TimeSeriesRow> rows;
   std::string source;
   std::optional<HouseConfig> physical_house;
-  if (simulate) {
+  if (stored_data) {
+    // Read above.
+  } else if (simulate) {
     StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
     if (!history.ok()) {
       std::fprintf(stderr, "heatmpc identify: %s\n", history.status().message().c_str());
@@ -181,7 +258,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     source = "csv: " + o.csv;
   }
 
-  IdentificationData data = FromRows(house, rows, source);
+  IdentificationData data = stored_data ? *stored_data : FromRows(house, rows, source);
   if (o.sensor_noise) {
     // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
     // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
@@ -340,6 +417,15 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--data-dir", o->data_dir, "scenario data folder (default <share>/data)");
   c->add_option("--csv", o->csv, "fit a `heatmpc simulate --csv` file instead")
       ->check(ReadableFile("CSV file"));
+  c->add_option("--server-data", o->server_data,
+                "fit a house stored in this `heatmpc serve` data folder (the server stopped; a "
+                "running server fits with POST .../model/fits)")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--house-id", o->house_id, "with --server-data: the house (default default)");
+  c->add_option("--from", o->from,
+                "with --server-data: window start, ISO-8601 (default: --days + --holdout-days "
+                "before --to)");
+  c->add_option("--to", o->to, "with --server-data: window end (default: the newest sample)");
   c->add_option("--out-house", o->out_house, "write the fitted house file here");
   c->add_option("--json", o->json, "write the report here (default: stdout)");
   c->add_option("--max-iterations", o->max_iterations,

@@ -268,15 +268,17 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
   version.reason = result->reason;
   version.fit_job = job.id;
   const std::string verdict = result->accepted ? "accepted" : "rejected";
-  if (Status s = store_->AddModelVersion(
-          job.house_id, &version, false,
-          {HouseTimeS(*house), "model_version_added",
-           "fit job " + std::to_string(job.id) + ": " + verdict + ": " + result->reason});
+  // Core's reason starts with the verdict; a stand-in's may not.
+  const std::string said =
+      result->reason.rfind(verdict, 0) == 0 ? result->reason : verdict + ": " + result->reason;
+  if (Status s = store_->AddModelVersion(job.house_id, &version, false,
+                                         {HouseTimeS(*house), "model_version_added",
+                                          "fit job " + std::to_string(job.id) + ": " + said});
       !s.ok()) {
     return finish("failed", "could not store the version: " + s.message());
   }
   job.version = version.version;
-  std::string reason = verdict + ": " + result->reason;
+  std::string reason = said;
   if (result->accepted && options_.adopt_accepted_fits) {
     std::vector<std::string> notes;
     Status s = ActivateModelVersion(job.house_id, version.version, &notes);

@@ -3,7 +3,8 @@
 # house through the real server for 16 days; a fit of the last 14 days runs as a job (202,
 # polled), stores version 2 with its validation report; activating it makes the house run
 # with the fitted parameters; after a restart version 2 is still active; rollback works;
-# bad windows are 422 naming the field and store nothing.
+# bad windows are 422 naming the field and store nothing; `heatmpc identify --server-data`
+# fits the same stored samples offline.
 source "$(dirname "$0")/common.bash"
 start_server
 
@@ -44,7 +45,18 @@ expect_status 200 "PUT mode"
 out=$("$HEATMPC" simulate --via-http "$BASE" --days 1 --seed 5) || fail "after the switch: $out"
 jq -e '.control_steps == 96' <<<"$out" >/dev/null || fail "steps after the switch: $out"
 
+# heatmpc identify --server-data: refused while the server holds the folder; after it
+# stopped, the same fit from the stored samples, a house file and a report.
+if "$HEATMPC" identify --server-data "$WORK/data" >/dev/null 2>"$WORK/err"; then
+  fail "identify --server-data ran beside the server"
+fi
+grep -q "model/fits" "$WORK/err" || fail "no hint at the REST fit: $(cat "$WORK/err")"
 stop_server
+"$HEATMPC" identify --server-data "$WORK/data" --json "$WORK/report.json" \
+  --out-house "$WORK/fitted.json" 2>"$WORK/err" || fail "identify --server-data: $(cat "$WORK/err")"
+jq -e '(.rooms | length) == 11 and (.source | test("stored samples"))' "$WORK/report.json" \
+  >/dev/null || fail "identify --server-data report: $(head -c 300 "$WORK/report.json")"
+"$HEATMPC" bench ekf --house "$WORK/fitted.json" --steps 2 >/dev/null || fail "the fitted house does not load"
 start_server
 models=$(api GET "$H/model/versions")
 jq -e '.active_version == 2 and .mode == "active" and (.versions | length) == 2' <<<"$models" \
