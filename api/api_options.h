@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "core/house/house.h"
+
 namespace heatmpc::api {
 
 class Automation;  // api/automation.h
@@ -26,6 +28,9 @@ struct ApiOptions {
   // What the MQTT bridge and the forecast fetchers share with the API (forecast-source
   // settings, their reports for health and metrics); null: the router makes its own.
   std::shared_ptr<Automation> automation;
+  // The house a sketched new house (POST /api/v1/houses with "sketch") takes its parameters
+  // from, scaled by floor area (core/house/house_sketch.h); null: sketches are refused.
+  std::shared_ptr<const HouseConfig> sketch_reference;
   // Empty when valid, else "field: rule".
   std::string Validate() const {
     if (max_body_bytes < 1024) return "max_body_bytes: must be at least 1024";

@@ -3,6 +3,7 @@
 
 #include "api/handlers.h"
 #include "core/common/time.h"
+#include "core/house/house_sketch.h"
 #include "core/io/house_file.h"
 #include "service/wire_output.h"
 #include "service/wire_schedule.h"
@@ -26,6 +27,79 @@ json RoomIds(const HouseConfig& house) {
   json rooms = json::array();
   for (const RoomConfig& room : house.rooms) rooms.push_back(room.id);
   return rooms;
+}
+
+// The "sketch" of POST /api/v1/houses (docs/identification.md, "A new house").
+bool ParseSketch(const json& body, HouseSketch* sketch, Response* response) {
+  auto bad = [&](const std::string& field, const std::string& message) {
+    *response = ErrorResponse({422, "invalid", message, field});
+    return false;
+  };
+  const json& s = body["sketch"];
+  if (!s.is_object())
+    return bad("/sketch", "sketch must be an object {rooms, adjacent, heat_pump}");
+  for (const auto& [key, value] : s.items()) {
+    if (key != "rooms" && key != "adjacent" && key != "heat_pump") {
+      return bad("/sketch/" + key, "unknown field '" + key + "'");
+    }
+  }
+  sketch->id = body["id"].get<std::string>();
+  if (body.contains("name") && body["name"].is_string()) sketch->name = body["name"];
+  if (!s.contains("rooms") || !s["rooms"].is_array()) {
+    return bad("/sketch/rooms", "rooms must be a list of {id, name, floor, floor_area_m2}");
+  }
+  for (size_t i = 0; i < s["rooms"].size(); ++i) {
+    const json& r = s["rooms"][i];
+    const std::string at = "/sketch/rooms/" + std::to_string(i);
+    if (!r.is_object()) return bad(at, "a room must be an object");
+    RoomSketch room;
+    if (!r.contains("id") || !r["id"].is_string()) return bad(at + "/id", "id must be a string");
+    room.id = r["id"];
+    if (r.contains("name")) {
+      if (!r["name"].is_string()) return bad(at + "/name", "name must be a string");
+      room.name = r["name"];
+    }
+    if (r.contains("floor")) {
+      if (!r["floor"].is_number_integer()) return bad(at + "/floor", "floor must be an integer");
+      room.floor = r["floor"];
+    }
+    if (!r.contains("floor_area_m2") || !r["floor_area_m2"].is_number()) {
+      return bad(at + "/floor_area_m2", "floor_area_m2 must be a number, m2");
+    }
+    room.floor_area_m2 = r["floor_area_m2"];
+    sketch->rooms.push_back(room);
+  }
+  if (s.contains("adjacent")) {
+    if (!s["adjacent"].is_array())
+      return bad("/sketch/adjacent", "adjacent must be a list of pairs");
+    for (size_t i = 0; i < s["adjacent"].size(); ++i) {
+      const json& p = s["adjacent"][i];
+      if (!p.is_array() || p.size() != 2 || !p[0].is_string() || !p[1].is_string()) {
+        return bad("/sketch/adjacent/" + std::to_string(i), "a pair of room ids [\"a\", \"b\"]");
+      }
+      sketch->adjacent.emplace_back(p[0].get<std::string>(), p[1].get<std::string>());
+    }
+  }
+  if (s.contains("heat_pump")) {
+    const json& h = s["heat_pump"];
+    if (!h.is_object()) return bad("/sketch/heat_pump", "heat_pump must be an object");
+    const std::pair<const char*, std::optional<double>*> fields[] = {
+        {"electric_power_min_w", &sketch->electric_power_min_w},
+        {"electric_power_max_w", &sketch->electric_power_max_w},
+        {"supply_temperature_min_c", &sketch->supply_temperature_min_c},
+        {"supply_temperature_max_c", &sketch->supply_temperature_max_c}};
+    for (const auto& [key, value] : h.items()) {
+      bool known = false;
+      for (const auto& [name, out] : fields) {
+        if (key != name) continue;
+        known = true;
+        if (!value.is_number()) return bad("/sketch/heat_pump/" + key, key + " must be a number");
+        *out = value.get<double>();
+      }
+      if (!known) return bad("/sketch/heat_pump/" + key, "unknown field '" + key + "'");
+    }
+  }
+  return true;
 }
 
 }  // namespace
@@ -73,7 +147,22 @@ Response CreateHouse(const Context& c, const Request& request) {
   if (const std::string id = body["id"].get<std::string>(); !ValidHouseId(id)) {
     return ErrorResponse({422, "invalid", "id '" + id + "' is not allowed: use " + rule, "/id"});
   }
-  HouseFileResult parsed = ParseHouseJson(request.body);
+  HouseFileResult parsed;
+  if (body.contains("sketch")) {
+    // A new house from its rooms, areas, adjacency and heat-pump limits.
+    if (!c.options.sketch_reference) {
+      return ErrorResponse(
+          {422, "invalid", "this server has no reference house to scale a sketch from", "/sketch"});
+    }
+    HouseSketch sketch;
+    Response refused;
+    if (!ParseSketch(body, &sketch, &refused)) return refused;
+    StatusOr<HouseConfig> house = HouseFromSketch(*c.options.sketch_reference, sketch);
+    if (!house.ok()) return StatusResponse(house.status());
+    parsed.house = std::move(house).value();
+  } else {
+    parsed = ParseHouseJson(request.body);
+  }
   if (!parsed.ok()) {
     std::string message;
     for (const HouseProblem& p : parsed.problems) {

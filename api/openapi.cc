@@ -445,11 +445,29 @@ json OpenApiDocument() {
   paths["/api/v1/houses"]["get"] =
       Op("houses served",
          Responses({{"200", Ok("list", Array(Ref("HouseSummary")))}}, false, false, false));
-  paths["/api/v1/houses"]["post"] = Op("create a house from a house file with an id",
-                                       Responses({{"201", Ok("created", Ref("HouseSummary"))},
-                                                  {"409", ErrorRef("a house with this id exists")}},
-                                                 true, false, true),
-                                       json::array(), Body(Ref("HouseFile")), true);
+  const json sketch =
+      Obj({{"id", Str("house id")},
+           {"name", Str("name")},
+           {"sketch", Obj({{"rooms", Array(Obj({{"id", Str("room id")},
+                                                {"name", Str("name")},
+                                                {"floor", Int("storey, 0 = ground floor")},
+                                                {"floor_area_m2", Num("floor area, 1-1000 m2")}},
+                                               {"id", "floor_area_m2"}))},
+                           {"adjacent", Array(Array(Str("room id")))},
+                           {"heat_pump", Obj({{"electric_power_min_w", Num("W")},
+                                              {"electric_power_max_w", Num("W")},
+                                              {"supply_temperature_min_c", Num("C")},
+                                              {"supply_temperature_max_c", Num("C")}})}},
+                          {"rooms"})}},
+          {"id", "sketch"});
+  paths["/api/v1/houses"]["post"] =
+      Op("create a house from a house file with an id, or from a sketch (rooms with floor areas, "
+         "which rooms touch, the heat pump's limits: every model parameter scaled per area from "
+         "the default house; docs/identification.md). A new house starts in shadow mode",
+         Responses({{"201", Ok("created", Ref("HouseSummary"))},
+                    {"409", ErrorRef("a house with this id exists")}},
+                   true, false, true),
+         json::array(), Body({{"oneOf", json::array({Ref("HouseFile"), sketch})}}), true);
   paths[h]["get"] =
       Op("the house file and a status summary",
          Responses({{"200", Ok("house", Ref("HouseDetail"))}}, false, true, false), hp);

@@ -169,6 +169,10 @@ int RunServe(const ServeOptions& o) {
   // The demo drives its house through a winter of 2021.
   options.accept_past_data = o.replay || o.demo;
   api_options.write_token = token->token;
+  // A sketched new house (POST /api/v1/houses with "sketch") scales the default house.
+  if (HouseFileResult reference = LoadHouseFile(DefaultHouseFile()); reference.ok()) {
+    api_options.sketch_reference = std::make_shared<const HouseConfig>(reference.house);
+  }
   api_options.web_static_dir = web_static;
   api_options.vendor_uplot_dir = VendorUplotDir();
   options.version = HEATMPC_VERSION;

@@ -23,7 +23,6 @@ StatusOr<IdentificationData> BuildIdentificationData(const HouseConfig& house,
   data.source = "stored samples of house '" + house.id + "', " + FormatTime(from_s) + " .. " +
                 FormatTime(to_s);
   const size_t n = house.rooms.size();
-  const double on_w = kHeatPumpOnShareOfMinimum * house.heat_pump.electric_power_min_w;
   LatestValues latest(house);
   size_t next = 0;
   auto take_until = [&](int64_t t) {
@@ -52,7 +51,7 @@ StatusOr<IdentificationData> BuildIdentificationData(const HouseConfig& house,
     // No irradiance sensor: no sun (the fit then leaves the solar gains at the prior).
     s.solar_irradiance_w_m2 = period.solar_irradiance_w_m2.value_or(0.0);
     s.supply_temperature_k = *period.supply_temperature_k;
-    s.heat_pump_on = *period.heat_pump_electric_power_w > on_w;
+    s.heat_pump_on = *period.heat_pump_electric_power_w > house.operation.heat_pump_on_threshold_w;
     s.valves_open.resize(n);
     for (size_t i = 0; i < n; ++i) {
       if (!period.valves_open[i]) return gap("valve position of room " + house.rooms[i].id);

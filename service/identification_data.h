@@ -6,6 +6,8 @@
 // irradiance, supply temperature, valves, heat pump power) from what was reported at
 // t + 900 s: the plant and home automation report the valves, supply temperature and mean
 // power of the period that just ended, which is the zero-order hold of IdentificationSample.
+// The heat pump heated in a period when its electric power was above the house's
+// operation.heat_pump_on_threshold_w (standby draws some).
 //
 // Thread-safety: a free function on plain values.
 
@@ -18,11 +20,6 @@
 #include "core/signals/signals.h"
 
 namespace heatmpc::service {
-
-// Heat pump "on" in a period: its mean electric power above this share of its minimum
-// running power (a standby draw stays below; a compressor that ran a tenth of the period
-// at minimum power is above).
-constexpr double kHeatPumpOnShareOfMinimum = 0.1;
 
 // samples: stored samples in time order, from at least max_age_s before from_s to to_s.
 // The data set covers the slots [from_s, to_s) (from_s rounded up to a slot). Errors

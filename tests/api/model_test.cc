@@ -303,5 +303,57 @@ TEST_F(ApiModel, APutHouseFileIsANewActiveVersion) {
   EXPECT_EQ(v["versions"][1]["origin"], "house_file");
 }
 
+class ApiSketch : public ApiFixture {};
+
+TEST_F(ApiSketch, ANewHouseFromRoomsAreasAdjacencyAndHeatPumpLimitsStartsInShadowMode) {
+  // The fixture's router has no reference house: a sketch is refused, nothing stored.
+  const json sketch = json::parse(R"({"id": "cottage", "name": "Cottage", "sketch": {
+      "rooms": [{"id": "k", "name": "Kitchen", "floor_area_m2": 20},
+                {"id": "l", "name": "Living", "floor_area_m2": 40}],
+      "adjacent": [["k", "l"]], "heat_pump": {"electric_power_max_w": 1200}}})");
+  api::Response r = Call("POST", "/api/v1/houses", sketch.dump());
+  EXPECT_EQ(r.status, 422);
+  EXPECT_EQ(Json(r)["error"]["field"], "/sketch");
+  api::ApiOptions options;
+  options.write_token = "secret";
+  options.sketch_reference = std::make_shared<const HouseConfig>(DefaultHouse());
+  router_ = api::BuildRouter(service_.get(), options);
+  for (const auto& [body, field] : std::vector<std::pair<json, std::string>>{
+           {json::parse(R"({"id":"c","sketch":{"rooms":[]}})"), "/sketch/rooms"},
+           {json::parse(R"({"id":"c","sketch":{"rooms":[{"id":"a","floor_area_m2":0}]}})"),
+            "/sketch/rooms/0/floor_area_m2"},
+           {json::parse(R"({"id":"c","sketch":{"rooms":[{"id":"a","floor_area_m2":"big"}]}})"),
+            "/sketch/rooms/0/floor_area_m2"},
+           {json::parse(R"({"id":"c","sketch":{"rooms":[{"id":"a","floor_area_m2":9}],
+                            "adjacent":[["a","z"]]}})"),
+            "/sketch/adjacent/0/1"},
+           {json::parse(R"({"id":"c","sketch":{"rooms":[{"id":"a","floor_area_m2":9}],
+                            "heat_pump":{"electric_power_max_w":-5}}})"),
+            "/sketch/heat_pump/electric_power_max_w"},
+           {json::parse(R"({"id":"c","sketch":{"rooms":[{"id":"a","floor_area_m2":9}],
+                            "heat_pump":{"colour":1}}})"),
+            "/sketch/heat_pump/colour"}}) {
+    r = Call("POST", "/api/v1/houses", body.dump());
+    EXPECT_EQ(r.status, 422) << body.dump() << " " << r.body;
+    EXPECT_EQ(Json(r)["error"]["field"], field) << body.dump() << " " << r.body;
+  }
+  EXPECT_EQ(Json(Call("GET", "/api/v1/houses")).size(), 1u) << "nothing stored";
+  r = Call("POST", "/api/v1/houses", sketch.dump());
+  ASSERT_EQ(r.status, 201) << r.body;
+  const json house = Json(Call("GET", "/api/v1/houses/cottage"));
+  ASSERT_EQ(house["rooms"].size(), 2u);
+  // Per area: the living room (twice the kitchen's area) gets twice its capacities.
+  EXPECT_DOUBLE_EQ(house["rooms"][1]["floor_capacity_j_per_k"].get<double>(),
+                   2.0 * house["rooms"][0]["floor_capacity_j_per_k"].get<double>());
+  const HouseConfig& d = DefaultHouse();
+  double c_f = 0.0;
+  for (const RoomConfig& room : d.rooms) c_f += room.floor_capacity_j_per_k;
+  EXPECT_NEAR(house["rooms"][0]["floor_capacity_j_per_k"].get<double>(),
+              c_f / d.TotalFloorAreaM2() * 20.0, 1e-6 * c_f);
+  EXPECT_EQ(house["inner_walls"].size(), 1u);
+  EXPECT_EQ(house["heat_pump"]["electric_power_max_w"], 1200.0);
+  EXPECT_EQ(Json(Call("GET", "/api/v1/houses/cottage/mode"))["mode"], "shadow");
+}
+
 }  // namespace
 }  // namespace heatmpc::testing
