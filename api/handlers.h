@@ -73,6 +73,8 @@ Response ListModelVersions(const Context& c, const PathParams& params);
 Response GetModelVersion(const Context& c, const PathParams& params);
 Response PutModelActive(const Context& c, const Request& request, const PathParams& params);
 Response GetMode(const Context& c, const PathParams& params);
+Response GetExcitation(const Context& c, const PathParams& params);
+Response PostExcitation(const Context& c, const Request& request, const PathParams& params);
 Response PutMode(const Context& c, const Request& request, const PathParams& params);
 
 }  // namespace heatmpc::api::handlers

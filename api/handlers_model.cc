@@ -228,4 +228,38 @@ Response PutMode(const Context& c, const Request& request, const PathParams& par
   return GetMode(c, params);
 }
 
+// The excitation day: stored, not yet acted on (docs/identification.md).
+Response ExcitationJson(const Context& c, const std::string& id) {
+  auto day = c.service->ExcitationDay(id);
+  if (!day.ok()) return StatusResponse(day.status());
+  return JsonResponse(
+      json{{"start", *day ? json(FormatTime(**day)) : json(nullptr)},
+           {"acting", false},
+           {"note",
+            "the request is stored; the staggered valve openings of an excitation day are not "
+            "implemented yet, so the controller runs as always"}}
+          .dump());
+}
+
+Response GetExcitation(const Context& c, const PathParams& params) {
+  return ExcitationJson(c, params.at("house"));
+}
+
+Response PostExcitation(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> body = service::ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  if (!body->is_object() || !body->contains("start")) {
+    return ErrorResponse({422, "missing", "the body must be {\"start\": time}", "/start"});
+  }
+  int64_t start_s = 0;
+  if (!BodyTime(*body, "start", 0, &start_s, &response)) return response;
+  if (Status s = c.service->RequestExcitationDay(params.at("house"), start_s); !s.ok()) {
+    return StatusResponse(s);
+  }
+  return ExcitationJson(c, params.at("house"));
+}
+
 }  // namespace heatmpc::api::handlers

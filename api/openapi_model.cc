@@ -174,6 +174,20 @@ void AddModelOpenApi(json* paths) {
                             "shadow: setpoints are computed and marked advisory, the "
                             "house keeps its own thermostats; active: the house follows "
                             "them"}}}});
+  const json excitation = Obj({{"start", Time("start of the requested excitation day", true)},
+                               {"acting", Typed("boolean", "always false: not implemented yet")},
+                               {"note", Typed("string", "what happens with the request")}});
+  p[h + "/model/excitation"]["get"] =
+      Op("the requested excitation day (stored; not yet acted on)",
+         Responses({{"200", Ok("request", excitation)}}, false, false), hp);
+  p[h + "/model/excitation"]["post"] = Op(
+      "request an excitation day (the thesis's staggered valve openings within the comfort "
+      "band, to speed learning): the request is stored and recorded as an event "
+      "excitation_requested, but NOT yet acted on (acting: false)",
+      Responses({{"200", Ok("request", excitation)},
+                 {"422", Error("start missing, not a time, or before the house's clock (/start)")}},
+                true, true),
+      hp, Body(Obj({{"start", Time("start of the day")}})), true);
   p[h + "/mode"]["get"] =
       Op("the house's mode", Responses({{"200", Ok("mode", mode)}}, false, false), hp);
   p[h + "/mode"]["put"] =

@@ -93,6 +93,10 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetModelVersion(*s, p); });
   r.Add("PUT", h + "/model/active", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PutModelActive(*s, q, p); });
+  r.Add("GET", h + "/model/excitation", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetExcitation(*s, p); });
+  r.Add("POST", h + "/model/excitation", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PostExcitation(*s, q, p); });
   r.Add("GET", h + "/mode", Access::kRead,
         [s](auto&, const PathParams& p) { return GetMode(*s, p); });
   r.Add("PUT", h + "/mode", Access::kWrite,

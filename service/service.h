@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <shared_mutex>
 #include <string>
 #include <thread>
@@ -72,6 +73,12 @@ class Service {
   // The nightly run: for every house, a fit of its last identify_days when its data are
   // rich enough (the same checks as StartFit); one line per house says what happened.
   std::vector<std::string> RunNightlyFits();
+  // The excitation day (thesis Table 2.1): stores the request for the day starting at
+  // start_s (at or after the house's clock; InvalidArgument /start otherwise), event
+  // "excitation_requested". Not yet acted on: the controller runs as always.
+  Status RequestExcitationDay(const std::string& id, int64_t start_s);
+  // The stored request's start, if any.
+  StatusOr<std::optional<int64_t>> ExcitationDay(const std::string& id) const;
   // Blocks until no fit is queued or running (tests).
   void WaitForFits();
 

@@ -231,6 +231,35 @@ StatusOr<db::FitJobRecord> Service::CancelFit(const std::string& id, int64_t job
 
 void Service::WaitForFits() { fit_jobs_->WaitIdle(); }
 
+Status Service::RequestExcitationDay(const std::string& id, int64_t start_s) {
+  std::shared_ptr<HouseRuntime> house = Find(id);
+  if (!house) return UnknownHouse(id);
+  const int64_t house_time_s = HouseTimeS(*house);
+  if (start_s < house_time_s) {
+    return InvalidArgument("must be at or after the house's clock (" + FormatTime(house_time_s) +
+                           ")")
+        .WithReason("start_in_past")
+        .WithField("/start");
+  }
+  const std::string body = FormatTime(start_s);
+  if (Status s = store_->SaveReferenceSetting(
+          id, "excitation", body, house_time_s, options_.now_s(),
+          {house_time_s, "excitation_requested",
+           "excitation day from " + body + " requested (not yet acted on)"});
+      !s.ok()) {
+    return Internal("could not store: " + s.message()).WithReason("storage_error");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::optional<int64_t>> Service::ExcitationDay(const std::string& id) const {
+  if (!Find(id)) return UnknownHouse(id);
+  auto body = store_->ReferenceSetting(id, "excitation");
+  if (!body.ok()) return body.status();
+  if (!*body) return std::optional<int64_t>();
+  return ParseTime(**body);
+}
+
 void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled) {
   auto finish = [&](const std::string& state, const std::string& reason) {
     job.state = state;

@@ -303,6 +303,23 @@ TEST_F(ApiModel, APutHouseFileIsANewActiveVersion) {
   EXPECT_EQ(v["versions"][1]["origin"], "house_file");
 }
 
+TEST_F(ApiModel, AnExcitationDayRequestIsStoredAndSaysItDoesNotActYet) {
+  PostDays(0.1);
+  EXPECT_TRUE(Json(Call("GET", kH + "/model/excitation"))["start"].is_null());
+  for (const char* body : {R"({})", R"({"start":"soon"})", R"({"start":"2020-01-01T00:00:00Z"})"}) {
+    const api::Response r = Call("POST", kH + "/model/excitation", body);
+    EXPECT_EQ(r.status, 422) << body;
+    EXPECT_EQ(Json(r)["error"]["field"], "/start") << body;
+  }
+  EXPECT_TRUE(Json(Call("GET", kH + "/model/excitation"))["start"].is_null()) << "nothing stored";
+  const std::string start = FormatTime(kT0 + 86400);
+  const api::Response r = Call("POST", kH + "/model/excitation", json{{"start", start}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_FALSE(Json(r)["acting"].get<bool>());
+  Open();
+  EXPECT_EQ(Json(Call("GET", kH + "/model/excitation"))["start"], start);
+}
+
 class ApiSketch : public ApiFixture {};
 
 TEST_F(ApiSketch, ANewHouseFromRoomsAreasAdjacencyAndHeatPumpLimitsStartsInShadowMode) {
