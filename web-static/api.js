@@ -101,6 +101,11 @@ export function houseApi(houseId) {
       return { series: Object.assign({}, ...answers.map((a) => (a && a.series) || {})) };
     },
     kpis: (from, to) => request('GET', `${base}/kpis?from=${enc(isoUtc(from))}&to=${enc(isoUtc(to))}`),
+    // Model versions and shadow mode (docs/identification.md).
+    modelVersions: () => request('GET', `${base}/model/versions`),
+    modelVersion: (v) => request('GET', `${base}/model/versions/${enc(v)}`),
+    putActiveVersion: (version) => request('PUT', `${base}/model/active`, { version }, { auth: true }),
+    putMode: (mode) => request('PUT', `${base}/mode`, { mode }, { auth: true }),
   };
 }
 

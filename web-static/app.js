@@ -12,6 +12,7 @@ import { renderKpis } from './figures.js';
 import { renderPlan } from './plan.js';
 import { renderSummary as fillSummary } from './summary.js';
 import { buildRoomTable, renderSetpoints, renderRooms } from './now.js';
+import { ModelPanel } from './model.js';
 
 const $ = (id) => document.getElementById(id);
 const HOUR = 3600 * 1000;
@@ -124,6 +125,7 @@ async function loadHouses() {
 async function selectHouse(id) {
   app.houseId = id;
   app.api = houseApi(id);
+  modelPanel.shown = null;
   Object.assign(app, { history: null, historyRange: null, setpoints: null, kpis: null, budget: null, houseTime: null });
   if (app.houses.length > 1) history.replaceState(null, '', `#house=${encodeURIComponent(id)}`);
   const listed = app.houses.find((h) => h.id === id) || { id, rooms: [] };
@@ -151,8 +153,11 @@ async function refreshAll() {
   if (!app.api) return; // main() is still loading the houses
   await refreshCatalogue();
   await refreshNow();
-  await Promise.all([refreshWindow(), refreshPlan()]);
+  await Promise.all([refreshWindow(), refreshPlan(), modelPanel.refresh()]);
 }
+
+// The model panel (versions, validation, accept/rollback, mode).
+const modelPanel = new ModelPanel({ getApi: () => app.api, onChanged: () => refreshNow() });
 
 // --- series catalogue and the charts' series --------------------------------------------
 
@@ -544,6 +549,7 @@ async function main() {
     await refreshCatalogue();
     if (app.window.kind !== 'custom') await refreshWindow();
     await refreshPlan();
+    await modelPanel.refresh();
   }, POLL_CHARTS_MS);
   window.heatmpcDashboard.ready = true;
 }

@@ -551,6 +551,54 @@ try {
     `a Danish browser saves "${String(daWanted).replace('.', ',')}" as ${daWanted}`);
   await da.context.close();
 
+  // --- the model panel: versions, the active one marked, validation, roll back ---------
+  {
+    // A second house (the demo house keeps running undisturbed): created from the default
+    // house's file (version 1), then its file replaced (version 2, active).
+    const file = (await api('GET', hp)).json;
+    delete file.status;
+    file.id = 'panel-test';
+    check((await api('POST', '/api/v1/houses', file, true)).status === 201, 'a second house is created');
+    file.rooms[0].floor_capacity_j_per_k *= 1.1;
+    check((await api('PUT', '/api/v1/houses/panel-test', file, true)).status === 200, 'its house file is replaced');
+    const m = await openPage(`${base}/#house=panel-test`);
+    await m.page.evaluate((t) => sessionStorage.setItem('heatmpc.token', t), token);
+    await m.page.reload();
+    await until(() => m.page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+    const rows = await until(async () => {
+      const n = await m.page.locator('#model-versions tbody tr').count();
+      return n >= 2 ? n : null;
+    }, 30000, 200);
+    check(rows === 2, 'the model panel lists both versions', `${rows} rows`);
+    const v2 = await text(m.page, '#model-versions tr[data-version="2"]');
+    check(/in use/.test(v2), 'the active version is marked in use', v2);
+    check(/shadow/.test(await text(m.page, '#model-mode')), 'a new house is shown in shadow mode');
+    const params = await m.page.locator('#model-params tbody tr').count();
+    check(!(await m.page.locator('#model-detail').isHidden()), 'the newest version\'s detail is shown', `${params} parameter rows`);
+    await act('roll back to version 1', () => m.page.click('#model-versions tr[data-version="1"] button.model-use'));
+    const active = await until(async () => {
+      const v = (await api('GET', '/api/v1/houses/panel-test/model')).json.active_version;
+      return v === 1 ? v : null;
+    }, 10000, 200);
+    check(active === 1, 'the rollback button makes version 1 active through PUT .../model/active', String(active));
+    const v1 = await until(async () => {
+      const t = await text(m.page, '#model-versions tr[data-version="1"]');
+      return /in use/.test(t) ? t : null;
+    }, 10000, 200);
+    check(!!v1, 'the panel then marks version 1 in use', v1 || '');
+    await act('switch to active', () => m.page.click('#model-mode-toggle'));
+    const mode = await until(async () => {
+      const v = (await api('GET', '/api/v1/houses/panel-test/mode')).json.mode;
+      return v === 'active' ? v : null;
+    }, 10000, 200);
+    check(mode === 'active', 'the mode button switches the house to active');
+    // (The reload after storing the token aborts the first load's requests: not a problem.)
+    const modelProblems = m.problems.filter((e) => /page error|\/model\/|\/mode\b/.test(e) && !/ERR_ABORTED/.test(e));
+    check(modelProblems.length === 0, 'no page errors or refused model calls on the model panel', modelProblems.join(' | '));
+    await m.context.close();
+    await api('DELETE', '/api/v1/houses/panel-test', undefined, true);
+  }
+
   // --- screenshots at both sizes; the page fits a phone -----------------------------------
   await act('the room chart goes back to the rooms off their band', () => page.click('#room-picker button[data-action="auto"]'));
   await windowRefreshed(page, () => selectWindow(page, '24h'));
