@@ -53,7 +53,8 @@ Response GetHouse(const Context& c, const PathParams& params) {
       {"setpoint_source", SetpointSourceName(s->setpoints.source)},
       {"stale", s->setpoints.stale},
       {"has_plan", s->plan.has_value()},
-      {"steps_run_since_start", s->steps_run}};
+      {"steps_run_since_start", s->steps_run},
+      {"storage_error", s->storage_error.empty() ? json(nullptr) : json(s->storage_error)}};
   return JsonResponse(body.dump());
 }
 

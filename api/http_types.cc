@@ -45,7 +45,8 @@ ApiError ErrorFromStatus(const Status& s) {
       code = "too_large";
       break;
     case StatusCode::kUnavailable:
-      http = 503;
+      // 507 Insufficient Storage: the database is full (db/statement.cc); 503 otherwise.
+      http = s.reason() == "storage_full" ? 507 : 503;
       code = "unavailable";
       break;
     case StatusCode::kInternal:

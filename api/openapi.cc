@@ -79,6 +79,12 @@ json Responses(json ok_responses, bool write, bool house, bool body) {
   else
     r["404"] = ErrorRef("unknown path");
   r["405"] = ErrorRef("method not allowed on this path");
+  if (write) {
+    r["507"] = ErrorRef(
+        "code storage_full: the database is full (disk or page limit); nothing of the request "
+        "was stored, setpoint reads keep serving the last stored setpoints; send it again "
+        "once space is freed (no restart needed)");
+  }
   r["401"] =
       ErrorRef(write ? "missing or wrong bearer token (writes always need the write token)"
                      : "missing or wrong bearer token (only when a read token is configured)");
@@ -133,13 +139,19 @@ json Schemas() {
       {"allOf",
        json::array(
            {Ref("HouseFile"),
-            Obj({{"status", Obj({{"last_step", NullableTime("start of the last slot stepped")},
-                                 {"last_measurement", NullableTime("newest sample stored")},
-                                 {"setpoint_source", Str("source of the current setpoints")},
-                                 {"stale", Bool("setpoints are stale (no recent measurements)")},
-                                 {"has_plan", Bool("an hourly plan exists")},
-                                 {"steps_run_since_start",
-                                  Int("control steps since the server started")}})}})})}};
+            Obj({{"status",
+                  Obj({{"last_step", NullableTime("start of the last slot stepped")},
+                       {"last_measurement", NullableTime("newest sample stored")},
+                       {"setpoint_source", Str("source of the current setpoints")},
+                       {"stale", Bool("setpoints are stale (no recent measurements)")},
+                       {"has_plan", Bool("an hourly plan exists")},
+                       {"steps_run_since_start", Int("control steps since the server started")},
+                       {"storage_error",
+                        {{"type", "string"},
+                         {"nullable", true},
+                         {"description",
+                          "why the house's last sample or step could not be stored "
+                          "(e.g. the database is full); null once a write succeeds"}}}})}})})}};
   s["References"] = Obj(
       {{"rooms",
         MapOf(Num("reference temperature, C; within the house's comfort range (default 15-28 C)"),

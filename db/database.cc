@@ -66,6 +66,13 @@ const std::vector<std::string>& Migrations() {
       "  house_id TEXT NOT NULL, kind TEXT NOT NULL, body TEXT NOT NULL,"
       "  house_time_s INTEGER NOT NULL, updated_at_s INTEGER NOT NULL,"
       "  PRIMARY KEY (house_id, kind))",
+      // 6: retention (docs/service.md, "Retention"). History older than the retention window
+      // is thinned to one row per (house, series, day): "quarters" packs the day's 96
+      // quarter-hour means and point counts (layouts in db/store.cc, EncodeQuarters).
+      // (Must follow migration 5.)
+      "CREATE TABLE series_quarters ("
+      "  house_id TEXT NOT NULL, series TEXT NOT NULL, day_s INTEGER NOT NULL,"
+      "  quarters BLOB NOT NULL, PRIMARY KEY (house_id, series, day_s)) WITHOUT ROWID",
   };
   return migrations;
 }

@@ -4,6 +4,19 @@
 
 namespace heatmpc::db {
 
+Status SqliteError(sqlite3* db, int rc, const std::string& what) {
+  // SQLITE_FULL: the disk (or the page limit) is full. The transaction is rolled back, so
+  // nothing is half-written; the caller answers 507 and the next write may succeed once
+  // space returns (docs/service.md, "Disk full").
+  if (rc == SQLITE_FULL || sqlite3_extended_errcode(db) == SQLITE_FULL) {
+    return Unavailable(
+               "the database is full (no space left on its disk or its page limit "
+               "reached): nothing was stored; free space and send it again")
+        .WithReason("storage_full");
+  }
+  return Internal("sqlite " + what + ": " + sqlite3_errmsg(db));
+}
+
 Statement::Statement(sqlite3* db, const char* sql) : db_(db) {
   if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
     status_ = Internal(std::string("sqlite prepare: ") + sqlite3_errmsg(db));
@@ -26,6 +39,12 @@ Statement& Statement::Bind(int index, const std::string& value) {
   }
   return *this;
 }
+Statement& Statement::BindBlob(int index, const std::string& bytes) {
+  if (status_.ok()) {
+    sqlite3_bind_blob(stmt_, index, bytes.data(), static_cast<int>(bytes.size()), SQLITE_TRANSIENT);
+  }
+  return *this;
+}
 Statement& Statement::BindNull(int index) {
   if (status_.ok()) sqlite3_bind_null(stmt_, index);
   return *this;
@@ -35,7 +54,7 @@ bool Statement::Step() {
   if (!status_.ok()) return false;
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
-  if (rc != SQLITE_DONE) status_ = Internal(std::string("sqlite step: ") + sqlite3_errmsg(db_));
+  if (rc != SQLITE_DONE) status_ = SqliteError(db_, rc, "step");
   return false;
 }
 
@@ -65,10 +84,18 @@ std::string Statement::Text(int column) const {
                      static_cast<size_t>(sqlite3_column_bytes(stmt_, column)));
 }
 
+std::string Statement::Blob(int column) const {
+  const void* bytes = sqlite3_column_blob(stmt_, column);
+  if (bytes == nullptr) return {};
+  return std::string(static_cast<const char*>(bytes),
+                     static_cast<size_t>(sqlite3_column_bytes(stmt_, column)));
+}
+
 Transaction::Transaction(sqlite3* db) : db_(db) {
   char* error = nullptr;
-  if (sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, &error) != SQLITE_OK) {
-    status_ = Internal(std::string("sqlite begin: ") + (error ? error : "unknown"));
+  if (const int rc = sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, &error);
+      rc != SQLITE_OK) {
+    status_ = SqliteError(db, rc, std::string("begin: ") + (error ? error : "unknown"));
     sqlite3_free(error);
   } else {
     open_ = true;
@@ -82,8 +109,8 @@ Transaction::~Transaction() {
 Status Transaction::Commit() {
   if (!open_) return status_.ok() ? Internal("transaction not open") : status_;
   char* error = nullptr;
-  if (sqlite3_exec(db_, "COMMIT", nullptr, nullptr, &error) != SQLITE_OK) {
-    Status s = Internal(std::string("sqlite commit: ") + (error ? error : "unknown"));
+  if (const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, &error); rc != SQLITE_OK) {
+    Status s = SqliteError(db_, rc, std::string("commit: ") + (error ? error : "unknown"));
     sqlite3_free(error);
     return s;
   }

@@ -14,6 +14,10 @@ struct sqlite3_stmt;
 
 namespace heatmpc::db {
 
+// The status for SQLite result rc on db: Unavailable with reason "storage_full" when the
+// disk or the page limit is full, else Internal naming what failed.
+Status SqliteError(sqlite3* db, int rc, const std::string& what);
+
 class Statement {
  public:
   Statement(sqlite3* db, const char* sql);
@@ -26,6 +30,7 @@ class Statement {
   Statement& Bind(int index, double value);
   Statement& Bind(int index, const std::string& value);
   Statement& BindNull(int index);
+  Statement& BindBlob(int index, const std::string& bytes);
   // Steps once: true when a row is available, false when done; errors land in status().
   bool Step();
   // Runs to completion (for INSERT/UPDATE/DELETE) and resets for reuse.
@@ -36,6 +41,7 @@ class Statement {
   double Double(int column) const;
   bool IsNull(int column) const;
   std::string Text(int column) const;
+  std::string Blob(int column) const;
 
  private:
   sqlite3* db_;

@@ -41,6 +41,9 @@ struct SeriesValue {
 struct SeriesPoint {
   int64_t time_s = 0;
   double value = 0.0;
+  // Points this one stands for: 1 for a stored point; for a thinned quarter hour (older
+  // than the retention window) its value is the mean of count points.
+  int64_t count = 1;
 };
 
 // One measurement sample: its raw (normalised) body and the history values it yields.
@@ -49,6 +52,13 @@ struct MeasurementRecord {
   std::string body;
   std::vector<SeriesValue> values;
   int64_t received_at_s = 0;  // wall clock when stored (filled on read)
+};
+
+// Samples as AddMeasurements takes them, to be stored with a step (SaveStep).
+struct SampleBatch {
+  std::vector<MeasurementRecord> samples;
+  std::vector<std::string> replaced_series;
+  int64_t received_at_s = 0;
 };
 
 struct EventRecord {
@@ -95,6 +105,29 @@ struct LoopStateRecord {
 struct StoreOptions {
   // Read connections in the pool; more lets more history queries run at once.
   int read_connections = 4;
+  // SQLite's page limit for the file (PRAGMA max_page_count); 0 keeps SQLite's default.
+  // Testing only: a small limit behaves as a full disk (writes fail with "storage_full").
+  int64_t max_page_count = 0;
+};
+
+// Where thinning stops, each a house time: days that end at or before the UTC midnight
+// at or before a limit are thinned (Store::ThinDay).
+struct ThinLimits {
+  // History points older than this are folded into quarter-hour means (series_quarters).
+  int64_t points_before_s = 0;
+  // Samples, setpoint rows, per-step events, loop states and plans older than this are
+  // deleted (the retention window).
+  int64_t rows_before_s = 0;
+  // Loop states and plans older than this (and younger than rows_before_s) keep only the
+  // first of each day.
+  int64_t snapshots_before_s = 0;
+};
+
+// What one ThinDay call did.
+struct ThinReport {
+  int64_t day_s = 0;           // the oldest day thinned (UTC midnight); 0 when nothing was left
+  int64_t points_thinned = 0;  // raw history points folded into quarter-hour means
+  int64_t rows_deleted = 0;    // samples, setpoints, loop states, plans, step events
 };
 
 class Store {
@@ -111,7 +144,10 @@ class Store {
   // replaced_series are deleted first).
   Status AddMeasurements(const std::string& house_id, const std::vector<MeasurementRecord>& samples,
                          const std::vector<std::string>& replaced_series, int64_t received_at_s);
-  Status SaveStep(const std::string& house_id, const StepRecord& step);
+  // Stores a step; with samples, also stores them as AddMeasurements would, in the same
+  // transaction (the samples that opened the slot and its step: one commit, one fsync).
+  Status SaveStep(const std::string& house_id, const StepRecord& step,
+                  const SampleBatch* samples = nullptr);
   StatusOr<std::optional<LoopStateRecord>> LatestLoopState(const std::string& house_id);
   // Wall clock at which the step of slot time_s ran, if it is stored.
   StatusOr<std::optional<int64_t>> StepComputedAt(const std::string& house_id, int64_t time_s);
@@ -144,7 +180,9 @@ class Store {
   StatusOr<std::optional<std::string>> ReferenceSetting(const std::string& house_id,
                                                         const std::string& kind);
 
-  // Points of one series with from_s <= time_s < to_s, in time order.
+  // Points of one series with from_s <= time_s < to_s, in time order: the stored points,
+  // and for thinned days (ThinDay) one point per quarter hour at its start, the mean of the
+  // points it held (count says how many).
   StatusOr<std::vector<SeriesPoint>> Series(const std::string& house_id, const std::string& series,
                                             int64_t from_s, int64_t to_s);
   // Stored samples with from_s <= time_s < to_s, in time order (series values not filled).
@@ -171,6 +209,19 @@ class Store {
   StatusOr<std::optional<std::pair<int64_t, int64_t>>> SeriesTimeSpan(const std::string& house_id);
   StatusOr<int64_t> CountEvents(const std::string& house_id, const std::string& kind,
                                 int64_t from_s, int64_t to_s);
+
+  // Retention (docs/service.md), one transaction doing at most one day of each kind:
+  // the oldest day before limits.points_before_s that holds points of any of series
+  // becomes quarter-hour means (merged into the day's row if it was thinned before); the
+  // oldest day before limits.rows_before_s loses its samples, setpoint rows, per-step
+  // events (note, fallback, stale), loop states and plans; the oldest day before
+  // limits.snapshots_before_s with more than one loop state or plan keeps only its first.
+  // Other events, references, forecasts and settings stay. report->day_s is 0 when nothing
+  // was left to do.
+  Status ThinDay(const std::string& house_id, const std::vector<std::string>& series,
+                 const ThinLimits& limits, ThinReport* report);
+  // Sets the page limit (see StoreOptions); 0 restores SQLite's default maximum.
+  Status SetMaxPageCount(int64_t pages);
 
   // A house's forecast-source settings (JSON of the house file's "forecast_sources"
   // section) as the API set them, replacing earlier ones; nullopt when never set.

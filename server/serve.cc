@@ -53,6 +53,8 @@ struct ServeOptions {
   bool replace_stored_houses = false;
   long long max_future_s = 600;
   int retention_days = 30;
+  long long retention_interval_s = 3600;
+  long long max_db_pages = 0;  // testing: a small page limit acts as a full disk
   bool allow_remote = false;
   std::string read_token_file;
   long long max_body_bytes = 1 << 20;
@@ -160,6 +162,7 @@ int RunServe(const ServeOptions& o) {
   options.step_workers = o.step_workers;
   options.max_future_s = o.max_future_s;
   options.retention_s = static_cast<int64_t>(o.retention_days) * 86400;
+  options.retention_interval_s = o.retention_interval_s;
   // The demo drives its house through a winter of 2021.
   options.accept_past_data = o.replay || o.demo;
   api_options.write_token = token->token;
@@ -168,6 +171,7 @@ int RunServe(const ServeOptions& o) {
   options.version = HEATMPC_VERSION;
   options.now_s = [] { return static_cast<int64_t>(std::time(nullptr)); };
   options.log_error = [](const std::string& message) { spdlog::error(Msg(message)); };
+  options.log_info = [](const std::string& message) { spdlog::info(Msg(message)); };
   if (!o.read_token_file.empty()) {
     auto read_token = ReadTokenFile(o.read_token_file);
     if (!read_token.ok()) {
@@ -180,7 +184,9 @@ int RunServe(const ServeOptions& o) {
     if (!invalid.empty()) return UsageError(kCommand, invalid);
   }
   const std::string db_path = data_dir + "/heatmpc.sqlite";
-  auto store = db::Store::Open(db_path);
+  db::StoreOptions store_options;
+  store_options.max_page_count = o.max_db_pages;
+  auto store = db::Store::Open(db_path, store_options);
   if (!store.ok()) {
     spdlog::error(Msg(store.status().message()));
     return 1;
@@ -271,6 +277,8 @@ int RunServe(const ServeOptions& o) {
   }
   spdlog::info(Msg("listening on http://" + host + ":" + std::to_string(bound_port) + " (data " +
                    db_path + ")"));
+  // After "listening": thinning a long backlog must not delay the first request.
+  service.StartRetention();
   AutomationAdapters adapters;
   const std::string adapters_error =
       adapters.Start(&service, automation.get(), o.automation, api_options.max_body_bytes,
@@ -366,9 +374,19 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
       ->check(CLI::Range(0LL, 86400LL))
       ->capture_default_str();
   c->add_option("--retention-days", o->retention_days,
-                "raw history kept; older data is refused on a house without history")
+                "raw samples, loop snapshots and full-resolution history kept, days; older "
+                "history is thinned to quarter-hour means (kept for years), and older data is "
+                "refused on a house without history")
       ->check(CLI::Range(1, 36500))
       ->capture_default_str();
+  c->add_option("--retention-interval-s", o->retention_interval_s,
+                "how often the background thinning runs, s")
+      ->check(CLI::Range(1LL, 86400LL))
+      ->capture_default_str();
+  // Testing only (hidden): SQLite's page limit, so a test can fill the database.
+  c->add_option("--max-db-pages", o->max_db_pages, "")
+      ->check(CLI::Range(0LL, 4294967294LL))
+      ->group("");
   c->add_option("--read-token-file", o->read_token_file,
                 "require this token (or the write token) for API reads too")
       ->check(ReadableFile("token file"));

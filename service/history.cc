@@ -1,6 +1,7 @@
 #include "service/history.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/common/units.h"
 
@@ -79,13 +80,18 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
   }
   KpiAccumulator accumulator(weights, KpiOptions{.band_k = comfort_band_k});
   AccumulateHistory(h, from_s, to_s, &accumulator);
-  auto fallbacks = store->CountEvents(house.id, "fallback", from_s, to_s);
-  if (!fallbacks.ok()) return fallbacks.status();
+  // Counted from the step series, not the events: past the retention window the per-step
+  // events are gone and a thinned quarter hour stands for count steps (its value the mean).
   auto steps = store->Series(house.id, series::kSetpointHeatPumpOn, from_s, to_s);
   if (!steps.ok()) return steps.status();
+  auto fallbacks = store->Series(house.id, series::kSetpointFallback, from_s, to_s);
+  if (!fallbacks.ok()) return fallbacks.status();
   Kpis k = accumulator.Finish();
-  k.fallback_steps = *fallbacks;
-  k.control_steps = static_cast<int64_t>(steps->size());
+  k.control_steps = 0;
+  for (const db::SeriesPoint& p : *steps) k.control_steps += p.count;
+  double fallback_steps = 0.0;
+  for (const db::SeriesPoint& p : *fallbacks) fallback_steps += p.value * p.count;
+  k.fallback_steps = std::llround(fallback_steps);
   return k;
 }
 

@@ -53,6 +53,8 @@ bool HasRoomTemperature(const Measurement& m) {
 }
 
 Status StorageError(const Status& s) {
+  // A full database is the operator's to fix, not a defect: it keeps its own reason (507).
+  if (s.reason() == "storage_full") return s;
   return Internal("could not store: " + s.message()).WithReason("storage_error");
 }
 
@@ -282,6 +284,7 @@ void HouseRuntime::PublishLocked() {
   s->heat_pump_on = state_.heat_pump_on;
   s->heat_pump_switched_s = state_.heat_pump_switched_s;
   s->steps_run = steps_run_;
+  s->storage_error = storage_error_;
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(s);
 }
@@ -363,11 +366,25 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
         {m.time_s, MeasurementToJson(m, house_).dump(), SeriesValuesOfSample(house_, m), 0});
   }
   const int64_t now_s = options_->now_s();
-  if (Status s = store_->AddMeasurements(house_.id, records, SampleSeriesNames(house_), now_s);
-      !s.ok()) {
-    return StorageError(s);
+  // Samples that open a slot are stored in their step's transaction (one commit, one fsync
+  // per slot; a failed step stores nothing of the request). Others commit on their own.
+  const bool steps = std::any_of(merged.begin(), merged.end(), [&](const Measurement& m) {
+    return fresh_ || engine_->SlotStart(m.time_s) > state_.last_step_s;
+  });
+  db::SampleBatch batch{std::move(records), SampleSeriesNames(house_), now_s};
+  if (!steps) {
+    if (Status s = store_->AddMeasurements(house_.id, batch.samples, batch.replaced_series, now_s);
+        !s.ok()) {
+      storage_error_ = s.message();
+      PublishLocked();
+      return StorageError(s);
+    }
+    storage_error_.clear();
   }
-  // Stored and durable from here on; the steps below only add to it.
+  const LatestValues latest_before = latest_;
+  const int64_t room_received_before = last_room_received_wall_s_;
+  if (steps) pending_samples_ = &batch;
+  // Stored (or about to be, with the step) from here on; the steps below only add to it.
   for (const Measurement& m : merged) {
     latest_.Add(m);
     if (HasRoomTemperature(m)) last_room_received_wall_s_ = now_s;
@@ -376,6 +393,11 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
     const int64_t slot_s = engine_->SlotStart(m.time_s);
     if (fresh_ || slot_s > state_.last_step_s) {
       if (Status s = StepLocked(m.time_s); !s.ok()) {
+        if (pending_samples_ != nullptr) {  // the samples were not stored either
+          pending_samples_ = nullptr;
+          latest_ = latest_before;
+          last_room_received_wall_s_ = room_received_before;
+        }
         PublishLocked();
         return s;
       }
@@ -388,6 +410,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
           "rewind it (POST .../clock/rewind)");
     }
   }
+  pending_samples_ = nullptr;
   PublishLocked();
   return Status::Ok();
 }
@@ -569,7 +592,12 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   if (fallback) record.events.push_back({slot_s, "fallback", sp.reason});
   if (sp.stale) record.events.push_back({slot_s, "stale", sp.reason});
   for (const std::string& note : r.notes) record.events.push_back({slot_s, "note", note});
-  if (Status s = store_->SaveStep(house_.id, record); !s.ok()) return StorageError(s);
+  if (Status s = store_->SaveStep(house_.id, record, pending_samples_); !s.ok()) {
+    storage_error_ = s.message();
+    return StorageError(s);
+  }
+  pending_samples_ = nullptr;
+  storage_error_.clear();
   state_ = std::move(next);
   fresh_ = false;
   notes_ = r.notes;

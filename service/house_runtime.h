@@ -59,6 +59,9 @@ struct HouseSnapshot {
   bool heat_pump_on = false;                    // as last commanded
   std::optional<int64_t> heat_pump_switched_s;
   int64_t steps_run = 0;  // since the server started
+  // Why the house's last sample or step could not be stored (the database is full or
+  // failing); empty once a write succeeds again. Setpoints are then the last stored ones.
+  std::string storage_error;
 };
 
 // What a measurements post did beyond storing: steps run, and what the client should know.
@@ -165,6 +168,10 @@ class HouseRuntime {
   int64_t plan_computed_wall_s_ = 0;  // wall clock; 0 = unknown
   int64_t last_step_wall_s_ = 0;
   int64_t steps_run_ = 0;
+  std::string storage_error_;  // see HouseSnapshot::storage_error
+  // Samples of the request being handled that StepLocked stores with its step; null when
+  // none are waiting (AddMeasurements).
+  db::SampleBatch* pending_samples_ = nullptr;
   std::vector<std::string> notes_;
   std::vector<RoomStatus> rooms_;
   std::vector<RoomEstimate> estimates_;

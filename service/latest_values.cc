@@ -18,7 +18,7 @@ void Take(F* field, const std::optional<T>& value, int64_t time_s) {
 }  // namespace
 
 LatestValues::LatestValues(const HouseConfig& house)
-    : house_(house), rooms_(house.rooms.size()), valves_(house.rooms.size()) {}
+    : house_(&house), rooms_(house.rooms.size()), valves_(house.rooms.size()) {}
 
 void LatestValues::Add(const Measurement& m) {
   for (size_t i = 0; i < rooms_.size(); ++i) {
@@ -35,8 +35,8 @@ void LatestValues::Add(const Measurement& m) {
 }
 
 void LatestValues::Clear() {
-  rooms_.assign(house_.rooms.size(), {});
-  valves_.assign(house_.rooms.size(), {});
+  rooms_.assign(house_->rooms.size(), {});
+  valves_.assign(house_->rooms.size(), {});
   outdoor_ = irradiance_ = supply_ = return_ = electric_ = pv_ = {};
   newest_s_ = 0;
 }
@@ -64,7 +64,7 @@ Measurement LatestValues::At(int64_t time_s, double max_age_s,
     left_out->push_back(name + " (last " + FormatTime(field.time_s) + ")");
   };
   for (size_t i = 0; i < rooms_.size(); ++i) {
-    const std::string room = "room " + house_.rooms[i].id;
+    const std::string room = "room " + house_->rooms[i].id;
     if (usable(rooms_[i])) {
       m.room_temperature_k[i] = rooms_[i].value;
     } else if (left_out != nullptr) {

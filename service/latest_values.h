@@ -40,7 +40,7 @@ class LatestValues {
     std::optional<T> value;
     int64_t time_s = 0;
   };
-  const HouseConfig& house_;
+  const HouseConfig* house_;  // a pointer, so a copy can be assigned back (a rollback)
   std::vector<Field<double>> rooms_;
   std::vector<Field<bool>> valves_;
   Field<double> outdoor_, irradiance_, supply_, return_, electric_, pv_;

@@ -1,8 +1,11 @@
 #include "service/service.h"
 
+#include <algorithm>
 #include <mutex>
 
+#include "core/common/time.h"
 #include "core/io/house_file.h"
+#include "service/series_catalogue.h"
 
 namespace heatmpc::service {
 
@@ -14,7 +17,75 @@ Service::Service(ServiceOptions options, std::unique_ptr<db::Store> store,
       pool_(options_.step_workers),
       started_(std::chrono::steady_clock::now()) {}
 
-Service::~Service() = default;
+Service::~Service() {
+  {
+    std::lock_guard<std::mutex> lock(retention_mutex_);
+    stopping_ = true;
+  }
+  retention_wake_.notify_all();
+  if (retention_thread_.joinable()) retention_thread_.join();
+}
+
+Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
+  *days_thinned = 0;
+  for (const std::shared_ptr<HouseRuntime>& house : Houses()) {
+    auto s = house->snapshot();
+    // The house's own clock: a replay in 2021 thins by its time, and a house whose data
+    // stopped keeps its last window (what it needs to resume) however long it sleeps.
+    const int64_t newest_s = std::max(s->last_step_s, s->last_measurement_s);
+    if (newest_s == 0) continue;
+    std::vector<std::string> names;
+    for (const SeriesInfo& info : SeriesCatalogue(house->house())) {
+      if (info.origin != SeriesOrigin::kForecast) names.push_back(info.name);
+    }
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(retention_mutex_);
+        if (stopping_) return Status::Ok();
+      }
+      if (max_days > 0 && *days_thinned >= max_days) return Status::Ok();
+      db::ThinLimits limits;
+      limits.rows_before_s = newest_s - options_.retention_s;
+      limits.points_before_s = newest_s - std::min(options_.retention_s, options_.full_points_s);
+      limits.snapshots_before_s =
+          newest_s - std::min(options_.retention_s, options_.full_snapshots_s);
+      db::ThinReport report;
+      if (Status st = store_->ThinDay(house->house().id, names, limits, &report); !st.ok()) {
+        return st;
+      }
+      if (report.day_s == 0) break;
+      ++*days_thinned;
+      // Let waiting writers (samples, steps) take the database between two days.
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (options_.log_info) {
+        options_.log_info("retention: house '" + house->house().id + "': thinned " +
+                          FormatTime(report.day_s).substr(0, 10) + " (" +
+                          std::to_string(report.points_thinned) +
+                          " points to quarter-hour means, " + std::to_string(report.rows_deleted) +
+                          " rows deleted)");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+void Service::StartRetention() {
+  if (retention_thread_.joinable()) return;
+  retention_thread_ = std::thread([this] {
+    std::unique_lock<std::mutex> lock(retention_mutex_);
+    while (!stopping_) {
+      lock.unlock();
+      int64_t days = 0;
+      if (Status s = ThinOnce(0, &days); !s.ok() && options_.log_error) {
+        // A full disk can fail thinning too; it retries at the next interval.
+        options_.log_error("retention: thinning failed: " + s.message());
+      }
+      lock.lock();
+      retention_wake_.wait_for(lock, std::chrono::seconds(options_.retention_interval_s),
+                               [this] { return stopping_; });
+    }
+  });
+}
 
 double Service::uptime_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();

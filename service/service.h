@@ -7,10 +7,12 @@
 // itself (see HouseRuntime).
 
 #include <chrono>
+#include <condition_variable>
 #include <map>
 #include <memory>
 #include <shared_mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "db/store.h"
@@ -47,6 +49,15 @@ class Service {
   std::vector<std::shared_ptr<HouseRuntime>> Houses() const;
   std::string StoredHouseJson(const std::string& id) const;
 
+  // Retention (docs/service.md): thins, for every house, the days older than its newest
+  // time minus options().retention_s, one day per transaction, at most max_days days in
+  // all (0 = until none is left). *days_thinned counts them. Safe to run beside requests:
+  // each day's transaction holds the database's writer for a few milliseconds.
+  Status ThinOnce(int64_t max_days, int64_t* days_thinned);
+  // Runs ThinOnce in a background thread now and every options().retention_interval_s
+  // until the Service is destroyed.
+  void StartRetention();
+
   const ServiceOptions& options() const { return options_; }
   db::Store* store() const { return store_.get(); }
   Metrics& metrics() { return metrics_; }
@@ -65,6 +76,10 @@ class Service {
   std::map<std::string, std::shared_ptr<HouseRuntime>> houses_;  // GUARDED_BY(houses_mutex_)
   std::map<std::string, std::string> house_json_;                // GUARDED_BY(houses_mutex_)
   std::mutex create_mutex_;  // serialises house creation (not lookups)
+  std::mutex retention_mutex_;
+  std::condition_variable retention_wake_;
+  bool stopping_ = false;  // GUARDED_BY(retention_mutex_)
+  std::thread retention_thread_;
 };
 
 }  // namespace heatmpc::service

@@ -8,6 +8,9 @@ std::string ServiceOptions::Validate() const {
   if (max_future_s < 0) return "max_future_s: must not be negative";
   if (max_backfill_s < 0) return "max_backfill_s: must not be negative";
   if (retention_s < 86400) return "retention_s: must be at least a day";
+  if (full_points_s < 86400) return "full_points_s: must be at least a day";
+  if (full_snapshots_s < 0) return "full_snapshots_s: must not be negative";
+  if (retention_interval_s < 1) return "retention_interval_s: must be at least 1";
   if (!(comfort_band_k >= 0.0)) return "comfort_band_k: must not be negative";
   if (step_workers < 1) return "step_workers: must be at least 1";
   if (!now_s) return "now_s: a clock is required";

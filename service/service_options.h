@@ -25,9 +25,21 @@ struct ServiceOptions {
   int64_t max_future_s = 600;
   // No time before this is plausible operation (2000-01-01T00:00:00Z), s since the epoch.
   int64_t earliest_time_s = 946684800;
-  // How long raw history is kept (retention); a house without history refuses data older
-  // than the wall clock minus this unless accept_past_data, s.
+  // Retention (docs/service.md), each counted back from the house's newest time. Raw
+  // sample bodies, setpoint rows and per-step events are kept this long, and a loop
+  // snapshot and plan a day; older days keep their history as quarter-hour means (for
+  // years). Also: a house without history refuses data older than the wall clock minus
+  // this unless accept_past_data, s.
   int64_t retention_s = 30 * 86400;
+  // History points are kept as stored this long (at most retention_s), then folded into
+  // quarter-hour means: the same 15-minute series, a sixth of the bytes, s.
+  int64_t full_points_s = 2 * 86400;
+  // Every loop snapshot and plan is kept this long (at most retention_s; a rewind within
+  // it resumes from the exact slot), then the first of each day until retention_s, s.
+  int64_t full_snapshots_s = 86400;
+  // How often the background thinning looks for days past retention_s (Service::
+  // StartRetention), s; it thins one day per transaction and pauses between them.
+  int64_t retention_interval_s = 3600;
   // Replays and simulations drive houses through past times (the demo starts in 2021):
   // accept data older than retention_s on houses without history. Off for real houses.
   bool accept_past_data = false;
@@ -47,6 +59,9 @@ struct ServiceOptions {
   // Where the service reports what an operator must see (a control step that threw);
   // the server logs it. May be empty.
   std::function<void(const std::string& message)> log_error;
+  // Where the service reports routine work an operator may want to see (thinning). May be
+  // empty.
+  std::function<void(const std::string& message)> log_info;
 
   // Empty when valid, else "field: rule".
   std::string Validate() const;

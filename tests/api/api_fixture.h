@@ -44,8 +44,11 @@ class ApiFixture : public ::testing::Test {
     api_options.web_static_dir = (dir_ / "web").string();
     options.now_s = [this] { return now_s_; };
     options.accept_past_data = accept_past_data_;
+    options.retention_s = retention_s_;
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
-    auto store = db::Store::Open((dir_ / "db.sqlite").string());
+    db::StoreOptions store_options;
+    store_options.max_page_count = max_page_count_;
+    auto store = db::Store::Open((dir_ / "db.sqlite").string(), store_options);
     ASSERT_TRUE(store.ok()) << store.status().message();
     service_ = std::make_unique<service::Service>(options, std::move(store).value(),
                                                   FakeControlEngineFactory());
@@ -92,6 +95,8 @@ class ApiFixture : public ::testing::Test {
   std::string read_token_;
   bool accept_past_data_ = true;            // the fixtures post 2021 data at a 2023 wall clock
   int64_t now_s_ = kNowS;                   // the injected wall clock; tests may move it
+  int64_t retention_s_ = 30 * 86400;        // ServiceOptions::retention_s
+  int64_t max_page_count_ = 0;              // StoreOptions::max_page_count (0: no limit)
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
   std::unique_ptr<service::Service> service_;
   std::unique_ptr<api::Router> router_;

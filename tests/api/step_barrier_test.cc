@@ -61,8 +61,15 @@ TEST_F(StepBarrier, WhenTheFailSafeThrowsTooTheRequestFailsAndNothingElseDoes) {
   EXPECT_EQ(Json(r)["error"]["code"], "control_step_failed");
   EXPECT_NE(Json(r)["error"]["message"].get<std::string>().find("fail-safe step failed too"),
             std::string::npos);
-  // The sample itself was stored (it was acknowledged before the step), the step was not.
+  // A sample that opens a slot commits with its step: neither was stored.
   EXPECT_EQ(Json(Call("GET", kH + "/setpoints"))["source"], "initial");
+  const std::string room = "room_temperature_c." + DefaultHouse().rooms[0].id;
+  EXPECT_TRUE(Json(Call("GET", kH + "/history?series=" + room))["series"][room].empty());
+  // Once the engine works again the same sample is accepted and steps.
+  FakeControlEngine::throw_for_house.clear();
+  r = Call("POST", kH + "/measurements", Sample(kT0, 19.0));
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Json(r)["control_steps_run"], 1);
   EXPECT_EQ(Call("POST", kOther + "/measurements", Sample(kT0, 19.0)).status, 200);
   EXPECT_EQ(Call("GET", "/api/v1/health").status, 200);
 }

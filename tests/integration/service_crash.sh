@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# kill -9 in the middle of a stream of measurements: after a restart every sample that
-# was answered 200 is in history, and the loop resumes from its stored state.
+# kill -9 in the middle of a stream of measurements (most of a request's time is its
+# control step): after a restart every sample that was answered 200 is in history, every
+# slot such a sample fell in has its stored step (a sample that opens a slot commits with
+# its step), and the loop resumes from its stored state.
 source "$(dirname "$0")/common.bash"
 start_server
 put_forecasts "$T0" 72
@@ -25,6 +27,10 @@ start_server
 api GET "$H/history?series=room_temperature_c.0.1" | jq -r '.series["room_temperature_c.0.1"][][0]' | sort > "$WORK/stored"
 missing=$(sort "$acked" | comm -23 - "$WORK/stored" | wc -l)
 [ "$missing" = 0 ] || fail "$missing of $n acknowledged samples lost"
+api GET "$H/history?series=setpoint_supply_temperature_c" | jq -r '.series["setpoint_supply_temperature_c"][][0]' | sort > "$WORK/steps"
+while read -r t; do s=$(date -u -d "$t" +%s); iso $((s - s % 900)); done < "$acked" | sort -u > "$WORK/slots"
+no_step=$(comm -23 "$WORK/slots" "$WORK/steps" | wc -l)
+[ "$no_step" = 0 ] || fail "$no_step slots of acknowledged samples have no stored step"
 last=$(tail -1 "$WORK/stored")
 sp=$(api GET "$H/setpoints" | jq -r .time)
 [ "$sp" != "null" ] && [ "$(jq -r .source <<<"$(api GET "$H/setpoints")")" != initial ] || fail "no stored setpoints after restart"
