@@ -1,4 +1,6 @@
 // History series (JSON or CSV) and KPIs.
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -93,7 +95,9 @@ Response GetHistory(const Context& c, const Request& request, const PathParams& 
   int64_t from_s = 0, to_s = 0;
   if (!Window(request, &from_s, &to_s, &response)) return response;
   std::string csv = format == "csv" ? "series,time,value\n" : "";
-  json series = json::object();
+  // The JSON body is written directly: a year of one series is 35 000 points, and a json
+  // value per point cost most of the request's time.
+  std::string body = "{\"series\":{";
   for (const std::string& name : names) {
     auto points = service::ReadSeries(c.service->store(), house->house(), name, from_s, to_s);
     if (!points.ok()) return StatusResponse(points.status());
@@ -105,18 +109,35 @@ Response GetHistory(const Context& c, const Request& request, const PathParams& 
         csv += line;
       }
     } else {
-      json list = json::array();
-      for (const db::SeriesPoint& p : *points) list.push_back({FormatTime(p.time_s), p.value});
-      series[name] = std::move(list);
+      if (body.back() != '{') body += ',';
+      body += json(name).dump() + ":[";
+      body.reserve(body.size() + points->size() * 36);
+      char number[32];
+      for (size_t i = 0; i < points->size(); ++i) {
+        const db::SeriesPoint& p = (*points)[i];
+        body += i ? ",[\"" : "[\"";
+        body += FormatTime(p.time_s);
+        body += "\",";
+        if (std::isfinite(p.value)) {
+          // Shortest text that reads back as the same double, as nlohmann::json writes it.
+          const auto end = std::to_chars(number, number + sizeof number, p.value).ptr;
+          body.append(number, end);
+        } else {
+          body += "null";
+        }
+        body += ']';
+      }
+      body += ']';
     }
   }
+  body += "}}";
   if (format == "csv") {
     response = Response();
     response.content_type = "text/csv; charset=utf-8";
     response.body = std::move(csv);
     return response;
   }
-  return JsonResponse(json{{"series", series}}.dump());
+  return JsonResponse(std::move(body));
 }
 
 Response GetKpis(const Context& c, const Request& request, const PathParams& params) {

@@ -6,14 +6,13 @@
 #
 # 1. `heatmpc serve --replay --retention-days RUN_RETENTION_DAYS` (default 1, so a short
 #    run already thins) in a temporary folder, driven by `heatmpc simulate --via-http
-#    --days DAYS` (default 3: the plant simulator, the real control loop, every slot through
+#    --days DAYS` (default 10: the plant simulator, the real control loop, every slot through
 #    the real store), under `strace -f -c` for the fsyncs.
-# 2. A restart lets thinning finish; then the bytes of each table (SQLite's dbstat), split
-#    into what lives for the window (samples, setpoints, loop states, plans, events, raw
-#    history points: bytes per raw day), the thinned history (bytes per thinned day), and
-#    what is kept for ever (forecasts, references, settings: bytes per simulated day).
-# 3. Per house-year at RETENTION_DAYS (default 30): RETENTION_DAYS raw days + the rest of
-#    the year thinned + 365 days of what is kept.
+# 2. A restart lets thinning finish; then SQLite's dbstat gives the bytes of each table:
+#    per loop snapshot and plan, per day of raw points, of samples + setpoints + events, of
+#    thinned history, and of what grows for ever (forecasts, references).
+# 3. Per house-year at RETENTION_DAYS (default 30), from those: what the service keeps
+#    (docs/service.md, "Retention") after a year.
 # 4. The thinned days are copied back in time (SQL, shifted by whole days) until the house
 #    has a year of history, and a year-long GET .../history and GET .../kpis are timed
 #    (median of 7 runs, curl's time_total).
@@ -21,7 +20,7 @@
 # Needs sqlite3, strace, curl, jq. Prints one JSON object.
 set -euo pipefail
 HEATMPC=${1:-build/bin/heatmpc}
-DAYS=${2:-3}
+DAYS=${2:-10}
 RUN_RETENTION=${3:-1}
 RETENTION=${4:-30}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/heatmpc-bench-retention.XXXXXX")
@@ -89,15 +88,23 @@ if [ "$has_quarters" = 0 ]; then
 fi
 thinned_days=$(sqlite3 "$DB" "SELECT COUNT(DISTINCT day_s) FROM series_quarters")
 raw_days=$(sqlite3 "$DB" "SELECT (MAX(time_s) / 86400 - MIN(time_s) / 86400 + 1) FROM setpoints")
-bytes() { sqlite3 "$DB" "SELECT COALESCE(SUM(pgsize), 0) FROM dbstat WHERE name IN ($1)"; }
-windowed=$(bytes "'measurements','setpoints','loop_states','plans','events','events_by_house_kind_time','series_points'")
-quarters=$(bytes "'series_quarters'")
-all=$(bytes "SELECT name FROM dbstat")
-kept=$((all - windowed - quarters))
-per_raw_day=$((windowed / raw_days))
-per_thinned_day=$((quarters / thinned_days))
-per_day_kept=$((kept / DAYS))
-year_bytes=$((RETENTION * per_raw_day + (365 - RETENTION) * per_thinned_day + 365 * per_day_kept))
+q() { sqlite3 "$DB" "$1"; }
+bytes() { q "SELECT COALESCE(SUM(pgsize), 0) FROM dbstat WHERE name IN ($1)"; }
+used() { q "SELECT COALESCE(SUM(pgsize - unused), 0) FROM dbstat WHERE name IN ($1)"; }
+loop_row=$(($(bytes "'loop_states'") / $(q "SELECT COUNT(*) FROM loop_states")))
+plan_row=$(($(bytes "'plans'") / $(q "SELECT COUNT(*) FROM plans")))
+points_per_day=$(($(bytes "'series_points'") / raw_days))
+rows_per_day=$(($(bytes "'measurements','setpoints','events','events_by_house_kind_time'") / raw_days))
+per_thinned_day=$(($(bytes "'series_quarters'") / thinned_days))
+growing="'forecast_points','forecast_issues','reference_changes','reference_changes_by_house'"
+kept_per_day=$(($(used "$growing") / DAYS))
+fixed=$(($(bytes "SELECT name FROM dbstat") - $(bytes "'loop_states','plans','series_points','measurements','setpoints','events','events_by_house_kind_time','series_quarters',$growing")))
+# A year at RETENTION days: snapshots (every one for a day, then one a day), plans
+# likewise, 2 days of raw points, RETENTION days of samples/setpoints/events, the rest of
+# the year as quarter-hour means, and what grows for ever.
+year_bytes=$(((96 + RETENTION - 1) * loop_row + (24 + RETENTION - 1) * plan_row +
+              2 * points_per_day + RETENTION * rows_per_day + (365 - 2) * per_thinned_day +
+              365 * kept_per_day + fixed))
 
 # A year of history: copy the thinned days back in time (doubling) until 366 days are covered.
 first=$(sqlite3 "$DB" "SELECT MIN(day_s) FROM series_quarters")
@@ -125,14 +132,17 @@ stop
 
 jq -n --argjson days "$DAYS" --argjson run_retention "$RUN_RETENTION" --argjson retention "$RETENTION" \
   --argjson slots "$slots" --argjson fsyncs "$fsyncs" --argjson raw_days "$raw_days" \
-  --argjson thinned "$thinned_days" --argjson per_raw "$per_raw_day" \
-  --argjson per_thinned "$per_thinned_day" --argjson per_kept "$per_day_kept" \
+  --argjson thinned "$thinned_days" --argjson loop_row "$loop_row" --argjson plan_row "$plan_row" \
+  --argjson points_per_day "$points_per_day" --argjson rows_per_day "$rows_per_day" \
+  --argjson per_thinned "$per_thinned_day" --argjson kept "$kept_per_day" --argjson fixed "$fixed" \
   --argjson year "$year_bytes" --argjson tables "$tables" \
   --argjson points "$points" --arg h1 "$history_ms" --arg h4 "$four_ms" --arg k "$kpis_ms" \
   '{simulated_days: $days, run_retention_days: $run_retention, slots: $slots,
     fsyncs: $fsyncs, fsyncs_per_slot: (($fsyncs / $slots * 100 | round) / 100),
-    raw_days: $raw_days, thinned_days: $thinned, bytes_per_raw_day: $per_raw,
-    bytes_per_thinned_day: $per_thinned, bytes_per_day_kept: $per_kept,
+    raw_days: $raw_days, thinned_days: $thinned, loop_state_bytes: $loop_row,
+    plan_bytes: $plan_row, raw_point_bytes_per_day: $points_per_day,
+    sample_setpoint_event_bytes_per_day: $rows_per_day, thinned_bytes_per_day: $per_thinned,
+    forecast_reference_bytes_per_day: $kept, fixed_bytes: $fixed,
     retention_days: $retention, mb_per_house_year: (($year / 1e6 * 10 | round) / 10),
     tables_bytes: $tables,
     year_history_points: $points, year_history_one_series_ms: ($h1 | tonumber),
