@@ -17,7 +17,7 @@
 #    has a year of history, and a year-long GET .../history and GET .../kpis are timed
 #    (median of 7 runs, curl's time_total).
 # A build without retention (no series_quarters table) reports its bytes per day x 365.
-# Needs sqlite3, strace, curl, jq. Prints one JSON object.
+# Needs sqlite3, strace, curl, jq. Prints one JSON object. KEEP=1 keeps the folder.
 set -euo pipefail
 HEATMPC=${1:-build/bin/heatmpc}
 DAYS=${2:-10}
@@ -27,7 +27,7 @@ WORK=$(mktemp -d "${TMPDIR:-/tmp}/heatmpc-bench-retention.XXXXXX")
 PID=""
 cleanup() {
   if [ -n "$PID" ] && kill -0 "$PID" 2>/dev/null; then kill -TERM "$PID"; wait "$PID" || true; fi
-  rm -rf "$WORK"
+  if [ -n "${KEEP-}" ]; then echo "kept $WORK" >&2; else rm -rf "$WORK"; fi
 }
 trap cleanup EXIT
 export HEATMPC_TOKEN=bench-$$
