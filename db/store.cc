@@ -122,6 +122,24 @@ bool DecodeQuarters(const std::string& blob, QuarterDay* q) {
   return i == kQuarters;
 }
 
+// While alive, the connection's secure_delete is FAST; the setting before is restored.
+class SecureDeleteFast {
+ public:
+  explicit SecureDeleteFast(sqlite3* db) : db_(db) {
+    Statement current(db_, "PRAGMA secure_delete");
+    if (current.Step()) previous_ = current.Int(0);
+    sqlite3_exec(db_, "PRAGMA secure_delete=FAST", nullptr, nullptr, nullptr);
+  }
+  ~SecureDeleteFast() {
+    const std::string restore = "PRAGMA secure_delete=" + std::to_string(previous_);
+    sqlite3_exec(db_, restore.c_str(), nullptr, nullptr, nullptr);
+  }
+
+ private:
+  sqlite3* db_;
+  int64_t previous_ = 0;
+};
+
 // Raw rows of one day that thinning deletes, by table; the time column of each.
 constexpr const char* kThinnedRows[] = {
     "DELETE FROM measurements WHERE house_id = ? AND time_s >= ? AND time_s < ?",
@@ -807,6 +825,10 @@ Status Store::ThinDay(const std::string& house_id, const std::vector<std::string
   }
   if (!status.ok()) return status;
   if (points_day == kNone && rows_day == kNone && snapshots_day == kNone) return Status::Ok();
+  // Where SQLite overwrites deleted content with zeros (secure_delete, on in Debian's
+  // build), a day's 96 loop snapshots (about 2.8 MB) would be written out again as zeros and
+  // fsynced while the writer is held: FAST zeroes only what costs no extra I/O.
+  SecureDeleteFast fast(db);
   Transaction txn(db);
   if (!txn.status().ok()) return txn.status();
   if (points_day != kNone) {

@@ -34,9 +34,10 @@ export HEATMPC_TOKEN=bench-$$
 DB="$WORK/data/heatmpc.sqlite"
 
 start() { # start [strace]
+  [ -f "$WORK/server.log" ] && cat "$WORK/server.log" >> "$WORK/all.log"
   : > "$WORK/server.log"
   local cmd=("$HEATMPC" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --replay
-             --retention-days "$RUN_RETENTION")
+             --retention-days "$RUN_RETENTION" --retention-interval-s 2)
   if [ "${1-}" = strace ]; then
     strace -f -c -e trace=fsync,fdatasync -o "$WORK/strace" "${cmd[@]}" >>"$WORK/server.log" 2>&1 &
   else
@@ -65,15 +66,24 @@ fsyncs=$(awk '$NF=="fsync"||$NF=="fdatasync"{n+=$4} END{print n+0}' "$WORK/strac
 
 start
 # Thinning runs right after start; wait until the oldest raw sample is inside the window.
-newest=$(sqlite3 "$DB" "SELECT MAX(time_s) FROM setpoints")
-has_quarters=$(sqlite3 "$DB" "SELECT COUNT(*) FROM sqlite_master WHERE name = 'series_quarters'")
+newest=$(sqlite3 -readonly "$DB" "SELECT MAX(time_s) FROM setpoints")
+has_quarters=$(sqlite3 -readonly "$DB" "SELECT COUNT(*) FROM sqlite_master WHERE name = 'series_quarters'")
 for _ in $(seq 1 600); do
   [ "$has_quarters" = 0 ] && break
-  oldest=$(sqlite3 "$DB" "SELECT COALESCE(MIN(time_s), $newest) FROM measurements")
+  # Read-only: a read-write client would checkpoint on close and could make the server's
+  # thinning transaction wait (it retries at the next --retention-interval-s).
+  oldest=$(sqlite3 -readonly "$DB" "SELECT COALESCE(MIN(time_s), $newest) FROM measurements")
   [ $((newest - oldest)) -le $(((RUN_RETENTION + 1) * 86400)) ] && break
   sleep 0.5
 done
 stop
+# Each thinning transaction's time, from its log line ("..., N ms)"): the first server
+# already thins while the simulation runs (the window is short), the second finishes.
+cat "$WORK/server.log" >> "$WORK/all.log"
+thin_ms=$(grep -o "rows deleted, [0-9]* ms" "$WORK/all.log" | awk '{print $3}' | sort -n || true)
+thin_count=$(echo "$thin_ms" | grep -c . || true)
+thin_max_ms=$(echo "$thin_ms" | tail -1)
+thin_median_ms=$(echo "$thin_ms" | sed -n "$(((thin_count + 1) / 2))p")
 sqlite3 "$DB" "PRAGMA wal_checkpoint(TRUNCATE)" >/dev/null
 file_bytes=$(stat -c %s "$DB")
 tables=$(sqlite3 -json "$DB" "SELECT name, SUM(pgsize) AS bytes FROM dbstat GROUP BY name ORDER BY 2 DESC")
@@ -135,7 +145,8 @@ jq -n --argjson days "$DAYS" --argjson run_retention "$RUN_RETENTION" --argjson 
   --argjson thinned "$thinned_days" --argjson loop_row "$loop_row" --argjson plan_row "$plan_row" \
   --argjson points_per_day "$points_per_day" --argjson rows_per_day "$rows_per_day" \
   --argjson per_thinned "$per_thinned_day" --argjson kept "$kept_per_day" --argjson fixed "$fixed" \
-  --argjson year "$year_bytes" --argjson tables "$tables" \
+  --argjson year "$year_bytes" --argjson tables "$tables" --argjson thin_count "${thin_count:-0}" \
+  --argjson thin_median "${thin_median_ms:-0}" --argjson thin_max "${thin_max_ms:-0}" \
   --argjson points "$points" --arg h1 "$history_ms" --arg h4 "$four_ms" --arg k "$kpis_ms" \
   '{simulated_days: $days, run_retention_days: $run_retention, slots: $slots,
     fsyncs: $fsyncs, fsyncs_per_slot: (($fsyncs / $slots * 100 | round) / 100),
@@ -143,6 +154,8 @@ jq -n --argjson days "$DAYS" --argjson run_retention "$RUN_RETENTION" --argjson 
     plan_bytes: $plan_row, raw_point_bytes_per_day: $points_per_day,
     sample_setpoint_event_bytes_per_day: $rows_per_day, thinned_bytes_per_day: $per_thinned,
     forecast_reference_bytes_per_day: $kept, fixed_bytes: $fixed,
+    thinning_transactions: $thin_count, thinning_median_ms: $thin_median,
+    thinning_max_ms: $thin_max,
     retention_days: $retention, mb_per_house_year: (($year / 1e6 * 10 | round) / 10),
     tables_bytes: $tables,
     year_history_points: $points, year_history_one_series_ms: ($h1 | tonumber),

@@ -1,6 +1,7 @@
 #include "service/service.h"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 
 #include "core/common/time.h"
@@ -50,9 +51,13 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
       limits.snapshots_before_s =
           newest_s - std::min(options_.retention_s, options_.full_snapshots_s);
       db::ThinReport report;
+      const auto start = std::chrono::steady_clock::now();
       if (Status st = store_->ThinDay(house->house().id, names, limits, &report); !st.ok()) {
         return st;
       }
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
       if (report.day_s == 0) break;
       ++*days_thinned;
       // Let waiting writers (samples, steps) take the database between two days.
@@ -62,7 +67,7 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
                           FormatTime(report.day_s).substr(0, 10) + " (" +
                           std::to_string(report.points_thinned) +
                           " points to quarter-hour means, " + std::to_string(report.rows_deleted) +
-                          " rows deleted)");
+                          " rows deleted, " + std::to_string(std::lround(ms)) + " ms)");
       }
     }
   }
