@@ -84,6 +84,12 @@ const std::vector<std::string>& Migrations() {
       "  created_at_s INTEGER NOT NULL, started_at_s INTEGER NOT NULL,"
       "  finished_at_s INTEGER NOT NULL, version INTEGER NOT NULL, reason TEXT NOT NULL);"
       "CREATE INDEX fit_jobs_by_house ON fit_jobs (house_id, id)",
+      // 6: retention (docs/service.md, "Retention"). History older than the retention window
+      // is thinned to one row per (house, series, day): "quarters" packs the day's 96
+      // quarter-hour means and point counts (layouts in db/store.cc, EncodeQuarters).
+      "CREATE TABLE series_quarters ("
+      "  house_id TEXT NOT NULL, series TEXT NOT NULL, day_s INTEGER NOT NULL,"
+      "  quarters BLOB NOT NULL, PRIMARY KEY (house_id, series, day_s)) WITHOUT ROWID",
   };
   return migrations;
 }
