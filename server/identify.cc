@@ -1,6 +1,8 @@
 // heatmpc identify: grey-box identification of the multi-zone model (issue 10,
 // docs/identification.md) from closed-loop history generated on the plant twin or read
 // from a `heatmpc simulate --csv` file. Writes the fitted house file and a JSON report.
+#include "server/identify.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -24,33 +26,10 @@
 #include "server/resources.h"
 
 namespace heatmpc::cli {
-namespace {
 
-constexpr const char* kCommand = "identify";
-
-struct IdentifyCommandOptions {
-  std::string house;
-  long long simulate_seed = -1;  // >= 0: generate the history on the twin with this seed
-  double perturbation = 0.25;
-  int days = 14;  // fit window
-  double holdout_days = 3.0;
-  std::string controller = "rbc";
-  std::string scenario = "synthetic";
-  std::string data_dir;
-  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
-  std::string out_house, json;
-  int max_iterations = 40;
-  bool single_stage = false;
-  bool no_internal_gains = false;
-  double validation_disturbance_w2 = 0.0;
-  bool sensor_noise = false;
-};
-
-// Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
-// sample k takes its inputs from row k and its room temperatures from row k - 1 (the value
-// at the start of its period): the zero-order-hold convention of IdentificationSample.
-IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeriesRow>& rows,
-                            const std::string& source) {
+IdentificationData IdentificationDataFromRows(const HouseConfig& house,
+                                              const std::vector<TimeSeriesRow>& rows,
+                                              const std::string& source) {
   IdentificationData data;
   for (const RoomConfig& r : house.rooms) data.room_ids.push_back(r.id);
   data.sample_time_s = 900.0;
@@ -72,6 +51,29 @@ IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeri
   }
   return data;
 }
+
+namespace {
+
+constexpr const char* kCommand = "identify";
+
+struct IdentifyCommandOptions {
+  std::string house;
+  long long simulate_seed = -1;  // >= 0: generate the history on the twin with this seed
+  double perturbation = 0.25;
+  int days = 14;  // fit window
+  double holdout_days = 3.0;
+  std::string controller = "rbc";
+  std::string scenario = "synthetic";
+  std::string data_dir;
+  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
+  std::string out_house, json;
+  int max_iterations = 40;
+  bool single_stage = false;
+  bool no_internal_gains = false;
+  double validation_disturbance_w2 = 0.0;
+  bool sensor_noise = false;
+  bool daily_gains = false;
+};
 
 StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
                                                      const std::string& path) {
@@ -183,7 +185,8 @@ StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
   if (!controller.ok()) return controller.status();
   ScenarioRequest request;
   request.name = o.scenario;
-  // One more day than asked: the first row has no temperature before it (FromRows).
+  // One more day than asked: the first row has no temperature before it
+  // (IdentificationDataFromRows).
   request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
   request.seed = static_cast<uint64_t>(o.simulate_seed);
   request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
@@ -248,7 +251,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     source = "csv: " + o.csv;
   }
 
-  IdentificationData data = FromRows(house, rows, source);
+  IdentificationData data = IdentificationDataFromRows(house, rows, source);
   if (o.sensor_noise) {
     // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
     // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
@@ -272,6 +275,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   options.max_iterations = o.max_iterations;
   options.staged = !o.single_stage;
   options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
+  options.fit_daily_gains = o.daily_gains;
   StatusOr<IdentificationResult> result = Identify(house, data, options);
   if (!result.ok()) {
     std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
@@ -336,9 +340,10 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
     std::fprintf(stderr, "heatmpc bench identify: %s\n", history.status().message().c_str());
     return 1;
   }
-  const IdentificationData data = FromRows(house, history->rows, history->source);
+  const IdentificationData data = IdentificationDataFromRows(house, history->rows, history->source);
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
+  options.fit_daily_gains = o.daily_gains;
   std::vector<double> wall_s;
   IdentificationResult last;
   for (int i = 0; i < repeats; ++i) {
@@ -361,7 +366,10 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"iterations", last.fit.iterations},
                       {"simulations", last.fit.simulations},
                       {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
-                      {"accepted", last.accepted}};
+                      {"accepted", last.accepted},
+                      {"daily_gains", o.daily_gains},
+                      // A nightly refit of a fleet, one fit after another on one core.
+                      {"fleet_100_houses_one_core_s", 100.0 * t.median}};
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }
@@ -379,6 +387,7 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
   c->add_option("--seed", o->simulate_seed, "plant seed (default 1)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
+  c->add_flag("--daily-gains", o->daily_gains, "also fit the daily internal-gains profiles");
   c->callback(
       [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
 }
@@ -420,6 +429,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_flag("--sensor-noise", o->sensor_noise,
               "add the twin's room-sensor noise (0.1 K) and bias (+-0.1 K) to the history");
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
+  c->add_flag("--daily-gains", o->daily_gains,
+              "also fit each room's daily internal-gains profile (24 hourly values, W)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
 

@@ -59,6 +59,8 @@ struct SimulateOptions {
   bool perturbation_given = false, lockout_given = false;
   int jobs = 0;
   std::vector<std::string> campaign_scenarios;
+  int campaign_fit_days = 0;
+  bool campaign_fit_daily_gains = false;
   std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
   bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
 };
@@ -236,6 +238,8 @@ int RunSimulate(const SimulateOptions& o) {
     campaign.jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     campaign.data_dir = data_dir;
     campaign.json = o.json;
+    campaign.fit_days = o.campaign_fit_days;
+    campaign.fit_daily_gains = o.campaign_fit_daily_gains;
     return RunCampaign(house, campaign);
   }
 
@@ -446,6 +450,14 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "with --campaign: periods (default dtu-2021-01 dtu-2024-12)")
       ->needs(campaign)
       ->check(CLI::IsMember({"synthetic", "thesis", "dtu-2021-01", "dtu-2024-12"}));
+  c->add_option("--fit-days", o->campaign_fit_days,
+                "with --campaign: shadow mode, then the fitted house: fit the model to this "
+                "many days of the thermostat run (plus 3 held out) and run the MPC again on it")
+      ->needs(campaign)
+      ->check(CLI::Range(2, 60));
+  c->add_flag("--fit-daily-gains", o->campaign_fit_daily_gains,
+              "with --fit-days: also fit the daily internal-gains profiles")
+      ->needs("--fit-days");
   c->add_option("--jobs", o->jobs, "with --campaign: parallel runs (default: the cores)")
       ->needs(campaign)
       ->check(CLI::Range(1, 64));

@@ -12,9 +12,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/identification/identification.h"
 #include "core/io/scenario_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
+#include "server/identify.h"
 #include "service/wire_output.h"
 
 namespace heatmpc::cli {
@@ -26,6 +28,12 @@ struct RunResult {
   std::string error;  // empty when both controllers ran
   Kpis rbc, mpc;
   double wall_s = 0.0;
+  // Shadow-then-fit mode (CampaignOptions::fit_days > 0).
+  bool fitted = false;
+  Kpis mpc_fit;
+  bool fit_accepted = false;
+  double fit_old_rms_k = 0.0, fit_new_rms_k = 0.0, fit_wall_s = 0.0;
+  std::string fit_reason;
 };
 
 // Mean over rooms of the cold and warm parts, and the room worst on each.
@@ -53,9 +61,12 @@ RoomSplit SplitRooms(const Kpis& k) {
   return s;
 }
 
-StatusOr<Kpis> RunOne(const HouseConfig& house, const Scenario& scenario, const std::string& name,
-                      const CampaignOptions& o, uint64_t seed) {
-  StatusOr<std::unique_ptr<Controller>> controller = MakeController(name, house);
+// The plant is built from house (perturbed by the seed); the controller plans with
+// controller_house (the same house, or one fitted to the plant's history).
+StatusOr<ClosedLoopResult> RunOneFull(const HouseConfig& house, const HouseConfig& controller_house,
+                                      const Scenario& scenario, const std::string& name,
+                                      const CampaignOptions& o, uint64_t seed) {
+  StatusOr<std::unique_ptr<Controller>> controller = MakeController(name, controller_house);
   if (!controller.ok()) return controller.status();
   ClosedLoopOptions options;
   options.plant.seed = seed;
@@ -63,9 +74,50 @@ StatusOr<Kpis> RunOne(const HouseConfig& house, const Scenario& scenario, const 
   options.plant.internal_min_off_s = o.low_load_lockout_s;
   options.forecast.seed = seed + 1000;
   options.kpis.band_k = o.band_k;
-  StatusOr<ClosedLoopResult> r = RunClosedLoop(house, scenario, **controller, options);
+  return RunClosedLoop(house, scenario, **controller, options);
+}
+
+StatusOr<Kpis> RunOne(const HouseConfig& house, const Scenario& scenario, const std::string& name,
+                      const CampaignOptions& o, uint64_t seed) {
+  StatusOr<ClosedLoopResult> r = RunOneFull(house, house, scenario, name, o, seed);
   if (!r.ok()) return r.status();
   return r->kpis;
+}
+
+// Shadow mode: the house ran on its own thermostats (the rbc run's rows); fit the model to
+// the first fit_days + fit_holdout_days of that history, then run the MPC with the fitted
+// house if the fit is accepted.
+void RunFitted(const HouseConfig& house, const Scenario& scenario, const CampaignOptions& o,
+               const std::vector<TimeSeriesRow>& rbc_rows, RunResult* r) {
+  const size_t wanted = static_cast<size_t>((o.fit_days + o.fit_holdout_days) * 96.0) + 1;
+  if (rbc_rows.size() < wanted) {
+    r->error = "the period is shorter than fit_days + fit_holdout_days";
+    return;
+  }
+  const std::vector<TimeSeriesRow> rows(rbc_rows.begin(), rbc_rows.begin() + wanted);
+  const IdentificationData data =
+      IdentificationDataFromRows(house, rows, "campaign: rbc on " + scenario.name);
+  IdentificationOptions options;
+  options.holdout_s = o.fit_holdout_days * 86400.0;
+  options.fit_daily_gains = o.fit_daily_gains;
+  StatusOr<IdentificationResult> fit = Identify(house, data, options);
+  if (!fit.ok()) {
+    r->error = "identify: " + fit.status().message();
+    return;
+  }
+  r->fit_accepted = fit->accepted;
+  r->fit_reason = fit->reason;
+  r->fit_old_rms_k = fit->old_total_rms_k;
+  r->fit_new_rms_k = fit->new_total_rms_k;
+  r->fit_wall_s = fit->fit.wall_s;
+  const HouseConfig& model = fit->accepted ? fit->house : house;
+  StatusOr<ClosedLoopResult> mpc = RunOneFull(house, model, scenario, "mpc", o, r->seed);
+  if (!mpc.ok()) {
+    r->error = "mpc on the fitted house: " + mpc.status().message();
+    return;
+  }
+  r->mpc_fit = mpc->kpis;
+  r->fitted = true;
 }
 
 // A target holds when measured <= limit; a baseline of zero needs the MPC at zero too.
@@ -127,6 +179,17 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
     kj["step_ms_p99"] = k->step_ms_p99;
     j[name] = kj;
   }
+  if (r.fitted) {
+    nlohmann::json kj = service::KpisJson(r.mpc_fit, house);
+    kj["commanded_starts"] = r.mpc_fit.commanded_starts;
+    kj["step_ms_p99"] = r.mpc_fit.step_ms_p99;
+    j["mpc_fitted"] = kj;
+    j["fit"] = {{"accepted", r.fit_accepted},
+                {"reason", r.fit_reason},
+                {"old_total_rms_k", r.fit_old_rms_k},
+                {"new_total_rms_k", r.fit_new_rms_k},
+                {"wall_s", r.fit_wall_s}};
+  }
   j["targets"] = {
       {"cost_ratio", r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9)},
       {"cost", Within(r.mpc.cost_dkk, r.rbc.cost_dkk, 0.85)},
@@ -135,6 +198,40 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
       {"starts", r.mpc.compressor_starts <= r.rbc.compressor_starts},
       {"no_fallback", r.mpc.fallback_steps == 0}};
   return j;
+}
+
+// Before and after the fit: the MPC on the default house and on the fitted one, against
+// the thermostat, per run.
+void PrintFitted(const std::vector<RunResult>& runs, const HouseConfig& house) {
+  auto room = [&](int i) { return i >= 0 ? house.rooms[static_cast<size_t>(i)].id : "-"; };
+  std::printf(
+      "\nshadow mode, then the fitted house (MPC default -> fitted; rbc):\n%-12s %4s  %-26s  "
+      "%-24s  %-30s  %-30s  %-13s  %-15s  %s\n",
+      "scenario", "seed", "cost mpc def -> fit (rbc)", "mean zone cold def->fit",
+      "worst cold K h def -> fit (rbc)", "worst zone K h def -> fit (rbc)", "starts d->f(r)",
+      "24h RMS old->new", "fit");
+  for (const RunResult& r : runs) {
+    if (!r.fitted) continue;
+    const RoomSplit d = SplitRooms(r.mpc), f = SplitRooms(r.mpc_fit), b = SplitRooms(r.rbc);
+    char cost[64], cold[64], worst_cold[64], worst_zone[64], starts[32], rms[32];
+    std::snprintf(cost, sizeof(cost), "%.2f -> %.2f (%.2f)", r.mpc.cost_dkk, r.mpc_fit.cost_dkk,
+                  r.rbc.cost_dkk);
+    std::snprintf(cold, sizeof(cold), "%.2f -> %.2f", d.mean_cold_kh, f.mean_cold_kh);
+    std::snprintf(worst_cold, sizeof(worst_cold), "%.2f (%s) -> %.2f (%s) (%.2f)", d.worst_cold_kh,
+                  room(d.worst_cold_room).c_str(), f.worst_cold_kh, room(f.worst_cold_room).c_str(),
+                  b.worst_cold_kh);
+    std::snprintf(worst_zone, sizeof(worst_zone), "%.1f -> %.1f (%.1f)",
+                  r.mpc.discomfort_kh_worst_room, r.mpc_fit.discomfort_kh_worst_room,
+                  r.rbc.discomfort_kh_worst_room);
+    std::snprintf(starts, sizeof(starts), "%lld->%lld(%lld)",
+                  static_cast<long long>(r.mpc.compressor_starts),
+                  static_cast<long long>(r.mpc_fit.compressor_starts),
+                  static_cast<long long>(r.rbc.compressor_starts));
+    std::snprintf(rms, sizeof(rms), "%.3f->%.3f", r.fit_old_rms_k, r.fit_new_rms_k);
+    std::printf("%-12s %4llu  %-26s  %-24s  %-30s  %-30s  %-13s  %-15s  %s, %.1f s\n",
+                r.scenario.c_str(), static_cast<unsigned long long>(r.seed), cost, cold, worst_cold,
+                worst_zone, starts, rms, r.fit_accepted ? "accepted" : "rejected", r.fit_wall_s);
+  }
 }
 
 }  // namespace
@@ -179,15 +276,16 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
       RunResult& r = runs[i];
       const Scenario& scenario = scenarios[i / static_cast<size_t>(o.seeds)];
       const auto start = std::chrono::steady_clock::now();
-      StatusOr<Kpis> rbc = RunOne(house, scenario, "rbc", o, r.seed);
-      StatusOr<Kpis> mpc = rbc.ok() ? RunOne(house, scenario, "mpc", o, r.seed) : rbc;
-      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      StatusOr<ClosedLoopResult> rbc = RunOneFull(house, house, scenario, "rbc", o, r.seed);
+      StatusOr<Kpis> mpc = rbc.ok() ? RunOne(house, scenario, "mpc", o, r.seed) : rbc.status();
       if (!rbc.ok() || !mpc.ok()) {
         r.error = (!rbc.ok() ? rbc.status() : mpc.status()).message();
       } else {
-        r.rbc = *rbc;
+        r.rbc = rbc->kpis;
         r.mpc = *mpc;
+        if (o.fit_days > 0) RunFitted(house, scenario, o, rbc->rows, &r);
       }
+      r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::lock_guard<std::mutex> lock(print_mutex);
       std::fprintf(stderr, "  %s seed %llu done in %.1f s%s\n", r.scenario.c_str(),
                    static_cast<unsigned long long>(r.seed), r.wall_s,
@@ -237,6 +335,7 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
   std::printf("\n");
   for (const auto& [name, totals] : per_scenario) PrintTotals(name, totals);
   PrintTotals("all", all);
+  if (o.fit_days > 0) PrintFitted(runs, house);
 
   if (!o.json.empty()) {
     nlohmann::json doc = {{"perturbation", o.perturbation},

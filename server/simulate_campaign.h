@@ -21,6 +21,13 @@ struct CampaignOptions {
   int jobs = 2;
   std::string data_dir;
   std::string json;  // every run's KPIs, per room, and the targets
+  // Shadow mode, then the fitted house (docs/identification.md, "Closed loop"): > 0 fits the
+  // multi-zone model (core/identification) to the thermostat run's first fit_days plus
+  // fit_holdout_days of history and runs the MPC again with the fitted house as its model
+  // (if the fit is accepted; else the default), against the same plant.
+  int fit_days = 0;
+  double fit_holdout_days = 3.0;
+  bool fit_daily_gains = false;
 };
 
 // Runs rbc and mpc on every (scenario, seed), prints the table and the totals; 0 when every

@@ -518,6 +518,8 @@ double ComfortMpc::TrackedHeatW(const Eigen::VectorXd& x, const MultiZoneInput& 
 Eigen::VectorXd ComfortMpc::KnownStepTermK(const ComfortMpcInputs& in, int l) const {
   Eigen::VectorXd term = model_.e_d() * in.forecast[l].AsVector();
   if (in.room_heat_w.size() > 0) term.noalias() += model_.g_d() * in.room_heat_w;
+  if (in.room_heat_per_step_w.size() > 0)
+    term.noalias() += model_.g_d() * in.room_heat_per_step_w.col(l);
   return term;
 }
 
@@ -549,6 +551,11 @@ Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
     return InvalidArgument("room_heat_w must be empty or hold " + std::to_string(n) +
                            " finite values");
   }
+  if (in.room_heat_per_step_w.size() != 0 &&
+      (in.room_heat_per_step_w.rows() != n || in.room_heat_per_step_w.cols() < hp ||
+       !in.room_heat_per_step_w.allFinite())) {
+    return InvalidArgument("room_heat_per_step_w must be empty or N x Hp finite values");
+  }
   if (!std::isfinite(in.min_heat_w) || in.min_heat_w < 0.0) {
     return InvalidArgument("min_heat_w must be finite and >= 0");
   }
@@ -577,6 +584,9 @@ ComfortMpcResult ComfortMpc::Evaluate(const ComfortMpcInputs& in,
     r.cost.supply_penalty += w.supply_per_k2 * u.supply_temperature_k * u.supply_temperature_k;
     x = model_.Step(x, u, in.forecast[l]);
     if (in.room_heat_w.size() > 0) x.noalias() += model_.g_d() * in.room_heat_w;
+    if (in.room_heat_per_step_w.size() > 0) {
+      x.noalias() += model_.g_d() * in.room_heat_per_step_w.col(l);
+    }
     r.predicted_floor_temperature_k.col(l) = x.head(n);
     r.predicted_room_temperature_k.col(l) = x.tail(n);
     const Eigen::VectorXd room_error =

@@ -52,6 +52,9 @@ struct ComfortMpcInputs {
   // Heat into each room's air besides the modelled gains, W, held over the horizon: the
   // EKF's disturbance estimate (offset-free MPC). Empty: none.
   Eigen::VectorXd room_heat_w;
+  // Known heat into each room's air per step besides that, N x Hp, W: the house's learnt
+  // daily gains (RoomConfig::daily_gains_w) over each step. Empty: none.
+  Eigen::MatrixXd room_heat_per_step_w;
   // The least heat the heat pump gives while its compressor runs, W (P_h at P_e,min, eq.
   // 4.18-4.19): every quarter's tracked heat P_h,l must reach it (hard), so the valves chosen
   // can take the pump's minimum output instead of stopping it at low load. 0: no minimum.

@@ -460,6 +460,7 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     req.min_first_supply_k =
         *in.measurement.supply_temperature_k - house.comfort_mpc.max_supply_drop_k;
   }
+  req.time_s = slot;
   std::vector<int64_t> times(steps);
   for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
   const WeatherProfile w = SampleWeather(

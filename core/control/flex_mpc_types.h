@@ -29,6 +29,9 @@ struct FlexMpcInput {
   // Heat into the room air besides the modelled gains, W, held over the horizon: the KF's
   // disturbance estimate (offset-free MPC; 0 without one).
   double heat_disturbance_w = 0.0;
+  // Known heat into the air per step besides that, W: the house's learnt daily gains summed
+  // over the rooms (HouseConfig::TotalDailyGainW). Empty: none; else horizon_steps entries.
+  std::vector<double> heat_gains_w;
   // Supply temperature T_out used in COP_carnot over the whole horizon (eq. 9.19: the
   // current value, as in the thesis), K. Clamped into the heat pump's supply range.
   double supply_temperature_k = 0.0;

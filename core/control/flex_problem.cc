@@ -228,6 +228,13 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   if (!std::isfinite(input.heat_disturbance_w)) {
     return InvalidArgument("heat_disturbance_w must be finite");
   }
+  if (!input.heat_gains_w.empty() &&
+      static_cast<int>(input.heat_gains_w.size()) != config.horizon_steps) {
+    return InvalidArgument("heat_gains_w must be empty or hold one value per step");
+  }
+  for (double g : input.heat_gains_w) {
+    if (!std::isfinite(g)) return InvalidArgument("heat_gains_w must be finite");
+  }
   if (!std::isfinite(input.supply_temperature_k) || input.supply_temperature_k <= 0.0) {
     return InvalidArgument("supply_temperature_k must be finite and positive (kelvin)");
   }
@@ -288,6 +295,7 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
     // horizon; it only shifts the free response, so the problem's structure is unchanged.
     x = model.Step(x, 0.0, Disturbance{input.solar_intensity[i], input.ambient_temperature_k[i]}) +
         model.g_d() * input.heat_disturbance_w;
+    if (!input.heat_gains_w.empty()) x += model.g_d() * input.heat_gains_w[i];
     p.free_room_k(i) = x(1);
   }
   p.start_cost_dkk = config.start_cost_dkk;
@@ -345,6 +353,7 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
     x = model.Step(x, plan.heat_power_w,
                    Disturbance{input.solar_intensity[j], input.ambient_temperature_k[j]}) +
         model.g_d() * input.heat_disturbance_w;
+    if (!input.heat_gains_w.empty()) x += model.g_d() * input.heat_gains_w[j];
     plan.floor_temperature_k = x(0);
     plan.mean_room_temperature_k = x(1);
     const double error = x(1) - d.reference_k;

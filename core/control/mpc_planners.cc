@@ -25,6 +25,13 @@ class FlexMpcPlanner : public FlexPlanner {
     in.pv_power_w = r.pv_power_w;
     in.reference_k = r.mean_reference_k;
     in.heat_disturbance_w = r.heat_disturbance_w;
+    if (mpc_.house().HasDailyGains()) {
+      const auto hour_s = static_cast<int64_t>(std::llround(mpc_.house().flex_mpc.sample_time_s));
+      for (size_t j = 0; j < r.ambient_temperature_k.size(); ++j) {
+        in.heat_gains_w.push_back(
+            mpc_.house().TotalDailyGainW(r.hour_start_s + static_cast<int64_t>(j) * hour_s));
+      }
+    }
     in.supply_temperature_k = r.supply_temperature_k;
     // eqs. 9.24-9.25 need how long the heat pump has been in its present state; a switch
     // inside the first hour (a replan within the hour) decides the leading steps instead.
@@ -98,6 +105,16 @@ class ComfortMpcPlanner : public ComfortPlanner {
     if (!r.room_heat_disturbance_w.empty()) {
       in.room_heat_w = Eigen::Map<const Eigen::VectorXd>(r.room_heat_disturbance_w.data(),
                                                          r.room_heat_disturbance_w.size());
+    }
+    const MultiZoneModel& model = mpc_.model();
+    if (model.has_daily_gains()) {
+      // The learnt routine is known ahead like the weather: one column per step.
+      const int steps = static_cast<int>(r.heat_budget_w.size());
+      const auto step_s = static_cast<int64_t>(std::llround(model.sample_time_s()));
+      in.room_heat_per_step_w.resize(model.room_count(), steps);
+      for (int l = 0; l < steps; ++l) {
+        in.room_heat_per_step_w.col(l) = model.DailyGainsW(r.time_s + l * step_s);
+      }
     }
     in.min_heat_w = r.min_heat_w;
     in.min_first_supply_k = r.min_first_supply_k;

@@ -51,6 +51,8 @@ struct ComfortRequest {
   std::vector<double> references_k;   // one per room
   // The EKF's heat disturbance per room, W into the air (empty: none).
   std::vector<double> room_heat_disturbance_w;
+  // When the decision's first step starts (the slot), for the house's daily gains profile.
+  int64_t time_s = 0;
   // The least heat the running compressor gives, W (0: no minimum).
   double min_heat_w = 0.0;
   // The lowest first supply command that does not stop the running compressor, K (0: none).

@@ -132,6 +132,8 @@ Status MultiZoneEkf::Predict(const MultiZoneInput& u, const Disturbance& d,
     jacobian.topRightCorner(nx, nd) = model_.g_d();
     next += model_.g_d() * state->mean.tail(nd);
   }
+  // The learnt daily gains are a known input over the sample that starts at time_s.
+  if (model_.has_daily_gains()) next += model_.g_d() * model_.DailyGainsW(state->time_s);
   state->mean.head(nx) = next;
   KalmanCovariancePredict(jacobian, process_covariance_, &state->covariance);
   state->time_s += static_cast<int64_t>(std::llround(model_.sample_time_s()));

@@ -38,7 +38,13 @@ StatusOr<SingleZoneKf> SingleZoneKf::Create(const HouseConfig& house) {
   StatusOr<SingleZoneModel> model =
       SingleZoneModel::Create(house.single_zone, house.kf.sample_time_s);
   if (!model.ok()) return model.status();
-  return SingleZoneKf(std::move(model).value(), house.kf);
+  SingleZoneKf kf(std::move(model).value(), house.kf);
+  if (house.HasDailyGains()) {
+    kf.has_daily_gains_ = true;
+    for (int h = 0; h < kDailyGainHours; ++h)
+      kf.daily_gains_w_.push_back(house.TotalDailyGainW(h * 3600));
+  }
+  return kf;
 }
 
 int SingleZoneKf::state_count() const { return config_.estimates_heat_disturbance() ? 3 : 2; }
@@ -116,6 +122,8 @@ Status SingleZoneKf::Predict(double heat_power_w, const Disturbance& d,
     next += model_.g_d() * state->mean(2);
     q(2) = config_.heat_disturbance_variance_w2;
   }
+  // The house's learnt daily gains, summed over the rooms, are a known input.
+  if (has_daily_gains_) next += model_.g_d() * daily_gains_w_[DailyGainHour(state->time_s)];
   state->mean.head<2>() = next;
   KalmanCovariancePredict(a, q.asDiagonal().toDenseMatrix(), &state->covariance);
   state->time_s += static_cast<int64_t>(std::llround(model_.sample_time_s()));

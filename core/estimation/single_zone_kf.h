@@ -52,6 +52,9 @@ class SingleZoneKf {
   Status CheckState(const EstimatorState& state) const;
   SingleZoneModel model_;
   EstimatorConfig config_;
+  // The rooms' daily gains summed per UTC hour (HouseConfig::TotalDailyGainW), W.
+  bool has_daily_gains_ = false;
+  std::vector<double> daily_gains_w_;
 };
 
 }  // namespace heatmpc

@@ -6,6 +6,27 @@
 
 namespace heatmpc {
 
+int DailyGainHour(int64_t time_s) {
+  const int64_t in_day = ((time_s % 86400) + 86400) % 86400;
+  return static_cast<int>(in_day / 3600);
+}
+
+double HouseConfig::TotalDailyGainW(int64_t time_s) const {
+  const int hour = DailyGainHour(time_s);
+  double total = 0.0;
+  for (const RoomConfig& r : rooms) {
+    if (static_cast<int>(r.daily_gains_w.size()) == kDailyGainHours) total += r.daily_gains_w[hour];
+  }
+  return total;
+}
+
+bool HouseConfig::HasDailyGains() const {
+  for (const RoomConfig& r : rooms) {
+    if (!r.daily_gains_w.empty()) return true;
+  }
+  return false;
+}
+
 int HouseConfig::RoomIndex(const std::string& room_id) const {
   for (size_t i = 0; i < rooms.size(); ++i) {
     if (rooms[i].id == room_id) return static_cast<int>(i);
@@ -96,6 +117,14 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
     // b scales the water-to-floor transfer; it is a fraction of the supply-floor difference.
     c.InRange(p + "/floor_bias", r.floor_bias, 1e-6, 1.0);
     c.InRange(p + "/return_factor", r.return_factor, 0.5, 1.5);
+    if (!r.daily_gains_w.empty() && r.daily_gains_w.size() != kDailyGainHours) {
+      c.Fail(p + "/daily_gains_w", "must hold 24 values (one per UTC hour) or none");
+    }
+    for (size_t k = 0; k < r.daily_gains_w.size(); ++k) {
+      // Effective gains may be negative (the other parameters hold the mean), but never
+      // more than a large house's heating.
+      c.InRange(p + "/daily_gains_w/" + std::to_string(k), r.daily_gains_w[k], -10000.0, 10000.0);
+    }
   }
 
   std::set<int> wall_ids;

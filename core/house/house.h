@@ -5,6 +5,7 @@
 //
 // Thread-safety: a plain value; share it read-only between threads.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,16 @@ struct RoomConfig {
   double ambient_conductance_w_per_k = 0.0;  // U_a,ij, room air <-> outdoors
   double floor_bias = 1.0;                   // b_ij (eq. 3.17)
   double return_factor = 1.0;                // a_ij (eq. 3.30)
+  // Learnt daily routine of internal gains (cooking, occupants, appliances), W into the
+  // room air for each UTC hour of the day, 0..23: a known heat input beside eq. 3.17's
+  // (docs/models.md). Empty: none (the thesis model). Fitted by core/identification.
+  std::vector<double> daily_gains_w;
 };
+
+// Hours in a daily gains profile (RoomConfig::daily_gains_w).
+inline constexpr int kDailyGainHours = 24;
+// The hour of the day, 0..23 in UTC, whose daily gain applies at time_s.
+int DailyGainHour(int64_t time_s);
 
 // An inner wall joining two rooms (thesis section 3.2.2.3, Table 3.4).
 struct InnerWallConfig {
@@ -168,6 +178,10 @@ struct HouseConfig {
 
   // Index of a room by id, or -1.
   int RoomIndex(const std::string& room_id) const;
+  // Sum over rooms of the daily gains (RoomConfig::daily_gains_w) at time_s, W: the
+  // single-zone model's share (chapter 4 lumps the rooms). 0 without profiles.
+  double TotalDailyGainW(int64_t time_s) const;
+  bool HasDailyGains() const;
   double TotalFloorAreaM2() const;
 };
 

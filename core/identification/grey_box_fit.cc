@@ -67,6 +67,21 @@ GreyBoxProblem::GreyBoxProblem(const HouseConfig& prior, const IdentificationDat
                            options.prior_log_std,
                            "/inner_walls/" + std::to_string(l) + "/conductance_w_per_k"});
   }
+  // The daily internal gains profile (RoomConfig::daily_gains_w): 24 hourly values per room,
+  // from the current profile (zeros when none) with a Gaussian prior towards it.
+  if (options.fit_daily_gains) {
+    for (int i = 0; i < n_; ++i) {
+      const std::vector<double>& g = prior.rooms[i].daily_gains_w;
+      for (int h = 0; h < kDailyGainHours; ++h) {
+        const double v = g.empty() ? 0.0 : g[h];
+        const double bound = options.daily_gains_max_w;
+        parameters_.push_back(
+            {FreeParameter::Kind::kDailyGain, i, h, v, -bound - v, bound - v,
+             options.daily_gains_prior_std_w,
+             "/rooms/" + std::to_string(i) + "/daily_gains_w/" + std::to_string(h)});
+      }
+    }
+  }
   // Initial room air from the first measurement of each room; the floor starts as a free
   // parameter around the air temperature (the slab holds hours of history the data
   // cannot show at the first sample).
@@ -95,9 +110,13 @@ HouseConfig GreyBoxProblem::HouseFor(const Eigen::VectorXd& theta) const {
   for (int j = 0; j < parameter_count(); ++j) {
     const FreeParameter& p = parameters_[j];
     if (p.kind == FreeParameter::Kind::kRoom) {
-      RoomField(house.rooms[p.index], p.field) = p.prior_value * std::exp(theta(j));
+      RoomField(house.rooms[p.index], p.field) = p.ValueFor(theta(j));
     } else if (p.kind == FreeParameter::Kind::kWall) {
-      house.inner_walls[p.index].conductance_w_per_k = p.prior_value * std::exp(theta(j));
+      house.inner_walls[p.index].conductance_w_per_k = p.ValueFor(theta(j));
+    } else if (p.kind == FreeParameter::Kind::kDailyGain) {
+      std::vector<double>& g = house.rooms[p.index].daily_gains_w;
+      if (g.empty()) g.assign(kDailyGainHours, 0.0);
+      g[p.field] = p.ValueFor(theta(j));
     }
   }
   return house;
@@ -129,6 +148,7 @@ bool GreyBoxProblem::Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r)
     const Disturbance d{std::max(0.0, s.solar_irradiance_w_m2) / full_scale,
                         s.outdoor_temperature_k};
     x = model->Step(x, u, d);
+    if (model->has_daily_gains()) x.noalias() += model->g_d() * model->DailyGainsW(s.time_s);
     const IdentificationSample& next = data_.samples[k + 1];
     for (int i = 0; i < n_; ++i, ++row) {
       const std::optional<double>& y = next.room_temperature_k[i];
@@ -138,6 +158,41 @@ bool GreyBoxProblem::Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r)
   if (!x.allFinite()) return false;
   for (int j = 0; j < parameter_count(); ++j) {
     (*r)(data_residuals_ + j) = theta(j) / parameters_[j].prior_std;
+  }
+  return true;
+}
+
+bool GreyBoxProblem::DailyGainJacobian(const Eigen::VectorXd& theta,
+                                       const std::vector<int>& gain_parameters,
+                                       Eigen::MatrixXd* columns) const {
+  const int g = static_cast<int>(gain_parameters.size());
+  columns->setZero(residual_count(), g);
+  if (g == 0) return true;
+  StatusOr<MultiZoneModel> model = MultiZoneModel::Create(HouseFor(theta), data_.sample_time_s);
+  if (!model.ok()) return false;
+  Eigen::MatrixXd sensitivity = Eigen::MatrixXd::Zero(2 * n_, g);
+  MultiZoneInput u{Eigen::VectorXd::Zero(n_), 0.0};
+  int row = 0;
+  for (int k = 0; k + 1 < fit_end_; ++k) {
+    const IdentificationSample& s = data_.samples[k];
+    u.flow_kg_per_s = model->FlowsForValves(s.valves_open);
+    if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
+    sensitivity = model->StateJacobian(u) * sensitivity;
+    const int hour = DailyGainHour(s.time_s);
+    for (int c = 0; c < g; ++c) {
+      const FreeParameter& p = parameters_[gain_parameters[c]];
+      if (p.field == hour) sensitivity.col(c) += model->g_d().col(p.index);
+    }
+    const IdentificationSample& next = data_.samples[k + 1];
+    for (int i = 0; i < n_; ++i, ++row) {
+      if (next.room_temperature_k[i]) {
+        columns->row(row) = sensitivity.row(n_ + i) / measurement_std_k_;
+      }
+    }
+  }
+  for (int c = 0; c < g; ++c) {
+    (*columns)(data_residuals_ + gain_parameters[c], c) =
+        1.0 / parameters_[gain_parameters[c]].prior_std;
   }
   return true;
 }
@@ -161,12 +216,25 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
   double lambda = 1e-2;
   Eigen::MatrixXd& jac = out.jacobian;
   auto jacobian = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& r0) {
-    // Forward differences: one simulation per free parameter. Steps: 1e-4 in ln (a 0.01 %
-    // change) and 1e-3 K for the floor temperatures, well above the simulation's rounding.
+    // Forward differences: one simulation per free parameter (FreeParameter::DifferenceStep).
     jac.resize(r0.size(), p);
+    std::vector<int> gain_parameters, gain_columns;
+    for (int c = 0; c < p; ++c) {
+      if (params[columns[c]].kind == FreeParameter::Kind::kDailyGain) {
+        gain_parameters.push_back(columns[c]);
+        gain_columns.push_back(c);
+      }
+    }
+    Eigen::MatrixXd gains;
+    const bool exact_gains = problem.DailyGainJacobian(theta, gain_parameters, &gains);
+    for (size_t c = 0; exact_gains && c < gain_columns.size(); ++c) {
+      jac.col(gain_columns[c]) = gains.col(static_cast<Eigen::Index>(c));
+    }
+    ++out.evaluations;
     for (int c = 0; c < p; ++c) {
       const int j = columns[c];
-      const double h = params[j].kind == FreeParameter::Kind::kFloorInitial ? 1e-3 : 1e-4;
+      if (exact_gains && params[j].kind == FreeParameter::Kind::kDailyGain) continue;
+      const double h = params[j].DifferenceStep();
       Eigen::VectorXd t = theta;
       t(j) += h;
       if (!problem.Residuals(t, &r_step)) {
@@ -183,7 +251,10 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
   };
   for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
     jacobian(out.theta, r);
-    const Eigen::MatrixXd h = jac.transpose() * jac;
+    // J^T J from one triangle: with the gains profile J has hundreds of columns.
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(p, p);
+    h.selfadjointView<Eigen::Lower>().rankUpdate(jac.transpose());
+    h = h.selfadjointView<Eigen::Lower>();
     const Eigen::VectorXd g = jac.transpose() * r;
     bool improved = false;
     double new_cost = cost;

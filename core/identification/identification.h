@@ -86,6 +86,13 @@ struct IdentificationOptions {
   bool fit_return_factors = true;
   double heat_std_w = 200.0;
   double return_factor_prior_std = 0.05;
+  // The daily internal-gains profile (RoomConfig::daily_gains_w, docs/models.md): 24 hourly
+  // heat inputs per room into the air, fitted with the other parameters (a routine of
+  // cooking and occupancy no RC parameter can predict), with a Gaussian prior of this std
+  // towards the current profile (zeros when none), W, and bounded by +- daily_gains_max_w.
+  bool fit_daily_gains = false;
+  double daily_gains_prior_std_w = 300.0;
+  double daily_gains_max_w = 3000.0;
   // Acceptance: the mean over rooms of the last horizon's RMS must fall by this share...
   double min_total_improvement_fraction = 0.05;
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).

@@ -101,6 +101,10 @@ std::string IdentificationOptions::Validate() const {
   if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
   if (!(heat_std_w > 0.0)) return "heat_std_w: must be > 0";
   if (!(return_factor_prior_std > 0.0)) return "return_factor_prior_std: must be > 0";
+  if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
+  if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
+    return "daily_gains_max_w: must be in (0, 10000]";
+  }
   return "";
 }
 
@@ -216,13 +220,21 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   result.fit.fit_rms_old_k = SimulationRmsK(problem, r0, options.measurement_std_k);
   result.fit.initial_cost = 0.5 * r0.squaredNorm();
   // Staged start (section 3.6.3): the rooms first with the walls held, then everything.
+  // The daily gains profile, when fitted, joins last, from the RC fit's optimum: its hundreds
+  // of columns make each iteration several times dearer (J^T J), and from there few are
+  // needed.
+  using Kind = FreeParameter::Kind;
+  auto free_if = [&](auto keep) {
+    std::vector<bool> free(p);
+    for (int j = 0; j < p; ++j) free[j] = keep(problem.parameters()[j].kind);
+    return free;
+  };
   std::vector<std::vector<bool>> stages;
   if (options.staged && !house.inner_walls.empty()) {
-    std::vector<bool> rooms_only(p, true);
-    for (int j = 0; j < p; ++j) {
-      rooms_only[j] = problem.parameters()[j].kind != FreeParameter::Kind::kWall;
-    }
-    stages.push_back(rooms_only);
+    stages.push_back(free_if([](Kind k) { return k != Kind::kWall && k != Kind::kDailyGain; }));
+  }
+  if (options.staged && options.fit_daily_gains) {
+    stages.push_back(free_if([](Kind k) { return k != Kind::kDailyGain; }));
   }
   stages.push_back(std::vector<bool>(p, true));
   LmResult lm;
@@ -258,8 +270,12 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   for (int j = 0; j < p; ++j) {
     const FreeParameter& fp = problem.parameters()[j];
     if (fp.kind == FreeParameter::Kind::kFloorInitial) continue;
-    const double value = fp.prior_value * std::exp(theta(j));
-    result.parameters.push_back({fp.path, fp.prior_value, value, value * std::sqrt(variance(j))});
+    const double value = fp.ValueFor(theta(j));
+    // theta is a log factor (value * std(theta)), or for gains the value's offset in W.
+    const double std_error = fp.kind == FreeParameter::Kind::kDailyGain
+                                 ? std::sqrt(variance(j))
+                                 : value * std::sqrt(variance(j));
+    result.parameters.push_back({fp.path, fp.prior_value, value, std_error});
   }
 
   if (options.fit_return_factors) {

@@ -68,6 +68,8 @@ StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& hou
       for (int j = 1; j <= longest; ++j) {
         const IdentificationSample& in = data.samples[k + j - 1];
         x = model.Step(x, input(in), disturbance(in)) + model.g_d() * w;
+        // The learnt daily gains are known ahead like the weather (a routine).
+        if (model.has_daily_gains()) x.noalias() += model.g_d() * model.DailyGainsW(in.time_s);
         for (size_t hzn = 0; hzn < steps.size(); ++hzn) {
           if (steps[hzn] != j) continue;
           for (int i = 0; i < n; ++i) {

@@ -58,6 +58,9 @@ class Reader {
       values.push_back((*item)[i].get<double>());
     }
   }
+  // An optional array written only when not empty (an absent field keeps old files as
+  // they were).
+  void OptionalList(const char* key, std::vector<double>& values) { Field(key, values); }
   void Field(const char* key, std::string& value, Need need = Need::kOptional) {
     const json* item = Find(key, need);
     if (item == nullptr) return;
@@ -167,6 +170,9 @@ class Writer {
   void Field(const char* key, HeatTracking& value, Need = Need::kOptional) {
     (*object_)[key] = value == HeatTracking::kDeliveredToFloors ? "delivered" : "eq_3_34";
   }
+  void OptionalList(const char* key, std::vector<double>& values) {
+    if (!values.empty()) (*object_)[key] = values;
+  }
   void Pair(const char* key, std::string& first, std::string& second) {
     (*object_)[key] = json::array({first, second});
   }
@@ -210,6 +216,7 @@ void VisitRoom(V& v, RoomConfig& r) {
   v.Field("ambient_conductance_w_per_k", r.ambient_conductance_w_per_k, kRequired);
   v.Field("floor_bias", r.floor_bias, kRequired);
   v.Field("return_factor", r.return_factor, kRequired);
+  v.OptionalList("daily_gains_w", r.daily_gains_w);
 }
 
 template <typename V>

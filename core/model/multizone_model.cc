@@ -42,6 +42,13 @@ StatusOr<MultiZoneModel> MultiZoneModel::Create(const HouseConfig& house, double
     m.floor_bias_(i) = r.floor_bias;
     m.return_factor_(i) = r.return_factor;
     m.area_weights_(i) = r.floor_area_m2 / total_area_m2;
+    if (!r.daily_gains_w.empty()) {
+      if (m.daily_gains_w_.size() == 0)
+        m.daily_gains_w_ = Eigen::MatrixXd::Zero(n, kDailyGainHours);
+      for (int h = 0; h < kDailyGainHours && h < static_cast<int>(r.daily_gains_w.size()); ++h) {
+        m.daily_gains_w_(i, h) = r.daily_gains_w[h];
+      }
+    }
     // Floor node (eq. 3.8, first line): -U_f T_f + U_f T_r + P.
     m.a_rc_(i, i) = -r.floor_conductance_w_per_k;
     m.a_rc_(i, n + i) = r.floor_conductance_w_per_k;
@@ -88,6 +95,11 @@ Eigen::MatrixXd MultiZoneModel::c_d() const {
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(room_count_, 2 * room_count_);
   c.rightCols(room_count_).setIdentity();
   return c;
+}
+
+Eigen::VectorXd MultiZoneModel::DailyGainsW(int64_t time_s) const {
+  if (!has_daily_gains()) return Eigen::VectorXd::Zero(room_count_);
+  return daily_gains_w_.col(DailyGainHour(time_s));
 }
 
 Eigen::VectorXd MultiZoneModel::FlowsForValves(const std::vector<bool>& valves_open) const {

@@ -16,6 +16,7 @@
 // Thread-safety: immutable after Create(); share freely.
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,12 @@ class MultiZoneModel {
   // Area weights S_i / sum S (eq. 4.10); sum to one.
   const Eigen::VectorXd& area_weights() const { return area_weights_; }
 
+  // The learnt daily internal gains (RoomConfig::daily_gains_w), W into each room's air
+  // over the hour that holds time_s; zeros when the house has none. They enter like the
+  // heat disturbance: x+ = f(x, u, d) + G_d (gains + w).
+  bool has_daily_gains() const { return daily_gains_w_.size() > 0; }
+  Eigen::VectorXd DailyGainsW(int64_t time_s) const;
+
   // q = q-bar .* v (eq. 3.3).
   Eigen::VectorXd FlowsForValves(const std::vector<bool>& valves_open) const;
 
@@ -101,6 +108,7 @@ class MultiZoneModel {
   std::vector<std::string> room_ids_;
   Eigen::VectorXd capacities_, nominal_flow_, floor_bias_, return_factor_, area_weights_;
   Eigen::MatrixXd a_rc_, e_rc_, a_, b_, e_, a_d_, b_d_, e_d_, g_d_;
+  Eigen::MatrixXd daily_gains_w_;  // N x 24, or empty
 };
 
 // Formats a house's validation problems as one message ("path: message; ...").

@@ -4,6 +4,7 @@
 // core/identification.
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -12,16 +13,28 @@
 namespace heatmpc::identification_internal {
 
 // One entry of theta. Room and wall parameters are theta = ln(value / prior value);
-// initial floor temperatures are theta = T_f(0) - guess, K.
+// initial floor temperatures are theta = T_f(0) - guess, K; daily gains are
+// theta = value - prior value, W (linear: they may change sign).
 struct FreeParameter {
-  enum class Kind { kRoom, kWall, kFloorInitial };
+  enum class Kind { kRoom, kWall, kFloorInitial, kDailyGain };
   Kind kind = Kind::kRoom;
   int index = 0;  // room or wall
-  int field = 0;  // for rooms: 0 C_f, 1 C_r, 2 s, 3 U_f, 4 U_a, 5 b
+  int field = 0;  // for rooms: 0 C_f, 1 C_r, 2 s, 3 U_f, 4 U_a, 5 b; for gains: the UTC hour
   double prior_value = 0.0;
   double lower = 0.0, upper = 0.0;  // bounds on theta
   double prior_std = 0.0;           // of theta
   std::string path;                 // house-file JSON pointer (empty for floor initials)
+  // The parameter's value for theta_j (the house-file value; for floor initials, K).
+  double ValueFor(double theta_j) const {
+    return kind == Kind::kDailyGain || kind == Kind::kFloorInitial
+               ? prior_value + theta_j
+               : prior_value * std::exp(theta_j);
+  }
+  // Forward-difference step of theta_j: 1e-4 in ln (a 0.01 % change), 1e-3 K for floor
+  // temperatures, 1 W for gains (the output is linear in them), well above rounding.
+  double DifferenceStep() const {
+    return kind == Kind::kFloorInitial ? 1e-3 : kind == Kind::kDailyGain ? 1.0 : 1e-4;
+  }
 };
 
 class GreyBoxProblem {
@@ -41,6 +54,12 @@ class GreyBoxProblem {
   Eigen::VectorXd FloorInitialK(const Eigen::VectorXd& theta) const;
   // False when the model rejects the house theta stands for.
   bool Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r) const;
+  // The exact Jacobian columns of the residuals for the daily-gain parameters listed (indices
+  // into parameters()), one column each: the simulation is affine in the state for given
+  // inputs (x+ = A_k x + ... with A_k = df/dx^T, eq. 6.8) and linear in the gains, so their
+  // sensitivities S+ = A_k S + G_d E_k follow in one pass instead of one simulation each.
+  bool DailyGainJacobian(const Eigen::VectorXd& theta, const std::vector<int>& gain_parameters,
+                         Eigen::MatrixXd* columns) const;
 
  private:
   const HouseConfig& prior_;

@@ -56,6 +56,7 @@ IdentificationData Simulate(const HouseConfig& truth, int days, double noise_k, 
     if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
     if (s.heat_pump_on) s.heat_w = model.HeatConsumptionW(x, u);  // eq. 3.34
     x = model.Step(x, u, {s.solar_irradiance_w_m2 / 1000.0, s.outdoor_temperature_k});
+    if (model.has_daily_gains()) x += model.g_d() * model.DailyGainsW(s.time_s);
     data.samples.push_back(s);
   }
   return data;
@@ -99,7 +100,7 @@ TEST(Identification, LearnsAPerturbedHouseAndPredictsBetter) {
   ASSERT_FALSE(r->parameters.empty());
   EXPECT_EQ(r->parameters[0].path, "/rooms/0/floor_capacity_j_per_k");
   for (const IdentifiedParameter& p : r->parameters) {
-    EXPECT_GT(p.new_value, 0.0) << p.path;
+    EXPECT_GT(p.new_value, 0.0) << p.path;  // no gains profile: every value is positive
     EXPECT_TRUE(std::isfinite(p.std_error)) << p.path;
   }
   EXPECT_TRUE(ValidateHouse(r->house).empty());
@@ -163,6 +164,42 @@ TEST(Identification, RoomsMissingSometimesAreFine) {
   StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_TRUE(r->accepted) << r->reason;
+}
+
+// A routine the RC parameters cannot express: dinner in room 0 from 17 to 18 UTC and
+// breakfast at 6, every day.
+HouseConfig WithDinner(HouseConfig house) {
+  house.rooms[0].daily_gains_w.assign(kDailyGainHours, 0.0);
+  house.rooms[0].daily_gains_w[17] = 700.0;
+  house.rooms[0].daily_gains_w[6] = 300.0;
+  return house;
+}
+
+TEST(Identification, LearnsADailyGainsProfileAndPredictsItAhead) {
+  const HouseConfig prior = ThreeRoomHouse();
+  const IdentificationData data = Simulate(WithDinner(prior), 7, 0.05, 11);
+  IdentificationOptions without = ShortOptions();
+  IdentificationOptions with = ShortOptions();
+  with.fit_daily_gains = true;
+  StatusOr<IdentificationResult> a = Identify(prior, data, without);
+  StatusOr<IdentificationResult> b = Identify(prior, data, with);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  EXPECT_TRUE(b->accepted) << b->reason;
+  // The profile is in the fitted house, with 24 values per room, dinner found where it is.
+  ASSERT_EQ(b->house.rooms[0].daily_gains_w.size(), static_cast<size_t>(kDailyGainHours));
+  EXPECT_NEAR(b->house.rooms[0].daily_gains_w[17], 700.0, 150.0);
+  EXPECT_NEAR(b->house.rooms[0].daily_gains_w[12], 0.0, 150.0);
+  EXPECT_TRUE(ValidateHouse(b->house).empty());
+  // Room 0 predicts 24 h ahead much better with the profile than the parameters alone can.
+  EXPECT_LT(b->rooms[0].new_rms_k[2], 0.5 * a->rooms[0].new_rms_k[2]);
+  bool named = false;
+  for (const IdentifiedParameter& p : b->parameters) {
+    named = named || p.path == "/rooms/0/daily_gains_w/17";
+  }
+  EXPECT_TRUE(named);
+  // Without the option no profile appears.
+  EXPECT_TRUE(a->house.rooms[0].daily_gains_w.empty());
 }
 
 void ExpectError(const IdentificationData& data, const std::string& words) {

@@ -118,6 +118,30 @@ TEST(HouseFile, OptionalSectionsTakeDefaults) {
   EXPECT_DOUBLE_EQ(r.house.kf.sample_time_s, 3600.0);
 }
 
+TEST(HouseFile, DailyGainsAreOptionalAndRoundTrip) {
+  // Absent: none, and not written back (old files stay as they were).
+  EXPECT_TRUE(testing::DefaultHouse().rooms[0].daily_gains_w.empty());
+  EXPECT_EQ(DefaultJson()["rooms"][0].count("daily_gains_w"), 0u);
+  json j = DefaultJson();
+  json gains = json::array();
+  for (int h = 0; h < 24; ++h) gains.push_back(h == 17 ? 650.0 : -20.0);
+  j["rooms"][1]["daily_gains_w"] = gains;
+  HouseFileResult r = ParseHouseJson(j.dump());
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  ASSERT_EQ(r.house.rooms[1].daily_gains_w.size(), 24u);
+  EXPECT_DOUBLE_EQ(r.house.rooms[1].daily_gains_w[17], 650.0);
+  EXPECT_TRUE(r.house.rooms[0].daily_gains_w.empty());
+  EXPECT_DOUBLE_EQ(r.house.TotalDailyGainW(17 * 3600 + 86400 * 3), 650.0);
+  EXPECT_EQ(json::parse(HouseToJson(r.house))["rooms"][1]["daily_gains_w"], gains);
+  // Not 24 values, or one out of range: named by pointer.
+  j["rooms"][1]["daily_gains_w"] = json::array({1.0, 2.0});
+  j["rooms"][2]["daily_gains_w"] = gains;
+  j["rooms"][2]["daily_gains_w"][5] = 1e6;
+  r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/rooms/1/daily_gains_w")) << Describe(r);
+  EXPECT_TRUE(HasProblem(r, "/rooms/2/daily_gains_w/5")) << Describe(r);
+}
+
 TEST(HouseFile, RejectsOutOfRangeSettings) {
   json j = DefaultJson();
   j["comfort"]["default_reference_c"] = 35.0;
