@@ -78,6 +78,34 @@ TEST(ComfortMpc, PerStepReferencesAgreeInQpBoundsAndSimulation) {
   EXPECT_FALSE(mpc.Solve(wrong).ok());
 }
 
+// A house's daily gains come in one column per step: the QP, the bounds and the simulated
+// cost must see the same heat, and it must warm the predicted rooms.
+TEST(ComfortMpc, PerStepRoomHeatAgreesInQpBoundsAndSimulation) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count(), hp = mpc.horizon_steps();
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    ComfortMpcInputs in = MakeRandomComfortInputs(mpc, seed);
+    ComfortMpcInputs gains = in;
+    gains.room_heat_per_step_w = Eigen::MatrixXd::Zero(n, hp);
+    gains.room_heat_per_step_w.row(0).setConstant(800.0);  // dinner in room 0.1
+    std::vector<bool> valves(n);
+    for (int i = 0; i < n; ++i) valves[i] = ((seed + i) % 2) != 0;
+    StatusOr<ComfortMpcResult> plain = mpc.SolveForValves(in, valves);
+    StatusOr<ComfortMpcResult> r = mpc.SolveForValves(gains, valves);
+    ASSERT_TRUE(plain.ok() && r.ok());
+    EXPECT_LT(RelativeDifference(r->objective, r->cost.total), 1e-9);
+    EXPECT_GT(r->predicted_room_temperature_k(0, hp - 1),
+              plain->predicted_room_temperature_k(0, hp - 1) + 0.1);
+    StatusOr<ComfortMpcResult> bnb = mpc.Solve(gains);
+    StatusOr<ComfortMpcResult> all = mpc.Solve(gains, {.exhaustive = true});
+    ASSERT_TRUE(bnb.ok() && all.ok());
+    EXPECT_LT(RelativeDifference(bnb->objective, all->objective), 1e-9) << "seed " << seed;
+  }
+  ComfortMpcInputs wrong = MakeRandomComfortInputs(mpc, 1);
+  wrong.room_heat_per_step_w = Eigen::MatrixXd::Zero(n + 1, hp);
+  EXPECT_FALSE(mpc.Solve(wrong).ok());
+}
+
 TEST(ComfortMpc, BranchAndBoundMatchesEnumerationWithOwnQp) {
   const ComfortMpc& mpc = DefaultMpc();
   for (uint64_t seed = 100; seed < 106; ++seed) {

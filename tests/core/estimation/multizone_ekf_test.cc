@@ -139,6 +139,30 @@ TEST(MultiZoneEkf, LearnsPersistentPerRoomHeatErrorsAndPredictsWithoutBias) {
   }
 }
 
+// A house's learnt daily gains are a known input of the time update, by UTC hour; without
+// them the update is what it always was.
+TEST(MultiZoneEkf, DailyGainsEnterTheTimeUpdateAtTheirHour) {
+  HouseConfig house = testing::DefaultHouse();
+  StatusOr<MultiZoneEkf> plain = MultiZoneEkf::Create(house);
+  house.rooms[0].daily_gains_w.assign(kDailyGainHours, 0.0);
+  house.rooms[0].daily_gains_w[17] = 900.0;
+  StatusOr<MultiZoneEkf> gains = MultiZoneEkf::Create(house);
+  ASSERT_TRUE(plain.ok() && gains.ok());
+  const int n = plain->model().room_count();
+  const MultiZoneInput u{Eigen::VectorXd::Zero(n), KelvinFromCelsius(30.0)};
+  const Disturbance d{0.0, KelvinFromCelsius(0.0)};
+  for (int hour : {16, 17}) {
+    EstimatorState a = plain->InitialState(1609459200 + hour * 3600);
+    EstimatorState b = gains->InitialState(a.time_s);
+    ASSERT_TRUE(plain->Predict(u, d, &a).ok() && gains->Predict(u, d, &b).ok());
+    const Eigen::VectorXd expected = hour == 17
+                                         ? Eigen::VectorXd(gains->model().g_d().col(0) * 900.0)
+                                         : Eigen::VectorXd::Zero(2 * n);
+    EXPECT_LT((b.mean.head(2 * n) - a.mean.head(2 * n) - expected).norm(), 1e-9) << hour;
+    EXPECT_EQ(a.covariance, b.covariance);
+  }
+}
+
 TEST(MultiZoneEkf, AStateStoredWithoutDisturbancesIsExtended) {
   StatusOr<MultiZoneEkf> ekf = MultiZoneEkf::Create(testing::DefaultHouse());
   ASSERT_TRUE(ekf.ok());
