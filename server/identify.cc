@@ -47,6 +47,10 @@ IdentificationData IdentificationDataFromRows(const HouseConfig& house,
     s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
     // Heat into the floors, the period's mean: P_h of eq. 3.34 for the return factors.
     if (std::isfinite(rows[k].heat_w)) s.heat_w = rows[k].heat_w;
+    // The compressor's power for the COP factor, only when it ran the whole period.
+    if (rows[k].compressor_on_fraction >= 0.999 && std::isfinite(rows[k].electric_w)) {
+      s.electric_w = rows[k].electric_w;
+    }
     data.samples.push_back(std::move(s));
   }
   return data;
@@ -94,6 +98,7 @@ StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
     row.supply_temperature_k = KelvinFromCelsius(value(2));
     row.compressor_on_fraction = value(3);
     row.heat_w = value(4);
+    row.electric_w = NAN;  // not read: no COP factor from a CSV
     for (size_t i = 0; i < n; ++i) {
       row.room_temperature_k.push_back(KelvinFromCelsius(value(5 + i)));
       row.valves_open.push_back(value(5 + n + i) > 0.5);
@@ -131,6 +136,11 @@ nlohmann::json ReportJson(const IdentificationResult& r,
   j["heat"] = {{"samples", r.heat_samples},
                {"rms_old_w", number(r.heat_rms_old_w)},
                {"rms_new_w", number(r.heat_rms_new_w)}};
+  j["cop"] = {{"samples", r.cop_samples},
+              {"factor", number(r.cop_factor)},
+              {"factor_std", number(r.cop_factor_std)},
+              {"holdout_rms_old_w", number(r.cop_rms_old_w)},
+              {"holdout_rms_new_w", number(r.cop_rms_new_w)}};
   j["fit"] = {{"iterations", r.fit.iterations},
               {"simulations", r.fit.simulations},
               {"initial_cost", r.fit.initial_cost},
@@ -295,6 +305,12 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   if (result->heat_samples > 0) {
     std::fprintf(stderr, "heat model (eq. 3.34) on the holdout: RMS %.0f -> %.0f W (%d samples)\n",
                  result->heat_rms_old_w, result->heat_rms_new_w, result->heat_samples);
+  }
+  if (result->cop_samples > 0) {
+    std::fprintf(
+        stderr, "COP factor (eq. 4.18): %.4f +- %.4f from %d samples; holdout RMS %.0f -> %.0f W\n",
+        result->cop_factor, result->cop_factor_std, result->cop_samples, result->cop_rms_old_w,
+        result->cop_rms_new_w);
   }
   std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
   for (size_t i = 0; i < result->rooms.size(); ++i) {

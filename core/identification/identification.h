@@ -21,6 +21,7 @@
 //
 // Thread-safety: free functions on plain values; call from any thread.
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -44,6 +45,10 @@ struct IdentificationSample {
   // Heat the heat pump delivered over the sample, P_h of eq. 3.34, W; nullopt: not measured
   // (then the return factors are not fitted).
   std::optional<double> heat_w;
+  // The compressor's electric power over the sample, W, when the house reports it and the
+  // compressor ran the whole sample (a partial sample's means do not follow eq. 4.18, which
+  // is nonlinear in P_e); nullopt otherwise. With heat_w it gives the COP factor.
+  std::optional<double> electric_w;
 };
 
 struct IdentificationData {
@@ -150,6 +155,14 @@ struct IdentificationResult {
   int heat_samples = 0;
   double heat_rms_old_w = 0.0;
   double heat_rms_new_w = 0.0;
+  // The heat pump curve's scale (thesis eq. 4.18): the least-squares factor f in
+  // P_h,measured = f P_h(P_e, COP_carnot(T_out, T_a)) over the fit window's samples with
+  // heat_w and electric_w, its standard error, and the curve's RMS on the holdout's samples
+  // before (f = 1) and after, W. NaN and 0 samples when no sample reports both. Reported,
+  // not applied to the house (its heat_pump section is left as it is).
+  int cop_samples = 0;
+  double cop_factor = NAN, cop_factor_std = NAN;
+  double cop_rms_old_w = NAN, cop_rms_new_w = NAN;
   IdentificationFit fit;
   bool accepted = false;
   std::string reason;  // why accepted or rejected

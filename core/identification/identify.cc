@@ -8,6 +8,7 @@
 #include "core/identification/identification.h"
 #include "core/identification/internal/grey_box_fit.h"
 #include "core/identification/internal/return_factors.h"
+#include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
 
 namespace heatmpc {
@@ -68,6 +69,54 @@ Status FitHeatModel(const HouseConfig& house, const IdentificationData& data, in
   result->heat_rms_new_w =
       HeatRmsW(result->house, data, *filtered_new, fit_end, end, &result->heat_samples);
   return Status::Ok();
+}
+
+// The COP factor against eq. 4.18 (IdentificationResult::cop_factor): linear least squares
+// of the measured heat on the curve's heat for the measured electric power and the Carnot
+// COP of the sample's supply and outdoor temperatures.
+void FitCopFactor(const HouseConfig& house, const IdentificationData& data, int fit_end,
+                  IdentificationResult* result) {
+  const HeatPumpModel pump(house.heat_pump);
+  std::vector<double> model_w, measured_w;
+  std::vector<bool> in_fit;
+  for (size_t k = 0; k < data.samples.size(); ++k) {
+    const IdentificationSample& s = data.samples[k];
+    if (!s.heat_w || !s.electric_w || !s.heat_pump_on) continue;
+    StatusOr<double> cop =
+        HeatPumpModel::CarnotCop(s.supply_temperature_k, s.outdoor_temperature_k);
+    if (!cop.ok()) continue;
+    model_w.push_back(pump.HeatPowerW(*s.electric_w, *cop));
+    measured_w.push_back(*s.heat_w);
+    in_fit.push_back(static_cast<int>(k) < fit_end);
+  }
+  double mm = 0.0, hm = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < model_w.size(); ++k) {
+    if (!in_fit[k]) continue;
+    mm += model_w[k] * model_w[k];
+    hm += measured_w[k] * model_w[k];
+    ++n;
+  }
+  if (n < 2 || !(mm > 0.0)) return;
+  const double f = hm / mm;
+  double ss = 0.0, old_ss = 0.0, new_ss = 0.0;
+  int holdout = 0;
+  for (size_t k = 0; k < model_w.size(); ++k) {
+    if (in_fit[k]) {
+      ss += (measured_w[k] - f * model_w[k]) * (measured_w[k] - f * model_w[k]);
+    } else {
+      old_ss += (measured_w[k] - model_w[k]) * (measured_w[k] - model_w[k]);
+      new_ss += (measured_w[k] - f * model_w[k]) * (measured_w[k] - f * model_w[k]);
+      ++holdout;
+    }
+  }
+  result->cop_samples = n;
+  result->cop_factor = f;
+  result->cop_factor_std = std::sqrt(ss / (n - 1) / mm);
+  if (holdout > 0) {
+    result->cop_rms_old_w = std::sqrt(old_ss / holdout);
+    result->cop_rms_new_w = std::sqrt(new_ss / holdout);
+  }
 }
 
 }  // namespace
@@ -162,6 +211,9 @@ Status CheckIdentificationData(const HouseConfig& house, const IdentificationDat
     if (!std::isfinite(s.supply_temperature_k))
       return InvalidArgument(at + "supply temperature is not finite");
     if (s.heat_w && !std::isfinite(*s.heat_w)) return InvalidArgument(at + "heat is not finite");
+    if (s.electric_w && !(std::isfinite(*s.electric_w) && *s.electric_w >= 0.0)) {
+      return InvalidArgument(at + "electric power must be finite and >= 0");
+    }
     for (size_t i = 0; i < n; ++i) {
       const std::optional<double>& t = s.room_temperature_k[i];
       if (!t) continue;
@@ -281,6 +333,7 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   if (options.fit_return_factors) {
     if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
+  FitCopFactor(house, data, fit_end, &result);
 
   result.source = data.source;
   result.first_time_s = data.samples.front().time_s;

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/common/units.h"
+#include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
 #include "tests/support/test_house.h"
 
@@ -200,6 +201,33 @@ TEST(Identification, LearnsADailyGainsProfileAndPredictsItAhead) {
   EXPECT_TRUE(named);
   // Without the option no profile appears.
   EXPECT_TRUE(a->house.rooms[0].daily_gains_w.empty());
+}
+
+TEST(Identification, ScalesTheHeatPumpCurveWhereElectricPowerIsReported) {
+  // A pump that gives 8 % more heat than eq. 4.18 says for its electric power.
+  const HouseConfig prior = ThreeRoomHouse();
+  IdentificationData data = Simulate(Perturbed(prior), 6, 0.05, 7);
+  const HeatPumpModel curve(prior.heat_pump);
+  int reported = 0;
+  for (IdentificationSample& s : data.samples) {
+    if (!s.heat_pump_on) continue;
+    s.electric_w = 400.0 + 100.0 * (reported++ % 7);
+    const double cop =
+        HeatPumpModel::CarnotCop(s.supply_temperature_k, s.outdoor_temperature_k).value();
+    s.heat_w = 1.08 * curve.HeatPowerW(*s.electric_w, cop);
+  }
+  StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->cop_samples, 100);
+  EXPECT_NEAR(r->cop_factor, 1.08, 1e-9);
+  EXPECT_LT(r->cop_rms_new_w, 1e-6);
+  EXPECT_GT(r->cop_rms_old_w, 10.0);
+  // Without electric power: nothing to report.
+  StatusOr<IdentificationResult> none =
+      Identify(prior, Simulate(prior, 6, 0.05, 7), ShortOptions());
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->cop_samples, 0);
+  EXPECT_TRUE(std::isnan(none->cop_factor));
 }
 
 void ExpectError(const IdentificationData& data, const std::string& words) {
