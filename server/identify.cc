@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -360,10 +361,14 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
   options.fit_daily_gains = o.daily_gains;
-  std::vector<double> wall_s;
+  std::vector<double> wall_s, cpu_s;
   IdentificationResult last;
   for (int i = 0; i < repeats; ++i) {
+    // Process CPU time as well as wall time: on a shared machine the wall time says more
+    // about the other work than about the fit (Identify runs on one thread).
+    const std::clock_t cpu_start = std::clock();
     StatusOr<IdentificationResult> r = Identify(house, data, options);
+    cpu_s.push_back(static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     if (!r.ok()) {
       std::fprintf(stderr, "heatmpc bench identify: %s\n", r.status().message().c_str());
       return 1;
@@ -372,6 +377,7 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
     last = std::move(r).value();
   }
   const TimingSummary t = Summarise(wall_s);
+  const TimingSummary cpu = Summarise(cpu_s);
   nlohmann::json j = {{"rooms", house.rooms.size()},
                       {"inner_walls", house.inner_walls.size()},
                       {"fit_samples", last.fit_samples},
@@ -381,11 +387,13 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"wall_s_max", t.max},
                       {"iterations", last.fit.iterations},
                       {"simulations", last.fit.simulations},
+                      {"cpu_s_median", cpu.median},
+                      {"cpu_s_max", cpu.max},
                       {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
                       {"accepted", last.accepted},
                       {"daily_gains", o.daily_gains},
                       // A nightly refit of a fleet, one fit after another on one core.
-                      {"fleet_100_houses_one_core_s", 100.0 * t.median}};
+                      {"fleet_100_houses_one_core_s", 100.0 * cpu.median}};
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }

@@ -110,7 +110,10 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   r->fit_old_rms_k = fit->old_total_rms_k;
   r->fit_new_rms_k = fit->new_total_rms_k;
   r->fit_wall_s = fit->fit.wall_s;
-  const HouseConfig& model = fit->accepted ? fit->house : house;
+  HouseConfig model = fit->accepted ? fit->house : house;
+  if (fit->accepted && o.fit_ekf_disturbance_w2 >= 0.0) {
+    model.ekf.heat_disturbance_variance_w2 = o.fit_ekf_disturbance_w2;
+  }
   StatusOr<ClosedLoopResult> mpc = RunOneFull(house, model, scenario, "mpc", o, r->seed);
   if (!mpc.ok()) {
     r->error = "mpc on the fitted house: " + mpc.status().message();

@@ -28,6 +28,10 @@ struct CampaignOptions {
   int fit_days = 0;
   double fit_holdout_days = 3.0;
   bool fit_daily_gains = false;
+  // >= 0: the fitted house's EKF heat-disturbance variance, W^2 per sample (the fit keeps
+  // the prior's ekf section; docs/identification.md measured that it should follow the
+  // fitted house). < 0: keep it.
+  double fit_ekf_disturbance_w2 = -1.0;
 };
 
 // Runs rbc and mpc on every (scenario, seed), prints the table and the totals; 0 when every
