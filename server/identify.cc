@@ -21,10 +21,15 @@
 #include "core/io/time_series_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
+#include "db/store.h"
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
+#include "server/data_dir_lock.h"
 #include "server/resources.h"
+#include "service/identification_data.h"
+#include "service/model_report.h"
+#include "service/wire_input.h"
 
 namespace heatmpc::cli {
 
@@ -70,7 +75,10 @@ struct IdentifyCommandOptions {
   std::string controller = "rbc";
   std::string scenario = "synthetic";
   std::string data_dir;
-  std::string csv;  // a `heatmpc simulate --csv` file to fit instead
+  std::string csv;          // a `heatmpc simulate --csv` file to fit instead
+  std::string server_data;  // a `heatmpc serve` data folder to fit a stored house from
+  std::string house_id = "default";
+  std::string from, to;  // ISO-8601; default: the newest days + holdout-days
   std::string out_house, json;
   int max_iterations = 40;
   bool single_stage = false;
@@ -107,79 +115,6 @@ StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
     rows.push_back(std::move(row));
   }
   return rows;
-}
-
-nlohmann::json RmsJson(const std::vector<double>& horizons, const std::vector<double>& rms) {
-  nlohmann::json j = nlohmann::json::object();
-  for (size_t h = 0; h < horizons.size(); ++h) {
-    char key[32];
-    std::snprintf(key, sizeof(key), "%gh", horizons[h]);
-    j[key] = std::isfinite(rms[h]) ? nlohmann::json(rms[h]) : nlohmann::json();
-  }
-  return j;
-}
-
-nlohmann::json ReportJson(const IdentificationResult& r,
-                          const std::vector<std::vector<double>>* physical) {
-  nlohmann::json j;
-  j["accepted"] = r.accepted;
-  j["reason"] = r.reason;
-  j["source"] = r.source;
-  j["first_time"] = FormatTime(r.first_time_s);
-  j["holdout_start"] = FormatTime(r.holdout_start_s);
-  j["end_time"] = FormatTime(r.end_time_s);
-  j["fit_samples"] = r.fit_samples;
-  j["holdout_samples"] = r.holdout_samples;
-  j["horizons_h"] = r.horizons_h;
-  j["old_total_rms_k"] = r.old_total_rms_k;
-  j["new_total_rms_k"] = r.new_total_rms_k;
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  j["heat"] = {{"samples", r.heat_samples},
-               {"rms_old_w", number(r.heat_rms_old_w)},
-               {"rms_new_w", number(r.heat_rms_new_w)}};
-  j["cop"] = {{"samples", r.cop_samples},
-              {"factor", number(r.cop_factor)},
-              {"factor_std", number(r.cop_factor_std)},
-              {"holdout_rms_old_w", number(r.cop_rms_old_w)},
-              {"holdout_rms_new_w", number(r.cop_rms_new_w)}};
-  j["fit"] = {{"iterations", r.fit.iterations},
-              {"simulations", r.fit.simulations},
-              {"initial_cost", r.fit.initial_cost},
-              {"final_cost", r.fit.final_cost},
-              {"fit_rms_old_k", r.fit.fit_rms_old_k},
-              {"fit_rms_new_k", r.fit.fit_rms_new_k},
-              {"wall_s", r.fit.wall_s},
-              {"converged", r.fit.converged}};
-  nlohmann::json rooms = nlohmann::json::array();
-  double physical_total = 0.0;
-  int physical_rooms = 0;
-  for (size_t i = 0; i < r.rooms.size(); ++i) {
-    const RoomPredictionRms& room = r.rooms[i];
-    nlohmann::json jr = {{"room", room.room_id},
-                         {"old_rms_k", RmsJson(r.horizons_h, room.old_rms_k)},
-                         {"new_rms_k", RmsJson(r.horizons_h, room.new_rms_k)},
-                         {"predictions", room.predictions}};
-    if (physical) {
-      jr["physical_rms_k"] = RmsJson(r.horizons_h, (*physical)[i]);
-      if (std::isfinite((*physical)[i].back())) {
-        physical_total += (*physical)[i].back();
-        ++physical_rooms;
-      }
-    }
-    rooms.push_back(jr);
-  }
-  j["rooms"] = rooms;
-  if (physical && physical_rooms > 0) j["physical_total_rms_k"] = physical_total / physical_rooms;
-  nlohmann::json params = nlohmann::json::array();
-  for (const IdentifiedParameter& p : r.parameters) {
-    params.push_back({{"path", p.path},
-                      {"old", p.old_value},
-                      {"new", p.new_value},
-                      {"std_error", std::isfinite(p.std_error) ? nlohmann::json(p.std_error)
-                                                               : nlohmann::json()}});
-  }
-  j["parameters"] = params;
-  return j;
 }
 
 struct TwinHistory {
@@ -230,19 +165,89 @@ StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
   return history;
 }
 
+// The stored samples of a house in a server's data folder (the server stopped: the folder's
+// lock is taken), as the service's fit jobs read them (service/identification_data.h). The
+// prior is the house's active model version unless --house is given.
+StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseConfig* house) {
+  StatusOr<DataDirLock> lock = DataDirLock::Acquire(o.server_data);
+  if (!lock.ok()) {
+    return FailedPrecondition(lock.status().message() +
+                              " (a running server fits with POST /api/v1/houses/" + o.house_id +
+                              "/model/fits)");
+  }
+  auto store = db::Store::Open(o.server_data + "/heatmpc.sqlite");
+  if (!store.ok()) return store.status();
+  auto houses = (*store)->Houses();
+  if (!houses.ok()) return houses.status();
+  const db::StoredHouse* stored = nullptr;
+  for (const db::StoredHouse& h : *houses) {
+    if (h.id == o.house_id) stored = &h;
+  }
+  if (stored == nullptr) return NotFound("no house '" + o.house_id + "' in " + o.server_data);
+  if (o.house.empty()) {
+    HouseFileResult parsed = ParseHouseJson(stored->house_json);
+    if (!parsed.ok()) return Internal("the stored house file does not load");
+    *house = parsed.house;
+  }
+  auto newest = (*store)->LatestMeasurement(o.house_id);
+  if (!newest.ok()) return newest.status();
+  if (!*newest) return InvalidArgument("house '" + o.house_id + "' has no stored samples");
+  int64_t to_s = (*newest)->time_s / 900 * 900;
+  if (!o.to.empty()) {
+    auto t = ParseTime(o.to);
+    if (!t) return InvalidArgument("--to: not an ISO-8601 time: " + o.to);
+    to_s = *t;
+  }
+  int64_t from_s = to_s - static_cast<int64_t>((o.days + o.holdout_days) * 86400.0);
+  if (!o.from.empty()) {
+    auto t = ParseTime(o.from);
+    if (!t) return InvalidArgument("--from: not an ISO-8601 time: " + o.from);
+    from_s = *t;
+  }
+  const double max_age_s = house->operation.measurement_max_age_s;
+  auto records =
+      (*store)->Measurements(o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
+  if (!records.ok()) return records.status();
+  std::vector<Measurement> samples;
+  for (const db::MeasurementRecord& r : *records) {
+    StatusOr<nlohmann::json> body = service::ParseJsonBody(r.body);
+    std::vector<Measurement> one;
+    std::vector<std::string> pointers;
+    if (!body.ok() ||
+        !service::ParseMeasurements(*body, *house, service::InputRanges{}, 1, &one, &pointers)
+             .ok()) {
+      return Internal("the stored sample at " + FormatTime(r.time_s) + " does not parse");
+    }
+    samples.push_back(one.front());
+  }
+  return service::BuildIdentificationData(*house, samples, from_s, to_s, max_age_s);
+}
+
 int RunIdentify(const IdentifyCommandOptions& o) {
   const bool simulate = o.simulate_seed >= 0;
-  if (simulate == !o.csv.empty()) {
-    return UsageError(kCommand, "give exactly one of --simulate-seed and --csv");
+  if (int(simulate) + int(!o.csv.empty()) + int(!o.server_data.empty()) != 1) {
+    return UsageError(kCommand, "give exactly one of --simulate-seed, --csv and --server-data");
   }
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, o.house.empty() ? DefaultHouseFile() : o.house, &house)) {
     return 1;
   }
+  std::optional<IdentificationData> stored_data;
+  if (!o.server_data.empty()) {
+    StatusOr<IdentificationData> read = FromDataDir(o, &house);
+    if (!read.ok()) {
+      std::fprintf(stderr, "heatmpc identify: %s%s%s\n", read.status().message().c_str(),
+                   read.status().field().empty() ? "" : " ", read.status().field().c_str());
+      return 1;
+    }
+    stored_data = std::move(read).value();
+  }
   std::vector<TimeSeriesRow> rows;
   std::string source;
   std::optional<HouseConfig> physical_house;
-  if (simulate) {
+  if (stored_data) {
+    // Read above.
+  } else if (simulate) {
     StatusOr<TwinHistory> history = GenerateTwinHistory(house, o);
     if (!history.ok()) {
       std::fprintf(stderr, "heatmpc identify: %s\n", history.status().message().c_str());
@@ -262,7 +267,8 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     source = "csv: " + o.csv;
   }
 
-  IdentificationData data = IdentificationDataFromRows(house, rows, source);
+  IdentificationData data =
+      stored_data ? *stored_data : IdentificationDataFromRows(house, rows, source);
   if (o.sensor_noise) {
     // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
     // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
@@ -298,7 +304,15 @@ int RunIdentify(const IdentifyCommandOptions& o) {
         PredictionRmsK(*physical_house, data, result->fit_samples, options.prediction, nullptr);
     if (rms.ok()) physical = std::move(rms).value();
   }
-  const nlohmann::json report = ReportJson(*result, physical.empty() ? nullptr : &physical);
+  nlohmann::json report =
+      service::IdentificationReportJson(*result, physical.empty() ? nullptr : &physical);
+  // The COP factor (docs/identification.md); null where no sample reports electric power.
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  report["cop"] = {{"samples", result->cop_samples},
+                   {"factor", number(result->cop_factor)},
+                   {"factor_std", number(result->cop_factor_std)},
+                   {"holdout_rms_old_w", number(result->cop_rms_old_w)},
+                   {"holdout_rms_new_w", number(result->cop_rms_new_w)}};
   std::fprintf(stderr,
                "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
                result->reason.c_str(), result->fit.iterations, result->fit.simulations,
@@ -439,6 +453,15 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--data-dir", o->data_dir, "scenario data folder (default <share>/data)");
   c->add_option("--csv", o->csv, "fit a `heatmpc simulate --csv` file instead")
       ->check(ReadableFile("CSV file"));
+  c->add_option("--server-data", o->server_data,
+                "fit a house stored in this `heatmpc serve` data folder (the server stopped; a "
+                "running server fits with POST .../model/fits)")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--house-id", o->house_id, "with --server-data: the house (default default)");
+  c->add_option("--from", o->from,
+                "with --server-data: window start, ISO-8601 (default: --days + --holdout-days "
+                "before --to)");
+  c->add_option("--to", o->to, "with --server-data: window end (default: the newest sample)");
   c->add_option("--out-house", o->out_house, "write the fitted house file here");
   c->add_option("--json", o->json, "write the report here (default: stdout)");
   c->add_option("--max-iterations", o->max_iterations,
