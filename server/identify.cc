@@ -1,8 +1,11 @@
 // heatmpc identify: grey-box identification of the multi-zone model (issue 10,
 // docs/identification.md) from closed-loop history generated on the plant twin or read
 // from a `heatmpc simulate --csv` file. Writes the fitted house file and a JSON report.
+#include "server/identify.h"
+
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -29,6 +32,36 @@
 #include "service/wire_input.h"
 
 namespace heatmpc::cli {
+
+IdentificationData IdentificationDataFromRows(const HouseConfig& house,
+                                              const std::vector<TimeSeriesRow>& rows,
+                                              const std::string& source) {
+  IdentificationData data;
+  for (const RoomConfig& r : house.rooms) data.room_ids.push_back(r.id);
+  data.sample_time_s = 900.0;
+  data.source = source;
+  for (size_t k = 1; k < rows.size(); ++k) {
+    IdentificationSample s;
+    s.time_s = rows[k].time_s;
+    for (double t : rows[k - 1].room_temperature_k) s.room_temperature_k.emplace_back(t);
+    s.outdoor_temperature_k = rows[k].outdoor_temperature_k;
+    s.solar_irradiance_w_m2 = rows[k].solar_irradiance_w_m2;
+    s.supply_temperature_k = rows[k].supply_temperature_k;
+    s.valves_open = rows[k].valves_open;
+    // The compressor ran in the period: the water carried heat (the command alone does not
+    // say so; the twin stops at low load on its own).
+    s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
+    // Heat into the floors, the period's mean: P_h of eq. 3.34 for the return factors.
+    if (std::isfinite(rows[k].heat_w)) s.heat_w = rows[k].heat_w;
+    // The compressor's power for the COP factor, only when it ran the whole period.
+    if (rows[k].compressor_on_fraction >= 0.999 && std::isfinite(rows[k].electric_w)) {
+      s.electric_w = rows[k].electric_w;
+    }
+    data.samples.push_back(std::move(s));
+  }
+  return data;
+}
+
 namespace {
 
 constexpr const char* kCommand = "identify";
@@ -52,34 +85,8 @@ struct IdentifyCommandOptions {
   bool no_internal_gains = false;
   double validation_disturbance_w2 = 0.0;
   bool sensor_noise = false;
+  bool daily_gains = false;
 };
-
-// Rows are means over [t, t + 900 s) with the room temperatures at the period's end, so
-// sample k takes its inputs from row k and its room temperatures from row k - 1 (the value
-// at the start of its period): the zero-order-hold convention of IdentificationSample.
-IdentificationData FromRows(const HouseConfig& house, const std::vector<TimeSeriesRow>& rows,
-                            const std::string& source) {
-  IdentificationData data;
-  for (const RoomConfig& r : house.rooms) data.room_ids.push_back(r.id);
-  data.sample_time_s = 900.0;
-  data.source = source;
-  for (size_t k = 1; k < rows.size(); ++k) {
-    IdentificationSample s;
-    s.time_s = rows[k].time_s;
-    for (double t : rows[k - 1].room_temperature_k) s.room_temperature_k.emplace_back(t);
-    s.outdoor_temperature_k = rows[k].outdoor_temperature_k;
-    s.solar_irradiance_w_m2 = rows[k].solar_irradiance_w_m2;
-    s.supply_temperature_k = rows[k].supply_temperature_k;
-    s.valves_open = rows[k].valves_open;
-    // The compressor ran in the period: the water carried heat (the command alone does not
-    // say so; the twin stops at low load on its own).
-    s.heat_pump_on = rows[k].compressor_on_fraction > 0.0;
-    // Heat into the floors, the period's mean: P_h of eq. 3.34 for the return factors.
-    if (std::isfinite(rows[k].heat_w)) s.heat_w = rows[k].heat_w;
-    data.samples.push_back(std::move(s));
-  }
-  return data;
-}
 
 StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
                                                      const std::string& path) {
@@ -100,6 +107,7 @@ StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
     row.supply_temperature_k = KelvinFromCelsius(value(2));
     row.compressor_on_fraction = value(3);
     row.heat_w = value(4);
+    row.electric_w = NAN;  // not read: no COP factor from a CSV
     for (size_t i = 0; i < n; ++i) {
       row.room_temperature_k.push_back(KelvinFromCelsius(value(5 + i)));
       row.valves_open.push_back(value(5 + n + i) > 0.5);
@@ -123,7 +131,8 @@ StatusOr<TwinHistory> GenerateTwinHistory(const HouseConfig& house,
   if (!controller.ok()) return controller.status();
   ScenarioRequest request;
   request.name = o.scenario;
-  // One more day than asked: the first row has no temperature before it (FromRows).
+  // One more day than asked: the first row has no temperature before it
+  // (IdentificationDataFromRows).
   request.days = o.days + static_cast<int>(std::ceil(o.holdout_days)) + 1;
   request.seed = static_cast<uint64_t>(o.simulate_seed);
   request.shared_data_dir = o.data_dir.empty() ? ScenarioDataDir() : o.data_dir;
@@ -258,7 +267,8 @@ int RunIdentify(const IdentifyCommandOptions& o) {
     source = "csv: " + o.csv;
   }
 
-  IdentificationData data = stored_data ? *stored_data : FromRows(house, rows, source);
+  IdentificationData data =
+      stored_data ? *stored_data : IdentificationDataFromRows(house, rows, source);
   if (o.sensor_noise) {
     // The twin's room sensors (PlantOptions: a fixed bias per sensor, uniform in
     // +-room_sensor_bias_k, and white noise room_sensor_noise_k), drawn from their own seed
@@ -282,6 +292,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   options.max_iterations = o.max_iterations;
   options.staged = !o.single_stage;
   options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
+  options.fit_daily_gains = o.daily_gains;
   StatusOr<IdentificationResult> result = Identify(house, data, options);
   if (!result.ok()) {
     std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
@@ -293,8 +304,15 @@ int RunIdentify(const IdentifyCommandOptions& o) {
         PredictionRmsK(*physical_house, data, result->fit_samples, options.prediction, nullptr);
     if (rms.ok()) physical = std::move(rms).value();
   }
-  const nlohmann::json report =
+  nlohmann::json report =
       service::IdentificationReportJson(*result, physical.empty() ? nullptr : &physical);
+  // The COP factor (docs/identification.md); null where no sample reports electric power.
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  report["cop"] = {{"samples", result->cop_samples},
+                   {"factor", number(result->cop_factor)},
+                   {"factor_std", number(result->cop_factor_std)},
+                   {"holdout_rms_old_w", number(result->cop_rms_old_w)},
+                   {"holdout_rms_new_w", number(result->cop_rms_new_w)}};
   std::fprintf(stderr,
                "%s\nfit: %d iterations, %d simulations, %.1f s; fit-window RMS %.3f -> %.3f K\n",
                result->reason.c_str(), result->fit.iterations, result->fit.simulations,
@@ -302,6 +320,12 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   if (result->heat_samples > 0) {
     std::fprintf(stderr, "heat model (eq. 3.34) on the holdout: RMS %.0f -> %.0f W (%d samples)\n",
                  result->heat_rms_old_w, result->heat_rms_new_w, result->heat_samples);
+  }
+  if (result->cop_samples > 0) {
+    std::fprintf(
+        stderr, "COP factor (eq. 4.18): %.4f +- %.4f from %d samples; holdout RMS %.0f -> %.0f W\n",
+        result->cop_factor, result->cop_factor_std, result->cop_samples, result->cop_rms_old_w,
+        result->cop_rms_new_w);
   }
   std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
   for (size_t i = 0; i < result->rooms.size(); ++i) {
@@ -347,13 +371,18 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
     std::fprintf(stderr, "heatmpc bench identify: %s\n", history.status().message().c_str());
     return 1;
   }
-  const IdentificationData data = FromRows(house, history->rows, history->source);
+  const IdentificationData data = IdentificationDataFromRows(house, history->rows, history->source);
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
-  std::vector<double> wall_s;
+  options.fit_daily_gains = o.daily_gains;
+  std::vector<double> wall_s, cpu_s;
   IdentificationResult last;
   for (int i = 0; i < repeats; ++i) {
+    // Process CPU time as well as wall time: on a shared machine the wall time says more
+    // about the other work than about the fit (Identify runs on one thread).
+    const std::clock_t cpu_start = std::clock();
     StatusOr<IdentificationResult> r = Identify(house, data, options);
+    cpu_s.push_back(static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     if (!r.ok()) {
       std::fprintf(stderr, "heatmpc bench identify: %s\n", r.status().message().c_str());
       return 1;
@@ -362,6 +391,7 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
     last = std::move(r).value();
   }
   const TimingSummary t = Summarise(wall_s);
+  const TimingSummary cpu = Summarise(cpu_s);
   nlohmann::json j = {{"rooms", house.rooms.size()},
                       {"inner_walls", house.inner_walls.size()},
                       {"fit_samples", last.fit_samples},
@@ -371,8 +401,13 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"wall_s_max", t.max},
                       {"iterations", last.fit.iterations},
                       {"simulations", last.fit.simulations},
+                      {"cpu_s_median", cpu.median},
+                      {"cpu_s_max", cpu.max},
                       {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
-                      {"accepted", last.accepted}};
+                      {"accepted", last.accepted},
+                      {"daily_gains", o.daily_gains},
+                      // A nightly refit of a fleet, one fit after another on one core.
+                      {"fleet_100_houses_one_core_s", 100.0 * cpu.median}};
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }
@@ -390,6 +425,7 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
   c->add_option("--seed", o->simulate_seed, "plant seed (default 1)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
+  c->add_flag("--daily-gains", o->daily_gains, "also fit the daily internal-gains profiles");
   c->callback(
       [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
 }
@@ -440,6 +476,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_flag("--sensor-noise", o->sensor_noise,
               "add the twin's room-sensor noise (0.1 K) and bias (+-0.1 K) to the history");
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
+  c->add_flag("--daily-gains", o->daily_gains,
+              "also fit each room's daily internal-gains profile (24 hourly values, W)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
 

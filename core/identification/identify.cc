@@ -8,6 +8,7 @@
 #include "core/identification/identification.h"
 #include "core/identification/internal/grey_box_fit.h"
 #include "core/identification/internal/return_factors.h"
+#include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
 
 namespace heatmpc {
@@ -70,6 +71,54 @@ Status FitHeatModel(const HouseConfig& house, const IdentificationData& data, in
   return Status::Ok();
 }
 
+// The COP factor against eq. 4.18 (IdentificationResult::cop_factor): linear least squares
+// of the measured heat on the curve's heat for the measured electric power and the Carnot
+// COP of the sample's supply and outdoor temperatures.
+void FitCopFactor(const HouseConfig& house, const IdentificationData& data, int fit_end,
+                  IdentificationResult* result) {
+  const HeatPumpModel pump(house.heat_pump);
+  std::vector<double> model_w, measured_w;
+  std::vector<bool> in_fit;
+  for (size_t k = 0; k < data.samples.size(); ++k) {
+    const IdentificationSample& s = data.samples[k];
+    if (!s.heat_w || !s.electric_w || !s.heat_pump_on) continue;
+    StatusOr<double> cop =
+        HeatPumpModel::CarnotCop(s.supply_temperature_k, s.outdoor_temperature_k);
+    if (!cop.ok()) continue;
+    model_w.push_back(pump.HeatPowerW(*s.electric_w, *cop));
+    measured_w.push_back(*s.heat_w);
+    in_fit.push_back(static_cast<int>(k) < fit_end);
+  }
+  double mm = 0.0, hm = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < model_w.size(); ++k) {
+    if (!in_fit[k]) continue;
+    mm += model_w[k] * model_w[k];
+    hm += measured_w[k] * model_w[k];
+    ++n;
+  }
+  if (n < 2 || !(mm > 0.0)) return;
+  const double f = hm / mm;
+  double ss = 0.0, old_ss = 0.0, new_ss = 0.0;
+  int holdout = 0;
+  for (size_t k = 0; k < model_w.size(); ++k) {
+    if (in_fit[k]) {
+      ss += (measured_w[k] - f * model_w[k]) * (measured_w[k] - f * model_w[k]);
+    } else {
+      old_ss += (measured_w[k] - model_w[k]) * (measured_w[k] - model_w[k]);
+      new_ss += (measured_w[k] - f * model_w[k]) * (measured_w[k] - f * model_w[k]);
+      ++holdout;
+    }
+  }
+  result->cop_samples = n;
+  result->cop_factor = f;
+  result->cop_factor_std = std::sqrt(ss / (n - 1) / mm);
+  if (holdout > 0) {
+    result->cop_rms_old_w = std::sqrt(old_ss / holdout);
+    result->cop_rms_new_w = std::sqrt(new_ss / holdout);
+  }
+}
+
 }  // namespace
 
 std::string IdentificationOptions::Validate() const {
@@ -101,6 +150,10 @@ std::string IdentificationOptions::Validate() const {
   if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
   if (!(heat_std_w > 0.0)) return "heat_std_w: must be > 0";
   if (!(return_factor_prior_std > 0.0)) return "return_factor_prior_std: must be > 0";
+  if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
+  if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
+    return "daily_gains_max_w: must be in (0, 10000]";
+  }
   return "";
 }
 
@@ -158,6 +211,9 @@ Status CheckIdentificationData(const HouseConfig& house, const IdentificationDat
     if (!std::isfinite(s.supply_temperature_k))
       return InvalidArgument(at + "supply temperature is not finite");
     if (s.heat_w && !std::isfinite(*s.heat_w)) return InvalidArgument(at + "heat is not finite");
+    if (s.electric_w && !(std::isfinite(*s.electric_w) && *s.electric_w >= 0.0)) {
+      return InvalidArgument(at + "electric power must be finite and >= 0");
+    }
     for (size_t i = 0; i < n; ++i) {
       const std::optional<double>& t = s.room_temperature_k[i];
       if (!t) continue;
@@ -216,13 +272,21 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   result.fit.fit_rms_old_k = SimulationRmsK(problem, r0, options.measurement_std_k);
   result.fit.initial_cost = 0.5 * r0.squaredNorm();
   // Staged start (section 3.6.3): the rooms first with the walls held, then everything.
+  // The daily gains profile, when fitted, joins last, from the RC fit's optimum: its hundreds
+  // of columns make each iteration several times dearer (J^T J), and from there few are
+  // needed.
+  using Kind = FreeParameter::Kind;
+  auto free_if = [&](auto keep) {
+    std::vector<bool> free(p);
+    for (int j = 0; j < p; ++j) free[j] = keep(problem.parameters()[j].kind);
+    return free;
+  };
   std::vector<std::vector<bool>> stages;
   if (options.staged && !house.inner_walls.empty()) {
-    std::vector<bool> rooms_only(p, true);
-    for (int j = 0; j < p; ++j) {
-      rooms_only[j] = problem.parameters()[j].kind != FreeParameter::Kind::kWall;
-    }
-    stages.push_back(rooms_only);
+    stages.push_back(free_if([](Kind k) { return k != Kind::kWall && k != Kind::kDailyGain; }));
+  }
+  if (options.staged && options.fit_daily_gains) {
+    stages.push_back(free_if([](Kind k) { return k != Kind::kDailyGain; }));
   }
   stages.push_back(std::vector<bool>(p, true));
   LmResult lm;
@@ -258,13 +322,18 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   for (int j = 0; j < p; ++j) {
     const FreeParameter& fp = problem.parameters()[j];
     if (fp.kind == FreeParameter::Kind::kFloorInitial) continue;
-    const double value = fp.prior_value * std::exp(theta(j));
-    result.parameters.push_back({fp.path, fp.prior_value, value, value * std::sqrt(variance(j))});
+    const double value = fp.ValueFor(theta(j));
+    // theta is a log factor (value * std(theta)), or for gains the value's offset in W.
+    const double std_error = fp.kind == FreeParameter::Kind::kDailyGain
+                                 ? std::sqrt(variance(j))
+                                 : value * std::sqrt(variance(j));
+    result.parameters.push_back({fp.path, fp.prior_value, value, std_error});
   }
 
   if (options.fit_return_factors) {
     if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
+  FitCopFactor(house, data, fit_end, &result);
 
   result.source = data.source;
   result.first_time_s = data.samples.front().time_s;
