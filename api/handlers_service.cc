@@ -72,6 +72,12 @@ Response MetricsText(const Context& c) {
     steps += "heatmpc_house_steps_total" + label + " " + std::to_string(snapshot->steps_run) + "\n";
   }
   text += steps;
+  text +=
+      "# HELP heatmpc_control_steps_queued Control steps waiting for a worker (writes that would "
+      "step are refused with 503 overloaded from --max-queued-steps on).\n"
+      "# TYPE heatmpc_control_steps_queued gauge\n"
+      "heatmpc_control_steps_queued " +
+      std::to_string(c.service->queued_steps()) + "\n";
   if (c.options.automation) text += c.options.automation->MetricsText();
   text += "# HELP heatmpc_houses Houses served.\n# TYPE heatmpc_houses gauge\nheatmpc_houses " +
           std::to_string(c.service->Houses().size()) + "\n";

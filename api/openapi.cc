@@ -47,6 +47,17 @@ json ErrorRef(const std::string& description) {
           {"content", {{"application/json", {{"schema", Ref("Error")}}}}}};
 }
 
+// 503 overloaded: too many control steps wait (docs/service.md, "Overload").
+json OverloadedRef() {
+  json r = ErrorRef(
+      "overloaded: --max-queued-steps control steps already wait for a solver; nothing was "
+      "stored; send the request again after Retry-After seconds (code overloaded)");
+  r["headers"]["Retry-After"] = {
+      {"description", "seconds to wait before sending the request again"},
+      {"schema", {{"type", "integer"}, {"minimum", 1}}}};
+  return r;
+}
+
 json Ok(const std::string& description, json schema, const std::string& type = "application/json") {
   return {{"description", description}, {"content", {{type, {{"schema", std::move(schema)}}}}}};
 }
@@ -503,8 +514,9 @@ json OpenApiDocument() {
          "new hour) before the response, with the newest value of each field at most "
          "operation.measurement_max_age_s old; data for an earlier slot is stored but never "
          "rewrites issued setpoints (`warnings` says so)",
-         Responses({{"200", Ok("stored (durably) and stepped", Ref("MeasurementsAccepted"))}}, true,
-                   true, true),
+         Responses({{"200", Ok("stored (durably) and stepped", Ref("MeasurementsAccepted"))},
+                    {"503", OverloadedRef()}},
+                   true, true, true),
          hp, Body(Ref("Measurements")), true);
   const std::pair<const char*, const char*> forecasts[] = {
       {"weather", "WeatherForecast"}, {"prices", "PriceForecast"}, {"pv", "PvForecast"}};
@@ -550,10 +562,11 @@ json OpenApiDocument() {
          hp, Body(Obj({{"to", Time("delete from here on")}}, {"to"})), true);
   paths[h + "/control/step"]["post"] = Op(
       "run the step due at a time with the newest stored sample; returns the setpoints",
-      Responses({{"200", Ok("setpoints", Ref("Setpoints"))},
-                 {"409",
-                  ErrorRef("that slot was already stepped: issued setpoints are never rewritten")}},
-                true, true, true),
+      Responses(
+          {{"200", Ok("setpoints", Ref("Setpoints"))},
+           {"409", ErrorRef("that slot was already stepped: issued setpoints are never rewritten")},
+           {"503", OverloadedRef()}},
+          true, true, true),
       hp, Body(Ref("StepRequest")), true);
   json history_params = window(hp);
   history_params.push_back(

@@ -131,6 +131,9 @@ Response Router::Handle(const Request& request) const {
       }
     }
   }
+  if (response.status == 503 && response.headers.count("Retry-After") == 0) {
+    response.headers["Retry-After"] = std::to_string(options_.retry_after_s);
+  }
   if (metrics_ != nullptr) {
     const double latency_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -38,6 +38,8 @@ struct RouterOptions {
   size_t max_body_bytes = 1 << 20;
   std::string write_token;
   std::string read_token;
+  // Every 503 (overload, a resource unavailable) tells the client when to try again, s.
+  int retry_after_s = 5;
 };
 
 class Router {

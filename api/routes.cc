@@ -10,7 +10,8 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
   using service::ForecastKind;
   using service::ForecastKindName;
   auto router = std::make_unique<Router>(
-      RouterOptions{options.max_body_bytes, options.write_token, options.read_token},
+      RouterOptions{options.max_body_bytes, options.write_token, options.read_token,
+                    service->options().overload_retry_after_s},
       &service->metrics());
   // The handlers' context lives as long as the router (captured by value in a shared_ptr).
   auto context = std::make_shared<const Context>(Context{service, options});

@@ -46,6 +46,7 @@ void AddBenchCommand(CLI::App* parent, CommandRun* run) {
   AddBenchFlex(bench, run);
   AddBenchComfort(bench, run);
   AddBenchServer(bench, run);
+  AddBenchFleet(bench, run);
   AddBenchIdentify(bench, run);
 }
 

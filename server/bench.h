@@ -25,6 +25,7 @@ void AddBenchEkf(CLI::App* bench, CommandRun* run);
 void AddBenchFlex(CLI::App* bench, CommandRun* run);
 void AddBenchComfort(CLI::App* bench, CommandRun* run);
 void AddBenchServer(CLI::App* bench, CommandRun* run);
+void AddBenchFleet(CLI::App* bench, CommandRun* run);     // server/bench_fleet.cc
 void AddBenchIdentify(CLI::App* bench, CommandRun* run);  // server/identify.cc
 
 }  // namespace heatmpc::cli

@@ -59,6 +59,8 @@ struct ServeOptions {
   long long max_samples = 1000;
   int http_threads = 32;
   int step_workers = 2;
+  int max_queued_steps = 16;
+  int overload_retry_after_s = 5;
   int timeout_s = 5;
   std::string log_format = "human";
   std::string log_level = "info";
@@ -158,6 +160,14 @@ int RunServe(const ServeOptions& o) {
   api_options.max_body_bytes = static_cast<size_t>(o.max_body_bytes);
   options.max_samples_per_request = static_cast<size_t>(o.max_samples);
   options.step_workers = o.step_workers;
+  options.max_queued_steps = o.max_queued_steps;
+  options.overload_retry_after_s = o.overload_retry_after_s;
+  if (o.max_queued_steps + o.step_workers >= o.http_threads) {
+    spdlog::warn(Msg("--max-queued-steps " + std::to_string(o.max_queued_steps) +
+                     " plus --step-workers " + std::to_string(o.step_workers) +
+                     " leaves no --http-threads (" + std::to_string(o.http_threads) +
+                     ") free for reads while steps wait"));
+  }
   options.max_future_s = o.max_future_s;
   options.retention_s = static_cast<int64_t>(o.retention_days) * 86400;
   // The demo drives its house through a winter of 2021.
@@ -383,6 +393,15 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
       ->capture_default_str();
   c->add_option("--step-workers", o->step_workers, "control-step threads")
       ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c->add_option("--max-queued-steps", o->max_queued_steps,
+                "control steps that may wait for a step worker; a write that would step beyond "
+                "is refused with 503 overloaded and Retry-After (docs/service.md)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  c->add_option("--overload-retry-after-s", o->overload_retry_after_s,
+                "Retry-After of a 503 answer, s")
+      ->check(CLI::Range(1, 3600))
       ->capture_default_str();
   c->add_option("--timeout-s", o->timeout_s, "read/write timeout per connection, s")
       ->check(CLI::Range(1, 3600))

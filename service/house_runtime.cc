@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "core/common/time.h"
@@ -335,6 +336,12 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   for (size_t i = 0; i < samples.size(); ++i) {
     if (Status s = CheckTimeLocked(samples[i].time_s, pointers[i] + "/time"); !s.ok()) return s;
   }
+  for (const Measurement& m : samples) {
+    if (fresh_ || engine_->SlotStart(m.time_s) > state_.last_step_s) {
+      if (Status s = AdmitStepLocked(); !s.ok()) return s;
+      break;
+    }
+  }
   // In time order; one time twice in one request merges as if posted one after the other.
   std::vector<size_t> order(samples.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -487,6 +494,10 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
   std::string exception;  // what the engine threw, if it did
   pool_->Run([&] {
     const auto start = std::chrono::steady_clock::now();
+    // CPU time of this worker thread: what capacity planning needs (wall time also counts
+    // waiting for the CPU on a busy machine).
+    timespec cpu_start{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu_start);
     // The barrier: a defect in one house's step (a solver, the loop) must not end the
     // process and every other house with it. The house gets the fail-safe setpoint.
     try {
@@ -507,6 +518,13 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
       }
     }
     *step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    timespec cpu_end{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu_end);
+    const double cpu_s = static_cast<double>(cpu_end.tv_sec - cpu_start.tv_sec) +
+                         1e-9 * static_cast<double>(cpu_end.tv_nsec - cpu_start.tv_nsec);
+    // The ControlLoop runs the flex MPC (hourly layer) at the start of each of its periods.
+    const int64_t flex_period_s = std::max<int64_t>(1, std::llround(house_.flex_mpc.sample_time_s));
+    metrics_->ObserveStepCpu(slot_s % flex_period_s == 0, cpu_s);
   });
   if (!exception.empty()) {
     metrics_->ObserveStepException(house_.id);
@@ -518,6 +536,16 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
     }
   }
   return std::move(*result);
+}
+
+Status HouseRuntime::AdmitStepLocked() const {
+  const int queued = pool_->queued();
+  if (queued < options_->max_queued_steps) return Status::Ok();
+  metrics_->ObserveOverload();
+  return Unavailable(std::to_string(queued) + " control steps are waiting for a solver (limit " +
+                     std::to_string(options_->max_queued_steps) +
+                     "): nothing was stored; send the request again after Retry-After seconds")
+      .WithReason("overloaded");
 }
 
 Status HouseRuntime::StepLocked(int64_t time_s) {
@@ -689,6 +717,11 @@ Status HouseRuntime::RunStep(int64_t time_s) {
   std::lock_guard<std::mutex> lock(write_mutex_);
   if (retired_) return RetiredError();
   if (Status s = CheckTimeLocked(time_s, "/time"); !s.ok()) return s;
+  if (!fresh_ && engine_->SlotStart(time_s) <= state_.last_step_s) {
+    // Already stepped: StepLocked answers slot_already_stepped without a solve.
+  } else if (Status s = AdmitStepLocked(); !s.ok()) {
+    return s;
+  }
   Status s = StepLocked(time_s);
   PublishLocked();
   return s;

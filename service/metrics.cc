@@ -56,6 +56,17 @@ void Metrics::ObserveStepException(const std::string& house_id) {
   ++exceptions_[house_id];
 }
 
+void Metrics::ObserveStepCpu(bool hourly, double cpu_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  step_cpu_s_[hourly ? 1 : 0] += cpu_s;
+  ++step_cpu_count_[hourly ? 1 : 0];
+}
+
+void Metrics::ObserveOverload() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++overload_refusals_;
+}
+
 std::string Metrics::Text() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::string out;
@@ -104,6 +115,23 @@ std::string Metrics::Text() const {
     out += "heatmpc_control_step_exceptions_total{house=\"" + Label(house) + "\"} " +
            std::to_string(count) + "\n";
   }
+  out +=
+      "# HELP heatmpc_control_step_cpu_seconds CPU time of control steps on their worker "
+      "thread; layer hourly: the step that also ran the flex MPC, comfort: the comfort MPC "
+      "alone.\n";
+  out += "# TYPE heatmpc_control_step_cpu_seconds summary\n";
+  for (int hourly = 0; hourly < 2; ++hourly) {
+    const std::string label = hourly ? "{layer=\"hourly\"}" : "{layer=\"comfort\"}";
+    out +=
+        "heatmpc_control_step_cpu_seconds_sum" + label + " " + Number(step_cpu_s_[hourly]) + "\n";
+    out += "heatmpc_control_step_cpu_seconds_count" + label + " " +
+           std::to_string(step_cpu_count_[hourly]) + "\n";
+  }
+  out +=
+      "# HELP heatmpc_overload_refusals_total Writes refused with 503 overloaded because too "
+      "many control steps waited for a worker.\n";
+  out += "# TYPE heatmpc_overload_refusals_total counter\n";
+  out += "heatmpc_overload_refusals_total " + std::to_string(overload_refusals_) + "\n";
   return out;
 }
 

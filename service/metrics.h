@@ -20,6 +20,11 @@ class Metrics {
   void ObserveStep(const std::string& house_id, double step_s, bool fallback);
   // A control step that raised an exception (caught at the step boundary).
   void ObserveStepException(const std::string& house_id);
+  // CPU time of one control step on its worker thread; hourly: the step that also ran the
+  // flex MPC (the hourly layer), else the comfort MPC alone.
+  void ObserveStepCpu(bool hourly, double cpu_s);
+  // A write refused because too many control steps waited (503 overloaded).
+  void ObserveOverload();
   // Exposition text of the counters and histograms (the caller appends gauges).
   std::string Text() const;
 
@@ -45,6 +50,9 @@ class Metrics {
   StepHistogram steps_;
   std::map<std::string, uint64_t> fallbacks_;   // by house
   std::map<std::string, uint64_t> exceptions_;  // by house
+  std::array<double, 2> step_cpu_s_{};          // [0] comfort only, [1] hourly (flex too)
+  std::array<uint64_t, 2> step_cpu_count_{};
+  uint64_t overload_refusals_ = 0;
 };
 
 }  // namespace heatmpc::service

@@ -51,6 +51,8 @@ class Service {
   db::Store* store() const { return store_.get(); }
   Metrics& metrics() { return metrics_; }
   double uptime_s() const;
+  // Control steps waiting for a worker now (the overload bound is options().max_queued_steps).
+  int queued_steps() const { return pool_.queued(); }
 
  private:
   StatusOr<std::shared_ptr<HouseRuntime>> OpenRuntime(const HouseConfig& house);

@@ -10,6 +10,8 @@ std::string ServiceOptions::Validate() const {
   if (retention_s < 86400) return "retention_s: must be at least a day";
   if (!(comfort_band_k >= 0.0)) return "comfort_band_k: must not be negative";
   if (step_workers < 1) return "step_workers: must be at least 1";
+  if (max_queued_steps < 0) return "max_queued_steps: must not be negative";
+  if (overload_retry_after_s < 1) return "overload_retry_after_s: must be at least 1";
   if (!now_s) return "now_s: a clock is required";
   return "";
 }

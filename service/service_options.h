@@ -40,6 +40,15 @@ struct ServiceOptions {
   double comfort_band_k = 1.0;
   // Threads that run control steps (solver work); the request threads only wait on them.
   int step_workers = 2;
+  // Overload: a write that would run a control step while this many steps already wait
+  // for a worker is refused before anything is stored (kUnavailable, reason "overloaded";
+  // HTTP 503 with Retry-After), so waiting solves cannot take every request thread and
+  // queue without bound. Keep it below the HTTP threads minus step_workers: the threads
+  // left over keep serving reads, which never wait for a solve. 0: a step is admitted
+  // only when no other step waits.
+  int max_queued_steps = 16;
+  // What a refused client is told to wait before sending again (Retry-After), s.
+  int overload_retry_after_s = 5;
   InputRanges ranges;
   std::string version = "0";
   // Wall clock, seconds since the epoch; injectable for tests.

@@ -44,6 +44,8 @@ class ApiFixture : public ::testing::Test {
     api_options.web_static_dir = (dir_ / "web").string();
     options.now_s = [this] { return now_s_; };
     options.accept_past_data = accept_past_data_;
+    options.step_workers = step_workers_;
+    options.max_queued_steps = max_queued_steps_;
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
     auto store = db::Store::Open((dir_ / "db.sqlite").string());
     ASSERT_TRUE(store.ok()) << store.status().message();
@@ -90,8 +92,10 @@ class ApiFixture : public ::testing::Test {
 
   std::filesystem::path dir_;
   std::string read_token_;
-  bool accept_past_data_ = true;            // the fixtures post 2021 data at a 2023 wall clock
-  int64_t now_s_ = kNowS;                   // the injected wall clock; tests may move it
+  bool accept_past_data_ = true;  // the fixtures post 2021 data at a 2023 wall clock
+  int64_t now_s_ = kNowS;         // the injected wall clock; tests may move it
+  int step_workers_ = 2;
+  int max_queued_steps_ = 16;
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
   std::unique_ptr<service::Service> service_;
   std::unique_ptr<api::Router> router_;

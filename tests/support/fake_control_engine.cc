@@ -18,6 +18,7 @@ ControlLoopState FakeControlEngine::InitialState(int64_t time_s) const {
 
 StatusOr<ControlStepResult> FakeControlEngine::Step(const ControlStepInputs& in,
                                                     ControlLoopState* state) const {
+  if (on_step) on_step();
   const int64_t slot_s = SlotStart(in.time_s);
   if (state->last_step_s != 0 && slot_s <= state->last_step_s) {
     return FailedPrecondition("slot already stepped");

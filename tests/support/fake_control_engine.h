@@ -4,6 +4,7 @@
 // heat_pump_on", no solvers. Counts steps so tests can see which requests stepped.
 
 #include <atomic>
+#include <functional>
 
 #include "core/common/time.h"
 #include "service/control_engine.h"
@@ -35,6 +36,8 @@ class FakeControlEngine : public service::ControlEngine {
   static inline ControlStepInputs last_inputs;
   // FailSafeStep throws too (the last line of defence fails).
   static inline std::atomic<bool> fail_safe_throws{false};
+  // Called at the start of every Step, on the worker thread (a test holds a solve there).
+  static inline std::function<void()> on_step;
 
  private:
   HouseConfig house_;
