@@ -539,10 +539,10 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
 }
 
 Status HouseRuntime::AdmitStepLocked() const {
-  const int queued = pool_->queued();
-  if (queued < options_->max_queued_steps) return Status::Ok();
+  if (!pool_->WouldWaitBeyond(options_->max_queued_steps)) return Status::Ok();
   metrics_->ObserveOverload();
-  return Unavailable(std::to_string(queued) + " control steps are waiting for a solver (limit " +
+  return Unavailable(std::to_string(pool_->queued()) +
+                     " control steps are waiting for a solver (limit " +
                      std::to_string(options_->max_queued_steps) +
                      "): nothing was stored; send the request again after Retry-After seconds")
       .WithReason("overloaded");

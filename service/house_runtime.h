@@ -126,8 +126,9 @@ class HouseRuntime {
   // The stored sample body as a Measurement.
   StatusOr<Measurement> DecodeStored(const std::string& body) const;
   // Everything below requires write_mutex_.
-  // Overload: Unavailable "overloaded" when options.max_queued_steps steps already wait
-  // for a worker; checked before anything of a write that would step is stored.
+  // Overload: Unavailable "overloaded" when every worker is busy and
+  // options.max_queued_steps steps already wait; checked before anything of a write that
+  // would step is stored.
   Status AdmitStepLocked() const;
   // The step of the slot containing time_s, with the newest fields known then.
   Status StepLocked(int64_t time_s);

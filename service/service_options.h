@@ -45,7 +45,7 @@ struct ServiceOptions {
   // HTTP 503 with Retry-After), so waiting solves cannot take every request thread and
   // queue without bound. Keep it below the HTTP threads minus step_workers: the threads
   // left over keep serving reads, which never wait for a solve. 0: a step is admitted
-  // only when no other step waits.
+  // only when a worker is free for it.
   int max_queued_steps = 16;
   // What a refused client is told to wait before sending again (Retry-After), s.
   int overload_retry_after_s = 5;

@@ -42,6 +42,13 @@ int WorkerPool::queued() const {
   return static_cast<int>(tasks_.size());
 }
 
+bool WorkerPool::WouldWaitBeyond(int max_waiting) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const int waiting_after =
+      running_ + static_cast<int>(tasks_.size()) + 1 - static_cast<int>(threads_.size());
+  return waiting_after > max_waiting;
+}
+
 void WorkerPool::Loop() {
   for (;;) {
     std::function<void()> task;
@@ -51,8 +58,11 @@ void WorkerPool::Loop() {
       if (tasks_.empty()) return;
       task = std::move(tasks_.front());
       tasks_.pop_front();
+      ++running_;
     }
-    task();
+    task();  // never throws: Run's wrapper hands exceptions to the caller
+    std::lock_guard<std::mutex> lock(mutex_);
+    --running_;
   }
 }
 

@@ -25,6 +25,9 @@ class WorkerPool {
   // caller's thread; the worker carries on with the next task.
   void Run(const std::function<void()>& task);
   int queued() const;
+  // True when a task submitted now would be one of more than max_waiting tasks waiting
+  // for a worker (all workers busy and max_waiting already queued): the overload bound.
+  bool WouldWaitBeyond(int max_waiting) const;
 
  private:
   void Loop();
@@ -32,6 +35,7 @@ class WorkerPool {
   std::condition_variable ready_;
   std::deque<std::function<void()>> tasks_;  // GUARDED_BY(mutex_)
   bool stopping_ = false;                    // GUARDED_BY(mutex_)
+  int running_ = 0;                          // GUARDED_BY(mutex_): tasks on a worker now
   std::vector<std::thread> threads_;
 };
 

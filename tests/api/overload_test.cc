@@ -136,5 +136,22 @@ TEST_F(Overload, BelowTheBoundAStepWaitsForItsWorkerInsteadOfBeingRefused) {
   EXPECT_EQ(status_c, 200);
 }
 
+TEST_F(Overload, WithNoRoomToWaitAStepRunsWhenAWorkerIsFreeAndIsRefusedWhenNone) {
+  max_queued_steps_ = 0;
+  Open();
+  ASSERT_EQ(Call("POST", "/api/v1/houses/c/measurements", Sample(kT0, 19.0)).status, 200)
+      << "an idle worker takes the step: nothing waits";
+  FakeControlEngine::on_step = [this] { gate_.Hold(); };
+  int status_a = 0;
+  PostInBackground("a", kT0, &status_a);
+  ASSERT_TRUE(gate_.WaitHeld(1));
+  EXPECT_EQ(Call("POST", "/api/v1/houses/b/measurements", Sample(kT0, 19.0)).status, 503);
+  gate_.Release();
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
+  EXPECT_EQ(status_a, 200);
+  EXPECT_EQ(Call("POST", "/api/v1/houses/b/measurements", Sample(kT0, 19.0)).status, 200);
+}
+
 }  // namespace
 }  // namespace heatmpc::testing
