@@ -7,7 +7,7 @@
 #      per house, CPU per step);
 #   2. stops the server (SIGTERM) and starts it again on the same folder: the start-up time
 #      with HOUSES houses stored (until /api/v1/health answers) and the RSS after it.
-# Usage: HOUSES=1000 SLOT_S=60 SLOTS=8 bash scripts/bench-fleet.sh [build/bin/heatmpc]
+# Usage: HOUSES=1000 SLOT_S=60 SLOTS=8 [START=2021-01-03T23:45:00Z] bash scripts/bench-fleet.sh [build/bin/heatmpc]
 # KEEP=DIR keeps the data folder in DIR (reused: the houses exist, only the restart is timed
 # when RESTART_ONLY=1).
 set -euo pipefail
@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 HEATMPC=${1:-build/bin/heatmpc}
 HOUSES=${HOUSES:-100} SLOT_S=${SLOT_S:-60} SLOTS=${SLOTS:-4} CLIENTS=${CLIENTS:-16}
 DASHBOARDS=${DASHBOARDS:-2} HTTP_THREADS=${HTTP_THREADS:-64} STEP_WORKERS=${STEP_WORKERS:-2}
-MAX_QUEUED_STEPS=${MAX_QUEUED_STEPS:-16}
+MAX_QUEUED_STEPS=${MAX_QUEUED_STEPS:-16} START=${START:-2021-01-03T23:45:00Z}
 WORK=$(mktemp -d)
 DATA=${KEEP:-$WORK/data}
 export HEATMPC_TOKEN=bench-$$
@@ -44,7 +44,7 @@ if [ "${RESTART_ONLY:-0}" != 1 ]; then
   echo "== $HOUSES houses, $SLOTS slots of ${SLOT_S} s, $CLIENTS clients, $DASHBOARDS dashboards"
   "$HEATMPC" bench fleet --port "$PORT" --token "$HEATMPC_TOKEN" --houses "$HOUSES" \
     --slots "$SLOTS" --slot-s "$SLOT_S" --clients "$CLIENTS" --dashboards "$DASHBOARDS" \
-    --server-pid "$PID" || echo "bench fleet exited $?"
+    --start "$START" --server-pid "$PID" || echo "bench fleet exited $?"
   kill -TERM $PID; wait $PID || true; PID=""
 fi
 echo "== restart with $(du -sh "$DATA" | cut -f1) of data"
