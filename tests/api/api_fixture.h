@@ -46,6 +46,8 @@ class ApiFixture : public ::testing::Test {
     options.now_s = [this] { return now_s_; };
     options.accept_past_data = accept_past_data_;
     options.retention_s = retention_s_;
+    options.step_workers = step_workers_;
+    options.max_queued_steps = max_queued_steps_;
     options.log_error = [this](const std::string& message) { logged_errors_.push_back(message); };
     if (configure_) configure_(&options);
     db::StoreOptions store_options;
@@ -95,10 +97,12 @@ class ApiFixture : public ::testing::Test {
 
   std::filesystem::path dir_;
   std::string read_token_;
-  bool accept_past_data_ = true;            // the fixtures post 2021 data at a 2023 wall clock
-  int64_t now_s_ = kNowS;                   // the injected wall clock; tests may move it
-  int64_t retention_s_ = 30 * 86400;        // ServiceOptions::retention_s
-  int64_t max_page_count_ = 0;              // StoreOptions::max_page_count (0: no limit)
+  bool accept_past_data_ = true;      // the fixtures post 2021 data at a 2023 wall clock
+  int64_t now_s_ = kNowS;             // the injected wall clock; tests may move it
+  int64_t retention_s_ = 30 * 86400;  // ServiceOptions::retention_s
+  int64_t max_page_count_ = 0;        // StoreOptions::max_page_count (0: no limit)
+  int step_workers_ = 2;
+  int max_queued_steps_ = 16;
   std::vector<std::string> logged_errors_;  // what the service reported through log_error
   // Applied to the service options before each Open (tests set fits, modes, limits).
   std::function<void(service::ServiceOptions*)> configure_;
