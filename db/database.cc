@@ -90,6 +90,10 @@ const std::vector<std::string>& Migrations() {
       "CREATE TABLE series_quarters ("
       "  house_id TEXT NOT NULL, series TEXT NOT NULL, day_s INTEGER NOT NULL,"
       "  quarters BLOB NOT NULL, PRIMARY KEY (house_id, series, day_s)) WITHOUT ROWID",
+      // 7: a house's newest forecast issue of a kind (Store::ForecastIssuedAt, read at every
+      // house's restore) was a scan past every other house's issues: start-up grew with the
+      // square of the houses (docs/scaling.md, 241 s for 10 000 houses, 55 s with this).
+      "CREATE INDEX forecast_issues_by_house_kind ON forecast_issues (house_id, kind, id)",
   };
   return migrations;
 }

@@ -31,6 +31,27 @@ TEST(Database, FileDatabaseUsesWalAndAppliesMigrationsOnce) {
   std::filesystem::remove_all(dir);
 }
 
+// Restoring a house reads its newest forecast issue of each kind; with thousands of houses
+// a table scan there made start-up quadratic in the houses (docs/scaling.md).
+TEST(Database, TheNewestForecastIssueOfAHouseIsAnIndexLookup) {
+  auto db = Database::Open(":memory:");
+  ASSERT_TRUE(db.ok()) << db.status().message();
+  sqlite3_stmt* stmt = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2((*db)->handle(),
+                               "EXPLAIN QUERY PLAN SELECT issued_at_s FROM forecast_issues "
+                               "WHERE house_id = ? AND kind = ? ORDER BY id DESC LIMIT 1",
+                               -1, &stmt, nullptr),
+            SQLITE_OK);
+  std::string plan;
+  while (sqlite3_step(stmt) == SQLITE_ROW) {
+    plan += reinterpret_cast<const char*>(sqlite3_column_text(stmt, 3));
+    plan += "; ";
+  }
+  sqlite3_finalize(stmt);
+  EXPECT_NE(plan.find("USING INDEX forecast_issues_by_house_kind"), std::string::npos) << plan;
+  EXPECT_EQ(plan.find("TEMP B-TREE"), std::string::npos) << plan;
+}
+
 // A data folder holding someone else's file: refused with a clear message, and the file is
 // left byte for byte as it was (a foreign SQLite database would otherwise get our tables).
 TEST(Database, AForeignOrCorruptOrNewerFileIsRefusedAndLeftUntouched) {
