@@ -14,11 +14,23 @@ endif()
 
 option(HEATMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEATMPC_BUILD_TESTS "Build the tests" ON)
+# libFuzzer targets of tests/fuzz/ (docs/fuzzing.md): clang only, in a build folder of its
+# own (scripts/fuzz.sh configures build-fuzz/ with clang++-15). Our libraries get the
+# coverage instrumentation and ASan+UBSan; the fuzz targets link libFuzzer's main.
+option(HEATMPC_FUZZ "Build the libFuzzer targets (clang; see docs/fuzzing.md)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 if(HEATMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(HEATMPC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HEATMPC_FUZZ needs clang (scripts/fuzz.sh uses clang++-15)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -43,6 +55,11 @@ add_custom_target(layering ALL
   VERBATIM)
 
 add_subdirectory(core)
+if(HEATMPC_FUZZ)
+  # clang only: core/control runs both estimator upgrades with '|' on purpose (GCC, the
+  # release compiler, has no such warning).
+  target_compile_options(heatmpc_control PRIVATE -Wno-bitwise-instead-of-logical)
+endif()
 add_subdirectory(db)
 add_subdirectory(service)
 add_subdirectory(api)
@@ -73,5 +90,9 @@ install(DIRECTORY node_modules/uplot/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/
 if(HEATMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(HEATMPC_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 include(packaging/cpack.cmake)  # systemd unit and the .deb (README, "Install on a Raspberry Pi / Debian box")

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs every build, run and test dependency of heatmpc from Debian's packages.
+# clang-15 and libfuzzer-15-dev build the fuzz targets (tests/fuzz/, docs/fuzzing.md);
+# llvm-15 brings llvm-symbolizer-15, which gives their findings readable stacks.
 # Idempotent: when everything is present it changes nothing and returns quickly.
 set -euo pipefail
 
@@ -15,6 +17,7 @@ packages=(
   curl jq wrk
   gnuplot-nox
   chromium
+  clang-15 libfuzzer-15-dev llvm-15
 )
 # The dashboard's browser tests and its chart library need Node.js and npm: node 20 comes
 # preinstalled on the usual machine; Debian's packages are the fallback when it is missing.

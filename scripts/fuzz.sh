@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz/) with clang-15, ASan and UBSan into build-fuzz/
+# (HEATMPC_FUZZ_BUILD_DIR) and runs each under ctest for HEATMPC_FUZZ_SECONDS (default
+# 20) from its seed corpus: the short form scripts/test.sh runs. Any crash, sanitizer
+# report, timeout or broken invariant fails it. Longer runs: docs/fuzzing.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${HEATMPC_FUZZ_BUILD_DIR:-build-fuzz}
+# -O1 -g: libFuzzer's usual trade-off (fast enough, readable stacks); assertions stay off
+# as in the release build, so what is fuzzed is what ships.
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_COMPILER=clang++-15 \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=OFF "$@" >/dev/null
+cmake --build "$build_dir" -j "$(nproc)" --target heatmpc_fuzzers
+ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-1}"
