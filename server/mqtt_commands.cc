@@ -29,7 +29,10 @@ MqttReply ErrorReply(const MqttTopics& topics, const std::string& house_id,
   json body = json::parse(api::ErrorResponse(error).body);
   body["topic"] = topic;
   body["http_status"] = error.status;
-  return {topics.House(house_id, "error"), body.dump(), false};
+  // A topic that names no house may be any bytes (a broker need not check UTF-8): they
+  // are echoed with U+FFFD, as ErrorResponse does with the message.
+  return {topics.House(house_id, "error"),
+          body.dump(-1, ' ', false, json::error_handler_t::replace), false};
 }
 
 MqttReply StatusReply(const MqttTopics& topics, const std::string& house_id,

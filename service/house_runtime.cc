@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "core/common/time.h"
@@ -243,6 +244,18 @@ StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const 
   std::vector<std::string> pointers;
   StatusOr<nlohmann::json> json = ParseJsonBody(body);
   if (!json.ok()) return json.status();
+  // A stored sample was checked against the house of its time: after PUT .../houses/{id}
+  // removed or renamed a room, its entries name no room of this house and are left out
+  // (the rest of the sample stands), or the house could not open again.
+  if (json->is_object()) {
+    for (const char* key : {"room_temperatures_c", "valves_open"}) {
+      auto rooms = json->find(key);
+      if (rooms == json->end() || !rooms->is_object()) continue;
+      for (auto room = rooms->begin(); room != rooms->end();) {
+        room = house_.RoomIndex(room.key()) < 0 ? rooms->erase(room) : std::next(room);
+      }
+    }
+  }
   if (Status s = ParseMeasurements(*json, house_, options_->ranges, 1, &samples, &pointers);
       !s.ok()) {
     return s;

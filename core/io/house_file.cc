@@ -361,7 +361,7 @@ HouseFileResult ParseHouseJson(const std::string& text) {
   json document;
   try {
     document = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
     result.problems.push_back({"", std::string("malformed JSON: ") + e.what()});
     return result;
   }
@@ -396,7 +396,7 @@ std::vector<HouseProblem> ParseForecastSourcesJson(const std::string& text,
   json document;
   try {
     document = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
     problems.push_back({"", std::string("malformed JSON: ") + e.what()});
     return problems;
   }

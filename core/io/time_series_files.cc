@@ -6,8 +6,8 @@
 #include <fstream>
 #include <map>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 namespace {
@@ -77,7 +77,11 @@ std::optional<int64_t> ParseUtcTime(const std::string& raw) {
   const std::string text = Trim(raw);
   if (text.empty()) return std::nullopt;
   if (text.find('-') == std::string::npos || text.front() == '-') {
-    if (auto number = ParseNumber(text, false); number && std::floor(*number) == *number) {
+    // Seconds inside the years 0000-9999, as the date forms: beyond them the cast to
+    // int64 would be undefined (1e300) and later arithmetic on times could overflow.
+    constexpr double kFirstS = -62167219200.0, kLastS = 253402300799.0;
+    if (auto number = ParseNumber(text, false);
+        number && std::floor(*number) == *number && *number >= kFirstS && *number <= kLastS) {
       return static_cast<int64_t>(*number);
     }
     return std::nullopt;
@@ -160,7 +164,8 @@ StatusOr<NamedColumnTable> ReadNamedColumnCsv(const std::string& path,
     }
   }
   if (table.time_s.empty()) return InvalidArgument(path + ": no data rows");
-  // Sort ascending (EDS exports are descending) and reject duplicates.
+  // Sort ascending (EDS exports are descending) and reject duplicates (two rows at one
+  // time would make a zero-length gap, and filling it divides by zero).
   std::vector<size_t> order(table.time_s.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
@@ -168,6 +173,11 @@ StatusOr<NamedColumnTable> ReadNamedColumnCsv(const std::string& path,
   NamedColumnTable sorted;
   sorted.names = table.names;
   sorted.columns.resize(table.columns.size());
+  for (size_t k = 1; k < order.size(); ++k) {
+    if (table.time_s[order[k]] == table.time_s[order[k - 1]]) {
+      return InvalidArgument(path + ": duplicate time " + FormatTime(table.time_s[order[k]]));
+    }
+  }
   for (size_t i : order) {
     sorted.time_s.push_back(table.time_s[i]);
     for (size_t c = 0; c < table.columns.size(); ++c)

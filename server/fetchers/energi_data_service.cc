@@ -54,7 +54,7 @@ StatusOr<std::vector<SpotPrice>> ParseDayAheadPrices(const std::string& body,
   json document;
   try {
     document = json::parse(body);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e400
     return Malformed(std::string("Energi Data Service answered no JSON: ") + e.what());
   }
   if (!document.is_object() || !document.contains("records") || !document["records"].is_array()) {

@@ -61,6 +61,27 @@ TEST_F(HouseChanges, RemovingARoomRestartsTheEstimatorsAndSaysWhatToCheck) {
       << "room 1.4 is gone";
 }
 
+TEST_F(HouseChanges, RenamingARoomAfterMeasurementsKeepsTheHouseWorking) {
+  // Stored samples name room 1.4; the new file calls it 1.9. Opening the replaced house
+  // (and the server at its next start) reads those samples back against the new rooms.
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0, 20.0)).status, 200);
+  HouseConfig renamed = DefaultHouse();
+  for (InnerWallConfig& w : renamed.inner_walls) {
+    if (w.room_a == "1.4") w.room_a = "1.9";
+    if (w.room_b == "1.4") w.room_b = "1.9";
+  }
+  renamed.rooms.back().id = "1.9";
+  api::Response r = Call("PUT", kH, HouseToJson(renamed));
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Call("GET", kH + "/setpoints").status, 200);
+  json sample = json::parse(Sample(kT0 + 900, 20.0));
+  sample["room_temperatures_c"]["1.9"] = sample["room_temperatures_c"]["1.4"];
+  sample["room_temperatures_c"].erase("1.4");
+  EXPECT_EQ(Call("POST", kH + "/measurements", sample.dump()).status, 200);
+  Open();
+  EXPECT_EQ(Json(Call("GET", kH))["rooms"].back()["id"], "1.9");
+}
+
 TEST_F(HouseChanges, AnInvalidReplacementChangesNothing) {
   HouseConfig bad = DefaultHouse();
   bad.rooms[2].floor_capacity_j_per_k = -1.0;

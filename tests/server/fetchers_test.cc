@@ -73,6 +73,12 @@ TEST(EnergiDataService, AnotherAreaOrAnErrorBodyIsAFailure) {
   EXPECT_EQ(ParseDayAheadPrices("<html>", "DK1").status().code(), StatusCode::kMalformed);
 }
 
+TEST(EnergiDataService, ANumberBeyondDoubleIsMalformedNotACrash) {
+  auto prices =
+      ParseDayAheadPrices(R"({"records":[{"PriceArea":"DK1","DayAheadPriceDKK":1e400}]})", "DK1");
+  EXPECT_EQ(prices.status().code(), StatusCode::kMalformed);
+}
+
 TEST(EnergiDataService, PathAsksForTheAreaInUtcSorted) {
   const std::string path =
       DayAheadPricesPath("DK2", T("2025-10-01T00:00:00Z"), T("2025-10-04T00:00:00Z"));
@@ -103,6 +109,26 @@ TEST(OpenMeteo, ErrorBodyAndWrongUnitsAreFailures) {
   std::string fahrenheit = Fixture("open_meteo_forecast_lyngby_2025-09-30.json");
   fahrenheit.replace(fahrenheit.find("°C"), std::string("°C").size(), "°F");
   EXPECT_EQ(ParseOpenMeteo(fahrenheit).status().code(), StatusCode::kMalformed);
+}
+
+TEST(OpenMeteo, HostileBodiesAreMalformedNotACrash) {
+  const std::string hourly =
+      R"("hourly":{"time":[1759190400],"temperature_2m":[10.0],"shortwave_radiation":[0]})";
+  for (const std::string& body :
+       {std::string(R"({"latitude":1e400,)") + hourly + "}",
+        "{" + hourly + R"(,"hourly_units":[]})",
+        "{" + hourly + R"(,"hourly_units":{"temperature_2m":5}})",
+        "{" + hourly + R"(,"utc_offset_seconds":1e300})",
+        "{" + hourly + R"(,"utc_offset_seconds":"+01:00"})",
+        std::string(R"({"error":true,"reason":42})"),
+        std::string(R"({"hourly":{"time":[-9223372036854775808],"temperature_2m":[1],)"
+                    R"("shortwave_radiation":[1]}})"),
+        std::string(R"({"hourly":{"time":[18446744073709551615],"temperature_2m":[1],)"
+                    R"("shortwave_radiation":[1]}})")}) {
+    auto weather = ParseOpenMeteo(body);
+    EXPECT_EQ(weather.status().code(), StatusCode::kMalformed) << body;
+  }
+  EXPECT_TRUE(ParseOpenMeteo("{" + hourly + R"(,"utc_offset_seconds":3600})").ok());
 }
 
 TEST(OpenMeteo, PathAsksForUnixTimesInGmt) {

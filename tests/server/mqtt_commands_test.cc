@@ -116,6 +116,14 @@ TEST_F(MqttCommands, UnknownHouseAndOversizedPayload) {
   EXPECT_EQ(StoredSamples(), 0u);
 }
 
+TEST_F(MqttCommands, ATopicThatIsNotUtf8GetsAJsonErrorReply) {
+  cli::MqttReply reply =
+      cli::HandleCommand(service_.get(), topics_, limits_, "heatmpc/\xff\xfe/measurements", "{}");
+  EXPECT_FALSE(reply.ok);
+  ASSERT_TRUE(json::accept(reply.payload)) << reply.payload;
+  EXPECT_EQ(json::parse(reply.payload)["http_status"], 404);
+}
+
 TEST_F(MqttCommands, OnlyTheCommandTopicsAreCommands) {
   EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/measurements"));
   EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/references/set"));

@@ -108,6 +108,17 @@ TEST(HouseFile, RejectsMalformedJsonAndNonObjects) {
   EXPECT_NE(missing.problems[0].message.find("cannot read"), std::string::npos);
 }
 
+TEST(HouseFile, ANumberBeyondDoubleIsAProblemNotACrash) {
+  // What `heatmpc serve --house FILE` reads goes through no other check first.
+  std::string text = HouseToJson(testing::DefaultHouse());
+  text.replace(text.find("4182"), 4, "4182e400");
+  HouseFileResult result = ParseHouseJson(text);
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.problems[0].message.find("malformed JSON"), std::string::npos);
+  ForecastSourcesConfig config;
+  EXPECT_FALSE(ParseForecastSourcesJson(R"({"tariffs":{"vat_factor":1e400}})", &config).empty());
+}
+
 TEST(HouseFile, OptionalSectionsTakeDefaults) {
   json j = DefaultJson();
   j.erase("comfort_mpc");

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc {
@@ -106,6 +106,25 @@ TEST(TimeValueCsv, ReadsWithAndWithoutHeader) {
   ASSERT_EQ(v->size(), 3u);
   EXPECT_EQ((*v)[0].value, 1.5);  // sorted
   EXPECT_EQ((*v)[2].time_s, 1609466400);
+}
+
+TEST(UtcTime, SecondsOutsideTheYears0000To9999AreNoTime) {
+  EXPECT_EQ(ParseUtcTime("1609459200"), 1609459200);
+  EXPECT_EQ(ParseUtcTime("253402300799"), 253402300799);  // 9999-12-31T23:59:59Z
+  EXPECT_EQ(ParseUtcTime("253402300800"), std::nullopt);
+  EXPECT_EQ(ParseUtcTime("1e300"), std::nullopt);  // was an undefined cast to int64
+  EXPECT_EQ(ParseUtcTime("-1e300"), std::nullopt);
+}
+
+TEST(NamedColumnCsv, ADuplicateTimeIsRejected) {
+  // Two rows at one time made a zero-length gap, and filling it gave NaN weather.
+  const std::string path = WriteTemp("duplicate.csv",
+                                     "t,x,g\n2021-01-01 00:00,1,0\n2021-01-01 01:00,,\n"
+                                     "2021-01-01 01:00,3,0\n");
+  StatusOr<NamedColumnTable> t = ReadNamedColumnCsv(path, "t", {"x", "g"});
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.status().message().find("duplicate time 2021-01-01T01:00:00Z"), std::string::npos)
+      << t.status().message();
 }
 
 TEST(MalformedFiles, AreRejectedWithLineAndColumn) {
