@@ -22,7 +22,9 @@ void SplitFirstLine(const std::string& text, std::string* first, std::string* re
 }
 
 const std::string& TempDir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes the folder runs after static
+  // destructors (it is registered before the static is complete).
+  static const std::string* const dir = [] {
     // /dev/shm when there is one: the databases and files are rewritten at every input.
     std::filesystem::path base = std::filesystem::temp_directory_path();
     if (std::filesystem::is_directory("/dev/shm") && access("/dev/shm", W_OK) == 0) {
@@ -30,10 +32,13 @@ const std::string& TempDir() {
     }
     const std::filesystem::path path = base / ("heatmpc_fuzz_" + std::to_string(getpid()));
     std::filesystem::create_directories(path);
-    std::atexit([] { std::filesystem::remove_all(TempDir()); });
-    return path.string();
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(TempDir(), ignored);
+    });
+    return new std::string(path.string());
   }();
-  return dir;
+  return *dir;
 }
 
 std::string WriteTempFile(const std::string& name, const std::string& text) {
