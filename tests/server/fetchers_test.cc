@@ -113,7 +113,8 @@ TEST(OpenMeteo, ErrorBodyAndWrongUnitsAreFailures) {
 
 TEST(OpenMeteo, HostileBodiesAreMalformedNotACrash) {
   const std::string hourly =
-      R"("hourly":{"time":[1759190400],"temperature_2m":[10.0],"shortwave_radiation":[0]})";
+      R"("hourly":{"time":[1759190400,1759194000],"temperature_2m":[10.0,11.0],)"
+      R"("shortwave_radiation":[0,5]})";
   for (const std::string& body :
        {std::string(R"({"latitude":1e400,)") + hourly + "}",
         "{" + hourly + R"(,"hourly_units":[]})",
