@@ -13,4 +13,4 @@ cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
   -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=OFF "$@" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)" --target heatmpc_fuzzers
-ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-1}"
+ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-$(nproc)}"

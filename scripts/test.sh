@@ -25,9 +25,10 @@ if [ "${HEATMPC_TEST_SANITIZE:-1}" != 0 ]; then
   HEATMPC_BUILD_DIR=$sanitize_dir HEATMPC_BUILD_TARGETS=heatmpc_tests \
     bash scripts/build.sh -DHEATMPC_SANITIZE=ON
   # Unit tests only: the integration, browser and Node-RED tests run the release binary
-  # above (the sanitized build makes no executable), the layering check builds nothing.
+  # above (the sanitized build makes no executable), the layering check builds nothing,
+  # and heatmpc_slow_tests is not built here (ctest lists it as *_NOT_BUILT).
   UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize_dir" --output-on-failure \
-    -j "$(nproc)" -LE "slow|integration" -E "^layering\\."
+    -j "$(nproc)" -LE "slow|integration" -E "^layering\\.|_NOT_BUILT$"
 fi
 
 if [ "${HEATMPC_TEST_FUZZ:-1}" != 0 ]; then
