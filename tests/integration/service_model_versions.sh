@@ -4,7 +4,7 @@
 # polled), stores version 2 with its validation report; activating it makes the house run
 # with the fitted parameters; after a restart version 2 is still active; rollback works;
 # bad windows are 422 naming the field and store nothing; `heatmpc identify --server-data`
-# fits the same stored samples offline.
+# fits the same stored samples offline; a kill -9 in the middle of a fit changes nothing.
 source "$(dirname "$0")/common.bash"
 start_server
 
@@ -67,4 +67,24 @@ api GET "$H/setpoints" | jq -e '.advisory == false' >/dev/null || fail "active s
 api PUT "$H/model/active" '{"version":1}' >/dev/null
 expect_status 200 "rollback"
 [ "$(api GET "$H/model" | jq .active_version)" = 1 ] || fail "rollback did not take"
+
+# kill -9 while a fit runs: at the restart the job is failed ("interrupted"), no version was
+# added, the active version and the mode are as before.
+kjob=$(api POST "$H/model/fits" '{}')
+expect_status 202 "POST model/fits before the kill"
+kid=$(jq -r .id <<<"$kjob")
+for _ in $(seq 1 400); do
+  [ "$(api GET "$H/model/fits/$kid" | jq -r .state)" = running ] && break
+  sleep 0.05
+done
+[ "$(api GET "$H/model/fits/$kid" | jq -r .state)" = running ] || fail "the fit never ran"
+kill -9 "$SERVER_PID"
+wait "$SERVER_PID" 2>/dev/null || true
+start_server
+killed=$(api GET "$H/model/fits/$kid")
+jq -e '.state == "failed" and (.reason | test("interrupted")) and .version == null' <<<"$killed" \
+  >/dev/null || fail "the fit killed mid-run: $killed"
+models=$(api GET "$H/model/versions")
+jq -e '.active_version == 1 and .mode == "active" and (.versions | length) == 2' <<<"$models" \
+  >/dev/null || fail "after a kill mid-fit: $(jq -c '{active_version, mode, n: (.versions | length)}' <<<"$models")"
 echo "service_model_versions: ok ($(jq -c '{accepted, reason}' <<<"$job"))"
