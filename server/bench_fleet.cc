@@ -38,6 +38,7 @@
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
+#include "server/plant_driver.h"
 #include "service/wire_output.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
@@ -369,14 +370,7 @@ int RunBenchFleet(const FleetOptions& o) {
         }
         const json sp = json::parse(sp_res->body, nullptr, false);
         if (!sp.is_object()) continue;
-        Setpoints setpoints;
-        setpoints.time_s = t;
-        setpoints.valid_until_s = t + 900;
-        setpoints.heat_pump_on = sp.value("heat_pump_on", false);
-        setpoints.supply_temperature_k = KelvinFromCelsius(sp.value("supply_temperature_c", 20.0));
-        for (const RoomConfig& room : house.rooms) {
-          setpoints.valves_open.push_back(sp["valves_open"].value(room.id, false));
-        }
+        const Setpoints setpoints = PlantSetpointsFromServed(sp, house, t);
         for (int s = 0; s < 15; ++s) {
           const WeatherPoint w = WeatherAt(scenario.weather, h.plant->time_s());
           h.plant->Step(setpoints,

@@ -172,14 +172,7 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
     if (!seen_command) run_start_s = t;
     seen_command = true;
     last_on = on;
-    Setpoints setpoints;
-    setpoints.time_s = t;
-    setpoints.valid_until_s = t + 900;
-    setpoints.heat_pump_on = sp.value("heat_pump_on", false);
-    setpoints.supply_temperature_k = KelvinFromCelsius(sp.value("supply_temperature_c", 20.0));
-    for (const RoomConfig& room : house.rooms) {
-      setpoints.valves_open.push_back(sp["valves_open"].value(room.id, false));
-    }
+    const Setpoints setpoints = PlantSetpointsFromServed(sp, house, t);
     for (int s = 0; s < 15; ++s) {
       const WeatherPoint w = WeatherAt(scenario.weather, plant->time_s());
       const PlantStepResult step =
@@ -220,6 +213,19 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
   result.wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+Setpoints PlantSetpointsFromServed(const json& body, const HouseConfig& house, int64_t time_s) {
+  Setpoints setpoints;
+  setpoints.time_s = time_s;
+  setpoints.valid_until_s = time_s + 900;
+  setpoints.heat_pump_on = body.value("heat_pump_on", false);
+  setpoints.supply_temperature_k = KelvinFromCelsius(body.value("supply_temperature_c", 20.0));
+  const json no_valves = json::object();
+  const json& valves = body.contains("valves_open") ? body["valves_open"] : no_valves;
+  for (const RoomConfig& room : house.rooms)
+    setpoints.valves_open.push_back(valves.value(room.id, false));
+  return setpoints;
 }
 
 }  // namespace heatmpc::cli

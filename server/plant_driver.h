@@ -10,9 +10,11 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "core/house/house.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc::cli {
 
@@ -62,5 +64,10 @@ struct StoredTimeResult {
   std::string error;
 };
 StoredTimeResult NewestStoredTime(const DriveOptions& options);
+
+// The setpoints of a GET .../setpoints body (API.md) for the slot starting at time_s, as the
+// plant applies them: a missing field is the safe value (heat pump off, valves shut).
+Setpoints PlantSetpointsFromServed(const nlohmann::json& body, const HouseConfig& house,
+                                   int64_t time_s);
 
 }  // namespace heatmpc::cli
