@@ -149,7 +149,8 @@ void AddModelOpenApi(json* paths) {
   detail["properties"]["report"] = Typed(
       "object",
       "the validation report of a fit (as heatmpc identify --json writes it: per room old/new "
-      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary); {} for "
+      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, held_parameters: "
+      "the ones the data could not determine, with why, fit summary); {} for "
       "a house file");
   detail["properties"]["house"] = Typed("object", "the version's house file");
   p[h + "/model/versions/{version}"]["get"] =

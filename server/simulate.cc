@@ -62,6 +62,7 @@ struct SimulateOptions {
   int campaign_fit_days = 0;
   bool campaign_fit_daily_gains = false;
   double campaign_fit_ekf_disturbance_w2 = -1.0;
+  std::string campaign_fit_out;
   std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
   bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
 };
@@ -69,46 +70,6 @@ struct SimulateOptions {
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
   const std::filesystem::path p(path);
   return (p.parent_path() / (p.stem().string() + "-" + suffix + p.extension().string())).string();
-}
-
-bool WriteCsv(const std::string& path, const HouseConfig& house, const ClosedLoopResult& r) {
-  std::ofstream out(path);
-  if (!out) return false;
-  out << "time,day,outdoor_c,irradiance_w_m2,price_dkk_per_kwh,heat_pump_on,compressor_on_fraction,"
-         "supply_c,supply_command_c,heat_w,planned_heat_w,electric_w,pv_w,grid_w,valves_open,"
-         "mean_room_c,mean_reference_c,source";
-  for (const RoomConfig& room : house.rooms) out << ",room_" << room.id << "_c";
-  for (const RoomConfig& room : house.rooms) out << ",reference_" << room.id << "_c";
-  for (const RoomConfig& room : house.rooms) out << ",valve_" << room.id;
-  out << "\n";
-  const double total_area = house.TotalFloorAreaM2();
-  const int64_t start = r.rows.empty() ? 0 : r.rows.front().time_s;
-  char line[512];
-  for (const TimeSeriesRow& row : r.rows) {
-    int open = 0;
-    double mean_room = 0.0, mean_ref = 0.0;
-    for (size_t i = 0; i < house.rooms.size(); ++i) {
-      open += row.valves_open[i] ? 1 : 0;
-      mean_room += house.rooms[i].floor_area_m2 / total_area * row.room_temperature_k[i];
-      mean_ref += house.rooms[i].floor_area_m2 / total_area * row.reference_k[i];
-    }
-    std::snprintf(line, sizeof(line),
-                  "%s,%.5f,%.3f,%.2f,%.5f,%d,%.3f,%.3f,%.3f,%.1f,%s,%.1f,%.1f,%.1f,%d,%.3f,%.3f,%s",
-                  FormatTime(row.time_s).c_str(), static_cast<double>(row.time_s - start) / 86400.0,
-                  CelsiusFromKelvin(row.outdoor_temperature_k), row.solar_irradiance_w_m2,
-                  row.price_dkk_per_kwh, row.heat_pump_on ? 1 : 0, row.compressor_on_fraction,
-                  CelsiusFromKelvin(row.supply_temperature_k),
-                  CelsiusFromKelvin(row.supply_command_k), row.heat_w,
-                  std::isnan(row.planned_heat_w) ? "" : std::to_string(row.planned_heat_w).c_str(),
-                  row.electric_w, row.pv_w, row.grid_w, open, CelsiusFromKelvin(mean_room),
-                  CelsiusFromKelvin(mean_ref), row.source.c_str());
-    out << line;
-    for (double t : row.room_temperature_k) out << "," << CelsiusFromKelvin(t);
-    for (double t : row.reference_k) out << "," << CelsiusFromKelvin(t);
-    for (bool v : row.valves_open) out << "," << (v ? 1 : 0);
-    out << "\n";
-  }
-  return static_cast<bool>(out);
 }
 
 // One controller's KPIs (the service's KPI JSON, service::KpisJson) and what only a
@@ -242,6 +203,7 @@ int RunSimulate(const SimulateOptions& o) {
     campaign.fit_days = o.campaign_fit_days;
     campaign.fit_daily_gains = o.campaign_fit_daily_gains;
     campaign.fit_ekf_disturbance_w2 = o.campaign_fit_ekf_disturbance_w2;
+    campaign.fit_out_dir = o.campaign_fit_out;
     return RunCampaign(house, campaign);
   }
 
@@ -339,7 +301,7 @@ int RunSimulate(const SimulateOptions& o) {
     std::string csv =
         csv_path ? (compare ? WithSuffix(*csv_path, r->controller) : *csv_path) : std::string();
     if (plot_dir && csv.empty()) csv = *plot_dir + "/" + r->controller + ".csv";
-    if (!csv.empty() && !WriteCsv(csv, house, *r)) {
+    if (!csv.empty() && !WriteSimulationCsv(csv, house, *r)) {
       std::fprintf(stderr, "heatmpc simulate: cannot write %s\n", csv.c_str());
       return 1;
     }
@@ -370,6 +332,47 @@ int RunSimulate(const SimulateOptions& o) {
 }
 
 }  // namespace
+
+bool WriteSimulationCsv(const std::string& path, const HouseConfig& house,
+                        const ClosedLoopResult& r) {
+  std::ofstream out(path);
+  if (!out) return false;
+  out << "time,day,outdoor_c,irradiance_w_m2,price_dkk_per_kwh,heat_pump_on,compressor_on_fraction,"
+         "supply_c,supply_command_c,heat_w,planned_heat_w,electric_w,pv_w,grid_w,valves_open,"
+         "mean_room_c,mean_reference_c,source";
+  for (const RoomConfig& room : house.rooms) out << ",room_" << room.id << "_c";
+  for (const RoomConfig& room : house.rooms) out << ",reference_" << room.id << "_c";
+  for (const RoomConfig& room : house.rooms) out << ",valve_" << room.id;
+  out << "\n";
+  const double total_area = house.TotalFloorAreaM2();
+  const int64_t start = r.rows.empty() ? 0 : r.rows.front().time_s;
+  char line[512];
+  for (const TimeSeriesRow& row : r.rows) {
+    int open = 0;
+    double mean_room = 0.0, mean_ref = 0.0;
+    for (size_t i = 0; i < house.rooms.size(); ++i) {
+      open += row.valves_open[i] ? 1 : 0;
+      mean_room += house.rooms[i].floor_area_m2 / total_area * row.room_temperature_k[i];
+      mean_ref += house.rooms[i].floor_area_m2 / total_area * row.reference_k[i];
+    }
+    std::snprintf(line, sizeof(line),
+                  "%s,%.5f,%.3f,%.2f,%.5f,%d,%.3f,%.3f,%.3f,%.1f,%s,%.1f,%.1f,%.1f,%d,%.3f,%.3f,%s",
+                  FormatTime(row.time_s).c_str(), static_cast<double>(row.time_s - start) / 86400.0,
+                  CelsiusFromKelvin(row.outdoor_temperature_k), row.solar_irradiance_w_m2,
+                  row.price_dkk_per_kwh, row.heat_pump_on ? 1 : 0, row.compressor_on_fraction,
+                  CelsiusFromKelvin(row.supply_temperature_k),
+                  CelsiusFromKelvin(row.supply_command_k), row.heat_w,
+                  std::isnan(row.planned_heat_w) ? "" : std::to_string(row.planned_heat_w).c_str(),
+                  row.electric_w, row.pv_w, row.grid_w, open, CelsiusFromKelvin(mean_room),
+                  CelsiusFromKelvin(mean_ref), row.source.c_str());
+    out << line;
+    for (double t : row.room_temperature_k) out << "," << CelsiusFromKelvin(t);
+    for (double t : row.reference_k) out << "," << CelsiusFromKelvin(t);
+    for (bool v : row.valves_open) out << "," << (v ? 1 : 0);
+    out << "\n";
+  }
+  return static_cast<bool>(out);
+}
 
 void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
   auto o = std::make_shared<SimulateOptions>();
@@ -465,6 +468,12 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "sample (default: the house file's)")
       ->needs("--fit-days")
       ->check(CLI::Range(0.0, 1e6));
+  c->add_option(
+       "--fit-out", o->campaign_fit_out,
+       "with --fit-days: a folder for each run's fitted house (JSON) and the 15-minute "
+       "series of the thermostat and both MPC runs (CSV), to see why a room did what it did")
+      ->needs("--fit-days")
+      ->check(CLI::ExistingDirectory);
   c->add_option("--jobs", o->jobs, "with --campaign: parallel runs (default: the cores)")
       ->needs(campaign)
       ->check(CLI::Range(1, 64));

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "core/identification/identification.h"
+#include "core/io/house_file.h"
 #include "core/io/scenario_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
@@ -77,13 +78,6 @@ StatusOr<ClosedLoopResult> RunOneFull(const HouseConfig& house, const HouseConfi
   return RunClosedLoop(house, scenario, **controller, options);
 }
 
-StatusOr<Kpis> RunOne(const HouseConfig& house, const Scenario& scenario, const std::string& name,
-                      const CampaignOptions& o, uint64_t seed) {
-  StatusOr<ClosedLoopResult> r = RunOneFull(house, house, scenario, name, o, seed);
-  if (!r.ok()) return r.status();
-  return r->kpis;
-}
-
 // Shadow mode: the house ran on its own thermostats (the rbc run's rows); fit the model to
 // the first fit_days + fit_holdout_days of that history, then run the MPC with the fitted
 // house if the fit is accepted.
@@ -110,6 +104,13 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   r->fit_old_rms_k = fit->old_total_rms_k;
   r->fit_new_rms_k = fit->new_total_rms_k;
   r->fit_wall_s = fit->fit.wall_s;
+  const std::string out_prefix = o.fit_out_dir.empty() ? std::string()
+                                                       : o.fit_out_dir + "/" + scenario.name +
+                                                             "-seed" + std::to_string(r->seed);
+  if (!out_prefix.empty()) {
+    std::ofstream out(out_prefix + "-fitted.json");
+    out << HouseToJson(fit->house) << "\n";
+  }
   HouseConfig model = fit->accepted ? fit->house : house;
   if (fit->accepted && o.fit_ekf_disturbance_w2 >= 0.0) {
     model.ekf.heat_disturbance_variance_w2 = o.fit_ekf_disturbance_w2;
@@ -121,6 +122,9 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   }
   r->mpc_fit = mpc->kpis;
   r->fitted = true;
+  if (!out_prefix.empty() && !WriteSimulationCsv(out_prefix + "-mpc-fitted.csv", house, *mpc)) {
+    r->error = "cannot write " + out_prefix + "-mpc-fitted.csv";
+  }
 }
 
 // A target holds when measured <= limit; a baseline of zero needs the MPC at zero too.
@@ -280,12 +284,21 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
       const Scenario& scenario = scenarios[i / static_cast<size_t>(o.seeds)];
       const auto start = std::chrono::steady_clock::now();
       StatusOr<ClosedLoopResult> rbc = RunOneFull(house, house, scenario, "rbc", o, r.seed);
-      StatusOr<Kpis> mpc = rbc.ok() ? RunOne(house, scenario, "mpc", o, r.seed) : rbc.status();
+      StatusOr<ClosedLoopResult> mpc =
+          rbc.ok() ? RunOneFull(house, house, scenario, "mpc", o, r.seed) : rbc.status();
       if (!rbc.ok() || !mpc.ok()) {
         r.error = (!rbc.ok() ? rbc.status() : mpc.status()).message();
       } else {
         r.rbc = rbc->kpis;
-        r.mpc = *mpc;
+        r.mpc = mpc->kpis;
+        if (!o.fit_out_dir.empty()) {
+          const std::string prefix =
+              o.fit_out_dir + "/" + scenario.name + "-seed" + std::to_string(r.seed);
+          if (!WriteSimulationCsv(prefix + "-rbc.csv", house, *rbc) ||
+              !WriteSimulationCsv(prefix + "-mpc.csv", house, *mpc)) {
+            r.error = "cannot write the series under " + o.fit_out_dir;
+          }
+        }
         if (o.fit_days > 0) RunFitted(house, scenario, o, rbc->rows, &r);
       }
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/house/house.h"
+#include "core/sim/closed_loop.h"
 
 namespace heatmpc::cli {
 
@@ -32,10 +33,18 @@ struct CampaignOptions {
   // the prior's ekf section; docs/identification.md measured that it should follow the
   // fitted house). < 0: keep it.
   double fit_ekf_disturbance_w2 = -1.0;
+  // Non-empty: write <scenario>-seed<N>-fitted.json (the fitted house, accepted or not) and
+  // <scenario>-seed<N>-{rbc,mpc,mpc-fitted}.csv there.
+  std::string fit_out_dir;
 };
 
 // Runs rbc and mpc on every (scenario, seed), prints the table and the totals; 0 when every
 // run finished (targets missed are reported, not an error).
+// The 15-minute series of one closed-loop run as CSV (simulate --csv); false when the file
+// cannot be written.
+bool WriteSimulationCsv(const std::string& path, const HouseConfig& house,
+                        const ClosedLoopResult& result);
+
 int RunCampaign(const HouseConfig& house, const CampaignOptions& options);
 
 }  // namespace heatmpc::cli

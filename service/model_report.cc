@@ -75,6 +75,7 @@ nlohmann::json IdentificationReportJson(const IdentificationResult& r,
                                                                : nlohmann::json()}});
   }
   j["parameters"] = params;
+  j["held_parameters"] = r.held_parameters;
   return j;
 }
 

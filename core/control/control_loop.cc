@@ -42,6 +42,11 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
     return Internal(std::string(what) + " raised an unknown exception");
   }
 }
+// The room check (Replan): shortfalls below this are noise, K; no hour's mean reference is
+// raised by more than the other, K (a plan that cannot keep a room in its band then still
+// heats it as much as two kelvin of the mean buy, rather than without bound).
+constexpr double kRoomCheckMinLiftK = 0.05;
+constexpr double kRoomCheckMaxLiftK = 2.0;
 // A gap longer than this between steps resets the estimators instead of predicting blind.
 constexpr int64_t kMaxGapS = 7 * 86400;
 
@@ -75,6 +80,12 @@ struct ControlLoop::Impl {
   // The flex MPC's plan for the hour starting at hour_start_s, from the KF's estimate.
   void Replan(int64_t hour_start_s, const ControlStepInputs& in, bool stale, ControlLoopState* st,
               ControlStepResult* out, std::string* plan_failure) const;
+  // The room check of the upper level's plan (docs/comfort-every-room.md, "The room
+  // check"): per hour of the plan, how far the coldest room would fall below its reference
+  // - band + margin on the multi-zone model, K (0 where every room stays above).
+  std::vector<double> RoomShortfallsK(const BudgetPlan& plan, const FlexRequest& req,
+                                      const ControlStepInputs& in, const ControlLoopState& st,
+                                      int* worst_room) const;
   double MeanReferenceK(const std::vector<double>& references_k) const {
     return model().area_weights().dot(
         Eigen::Map<const Eigen::VectorXd>(references_k.data(), rooms()));
@@ -380,11 +391,105 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
     st->plan.reset();
     return;
   }
+  // The flex layer plans the area-weighted mean (eq. 4.10), which a warm room (a kitchen at
+  // dinner, a sunny room) can hold up while a leaky one cools for hours. Check the plan room
+  // by room on the multi-zone model and, where a room would leave its band, raise the mean's
+  // reference by that room's shortfall in those hours and plan once more: the extra heat the
+  // plan then buys goes, through the comfort layer's valves, to the rooms below reference.
+  if (house.flex_mpc.room_check && static_cast<int>(st->ekf.mean.size()) >= 2 * rooms()) {
+    int worst_room = -1;
+    const std::vector<double> shortfall_k = RoomShortfallsK(*plan, req, in, *st, &worst_room);
+    const double max_shortfall_k =
+        shortfall_k.empty() ? 0.0 : *std::max_element(shortfall_k.begin(), shortfall_k.end());
+    if (max_shortfall_k > kRoomCheckMinLiftK) {
+      FlexRequest lifted = req;
+      for (size_t h = 0; h < shortfall_k.size() && h < lifted.mean_reference_k.size(); ++h) {
+        lifted.mean_reference_k[h] += std::min(shortfall_k[h], kRoomCheckMaxLiftK);
+      }
+      StatusOr<BudgetPlan> replanned = Guarded("flex MPC", [&] { return flex->Plan(lifted); });
+      char text[160];
+      if (replanned.ok()) {
+        std::snprintf(text, sizeof text,
+                      "room check: room %s would fall %.2f K below its band's margin; the "
+                      "plan's mean reference raised by up to %.2f K",
+                      house.rooms[static_cast<size_t>(worst_room)].id.c_str(), max_shortfall_k,
+                      std::min(max_shortfall_k, kRoomCheckMaxLiftK));
+        plan = std::move(replanned);
+      } else {
+        std::snprintf(text, sizeof text, "room check: the raised plan failed (%s); kept the first",
+                      replanned.status().message().substr(0, 80).c_str());
+      }
+      out->notes.push_back(text);
+    }
+  }
   plan->computed_at_s = std::max(hour, in.time_s);
   plan->mean_reference_k = mean_ref;
   plan->source = "flex_mpc";
   st->plan = *plan;
   out->plan = *plan;
+}
+
+std::vector<double> ControlLoop::Impl::RoomShortfallsK(const BudgetPlan& plan,
+                                                       const FlexRequest& req,
+                                                       const ControlStepInputs& in,
+                                                       const ControlLoopState& st,
+                                                       int* worst_room) const {
+  const MultiZoneModel& m = model();
+  const int n = rooms();
+  const int steps_per_hour = static_cast<int>(hour_s / slot_s);
+  const double supply_min_k = KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+  const double supply_max_k = KelvinFromCelsius(house.heat_pump.supply_temperature_max_c);
+  const double limit_below_reference_k = house.comfort.band_k - house.flex_mpc.room_check_margin_k;
+  const Eigen::VectorXd k_w_per_k =
+      m.water_specific_heat_j_per_kg_k() * m.nominal_flow_kg_per_s().cwiseProduct(m.floor_bias());
+  const Eigen::VectorXd disturbance_w = ekf.HeatDisturbanceW(st.ekf);  // zeros if none
+  Eigen::VectorXd x = MultiZoneEkf::Temperatures(st.ekf, n);
+  std::vector<double> shortfall_k(plan.points.size(), 0.0);
+  double worst_k = 0.0;
+  for (size_t h = 0; h < plan.points.size() && h < req.ambient_temperature_k.size(); ++h) {
+    const Disturbance d{req.solar_intensity[h], req.ambient_temperature_k[h]};
+    const int64_t hour_start_s = plan.points[h].time_s;
+    const std::vector<double>& refs_k = ReferencesAt(in, hour_start_s + hour_s);
+    for (int q = 0; q < steps_per_hour; ++q) {
+      // The comfort layer's way of sharing the hour's heat, simplified: the valves of the
+      // rooms below reference open (all when none is), at the supply temperature that
+      // delivers the planned heat into those floors (eq. 3.17), within the pump's limits.
+      MultiZoneInput u;
+      u.flow_kg_per_s = Eigen::VectorXd::Zero(n);
+      u.supply_temperature_k = supply_min_k;
+      const double heat_w = plan.points[h].heat_pump_on ? plan.points[h].heat_power_w : 0.0;
+      if (heat_w > 0.0) {
+        std::vector<bool> open(n, false);
+        bool any = false;
+        for (int i = 0; i < n; ++i) {
+          open[i] = x(n + i) < refs_k[i];
+          any = any || open[i];
+        }
+        if (!any) open.assign(n, true);
+        double k_sum = 0.0, k_floor = 0.0;
+        for (int i = 0; i < n; ++i) {
+          if (!open[i]) continue;
+          u.flow_kg_per_s(i) = m.nominal_flow_kg_per_s()(i);
+          k_sum += k_w_per_k(i);
+          k_floor += k_w_per_k(i) * x(i);
+        }
+        u.supply_temperature_k =
+            std::clamp((heat_w + k_floor) / std::max(k_sum, 1e-9), supply_min_k, supply_max_k);
+      }
+      Eigen::VectorXd heat_into_air_w = disturbance_w;
+      if (m.has_daily_gains()) heat_into_air_w += m.DailyGainsW(hour_start_s + q * slot_s);
+      x = m.Step(x, u, d) + m.g_d() * heat_into_air_w;
+    }
+    for (int i = 0; i < n; ++i) {
+      const double below_k = (refs_k[i] - limit_below_reference_k) - x(n + i);
+      if (below_k > shortfall_k[h]) shortfall_k[h] = below_k;
+      if (below_k > worst_k) {
+        worst_k = below_k;
+        *worst_room = i;
+      }
+    }
+  }
+  return shortfall_k;
 }
 
 Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,

@@ -19,6 +19,12 @@ struct FlexMpcConfig {
   // a plan adds it to the objective, so the plan merges on-periods when shifting load earns
   // less than a start costs. 0: starts are free (the thesis).
   double start_cost_dkk = 0.0;
+  // The room check (not in the thesis; docs/comfort-every-room.md): the plan is simulated
+  // room by room on the multi-zone model, and where a room would fall below its reference -
+  // comfort.band_k + room_check_margin_k, the mean's reference of those hours is raised by
+  // the shortfall and the plan made once more. false: the thesis's single-zone plan alone.
+  bool room_check = true;
+  double room_check_margin_k = 0.3;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 5000.0;
   // Branch and bound stops when no open node can beat the best plan by more than this, DKK.

@@ -209,6 +209,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.NonNegative("/comfort_mpc/heat_weight_factor", cm.heat_weight_factor);
   c.InRange("/comfort_mpc/max_supply_drop_k", cm.max_supply_drop_k, 0.0, 50.0);
   c.InRange("/flex_mpc/start_cost_dkk", h.flex_mpc.start_cost_dkk, 0.0, 1000.0);
+  c.InRange("/flex_mpc/room_check_margin_k", h.flex_mpc.room_check_margin_k, 0.0, 2.0);
   c.Positive("/comfort_mpc/supply_temperature_scale_k", cm.supply_temperature_scale_k);
   c.Positive("/comfort_mpc/slack_weight", cm.slack_weight);
   c.Positive("/comfort_mpc/floor_violation_weight_per_k", cm.floor_violation_weight_per_k);

@@ -41,19 +41,35 @@ GreyBoxProblem::GreyBoxProblem(const HouseConfig& prior, const IdentificationDat
       measurement_std_k_(options.measurement_std_k),
       n_(static_cast<int>(prior.rooms.size())) {
   const double m = options.max_log_factor;
+  // A room whose valve (almost) never opened while the heat pump ran says nothing about what
+  // heat into its floor does: its slab only follows the air. C_f, U_f and b then stay at the
+  // current values (the prior alone would let them drift to the bounds where the simulation
+  // error is flat, and the comfort MPC would pour heat into a slab it thinks barely warms the
+  // room). Thesis section 3.6 excited every valve (Table 2.1); a house under its own
+  // thermostats may keep one shut for weeks.
+  const int heated_needed =
+      static_cast<int>(std::ceil(options.min_heated_fraction * static_cast<double>(fit_end)));
   for (int i = 0; i < n_; ++i) {
+    int heated = 0;
+    for (int k = 0; k < fit_end; ++k) {
+      const IdentificationSample& sample = data.samples[k];
+      if (sample.heat_pump_on && i < static_cast<int>(sample.valves_open.size()) &&
+          sample.valves_open[i]) {
+        ++heated;
+      }
+    }
+    const bool floor_unexcited = heated < heated_needed;
     RoomConfig room = prior.rooms[i];
     for (int f = 0; f < 6; ++f) {
       const double v = RoomField(room, f);
       if (!(v > 0.0)) continue;  // a zero (no solar gain) stays zero: no log factor
-      FreeParameter p{FreeParameter::Kind::kRoom,
-                      i,
-                      f,
-                      v,
-                      -m,
-                      m,
-                      options.prior_log_std,
-                      "/rooms/" + std::to_string(i) + "/" + kRoomFields[f]};
+      const std::string path = "/rooms/" + std::to_string(i) + "/" + kRoomFields[f];
+      if (floor_unexcited && (f == 0 || f == 3 || f == 5)) {
+        held_.push_back(path + ": valve open with heat in " + std::to_string(heated) + " of " +
+                        std::to_string(fit_end) + " samples");
+        continue;
+      }
+      FreeParameter p{FreeParameter::Kind::kRoom, i, f, v, -m, m, options.prior_log_std, path};
       // The house file requires b <= 1 (eq. 3.17: the floor cannot take more than the
       // water gives up).
       if (f == 5) p.upper = std::min(m, std::log(1.0 / v));

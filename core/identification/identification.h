@@ -85,6 +85,10 @@ struct IdentificationOptions {
   // Staged start (thesis section 3.6.3): first the room parameters with the inner walls at
   // their current values, then everything.
   bool staged = true;
+  // A room whose valve was open with the heat pump running in fewer than this share of the
+  // fit samples keeps its floor parameters (C_f, U_f, b): the data cannot tell what heat
+  // into that floor does (IdentificationResult::held_parameters says which).
+  double min_heated_fraction = 0.02;
   PredictionOptions prediction;
   // Return factors a_i (section 3.6.6), fitted after the dynamic parameters when the data
   // carry the heat: the heat residual's scale, W, and the prior std of each a_i.
@@ -141,6 +145,8 @@ struct IdentificationFit {
 struct IdentificationResult {
   HouseConfig house;  // the prior house with the fitted values
   std::vector<IdentifiedParameter> parameters;
+  // Parameters not fitted because the data cannot determine them, each "path: why".
+  std::vector<std::string> held_parameters;
   // Origin: the data window.
   std::string source;
   int64_t first_time_s = 0, holdout_start_s = 0, end_time_s = 0;

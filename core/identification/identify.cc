@@ -148,6 +148,9 @@ std::string IdentificationOptions::Validate() const {
     return "min_total_improvement_fraction: must be in [0, 1)";
   }
   if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
+  if (!(min_heated_fraction >= 0.0 && min_heated_fraction <= 1.0)) {
+    return "min_heated_fraction: must be in [0, 1]";
+  }
   if (!(heat_std_w > 0.0)) return "heat_std_w: must be > 0";
   if (!(return_factor_prior_std > 0.0)) return "return_factor_prior_std: must be > 0";
   if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
@@ -303,6 +306,7 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   problem.Residuals(theta, &r);
   result.fit.fit_rms_new_k = SimulationRmsK(problem, r, options.measurement_std_k);
   result.house = problem.HouseFor(theta);
+  result.held_parameters = problem.held();
 
   // Standard errors from the Gauss-Newton curvature: Cov(theta) = s^2 (J^T J)^-1 with s^2
   // the data residuals' variance (the measurement_std_k scaling cancels). theta is a log

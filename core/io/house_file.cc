@@ -311,6 +311,8 @@ void VisitFlexMpc(V& v, FlexMpcConfig& f) {
   v.Field("tracking_weight_dkk_per_k2", f.tracking_weight_dkk_per_k2);
   v.Field("terminal_slack_weight_dkk_per_k2", f.terminal_slack_weight_dkk_per_k2);
   v.Field("start_cost_dkk", f.start_cost_dkk);
+  v.Field("room_check", f.room_check);
+  v.Field("room_check_margin_k", f.room_check_margin_k);
   v.Field("time_budget_ms", f.time_budget_ms);
   v.Field("optimality_gap_dkk", f.optimality_gap_dkk);
 }

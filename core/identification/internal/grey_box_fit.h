@@ -43,6 +43,9 @@ class GreyBoxProblem {
                  const IdentificationOptions& options);
 
   const std::vector<FreeParameter>& parameters() const { return parameters_; }
+  // Parameters kept at the prior's value because the data cannot determine them, each with
+  // the reason ("/rooms/2/floor_capacity_j_per_k: valve open with heat in 3 of 1344 samples").
+  const std::vector<std::string>& held() const { return held_; }
   int parameter_count() const { return static_cast<int>(parameters_.size()); }
   // Data residuals (simulated - measured) / measurement_std_k, then the prior residuals.
   int residual_count() const { return data_residuals_ + parameter_count(); }
@@ -70,6 +73,7 @@ class GreyBoxProblem {
   int data_residuals_ = 0;
   int measured_count_ = 0;
   std::vector<FreeParameter> parameters_;
+  std::vector<std::string> held_;
   Eigen::VectorXd room_initial_k_, floor_guess_k_;
 };
 

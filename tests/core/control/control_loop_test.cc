@@ -15,10 +15,19 @@ namespace {
 constexpr int64_t kT0 = 1609459200;  // 2021-01-01T00:00:00Z
 
 std::unique_ptr<ControlLoop> MakeLoop(ControlLoopOptions options = {},
-                                      ControlLoopPlanners planners = {}) {
-  auto loop = ControlLoop::Create(testing::DefaultHouse(), options, std::move(planners));
+                                      ControlLoopPlanners planners = {},
+                                      const HouseConfig& house = testing::DefaultHouse()) {
+  auto loop = ControlLoop::Create(house, options, std::move(planners));
   EXPECT_TRUE(loop.ok()) << loop.status().message();
   return std::move(loop).value();
+}
+
+// The default house without the room check, for tests that count or record the flex
+// planner's calls (the check may plan a second time).
+HouseConfig HouseWithoutRoomCheck() {
+  HouseConfig house = testing::DefaultHouse();
+  house.flex_mpc.room_check = false;
+  return house;
 }
 
 ControlStepInputs Inputs(int64_t t, double room_c, double reference_c = 21.0) {
@@ -328,6 +337,54 @@ TEST(ControlLoop, MpcPathGivesFlexOffWhenWarmAndTheHourIsDear) {
   })) << "it heats later, when it is cheap";
 }
 
+// A warm house whose mean is well inside the band, one leaky room (0.7) at the bottom of
+// its band, and dear hours ahead: the single-zone plan alone coasts through them (the mean
+// stays in its band); the room check sees room 0.7 leave its band on the multi-zone model
+// and buys heat for it. Without the check (the thesis's layers) the plan coasts.
+TEST(ControlLoop, TheRoomCheckHeatsForALeakyRoomTheMeanHides) {
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  const int leaky = 6;  // room 0.7: 17.6 W/K to the outside on 11.9 m2
+  ASSERT_EQ(testing::DefaultHouse().rooms[leaky].id, "0.7");
+  auto run = [&](const HouseConfig& house, ControlStepResult* result) {
+    auto loop = MakeLoop({}, {}, house);
+    ControlLoopState state = loop->InitialState(kT0);
+    state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
+    state.ekf.mean.segment(n, n).setConstant(KelvinFromCelsius(21.8));
+    state.ekf.mean(leaky) = KelvinFromCelsius(21.0);
+    state.ekf.mean(n + leaky) = KelvinFromCelsius(20.4);
+    state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.7);
+    ControlStepInputs in = Inputs(kT0, 21.8);
+    in.measurement.room_temperature_k[leaky] = KelvinFromCelsius(20.4);
+    in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);
+    for (int h = 0; h < 48; ++h) {
+      in.forecasts.prices.push_back({kT0 + h * 3600, h < 8 ? 5.0 : 0.1});
+    }
+    auto r = loop->Step(in, &state);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_TRUE(r->plan.has_value());
+    *result = *r;
+  };
+  auto heat_first_hours_j = [](const ControlStepResult& r) {
+    double j = 0.0;
+    for (size_t h = 0; h < 8 && h < r.plan->points.size(); ++h) {
+      if (r.plan->points[h].heat_pump_on) j += r.plan->points[h].heat_power_w * 3600.0;
+    }
+    return j;
+  };
+  auto room_check_note = [](const ControlStepResult& r) {
+    return std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& s) {
+      return s.find("room check: room 0.7") != std::string::npos;
+    });
+  };
+  ControlStepResult without, with;
+  run(HouseWithoutRoomCheck(), &without);
+  run(testing::DefaultHouse(), &with);
+  EXPECT_FALSE(room_check_note(without));
+  EXPECT_TRUE(room_check_note(with));
+  EXPECT_GT(heat_first_hours_j(with), heat_first_hours_j(without) + 3.6e6)
+      << "at least 1 kWh more in the dear hours, for the room the mean hides";
+}
+
 TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   auto loop = MakeLoop();
   ControlLoopState state = loop->InitialState(kT0);
@@ -438,7 +495,7 @@ class RecordingComfortPlanner : public ComfortPlanner {
 TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
   auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{1000.0, 3000.0});
   auto comfort = std::make_shared<RecordingComfortPlanner>();
-  auto loop = MakeLoop({}, {flex, comfort});
+  auto loop = MakeLoop({}, {flex, comfort}, HouseWithoutRoomCheck());
   ControlLoopState state = loop->InitialState(kT0);
   for (int64_t t = kT0; t <= kT0 + 1800; t += 900) {
     auto r = loop->Step(Inputs(t, 20.0), &state);
@@ -457,7 +514,7 @@ TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
 TEST(ControlLoop, PlansWithTheScheduledReferencesOverBothHorizons) {
   auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{2000.0});
   auto comfort = std::make_shared<RecordingComfortPlanner>();
-  auto loop = MakeLoop({}, {flex, comfort});
+  auto loop = MakeLoop({}, {flex, comfort}, HouseWithoutRoomCheck());
   const int64_t t = kT0 + 2 * 3600 + 1800;  // 02:30
   ControlStepInputs in = Inputs(t, 18.0, 18.0);
   const size_t n = in.references_k.size();
@@ -507,7 +564,8 @@ TEST(ControlLoop, RefusesATrajectoryEntryWithoutOneFiniteReferencePerRoom) {
 
 TEST(ControlLoop, ReplansAtEachNewHourAndWhenReferencesChangeOnly) {
   auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{2000.0});
-  auto loop = MakeLoop({}, {flex, std::make_shared<RecordingComfortPlanner>()});
+  auto loop =
+      MakeLoop({}, {flex, std::make_shared<RecordingComfortPlanner>()}, HouseWithoutRoomCheck());
   ControlLoopState state = loop->InitialState(kT0);
   ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());        // 00:00 new hour
   ASSERT_TRUE(loop->Step(Inputs(kT0 + 900, 20.0), &state).ok());  // 00:15 same plan
