@@ -199,7 +199,7 @@ bool GreyBoxProblem::DailyGainJacobian(const Eigen::VectorXd& theta,
 
 LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
                             const std::vector<bool>& free, int max_iterations,
-                            double relative_tolerance) {
+                            double relative_tolerance, const LmStopCheck& stop) {
   const std::vector<FreeParameter>& params = problem.parameters();
   std::vector<int> columns;
   for (int j = 0; j < problem.parameter_count(); ++j) {
@@ -215,6 +215,15 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
   out.initial_cost = cost;
   double lambda = 1e-2;
   Eigen::MatrixXd& jac = out.jacobian;
+  // Whether to stop now; remembers the answer (a stop is final).
+  auto stopping = [&]() {
+    if (out.stopped == LmStop::kNone && stop) out.stopped = stop();
+    return out.stopped != LmStop::kNone;
+  };
+  // The Jacobian's simulations between two stop checks: about 5 ms for 14 days of the
+  // 11-room house (0.7 ms a simulation, docs/identification.md).
+  constexpr int kStopCheckEvery = 8;
+  // False when stopped part-way (jac is then incomplete).
   auto jacobian = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& r0) {
     // Forward differences: one simulation per free parameter (FreeParameter::DifferenceStep).
     jac.resize(r0.size(), p);
@@ -231,9 +240,11 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       jac.col(gain_columns[c]) = gains.col(static_cast<Eigen::Index>(c));
     }
     ++out.evaluations;
+    int differenced = 0;
     for (int c = 0; c < p; ++c) {
       const int j = columns[c];
       if (exact_gains && params[j].kind == FreeParameter::Kind::kDailyGain) continue;
+      if (++differenced % kStopCheckEvery == 0 && stopping()) return false;
       const double h = params[j].DifferenceStep();
       Eigen::VectorXd t = theta;
       t(j) += h;
@@ -248,9 +259,10 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       }
       ++out.evaluations;
     }
+    return true;
   };
   for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
-    jacobian(out.theta, r);
+    if (stopping() || !jacobian(out.theta, r)) break;
     // J^T J from one triangle: with the gains profile J has hundreds of columns.
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(p, p);
     h.selfadjointView<Eigen::Lower>().rankUpdate(jac.transpose());
@@ -258,7 +270,7 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
     const Eigen::VectorXd g = jac.transpose() * r;
     bool improved = false;
     double new_cost = cost;
-    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+    for (int attempt = 0; attempt < 12 && !improved && !stopping(); ++attempt) {
       Eigen::MatrixXd a = h;
       for (int c = 0; c < p; ++c) a(c, c) += lambda * std::max(h(c, c), 1e-9);
       const Eigen::VectorXd step = a.ldlt().solve(-g);
@@ -278,6 +290,7 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
         lambda *= 4.0;
       }
     }
+    if (out.stopped != LmStop::kNone) break;  // the iteration was not finished
     if (!improved) {
       // No descent at any damping: a (local) minimum up to the finite-difference accuracy.
       out.converged = true;
@@ -291,8 +304,10 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       break;
     }
   }
-  jacobian(out.theta, r);
   out.final_cost = cost;
+  // The curvature at the optimum, for the standard errors; a stopped fit has none (its
+  // point is not an optimum, and the stop is meant to take effect now).
+  if (out.stopped != LmStop::kNone || !jacobian(out.theta, r)) out.jacobian.resize(0, 0);
   return out;
 }
 

@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,6 +104,19 @@ struct IdentificationOptions {
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
   double room_tolerance_k = 0.005;
 
+  // Time budget and cancellation (docs/identification.md, "Time budget and cancellation").
+  // Both are checked by the Levenberg-Marquardt loop between iterations and every few
+  // simulations of its Jacobian, so either takes effect within milliseconds.
+  // max_wall_s: wall-clock seconds for the fit, counted from the call (0: none). When it
+  // is reached the fit keeps the best point so far, is validated like any fit and is
+  // returned rejected ("rejected: time budget of N s reached after K iterations; ...",
+  // fit.budget_reached), never accepted: an unfinished fit is not adopted.
+  double max_wall_s = 0.0;
+  // should_stop: when it returns true, Identify returns kUnavailable with reason
+  // "cancelled" and no result (nothing to store). Called on the fitting thread; may be
+  // empty.
+  std::function<bool()> should_stop;
+
   // Empty when valid; else names the field and the rule.
   std::string Validate() const;
 };
@@ -133,7 +147,8 @@ struct IdentificationFit {
   double fit_rms_old_k = 0.0;  // simulation RMS over the fit window, all rooms
   double fit_rms_new_k = 0.0;
   double wall_s = 0.0;
-  bool converged = false;  // tolerance reached (else the iteration limit)
+  bool converged = false;       // tolerance reached (else the iteration limit)
+  bool budget_reached = false;  // stopped by IdentificationOptions::max_wall_s
 };
 
 // Everything a model-version store needs: the parameters (the fitted house), where they

@@ -33,6 +33,13 @@ std::string Format(const char* format, double a, double b = 0.0, double c = 0.0)
   return text;
 }
 
+// IdentificationOptions::should_stop said stop: no result (kUnavailable, reason cancelled).
+Status CancelledFit(int iterations) {
+  return Unavailable("the fit was cancelled after " + std::to_string(iterations) +
+                     " iterations; nothing was kept")
+      .WithReason("cancelled");
+}
+
 // RMS of the data residuals (scaled back to kelvin) over the measured samples.
 double SimulationRmsK(const GreyBoxProblem& problem, const Eigen::VectorXd& r,
                       double measurement_std_k) {
@@ -153,6 +160,9 @@ std::string IdentificationOptions::Validate() const {
   if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
   if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
     return "daily_gains_max_w: must be in (0, 10000]";
+  }
+  if (!(std::isfinite(max_wall_s) && max_wall_s >= 0.0)) {
+    return "max_wall_s: must be a finite number of seconds >= 0 (0: no budget)";
   }
   return "";
 }
@@ -289,14 +299,29 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
     stages.push_back(free_if([](Kind k) { return k != Kind::kDailyGain; }));
   }
   stages.push_back(std::vector<bool>(p, true));
+  // The stop hook first (a cancel wins over a budget), then the wall-clock budget.
+  const auto deadline = start + std::chrono::duration<double>(options.max_wall_s);
+  const identification_internal::LmStopCheck stop = [&] {
+    using identification_internal::LmStop;
+    if (options.should_stop && options.should_stop()) return LmStop::kCancelled;
+    if (options.max_wall_s > 0.0 && std::chrono::steady_clock::now() >= deadline) {
+      return LmStop::kBudget;
+    }
+    return LmStop::kNone;
+  };
   LmResult lm;
   for (const std::vector<bool>& free : stages) {
     lm = LevenbergMarquardt(problem, theta, free, options.max_iterations,
-                            options.relative_tolerance);
+                            options.relative_tolerance, stop);
     result.fit.iterations += lm.iterations;
     result.fit.simulations += lm.evaluations;
     theta = lm.theta;
+    if (lm.stopped != identification_internal::LmStop::kNone) break;  // later stages too
   }
+  if (lm.stopped == identification_internal::LmStop::kCancelled) {
+    return CancelledFit(result.fit.iterations);
+  }
+  result.fit.budget_reached = lm.stopped == identification_internal::LmStop::kBudget;
   result.fit.final_cost = lm.final_cost;
   result.fit.converged = lm.converged;
   Eigen::VectorXd r;
@@ -307,17 +332,20 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   // Standard errors from the Gauss-Newton curvature: Cov(theta) = s^2 (J^T J)^-1 with s^2
   // the data residuals' variance (the measurement_std_k scaling cancels). theta is a log
   // factor, so the value's standard error is value * std(theta).
-  const Eigen::MatrixXd jtj = lm.jacobian.transpose() * lm.jacobian;
+  // (A stopped fit has no curvature: lm.jacobian is empty, the errors stay NaN.)
   const int dof = std::max(1, problem.measured_count() - p);
   const double s2 = r.head(problem.data_residuals()).squaredNorm() / dof;
   Eigen::VectorXd variance = Eigen::VectorXd::Constant(p, NAN);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
-  if (eig.info() == Eigen::Success &&
-      eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
-    const Eigen::MatrixXd inverse = eig.eigenvectors() *
-                                    eig.eigenvalues().cwiseInverse().asDiagonal() *
-                                    eig.eigenvectors().transpose();
-    variance = s2 * inverse.diagonal();
+  if (lm.jacobian.cols() == p) {
+    const Eigen::MatrixXd jtj = lm.jacobian.transpose() * lm.jacobian;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+    if (eig.info() == Eigen::Success &&
+        eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
+      const Eigen::MatrixXd inverse = eig.eigenvectors() *
+                                      eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                      eig.eigenvectors().transpose();
+      variance = s2 * inverse.diagonal();
+    }
   }
   for (int j = 0; j < p; ++j) {
     const FreeParameter& fp = problem.parameters()[j];
@@ -330,6 +358,9 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
     result.parameters.push_back({fp.path, fp.prior_value, value, std_error});
   }
 
+  if (options.should_stop && options.should_stop()) {  // before the validation's filters
+    return CancelledFit(result.fit.iterations);
+  }
   if (options.fit_return_factors) {
     if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
@@ -369,6 +400,11 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   const std::string horizon = Format("%g h", options.prediction.horizons_h[last]);
   if (rooms_compared == 0) {
     result.reason = "no room is measured in the holdout: nothing to validate against";
+    if (result.fit.budget_reached) {
+      result.reason = "rejected: time budget of " + Format("%g s", options.max_wall_s) +
+                      " reached after " + std::to_string(result.fit.iterations) + " iterations; " +
+                      result.reason;
+    }
     return result;
   }
   result.old_total_rms_k /= rooms_compared;
@@ -379,7 +415,12 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
       Format("-ahead RMS %.3f -> %.3f K", result.old_total_rms_k, result.new_total_rms_k) +
       Format(" (%.1f %% better, need %.1f %%)", 100.0 * improvement,
              100.0 * options.min_total_improvement_fraction);
-  if (!worse.empty()) {
+  if (result.fit.budget_reached) {
+    // Validated for the record (how far it got), never adopted: the fit did not finish.
+    result.reason = "rejected: time budget of " + Format("%g s", options.max_wall_s) +
+                    " reached after " + std::to_string(result.fit.iterations) + " iterations; " +
+                    totals + (worse.empty() ? "" : "; worse " + horizon + " ahead in " + worse);
+  } else if (!worse.empty()) {
     result.reason = "rejected: predicts worse " + horizon + " ahead in " + worse + "; " + totals;
   } else if (improvement < options.min_total_improvement_fraction) {
     result.reason = "rejected: too little improvement, " + totals;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -73,19 +74,27 @@ class GreyBoxProblem {
   Eigen::VectorXd room_initial_k_, floor_guess_k_;
 };
 
+// Why a fit stopped before convergence or its iteration limit (IdentificationOptions'
+// max_wall_s and should_stop).
+enum class LmStop { kNone, kBudget, kCancelled };
+// Asked between iterations, between damping attempts and every few simulations of the
+// Jacobian, so that a stop takes effect within a few simulations (milliseconds).
+using LmStopCheck = std::function<LmStop()>;
+
 struct LmResult {
-  Eigen::VectorXd theta;
+  Eigen::VectorXd theta;  // the best point reached (also when stopped)
   int iterations = 0;
   int evaluations = 0;
   double initial_cost = 0.0, final_cost = 0.0;
   bool converged = false;
-  Eigen::MatrixXd jacobian;  // at theta, free columns only
+  LmStop stopped = LmStop::kNone;
+  Eigen::MatrixXd jacobian;  // at theta, free columns only; empty when stopped
 };
 
 // Bounded Levenberg-Marquardt (Marquardt's diagonal scaling, steps projected onto the
-// bounds) over the parameters with free[j] true, from theta0.
+// bounds) over the parameters with free[j] true, from theta0. stop may be empty.
 LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
                             const std::vector<bool>& free, int max_iterations,
-                            double relative_tolerance);
+                            double relative_tolerance, const LmStopCheck& stop = {});
 
 }  // namespace heatmpc::identification_internal

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/common/units.h"
@@ -285,6 +286,74 @@ TEST(Identification, OptionsNameTheBrokenField) {
   EXPECT_EQ(o.Validate(), "");
   o.prior_log_std = 0.0;
   EXPECT_NE(o.Validate().find("prior_log_std"), std::string::npos);
+  o = IdentificationOptions();
+  o.max_wall_s = -1.0;
+  EXPECT_NE(o.Validate().find("max_wall_s"), std::string::npos);
+  o.max_wall_s = NAN;
+  EXPECT_NE(o.Validate().find("max_wall_s"), std::string::npos);
+}
+
+// A cancel (the service's DELETE of a running fit job) ends the fit at the first check
+// that sees it, within the Jacobian's simulations, and leaves nothing to store.
+TEST(Identification, AStopHookEndsTheFitAtOnceAndKeepsNothing) {
+  const HouseConfig prior = ThreeRoomHouse();
+  const IdentificationData data = Simulate(Perturbed(prior), 6, 0.05, 7);
+  IdentificationOptions o = ShortOptions();
+  int calls = 0;
+  o.should_stop = [&] {
+    ++calls;
+    return false;
+  };
+  StatusOr<IdentificationResult> full = Identify(prior, data, o);
+  ASSERT_TRUE(full.ok()) << full.status().message();
+  const int full_calls = calls;
+  const int full_iterations = full->fit.iterations;
+  ASSERT_GE(full_iterations, 3);
+  // Asked inside the iterations (the Jacobian, the damping attempts), not only between them.
+  EXPECT_GT(full_calls, 3 * full_iterations);
+
+  const int stop_at = full_calls / 3;
+  calls = 0;
+  o.should_stop = [&] { return ++calls >= stop_at; };
+  StatusOr<IdentificationResult> stopped = Identify(prior, data, o);
+  ASSERT_FALSE(stopped.ok());
+  EXPECT_EQ(stopped.status().code(), StatusCode::kUnavailable);
+  EXPECT_EQ(stopped.status().reason(), "cancelled");
+  EXPECT_EQ(calls, stop_at) << "the fit went on after the hook said stop";
+  int iterations = -1;
+  ASSERT_EQ(std::sscanf(stopped.status().message().c_str(), "the fit was cancelled after %d",
+                        &iterations),
+            1)
+      << stopped.status().message();
+  EXPECT_LT(iterations, full_iterations);
+}
+
+// A fit that runs out of its wall-clock budget keeps its best point, is validated and is
+// rejected with the reason; it is never accepted. (A budget of 1 ns is spent before the
+// first iteration: no wall-clock assumption beyond that.)
+TEST(Identification, AFitOutOfTimeIsValidatedButRejectedWithTheReason) {
+  const HouseConfig prior = ThreeRoomHouse();
+  IdentificationOptions o = ShortOptions();
+  o.max_wall_s = 1e-9;
+  StatusOr<IdentificationResult> r = Identify(prior, Simulate(Perturbed(prior), 6, 0.05, 7), o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_FALSE(r->accepted);
+  EXPECT_TRUE(r->fit.budget_reached);
+  EXPECT_FALSE(r->fit.converged);
+  EXPECT_EQ(r->fit.iterations, 0);
+  EXPECT_EQ(r->reason.rfind("rejected: time budget of 1e-09 s reached after 0 iterations; mean "
+                            "24 h-ahead RMS",
+                            0),
+            0u)
+      << r->reason;
+  ASSERT_EQ(r->rooms.size(), 3u);
+  for (const RoomPredictionRms& room : r->rooms) EXPECT_TRUE(std::isfinite(room.new_rms_k[2]));
+  for (const IdentifiedParameter& p : r->parameters) {
+    // (The return factors are a linear fit after the dynamics: they still follow the heat.)
+    if (p.path.find("return_factor") != std::string::npos) continue;
+    EXPECT_DOUBLE_EQ(p.new_value, p.old_value) << p.path << ": no iteration, no change";
+    EXPECT_TRUE(std::isnan(p.std_error)) << p.path << ": no curvature at a point not optimal";
+  }
 }
 
 }  // namespace
