@@ -90,10 +90,11 @@ Response PostModelFit(const Context& c, const Request& request, const PathParams
     body = *parsed;
   }
   if (!body.is_object()) {
-    return ErrorResponse({422, "wrong_type", "the body must be an object {from, to}", ""});
+    return ErrorResponse(
+        {422, "wrong_type", "the body must be an object {from, to, time_budget_s}", ""});
   }
   for (const auto& [key, value] : body.items()) {
-    if (key != "from" && key != "to") {
+    if (key != "from" && key != "to" && key != "time_budget_s") {
       return ErrorResponse({422, "unknown_field", "unknown field '" + key + "'", "/" + key});
     }
   }
@@ -103,7 +104,18 @@ Response PostModelFit(const Context& c, const Request& request, const PathParams
   if (!BodyTime(body, "to", newest_to_s, &to_s, &response)) return response;
   const int64_t days_s = static_cast<int64_t>(c.service->options().identify_days) * 86400;
   if (!BodyTime(body, "from", to_s - days_s, &from_s, &response)) return response;
-  auto job = c.service->StartFit(params.at("house"), from_s, to_s, "api");
+  // This fit's wall-clock budget (default and upper limit: --identify-time-budget-s); the
+  // service checks the range.
+  double time_budget_s = 0.0;
+  if (body.contains("time_budget_s")) {
+    const json& b = body["time_budget_s"];
+    if (!b.is_number() || !(b.get<double>() > 0.0)) {
+      return ErrorResponse(
+          {422, "wrong_type", "time_budget_s must be a number of seconds > 0", "/time_budget_s"});
+    }
+    time_budget_s = b.get<double>();
+  }
+  auto job = c.service->StartFit(params.at("house"), from_s, to_s, "api", time_budget_s);
   if (!job.ok()) return StatusResponse(job.status());
   Response accepted = JsonResponse(JobJson(c, *job).dump(), 202);
   accepted.headers["Location"] =

@@ -65,8 +65,10 @@ json JobSchema() {
                {{"type", "string"},
                 {"enum", json::array({"queued", "running", "done", "failed", "cancelled"})},
                 {"description",
-                 "done: a version was stored (accepted or rejected, see accepted); failed: "
-                 "reason says why, nothing changed (also a job interrupted by a restart)"}}},
+                 "done: a version was stored (accepted or rejected, see accepted; a fit that "
+                 "reached its time budget is stored rejected with that reason); failed: "
+                 "reason says why, nothing changed (also a job interrupted by a restart); "
+                 "cancelled: by DELETE, before or while it ran, nothing stored"}}},
               {"requested_by", Typed("string", "api or nightly")},
               {"from", Time("window start")},
               {"to", Time("window end (exclusive)")},
@@ -112,14 +114,24 @@ void AddModelOpenApi(json* paths) {
       "start a fit of the stored samples in [from, to) (default: the last identify_days up to the "
       "newest sample); the window and its data are checked first (422 naming /from or /to: too "
       "short, in the future, a gap, a room never measured, constant or unheated data). 202 with "
-      "the job; poll GET .../model/fits/{job}. One fit runs at a time, process-wide",
+      "the job; poll GET .../model/fits/{job}. One fit runs at a time, process-wide. A fit that "
+      "reaches its wall-clock budget (time_budget_s, default and upper limit the server's "
+      "--identify-time-budget-s, 900 s) stops, is validated and stored as rejected with the "
+      "reason \"rejected: time budget of N s reached after K iterations; ...\"",
       Responses({{"202", Ok("queued", JobSchema())},
                  {"409", Error("the house has a fit queued or running (code fit_in_progress)")},
-                 {"422", Error("bad window or data not rich enough; field names /from or /to")}},
+                 {"422", Error("bad window or data not rich enough (field /from or /to), or a "
+                               "bad time_budget_s (field /time_budget_s)")}},
                 true, true),
       hp,
       Body(Obj({{"from", Time("window start; default to - identify_days")},
-                {"to", Time("window end; default the newest sample's slot")}})),
+                {"to", Time("window end; default the newest sample's slot")},
+                {"time_budget_s",
+                 {{"type", "number"},
+                  {"exclusiveMinimum", 0},
+                  {"description",
+                   "this fit's wall-clock budget, s: > 0 and at most the server's "
+                   "--identify-time-budget-s (its default)"}}}})),
       true);
   p[h + "/model/fits"]["get"] = Op(
       "the house's fit jobs, newest first (at most 100)",
@@ -129,8 +141,9 @@ void AddModelOpenApi(json* paths) {
   p[h + "/model/fits/{job}"]["get"] =
       Op("one fit job", Responses({{"200", Ok("job", JobSchema())}}, false, false), jp);
   p[h + "/model/fits/{job}"]["delete"] =
-      Op("cancel a fit job: a queued job at once; a running fit cannot be interrupted, its "
-         "result is discarded when it returns (state cancelled then)",
+      Op("cancel a fit job: a queued job at once; a running fit is stopped (the fit checks "
+         "for it every few simulations) and the answer comes when it has ended, state "
+         "cancelled, no version stored, the active version and mode unchanged",
          Responses({{"200", Ok("the job", JobSchema())},
                     {"409", Error("the job already ended (code job_finished)")}},
                    true, false),

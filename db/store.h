@@ -134,6 +134,9 @@ struct FitJobRecord {
   int64_t created_at_s = 0, started_at_s = 0, finished_at_s = 0;  // wall clock; 0 = not yet
   int version = 0;                                                // the version it stored (0: none)
   std::string reason;
+  // The fit's wall-clock budget asked for, s (0: the server's). Not a stored column: a job
+  // does not outlive the process that queued it.
+  double time_budget_s = 0.0;
 };
 
 struct StoreOptions {

@@ -75,6 +75,7 @@ struct ServeOptions {
   std::string identify_at;  // HH:MM UTC; empty: no nightly fit
   int identify_days = 14;
   int identify_max_iterations = 40;
+  double identify_time_budget_s = 900.0;
 };
 
 bool json_logs = false;
@@ -196,6 +197,7 @@ int RunServe(const ServeOptions& o) {
   options.adopt_accepted_fits = o.adopt_accepted_fits;
   options.identify_days = o.identify_days;
   options.identify_max_iterations = o.identify_max_iterations;
+  options.identify_time_budget_s = o.identify_time_budget_s;
   if (!o.identify_at.empty()) {
     int hours = -1, minutes = -1;
     char tail = 0;
@@ -491,6 +493,12 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--identify-max-iterations", o->identify_max_iterations,
                 "a fit's budget: Levenberg-Marquardt iterations per stage")
       ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  c->add_option("--identify-time-budget-s", o->identify_time_budget_s,
+                "a fit's wall-clock budget, s (0: none); a fit that reaches it stops, is "
+                "validated and stored as rejected with the reason (nightly and POST "
+                ".../model/fits, whose time_budget_s may ask for less)")
+      ->check(CLI::Range(0.0, 86400.0))
       ->capture_default_str();
   AddAutomationOptions(c, &o->automation);
   c->callback([o, run] { *run = [o] { return RunServe(*o); }; });

@@ -15,6 +15,7 @@ FitJobs::~FitJobs() {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
     queue_.clear();
+    cancel_running_ = true;  // the fit returns within milliseconds (should_stop)
   }
   changed_.notify_all();
   thread_.join();
@@ -53,6 +54,11 @@ bool FitJobs::Active(const std::string& house_id) const {
 void FitJobs::WaitIdle() {
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock, [this] { return stopping_ || (queue_.empty() && running_id_ == 0); });
+}
+
+bool FitJobs::WaitNotRunning(int64_t id, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] { return running_id_ != id; });
 }
 
 void FitJobs::Loop() {

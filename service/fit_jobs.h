@@ -3,12 +3,16 @@
 // identification at a time, at a lower scheduling priority than the control steps, so a
 // fit never delays a setpoint read (reads take no lock) or a control step (the step
 // workers win the CPU). Identification is Levenberg-Marquardt, not Ipopt, so it takes no
-// solver lock (SOLVERS.md). A running fit cannot be interrupted: cancelling it flags it
-// and its result is discarded when it returns.
+// solver lock (SOLVERS.md). Cancelling a running fit raises the flag its Work gets; the
+// service hands it to Identify as IdentificationOptions::should_stop, which the
+// Levenberg-Marquardt loop checks every few simulations, so the fit ends within
+// milliseconds and stores nothing (docs/identification.md, "Time budget and
+// cancellation"). The destructor raises it too, so a shutdown does not wait for a fit.
 //
 // Thread-safety: every method may be called from any thread.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -25,7 +29,9 @@ class FitJobs {
   // Runs one job; cancelled turns true when the job is cancelled while it runs.
   using Work = std::function<void(db::FitJobRecord job, const std::atomic<bool>& cancelled)>;
   explicit FitJobs(Work work);
-  ~FitJobs();  // waits for the running fit, drops the queue (the store marks it at start)
+  // Stops the running fit (its flag) and waits for it to return; drops the queue (the
+  // store marks those jobs at the next start).
+  ~FitJobs();
   FitJobs(const FitJobs&) = delete;
   FitJobs& operator=(const FitJobs&) = delete;
 
@@ -36,6 +42,9 @@ class FitJobs {
   bool Active(const std::string& house_id) const;
   // Blocks until the queue is empty and nothing runs (tests, shutdown).
   void WaitIdle();
+  // Blocks until job id is not running (it returned, or never ran) or timeout passed;
+  // true when it is not running.
+  bool WaitNotRunning(int64_t id, std::chrono::milliseconds timeout);
 
  private:
   void Loop();

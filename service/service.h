@@ -63,12 +63,15 @@ class Service {
   // Queues a fit of the stored samples in [from_s, to_s) after checking the window and its
   // data (InvalidArgument naming /from or /to and why; FailedPrecondition with reason
   // "fit_in_progress" when the house has a fit queued or running). Stores the job.
+  // time_budget_s: this fit's wall-clock budget, in (0, identify_time_budget_s] (0: the
+  // server's; InvalidArgument naming /time_budget_s otherwise).
   StatusOr<db::FitJobRecord> StartFit(const std::string& id, int64_t from_s, int64_t to_s,
-                                      const std::string& requested_by);
+                                      const std::string& requested_by, double time_budget_s = 0.0);
   StatusOr<db::FitJobRecord> FitJob(const std::string& id, int64_t job) const;
   StatusOr<std::vector<db::FitJobRecord>> FitJobs(const std::string& id) const;
-  // A queued job is cancelled at once; a running one when its fit returns (the result is
-  // discarded). FailedPrecondition "job_finished" for a job that already ended.
+  // A queued job is cancelled at once; a running one is stopped (Identify's should_stop)
+  // and waited for (a few milliseconds; at most 5 s), so the answer says cancelled and
+  // nothing was stored. FailedPrecondition "job_finished" for a job that already ended.
   StatusOr<db::FitJobRecord> CancelFit(const std::string& id, int64_t job);
   // The nightly run: for every house, a fit of its last identify_days when its data are
   // rich enough (the same checks as StartFit); one line per house says what happened.

@@ -1,6 +1,8 @@
 // Model versions, fit jobs, the nightly fit and shadow mode (docs/identification.md).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/common/time.h"
 #include "core/io/house_file.h"
@@ -133,6 +135,7 @@ StatusOr<IdentificationData> Service::FitData(const HouseRuntime& house, int64_t
                                               int64_t to_s, IdentificationOptions* options) const {
   options->holdout_s = options_.identify_holdout_days * 86400.0;
   options->max_iterations = options_.identify_max_iterations;
+  options->max_wall_s = options_.identify_time_budget_s;
   const int64_t newest_s = house.snapshot()->last_measurement_s;
   if (to_s <= from_s) {
     return InvalidArgument("must be after from (" + FormatTime(from_s) + ")").WithField("/to");
@@ -170,9 +173,22 @@ StatusOr<IdentificationData> Service::FitData(const HouseRuntime& house, int64_t
 }
 
 StatusOr<db::FitJobRecord> Service::StartFit(const std::string& id, int64_t from_s, int64_t to_s,
-                                             const std::string& requested_by) {
+                                             const std::string& requested_by,
+                                             double time_budget_s) {
   std::shared_ptr<HouseRuntime> house = Find(id);
   if (!house) return UnknownHouse(id);
+  const double server_budget_s = options_.identify_time_budget_s;
+  if (!(std::isfinite(time_budget_s) && time_budget_s >= 0.0) ||
+      (server_budget_s > 0.0 && time_budget_s > server_budget_s)) {
+    char limit[64];
+    std::snprintf(limit, sizeof(limit), "%g", server_budget_s);
+    return InvalidArgument(server_budget_s > 0.0
+                               ? "must be a number of seconds > 0 and at most the server's " +
+                                     std::string(limit) + " s (--identify-time-budget-s)"
+                               : std::string("must be a number of seconds > 0"))
+        .WithReason("invalid")
+        .WithField("/time_budget_s");
+  }
   if (fit_jobs_->Active(id)) {
     return FailedPrecondition("house '" + id +
                               "' has a fit queued or running: wait for it or cancel it")
@@ -187,6 +203,7 @@ StatusOr<db::FitJobRecord> Service::StartFit(const std::string& id, int64_t from
   job.from_s = from_s;
   job.to_s = to_s;
   job.created_at_s = options_.now_s();
+  job.time_budget_s = time_budget_s;
   if (Status s = store_->AddFitJob(&job); !s.ok()) {
     return Internal("could not store: " + s.message()).WithReason("storage_error");
   }
@@ -217,10 +234,15 @@ StatusOr<db::FitJobRecord> Service::CancelFit(const std::string& id, int64_t job
       stored->reason = "cancelled before it ran; nothing changed";
       if (Status s = store_->UpdateFitJob(*stored); !s.ok()) return s;
       return *stored;
-    case FitJobs::Cancelled::kWhileRunning:
-      // The fit cannot be interrupted; the job says cancelled once it returns.
-      stored->reason = "cancel requested: the running fit's result will be discarded";
+    case FitJobs::Cancelled::kWhileRunning: {
+      // Identify checks the flag every few simulations: the job ends within milliseconds
+      // (longer only for a stand-in identify that ignores it).
+      fit_jobs_->WaitNotRunning(job, std::chrono::seconds(5));
+      auto ended = FitJob(id, job);
+      if (ended.ok() && ended->state != "running" && ended->state != "queued") return *ended;
+      stored->reason = "cancel requested: the running fit stops and stores nothing";
       return *stored;
+    }
     case FitJobs::Cancelled::kNotActive:
       break;
   }
@@ -277,12 +299,27 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
   IdentificationOptions options;
   auto data = FitData(*house, job.from_s, job.to_s, &options);
   if (!data.ok()) return finish("failed", data.status().message());
+  if (job.time_budget_s > 0.0) options.max_wall_s = job.time_budget_s;
+  // DELETE of the job, or the server stopping (FitJobs' destructor), stops the fit.
+  options.should_stop = [&cancelled] { return cancelled.load(); };
   // The prior is the house's active model: a fit refines what runs.
   const HouseConfig prior = house->house();
   StatusOr<IdentificationResult> result = options_.identify
                                               ? options_.identify(prior, *data, options)
                                               : Identify(prior, *data, options);
-  if (cancelled) return finish("cancelled", "cancelled while running; the result was discarded");
+  if (cancelled) {
+    bool server_stopping = false;
+    {
+      std::lock_guard<std::mutex> lock(nightly_mutex_);
+      server_stopping = stopping_;
+    }
+    // As the next start would mark it (a job does not outlive the process).
+    if (server_stopping) {
+      return finish("failed",
+                    "interrupted: the server stopped before the fit finished; nothing changed");
+    }
+    return finish("cancelled", "cancelled while running; nothing was stored");
+  }
   if (!result.ok()) return finish("failed", result.status().message());
   db::ModelVersionRecord version;
   version.created_at_s = options_.now_s();

@@ -1,5 +1,7 @@
 #include "service/service_options.h"
 
+#include <cmath>
+
 namespace heatmpc::service {
 
 std::string ServiceOptions::Validate() const {
@@ -25,6 +27,9 @@ std::string ServiceOptions::Validate() const {
   if (identify_days < 1) return "identify_days: must be at least 1";
   if (!(identify_holdout_days > 1.0)) return "identify_holdout_days: must be more than 1 day";
   if (identify_max_iterations < 1) return "identify_max_iterations: must be at least 1";
+  if (!(std::isfinite(identify_time_budget_s) && identify_time_budget_s >= 0.0)) {
+    return "identify_time_budget_s: must be a finite number of seconds >= 0 (0: none)";
+  }
   return "";
 }
 

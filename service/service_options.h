@@ -89,6 +89,11 @@ struct ServiceOptions {
   // A fit's time budget: Levenberg-Marquardt iterations per stage (a fit of 14 days of the
   // 11-room house takes 2-5 s at 40; docs/identification.md).
   int identify_max_iterations = 40;
+  // ...and wall-clock seconds per fit (0: none): a fit that reaches it stops, is validated
+  // and stored as rejected with the reason (docs/identification.md, "Time budget and
+  // cancellation"). The default leaves a 14-day fit with the daily gains on a loaded box
+  // (about 160 s measured) far inside it and stops a runaway before the next night.
+  double identify_time_budget_s = 900.0;
   // The identification itself; null: core's Identify. Injectable for tests.
   std::function<StatusOr<IdentificationResult>(const HouseConfig&, const IdentificationData&,
                                                const IdentificationOptions&)>

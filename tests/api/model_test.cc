@@ -1,8 +1,10 @@
 // Model versions, fit jobs and shadow mode through the router (docs/identification.md):
 // every endpoint, its bad input (the field named, nothing stored), restart safety.
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <future>
+#include <thread>
 
 #include "api/http_types.h"
 #include "tests/api/api_fixture.h"
@@ -24,9 +26,21 @@ class ApiModel : public ApiFixture {
       // A fast stand-in for the fit: the prior with room 0.1's floor capacity scaled, with
       // the verdict the test asks for. The service's own checks of the data still run.
       o->identify = [this](const HouseConfig& prior, const IdentificationData& data,
-                           const IdentificationOptions&) -> StatusOr<IdentificationResult> {
+                           const IdentificationOptions& options) -> StatusOr<IdentificationResult> {
+        budget_s_ = options.max_wall_s;
         ++fits_run_;
         if (block_) block_->wait();
+        if (wait_for_stop_) {
+          // Like Identify: runs until its stop hook says stop (bounded, so a broken hook
+          // fails the test instead of hanging it).
+          const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+          while (!(options.should_stop && options.should_stop()) &&
+                 std::chrono::steady_clock::now() < give_up) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          }
+          saw_stop_ = options.should_stop && options.should_stop();
+          if (saw_stop_) return Unavailable("cancelled").WithReason("cancelled");
+        }
         IdentificationResult r;
         r.house = prior;
         r.house.rooms[0].floor_capacity_j_per_k *= 1.1;
@@ -101,6 +115,8 @@ class ApiModel : public ApiFixture {
   bool adopt_ = false;
   std::shared_future<void>* block_ = nullptr;
   std::atomic<int> fits_run_{0};
+  std::atomic<bool> wait_for_stop_{false}, saw_stop_{false};
+  std::atomic<double> budget_s_{-1.0};
 };
 
 TEST_F(ApiModel, ANewHouseHasVersionOneAndStartsInShadowModeWithAdvisorySetpoints) {
@@ -244,11 +260,10 @@ TEST_F(ApiModel, BadVersionChoicesAreRefusedNamingTheField) {
   EXPECT_EQ(Call("DELETE", kH + "/model/fits/3").status, 404);
 }
 
-TEST_F(ApiModel, ACancelledRunningFitStoresNoVersionAndOneFitPerHouseAtATime) {
+TEST_F(ApiModel, ACancelledRunningFitStopsAtOnceStoresNoVersionAndOneFitPerHouseAtATime) {
   PostDays(6);
-  std::promise<void> release;
-  std::shared_future<void> released = release.get_future().share();
-  block_ = &released;
+  wait_for_stop_ = true;  // the fit runs until its stop hook fires
+  const json before = Versions();
   const json job = Json(Call("POST", kH + "/model/fits", "{}"));
   const std::string path = kH + "/model/fits/" + std::to_string(job["id"].get<int>());
   while (fits_run_ == 0) std::this_thread::yield();  // the fit is running
@@ -257,13 +272,36 @@ TEST_F(ApiModel, ACancelledRunningFitStoresNoVersionAndOneFitPerHouseAtATime) {
   EXPECT_EQ(Json(again)["error"]["code"], "fit_in_progress");
   const api::Response cancel = Call("DELETE", path);
   EXPECT_EQ(cancel.status, 200) << cancel.body;
-  release.set_value();
+  // The DELETE stopped the running fit (its should_stop) and answers with the end state.
+  EXPECT_TRUE(saw_stop_) << "the fit's stop hook never said stop";
+  EXPECT_EQ(Json(cancel)["state"], "cancelled") << cancel.body;
   service_->WaitForFits();
   const json after = Json(Call("GET", path));
   EXPECT_EQ(after["state"], "cancelled") << after;
   EXPECT_TRUE(after["version"].is_null());
-  EXPECT_EQ(Versions()["versions"].size(), 1u);
+  const json models = Versions();
+  EXPECT_EQ(models["versions"].size(), 1u);
+  EXPECT_EQ(models["active_version"], before["active_version"]);
+  EXPECT_EQ(models["mode"], before["mode"]);
   EXPECT_EQ(Call("DELETE", path).status, 409) << "already ended";
+}
+
+TEST_F(ApiModel, AFitGetsTheServersTimeBudgetOrLessWhenAskedAndBadBudgetsAreRefused) {
+  PostDays(6);
+  ASSERT_EQ(Call("POST", kH + "/model/fits", "{}").status, 202);
+  service_->WaitForFits();
+  EXPECT_EQ(budget_s_, 900.0) << "the server's --identify-time-budget-s default";
+  ASSERT_EQ(Call("POST", kH + "/model/fits", R"({"time_budget_s": 30})").status, 202);
+  service_->WaitForFits();
+  EXPECT_EQ(budget_s_, 30.0);
+  const size_t jobs = Jobs();
+  for (const char* bad : {R"({"time_budget_s": "60"})", R"({"time_budget_s": 0})",
+                          R"({"time_budget_s": -5})", R"({"time_budget_s": 901})"}) {
+    const api::Response r = Call("POST", kH + "/model/fits", bad);
+    EXPECT_EQ(r.status, 422) << bad << ": " << r.body;
+    EXPECT_EQ(Json(r)["error"]["field"], "/time_budget_s") << bad << ": " << r.body;
+  }
+  EXPECT_EQ(Jobs(), jobs) << "a refused budget stored a job";
 }
 
 TEST_F(ApiModel, AJobLeftRunningByACrashIsMarkedFailedAtStart) {

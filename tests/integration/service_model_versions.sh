@@ -68,6 +68,24 @@ api PUT "$H/model/active" '{"version":1}' >/dev/null
 expect_status 200 "rollback"
 [ "$(api GET "$H/model" | jq .active_version)" = 1 ] || fail "rollback did not take"
 
+# DELETE of a running fit stops it (Identify's stop hook): the answer already says
+# cancelled, no version was added, the active version and the mode are as before.
+cjob=$(api POST "$H/model/fits" '{}')
+expect_status 202 "POST model/fits before the cancel"
+cid=$(jq -r .id <<<"$cjob")
+for _ in $(seq 1 400); do
+  [ "$(api GET "$H/model/fits/$cid" | jq -r .state)" = running ] && break
+  sleep 0.02
+done
+[ "$(api GET "$H/model/fits/$cid" | jq -r .state)" = running ] || fail "the fit to cancel never ran"
+cancelled=$(api DELETE "$H/model/fits/$cid")
+expect_status 200 "DELETE of a running fit"
+jq -e '.state == "cancelled" and .version == null' <<<"$cancelled" >/dev/null ||
+  fail "DELETE of a running fit: $cancelled"
+models=$(api GET "$H/model/versions")
+jq -e '.active_version == 1 and .mode == "active" and (.versions | length) == 2' <<<"$models" \
+  >/dev/null || fail "after a cancel mid-fit: $(jq -c '{active_version, mode, n: (.versions | length)}' <<<"$models")"
+
 # kill -9 while a fit runs: at the restart the job is failed ("interrupted"), no version was
 # added, the active version and the mode are as before.
 kjob=$(api POST "$H/model/fits" '{}')
@@ -87,4 +105,19 @@ jq -e '.state == "failed" and (.reason | test("interrupted")) and .version == nu
 models=$(api GET "$H/model/versions")
 jq -e '.active_version == 1 and .mode == "active" and (.versions | length) == 2' <<<"$models" \
   >/dev/null || fail "after a kill mid-fit: $(jq -c '{active_version, mode, n: (.versions | length)}' <<<"$models")"
+# A fit out of its time budget (time_budget_s, here far too short) is stored as a rejected
+# version with the reason; nothing that runs changes.
+bjob=$(api POST "$H/model/fits" '{"time_budget_s": 0.001}')
+expect_status 202 "POST model/fits with a tiny budget"
+bid=$(jq -r .id <<<"$bjob")
+for _ in $(seq 1 600); do
+  state=$(api GET "$H/model/fits/$bid" | jq -r .state)
+  [ "$state" = queued ] || [ "$state" = running ] || break
+  sleep 0.2
+done
+budget=$(api GET "$H/model/fits/$bid")
+jq -e '.state == "done" and .version == 3 and .accepted == false and
+  (.reason | test("time budget of 0.001 s reached"))' <<<"$budget" >/dev/null ||
+  fail "a fit out of time: $budget"
+[ "$(api GET "$H/model" | jq .active_version)" = 1 ] || fail "a fit out of time changed the active version"
 echo "service_model_versions: ok ($(jq -c '{accepted, reason}' <<<"$job"))"
