@@ -159,11 +159,32 @@ void AddModelOpenApi(json* paths) {
              false, false),
          hp);
   json detail = VersionSchema();
-  detail["properties"]["report"] = Typed(
+  const json celsius = {{"type", "array"},
+                        {"items", {{"type", "number"}, {"nullable", true}}},
+                        {"description", "one per holdout sample, degrees C to 0.01 K"}};
+  json report = Typed(
       "object",
       "the validation report of a fit (as heatmpc identify --json writes it: per room old/new "
-      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary); {} for "
-      "a house file");
+      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary with "
+      "budget_reached, holdout_series); {} for a house file");
+  report["properties"] = {
+      {"holdout_series",
+       Obj({{"start", Time("the first held-out sample")},
+            {"step_s", Typed("number", "seconds between samples (900)")},
+            {"origin_every_s",
+             Typed("number",
+                   "each prediction runs open loop from the validation filter's estimate at "
+                   "start + n * origin_every_s (the longest horizon, 24 h) to the next origin")},
+            {"rooms",
+             {{"type", "array"},
+              {"items", Obj({{"room", Typed("string", "room id")},
+                             {"measured_c", celsius},
+                             {"old_c", celsius},
+                             {"new_c", celsius}})},
+              {"description",
+               "per room: measured (null where missing) against the prior model's (old_c) and "
+               "the fitted model's (new_c) prediction; absent from reports made before"}}}})}};
+  detail["properties"]["report"] = report;
   detail["properties"]["house"] = Typed("object", "the version's house file");
   p[h + "/model/versions/{version}"]["get"] =
       Op("one model version with its validation report and house file",

@@ -18,6 +18,34 @@ nlohmann::json RmsJson(const std::vector<double>& horizons, const std::vector<do
   return j;
 }
 
+// A temperature in kelvin as degrees Celsius to 0.01 K (what a chart can show; keeps the
+// report small), null when missing.
+nlohmann::json CelsiusOrNull(double kelvin) {
+  if (!std::isfinite(kelvin)) return nullptr;
+  return std::round((kelvin - 273.15) * 100.0) / 100.0;
+}
+
+// IdentificationResult::holdout_series: the times once (start and step), per room three
+// arrays of the holdout's length.
+nlohmann::json HoldoutSeriesJson(const IdentificationResult& r) {
+  nlohmann::json rooms = nlohmann::json::array();
+  for (const IdentificationResult::RoomHoldoutSeries& room : r.holdout_series) {
+    auto values = [](const std::vector<double>& k) {
+      nlohmann::json a = nlohmann::json::array();
+      for (double v : k) a.push_back(CelsiusOrNull(v));
+      return a;
+    };
+    rooms.push_back({{"room", room.room_id},
+                     {"measured_c", values(room.measured_k)},
+                     {"old_c", values(room.old_k)},
+                     {"new_c", values(room.new_k)}});
+  }
+  return {{"start", FormatTime(r.holdout_start_s)},
+          {"step_s", r.holdout_sample_time_s},
+          {"origin_every_s", r.holdout_origin_every_s},
+          {"rooms", rooms}};
+}
+
 }  // namespace
 
 nlohmann::json IdentificationReportJson(const IdentificationResult& r,
@@ -45,7 +73,8 @@ nlohmann::json IdentificationReportJson(const IdentificationResult& r,
               {"fit_rms_old_k", r.fit.fit_rms_old_k},
               {"fit_rms_new_k", r.fit.fit_rms_new_k},
               {"wall_s", r.fit.wall_s},
-              {"converged", r.fit.converged}};
+              {"converged", r.fit.converged},
+              {"budget_reached", r.fit.budget_reached}};
   nlohmann::json rooms = nlohmann::json::array();
   double physical_total = 0.0;
   int physical_rooms = 0;
@@ -65,6 +94,8 @@ nlohmann::json IdentificationReportJson(const IdentificationResult& r,
     rooms.push_back(jr);
   }
   j["rooms"] = rooms;
+  // Absent from reports without it (a stand-in identification, older versions).
+  if (!r.holdout_series.empty()) j["holdout_series"] = HoldoutSeriesJson(r);
   if (physical && physical_rooms > 0) j["physical_total_rms_k"] = physical_total / physical_rooms;
   nlohmann::json params = nlohmann::json::array();
   for (const IdentifiedParameter& p : r.parameters) {

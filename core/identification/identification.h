@@ -178,6 +178,19 @@ struct IdentificationResult {
   int cop_samples = 0;
   double cop_factor = NAN, cop_factor_std = NAN;
   double cop_rms_old_w = NAN, cop_rms_new_w = NAN;
+  // Measured against predicted on the held-out days, per room (docs/identification.md,
+  // "Measured against predicted"): from each origin (the holdout's start and every
+  // holdout_origin_every_s after it, the longest horizon: 24 h) the old and the new house
+  // predict open loop from the validation filter's estimate, as for the 24 h figure; one
+  // value per holdout sample, at holdout_start_s + k * holdout_sample_time_s, K (measured
+  // NaN where the room was not measured).
+  struct RoomHoldoutSeries {
+    std::string room_id;
+    std::vector<double> measured_k, old_k, new_k;  // holdout_samples entries each
+  };
+  std::vector<RoomHoldoutSeries> holdout_series;
+  double holdout_sample_time_s = 0.0;
+  double holdout_origin_every_s = 0.0;
   IdentificationFit fit;
   bool accepted = false;
   std::string reason;  // why accepted or rejected

@@ -7,6 +7,7 @@
 
 #include "core/identification/identification.h"
 #include "core/identification/internal/grey_box_fit.h"
+#include "core/identification/internal/prediction_ekf.h"
 #include "core/identification/internal/return_factors.h"
 #include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
@@ -124,6 +125,33 @@ void FitCopFactor(const HouseConfig& house, const IdentificationData& data, int 
     result->cop_rms_old_w = std::sqrt(old_ss / holdout);
     result->cop_rms_new_w = std::sqrt(new_ss / holdout);
   }
+}
+
+// Measured against the old and the new house's predictions on the holdout
+// (IdentificationResult::holdout_series): origins every longest horizon from its start.
+Status HoldoutSeries(const HouseConfig& house, const IdentificationData& data, int fit_end,
+                     const IdentificationOptions& options, IdentificationResult* result) {
+  const std::vector<double>& h = options.prediction.horizons_h;
+  const int segment =
+      std::max(1, static_cast<int>(std::lround(*std::max_element(h.begin(), h.end()) * 3600.0 /
+                                               data.sample_time_s)));
+  StatusOr<std::vector<std::vector<double>>> old_k =
+      SegmentPredictionsK(house, data, fit_end, segment, options.prediction);
+  if (!old_k.ok()) return old_k.status();
+  StatusOr<std::vector<std::vector<double>>> new_k =
+      SegmentPredictionsK(result->house, data, fit_end, segment, options.prediction);
+  if (!new_k.ok()) return new_k.status();
+  result->holdout_sample_time_s = data.sample_time_s;
+  result->holdout_origin_every_s = segment * data.sample_time_s;
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    IdentificationResult::RoomHoldoutSeries room{house.rooms[i].id, {}, (*old_k)[i], (*new_k)[i]};
+    for (size_t k = fit_end; k < data.samples.size(); ++k) {
+      const std::optional<double>& m = data.samples[k].room_temperature_k[i];
+      room.measured_k.push_back(m ? *m : NAN);
+    }
+    result->holdout_series.push_back(std::move(room));
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -381,6 +409,7 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   StatusOr<std::vector<std::vector<double>>> new_rms =
       PredictionRmsK(result.house, data, fit_end, options.prediction, nullptr);
   if (!new_rms.ok()) return new_rms.status();
+  if (Status st = HoldoutSeries(house, data, fit_end, options, &result); !st.ok()) return st;
   const size_t last = options.prediction.horizons_h.size() - 1;
   std::string worse;
   int rooms_compared = 0;

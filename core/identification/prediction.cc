@@ -97,4 +97,54 @@ StatusOr<std::vector<std::vector<double>>> PredictionRmsK(const HouseConfig& hou
   return rms;
 }
 
+StatusOr<std::vector<std::vector<double>>> SegmentPredictionsK(const HouseConfig& house,
+                                                               const IdentificationData& data,
+                                                               int from, int segment_samples,
+                                                               const PredictionOptions& options) {
+  StatusOr<MultiZoneEkf> ekf = PredictionEkf(house, data, options);
+  if (!ekf.ok()) return ekf.status();
+  const MultiZoneModel& model = ekf->model();
+  const int n = model.room_count();
+  const int samples = static_cast<int>(data.samples.size());
+  const int segment = std::max(1, segment_samples);
+  std::vector<std::vector<double>> out(n, std::vector<double>(std::max(0, samples - from), NAN));
+  auto input = [&](const IdentificationSample& s) {
+    MultiZoneInput u{model.FlowsForValves(s.valves_open), s.supply_temperature_k};
+    if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
+    return u;
+  };
+  auto disturbance = [&](const IdentificationSample& s) {
+    return Disturbance{
+        std::max(0.0, s.solar_irradiance_w_m2) / house.solar.irradiance_full_scale_w_m2,
+        s.outdoor_temperature_k};
+  };
+  EstimatorState state = ekf->InitialState(data.samples.front().time_s);
+  RoomTemperatureMeasurement y{Eigen::VectorXd::Zero(n), std::vector<bool>(n, false)};
+  for (int k = 0; k < samples; ++k) {
+    const IdentificationSample& s = data.samples[k];
+    for (int i = 0; i < n; ++i) {
+      y.present[i] = s.room_temperature_k[i].has_value();
+      y.temperature_k(i) = y.present[i] ? *s.room_temperature_k[i] : 0.0;
+    }
+    Status corrected = ekf->Correct(y, &state);
+    if (!corrected.ok()) return corrected;
+    if (k >= from && (k - from) % segment == 0) {
+      Eigen::VectorXd x = MultiZoneEkf::Temperatures(state, n);
+      const Eigen::VectorXd w = ekf->HeatDisturbanceW(state);
+      for (int i = 0; i < n; ++i) out[i][k - from] = x(n + i);
+      for (int j = 1; j < segment && k + j < samples; ++j) {
+        const IdentificationSample& in = data.samples[k + j - 1];
+        x = model.Step(x, input(in), disturbance(in)) + model.g_d() * w;
+        if (model.has_daily_gains()) x.noalias() += model.g_d() * model.DailyGainsW(in.time_s);
+        for (int i = 0; i < n; ++i) out[i][k + j - from] = x(n + i);
+      }
+    }
+    if (k + 1 < samples) {
+      Status predicted = ekf->Predict(input(s), disturbance(s), &state);
+      if (!predicted.ok()) return predicted;
+    }
+  }
+  return out;
+}
+
 }  // namespace heatmpc

@@ -13,4 +13,13 @@ namespace heatmpc {
 StatusOr<MultiZoneEkf> PredictionEkf(const HouseConfig& house, const IdentificationData& data,
                                      const PredictionOptions& options);
 
+// The room air temperatures the house predicts for every sample k in [from, end), K (per
+// room, end - from values): at each origin (from, from + segment_samples, ...) the EKF's
+// estimate, then the model open loop with the recorded inputs up to the next origin, heat
+// disturbances held, as PredictionRmsK predicts.
+StatusOr<std::vector<std::vector<double>>> SegmentPredictionsK(const HouseConfig& house,
+                                                               const IdentificationData& data,
+                                                               int from, int segment_samples,
+                                                               const PredictionOptions& options);
+
 }  // namespace heatmpc

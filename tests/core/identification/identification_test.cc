@@ -109,6 +109,39 @@ TEST(Identification, LearnsAPerturbedHouseAndPredictsBetter) {
   EXPECT_EQ(r->fit_samples + r->holdout_samples, static_cast<int>(data.samples.size()));
 }
 
+// The report's chart data: per room the measured temperatures of the holdout and the old
+// and the new house's predictions, each a 24 h open-loop run from the filter's estimate at
+// the holdout's start and every 24 h after; the fitted house's runs follow the measurement
+// closer.
+TEST(Identification, KeepsMeasuredAgainstPredictedOnTheHeldOutDays) {
+  const HouseConfig prior = ThreeRoomHouse();
+  const IdentificationData data = Simulate(Perturbed(prior), 6, 0.05, 7);
+  StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->holdout_sample_time_s, 900.0);
+  EXPECT_EQ(r->holdout_origin_every_s, 86400.0) << "origins every longest horizon";
+  ASSERT_EQ(r->holdout_series.size(), 3u);
+  const int fit_end = r->fit_samples;
+  for (size_t i = 0; i < 3; ++i) {
+    const IdentificationResult::RoomHoldoutSeries& room = r->holdout_series[i];
+    EXPECT_EQ(room.room_id, prior.rooms[i].id);
+    ASSERT_EQ(room.measured_k.size(), static_cast<size_t>(r->holdout_samples));
+    ASSERT_EQ(room.old_k.size(), room.measured_k.size());
+    ASSERT_EQ(room.new_k.size(), room.measured_k.size());
+    double old_ss = 0.0, new_ss = 0.0;
+    for (size_t k = 0; k < room.measured_k.size(); ++k) {
+      EXPECT_EQ(room.measured_k[k], *data.samples[fit_end + k].room_temperature_k[i]);
+      old_ss += std::pow(room.old_k[k] - room.measured_k[k], 2);
+      new_ss += std::pow(room.new_k[k] - room.measured_k[k], 2);
+    }
+    EXPECT_LT(new_ss, old_ss) << room.room_id;
+    // At an origin both start from the filter's estimate, near the measurement (0.05 K
+    // noise); 24 h later the wrong old model has drifted away.
+    EXPECT_NEAR(room.new_k[96], room.measured_k[96], 0.15) << room.room_id;
+    EXPECT_NEAR(room.old_k[96], room.measured_k[96], 0.3) << room.room_id;
+  }
+}
+
 TEST(Identification, MovesAirCapacityTowardsTheTruth) {
   // The dominant time constant of a room is well determined: its error must shrink.
   const HouseConfig prior = ThreeRoomHouse();
