@@ -1,9 +1,11 @@
 // The model panel (docs/identification.md): the house's model versions with the active one
-// marked, one version's validation (24 h-ahead RMS per room, old against new) and its
-// parameters (old against new), a button to use a version (adopt a fit, or roll back), and
-// the shadow/active mode.
+// marked, one version's validation (24 h-ahead RMS per room, old against new; per room a
+// chart of the measured temperature on the held-out days against the old and the new
+// model's predictions) and its parameters (old against new), a button to use a version
+// (adopt a fit, or roll back), and the shadow/active mode.
 import { withToken } from './refs.js';
 import * as fmt from './format.js';
+import { Chart, PALETTE } from './charts.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -22,7 +24,10 @@ export class ModelPanel {
     this.getApi = getApi;
     this.onChanged = onChanged;
     this.shown = null; // the version whose detail is open
+    this.series = null; // the shown report's holdout_series, and the room names
+    this.chart = null;
     $('model-mode-toggle').addEventListener('click', () => this.toggleMode());
+    $('model-series-room').addEventListener('change', () => this.drawSeries());
   }
 
   async refresh() {
@@ -89,6 +94,20 @@ export class ModelPanel {
       cell(row, num(r.old_rms_k && r.old_rms_k['24h']));
       cell(row, num(r.new_rms_k && r.new_rms_k['24h']));
     }
+    const names = Object.fromEntries(((v.house && v.house.rooms) || []).map((r) => [r.id, r.name || r.id]));
+    this.series = report.holdout_series && Array.isArray(report.holdout_series.rooms) &&
+      report.holdout_series.rooms.length ? { ...report.holdout_series, names } : null;
+    const select = $('model-series-room');
+    const wanted = select.value;
+    select.textContent = '';
+    for (const r of this.series ? this.series.rooms : []) {
+      const option = document.createElement('option');
+      option.value = r.room;
+      option.textContent = names[r.room] && names[r.room] !== r.room ? `${names[r.room]} (${r.room})` : r.room;
+      select.append(option);
+    }
+    if (this.series && this.series.rooms.some((r) => r.room === wanted)) select.value = wanted;
+    this.drawSeries();
     const params = $('model-params').tBodies[0];
     params.textContent = '';
     for (const p of report.parameters || []) {
@@ -98,6 +117,33 @@ export class ModelPanel {
       cell(row, sci(p.new));
       cell(row, sci(p.std_error));
     }
+  }
+
+  // The selected room's measured temperature on the held-out days against the prior
+  // model's and this version's predictions (the report's holdout_series: each a 24 h
+  // open-loop run from the filter's estimate at every origin). Hidden for house files and
+  // reports made before the series were kept.
+  drawSeries() {
+    const s = this.series;
+    $('model-series').hidden = !s;
+    if (!s) return;
+    if (!this.chart) this.chart = new Chart('model-holdout', $('model-series-chart'), { height: 240 });
+    const room = s.rooms.find((r) => r.room === $('model-series-room').value) || s.rooms[0];
+    const start = Date.parse(s.start);
+    const step = s.step_s * 1000;
+    const points = (values) => (values || []).map((v, k) => [new Date(start + k * step).toISOString(), v]);
+    const n = (room.measured_c || []).length;
+    const every = s.origin_every_s / 3600;
+    this.chart.update([
+      { name: 'measured', label: 'Measured', unit: 'C', points: points(room.measured_c), color: '#222222', width: 2 },
+      { name: 'old', label: 'Predicted before', unit: 'C', points: points(room.old_c), color: PALETTE[1], dash: [6, 4] },
+      { name: 'new', label: 'Predicted with this version', unit: 'C', points: points(room.new_c), color: PALETTE[0] },
+    ], {
+      range: [start, start + Math.max(1, n - 1) * step],
+      note: `Days the fit did not see. Every ${every} h from ${fmt.day(s.start)} each model starts from ` +
+        `the filter's estimate of the house and then predicts ${every} h ahead on its own, with the ` +
+        'recorded weather and heating: the closer to the measured line, the better the model.',
+    });
   }
 
   async activate(version) {

@@ -599,6 +599,99 @@ try {
     await api('DELETE', '/api/v1/houses/panel-test', undefined, true);
   }
 
+  // --- the model panel's chart: measured against predicted on the held-out days ---------
+  {
+    // A third house with 6 days of rich samples (rooms varying, the heat pump cycling,
+    // valves alternating) and a real fit of them (3 days fitted, 3 held out): its stored
+    // report's holdout_series is what the chart must draw.
+    const file = (await api('GET', hp)).json;
+    delete file.status;
+    file.id = 'fit-chart-test';
+    check((await api('POST', '/api/v1/houses', file, true)).status === 201, 'a house for the fit chart is created');
+    const fp = '/api/v1/houses/fit-chart-test';
+    const t0 = Date.parse('2021-02-01T00:00:00Z') / 1000;
+    const iso = (t) => new Date(t * 1000).toISOString().replace('.000Z', 'Z');
+    let batch = [];
+    let posted = true;
+    for (let t = t0 - 3600; t <= t0 + 6 * 86400 + 900; t += 900) {
+      const rooms = {}; const valves = {};
+      file.rooms.forEach((r, i) => {
+        rooms[r.id] = 21 + 0.5 * Math.sin((2 * Math.PI * (t - t0)) / 86400 + i);
+        valves[r.id] = (Math.floor(t / 900) + i) % 3 !== 0;
+      });
+      const on = Math.floor(t / 3600) % 2 === 0;
+      batch.push({ time: iso(t), room_temperatures_c: rooms,
+        outdoor_temperature_c: 2, solar_irradiance_w_m2: 0, supply_temperature_c: on ? 30 : 22,
+        heat_pump_electric_power_w: on ? 800 : 0, valves_open: valves });
+      if (batch.length === 96) {
+        posted = posted && (await api('POST', `${fp}/measurements`, { samples: batch }, true)).status === 200;
+        batch = [];
+      }
+    }
+    if (batch.length) posted = posted && (await api('POST', `${fp}/measurements`, { samples: batch }, true)).status === 200;
+    check(posted, 'six days of samples are accepted');
+    const started = await api('POST', `${fp}/model/fits`,
+      { from: iso(t0), to: iso(t0 + 6 * 86400) }, true);
+    check(started.status === 202, 'a fit of them starts', JSON.stringify(started.json));
+    const job = started.json && await until(async () => {
+      const j = (await api('GET', `${fp}/model/fits/${started.json.id}`)).json;
+      return j && j.state !== 'queued' && j.state !== 'running' ? j : null;
+    }, 120000, 500);
+    check(job && job.state === 'done' && job.version === 2, 'the fit stores version 2', JSON.stringify(job));
+    const report = (await api('GET', `${fp}/model/versions/2`)).json?.report || {};
+    const series = report.holdout_series;
+    check(series && series.rooms.length === file.rooms.length && series.rooms[0].measured_c.length === 288,
+      'its report carries measured and predicted series per room for the 3 held-out days',
+      series ? `${series.rooms.length} rooms x ${series.rooms[0].measured_c.length}` : 'no holdout_series');
+
+    const f = await openPage(`${base}/#house=fit-chart-test`);
+    await until(() => f.page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+    // What the chart drew: its lines and, per line, the plotted values by time.
+    const drawn = () => f.page.evaluate(() => {
+      const c = window.heatmpcDashboard.charts['model-holdout'];
+      if (!c || !c.plot) return null;
+      const canvas = c.el.querySelector('canvas');
+      let painted = 0;
+      if (canvas && canvas.width) {
+        const px = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+        for (let i = 3; i < px.length; i += 4) if (px[i] !== 0) painted += 1;
+      }
+      const [xs, ...ys] = c.plot.data;
+      return { labels: c.lines.map((l) => l.label), xs, ys, painted, visible: c.el.offsetParent !== null,
+        room: document.getElementById('model-series-room').value };
+    });
+    const first = await until(drawn, 30000, 300);
+    check(!!first && first.visible && first.labels.length === 3 && first.painted > 0,
+      'the newest version shows a chart of measured against predicted before and with it',
+      first ? `${first.labels.join(', ')}; ${first.painted} px painted` : 'no chart');
+    // The plotted values are the report's, sample by sample, for the selected room.
+    const same = (d, r) => {
+      if (!d || !series) return false;
+      const rs = series.rooms.find((x) => x.room === r);
+      const t0s = Date.parse(series.start) / 1000;
+      const at = (ys, t) => ys[d.xs.indexOf(t)];
+      return [rs.measured_c, rs.old_c, rs.new_c].every((values, line) => values.every((v, k) => {
+        const y = at(d.ys[line], t0s + k * series.step_s);
+        return v === null ? y === null || y === undefined : Math.abs(y - v) < 1e-9;
+      }));
+    };
+    check(!!first && first.room === series?.rooms[0].room && same(first, first.room),
+      'the chart draws the first room\'s measured, old and new series exactly as the report has them');
+    const other = series ? series.rooms[series.rooms.length - 1].room : '';
+    await act('pick another room for the chart', () => f.page.selectOption('#model-series-room', other));
+    const second = await until(async () => {
+      const d = await drawn();
+      return d && d.room === other && same(d, other) ? d : null;
+    }, 5000, 200);
+    check(!!second, 'picking another room draws that room\'s series', other);
+    const fitProblems = f.problems.filter((e) => /page error|\/model\//.test(e));
+    check(fitProblems.length === 0, 'no page errors on the fit chart', fitProblems.join(' | '));
+    await f.page.locator('#model-series').scrollIntoViewIfNeeded().catch(() => {});
+    await f.page.screenshot({ path: path.join(artifacts, 'model-holdout.png'), fullPage: false });
+    await f.context.close();
+    await api('DELETE', fp, undefined, true);
+  }
+
   // --- screenshots at both sizes; the page fits a phone -----------------------------------
   await act('the room chart goes back to the rooms off their band', () => page.click('#room-picker button[data-action="auto"]'));
   await windowRefreshed(page, () => selectWindow(page, '24h'));
