@@ -286,6 +286,20 @@ TEST_F(ApiModel, ACancelledRunningFitStopsAtOnceStoresNoVersionAndOneFitPerHouse
   EXPECT_EQ(Call("DELETE", path).status, 409) << "already ended";
 }
 
+TEST_F(ApiModel, StoppingTheServerStopsARunningFitInsteadOfWaitingForIt) {
+  PostDays(6);
+  wait_for_stop_ = true;
+  const json job = Json(Call("POST", kH + "/model/fits", "{}"));
+  while (fits_run_ == 0) std::this_thread::yield();
+  Open();  // the service is destroyed (its fit stopped) and opened again on the same store
+  EXPECT_TRUE(saw_stop_) << "shutting down waited for the fit instead of stopping it";
+  const json after = Json(Call("GET", kH + "/model/fits/" + std::to_string(job["id"].get<int>())));
+  EXPECT_EQ(after["state"], "failed") << after;
+  EXPECT_NE(after["reason"].get<std::string>().find("interrupted"), std::string::npos) << after;
+  EXPECT_TRUE(after["version"].is_null());
+  EXPECT_EQ(Versions()["versions"].size(), 1u);
+}
+
 TEST_F(ApiModel, AFitGetsTheServersTimeBudgetOrLessWhenAskedAndBadBudgetsAreRefused) {
   PostDays(6);
   ASSERT_EQ(Call("POST", kH + "/model/fits", "{}").status, 202);
