@@ -78,7 +78,9 @@ for _ in $(seq 1 400); do
   sleep 0.02
 done
 [ "$(api GET "$H/model/fits/$cid" | jq -r .state)" = running ] || fail "the fit to cancel never ran"
+cancel_start=$(date +%s.%N)
 cancelled=$(api DELETE "$H/model/fits/$cid")
+cancel_s=$(awk -v a="$cancel_start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.3f", b - a }')
 expect_status 200 "DELETE of a running fit"
 jq -e '.state == "cancelled" and .version == null' <<<"$cancelled" >/dev/null ||
   fail "DELETE of a running fit: $cancelled"
@@ -120,4 +122,4 @@ jq -e '.state == "done" and .version == 3 and .accepted == false and
   (.reason | test("time budget of 0.001 s reached"))' <<<"$budget" >/dev/null ||
   fail "a fit out of time: $budget"
 [ "$(api GET "$H/model" | jq .active_version)" = 1 ] || fail "a fit out of time changed the active version"
-echo "service_model_versions: ok ($(jq -c '{accepted, reason}' <<<"$job"))"
+echo "service_model_versions: ok ($(jq -c '{accepted, reason}' <<<"$job")); DELETE of a running fit answered cancelled in ${cancel_s} s"
