@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -107,6 +108,19 @@ struct IdentificationOptions {
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
   double room_tolerance_k = 0.005;
 
+  // Time budget and cancellation (docs/identification.md, "Time budget and cancellation").
+  // Both are checked by the Levenberg-Marquardt loop between iterations and every few
+  // simulations of its Jacobian, so either takes effect within milliseconds.
+  // max_wall_s: wall-clock seconds for the fit, counted from the call (0: none). When it
+  // is reached the fit keeps the best point so far, is validated like any fit and is
+  // returned rejected ("rejected: time budget of N s reached after K iterations; ...",
+  // fit.budget_reached), never accepted: an unfinished fit is not adopted.
+  double max_wall_s = 0.0;
+  // should_stop: when it returns true, Identify returns kUnavailable with reason
+  // "cancelled" and no result (nothing to store). Called on the fitting thread; may be
+  // empty.
+  std::function<bool()> should_stop;
+
   // Empty when valid; else names the field and the rule.
   std::string Validate() const;
 };
@@ -137,7 +151,8 @@ struct IdentificationFit {
   double fit_rms_old_k = 0.0;  // simulation RMS over the fit window, all rooms
   double fit_rms_new_k = 0.0;
   double wall_s = 0.0;
-  bool converged = false;  // tolerance reached (else the iteration limit)
+  bool converged = false;       // tolerance reached (else the iteration limit)
+  bool budget_reached = false;  // stopped by IdentificationOptions::max_wall_s
 };
 
 // Everything a model-version store needs: the parameters (the fitted house), where they
@@ -169,6 +184,19 @@ struct IdentificationResult {
   int cop_samples = 0;
   double cop_factor = NAN, cop_factor_std = NAN;
   double cop_rms_old_w = NAN, cop_rms_new_w = NAN;
+  // Measured against predicted on the held-out days, per room (docs/identification.md,
+  // "Measured against predicted"): from each origin (the holdout's start and every
+  // holdout_origin_every_s after it, the longest horizon: 24 h) the old and the new house
+  // predict open loop from the validation filter's estimate, as for the 24 h figure; one
+  // value per holdout sample, at holdout_start_s + k * holdout_sample_time_s, K (measured
+  // NaN where the room was not measured).
+  struct RoomHoldoutSeries {
+    std::string room_id;
+    std::vector<double> measured_k, old_k, new_k;  // holdout_samples entries each
+  };
+  std::vector<RoomHoldoutSeries> holdout_series;
+  double holdout_sample_time_s = 0.0;
+  double holdout_origin_every_s = 0.0;
   IdentificationFit fit;
   bool accepted = false;
   std::string reason;  // why accepted or rejected
