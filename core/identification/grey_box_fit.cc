@@ -197,7 +197,7 @@ bool GreyBoxProblem::DailyGainJacobian(const Eigen::VectorXd& theta,
   return true;
 }
 
-LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
+LmResult LevenbergMarquardt(const LeastSquaresProblem& problem, const Eigen::VectorXd& theta0,
                             const std::vector<bool>& free, int max_iterations,
                             double relative_tolerance) {
   const std::vector<FreeParameter>& params = problem.parameters();
@@ -294,6 +294,19 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
   jacobian(out.theta, r);
   out.final_cost = cost;
   return out;
+}
+
+Eigen::VectorXd GaussNewtonVariance(const Eigen::MatrixXd& jacobian, double s2) {
+  const Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
+  Eigen::VectorXd variance = Eigen::VectorXd::Constant(jtj.rows(), NAN);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+  if (eig.info() == Eigen::Success &&
+      eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
+    variance = s2 * (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                     eig.eigenvectors().transpose())
+                        .diagonal();
+  }
+  return variance;
 }
 
 }  // namespace heatmpc::identification_internal

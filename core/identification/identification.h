@@ -18,6 +18,9 @@
 // over rooms improves by at least min_total_improvement_fraction.
 // Return factors a_i (section 3.6.6, eqs. 3.48-3.51): when the samples carry the heat,
 // fitted afterwards by linear least squares on the fitted model's EKF floor estimates.
+// The single-zone model (thesis section 4.2), when fit_single_zone: its five parameters
+// fitted the same way to the area-weighted mean room temperature (eq. 4.10) with its own
+// validation and verdict (SingleZoneIdentification).
 //
 // Thread-safety: free functions on plain values; call from any thread.
 
@@ -102,6 +105,14 @@ struct IdentificationOptions {
   double min_total_improvement_fraction = 0.05;
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
   double room_tolerance_k = 0.005;
+  // The single-zone model (thesis section 4.2; docs/identification.md): fitted after the
+  // multi-zone one, validated on the same holdout by the same rule on the mean room
+  // temperature (its last-horizon RMS no worse by room_tolerance_k and better by
+  // min_total_improvement_fraction). A sample's mean counts only when the rooms measured
+  // in it cover at least single_zone_min_area_fraction of the floor area (the mean of a
+  // subset of rooms is another quantity).
+  bool fit_single_zone = true;
+  double single_zone_min_area_fraction = 0.9;
 
   // Empty when valid; else names the field and the rule.
   std::string Validate() const;
@@ -136,6 +147,26 @@ struct IdentificationFit {
   bool converged = false;  // tolerance reached (else the iteration limit)
 };
 
+// The single-zone fit (thesis section 4.2): C-bar_f, C-bar_r, s-bar, U-bar_f, U-bar_a of the
+// house's single_zone section, fitted to the area-weighted mean room temperature (eq. 4.10,
+// as the KF of chapter 7 sees it) with P_h (eq. 4.9) the measured heat where the samples
+// carry it, else the heat into the floors (eq. 3.17) of the prior house's EKF estimates,
+// as the control loop feeds its KF. Accepted: the result house carries the new section;
+// rejected or not fitted: the prior's.
+struct SingleZoneIdentification {
+  bool fitted = false;  // false: not attempted (option off) or the data cannot say (reason)
+  std::vector<IdentifiedParameter> parameters;  // "/single_zone/..."
+  int fit_samples = 0;                          // fit-window samples with a mean room temperature
+  int measured_heat_samples = 0;  // samples whose P_h is measured (else from the model)
+  // 1, 6, 24 h-ahead RMS of the mean room temperature on the holdout, old and new
+  // (IdentificationResult::horizons_h), K; NaN where not measured.
+  std::vector<double> old_rms_k, new_rms_k;
+  int predictions = 0;  // compared at the last horizon
+  IdentificationFit fit;
+  bool accepted = false;
+  std::string reason;
+};
+
 // Everything a model-version store needs: the parameters (the fitted house), where they
 // came from, how they validate and whether they were adopted.
 struct IdentificationResult {
@@ -164,8 +195,11 @@ struct IdentificationResult {
   double cop_factor = NAN, cop_factor_std = NAN;
   double cop_rms_old_w = NAN, cop_rms_new_w = NAN;
   IdentificationFit fit;
+  // The version's verdict is the multi-zone one; an accepted version carries the fitted
+  // single-zone section only when single_zone.accepted too.
   bool accepted = false;
   std::string reason;  // why accepted or rejected
+  SingleZoneIdentification single_zone;
 };
 
 // Checks sizes, spacing, finiteness and that the data can say anything at all; the error

@@ -8,6 +8,7 @@
 #include "core/identification/identification.h"
 #include "core/identification/internal/grey_box_fit.h"
 #include "core/identification/internal/return_factors.h"
+#include "core/identification/internal/single_zone_fit.h"
 #include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
 
@@ -153,6 +154,9 @@ std::string IdentificationOptions::Validate() const {
   if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
   if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
     return "daily_gains_max_w: must be in (0, 10000]";
+  }
+  if (!(single_zone_min_area_fraction > 0.0 && single_zone_min_area_fraction <= 1.0)) {
+    return "single_zone_min_area_fraction: must be in (0, 1]";
   }
   return "";
 }
@@ -334,6 +338,12 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
     if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
   FitCopFactor(house, data, fit_end, &result);
+  // The single-zone model (section 4.2): its own fit, validation and verdict; an accepted
+  // one replaces result.house.single_zone (single_zone_fit.cc).
+  if (Status st = identification_internal::FitSingleZone(house, data, fit_end, options, &result);
+      !st.ok()) {
+    return st;
+  }
 
   result.source = data.source;
   result.first_time_s = data.samples.front().time_s;

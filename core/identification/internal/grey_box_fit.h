@@ -16,7 +16,8 @@ namespace heatmpc::identification_internal {
 // initial floor temperatures are theta = T_f(0) - guess, K; daily gains are
 // theta = value - prior value, W (linear: they may change sign).
 struct FreeParameter {
-  enum class Kind { kRoom, kWall, kFloorInitial, kDailyGain };
+  // kSingleZone: a field of the single-zone section (single_zone_fit.h), a log factor too.
+  enum class Kind { kRoom, kWall, kFloorInitial, kDailyGain, kSingleZone };
   Kind kind = Kind::kRoom;
   int index = 0;  // room or wall
   int field = 0;  // for rooms: 0 C_f, 1 C_r, 2 s, 3 U_f, 4 U_a, 5 b; for gains: the UTC hour
@@ -37,13 +38,31 @@ struct FreeParameter {
   }
 };
 
-class GreyBoxProblem {
+// What LevenbergMarquardt needs of a problem: bounded parameters theta, residuals r(theta)
+// (data residuals, then one prior residual per parameter), and optionally exact Jacobian
+// columns for the daily-gain parameters. The multi-zone (GreyBoxProblem) and the
+// single-zone (SingleZoneProblem, single_zone_fit.h) fits share the solver through it.
+class LeastSquaresProblem {
+ public:
+  virtual ~LeastSquaresProblem() = default;
+  virtual const std::vector<FreeParameter>& parameters() const = 0;
+  int parameter_count() const { return static_cast<int>(parameters().size()); }
+  // False when the model rejects the parameters theta stands for.
+  virtual bool Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r) const = 0;
+  // Exact columns for the listed daily-gain parameters; false: use forward differences.
+  virtual bool DailyGainJacobian(const Eigen::VectorXd& /*theta*/,
+                                 const std::vector<int>& /*gain_parameters*/,
+                                 Eigen::MatrixXd* /*columns*/) const {
+    return false;
+  }
+};
+
+class GreyBoxProblem : public LeastSquaresProblem {
  public:
   GreyBoxProblem(const HouseConfig& prior, const IdentificationData& data, int fit_end,
                  const IdentificationOptions& options);
 
-  const std::vector<FreeParameter>& parameters() const { return parameters_; }
-  int parameter_count() const { return static_cast<int>(parameters_.size()); }
+  const std::vector<FreeParameter>& parameters() const override { return parameters_; }
   // Data residuals (simulated - measured) / measurement_std_k, then the prior residuals.
   int residual_count() const { return data_residuals_ + parameter_count(); }
   int data_residuals() const { return data_residuals_; }
@@ -53,13 +72,13 @@ class GreyBoxProblem {
   HouseConfig HouseFor(const Eigen::VectorXd& theta) const;
   Eigen::VectorXd FloorInitialK(const Eigen::VectorXd& theta) const;
   // False when the model rejects the house theta stands for.
-  bool Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r) const;
+  bool Residuals(const Eigen::VectorXd& theta, Eigen::VectorXd* r) const override;
   // The exact Jacobian columns of the residuals for the daily-gain parameters listed (indices
   // into parameters()), one column each: the simulation is affine in the state for given
   // inputs (x+ = A_k x + ... with A_k = df/dx^T, eq. 6.8) and linear in the gains, so their
   // sensitivities S+ = A_k S + G_d E_k follow in one pass instead of one simulation each.
   bool DailyGainJacobian(const Eigen::VectorXd& theta, const std::vector<int>& gain_parameters,
-                         Eigen::MatrixXd* columns) const;
+                         Eigen::MatrixXd* columns) const override;
 
  private:
   const HouseConfig& prior_;
@@ -84,8 +103,12 @@ struct LmResult {
 
 // Bounded Levenberg-Marquardt (Marquardt's diagonal scaling, steps projected onto the
 // bounds) over the parameters with free[j] true, from theta0.
-LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
+LmResult LevenbergMarquardt(const LeastSquaresProblem& problem, const Eigen::VectorXd& theta0,
                             const std::vector<bool>& free, int max_iterations,
                             double relative_tolerance);
+
+// Var(theta_j) of the free columns of jacobian from the Gauss-Newton curvature,
+// s2 (J^T J)^-1's diagonal; NaN for all when J^T J is (numerically) singular.
+Eigen::VectorXd GaussNewtonVariance(const Eigen::MatrixXd& jacobian, double s2);
 
 }  // namespace heatmpc::identification_internal
