@@ -149,8 +149,38 @@ void AddModelOpenApi(json* paths) {
   detail["properties"]["report"] = Typed(
       "object",
       "the validation report of a fit (as heatmpc identify --json writes it: per room old/new "
-      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary); {} for "
-      "a house file");
+      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary, and "
+      "single_zone, below); {} for a house file");
+  // The single-zone fit's block of the report (thesis section 4.2, docs/identification.md).
+  const json rms = Typed("object",
+                         "RMS of the mean room temperature by horizon (\"1h\", "
+                         "\"6h\", \"24h\"), K; null where not measured");
+  detail["properties"]["report"]["properties"]["single_zone"] = Obj(
+      {{"fitted", Typed("boolean",
+                        "false: not fitted (fit_single_zone off, or too few samples "
+                        "with a mean room temperature; reason says which)")},
+       {"accepted", Typed("boolean",
+                          "its own verdict: no worse and better by the multi-zone margin at the "
+                          "last horizon; the version carries the fitted single_zone section "
+                          "only when this and the version's accepted are both true")},
+       {"reason", Typed("string", "why fitted, accepted or rejected")},
+       {"fit_samples", Typed("integer", "fit-window samples with a mean room temperature")},
+       {"measured_heat_samples",
+        Typed("integer",
+              "samples whose heat P_h was measured (else the model's heat into the "
+              "floors)")},
+       {"old_rms_k", rms},
+       {"new_rms_k", rms},
+       {"predictions", Typed("integer", "holdout predictions compared at the last horizon")},
+       {"parameters",
+        {{"type", "array"},
+         {"items", Obj({{"path", Typed("string", "house-file pointer, /single_zone/...")},
+                        {"old", Typed("number", "prior value")},
+                        {"new", Typed("number", "fitted value")},
+                        {"std_error", Typed("number", "from J^T J; null when singular", true)}})}}},
+       {"fit", Typed("object",
+                     "iterations, simulations, fit_rms_old_k, fit_rms_new_k, wall_s, "
+                     "converged")}});
   detail["properties"]["house"] = Typed("object", "the version's house file");
   p[h + "/model/versions/{version}"]["get"] =
       Op("one model version with its validation report and house file",

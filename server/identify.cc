@@ -86,6 +86,7 @@ struct IdentifyCommandOptions {
   double validation_disturbance_w2 = 0.0;
   bool sensor_noise = false;
   bool daily_gains = false;
+  bool no_single_zone = false;
 };
 
 StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
@@ -293,6 +294,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   options.staged = !o.single_stage;
   options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
   options.fit_daily_gains = o.daily_gains;
+  options.fit_single_zone = !o.no_single_zone;
   StatusOr<IdentificationResult> result = Identify(house, data, options);
   if (!result.ok()) {
     std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
@@ -326,6 +328,19 @@ int RunIdentify(const IdentifyCommandOptions& o) {
         stderr, "COP factor (eq. 4.18): %.4f +- %.4f from %d samples; holdout RMS %.0f -> %.0f W\n",
         result->cop_factor, result->cop_factor_std, result->cop_samples, result->cop_rms_old_w,
         result->cop_rms_new_w);
+  }
+  const SingleZoneIdentification& sz = result->single_zone;
+  std::fprintf(stderr, "single-zone model (thesis 4.2): %s\n", sz.reason.c_str());
+  if (sz.fitted) {
+    std::fprintf(stderr,
+                 "single-zone fit: %d iterations, %.2f s; fit-window RMS %.3f -> %.3f K; mean room "
+                 "%gh RMS %.3f -> %.3f K\n",
+                 sz.fit.iterations, sz.fit.wall_s, sz.fit.fit_rms_old_k, sz.fit.fit_rms_new_k,
+                 result->horizons_h.back(), sz.old_rms_k.back(), sz.new_rms_k.back());
+    for (const IdentifiedParameter& p : sz.parameters) {
+      std::fprintf(stderr, "  %-40s %.4g -> %.4g (+- %.2g)\n", p.path.c_str(), p.old_value,
+                   p.new_value, p.std_error);
+    }
   }
   std::fprintf(stderr, "room   24h RMS old -> new%s\n", physical.empty() ? "" : " (physical)");
   for (size_t i = 0; i < result->rooms.size(); ++i) {
@@ -375,6 +390,7 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
   options.fit_daily_gains = o.daily_gains;
+  options.fit_single_zone = !o.no_single_zone;
   std::vector<double> wall_s, cpu_s;
   IdentificationResult last;
   for (int i = 0; i < repeats; ++i) {
@@ -406,6 +422,10 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
                       {"accepted", last.accepted},
                       {"daily_gains", o.daily_gains},
+                      {"single_zone", !o.no_single_zone},
+                      // The single-zone fit and its validation, inside wall_s (last repeat).
+                      {"single_zone_wall_s", last.single_zone.fit.wall_s},
+                      {"single_zone_iterations", last.single_zone.fit.iterations},
                       // A nightly refit of a fleet, one fit after another on one core.
                       {"fleet_100_houses_one_core_s", 100.0 * cpu.median}};
   std::printf("%s\n", j.dump(2).c_str());
@@ -426,6 +446,8 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
       ->check(CLI::NonNegativeNumber);
   c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
   c->add_flag("--daily-gains", o->daily_gains, "also fit the daily internal-gains profiles");
+  c->add_flag("--no-single-zone", o->no_single_zone,
+              "leave out the single-zone fit (to see what it costs)");
   c->callback(
       [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
 }
@@ -434,7 +456,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   auto o = std::make_shared<IdentifyCommandOptions>();
   CLI::App* c = parent->add_subcommand(
       kCommand,
-      "fit the multi-zone model's parameters to history (twin or CSV), validate on held-out "
+      "fit the multi-zone and the single-zone model's parameters to history (twin or CSV), "
+      "validate on held-out "
       "days, write the fitted house and a JSON report (docs/identification.md)");
   c->add_option("--house", o->house, "the current house file, the prior (default bk2020)")
       ->check(ReadableFile("house file"));
@@ -478,6 +501,8 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
   c->add_flag("--daily-gains", o->daily_gains,
               "also fit each room's daily internal-gains profile (24 hourly values, W)");
+  c->add_flag("--no-single-zone", o->no_single_zone,
+              "leave the single-zone model out (its section stays as it is)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
 

@@ -75,6 +75,33 @@ nlohmann::json IdentificationReportJson(const IdentificationResult& r,
                                                                : nlohmann::json()}});
   }
   j["parameters"] = params;
+  // The single-zone fit (thesis section 4.2): its own verdict; the version carries its
+  // values only when both it and the multi-zone fit are accepted (docs/identification.md).
+  const SingleZoneIdentification& sz = r.single_zone;
+  nlohmann::json sz_params = nlohmann::json::array();
+  for (const IdentifiedParameter& p : sz.parameters) {
+    sz_params.push_back({{"path", p.path},
+                         {"old", p.old_value},
+                         {"new", p.new_value},
+                         {"std_error", number(p.std_error)}});
+  }
+  j["single_zone"] = {
+      {"fitted", sz.fitted},
+      {"accepted", sz.accepted},
+      {"reason", sz.reason},
+      {"fit_samples", sz.fit_samples},
+      {"measured_heat_samples", sz.measured_heat_samples},
+      {"old_rms_k", sz.fitted ? RmsJson(r.horizons_h, sz.old_rms_k) : nlohmann::json::object()},
+      {"new_rms_k", sz.fitted ? RmsJson(r.horizons_h, sz.new_rms_k) : nlohmann::json::object()},
+      {"predictions", sz.predictions},
+      {"parameters", sz_params},
+      {"fit",
+       {{"iterations", sz.fit.iterations},
+        {"simulations", sz.fit.simulations},
+        {"fit_rms_old_k", sz.fit.fit_rms_old_k},
+        {"fit_rms_new_k", sz.fit.fit_rms_new_k},
+        {"wall_s", sz.fit.wall_s},
+        {"converged", sz.fit.converged}}}};
   return j;
 }
 

@@ -78,9 +78,14 @@ export class ModelPanel {
     this.shown = version;
     $('model-detail').hidden = false;
     $('model-detail-title').textContent = `Version ${v.version}: ${v.description}`;
-    $('model-reason').textContent = v.origin === 'fit'
-      ? `${v.accepted ? 'Passed' : 'Failed'} validation: ${v.reason}` : 'A house file, taken as given.';
     const report = v.report || {};
+    // The single-zone model's own verdict (docs/identification.md): its values are in the
+    // version only when both fits passed.
+    const single = report.single_zone || null;
+    $('model-reason').textContent = v.origin === 'fit'
+      ? `${v.accepted ? 'Passed' : 'Failed'} validation: ${v.reason}` +
+        (single ? ` Single-zone model: ${single.reason}.` : '')
+      : 'A house file, taken as given.';
     const rooms = $('model-rooms').tBodies[0];
     rooms.textContent = '';
     for (const r of report.rooms || []) {
@@ -89,9 +94,15 @@ export class ModelPanel {
       cell(row, num(r.old_rms_k && r.old_rms_k['24h']));
       cell(row, num(r.new_rms_k && r.new_rms_k['24h']));
     }
+    if (single && single.fitted) {
+      const row = rooms.insertRow();
+      cell(row, 'house mean (single-zone)');
+      cell(row, num(single.old_rms_k && single.old_rms_k['24h']));
+      cell(row, num(single.new_rms_k && single.new_rms_k['24h']));
+    }
     const params = $('model-params').tBodies[0];
     params.textContent = '';
-    for (const p of report.parameters || []) {
+    for (const p of [...(report.parameters || []), ...((single && single.parameters) || [])]) {
       const row = params.insertRow();
       cell(row, p.path);
       cell(row, sci(p.old));

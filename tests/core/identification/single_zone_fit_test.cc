@@ -6,6 +6,7 @@
 
 #include "core/common/units.h"
 #include "core/identification/identification.h"
+#include "core/model/multizone_model.h"
 #include "core/model/single_zone_model.h"
 #include "tests/support/test_house.h"
 
@@ -131,6 +132,48 @@ TEST(SingleZoneFit, StaysAtThePriorWhenThereIsNothingToLearn) {
   EXPECT_EQ(r->house.single_zone.floor_capacity_j_per_k, prior.single_zone.floor_capacity_j_per_k);
   EXPECT_EQ(r->house.single_zone.ambient_conductance_w_per_k,
             prior.single_zone.ambient_conductance_w_per_k);
+}
+
+TEST(SingleZoneFit, LearnsFromTheModelsHeatWhereNoneIsMeasured) {
+  // A service's stored samples carry no heat: P_h is then the heat into the floors (eq.
+  // 3.17) at the prior's EKF estimates. Data from the three rooms' own multi-zone model,
+  // the prior single-zone section the whole eleven-room house's (Table 4.1): far off, and
+  // learnable from the model's heat.
+  const HouseConfig prior = ThreeRoomHouse();
+  const MultiZoneModel model = MultiZoneModel::Create(prior, 900.0).value();
+  const int n = model.room_count();
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::uniform_int_distribution<int> coin(0, 3);
+  IdentificationData data;
+  for (const RoomConfig& r : prior.rooms) data.room_ids.push_back(r.id);
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(2 * n, KelvinFromCelsius(21.0));
+  std::vector<bool> valves(n, false);
+  for (int k = 0; k < 7 * 96; ++k) {
+    const double hour = (k % 96) / 4.0;
+    IdentificationSample s;
+    s.time_s = 1609459200 + 900 * k;
+    for (int i = 0; i < n; ++i) s.room_temperature_k.push_back(x(n + i) + noise(rng));
+    s.outdoor_temperature_k = KelvinFromCelsius(2.0 + 4.0 * std::sin(2 * M_PI * (hour - 9) / 24));
+    s.solar_irradiance_w_m2 = std::max(0.0, 500.0 * std::sin(M_PI * (hour - 8) / 8));
+    if (k % 8 == 0) {
+      for (int i = 0; i < n; ++i) valves[i] = coin(rng) != 0;
+    }
+    s.valves_open = valves;
+    s.heat_pump_on = (k / 16) % 3 != 2;
+    s.supply_temperature_k = KelvinFromCelsius(s.heat_pump_on ? 30.0 : 22.0);
+    MultiZoneInput u{model.FlowsForValves(valves), s.supply_temperature_k};
+    if (!s.heat_pump_on) u.flow_kg_per_s.setZero();
+    x = model.Step(x, u, {s.solar_irradiance_w_m2 / 1000.0, s.outdoor_temperature_k});
+    data.samples.push_back(s);
+  }
+  StatusOr<IdentificationResult> r = Identify(prior, data, ShortOptions());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const SingleZoneIdentification& sz = r->single_zone;
+  ASSERT_TRUE(sz.fitted) << sz.reason;
+  EXPECT_EQ(sz.measured_heat_samples, 0);
+  EXPECT_TRUE(sz.accepted) << sz.reason;
+  EXPECT_LT(sz.new_rms_k[2], 0.5 * sz.old_rms_k[2]) << sz.reason;
 }
 
 TEST(SingleZoneFit, TooFewMeanTemperaturesIsNotFittedWithTheReason) {
