@@ -86,7 +86,7 @@ struct IdentifyCommandOptions {
   double validation_disturbance_w2 = 0.0;
   bool sensor_noise = false;
   bool daily_gains = false;
-  bool no_single_zone = false;
+  bool single_zone = false;
 };
 
 StatusOr<std::vector<TimeSeriesRow>> ReadSimulateCsv(const HouseConfig& house,
@@ -294,7 +294,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
   options.staged = !o.single_stage;
   options.prediction.heat_disturbance_variance_w2 = o.validation_disturbance_w2;
   options.fit_daily_gains = o.daily_gains;
-  options.fit_single_zone = !o.no_single_zone;
+  options.fit_single_zone = o.single_zone;
   StatusOr<IdentificationResult> result = Identify(house, data, options);
   if (!result.ok()) {
     std::fprintf(stderr, "heatmpc identify: %s\n", result.status().message().c_str());
@@ -390,7 +390,7 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
   IdentificationOptions options;
   options.holdout_s = o.holdout_days * 86400.0;
   options.fit_daily_gains = o.daily_gains;
-  options.fit_single_zone = !o.no_single_zone;
+  options.fit_single_zone = o.single_zone;
   std::vector<double> wall_s, cpu_s;
   IdentificationResult last;
   for (int i = 0; i < repeats; ++i) {
@@ -422,7 +422,7 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"ms_per_simulation", 1000.0 * t.median / last.fit.simulations},
                       {"accepted", last.accepted},
                       {"daily_gains", o.daily_gains},
-                      {"single_zone", !o.no_single_zone},
+                      {"single_zone", o.single_zone},
                       // The single-zone fit and its validation, inside wall_s (last repeat).
                       {"single_zone_wall_s", last.single_zone.fit.wall_s},
                       {"single_zone_iterations", last.single_zone.fit.iterations},
@@ -446,8 +446,8 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
       ->check(CLI::NonNegativeNumber);
   c->add_option("--repeats", *repeats, "fits timed (default 3)")->check(CLI::Range(1, 100));
   c->add_flag("--daily-gains", o->daily_gains, "also fit the daily internal-gains profiles");
-  c->add_flag("--no-single-zone", o->no_single_zone,
-              "leave out the single-zone fit (to see what it costs)");
+  c->add_flag("--single-zone", o->single_zone,
+              "also fit the single-zone model (to see what it costs)");
   c->callback(
       [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
 }
@@ -456,8 +456,7 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   auto o = std::make_shared<IdentifyCommandOptions>();
   CLI::App* c = parent->add_subcommand(
       kCommand,
-      "fit the multi-zone and the single-zone model's parameters to history (twin or CSV), "
-      "validate on held-out "
+      "fit the multi-zone model's parameters to history (twin or CSV), validate on held-out "
       "days, write the fitted house and a JSON report (docs/identification.md)");
   c->add_option("--house", o->house, "the current house file, the prior (default bk2020)")
       ->check(ReadableFile("house file"));
@@ -501,8 +500,9 @@ void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {
   c->add_flag("--single-stage", o->single_stage, "fit everything at once (no staged start)");
   c->add_flag("--daily-gains", o->daily_gains,
               "also fit each room's daily internal-gains profile (24 hourly values, W)");
-  c->add_flag("--no-single-zone", o->no_single_zone,
-              "leave the single-zone model out (its section stays as it is)");
+  c->add_flag("--single-zone", o->single_zone,
+              "also fit the single-zone model (thesis 4.2), with its own validation; off by "
+              "default (docs/identification.md)");
   c->callback([o, run] { *run = [o] { return RunIdentify(*o); }; });
 }
 

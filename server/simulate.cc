@@ -61,6 +61,7 @@ struct SimulateOptions {
   std::vector<std::string> campaign_scenarios;
   int campaign_fit_days = 0;
   bool campaign_fit_daily_gains = false;
+  bool campaign_fit_single_zone = false;
   double campaign_fit_ekf_disturbance_w2 = -1.0;
   std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
   bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
@@ -241,6 +242,7 @@ int RunSimulate(const SimulateOptions& o) {
     campaign.json = o.json;
     campaign.fit_days = o.campaign_fit_days;
     campaign.fit_daily_gains = o.campaign_fit_daily_gains;
+    campaign.fit_single_zone = o.campaign_fit_single_zone;
     campaign.fit_ekf_disturbance_w2 = o.campaign_fit_ekf_disturbance_w2;
     return RunCampaign(house, campaign);
   }
@@ -459,6 +461,9 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
       ->check(CLI::Range(2, 60));
   c->add_flag("--fit-daily-gains", o->campaign_fit_daily_gains,
               "with --fit-days: also fit the daily internal-gains profiles")
+      ->needs("--fit-days");
+  c->add_flag("--fit-single-zone", o->campaign_fit_single_zone,
+              "with --fit-days: also fit the single-zone section (the flex MPC's model)")
       ->needs("--fit-days");
   c->add_option("--fit-ekf-disturbance-w2", o->campaign_fit_ekf_disturbance_w2,
                 "with --fit-days: the fitted house's EKF heat-disturbance variance, W^2 per "

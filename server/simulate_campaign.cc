@@ -34,6 +34,7 @@ struct RunResult {
   bool fit_accepted = false;
   double fit_old_rms_k = 0.0, fit_new_rms_k = 0.0, fit_wall_s = 0.0;
   std::string fit_reason;
+  std::string fit_single_zone_reason;
 };
 
 // Mean over rooms of the cold and warm parts, and the room worst on each.
@@ -100,6 +101,7 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   IdentificationOptions options;
   options.holdout_s = o.fit_holdout_days * 86400.0;
   options.fit_daily_gains = o.fit_daily_gains;
+  options.fit_single_zone = o.fit_single_zone;
   StatusOr<IdentificationResult> fit = Identify(house, data, options);
   if (!fit.ok()) {
     r->error = "identify: " + fit.status().message();
@@ -107,6 +109,7 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   }
   r->fit_accepted = fit->accepted;
   r->fit_reason = fit->reason;
+  r->fit_single_zone_reason = fit->single_zone.reason;
   r->fit_old_rms_k = fit->old_total_rms_k;
   r->fit_new_rms_k = fit->new_total_rms_k;
   r->fit_wall_s = fit->fit.wall_s;
@@ -189,6 +192,7 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
     j["mpc_fitted"] = kj;
     j["fit"] = {{"accepted", r.fit_accepted},
                 {"reason", r.fit_reason},
+                {"single_zone_reason", r.fit_single_zone_reason},
                 {"old_total_rms_k", r.fit_old_rms_k},
                 {"new_total_rms_k", r.fit_new_rms_k},
                 {"wall_s", r.fit_wall_s}};

@@ -28,6 +28,9 @@ struct CampaignOptions {
   int fit_days = 0;
   double fit_holdout_days = 3.0;
   bool fit_daily_gains = false;
+  // The single-zone section too (thesis 4.2; the flex MPC's and KF's model), when its own
+  // validation accepts it.
+  bool fit_single_zone = false;
   // >= 0: the fitted house's EKF heat-disturbance variance, W^2 per sample (the fit keeps
   // the prior's ekf section; docs/identification.md measured that it should follow the
   // fitted house). < 0: keep it.

@@ -110,8 +110,10 @@ struct IdentificationOptions {
   // temperature (its last-horizon RMS no worse by room_tolerance_k and better by
   // min_total_improvement_fraction). A sample's mean counts only when the rooms measured
   // in it cover at least single_zone_min_area_fraction of the floor area (the mean of a
-  // subset of rooms is another quantity).
-  bool fit_single_zone = true;
+  // subset of rooms is another quantity). Off by default: on the twin's closed loop the
+  // flex MPC with an accepted single-zone fit kept rooms colder than with the default
+  // section (docs/identification.md, "The single-zone model"), so it is not yet safe to adopt.
+  bool fit_single_zone = false;
   double single_zone_min_area_fraction = 0.9;
 
   // Empty when valid; else names the field and the rule.

@@ -62,6 +62,7 @@ IdentificationOptions ShortOptions() {
   IdentificationOptions o;
   o.holdout_s = 2 * 86400.0;
   o.min_fit_s = 2 * 86400.0;
+  o.fit_single_zone = true;
   return o;
 }
 
@@ -195,10 +196,11 @@ TEST(SingleZoneFit, TooFewMeanTemperaturesIsNotFittedWithTheReason) {
   EXPECT_FALSE(r->rooms.empty());  // the multi-zone validation ran
 }
 
-TEST(SingleZoneFit, OffLeavesTheSectionAndSaysSo) {
+TEST(SingleZoneFit, OffByDefaultLeavesTheSectionAndSaysSo) {
   const HouseConfig prior = ThreeRoomHouse();
   IdentificationOptions o = ShortOptions();
-  o.fit_single_zone = false;
+  o.fit_single_zone = IdentificationOptions{}.fit_single_zone;
+  ASSERT_FALSE(o.fit_single_zone);
   StatusOr<IdentificationResult> r =
       Identify(prior, SimulateSingleZone(prior, Perturbed(prior.single_zone), 7, 0.02, 5), o);
   ASSERT_TRUE(r.ok()) << r.status().message();
