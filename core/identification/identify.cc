@@ -9,6 +9,7 @@
 #include "core/identification/internal/grey_box_fit.h"
 #include "core/identification/internal/prediction_ekf.h"
 #include "core/identification/internal/return_factors.h"
+#include "core/identification/internal/single_zone_fit.h"
 #include "core/model/heat_pump_model.h"
 #include "core/model/multizone_model.h"
 
@@ -194,6 +195,9 @@ std::string IdentificationOptions::Validate() const {
   }
   if (!(std::isfinite(max_wall_s) && max_wall_s >= 0.0)) {
     return "max_wall_s: must be a finite number of seconds >= 0 (0: no budget)";
+  }
+  if (!(single_zone_min_area_fraction > 0.0 && single_zone_min_area_fraction <= 1.0)) {
+    return "single_zone_min_area_fraction: must be in (0, 1]";
   }
   return "";
 }
@@ -397,6 +401,12 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
     if (Status st = FitHeatModel(house, data, fit_end, options, &result); !st.ok()) return st;
   }
   FitCopFactor(house, data, fit_end, &result);
+  // The single-zone model (section 4.2): its own fit, validation and verdict; an accepted
+  // one replaces result.house.single_zone (single_zone_fit.cc).
+  if (Status st = identification_internal::FitSingleZone(house, data, fit_end, options, &result);
+      !st.ok()) {
+    return st;
+  }
 
   result.source = data.source;
   result.first_time_s = data.samples.front().time_s;
