@@ -952,6 +952,13 @@ Status Store::AddModelVersion(const std::string& house_id, ModelVersionRecord* v
   sqlite3* db = writer_->handle();
   Transaction txn(db);
   if (!txn.status().ok()) return txn.status();
+  // A fit that ran while its house was deleted must not leave versions of no house behind.
+  Statement exists(db, "SELECT 1 FROM houses WHERE id = ?");
+  exists.Bind(1, house_id);
+  if (!exists.Step()) {
+    return exists.status().ok() ? NotFound("no house '" + house_id + "' (deleted)")
+                                : exists.status();
+  }
   Statement newest(db, "SELECT COALESCE(MAX(version), 0) FROM model_versions WHERE house_id = ?");
   newest.Bind(1, house_id);
   if (!newest.Step()) return newest.status().ok() ? Internal("no max version") : newest.status();

@@ -134,6 +134,25 @@ TEST_F(DbStore, HousesAreUniqueAndReferencesKeepTheNewestPerRoom) {
   EXPECT_EQ(refs->at("0.2"), 22.0);
 }
 
+// A fit that finishes after its house was deleted stores nothing: no version of no house.
+TEST_F(DbStore, AModelVersionOfADeletedHouseIsRefusedAndStoresNothing) {
+  ASSERT_TRUE(store_->CreateHouse({"a", "{}", 1}).ok());
+  ModelVersionRecord v;
+  v.origin = "fit";
+  v.house_json = "{}";
+  ASSERT_TRUE(store_->AddModelVersion("a", &v, false, {1, "model_version_added", ""}).ok());
+  EXPECT_EQ(v.version, 1);
+  ASSERT_TRUE(store_->DeleteHouse("a").ok());
+  ModelVersionRecord late;
+  late.origin = "fit";
+  late.house_json = "{}";
+  EXPECT_EQ(store_->AddModelVersion("a", &late, false, {2, "model_version_added", ""}).code(),
+            StatusCode::kNotFound);
+  auto versions = store_->ModelVersions("a", false);
+  ASSERT_TRUE(versions.ok());
+  EXPECT_TRUE(versions->empty());
+}
+
 TEST_F(DbStore, StoredDataSurvivesReopening) {
   ASSERT_TRUE(store_->AddMeasurements("h", {{100, "{}", {{"a", 1.0}}}}, {"a"}, 1).ok());
   store_.reset();
