@@ -128,6 +128,12 @@ export class ModelPanel {
       cell(row, sci(p.new));
       cell(row, sci(p.std_error));
     }
+    // Parameters the data could not determine (a floor whose valve hardly opened) were kept.
+    const held = Array.isArray(report.held_parameters) ? report.held_parameters : [];
+    $('model-held').hidden = held.length === 0;
+    $('model-held').textContent = held.length
+      ? `Kept as they were, because the data cannot tell (an excitation day opens every valve): ${held.join('; ')}.`
+      : '';
   }
 
   // The selected room's measured temperature on the held-out days against the prior
