@@ -8,6 +8,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/excitation_schedule.h"
 #include "core/control/internal/fallback_rule.h"
 #include "core/control/internal/forecast_profile.h"
 #include "core/control/planners.h"
@@ -42,6 +43,10 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
     return Internal(std::string(what) + " raised an unknown exception");
   }
 }
+// The excitation day's comfort guard acts this share of the band before each bound: a room
+// 0.7 K below its reference (band 1 K) is heated whatever the schedule says, so the floor's
+// lag still leaves it inside the band; one 0.7 K above is closed.
+constexpr double kExcitationGuardMarginShare = 0.3;
 // A gap longer than this between steps resets the estimators instead of predicting blind.
 constexpr int64_t kMaxGapS = 7 * 86400;
 
@@ -92,6 +97,10 @@ struct ControlLoop::Impl {
                    std::vector<std::string>* notes) const;
   Setpoints Fallback(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
                      const std::vector<double>& references_k, std::string reason) const;
+  // The excitation day's setpoint for a slot inside it: the schedule's valves under the
+  // comfort guard, the heating curve's supply, the heat pump on while a valve is open.
+  Setpoints Excitation(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
+                       const ExcitationSchedule& day, std::vector<std::string>* notes) const;
   // Never restart inside the minimum off-time, never stop inside the minimum on-time
   // (section 4.3.2), whatever path produced s; then records a switch in st.
   void GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s, ControlLoopState* st,
@@ -405,6 +414,44 @@ Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
   return s;
 }
 
+Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& in,
+                                        const ControlLoopState& st, const ExcitationSchedule& day,
+                                        std::vector<std::string>* notes) const {
+  const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st.ekf);
+  const double band_k = house.comfort.band_k;
+  const ExcitationGuardResult guard = ExcitationComfortGuard(
+      day.ValvesOpen(slot), rooms_k, in.references_k, band_k, kExcitationGuardMarginShare * band_k);
+  // The supply the commissioned heating curve gives for the weather and the house's mean
+  // error (within the heat pump's supply range): enough for the open rooms, and steady,
+  // as the thesis's constant T_out,ref was.
+  const FallbackDecision curve_decision =
+      FallbackRule(house, curve,
+                   {rooms_k, in.references_k,
+                    DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k});
+  Setpoints s;
+  s.time_s = slot;
+  s.valid_until_s = slot + slot_s;
+  s.valves_open = guard.valves_open;
+  s.heat_pump_on =
+      std::any_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; });
+  s.supply_temperature_k = s.heat_pump_on
+                               ? curve_decision.supply_temperature_k
+                               : KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+  s.source = SetpointSource::kExcitation;
+  const int j = day.SlotIndex(slot);
+  std::string note =
+      "excitation day: slot " + std::to_string(j + 1) + " of " + std::to_string(day.slots());
+  auto list = [&](const char* what, const std::vector<int>& ids) {
+    if (ids.empty()) return;
+    note += std::string("; ") + what;
+    for (size_t k = 0; k < ids.size(); ++k) note += (k ? ", " : " ") + house.rooms[ids[k]].id;
+  };
+  list("comfort guard heats (near the band's lower bound):", guard.forced_open);
+  list("comfort guard closes (near the band's upper bound):", guard.forced_closed);
+  notes->push_back(note);
+  return s;
+}
+
 Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, bool stale,
                                     const ControlLoopState& st, const std::string& plan_failure,
                                     std::vector<std::string>* notes) const {
@@ -417,6 +464,12 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
                                      ": frost-safe heating");
     s.stale = true;
     return s;
+  }
+  // The excitation day replaces both MPC layers' choice (the plan's economics included):
+  // it needs the heat pump when its rooms are open, whatever the prices.
+  if (in.excitation_start_s) {
+    const ExcitationSchedule day(house.id, rooms(), *in.excitation_start_s, slot_s);
+    if (day.Active(slot)) return Excitation(slot, in, st, day, notes);
   }
   if (!flex || !comfort) {
     return Fallback(slot, in, st, in.references_k,
@@ -628,6 +681,12 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
             *st.heat_pump_switched_s + std::llround(house.heat_pump.min_off_time_s);
         if (allowed_s > slot) r.until_s = allowed_s;
       }
+    } else if (s.source == SetpointSource::kExcitation) {
+      r.reason = r.comfort == RoomComfort::kCold
+                     ? (open ? "excitation day: heated by the comfort guard"
+                             : "excitation day: its valve is closed this quarter-hour")
+                     : (open ? "excitation day: its valve is open this quarter-hour"
+                             : "excitation day: closed by the comfort guard");
     } else if (r.comfort == RoomComfort::kWarm) {
       r.reason = open ? "its valve is open: the heat the plan buys goes to the floors now"
                       : "its valve is closed; the room is warmed by sun, people or its floor";

@@ -10,6 +10,9 @@
 //      temperature tracking room references and the plan's P_h for the 4 quarter-hours
 //      ahead (Figure 10.1); otherwise the setpoint is "flex_off".
 //   4. EKF time update with the input actually commanded (eq. 6.7).
+// During a requested excitation day (ControlStepInputs::excitation_start_s) step 3 gives
+// way to the staggered valve openings of thesis Table 2.1 inside the comfort band
+// (source "excitation"); frost-safe heating and the switching guard still come first.
 // Forecasts shorter than a horizon are extended (persistence of the last point, or the
 // same hour a day earlier for prices) and the result says so. A solver that fails, is
 // infeasible or runs past its budget gives a rule-based fallback setpoint with a reason;
@@ -64,6 +67,11 @@ struct ControlStepInputs {
   // references_k over the whole horizon (what a PUT .../references alone gives).
   // ReferenceTrajectorySlots() says how many entries cover both horizons.
   std::vector<std::vector<double>> reference_trajectory_k;
+  // The requested excitation day's start (docs/identification.md): during the 24 h from
+  // its slot the valves follow ExcitationSchedule under the comfort guard instead of the
+  // comfort MPC. Stale data (frost-safe heating) and the heat pump's switching limits keep
+  // priority. None: no excitation day.
+  std::optional<int64_t> excitation_start_s;
 };
 
 struct ControlStepResult {

@@ -9,7 +9,8 @@ Setpoints ControlLoopController::Step(int64_t time_s, const Measurement& latest,
     state_ = loop_->InitialState(time_s);
     started_ = true;
   }
-  ControlStepInputs in{time_s, latest, forecasts, references_k, std::move(upcoming_k_)};
+  ControlStepInputs in{
+      time_s, latest, forecasts, references_k, std::move(upcoming_k_), excitation_start_s_};
   upcoming_k_.clear();
   StatusOr<ControlStepResult> result = loop_->Step(in, &state_);
   if (result.ok()) return result->setpoints;

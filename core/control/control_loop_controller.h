@@ -22,12 +22,15 @@ class ControlLoopController : public Controller {
     upcoming_k_ = std::move(trajectory_k);
   }
   const ControlLoopState& state() const { return state_; }
+  // An excitation day from start_s (ControlStepInputs::excitation_start_s); none: no day.
+  void SetExcitationStart(std::optional<int64_t> start_s) { excitation_start_s_ = start_s; }
 
  private:
   std::unique_ptr<ControlLoop> loop_;
   ControlLoopState state_;
   bool started_ = false;
   std::vector<std::vector<double>> upcoming_k_;  // for the next Step only
+  std::optional<int64_t> excitation_start_s_;
 };
 
 }  // namespace heatmpc

@@ -70,7 +70,7 @@ bool DecodeSetpoints(std::istream& in, Setpoints* s) {
       !(in >> valves >> source >> reason >> stale) || !ParseDouble(in, &s->solve_time_ms)) {
     return false;
   }
-  if (source < 0 || source > static_cast<int>(SetpointSource::kRuleBased)) return false;
+  if (source < 0 || source > static_cast<int>(SetpointSource::kExcitation)) return false;
   s->heat_pump_on = on == 1;
   s->stale = stale == 1;
   s->source = static_cast<SetpointSource>(source);

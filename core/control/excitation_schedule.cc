@@ -53,11 +53,14 @@ bool ExcitationSchedule::Active(int64_t time_s) const {
 }
 
 int ExcitationSchedule::SwitchSlot(int cycle, int room, bool open) const {
-  // Cycle c covers slots [first, next); its 2n switches are spaced evenly over it, the n
-  // openings in its first half and the n closings (same order) in its second.
+  // Cycle c covers slots [first, next); its switches are spaced evenly over it, in steps of
+  // 1/(2n): the n openings from its start, the n closings (same order) one step after the
+  // half, so the last room closes as the next cycle's first opens. Some valve is thus open
+  // all day and the heat pump need not stop: its minimum off-time would hold the next
+  // cycle back for hours.
   const int first = cycle * slots() / cycles();
   const int length = (cycle + 1) * slots() / cycles() - first;
-  const int event = rank_[cycle][room] + (open ? 0 : rooms_);
+  const int event = rank_[cycle][room] + (open ? 0 : rooms_ + 1);
   return first + static_cast<int>(static_cast<int64_t>(event) * length / (2 * rooms_));
 }
 

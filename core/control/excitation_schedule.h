@@ -7,9 +7,10 @@
 // then closed them one by one in the same way, over 30 days. A day is shorter, so the day
 // here holds `cycles` such staircases: in each cycle the rooms open one after another in a
 // randomised order, evenly spaced over its first half, and close in the same order over its
-// second half, so every room is open for half a cycle and no two rooms (up to one per slot
-// of a half-cycle) switch together. Each cycle draws its own order, so the pairs of rooms
-// heated together change.
+// second half, the last as the next cycle's first opens: every room is open for about half
+// a cycle, some valve is open all day (the heat pump never has to stop and wait out its
+// minimum off-time), and no two rooms switch together while a half-cycle has a slot per
+// room. Each cycle draws its own order, so the pairs of rooms heated together change.
 //
 // The schedule is a pure function of the house id, the number of rooms, the requested
 // start and the time: a server restarted mid-day carries on where it was. The order is
@@ -55,7 +56,7 @@ class ExcitationSchedule {
   // Which valves the schedule has open in the slot of time_s; all closed outside the day.
   std::vector<bool> ValvesOpen(int64_t time_s) const;
   // The slot (counted from the start) at which room `room` opens (or, with open false,
-  // closes) in cycle c.
+  // closes: the first slot it is closed) in cycle c.
   int SwitchSlot(int cycle, int room, bool open) const;
 
  private:

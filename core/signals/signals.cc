@@ -14,6 +14,8 @@ const char* SetpointSourceName(SetpointSource source) {
       return "fallback";
     case SetpointSource::kRuleBased:
       return "rule_based";
+    case SetpointSource::kExcitation:
+      return "excitation";
   }
   return "unknown";
 }

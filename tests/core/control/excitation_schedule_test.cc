@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 namespace heatmpc {
@@ -38,13 +39,18 @@ TEST(ExcitationSchedule, EveryRoomOpensOncePerCycleAtItsOwnTime) {
   for (int r = 0; r < rooms; ++r) EXPECT_EQ(count[r], 2) << "room " << r;
   // Staggered: no two rooms open in the same slot.
   EXPECT_EQ(std::set<int>(first.begin(), first.end()).size(), static_cast<size_t>(rooms));
-  // Every room is open for half a cycle (24 slots, within rounding) in each cycle.
+  // Every room is open for about half a cycle (12/22 of 48 slots, within rounding).
   for (int c = 0; c < s.cycles(); ++c) {
     for (int r = 0; r < rooms; ++r) {
       const int open_slots = s.SwitchSlot(c, r, false) - s.SwitchSlot(c, r, true);
-      EXPECT_GE(open_slots, 23);
-      EXPECT_LE(open_slots, 25);
+      EXPECT_GE(open_slots, 25);
+      EXPECT_LE(open_slots, 27);
     }
+  }
+  // Some valve is open in every slot of the day, so the heat pump never has to stop.
+  for (int j = 0; j < s.slots(); ++j) {
+    const std::vector<bool> v = s.ValvesOpen(kStart + j * kSlot);
+    EXPECT_TRUE(std::find(v.begin(), v.end(), true) != v.end()) << "slot " << j;
   }
 }
 
