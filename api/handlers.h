@@ -75,6 +75,7 @@ Response PutModelActive(const Context& c, const Request& request, const PathPara
 Response GetMode(const Context& c, const PathParams& params);
 Response GetExcitation(const Context& c, const PathParams& params);
 Response PostExcitation(const Context& c, const Request& request, const PathParams& params);
+Response DeleteExcitation(const Context& c, const PathParams& params);
 Response PutMode(const Context& c, const Request& request, const PathParams& params);
 
 }  // namespace heatmpc::api::handlers

@@ -228,17 +228,29 @@ Response PutMode(const Context& c, const Request& request, const PathParams& par
   return GetMode(c, params);
 }
 
-// The excitation day: stored, not yet acted on (docs/identification.md).
+// The excitation day (docs/identification.md): the request and the schedule's progress.
 Response ExcitationJson(const Context& c, const std::string& id) {
   auto day = c.service->ExcitationDay(id);
   if (!day.ok()) return StatusResponse(day.status());
-  return JsonResponse(
-      json{{"start", *day ? json(FormatTime(**day)) : json(nullptr)},
-           {"acting", false},
-           {"note",
-            "the request is stored; the staggered valve openings of an excitation day are not "
-            "implemented yet, so the controller runs as always"}}
-          .dump());
+  const bool requested = day->requested_start_s.has_value();
+  auto time_or_null = [&](int64_t t) { return requested ? json(FormatTime(t)) : json(nullptr); };
+  json body = {
+      {"start", requested ? json(FormatTime(*day->requested_start_s)) : json(nullptr)},
+      {"day_start", time_or_null(day->start_s)},
+      {"day_end", time_or_null(day->end_s)},
+      {"state", day->state},
+      {"acting", day->state == "acting"},
+      {"progress", requested
+                       ? json{{"slots_done", day->slots_done},
+                              {"slots", day->slots},
+                              {"slot_s", day->slot_s},
+                              {"fraction", day->slots > 0 ? static_cast<double>(day->slots_done) /
+                                                                static_cast<double>(day->slots)
+                                                          : 0.0}}
+                       : json(nullptr)},
+      {"opening_order", day->opening_order},
+      {"scheduled_open", day->scheduled_open}};
+  return JsonResponse(body.dump());
 }
 
 Response GetExcitation(const Context& c, const PathParams& params) {
@@ -257,6 +269,13 @@ Response PostExcitation(const Context& c, const Request& request, const PathPara
   int64_t start_s = 0;
   if (!BodyTime(*body, "start", 0, &start_s, &response)) return response;
   if (Status s = c.service->RequestExcitationDay(params.at("house"), start_s); !s.ok()) {
+    return StatusResponse(s);
+  }
+  return ExcitationJson(c, params.at("house"));
+}
+
+Response DeleteExcitation(const Context& c, const PathParams& params) {
+  if (Status s = c.service->CancelExcitationDay(params.at("house")); !s.ok()) {
     return StatusResponse(s);
   }
   return ExcitationJson(c, params.at("house"));

@@ -257,10 +257,12 @@ json Schemas() {
        {"valves_open", MapOf(Bool("open"), "room id -> valve open")},
        {"source",
         {{"type", "string"},
-         {"enum", json::array({"initial", "comfort_mpc", "flex_off", "fallback", "rule_based"})},
+         {"enum", json::array({"initial", "comfort_mpc", "flex_off", "fallback", "rule_based",
+                               "excitation"})},
          {"description",
           "initial: nothing computed yet; comfort_mpc; flex_off: the plan has the heat pump off; "
-          "fallback: rule-based because the MPC could not be used (see reason)"}}},
+          "fallback: rule-based because the MPC could not be used (see reason); excitation: an "
+          "excitation day's staggered valve openings (POST .../model/excitation)"}}},
        {"reason",
         {{"type", "string"},
          {"nullable", true},
@@ -271,6 +273,10 @@ json Schemas() {
        {"advisory",
         Bool("shadow mode (PUT .../mode): the setpoints are advice, the house's own thermostats "
              "act (docs/identification.md)")},
+       {"excitation",
+        Bool("an excitation day is under way (POST .../model/excitation): the valves follow its "
+             "staggered openings within the comfort band, not the comfort MPC "
+             "(docs/identification.md)")},
        {"rooms",
         MapOf(Obj({{"comfort",
                     {{"type", "string"},

@@ -174,20 +174,63 @@ void AddModelOpenApi(json* paths) {
                             "shadow: setpoints are computed and marked advisory, the "
                             "house keeps its own thermostats; active: the house follows "
                             "them"}}}});
-  const json excitation = Obj({{"start", Time("start of the requested excitation day", true)},
-                               {"acting", Typed("boolean", "always false: not implemented yet")},
-                               {"note", Typed("string", "what happens with the request")}});
+  const json strings = {{"type", "array"}, {"items", {{"type", "string"}}}};
+  const json excitation = Obj(
+      {{"start", Time("start of the requested excitation day; null: none requested", true)},
+       {"day_start", Time("the day runs from the slot of start ...", true)},
+       {"day_end", Time("... for 24 h", true)},
+       {"state",
+        {{"type", "string"},
+         {"enum", json::array({"none", "scheduled", "acting", "finished"})},
+         {"description",
+          "scheduled: not begun; acting: the last slot stepped lies inside the day, whose "
+          "setpoints are marked excitation: true; finished: the day is over"}}},
+       {"acting", Typed("boolean", "state is acting")},
+       {"progress",
+        {{"type", "object"},
+         {"nullable", true},
+         {"properties",
+          {{"slots_done", Typed("integer", "slots of the day stepped, the one in force counted")},
+           {"slots", Typed("integer", "slots in the day (96 of 15 min)")},
+           {"slot_s", Typed("integer", "length of a slot, s")},
+           {"fraction", Typed("number", "slots_done / slots")}}}}},
+       {"opening_order",
+        {{"type", "array"},
+         {"items", strings},
+         {"description",
+          "per cycle of the day (two of 12 h), the randomised order the rooms open in, and "
+          "close in over the cycle's second half (thesis Table 2.1)"}}},
+       {"scheduled_open",
+        {{"type", "array"},
+         {"items", {{"type", "string"}}},
+         {"description",
+          "rooms the schedule has open in the slot in force (acting only); the comfort guard "
+          "may differ, the setpoints say what is commanded"}}}});
   p[h + "/model/excitation"]["get"] =
-      Op("the requested excitation day (stored; not yet acted on)",
+      Op("the requested excitation day and how far it has got",
          Responses({{"200", Ok("request", excitation)}}, false, false), hp);
-  p[h + "/model/excitation"]["post"] = Op(
-      "request an excitation day (the thesis's staggered valve openings within the comfort "
-      "band, to speed learning): the request is stored and recorded as an event "
-      "excitation_requested, but NOT yet acted on (acting: false)",
-      Responses({{"200", Ok("request", excitation)},
-                 {"422", Error("start missing, not a time, or before the house's clock (/start)")}},
-                true, true),
-      hp, Body(Obj({{"start", Time("start of the day")}})), true);
+  p[h + "/model/excitation"]["post"] =
+      Op("request an excitation day: for 24 h from the slot of start the valves follow the "
+         "thesis's staggered openings (Table 2.1) in a randomised order instead of the comfort "
+         "MPC, inside the comfort band (a room near its lower bound is heated, one near its upper "
+         "bound closed), with the heat pump on and the heating curve's supply; frost-safe "
+         "heating and the heat pump's switching limits keep priority. Replaces an earlier "
+         "request; recorded as an event excitation_requested, then excitation_started and "
+         "excitation_ended at the day's edges",
+         Responses({{"200", Ok("request", excitation)},
+                    {"422", Error("start missing, not a time, more than one slot before the "
+                                  "house's clock (start_in_past) or more than 14 days after it "
+                                  "(start_too_far) (/start)")}},
+                   true, true),
+         hp, Body(Obj({{"start", Time("start of the day")}})), true);
+  p[h + "/model/excitation"]["delete"] =
+      Op("cancel the excitation day: one under way ends at once (event excitation_ended; the "
+         "next step is the usual controller's), one not begun is dropped (excitation_cancelled)",
+         Responses({{"200", Ok("request (now none)", excitation)},
+                    {"404", Error("unknown house, or no excitation day requested "
+                                  "(code no_excitation_day)")}},
+                   true, false),
+         hp, nullptr, true);
   p[h + "/mode"]["get"] =
       Op("the house's mode", Responses({{"200", Ok("mode", mode)}}, false, false), hp);
   p[h + "/mode"]["put"] =

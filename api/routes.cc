@@ -98,6 +98,8 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](auto&, const PathParams& p) { return GetExcitation(*s, p); });
   r.Add("POST", h + "/model/excitation", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PostExcitation(*s, q, p); });
+  r.Add("DELETE", h + "/model/excitation", Access::kWrite,
+        [s](auto&, const PathParams& p) { return DeleteExcitation(*s, p); });
   r.Add("GET", h + "/mode", Access::kRead,
         [s](auto&, const PathParams& p) { return GetMode(*s, p); });
   r.Add("PUT", h + "/mode", Access::kWrite,

@@ -9,6 +9,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/excitation_schedule.h"
 #include "core/control/frost_safe.h"
 #include "service/series_catalogue.h"
 #include "service/wire_output.h"
@@ -214,6 +215,15 @@ Status HouseRuntime::RestoreReferencesLocked() {
   }
   schedule_ = ReferenceSchedule();
   schedule_.rooms.resize(house_.rooms.size());
+  // The excitation day: the schedule is a function of this start and the time, so a
+  // restart mid-day carries on where it was.
+  excitation_start_s_.reset();
+  if (auto body = store_->ReferenceSetting(house_.id, "excitation"); !body.ok()) {
+    return body.status();
+  } else if (*body) {
+    excitation_start_s_ = ParseTime(**body);
+    if (!excitation_start_s_) notes_.push_back("stored excitation day ignored: not a time");
+  }
   // Stored as the API gave them back; a house file replaced with other rooms may make a
   // stored setting invalid: it is then dropped with a note rather than blocking the house.
   for (const char* kind : {"schedule", "away"}) {
@@ -315,6 +325,7 @@ void HouseRuntime::PublishLocked() {
   s->heat_pump_switched_s = state_.heat_pump_switched_s;
   s->steps_run = steps_run_;
   s->advisory = advisory_.load();
+  s->excitation_start_s = excitation_start_s_;
   s->storage_error = storage_error_;
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
   snapshot_ = std::move(s);
@@ -530,6 +541,7 @@ ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
   // (without one the loop holds the current ones, as it always did).
   const int64_t slot_s = engine_->SlotStart(time_s);
   in.references_k = ReferencesInForce(schedule_, manual_, slot_s);
+  in.excitation_start_s = excitation_start_s_;
   if (!schedule_.empty()) {
     const int64_t period_s = std::llround(engine_->slot_s());
     const int slots = static_cast<int>(house_.flex_mpc.horizon_steps *
@@ -649,6 +661,20 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
   const bool fallback = sp.source == SetpointSource::kFallback;
   if (fallback) record.events.push_back({slot_s, "fallback", sp.reason});
   if (sp.stale) record.events.push_back({slot_s, "stale", sp.reason});
+  if (excitation_start_s_) {
+    // The day's edges in history, from the slots stepped: the same after a restart.
+    const ExcitationSchedule day(house_.id, static_cast<int>(house_.rooms.size()),
+                                 *excitation_start_s_, std::llround(engine_->slot_s()));
+    const bool was = !fresh_ && day.Active(state_.last_step_s), is = day.Active(slot_s);
+    if (is && !was) {
+      record.events.push_back({slot_s, "excitation_started",
+                               "excitation day from " + FormatTime(day.start_s()) + " to " +
+                                   FormatTime(day.end_s()) + ": staggered valve openings"});
+    } else if (was && !is) {
+      record.events.push_back(
+          {slot_s, "excitation_ended", "excitation day ended at " + FormatTime(day.end_s())});
+    }
+  }
   for (const std::string& note : r.notes) record.events.push_back({slot_s, "note", note});
   if (Status s = store_->SaveStep(house_.id, record, pending_samples_); !s.ok()) {
     storage_error_ = s.message();
@@ -727,6 +753,66 @@ Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
     return StorageError(s);
   }
   schedule_.away = away;
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::RequestExcitation(int64_t start_s) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
+  const int64_t house_time_s = HouseTimeLocked();
+  const int64_t slot_s = std::llround(engine_->slot_s());
+  if (start_s < house_time_s - slot_s) {
+    return InvalidArgument("must be at most one slot (" + std::to_string(slot_s) +
+                           " s) before the house's clock (" + FormatTime(house_time_s) + ")")
+        .WithReason("start_in_past")
+        .WithField("/start");
+  }
+  if (start_s > house_time_s + kExcitationMaxAheadS) {
+    return InvalidArgument("must be at most " + std::to_string(kExcitationMaxAheadS / 86400) +
+                           " days after the house's clock (" + FormatTime(house_time_s) + ")")
+        .WithReason("start_too_far")
+        .WithField("/start");
+  }
+  const std::string body = FormatTime(start_s);
+  if (Status s = store_->SaveReferenceSetting(
+          house_.id, "excitation", body, house_time_s, options_->now_s(),
+          {house_time_s, "excitation_requested", "excitation day from " + body + " requested"});
+      !s.ok()) {
+    return StorageError(s);
+  }
+  excitation_start_s_ = start_s;
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::CancelExcitation() {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
+  if (!excitation_start_s_) {
+    return NotFound("no excitation day is requested").WithReason("no_excitation_day");
+  }
+  const int64_t house_time_s = HouseTimeLocked();
+  const ExcitationSchedule day(house_.id, static_cast<int>(house_.rooms.size()),
+                               *excitation_start_s_, std::llround(engine_->slot_s()));
+  // Under way when the last slot stepped lies inside the day; the next step runs as always.
+  const bool under_way = !fresh_ && day.Active(state_.last_step_s);
+  const bool finished = !fresh_ && state_.last_step_s >= day.end_s();
+  const db::EventRecord event =
+      under_way ? db::EventRecord{house_time_s, "excitation_ended",
+                                  "excitation day cancelled at " + FormatTime(house_time_s)}
+      : finished
+          ? db::EventRecord{house_time_s, "excitation_cleared",
+                            "the finished excitation day of " + FormatTime(day.start_s()) +
+                                " was cleared"}
+          : db::EventRecord{house_time_s, "excitation_cancelled",
+                            "excitation day from " + FormatTime(day.start_s()) + " cancelled"};
+  if (Status s = store_->SaveReferenceSetting(house_.id, "excitation", std::nullopt, house_time_s,
+                                              options_->now_s(), event);
+      !s.ok()) {
+    return StorageError(s);
+  }
+  excitation_start_s_.reset();
   PublishLocked();
   return Status::Ok();
 }

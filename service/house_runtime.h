@@ -62,6 +62,8 @@ struct HouseSnapshot {
   int64_t steps_run = 0;  // since the server started
   // Shadow mode: the setpoints are advice, the house's own thermostats act.
   bool advisory = false;
+  // The requested excitation day's start (docs/identification.md), as stored.
+  std::optional<int64_t> excitation_start_s;
   // Why the house's last sample or step could not be stored (the database is full or
   // failing); empty once a write succeeds again. Setpoints are then the last stored ones.
   std::string storage_error;
@@ -116,6 +118,16 @@ class HouseRuntime {
   // An override that ends at or before the house's clock is refused (InvalidArgument,
   // field /until).
   Status SetAway(const std::optional<AwayOverride>& away);
+  // The excitation day (thesis Table 2.1, docs/identification.md): requests the day from
+  // the slot of start_s, event "excitation_requested" (a request replaces an earlier one).
+  // InvalidArgument naming /start when the start lies more than a slot before the house's
+  // clock ("start_in_past") or more than kExcitationMaxAheadS after it ("start_too_far").
+  Status RequestExcitation(int64_t start_s);
+  // Cancels the request: a day under way ends at once (event "excitation_ended"), one not
+  // begun is dropped ("excitation_cancelled"), a finished one cleared ("excitation_cleared").
+  // NotFound "no_excitation_day" without one.
+  Status CancelExcitation();
+  static constexpr int64_t kExcitationMaxAheadS = 14 * 86400;
   Status PutForecast(ForecastKind kind, const ParsedForecast& forecast);
   // The step of the slot containing time_s, with the newest sample at or before it.
   Status RunStep(int64_t time_s);
@@ -181,6 +193,7 @@ class HouseRuntime {
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
   std::vector<ManualReference> manual_;  // house order, K, with the house time set
   ReferenceSchedule schedule_;
+  std::optional<int64_t> excitation_start_s_;  // the stored request, if any
   ForecastBuffer forecasts_;
   LatestValues latest_;
   int64_t last_room_received_wall_s_ = 0;

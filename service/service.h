@@ -73,12 +73,24 @@ class Service {
   // The nightly run: for every house, a fit of its last identify_days when its data are
   // rich enough (the same checks as StartFit); one line per house says what happened.
   std::vector<std::string> RunNightlyFits();
-  // The excitation day (thesis Table 2.1): stores the request for the day starting at
-  // start_s (at or after the house's clock; InvalidArgument /start otherwise), event
-  // "excitation_requested". Not yet acted on: the controller runs as always.
+  // The excitation day (thesis Table 2.1, docs/identification.md): HouseRuntime's
+  // RequestExcitation / CancelExcitation for the house (NotFound for an unknown one).
   Status RequestExcitationDay(const std::string& id, int64_t start_s);
-  // The stored request's start, if any.
-  StatusOr<std::optional<int64_t>> ExcitationDay(const std::string& id) const;
+  Status CancelExcitationDay(const std::string& id);
+  // The request and how far the house has got with it.
+  struct ExcitationDayStatus {
+    std::optional<int64_t> requested_start_s;  // none: no request
+    int64_t start_s = 0, end_s = 0;            // the day, from the slot of the request
+    // "none", "scheduled" (not begun), "acting" (the last slot stepped lies inside the day)
+    // or "finished".
+    std::string state = "none";
+    int slots = 0;       // of the day
+    int slots_done = 0;  // stepped inside it (counting the one in force)
+    int slot_s = 0;      // length of one
+    std::vector<std::vector<std::string>> opening_order;  // room ids per cycle
+    std::vector<std::string> scheduled_open;  // the schedule's open valves now (acting only)
+  };
+  StatusOr<ExcitationDayStatus> ExcitationDay(const std::string& id) const;
   // Blocks until no fit is queued or running (tests).
   void WaitForFits();
 

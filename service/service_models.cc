@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/common/time.h"
+#include "core/control/excitation_schedule.h"
 #include "core/io/house_file.h"
 #include "service/identification_data.h"
 #include "service/model_report.h"
@@ -234,30 +235,50 @@ void Service::WaitForFits() { fit_jobs_->WaitIdle(); }
 Status Service::RequestExcitationDay(const std::string& id, int64_t start_s) {
   std::shared_ptr<HouseRuntime> house = Find(id);
   if (!house) return UnknownHouse(id);
-  const int64_t house_time_s = HouseTimeS(*house);
-  if (start_s < house_time_s) {
-    return InvalidArgument("must be at or after the house's clock (" + FormatTime(house_time_s) +
-                           ")")
-        .WithReason("start_in_past")
-        .WithField("/start");
-  }
-  const std::string body = FormatTime(start_s);
-  if (Status s = store_->SaveReferenceSetting(
-          id, "excitation", body, house_time_s, options_.now_s(),
-          {house_time_s, "excitation_requested",
-           "excitation day from " + body + " requested (not yet acted on)"});
-      !s.ok()) {
-    return Internal("could not store: " + s.message()).WithReason("storage_error");
-  }
-  return Status::Ok();
+  return house->RequestExcitation(start_s);
 }
 
-StatusOr<std::optional<int64_t>> Service::ExcitationDay(const std::string& id) const {
-  if (!Find(id)) return UnknownHouse(id);
-  auto body = store_->ReferenceSetting(id, "excitation");
-  if (!body.ok()) return body.status();
-  if (!*body) return std::optional<int64_t>();
-  return ParseTime(**body);
+Status Service::CancelExcitationDay(const std::string& id) {
+  std::shared_ptr<HouseRuntime> house = Find(id);
+  if (!house) return UnknownHouse(id);
+  return house->CancelExcitation();
+}
+
+StatusOr<Service::ExcitationDayStatus> Service::ExcitationDay(const std::string& id) const {
+  std::shared_ptr<HouseRuntime> house = Find(id);
+  if (!house) return UnknownHouse(id);
+  const std::shared_ptr<const HouseSnapshot> snap = house->snapshot();
+  ExcitationDayStatus out;
+  if (!snap->excitation_start_s) return out;
+  const HouseConfig& config = house->house();
+  const int rooms = static_cast<int>(config.rooms.size());
+  const int64_t slot_s = std::llround(config.comfort_mpc.sample_time_s);
+  const ExcitationSchedule day(config.id, rooms, *snap->excitation_start_s, slot_s);
+  out.requested_start_s = snap->excitation_start_s;
+  out.start_s = day.start_s();
+  out.end_s = day.end_s();
+  out.slots = day.slots();
+  out.slot_s = static_cast<int>(slot_s);
+  for (int c = 0; c < day.cycles(); ++c) {
+    std::vector<std::string> ids;
+    for (int r : day.OpeningOrder(c)) ids.push_back(config.rooms[r].id);
+    out.opening_order.push_back(std::move(ids));
+  }
+  const bool stepped = snap->last_step_s != 0;
+  if (stepped && day.Active(snap->last_step_s)) {
+    out.state = "acting";
+    out.slots_done = day.SlotIndex(snap->last_step_s) + 1;
+    const std::vector<bool> open = day.ValvesOpen(snap->last_step_s);
+    for (int r = 0; r < rooms; ++r) {
+      if (open[r]) out.scheduled_open.push_back(config.rooms[r].id);
+    }
+  } else if (stepped && snap->last_step_s >= day.end_s()) {
+    out.state = "finished";
+    out.slots_done = out.slots;
+  } else {
+    out.state = "scheduled";
+  }
+  return out;
 }
 
 void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled) {

@@ -33,6 +33,9 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
             // Shadow mode (docs/identification.md): advice only, the house's own
             // thermostats act.
             {"advisory", s.advisory},
+            // The excitation day's staggered openings (docs/identification.md), not the
+            // comfort MPC's choice.
+            {"excitation", sp.source == SetpointSource::kExcitation},
             {"notes", s.notes}};
   json rooms = json::object();
   for (size_t i = 0; i < house.rooms.size() && i < s.rooms.size(); ++i) {

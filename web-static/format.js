@@ -95,6 +95,6 @@ export function listWords(items) {
 // Who decided the setpoints, in words (API.md: setpoints "source").
 const SOURCE_TEXT = {
   comfort_mpc: 'comfort MPC', flex_off: 'the plan: heat pump off', fallback: 'fallback rule',
-  initial: 'nothing computed yet',
+  initial: 'nothing computed yet', excitation: 'excitation day (staggered valve openings)',
 };
 export const sourceText = (source) => SOURCE_TEXT[source] || source || '–';

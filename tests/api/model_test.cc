@@ -303,7 +303,7 @@ TEST_F(ApiModel, APutHouseFileIsANewActiveVersion) {
   EXPECT_EQ(v["versions"][1]["origin"], "house_file");
 }
 
-TEST_F(ApiModel, AnExcitationDayRequestIsStoredAndSaysItDoesNotActYet) {
+TEST_F(ApiModel, AnExcitationDayRequestIsStoredAndScheduledUntilItsStart) {
   PostDays(0.1);
   EXPECT_TRUE(Json(Call("GET", kH + "/model/excitation"))["start"].is_null());
   for (const char* body : {R"({})", R"({"start":"soon"})", R"({"start":"2020-01-01T00:00:00Z"})"}) {
@@ -316,6 +316,7 @@ TEST_F(ApiModel, AnExcitationDayRequestIsStoredAndSaysItDoesNotActYet) {
   const api::Response r = Call("POST", kH + "/model/excitation", json{{"start", start}}.dump());
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_FALSE(Json(r)["acting"].get<bool>());
+  EXPECT_EQ(Json(r)["state"], "scheduled");
   Open();
   EXPECT_EQ(Json(Call("GET", kH + "/model/excitation"))["start"], start);
 }
