@@ -174,7 +174,6 @@ void AddModelOpenApi(json* paths) {
                             "shadow: setpoints are computed and marked advisory, the "
                             "house keeps its own thermostats; active: the house follows "
                             "them"}}}});
-  const json strings = {{"type", "array"}, {"items", {{"type", "string"}}}};
   const json excitation = Obj(
       {{"start", Time("start of the requested excitation day; null: none requested", true)},
        {"day_start", Time("the day runs from the slot of start ...", true)},
@@ -196,10 +195,10 @@ void AddModelOpenApi(json* paths) {
            {"fraction", Typed("number", "slots_done / slots")}}}}},
        {"opening_order",
         {{"type", "array"},
-         {"items", strings},
+         {"items", {{"type", "string"}}},
          {"description",
-          "per cycle of the day (two of 12 h), the randomised order the rooms open in, and "
-          "close in over the cycle's second half (thesis Table 2.1)"}}},
+          "the randomised order the rooms open (and, half a period later, close) in, each "
+          "period of 6 h (thesis Table 2.1)"}}},
        {"scheduled_open",
         {{"type", "array"},
          {"items", {{"type", "string"}}},

@@ -17,6 +17,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/control_loop_controller.h"
 #include "core/io/scenario_files.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
@@ -64,6 +65,7 @@ struct SimulateOptions {
   double campaign_fit_ekf_disturbance_w2 = -1.0;
   std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
   bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
+  int excitation_day = -1;       // the MPC runs an excitation day on this day; -1: none
 };
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
@@ -295,6 +297,22 @@ int RunSimulate(const SimulateOptions& o) {
       scenario->description += " (not told ahead)";
     }
   }
+  if (o.excitation_day >= 0) {
+    // docs/identification.md, "The excitation day": the hierarchy's valves follow the
+    // staggered openings for that day of the scenario; a thermostat has no such day.
+    bool applied = false;
+    for (const std::unique_ptr<Controller>& c : controllers) {
+      if (auto* mpc = dynamic_cast<ControlLoopController*>(c.get())) {
+        mpc->SetExcitationStart(scenario->start_time_s + int64_t{o.excitation_day} * 86400);
+        applied = true;
+      }
+    }
+    if (!applied) {
+      std::fprintf(stderr, "heatmpc simulate: --excitation-day needs the mpc controller\n");
+      return 2;
+    }
+    scenario->description += "; excitation day " + std::to_string(o.excitation_day);
+  }
   std::fprintf(stderr, "scenario %s: %s, %.1f days\n", scenario->name.c_str(),
                scenario->description.c_str(), scenario->duration_s() / 86400.0);
 
@@ -411,6 +429,10 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
   c->add_option("--csv", o->csv,
                 "15-minute time series (with --compare one file per controller, the name "
                 "before the extension)");
+  c->add_option("--excitation-day", o->excitation_day,
+                "run an excitation day (staggered valve openings inside the comfort band, "
+                "docs/identification.md) on this day of the scenario, 0 = the first; mpc only")
+      ->check(CLI::Range(0, 59));
   c->add_option("--plot", o->plot, "PNG charts via gnuplot, with the script and data used");
   c->add_flag("--progress", o->progress, "progress on stderr (default: when it is a terminal)");
   c->add_option("--perturbation", o->perturbation, "plant parameter perturbation factor")

@@ -84,10 +84,10 @@ class Service {
     // "none", "scheduled" (not begun), "acting" (the last slot stepped lies inside the day)
     // or "finished".
     std::string state = "none";
-    int slots = 0;       // of the day
-    int slots_done = 0;  // stepped inside it (counting the one in force)
-    int slot_s = 0;      // length of one
-    std::vector<std::vector<std::string>> opening_order;  // room ids per cycle
+    int slots = 0;                            // of the day
+    int slots_done = 0;                       // stepped inside it (counting the one in force)
+    int slot_s = 0;                           // length of one
+    std::vector<std::string> opening_order;   // room ids, in the order they open
     std::vector<std::string> scheduled_open;  // the schedule's open valves now (acting only)
   };
   StatusOr<ExcitationDayStatus> ExcitationDay(const std::string& id) const;

@@ -259,11 +259,7 @@ StatusOr<Service::ExcitationDayStatus> Service::ExcitationDay(const std::string&
   out.end_s = day.end_s();
   out.slots = day.slots();
   out.slot_s = static_cast<int>(slot_s);
-  for (int c = 0; c < day.cycles(); ++c) {
-    std::vector<std::string> ids;
-    for (int r : day.OpeningOrder(c)) ids.push_back(config.rooms[r].id);
-    out.opening_order.push_back(std::move(ids));
-  }
+  for (int r : day.OpeningOrder()) out.opening_order.push_back(config.rooms[r].id);
   const bool stepped = snap->last_step_s != 0;
   if (stepped && day.Active(snap->last_step_s)) {
     out.state = "acting";

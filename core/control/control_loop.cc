@@ -44,9 +44,10 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
   }
 }
 // The excitation day's comfort guard acts this share of the band before each bound: a room
-// 0.7 K below its reference (band 1 K) is heated whatever the schedule says, so the floor's
-// lag still leaves it inside the band; one 0.7 K above is closed.
-constexpr double kExcitationGuardMarginShare = 0.3;
+// 0.5 K below its reference (band 1 K) is heated whatever the schedule says, one 0.5 K above
+// is closed. Half the band, because a floor keeps heating (or not) for hours after its
+// valve moves: on the plant twin a guard at 0.7 K let rooms overshoot the band by up to 1 K.
+constexpr double kExcitationGuardMarginShare = 0.5;
 // A gap longer than this between steps resets the estimators instead of predicting blind.
 constexpr int64_t kMaxGapS = 7 * 86400;
 
@@ -432,11 +433,53 @@ Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& i
   s.time_s = slot;
   s.valid_until_s = slot + slot_s;
   s.valves_open = guard.valves_open;
-  s.heat_pump_on =
-      std::any_of(s.valves_open.begin(), s.valves_open.end(), [](bool v) { return v; });
-  s.supply_temperature_k = s.heat_pump_on
-                               ? curve_decision.supply_temperature_k
-                               : KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+  s.supply_temperature_k = curve_decision.supply_temperature_k;
+  // Below its minimum output (eqs. 4.18-4.19) the compressor stops at low load and a real
+  // pump then locks out for hours: when the guard has closed so many rooms that the open
+  // ones cannot take it, the coldest rooms still below the guard's upper bound are opened
+  // too (coldest first), as the comfort MPC would; if even that is not enough, the heat pump
+  // stays off this slot, unless the guard is heating a cold room: comfort comes first (the
+  // comfort MPC relaxes the minimum likewise).
+  std::vector<int> topped_up;
+  bool below_minimum = false;
+  if (house.comfort_mpc.min_heat_while_running && st.ekf.mean.size() >= 2 * rooms()) {
+    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st.ekf, rooms());
+    const double min_w = MinimumHeatW(x, in, slot);
+    auto heat_w = [&] {
+      return model()
+          .HeatInflowsW(x, {model().FlowsForValves(s.valves_open), s.supply_temperature_k})
+          .sum();
+    };
+    std::vector<int> candidates;
+    for (int i = 0; i < rooms(); ++i) {
+      if (!s.valves_open[i] &&
+          rooms_k[i] - in.references_k[i] < band_k * (1.0 - kExcitationGuardMarginShare)) {
+        candidates.push_back(i);
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(), [&](int a, int b) {
+      return rooms_k[a] - in.references_k[a] < rooms_k[b] - in.references_k[b];
+    });
+    double w = heat_w();
+    for (size_t k = 0; k < candidates.size() && w < min_w; ++k) {
+      s.valves_open[candidates[k]] = true;
+      topped_up.push_back(candidates[k]);
+      w = heat_w();
+    }
+    bool heating_a_cold_room = false;
+    for (int i = 0; i < rooms(); ++i) {
+      heating_a_cold_room = heating_a_cold_room ||
+                            (s.valves_open[i] && rooms_k[i] - in.references_k[i] <=
+                                                     -band_k * (1.0 - kExcitationGuardMarginShare));
+    }
+    below_minimum = w < min_w && !heating_a_cold_room;
+  }
+  s.heat_pump_on = !below_minimum && std::any_of(s.valves_open.begin(), s.valves_open.end(),
+                                                 [](bool v) { return v; });
+  if (!s.heat_pump_on) {
+    s.valves_open.assign(rooms(), false);
+    s.supply_temperature_k = KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+  }
   s.source = SetpointSource::kExcitation;
   const int j = day.SlotIndex(slot);
   std::string note =
@@ -448,6 +491,8 @@ Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& i
   };
   list("comfort guard heats (near the band's lower bound):", guard.forced_open);
   list("comfort guard closes (near the band's upper bound):", guard.forced_closed);
+  list("opened too so the heat pump can run at its minimum output:", topped_up);
+  if (below_minimum) note += "; the open rooms cannot take the heat pump's minimum output: off";
   notes->push_back(note);
   return s;
 }

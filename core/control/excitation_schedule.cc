@@ -25,22 +25,17 @@ ExcitationSchedule::ExcitationSchedule(const std::string& house_id, int rooms, i
                                        int64_t slot_s, ExcitationScheduleOptions options)
     : rooms_(std::max(0, rooms)),
       start_s_(FloorToMultiple(start_s, std::max<int64_t>(1, slot_s))),
-      slot_s_(std::max<int64_t>(1, slot_s)) {
-  const int cycles = std::clamp(options.cycles, 1, std::max(1, slots()));
-  const uint64_t seed = Fnv1a(house_id) ^ (static_cast<uint64_t>(start_s_) * 0x9E3779B97F4A7C15ull);
-  for (int c = 0; c < cycles; ++c) {
-    std::mt19937_64 draw(seed + static_cast<uint64_t>(c));
-    std::vector<int> order(rooms_);
-    std::iota(order.begin(), order.end(), 0);
-    // Fisher-Yates, as Table 2.1's orders were drawn: every order equally likely.
-    for (int i = rooms_ - 1; i > 0; --i) {
-      std::swap(order[i], order[draw() % static_cast<uint64_t>(i + 1)]);
-    }
-    std::vector<int> rank(rooms_);
-    for (int k = 0; k < rooms_; ++k) rank[order[k]] = k;
-    orders_.push_back(std::move(order));
-    rank_.push_back(std::move(rank));
+      slot_s_(std::max<int64_t>(1, slot_s)),
+      cycles_(std::clamp(options.cycles, 1, std::max(1, slots() / 2))) {
+  std::mt19937_64 draw(Fnv1a(house_id) ^ (static_cast<uint64_t>(start_s_) * 0x9E3779B97F4A7C15ull));
+  order_.resize(rooms_);
+  std::iota(order_.begin(), order_.end(), 0);
+  // Fisher-Yates, as Table 2.1's orders were drawn: every order equally likely.
+  for (int i = rooms_ - 1; i > 0; --i) {
+    std::swap(order_[i], order_[draw() % static_cast<uint64_t>(i + 1)]);
   }
+  rank_.resize(rooms_);
+  for (int k = 0; k < rooms_; ++k) rank_[order_[k]] = k;
 }
 
 int ExcitationSchedule::SlotIndex(int64_t time_s) const {
@@ -53,25 +48,20 @@ bool ExcitationSchedule::Active(int64_t time_s) const {
 }
 
 int ExcitationSchedule::SwitchSlot(int cycle, int room, bool open) const {
-  // Cycle c covers slots [first, next); its switches are spaced evenly over it, in steps of
-  // 1/(2n): the n openings from its start, the n closings (same order) one step after the
-  // half, so the last room closes as the next cycle's first opens. Some valve is thus open
-  // all day and the heat pump need not stop: its minimum off-time would hold the next
-  // cycle back for hours.
-  const int first = cycle * slots() / cycles();
-  const int length = (cycle + 1) * slots() / cycles() - first;
-  const int event = rank_[cycle][room] + (open ? 0 : rooms_ + 1);
-  return first + static_cast<int>(static_cast<int64_t>(event) * length / (2 * rooms_));
+  // Room k of the order lags the first by k/n of a period; open for the first half of it.
+  const int period = period_slots();
+  const int phase = static_cast<int>(static_cast<int64_t>(rank_[room]) * period / rooms_);
+  return cycle * period + phase + (open ? 0 : period / 2);
 }
 
 std::vector<bool> ExcitationSchedule::ValvesOpen(int64_t time_s) const {
   std::vector<bool> open(rooms_, false);
   if (!Active(time_s) || rooms_ == 0) return open;
   const int j = SlotIndex(time_s);
-  int cycle = cycles() - 1;
-  while (cycle > 0 && j < cycle * slots() / cycles()) --cycle;
+  const int period = period_slots();
   for (int r = 0; r < rooms_; ++r) {
-    open[r] = j >= SwitchSlot(cycle, r, true) && j < SwitchSlot(cycle, r, false);
+    const int since_open = ((j - SwitchSlot(0, r, true)) % period + period) % period;
+    open[r] = since_open < period / 2;
   }
   return open;
 }

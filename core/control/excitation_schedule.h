@@ -4,14 +4,15 @@
 // rooms are heated at different times and the inner walls between them become identifiable.
 //
 // The thesis opened one room every four hours in a randomised order until all were open,
-// then closed them one by one in the same way, over 30 days. A day is shorter, so the day
-// here holds `cycles` such staircases: in each cycle the rooms open one after another in a
-// randomised order, evenly spaced over its first half, and close in the same order over its
-// second half, the last as the next cycle's first opens: every room is open for about half
-// a cycle, some valve is open all day (the heat pump never has to stop and wait out its
-// minimum off-time), and no two rooms switch together while a half-cycle has a slot per
-// room. Each cycle draws its own order, so the pairs of rooms heated together change.
-//
+// then closed them one by one in the same way, over 30 days. A day is shorter, and a real
+// heat pump cannot run for one open circuit (below its minimum output the compressor stops
+// at low load and locks out for hours: a staircase from one open room up to all of them and
+// back stalled on the plant twin). So the staircase is turned into a rotation: each room's
+// valve is a square wave of period 24 h / `cycles`, open for the first half of it, and room k
+// of a randomised order lags room k-1 by 1/n of a period. Rooms thus open (and close) one
+// after another in that order, no two in the same slot while a period has a slot per room,
+// about half of them are open at any time (a steady load the heat pump can take, never
+// none), and the rotation is already running at the day's first slot.
 // The schedule is a pure function of the house id, the number of rooms, the requested
 // start and the time: a server restarted mid-day carries on where it was. The order is
 // drawn from a fixed generator (std::mt19937_64, whose output the standard fixes) with a
@@ -31,7 +32,9 @@ namespace heatmpc {
 inline constexpr int64_t kExcitationDayS = 86400;
 
 struct ExcitationScheduleOptions {
-  int cycles = 2;  // staircases (open all, close all) per day
+  // Periods of each room's square wave per day: 4 gives 3 h open, 3 h closed (the thesis
+  // switched a room every 4 h), each room opened four times.
+  int cycles = 4;
 };
 
 class ExcitationSchedule {
@@ -45,26 +48,28 @@ class ExcitationSchedule {
   int64_t end_s() const { return start_s_ + kExcitationDayS; }
   int64_t slot_s() const { return slot_s_; }
   int slots() const { return static_cast<int>(kExcitationDayS / slot_s_); }
-  int cycles() const { return static_cast<int>(orders_.size()); }
+  int cycles() const { return cycles_; }
+  int period_slots() const { return slots() / cycles_; }
   // Whether the slot containing time_s lies inside the day.
   bool Active(int64_t time_s) const;
   // The slot of time_s counted from the start (0 .. slots() - 1 while active; negative
   // before, slots() or more after).
   int SlotIndex(int64_t time_s) const;
-  // The order rooms open in (and close in) during cycle c: room indices, house order.
-  const std::vector<int>& OpeningOrder(int cycle) const { return orders_[cycle]; }
+  // The order rooms open in (and close in): room indices, house order.
+  const std::vector<int>& OpeningOrder() const { return order_; }
   // Which valves the schedule has open in the slot of time_s; all closed outside the day.
   std::vector<bool> ValvesOpen(int64_t time_s) const;
-  // The slot (counted from the start) at which room `room` opens (or, with open false,
-  // closes: the first slot it is closed) in cycle c.
+  // The slot (counted from the start) at which room `room` opens in period `cycle` (or, with
+  // open false, closes: the first slot it is closed after that opening).
   int SwitchSlot(int cycle, int room, bool open) const;
 
  private:
   int rooms_;
   int64_t start_s_;
   int64_t slot_s_;
-  std::vector<std::vector<int>> orders_;  // per cycle
-  std::vector<std::vector<int>> rank_;    // per cycle: rank_[c][room] = position in order
+  int cycles_;
+  std::vector<int> order_;
+  std::vector<int> rank_;  // rank_[room] = position in order_
 };
 
 // The comfort guard, per room: a room at or below reference - band + margin gets heat

@@ -106,8 +106,8 @@ TEST_F(ApiExcitation, ARequestedDayMarksSetpointsDrivesTheValvesSurvivesARestart
   EXPECT_TRUE(got["acting"].get<bool>());
   EXPECT_EQ(got["progress"]["slots_done"], 12);
   EXPECT_EQ(got["progress"]["slots"], 96);
-  ASSERT_EQ(got["opening_order"].size(), 2u);
-  EXPECT_EQ(got["opening_order"][0].size(), DefaultHouse().rooms.size());
+  ASSERT_EQ(got["opening_order"].size(), DefaultHouse().rooms.size());
+  EXPECT_EQ(got["opening_order"][0], DefaultHouse().rooms[day.OpeningOrder()[0]].id);
   EXPECT_EQ(Events("excitation_started"), 1u);
 
   // A restart mid-day carries on with the same schedule, and the day is not "started" again.

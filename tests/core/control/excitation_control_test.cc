@@ -71,13 +71,13 @@ TEST(ExcitationControl, TheComfortGuardHeatsAColdRoomAndClosesAWarmOne) {
   const ExcitationSchedule day(testing::DefaultHouse().id, n, kT0, kSlot);
   // At the day's first slot one room is open: make it warm, and a closed one cold.
   const std::vector<bool> scheduled = day.ValvesOpen(kT0);
-  const int open_room = day.OpeningOrder(0)[0];
-  const int closed_room = day.OpeningOrder(0)[n - 1];
+  const int open_room = day.OpeningOrder()[0];
+  const int closed_room = day.OpeningOrder()[1];  // opens a few slots later
   ASSERT_TRUE(scheduled[open_room]);
   ASSERT_FALSE(scheduled[closed_room]);
   std::vector<double> rooms_c(n, 21.0);
-  rooms_c[open_room] = 21.9;    // above reference + 0.7 K
-  rooms_c[closed_room] = 20.1;  // below reference - 0.7 K
+  rooms_c[open_room] = 21.6;    // above reference + 0.5 K
+  rooms_c[closed_room] = 20.4;  // below reference - 0.5 K
   ControlLoopState state = loop->InitialState(kT0);
   auto r = loop->Step(Inputs(kT0, rooms_c, kT0), &state);
   ASSERT_TRUE(r.ok());
@@ -90,6 +90,45 @@ TEST(ExcitationControl, TheComfortGuardHeatsAColdRoomAndClosesAWarmOne) {
            s.find(testing::DefaultHouse().rooms[closed_room].id) != std::string::npos;
   });
   EXPECT_TRUE(noted);
+}
+
+TEST(ExcitationControl, TooFewOpenRoomsForTheMinimumOutputOpenMoreOrStopTheHeatPump) {
+  auto loop = MakeLoop();
+  const int n = Rooms();
+  const ExcitationSchedule day(testing::DefaultHouse().id, n, kT0, kSlot);
+  const int only = day.OpeningOrder()[0];   // open at the first slot
+  const int other = day.OpeningOrder()[1];  // closed by the schedule at the first slot
+  // Every other room above the guard's upper bound: the guard closes them, and one circuit
+  // cannot take the heat pump's minimum output, so it must not run for it alone.
+  std::vector<double> rooms_c(n, 21.6);
+  rooms_c[only] = 21.0;
+  ControlLoopState state = loop->InitialState(kT0);
+  auto alone = loop->Step(Inputs(kT0, rooms_c, kT0), &state);
+  ASSERT_TRUE(alone.ok());
+  ASSERT_EQ(alone->setpoints.source, SetpointSource::kExcitation);
+  EXPECT_FALSE(alone->setpoints.heat_pump_on);
+  // Unless that room is cold: comfort before the minimum output.
+  rooms_c[only] = 20.4;
+  ControlLoopState cold = loop->InitialState(kT0);
+  auto heated = loop->Step(Inputs(kT0, rooms_c, kT0), &cold);
+  ASSERT_TRUE(heated.ok());
+  EXPECT_TRUE(heated->setpoints.heat_pump_on);
+  EXPECT_TRUE(heated->setpoints.valves_open[only]);
+  rooms_c[only] = 21.0;
+  // With rooms the schedule has closed inside the band, below the guard's upper bound,
+  // they are opened too, coldest first, and the heat pump runs.
+  const std::vector<bool> scheduled = day.ValvesOpen(kT0);
+  for (int r = 0; r < n; ++r) {
+    if (!scheduled[r]) rooms_c[r] = 21.3;
+  }
+  rooms_c[other] = 20.9;
+  ControlLoopState fresh = loop->InitialState(kT0);
+  auto topped = loop->Step(Inputs(kT0, rooms_c, kT0), &fresh);
+  ASSERT_TRUE(topped.ok());
+  ASSERT_EQ(topped->setpoints.source, SetpointSource::kExcitation);
+  EXPECT_TRUE(topped->setpoints.heat_pump_on);
+  EXPECT_TRUE(topped->setpoints.valves_open[only]);
+  EXPECT_TRUE(topped->setpoints.valves_open[other]) << "the coldest room is opened first";
 }
 
 TEST(ExcitationControl, StaleDataGiveFrostSafeHeatingEvenDuringTheDay) {

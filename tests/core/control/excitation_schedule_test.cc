@@ -29,54 +29,60 @@ std::vector<int> Openings(const ExcitationSchedule& s, int rooms, std::vector<in
   return count;
 }
 
-TEST(ExcitationSchedule, EveryRoomOpensOncePerCycleAtItsOwnTime) {
+TEST(ExcitationSchedule, EveryRoomOpensFourTimesAtItsOwnTimeWithASteadyLoad) {
   const int rooms = 11;  // the default house
   const ExcitationSchedule s("bk2020", rooms, kStart, kSlot);
   ASSERT_EQ(s.slots(), 96);
-  ASSERT_EQ(s.cycles(), 2);
+  ASSERT_EQ(s.cycles(), 4);
   std::vector<int> first;
   const std::vector<int> count = Openings(s, rooms, &first);
-  for (int r = 0; r < rooms; ++r) EXPECT_EQ(count[r], 2) << "room " << r;
-  // Staggered: no two rooms open in the same slot.
-  EXPECT_EQ(std::set<int>(first.begin(), first.end()).size(), static_cast<size_t>(rooms));
-  // Every room is open for about half a cycle (12/22 of 48 slots, within rounding).
-  for (int c = 0; c < s.cycles(); ++c) {
-    for (int r = 0; r < rooms; ++r) {
-      const int open_slots = s.SwitchSlot(c, r, false) - s.SwitchSlot(c, r, true);
-      EXPECT_GE(open_slots, 25);
-      EXPECT_LE(open_slots, 27);
-    }
-  }
-  // Some valve is open in every slot of the day, so the heat pump never has to stop.
+  std::vector<int> open_slots(rooms, 0);
   for (int j = 0; j < s.slots(); ++j) {
     const std::vector<bool> v = s.ValvesOpen(kStart + j * kSlot);
-    EXPECT_TRUE(std::find(v.begin(), v.end(), true) != v.end()) << "slot " << j;
+    const int open = static_cast<int>(std::count(v.begin(), v.end(), true));
+    // About half the rooms open in every slot: the heat pump is never without a circuit,
+    // nor asked for all at once.
+    EXPECT_GE(open, rooms / 2 - 1) << "slot " << j;
+    EXPECT_LE(open, rooms / 2 + 2) << "slot " << j;
+    for (int r = 0; r < rooms; ++r) open_slots[r] += v[r];
   }
+  for (int r = 0; r < rooms; ++r) {
+    EXPECT_GE(count[r], 4) << "room " << r;
+    EXPECT_EQ(open_slots[r], 48) << "room " << r << " open half the day";
+  }
+  // Staggered: within a period no two rooms open in the same slot.
+  std::set<int> opening_slots;
+  for (int r = 0; r < rooms; ++r) opening_slots.insert(s.SwitchSlot(0, r, true));
+  EXPECT_EQ(opening_slots.size(), static_cast<size_t>(rooms));
 }
 
-TEST(ExcitationSchedule, OrderIsRandomisedPerCycleAndFixedPerHouseAndStart) {
+TEST(ExcitationSchedule, OrderIsRandomisedAndFixedPerHouseAndStart) {
   const ExcitationSchedule a("bk2020", 11, kStart, kSlot);
   const ExcitationSchedule again("bk2020", 11, kStart + 300, kSlot);  // same slot
   const ExcitationSchedule other("cottage", 11, kStart, kSlot);
-  EXPECT_EQ(a.OpeningOrder(0), again.OpeningOrder(0));
-  EXPECT_EQ(a.OpeningOrder(1), again.OpeningOrder(1));
-  EXPECT_NE(a.OpeningOrder(0), other.OpeningOrder(0));
-  EXPECT_NE(a.OpeningOrder(0), a.OpeningOrder(1));
+  const ExcitationSchedule later("bk2020", 11, kStart + 86400, kSlot);
+  EXPECT_EQ(a.OpeningOrder(), again.OpeningOrder());
+  for (int j = 0; j < a.slots(); ++j) {
+    EXPECT_EQ(a.ValvesOpen(kStart + j * kSlot), again.ValvesOpen(kStart + j * kSlot));
+  }
+  EXPECT_NE(a.OpeningOrder(), other.OpeningOrder());
+  EXPECT_NE(a.OpeningOrder(), later.OpeningOrder());
   std::vector<int> identity(11);
   for (int i = 0; i < 11; ++i) identity[i] = i;
-  EXPECT_NE(a.OpeningOrder(0), identity);
-  // Each order is a permutation of the rooms.
-  std::vector<int> sorted = a.OpeningOrder(1);
+  EXPECT_NE(a.OpeningOrder(), identity);
+  // The order is a permutation of the rooms.
+  std::vector<int> sorted = a.OpeningOrder();
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(sorted, identity);
 }
 
 TEST(ExcitationSchedule, RoomsOpenInTheDrawnOrderAndNothingOutsideTheDay) {
   const ExcitationSchedule s("bk2020", 4, kStart, kSlot);
-  const std::vector<int>& order = s.OpeningOrder(0);
+  const std::vector<int>& order = s.OpeningOrder();
   for (int k = 1; k < 4; ++k) {
     EXPECT_LT(s.SwitchSlot(0, order[k - 1], true), s.SwitchSlot(0, order[k], true));
   }
+  // The first room of the order opens at the day's first slot.
   EXPECT_TRUE(s.ValvesOpen(kStart)[order[0]]);
   EXPECT_FALSE(s.Active(kStart - 1));
   EXPECT_TRUE(s.Active(kStart));
@@ -87,12 +93,12 @@ TEST(ExcitationSchedule, RoomsOpenInTheDrawnOrderAndNothingOutsideTheDay) {
 }
 
 TEST(ExcitationSchedule, ManyRoomsStillOpenEveryRoom) {
-  // More rooms than a half-cycle has slots: switches share slots, none is lost.
+  // More rooms than a period has slots: switches share slots, none is lost.
   const int rooms = 40;
   const ExcitationSchedule s("big", rooms, kStart, kSlot);
   std::vector<int> first;
   const std::vector<int> count = Openings(s, rooms, &first);
-  for (int r = 0; r < rooms; ++r) EXPECT_GE(count[r], 2) << "room " << r;
+  for (int r = 0; r < rooms; ++r) EXPECT_GE(count[r], 4) << "room " << r;
 }
 
 TEST(ExcitationComfortGuard, ColdRoomGetsHeatAndWarmRoomIsClosed) {
