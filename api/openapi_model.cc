@@ -65,8 +65,10 @@ json JobSchema() {
                {{"type", "string"},
                 {"enum", json::array({"queued", "running", "done", "failed", "cancelled"})},
                 {"description",
-                 "done: a version was stored (accepted or rejected, see accepted); failed: "
-                 "reason says why, nothing changed (also a job interrupted by a restart)"}}},
+                 "done: a version was stored (accepted or rejected, see accepted; a fit that "
+                 "reached its time budget is stored rejected with that reason); failed: "
+                 "reason says why, nothing changed (also a job interrupted by a restart); "
+                 "cancelled: by DELETE, before or while it ran, nothing stored"}}},
               {"requested_by", Typed("string", "api or nightly")},
               {"from", Time("window start")},
               {"to", Time("window end (exclusive)")},
@@ -112,14 +114,24 @@ void AddModelOpenApi(json* paths) {
       "start a fit of the stored samples in [from, to) (default: the last identify_days up to the "
       "newest sample); the window and its data are checked first (422 naming /from or /to: too "
       "short, in the future, a gap, a room never measured, constant or unheated data). 202 with "
-      "the job; poll GET .../model/fits/{job}. One fit runs at a time, process-wide",
+      "the job; poll GET .../model/fits/{job}. One fit runs at a time, process-wide. A fit that "
+      "reaches its wall-clock budget (time_budget_s, default and upper limit the server's "
+      "--identify-time-budget-s, 900 s) stops, is validated and stored as rejected with the "
+      "reason \"rejected: time budget of N s reached after K iterations; ...\"",
       Responses({{"202", Ok("queued", JobSchema())},
                  {"409", Error("the house has a fit queued or running (code fit_in_progress)")},
-                 {"422", Error("bad window or data not rich enough; field names /from or /to")}},
+                 {"422", Error("bad window or data not rich enough (field /from or /to), or a "
+                               "bad time_budget_s (field /time_budget_s)")}},
                 true, true),
       hp,
       Body(Obj({{"from", Time("window start; default to - identify_days")},
-                {"to", Time("window end; default the newest sample's slot")}})),
+                {"to", Time("window end; default the newest sample's slot")},
+                {"time_budget_s",
+                 {{"type", "number"},
+                  {"exclusiveMinimum", 0},
+                  {"description",
+                   "this fit's wall-clock budget, s: > 0 and at most the server's "
+                   "--identify-time-budget-s (its default)"}}}})),
       true);
   p[h + "/model/fits"]["get"] = Op(
       "the house's fit jobs, newest first (at most 100)",
@@ -129,8 +141,9 @@ void AddModelOpenApi(json* paths) {
   p[h + "/model/fits/{job}"]["get"] =
       Op("one fit job", Responses({{"200", Ok("job", JobSchema())}}, false, false), jp);
   p[h + "/model/fits/{job}"]["delete"] =
-      Op("cancel a fit job: a queued job at once; a running fit cannot be interrupted, its "
-         "result is discarded when it returns (state cancelled then)",
+      Op("cancel a fit job: a queued job at once; a running fit is stopped (the fit checks "
+         "for it every few simulations) and the answer comes when it has ended, state "
+         "cancelled, no version stored, the active version and mode unchanged",
          Responses({{"200", Ok("the job", JobSchema())},
                     {"409", Error("the job already ended (code job_finished)")}},
                    true, false),
@@ -146,11 +159,63 @@ void AddModelOpenApi(json* paths) {
              false, false),
          hp);
   json detail = VersionSchema();
-  detail["properties"]["report"] = Typed(
+  const json celsius = {{"type", "array"},
+                        {"items", {{"type", "number"}, {"nullable", true}}},
+                        {"description", "one per holdout sample, degrees C to 0.01 K"}};
+  json report = Typed(
       "object",
       "the validation report of a fit (as heatmpc identify --json writes it: per room old/new "
-      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, fit summary); {} for "
-      "a house file");
+      "RMS at 1, 6, 24 h on the held-out days, parameters old/new/std_error, held_parameters "
+      "(the ones the data could not determine, with why), fit summary with budget_reached, "
+      "holdout_series, and single_zone, below); {} for a house file");
+  report["properties"] = {
+      {"holdout_series",
+       Obj({{"start", Time("the first held-out sample")},
+            {"step_s", Typed("number", "seconds between samples (900)")},
+            {"origin_every_s",
+             Typed("number",
+                   "each prediction runs open loop from the validation filter's estimate at "
+                   "start + n * origin_every_s (the longest horizon, 24 h) to the next origin")},
+            {"rooms",
+             {{"type", "array"},
+              {"items", Obj({{"room", Typed("string", "room id")},
+                             {"measured_c", celsius},
+                             {"old_c", celsius},
+                             {"new_c", celsius}})},
+              {"description",
+               "per room: measured (null where missing) against the prior model's (old_c) and "
+               "the fitted model's (new_c) prediction; absent from reports made before"}}}})}};
+  detail["properties"]["report"] = report;
+  // The single-zone fit's block of the report (thesis section 4.2, docs/identification.md).
+  const json rms = Typed("object",
+                         "RMS of the mean room temperature by horizon (\"1h\", "
+                         "\"6h\", \"24h\"), K; null where not measured");
+  detail["properties"]["report"]["properties"]["single_zone"] = Obj(
+      {{"fitted", Typed("boolean",
+                        "false: not fitted (fit_single_zone off, or too few samples "
+                        "with a mean room temperature; reason says which)")},
+       {"accepted", Typed("boolean",
+                          "its own verdict: no worse and better by the multi-zone margin at the "
+                          "last horizon; the version carries the fitted single_zone section "
+                          "only when this and the version's accepted are both true")},
+       {"reason", Typed("string", "why fitted, accepted or rejected")},
+       {"fit_samples", Typed("integer", "fit-window samples with a mean room temperature")},
+       {"measured_heat_samples",
+        Typed("integer",
+              "samples whose heat P_h was measured (else the model's heat into the "
+              "floors)")},
+       {"old_rms_k", rms},
+       {"new_rms_k", rms},
+       {"predictions", Typed("integer", "holdout predictions compared at the last horizon")},
+       {"parameters",
+        {{"type", "array"},
+         {"items", Obj({{"path", Typed("string", "house-file pointer, /single_zone/...")},
+                        {"old", Typed("number", "prior value")},
+                        {"new", Typed("number", "fitted value")},
+                        {"std_error", Typed("number", "from J^T J; null when singular", true)}})}}},
+       {"fit", Typed("object",
+                     "iterations, simulations, fit_rms_old_k, fit_rms_new_k, wall_s, "
+                     "converged")}});
   detail["properties"]["house"] = Typed("object", "the version's house file");
   p[h + "/model/versions/{version}"]["get"] =
       Op("one model version with its validation report and house file",

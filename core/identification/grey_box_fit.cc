@@ -41,19 +41,35 @@ GreyBoxProblem::GreyBoxProblem(const HouseConfig& prior, const IdentificationDat
       measurement_std_k_(options.measurement_std_k),
       n_(static_cast<int>(prior.rooms.size())) {
   const double m = options.max_log_factor;
+  // A room whose valve (almost) never opened while the heat pump ran says nothing about what
+  // heat into its floor does: its slab only follows the air. C_f, U_f and b then stay at the
+  // current values (the prior alone would let them drift to the bounds where the simulation
+  // error is flat, and the comfort MPC would pour heat into a slab it thinks barely warms the
+  // room). Thesis section 3.6 excited every valve (Table 2.1); a house under its own
+  // thermostats may keep one shut for weeks.
+  const int heated_needed =
+      static_cast<int>(std::ceil(options.min_heated_fraction * static_cast<double>(fit_end)));
   for (int i = 0; i < n_; ++i) {
+    int heated = 0;
+    for (int k = 0; k < fit_end; ++k) {
+      const IdentificationSample& sample = data.samples[k];
+      if (sample.heat_pump_on && i < static_cast<int>(sample.valves_open.size()) &&
+          sample.valves_open[i]) {
+        ++heated;
+      }
+    }
+    const bool floor_unexcited = heated < heated_needed;
     RoomConfig room = prior.rooms[i];
     for (int f = 0; f < 6; ++f) {
       const double v = RoomField(room, f);
       if (!(v > 0.0)) continue;  // a zero (no solar gain) stays zero: no log factor
-      FreeParameter p{FreeParameter::Kind::kRoom,
-                      i,
-                      f,
-                      v,
-                      -m,
-                      m,
-                      options.prior_log_std,
-                      "/rooms/" + std::to_string(i) + "/" + kRoomFields[f]};
+      const std::string path = "/rooms/" + std::to_string(i) + "/" + kRoomFields[f];
+      if (floor_unexcited && (f == 0 || f == 3 || f == 5)) {
+        held_.push_back(path + ": valve open with heat in " + std::to_string(heated) + " of " +
+                        std::to_string(fit_end) + " samples");
+        continue;
+      }
+      FreeParameter p{FreeParameter::Kind::kRoom, i, f, v, -m, m, options.prior_log_std, path};
       // The house file requires b <= 1 (eq. 3.17: the floor cannot take more than the
       // water gives up).
       if (f == 5) p.upper = std::min(m, std::log(1.0 / v));
@@ -197,9 +213,9 @@ bool GreyBoxProblem::DailyGainJacobian(const Eigen::VectorXd& theta,
   return true;
 }
 
-LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd& theta0,
+LmResult LevenbergMarquardt(const LeastSquaresProblem& problem, const Eigen::VectorXd& theta0,
                             const std::vector<bool>& free, int max_iterations,
-                            double relative_tolerance) {
+                            double relative_tolerance, const LmStopCheck& stop) {
   const std::vector<FreeParameter>& params = problem.parameters();
   std::vector<int> columns;
   for (int j = 0; j < problem.parameter_count(); ++j) {
@@ -215,6 +231,15 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
   out.initial_cost = cost;
   double lambda = 1e-2;
   Eigen::MatrixXd& jac = out.jacobian;
+  // Whether to stop now; remembers the answer (a stop is final).
+  auto stopping = [&]() {
+    if (out.stopped == LmStop::kNone && stop) out.stopped = stop();
+    return out.stopped != LmStop::kNone;
+  };
+  // The Jacobian's simulations between two stop checks: about 5 ms for 14 days of the
+  // 11-room house (0.7 ms a simulation, docs/identification.md).
+  constexpr int kStopCheckEvery = 8;
+  // False when stopped part-way (jac is then incomplete).
   auto jacobian = [&](const Eigen::VectorXd& theta, const Eigen::VectorXd& r0) {
     // Forward differences: one simulation per free parameter (FreeParameter::DifferenceStep).
     jac.resize(r0.size(), p);
@@ -231,9 +256,11 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       jac.col(gain_columns[c]) = gains.col(static_cast<Eigen::Index>(c));
     }
     ++out.evaluations;
+    int differenced = 0;
     for (int c = 0; c < p; ++c) {
       const int j = columns[c];
       if (exact_gains && params[j].kind == FreeParameter::Kind::kDailyGain) continue;
+      if (++differenced % kStopCheckEvery == 0 && stopping()) return false;
       const double h = params[j].DifferenceStep();
       Eigen::VectorXd t = theta;
       t(j) += h;
@@ -248,9 +275,10 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       }
       ++out.evaluations;
     }
+    return true;
   };
   for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
-    jacobian(out.theta, r);
+    if (stopping() || !jacobian(out.theta, r)) break;
     // J^T J from one triangle: with the gains profile J has hundreds of columns.
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(p, p);
     h.selfadjointView<Eigen::Lower>().rankUpdate(jac.transpose());
@@ -258,7 +286,7 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
     const Eigen::VectorXd g = jac.transpose() * r;
     bool improved = false;
     double new_cost = cost;
-    for (int attempt = 0; attempt < 12 && !improved; ++attempt) {
+    for (int attempt = 0; attempt < 12 && !improved && !stopping(); ++attempt) {
       Eigen::MatrixXd a = h;
       for (int c = 0; c < p; ++c) a(c, c) += lambda * std::max(h(c, c), 1e-9);
       const Eigen::VectorXd step = a.ldlt().solve(-g);
@@ -278,6 +306,7 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
         lambda *= 4.0;
       }
     }
+    if (out.stopped != LmStop::kNone) break;  // the iteration was not finished
     if (!improved) {
       // No descent at any damping: a (local) minimum up to the finite-difference accuracy.
       out.converged = true;
@@ -291,9 +320,24 @@ LmResult LevenbergMarquardt(const GreyBoxProblem& problem, const Eigen::VectorXd
       break;
     }
   }
-  jacobian(out.theta, r);
   out.final_cost = cost;
+  // The curvature at the optimum, for the standard errors; a stopped fit has none (its
+  // point is not an optimum, and the stop is meant to take effect now).
+  if (out.stopped != LmStop::kNone || !jacobian(out.theta, r)) out.jacobian.resize(0, 0);
   return out;
+}
+
+Eigen::VectorXd GaussNewtonVariance(const Eigen::MatrixXd& jacobian, double s2) {
+  const Eigen::MatrixXd jtj = jacobian.transpose() * jacobian;
+  Eigen::VectorXd variance = Eigen::VectorXd::Constant(jtj.rows(), NAN);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+  if (eig.info() == Eigen::Success &&
+      eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
+    variance = s2 * (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                     eig.eigenvectors().transpose())
+                        .diagonal();
+  }
+  return variance;
 }
 
 }  // namespace heatmpc::identification_internal

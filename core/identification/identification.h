@@ -18,11 +18,15 @@
 // over rooms improves by at least min_total_improvement_fraction.
 // Return factors a_i (section 3.6.6, eqs. 3.48-3.51): when the samples carry the heat,
 // fitted afterwards by linear least squares on the fitted model's EKF floor estimates.
+// The single-zone model (thesis section 4.2), when fit_single_zone: its five parameters
+// fitted the same way to the area-weighted mean room temperature (eq. 4.10) with its own
+// validation and verdict (SingleZoneIdentification).
 //
 // Thread-safety: free functions on plain values; call from any thread.
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,6 +89,10 @@ struct IdentificationOptions {
   // Staged start (thesis section 3.6.3): first the room parameters with the inner walls at
   // their current values, then everything.
   bool staged = true;
+  // A room whose valve was open with the heat pump running in fewer than this share of the
+  // fit samples keeps its floor parameters (C_f, U_f, b): the data cannot tell what heat
+  // into that floor does (IdentificationResult::held_parameters says which).
+  double min_heated_fraction = 0.02;
   PredictionOptions prediction;
   // Return factors a_i (section 3.6.6), fitted after the dynamic parameters when the data
   // carry the heat: the heat residual's scale, W, and the prior std of each a_i.
@@ -102,6 +110,29 @@ struct IdentificationOptions {
   double min_total_improvement_fraction = 0.05;
   // ...and no room's last-horizon RMS may rise by more than this, K (noise allowance).
   double room_tolerance_k = 0.005;
+  // The single-zone model (thesis section 4.2; docs/identification.md): fitted after the
+  // multi-zone one, validated on the same holdout by the same rule on the mean room
+  // temperature (its last-horizon RMS no worse by room_tolerance_k and better by
+  // min_total_improvement_fraction). A sample's mean counts only when the rooms measured
+  // in it cover at least single_zone_min_area_fraction of the floor area (the mean of a
+  // subset of rooms is another quantity). Off by default: on the twin's closed loop the
+  // flex MPC with an accepted single-zone fit kept rooms colder than with the default
+  // section (docs/identification.md, "The single-zone model"), so it is not yet safe to adopt.
+  bool fit_single_zone = false;
+  double single_zone_min_area_fraction = 0.9;
+
+  // Time budget and cancellation (docs/identification.md, "Time budget and cancellation").
+  // Both are checked by the Levenberg-Marquardt loop between iterations and every few
+  // simulations of its Jacobian, so either takes effect within milliseconds.
+  // max_wall_s: wall-clock seconds for the fit, counted from the call (0: none). When it
+  // is reached the fit keeps the best point so far, is validated like any fit and is
+  // returned rejected ("rejected: time budget of N s reached after K iterations; ...",
+  // fit.budget_reached), never accepted: an unfinished fit is not adopted.
+  double max_wall_s = 0.0;
+  // should_stop: when it returns true, Identify returns kUnavailable with reason
+  // "cancelled" and no result (nothing to store). Called on the fitting thread; may be
+  // empty.
+  std::function<bool()> should_stop;
 
   // Empty when valid; else names the field and the rule.
   std::string Validate() const;
@@ -133,7 +164,28 @@ struct IdentificationFit {
   double fit_rms_old_k = 0.0;  // simulation RMS over the fit window, all rooms
   double fit_rms_new_k = 0.0;
   double wall_s = 0.0;
-  bool converged = false;  // tolerance reached (else the iteration limit)
+  bool converged = false;       // tolerance reached (else the iteration limit)
+  bool budget_reached = false;  // stopped by IdentificationOptions::max_wall_s
+};
+
+// The single-zone fit (thesis section 4.2): C-bar_f, C-bar_r, s-bar, U-bar_f, U-bar_a of the
+// house's single_zone section, fitted to the area-weighted mean room temperature (eq. 4.10,
+// as the KF of chapter 7 sees it) with P_h (eq. 4.9) the measured heat where the samples
+// carry it, else the heat into the floors (eq. 3.17) of the prior house's EKF estimates,
+// as the control loop feeds its KF. Accepted: the result house carries the new section;
+// rejected or not fitted: the prior's.
+struct SingleZoneIdentification {
+  bool fitted = false;  // false: not attempted (option off) or the data cannot say (reason)
+  std::vector<IdentifiedParameter> parameters;  // "/single_zone/..."
+  int fit_samples = 0;                          // fit-window samples with a mean room temperature
+  int measured_heat_samples = 0;  // samples whose P_h is measured (else from the model)
+  // 1, 6, 24 h-ahead RMS of the mean room temperature on the holdout, old and new
+  // (IdentificationResult::horizons_h), K; NaN where not measured.
+  std::vector<double> old_rms_k, new_rms_k;
+  int predictions = 0;  // compared at the last horizon
+  IdentificationFit fit;
+  bool accepted = false;
+  std::string reason;
 };
 
 // Everything a model-version store needs: the parameters (the fitted house), where they
@@ -141,6 +193,8 @@ struct IdentificationFit {
 struct IdentificationResult {
   HouseConfig house;  // the prior house with the fitted values
   std::vector<IdentifiedParameter> parameters;
+  // Parameters not fitted because the data cannot determine them, each "path: why".
+  std::vector<std::string> held_parameters;
   // Origin: the data window.
   std::string source;
   int64_t first_time_s = 0, holdout_start_s = 0, end_time_s = 0;
@@ -163,9 +217,25 @@ struct IdentificationResult {
   int cop_samples = 0;
   double cop_factor = NAN, cop_factor_std = NAN;
   double cop_rms_old_w = NAN, cop_rms_new_w = NAN;
+  // Measured against predicted on the held-out days, per room (docs/identification.md,
+  // "Measured against predicted"): from each origin (the holdout's start and every
+  // holdout_origin_every_s after it, the longest horizon: 24 h) the old and the new house
+  // predict open loop from the validation filter's estimate, as for the 24 h figure; one
+  // value per holdout sample, at holdout_start_s + k * holdout_sample_time_s, K (measured
+  // NaN where the room was not measured).
+  struct RoomHoldoutSeries {
+    std::string room_id;
+    std::vector<double> measured_k, old_k, new_k;  // holdout_samples entries each
+  };
+  std::vector<RoomHoldoutSeries> holdout_series;
+  double holdout_sample_time_s = 0.0;
+  double holdout_origin_every_s = 0.0;
   IdentificationFit fit;
+  // The version's verdict is the multi-zone one; an accepted version carries the fitted
+  // single-zone section only when single_zone.accepted too.
   bool accepted = false;
   std::string reason;  // why accepted or rejected
+  SingleZoneIdentification single_zone;
 };
 
 // Checks sizes, spacing, finiteness and that the data can say anything at all; the error
