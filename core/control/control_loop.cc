@@ -8,6 +8,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/excitation_schedule.h"
 #include "core/control/internal/fallback_rule.h"
 #include "core/control/internal/forecast_profile.h"
 #include "core/control/planners.h"
@@ -42,6 +43,11 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
     return Internal(std::string(what) + " raised an unknown exception");
   }
 }
+// The excitation day's comfort guard acts this share of the band before each bound: a room
+// 0.5 K below its reference (band 1 K) is heated whatever the schedule says, one 0.5 K above
+// is closed. Half the band, because a floor keeps heating (or not) for hours after its
+// valve moves: on the plant twin a guard at 0.7 K let rooms overshoot the band by up to 1 K.
+constexpr double kExcitationGuardMarginShare = 0.5;
 // The room check (Replan): shortfalls below this are noise, K; no hour's mean reference is
 // raised by more than the other, K (a plan that cannot keep a room in its band then still
 // heats it as much as two kelvin of the mean buy, rather than without bound).
@@ -103,6 +109,10 @@ struct ControlLoop::Impl {
                    std::vector<std::string>* notes) const;
   Setpoints Fallback(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
                      const std::vector<double>& references_k, std::string reason) const;
+  // The excitation day's setpoint for a slot inside it: the schedule's valves under the
+  // comfort guard, the heating curve's supply, the heat pump on while a valve is open.
+  Setpoints Excitation(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
+                       const ExcitationSchedule& day, std::vector<std::string>* notes) const;
   // Never restart inside the minimum off-time, never stop inside the minimum on-time
   // (section 4.3.2), whatever path produced s; then records a switch in st.
   void GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s, ControlLoopState* st,
@@ -510,6 +520,88 @@ Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
   return s;
 }
 
+Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& in,
+                                        const ControlLoopState& st, const ExcitationSchedule& day,
+                                        std::vector<std::string>* notes) const {
+  const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st.ekf);
+  const double band_k = house.comfort.band_k;
+  const ExcitationGuardResult guard = ExcitationComfortGuard(
+      day.ValvesOpen(slot), rooms_k, in.references_k, band_k, kExcitationGuardMarginShare * band_k);
+  // The supply the commissioned heating curve gives for the weather and the house's mean
+  // error (within the heat pump's supply range): enough for the open rooms, and steady,
+  // as the thesis's constant T_out,ref was.
+  const FallbackDecision curve_decision =
+      FallbackRule(house, curve,
+                   {rooms_k, in.references_k,
+                    DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k});
+  Setpoints s;
+  s.time_s = slot;
+  s.valid_until_s = slot + slot_s;
+  s.valves_open = guard.valves_open;
+  s.supply_temperature_k = curve_decision.supply_temperature_k;
+  // Below its minimum output (eqs. 4.18-4.19) the compressor stops at low load and a real
+  // pump then locks out for hours: when the guard has closed so many rooms that the open
+  // ones cannot take it, the coldest rooms still below the guard's upper bound are opened
+  // too (coldest first), as the comfort MPC would; if even that is not enough, the heat pump
+  // stays off this slot, unless the guard is heating a cold room: comfort comes first (the
+  // comfort MPC relaxes the minimum likewise).
+  std::vector<int> topped_up;
+  bool below_minimum = false;
+  if (house.comfort_mpc.min_heat_while_running && st.ekf.mean.size() >= 2 * rooms()) {
+    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st.ekf, rooms());
+    const double min_w = MinimumHeatW(x, in, slot);
+    auto heat_w = [&] {
+      return model()
+          .HeatInflowsW(x, {model().FlowsForValves(s.valves_open), s.supply_temperature_k})
+          .sum();
+    };
+    std::vector<int> candidates;
+    for (int i = 0; i < rooms(); ++i) {
+      if (!s.valves_open[i] &&
+          rooms_k[i] - in.references_k[i] < band_k * (1.0 - kExcitationGuardMarginShare)) {
+        candidates.push_back(i);
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(), [&](int a, int b) {
+      return rooms_k[a] - in.references_k[a] < rooms_k[b] - in.references_k[b];
+    });
+    double w = heat_w();
+    for (size_t k = 0; k < candidates.size() && w < min_w; ++k) {
+      s.valves_open[candidates[k]] = true;
+      topped_up.push_back(candidates[k]);
+      w = heat_w();
+    }
+    bool heating_a_cold_room = false;
+    for (int i = 0; i < rooms(); ++i) {
+      heating_a_cold_room = heating_a_cold_room ||
+                            (s.valves_open[i] && rooms_k[i] - in.references_k[i] <=
+                                                     -band_k * (1.0 - kExcitationGuardMarginShare));
+    }
+    below_minimum = w < min_w && !heating_a_cold_room;
+  }
+  s.heat_pump_on = !below_minimum && std::any_of(s.valves_open.begin(), s.valves_open.end(),
+                                                 [](bool v) { return v; });
+  if (!s.heat_pump_on) {
+    s.valves_open.assign(rooms(), false);
+    s.supply_temperature_k = KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
+  }
+  s.source = SetpointSource::kExcitation;
+  const int j = day.SlotIndex(slot);
+  std::string note =
+      "excitation day: slot " + std::to_string(j + 1) + " of " + std::to_string(day.slots());
+  auto list = [&](const char* what, const std::vector<int>& ids) {
+    if (ids.empty()) return;
+    note += std::string("; ") + what;
+    for (size_t k = 0; k < ids.size(); ++k) note += (k ? ", " : " ") + house.rooms[ids[k]].id;
+  };
+  list("comfort guard heats (near the band's lower bound):", guard.forced_open);
+  list("comfort guard closes (near the band's upper bound):", guard.forced_closed);
+  list("opened too so the heat pump can run at its minimum output:", topped_up);
+  if (below_minimum) note += "; the open rooms cannot take the heat pump's minimum output: off";
+  notes->push_back(note);
+  return s;
+}
+
 Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, bool stale,
                                     const ControlLoopState& st, const std::string& plan_failure,
                                     std::vector<std::string>* notes) const {
@@ -522,6 +614,12 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
                                      ": frost-safe heating");
     s.stale = true;
     return s;
+  }
+  // The excitation day replaces both MPC layers' choice (the plan's economics included):
+  // it needs the heat pump when its rooms are open, whatever the prices.
+  if (in.excitation_start_s) {
+    const ExcitationSchedule day(house.id, rooms(), *in.excitation_start_s, slot_s);
+    if (day.Active(slot)) return Excitation(slot, in, st, day, notes);
   }
   if (!flex || !comfort) {
     return Fallback(slot, in, st, in.references_k,
@@ -733,6 +831,12 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
             *st.heat_pump_switched_s + std::llround(house.heat_pump.min_off_time_s);
         if (allowed_s > slot) r.until_s = allowed_s;
       }
+    } else if (s.source == SetpointSource::kExcitation) {
+      r.reason = r.comfort == RoomComfort::kCold
+                     ? (open ? "excitation day: heated by the comfort guard"
+                             : "excitation day: its valve is closed this quarter-hour")
+                     : (open ? "excitation day: its valve is open this quarter-hour"
+                             : "excitation day: closed by the comfort guard");
     } else if (r.comfort == RoomComfort::kWarm) {
       r.reason = open ? "its valve is open: the heat the plan buys goes to the floors now"
                       : "its valve is closed; the room is warmed by sun, people or its floor";
