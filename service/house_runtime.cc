@@ -432,12 +432,17 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   const LatestValues latest_before = latest_;
   const int64_t room_received_before = last_room_received_wall_s_;
   if (steps) pending_samples_ = &batch;
-  // Stored (or about to be, with the step) from here on; the steps below only add to it.
-  for (const Measurement& m : merged) {
+  // Stored (or about to be, with the step) from here on. Each sample joins the newest
+  // values just before its own step, as if the request's samples had been posted one by
+  // one: a step must not see a later sample's values (LatestValues::At leaves a value newer
+  // than the step out, so a backfill of several slots would step each but the last stale).
+  auto take = [&](const Measurement& m) {
     latest_.Add(m);
     if (HasRoomTemperature(m)) last_room_received_wall_s_ = now_s;
-  }
-  for (const Measurement& m : merged) {
+  };
+  for (size_t k = 0; k < merged.size(); ++k) {
+    const Measurement& m = merged[k];
+    take(m);
     const int64_t slot_s = engine_->SlotStart(m.time_s);
     if (fresh_ || slot_s > state_.last_step_s) {
       if (Status s = StepLocked(m.time_s); !s.ok()) {
@@ -445,6 +450,8 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
           pending_samples_ = nullptr;
           latest_ = latest_before;
           last_room_received_wall_s_ = room_received_before;
+        } else {  // stored with an earlier step: the rest count for the next steps
+          for (size_t rest = k + 1; rest < merged.size(); ++rest) take(merged[rest]);
         }
         PublishLocked();
         return s;

@@ -2,6 +2,7 @@
 // a step sees the newest value of every field (and says which were too old), sensors
 // without a value are left out without losing the rest, late samples are flagged, and a
 // house whose clock was pushed ahead by a wrong sample can be rewound.
+#include "core/common/units.h"
 #include "tests/api/api_fixture.h"
 
 namespace heatmpc::testing {
@@ -70,6 +71,40 @@ TEST_F(MeasurementMerging, AStepSeesTheNewestValueOfEveryFieldAndNamesTheOldOnes
   const std::string text = notes.dump();
   EXPECT_NE(text.find("room 1.4 (no value yet)"), std::string::npos) << text;
   EXPECT_NE(text.find("PV power (last 2021-01-04T05:20:00Z)"), std::string::npos) << text;
+}
+
+// A backfill (home automation back after an outage posts the slots it missed in one
+// request): each slot steps with its own sample, as if posted one by one, not stale
+// because a later sample of the same request is newer than the step.
+TEST_F(MeasurementMerging, ABatchOfSeveralSlotsStepsEachWithItsOwnSample) {
+  json samples = json::array();
+  for (int k = 0; k < 3; ++k) {
+    json rooms;
+    for (const RoomConfig& r : DefaultHouse().rooms) rooms[r.id] = 20.0 + 0.1 * k;
+    samples.push_back({{"time", FormatTime(kT0 + k * 900 + 60)},
+                       {"room_temperatures_c", rooms},
+                       {"outdoor_temperature_c", -1.0 - k}});
+  }
+  // on_step runs before a step records its inputs: it sees the previous step's.
+  std::vector<Measurement> seen;
+  FakeControlEngine::on_step = [&seen] {
+    seen.push_back(FakeControlEngine::last_inputs.measurement);
+  };
+  FakeControlEngine::steps = 0;
+  const api::Response r = Call("POST", kH + "/measurements", json{{"samples", samples}}.dump());
+  FakeControlEngine::on_step = nullptr;
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Json(r)["control_steps_run"], 3);
+  ASSERT_EQ(seen.size(), 3u);
+  seen.erase(seen.begin());
+  seen.push_back(FakeControlEngine::last_inputs.measurement);
+  for (int k = 0; k < 3; ++k) {
+    const Measurement& m = seen[k];
+    ASSERT_TRUE(m.outdoor_temperature_k.has_value()) << "step " << k;
+    EXPECT_NEAR(*m.outdoor_temperature_k, KelvinFromCelsius(-1.0 - k), 1e-9) << "step " << k;
+    ASSERT_TRUE(m.room_temperature_k[0].has_value()) << "step " << k << " saw no room";
+    EXPECT_NEAR(*m.room_temperature_k[0], KelvinFromCelsius(20.0 + 0.1 * k), 1e-9);
+  }
 }
 
 TEST_F(MeasurementMerging, SensorsWithoutAValueAreLeftOutAndTheRestIsStored) {
