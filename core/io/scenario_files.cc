@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "core/io/time_series_files.h"
 #include "core/common/time.h"
+#include "core/io/time_series_files.h"
 #include "core/scenario/synthetic_winter.h"
 
 namespace heatmpc {
@@ -13,7 +13,8 @@ constexpr const char* kIwecFile = "weather-dk-iwec/DNK_Copenhagen.061800_IWEC.ep
 constexpr const char* kDtuJanuary2021 = "weather-dk-measured-dtu-lyngby/dtu_2021_01_hourly.csv";
 constexpr const char* kDtuDecember2024 = "weather-dk-measured-dtu-lyngby/dtu_2024_12_hourly.csv";
 constexpr const char* kDk2Prices = "prices-dk2-2020-2022/Elspotprices_DK2_winters_2020-2022.csv";
-constexpr const char* kDk1Dk2Prices2024 = "prices-dk1-dk2-2024/Elspotprices_DK1_DK2_2024_winter.csv";
+constexpr const char* kDk1Dk2Prices2024 =
+    "prices-dk1-dk2-2024/Elspotprices_DK1_DK2_2024_winter.csv";
 constexpr int64_t kJanuary2021S = 1609459200;   // 2021-01-01T00:00:00Z
 constexpr int64_t kDecember2024S = 1733097600;  // 2024-12-02T00:00:00Z
 
@@ -38,8 +39,7 @@ StatusOr<Scenario> MeasuredMonth(const ScenarioRequest& r, const HouseConfig& ho
                                  int64_t data_end_s, const std::string& description) {
   const int days = r.days > 0 ? r.days : max_days;
   if (days > max_days) {
-    return InvalidArgument(r.name + " has weather for " + std::to_string(max_days) +
-                           " days only");
+    return InvalidArgument(r.name + " has weather for " + std::to_string(max_days) + " days only");
   }
   StatusOr<std::string> weather_path = DataFile(r, weather_file);
   if (!weather_path.ok()) return weather_path.status();
@@ -60,9 +60,8 @@ StatusOr<Scenario> MeasuredMonth(const ScenarioRequest& r, const HouseConfig& ho
   s.end_time_s = start_s + static_cast<int64_t>(days) * kSecondsPerDay;
   s.weather = std::move(*weather);
   s.prices = std::move(*prices);
-  s.references =
-      UniformReferences(static_cast<int>(house.rooms.size()), start_s,
-                        house.comfort.default_reference_c);
+  s.references = UniformReferences(static_cast<int>(house.rooms.size()), start_s,
+                                   house.comfort.default_reference_c);
   return s;
 }
 
@@ -117,8 +116,8 @@ StatusOr<Scenario> BuildScenario(const ScenarioRequest& request, const HouseConf
   if (request.name == "dtu-2024-12") {
     // The weather file runs 1 Dec 08:00 to 1 Jan 07:00 UTC and the prices to 31 Dec 22:00:
     // 2 December to 30 December holds both (28 days).
-    return MeasuredMonth(request, house, kDtuDecember2024, kDk1Dk2Prices2024, "DK2",
-                         kDecember2024S, 28, kDecember2024S + 29 * kSecondsPerDay,
+    return MeasuredMonth(request, house, kDtuDecember2024, kDk1Dk2Prices2024, "DK2", kDecember2024S,
+                         28, kDecember2024S + 29 * kSecondsPerDay,
                          "measured weather DTU Lyngby December 2024 (DTU Construct station) "
                          "and DK2 spot prices (Energinet), from 2 December");
   }

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 namespace {

@@ -18,9 +18,9 @@
 #include <climits>
 #include <cstdint>
 
-#include "core/signals/signals.h"
 #include "core/house/house.h"
 #include "core/scenario/scenario.h"
+#include "core/signals/signals.h"
 
 namespace heatmpc {
 

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "core/common/units.h"
-#include "core/reference/flex_instances.h"
 #include "core/control/flex_mpc_types.h"
 #include "core/house/house.h"
+#include "core/reference/flex_instances.h"
 
 namespace heatmpc::testing {
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/common/units.h"
 #include "core/common/time.h"
+#include "core/common/units.h"
 
 namespace heatmpc {
 namespace {
