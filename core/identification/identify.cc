@@ -19,6 +19,7 @@ namespace {
 using identification_internal::FilteredTemperatures;
 using identification_internal::FitReturnFactors;
 using identification_internal::FreeParameter;
+using identification_internal::GaussNewtonVariance;
 using identification_internal::GreyBoxProblem;
 using identification_internal::HeatRmsW;
 using identification_internal::LevenbergMarquardt;
@@ -368,21 +369,11 @@ StatusOr<IdentificationResult> Identify(const HouseConfig& house, const Identifi
   // Standard errors from the Gauss-Newton curvature: Cov(theta) = s^2 (J^T J)^-1 with s^2
   // the data residuals' variance (the measurement_std_k scaling cancels). theta is a log
   // factor, so the value's standard error is value * std(theta).
-  // (A stopped fit has no curvature: lm.jacobian is empty, the errors stay NaN.)
   const int dof = std::max(1, problem.measured_count() - p);
   const double s2 = r.head(problem.data_residuals()).squaredNorm() / dof;
-  Eigen::VectorXd variance = Eigen::VectorXd::Constant(p, NAN);
-  if (lm.jacobian.cols() == p) {
-    const Eigen::MatrixXd jtj = lm.jacobian.transpose() * lm.jacobian;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
-    if (eig.info() == Eigen::Success &&
-        eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff()) {
-      const Eigen::MatrixXd inverse = eig.eigenvectors() *
-                                      eig.eigenvalues().cwiseInverse().asDiagonal() *
-                                      eig.eigenvectors().transpose();
-      variance = s2 * inverse.diagonal();
-    }
-  }
+  // A stopped fit has no curvature (lm.jacobian is empty): the errors stay NaN.
+  const Eigen::VectorXd variance = lm.jacobian.cols() == p ? GaussNewtonVariance(lm.jacobian, s2)
+                                                           : Eigen::VectorXd::Constant(p, NAN);
   for (int j = 0; j < p; ++j) {
     const FreeParameter& fp = problem.parameters()[j];
     if (fp.kind == FreeParameter::Kind::kFloorInitial) continue;
