@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <vector>
 
 #include "core/io/house_file.h"
 
@@ -25,6 +26,17 @@ const HouseConfig& DefaultHouse() {
     }
     return loaded.house;
   }();
+  return house;
+}
+
+HouseConfig DefaultHouseFirstRooms(int rooms) {
+  HouseConfig house = DefaultHouse();
+  house.rooms.resize(static_cast<size_t>(rooms));
+  std::vector<InnerWallConfig> walls;
+  for (const InnerWallConfig& w : house.inner_walls) {
+    if (house.RoomIndex(w.room_a) >= 0 && house.RoomIndex(w.room_b) >= 0) walls.push_back(w);
+  }
+  house.inner_walls = walls;
   return house;
 }
 

@@ -16,16 +16,7 @@ namespace {
 
 // The first three ground-floor rooms of the thesis house and the walls between them: small
 // enough to fit in a second.
-HouseConfig ThreeRoomHouse() {
-  HouseConfig house = testing::DefaultHouse();
-  house.rooms.resize(3);
-  std::vector<InnerWallConfig> walls;
-  for (const InnerWallConfig& w : house.inner_walls) {
-    if (house.RoomIndex(w.room_a) >= 0 && house.RoomIndex(w.room_b) >= 0) walls.push_back(w);
-  }
-  house.inner_walls = walls;
-  return house;
-}
+HouseConfig ThreeRoomHouse() { return testing::DefaultHouseFirstRooms(3); }
 
 // `truth` simulated by the controller's own model with a varied heating pattern, sensor
 // noise noise_k, every room measured.

@@ -15,16 +15,7 @@ namespace {
 
 // Three rooms of the thesis house (the multi-zone fit Identify also runs stays small); the
 // single-zone section is the thesis's Table 4.1.
-HouseConfig ThreeRoomHouse() {
-  HouseConfig house = testing::DefaultHouse();
-  house.rooms.resize(3);
-  std::vector<InnerWallConfig> walls;
-  for (const InnerWallConfig& w : house.inner_walls) {
-    if (house.RoomIndex(w.room_a) >= 0 && house.RoomIndex(w.room_b) >= 0) walls.push_back(w);
-  }
-  house.inner_walls = walls;
-  return house;
-}
+HouseConfig ThreeRoomHouse() { return testing::DefaultHouseFirstRooms(3); }
 
 // The house as `truth`'s single-zone model sees it: every room at the lumped air
 // temperature plus sensor noise, the heat P_h measured, heating in random two-hour blocks.
