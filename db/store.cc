@@ -150,6 +150,15 @@ constexpr const char* kThinnedRows[] = {
      "time_s >= ? AND time_s < ?"),
 };
 
+// Whether the house has a row (inside the caller's transaction).
+StatusOr<bool> HouseExists(sqlite3* db, const std::string& house_id) {
+  Statement exists(db, "SELECT 1 FROM houses WHERE id = ?");
+  exists.Bind(1, house_id);
+  if (exists.Step()) return true;
+  if (!exists.status().ok()) return exists.status();
+  return false;
+}
+
 }  // namespace
 
 class Store::ReadLease {
@@ -213,9 +222,9 @@ Status Store::CreateHouse(const StoredHouse& house) {
   sqlite3* db = writer_->handle();
   Transaction txn(db);
   if (!txn.status().ok()) return txn.status();
-  Statement exists(db, "SELECT 1 FROM houses WHERE id = ?");
-  exists.Bind(1, house.id);
-  if (exists.Step()) return FailedPrecondition("house '" + house.id + "' exists");
+  StatusOr<bool> exists = HouseExists(db, house.id);
+  if (!exists.ok()) return exists.status();
+  if (*exists) return FailedPrecondition("house '" + house.id + "' exists");
   Statement insert(db, "INSERT INTO houses (id, house_json, created_at_s) VALUES (?, ?, ?)");
   insert.Bind(1, house.id).Bind(2, house.house_json).Bind(3, house.created_at_s);
   if (Status s = insert.Run(); !s.ok()) return s;
@@ -953,12 +962,9 @@ Status Store::AddModelVersion(const std::string& house_id, ModelVersionRecord* v
   Transaction txn(db);
   if (!txn.status().ok()) return txn.status();
   // A fit that ran while its house was deleted must not leave versions of no house behind.
-  Statement exists(db, "SELECT 1 FROM houses WHERE id = ?");
-  exists.Bind(1, house_id);
-  if (!exists.Step()) {
-    return exists.status().ok() ? NotFound("no house '" + house_id + "' (deleted)")
-                                : exists.status();
-  }
+  StatusOr<bool> exists = HouseExists(db, house_id);
+  if (!exists.ok()) return exists.status();
+  if (!*exists) return NotFound("no house '" + house_id + "' (deleted)");
   Statement newest(db, "SELECT COALESCE(MAX(version), 0) FROM model_versions WHERE house_id = ?");
   newest.Bind(1, house_id);
   if (!newest.Step()) return newest.status().ok() ? Internal("no max version") : newest.status();
