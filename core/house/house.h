@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/house/actuation.h"
 #include "core/house/comfort_mpc_config.h"
 #include "core/house/flex_mpc_config.h"
 
@@ -175,6 +176,8 @@ struct HouseConfig {
   ComfortMpcConfig comfort_mpc;
   FlexMpcConfig flex_mpc;
   ForecastSourcesConfig forecast_sources;  // optional section "forecast_sources"
+  ActuationConfig actuation;               // optional section "actuation"
+  GridLimitsConfig grid_limits;            // optional section "grid_limits"
 
   // Index of a room by id, or -1.
   int RoomIndex(const std::string& room_id) const;

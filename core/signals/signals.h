@@ -60,6 +60,26 @@ enum class SetpointSource {
 };
 const char* SetpointSourceName(SetpointSource source);
 
+// The setpoints as the house's hardware takes them (core/house/actuation.h,
+// docs/installation.md): filled by TranslateSetpoints for the house's actuation profile.
+// Exactly the fields of the profile are set; the rest stay empty.
+struct ActuationCommands {
+  // supply_setpoint: on/off and the supply temperature, K.
+  std::optional<double> supply_setpoint_k;
+  // heating_curve_offset: the offset on the pump's own curve, K (a multiple of its step),
+  // and the supply the curve then gives at the current outdoor temperature, K.
+  std::optional<double> curve_offset_k;
+  std::optional<double> curve_supply_k;
+  // sg_ready: the state 1-4; relay 1 and 2 follow from it (1:0, 0:0, 0:1, 1:1).
+  std::optional<int> sg_ready_state;
+  // enable_relay (and supply_setpoint's on/off): the pump's enable input.
+  std::optional<bool> heat_pump_enable;
+  // relays: one output per room, house order (the same as Setpoints::valves_open).
+  std::vector<bool> relay_on;
+  // room_thermostats: one target per room, house order, K.
+  std::vector<double> thermostat_target_k;
+};
+
 // What the house is told to do until valid_until_s (API.md, "Control outputs").
 struct Setpoints {
   int64_t time_s = 0;
@@ -75,6 +95,8 @@ struct Setpoints {
   // plan's P_h for the hierarchy; the baseline's estimate from flow and supply/return).
   // Only for charts and diagnostics; nothing acts on it. Absent when unknown.
   std::optional<double> planned_heat_power_w;
+  // The same decision in the commands of the house's actuation profile.
+  ActuationCommands actuation;
 };
 
 }  // namespace heatmpc
