@@ -9,7 +9,7 @@ using nlohmann::json;
 
 void Automation::LoadLocked(const std::string& house_id) const {
   if (loaded_[house_id] || store_ == nullptr) return;
-  auto stored = store_->ForecastSourceSettings(house_id);
+  auto stored = store_->houses().ForecastSourceSettings(house_id);
   if (!stored.ok()) return;  // tried again at the next call
   loaded_[house_id] = true;
   if (!stored->has_value()) return;
@@ -35,7 +35,7 @@ Status Automation::Put(const std::string& house_id, const ForecastSourcesConfig&
                        int64_t now_s) {
   if (store_ != nullptr) {
     if (Status s =
-            store_->SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config), now_s);
+            store_->houses().SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config), now_s);
         !s.ok()) {
       return Internal("storing forecast-source settings: " + s.message())
           .WithReason("storage_error");

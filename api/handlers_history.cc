@@ -147,7 +147,7 @@ Response GetKpis(const Context& c, const Request& request, const PathParams& par
   int64_t from_s = 0, to_s = 0;
   if (!Window(request, &from_s, &to_s, &response)) return response;
   // An open end is the house's stored history, not the whole of time.
-  auto span = c.service->store()->SeriesTimeSpan(house->house().id);
+  auto span = c.service->store()->samples().SeriesTimeSpan(house->house().id);
   if (!span.ok()) return StatusResponse(span.status());
   if (*span) {
     if (request.query.count("from") == 0) from_s = std::max(from_s, (*span)->first);

@@ -178,7 +178,7 @@ StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseC
   }
   auto store = db::Store::Open(o.server_data + "/heatmpc.sqlite");
   if (!store.ok()) return store.status();
-  auto houses = (*store)->Houses();
+  auto houses = (*store)->houses().Houses();
   if (!houses.ok()) return houses.status();
   const db::StoredHouse* stored = nullptr;
   for (const db::StoredHouse& h : *houses) {
@@ -190,7 +190,7 @@ StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseC
     if (!parsed.ok()) return Internal("the stored house file does not load");
     *house = parsed.house;
   }
-  auto newest = (*store)->LatestMeasurement(o.house_id);
+  auto newest = (*store)->samples().LatestMeasurement(o.house_id);
   if (!newest.ok()) return newest.status();
   if (!*newest) return InvalidArgument("house '" + o.house_id + "' has no stored samples");
   int64_t to_s = (*newest)->time_s / 900 * 900;
@@ -207,7 +207,7 @@ StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseC
   }
   const double max_age_s = house->operation.measurement_max_age_s;
   auto records =
-      (*store)->Measurements(o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
+      (*store)->samples().Measurements(o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
   if (!records.ok()) return records.status();
   std::vector<Measurement> samples;
   for (const db::MeasurementRecord& r : *records) {

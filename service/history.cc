@@ -30,11 +30,11 @@ StatusOr<std::vector<db::SeriesPoint>> ReadSeries(db::Store* store, const HouseC
   if (info == nullptr) {
     return NotFound("no series '" + name + "' (see history/series)").WithReason("unknown_series");
   }
-  if (info->origin != SeriesOrigin::kForecast) return store->Series(house.id, name, from_s, to_s);
+  if (info->origin != SeriesOrigin::kForecast) return store->samples().Series(house.id, name, from_s, to_s);
   const char* kind = name == series::kForecastPrice ? "prices"
                      : name == series::kForecastPv  ? "pv"
                                                     : "weather";
-  auto points = store->Forecast(house.id, kind, from_s, to_s);
+  auto points = store->forecasts().Forecast(house.id, kind, from_s, to_s);
   if (!points.ok()) return points.status();
   std::vector<db::SeriesPoint> out;
   out.reserve(points->size());
@@ -82,9 +82,9 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
   AccumulateHistory(h, from_s, to_s, &accumulator);
   // Counted from the step series, not the events: past the retention window the per-step
   // events are gone and a thinned quarter hour stands for count steps (its value the mean).
-  auto steps = store->Series(house.id, series::kSetpointHeatPumpOn, from_s, to_s);
+  auto steps = store->samples().Series(house.id, series::kSetpointHeatPumpOn, from_s, to_s);
   if (!steps.ok()) return steps.status();
-  auto fallbacks = store->Series(house.id, series::kSetpointFallback, from_s, to_s);
+  auto fallbacks = store->samples().Series(house.id, series::kSetpointFallback, from_s, to_s);
   if (!fallbacks.ok()) return fallbacks.status();
   Kpis k = accumulator.Finish();
   k.control_steps = 0;

@@ -65,7 +65,7 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
           newest_s - std::min(options_.retention_s, options_.full_snapshots_s);
       db::ThinReport report;
       const auto start = std::chrono::steady_clock::now();
-      if (Status st = store_->ThinDay(house->house().id, names, limits, &report); !st.ok()) {
+      if (Status st = store_->samples().ThinDay(house->house().id, names, limits, &report); !st.ok()) {
         return st;
       }
       const double ms =
@@ -124,13 +124,13 @@ Status Service::LoadStoredHouses() {
   // A fit that was queued or running when the server stopped changed nothing (a version is
   // stored in one transaction at its end): say so on the job.
   int interrupted = 0;
-  if (Status s = store_->FailUnfinishedFitJobs(
+  if (Status s = store_->houses().FailUnfinishedFitJobs(
           options_.now_s(),
           "interrupted: the server stopped before the fit finished; nothing changed", &interrupted);
       !s.ok()) {
     return s;
   }
-  auto stored = store_->Houses();
+  auto stored = store_->houses().Houses();
   if (!stored.ok()) return stored.status();
   for (const db::StoredHouse& h : *stored) {
     // Houses stored before model versions existed ran as active houses.
@@ -160,7 +160,7 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   // Build the runtime before storing, so a house whose engine cannot be built is not stored.
   auto engine = factory_(house);
   if (!engine.ok()) return engine.status();
-  if (Status s = store_->CreateHouse({house.id, house_json, options_.now_s()}); !s.ok()) return s;
+  if (Status s = store_->houses().CreateHouse({house.id, house_json, options_.now_s()}); !s.ok()) return s;
   if (Status s = EnsureModelRecord(house.id, house_json, options_.new_house_mode); !s.ok()) {
     return s;
   }
@@ -188,7 +188,7 @@ Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_
         version.description = "house file replaced (PUT or --replace-stored-houses)";
         version.house_json = house_json;
         version.reason = "a house file is taken as given";
-        return store_->AddModelVersion(
+        return store_->houses().AddModelVersion(
             house.id, &version, true,
             {house_time_s, "house_replaced",
              same_rooms ? "house file replaced; same rooms: estimators carried over"
@@ -247,7 +247,7 @@ Status Service::DeleteHouse(const std::string& id) {
   std::shared_ptr<HouseRuntime> old = Find(id);
   if (!old) return NotFound("no house '" + id + "'");
   old->Retire();
-  if (Status s = store_->DeleteHouse(id); !s.ok()) {
+  if (Status s = store_->houses().DeleteHouse(id); !s.ok()) {
     old->Unretire();
     return s;
   }

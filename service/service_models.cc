@@ -25,12 +25,12 @@ Status UnknownHouse(const std::string& id) { return NotFound("no house '" + id +
 
 Status Service::EnsureModelRecord(const std::string& id, const std::string& house_json,
                                   const std::string& mode) {
-  auto model = store_->HouseModel(id);
+  auto model = store_->houses().HouseModel(id);
   if (!model.ok()) return model.status();
   if (model->active_version > 0) return Status::Ok();
   const int64_t now_s = options_.now_s();
   if (model->updated_at_s == 0) {
-    if (Status s = store_->SetHouseMode(id, mode, now_s,
+    if (Status s = store_->houses().SetHouseMode(id, mode, now_s,
                                         {now_s, "mode_set", "house starts in " + mode + " mode"});
         !s.ok()) {
       return s;
@@ -42,12 +42,12 @@ Status Service::EnsureModelRecord(const std::string& id, const std::string& hous
   version.description = "the house file the house was created with";
   version.house_json = house_json;
   version.reason = "a house file is taken as given";
-  return store_->AddModelVersion(id, &version, true,
+  return store_->houses().AddModelVersion(id, &version, true,
                                  {now_s, "model_version_added", "version 1: the house file"});
 }
 
 Status Service::ApplyModel(HouseRuntime* runtime) {
-  auto model = store_->HouseModel(runtime->house().id);
+  auto model = store_->houses().HouseModel(runtime->house().id);
   if (!model.ok()) return model.status();
   runtime->SetAdvisory(model->mode == "shadow");
   runtime->SetModelVersion(model->active_version);
@@ -56,12 +56,12 @@ Status Service::ApplyModel(HouseRuntime* runtime) {
 
 StatusOr<std::vector<db::ModelVersionRecord>> Service::ModelVersions(const std::string& id) const {
   if (!Find(id)) return UnknownHouse(id);
-  return store_->ModelVersions(id, false);
+  return store_->houses().ModelVersions(id, false);
 }
 
 StatusOr<db::ModelVersionRecord> Service::ModelVersion(const std::string& id, int version) const {
   if (!Find(id)) return UnknownHouse(id);
-  auto v = store_->ModelVersion(id, version);
+  auto v = store_->houses().ModelVersion(id, version);
   if (!v.ok()) return v.status();
   if (!*v) {
     return NotFound("house '" + id + "' has no model version " + std::to_string(version))
@@ -72,7 +72,7 @@ StatusOr<db::ModelVersionRecord> Service::ModelVersion(const std::string& id, in
 
 StatusOr<db::HouseModelRecord> Service::HouseModel(const std::string& id) const {
   if (!Find(id)) return UnknownHouse(id);
-  return store_->HouseModel(id);
+  return store_->houses().HouseModel(id);
 }
 
 Status Service::ActivateModelVersion(const std::string& id, int version,
@@ -80,7 +80,7 @@ Status Service::ActivateModelVersion(const std::string& id, int version,
   std::lock_guard<std::mutex> create(create_mutex_);
   std::shared_ptr<HouseRuntime> current = Find(id);
   if (!current) return UnknownHouse(id);
-  auto stored = store_->ModelVersion(id, version);
+  auto stored = store_->houses().ModelVersion(id, version);
   if (!stored.ok()) return stored.status();
   if (!*stored) {
     return InvalidArgument("house '" + id + "' has no model version " + std::to_string(version))
@@ -104,7 +104,7 @@ Status Service::ActivateModelVersion(const std::string& id, int version,
   return SwitchLocked(
       parsed.house, (*stored)->house_json,
       [&](int64_t house_time_s, bool) {
-        return store_->ActivateModelVersion(
+        return store_->houses().ActivateModelVersion(
             id, version,
             {house_time_s, "model_activated",
              "model version " + std::to_string(version) + " (" + (*stored)->origin +
@@ -123,7 +123,7 @@ Status Service::SetMode(const std::string& id, const std::string& mode) {
         .WithField("/mode");
   }
   const int64_t house_time_s = HouseTimeS(*house);
-  if (Status s = store_->SetHouseMode(id, mode, options_.now_s(),
+  if (Status s = store_->houses().SetHouseMode(id, mode, options_.now_s(),
                                       {house_time_s, "mode_set", "mode set to " + mode});
       !s.ok()) {
     return Internal("could not store: " + s.message()).WithReason("storage_error");
@@ -205,7 +205,7 @@ StatusOr<db::FitJobRecord> Service::StartFit(const std::string& id, int64_t from
   job.to_s = to_s;
   job.created_at_s = options_.now_s();
   job.time_budget_s = time_budget_s;
-  if (Status s = store_->AddFitJob(&job); !s.ok()) {
+  if (Status s = store_->houses().AddFitJob(&job); !s.ok()) {
     return Internal("could not store: " + s.message()).WithReason("storage_error");
   }
   fit_jobs_->Enqueue(job);
@@ -214,7 +214,7 @@ StatusOr<db::FitJobRecord> Service::StartFit(const std::string& id, int64_t from
 
 StatusOr<db::FitJobRecord> Service::FitJob(const std::string& id, int64_t job) const {
   if (!Find(id)) return UnknownHouse(id);
-  auto stored = store_->FitJob(id, job);
+  auto stored = store_->houses().FitJob(id, job);
   if (!stored.ok()) return stored.status();
   if (!*stored) return NotFound("house '" + id + "' has no fit job " + std::to_string(job));
   return **stored;
@@ -222,7 +222,7 @@ StatusOr<db::FitJobRecord> Service::FitJob(const std::string& id, int64_t job) c
 
 StatusOr<std::vector<db::FitJobRecord>> Service::FitJobs(const std::string& id) const {
   if (!Find(id)) return UnknownHouse(id);
-  return store_->FitJobs(id, 100);
+  return store_->houses().FitJobs(id, 100);
 }
 
 StatusOr<db::FitJobRecord> Service::CancelFit(const std::string& id, int64_t job) {
@@ -233,7 +233,7 @@ StatusOr<db::FitJobRecord> Service::CancelFit(const std::string& id, int64_t job
       stored->state = "cancelled";
       stored->finished_at_s = options_.now_s();
       stored->reason = "cancelled before it ran; nothing changed";
-      if (Status s = store_->UpdateFitJob(*stored); !s.ok()) return s;
+      if (Status s = store_->houses().UpdateFitJob(*stored); !s.ok()) return s;
       return *stored;
     case FitJobs::Cancelled::kWhileRunning: {
       // Identify checks the flag every few simulations: the job ends within milliseconds
@@ -304,13 +304,13 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
     job.state = state;
     job.reason = reason;
     job.finished_at_s = options_.now_s();
-    if (Status s = store_->UpdateFitJob(job); !s.ok() && options_.log_error) {
+    if (Status s = store_->houses().UpdateFitJob(job); !s.ok() && options_.log_error) {
       options_.log_error("fit job " + std::to_string(job.id) + ": " + s.message());
     }
   };
   job.state = "running";
   job.started_at_s = options_.now_s();
-  if (Status s = store_->UpdateFitJob(job); !s.ok()) return finish("failed", s.message());
+  if (Status s = store_->houses().UpdateFitJob(job); !s.ok()) return finish("failed", s.message());
   std::shared_ptr<HouseRuntime> house = Find(job.house_id);
   if (!house) return finish("failed", "the house was deleted");
   IdentificationOptions options;
@@ -354,7 +354,7 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
   // Core's reason starts with the verdict; a stand-in's may not.
   const std::string said =
       result->reason.rfind(verdict, 0) == 0 ? result->reason : verdict + ": " + result->reason;
-  if (Status s = store_->AddModelVersion(job.house_id, &version, false,
+  if (Status s = store_->houses().AddModelVersion(job.house_id, &version, false,
                                          {HouseTimeS(*house), "model_version_added",
                                           "fit job " + std::to_string(job.id) + ": " + said});
       !s.ok()) {
@@ -367,7 +367,7 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
     Status s = ActivateModelVersion(job.house_id, version.version, &notes);
     if (s.ok()) {
       reason += "; adopted as the active version";
-      auto model = store_->HouseModel(job.house_id);
+      auto model = store_->houses().HouseModel(job.house_id);
       if (model.ok() && model->mode == "shadow" && SetMode(job.house_id, "active").ok()) {
         reason += "; the house switched from shadow to active";
       }
@@ -384,7 +384,7 @@ std::vector<std::string> Service::RunNightlyFits() {
     const std::string& id = house->house().id;
     const int64_t to_s = house->snapshot()->last_measurement_s / 900 * 900;
     const int64_t from_s = to_s - static_cast<int64_t>(options_.identify_days) * 86400;
-    auto jobs = store_->FitJobs(id, 1);
+    auto jobs = store_->houses().FitJobs(id, 1);
     if (jobs.ok() && !jobs->empty() && jobs->front().to_s >= to_s) {
       lines.push_back(id + ": skipped, no new samples since the last fit");
       continue;

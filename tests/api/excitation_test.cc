@@ -41,7 +41,7 @@ class ApiExcitation : public ApiFixture {
     return open;
   }
   size_t Events(const std::string& kind) {
-    auto events = service_->store()->Events("default", kind, 0, kT0 + 30 * 86400);
+    auto events = service_->store()->steps().Events("default", kind, 0, kT0 + 30 * 86400);
     EXPECT_TRUE(events.ok());
     return events.ok() ? events->size() : 0;
   }

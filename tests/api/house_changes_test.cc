@@ -109,7 +109,7 @@ TEST_F(HouseChanges, DeleteRemovesTheHouseAndItsData) {
   EXPECT_EQ(Call("GET", "/api/v1/houses/extra").status, 404);
   EXPECT_EQ(Call("DELETE", "/api/v1/houses/extra").status, 404);
   EXPECT_EQ(Json(Call("GET", "/api/v1/houses")).size(), 1u);
-  EXPECT_TRUE(service_->store()->Series("extra", "room_temperature_c.0.1", 0, INT64_MAX)->empty());
+  EXPECT_TRUE(service_->store()->samples().Series("extra", "room_temperature_c.0.1", 0, INT64_MAX)->empty());
   // The id is free again.
   EXPECT_EQ(Call("POST", "/api/v1/houses", HouseToJson(extra)).status, 201);
   EXPECT_EQ(Json(Call("GET", "/api/v1/houses/extra/setpoints"))["source"], "initial");

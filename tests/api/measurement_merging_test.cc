@@ -151,7 +151,7 @@ TEST_F(MeasurementMerging, RewindingTheClockUnfreezesAHouse) {
   const api::Response ok = Call("POST", kH + "/measurements", Sample(kT0 + 1800, 20.0));
   EXPECT_EQ(Json(ok)["control_steps_run"], 1) << ok.body;
   EXPECT_TRUE(History("room_temperature_c.0.1").size() == 3u) << "00:00, 00:15, 00:30";
-  EXPECT_EQ(service_->store()->CountEvents("default", "clock_rewound", 0, INT64_MAX).value(), 1);
+  EXPECT_EQ(service_->store()->steps().CountEvents("default", "clock_rewound", 0, INT64_MAX).value(), 1);
   // Without "to" it says what it needs.
   const api::Response bad =
       Call("POST", kH + "/clock/rewind", "{\"time\":\"2021-01-04T00:00:00Z\"}");
@@ -168,7 +168,7 @@ TEST_F(MeasurementMerging, SamplesInAWindowCanBeDeleted) {
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(Json(r)["deleted"], 2);
   EXPECT_EQ(History("room_temperature_c.0.1"), (std::vector<double>{20.0, 23.0}));
-  EXPECT_EQ(service_->store()->CountEvents("default", "samples_deleted", 0, INT64_MAX).value(), 1);
+  EXPECT_EQ(service_->store()->steps().CountEvents("default", "samples_deleted", 0, INT64_MAX).value(), 1);
   EXPECT_EQ(Call("DELETE", kH + "/measurements?from=" + FormatTime(kT0)).status, 422);
   EXPECT_EQ(
       Call("DELETE", kH + "/measurements?from=" + FormatTime(kT0) + "&to=" + FormatTime(kT0 + 900),

@@ -76,7 +76,7 @@ class ModelSwitch : public ApiFixture {
       v.origin = "manual";
       v.description = "test";
       v.house_json = HouseToJson(house);
-      EXPECT_TRUE(service_->store()->AddModelVersion("default", &v, false, {kT0, "test", ""}).ok());
+      EXPECT_TRUE(service_->store()->houses().AddModelVersion("default", &v, false, {kT0, "test", ""}).ok());
       std::vector<std::string> notes;
       const Status s = service_->ActivateModelVersion("default", v.version, &notes);
       EXPECT_TRUE(s.ok()) << s.message();

@@ -190,7 +190,7 @@ TEST_F(ApiModel, AFitRunsAsAJobStoresAVersionAndActivatingItCarriesAcrossARestar
   const json history = Versions();
   EXPECT_EQ(history["active_version"], 1);
   EXPECT_EQ(history["versions"].size(), 2u) << "activation adds no version";
-  auto events = service_->store()->Events("default", "model_activated", 0, INT64_MAX);
+  auto events = service_->store()->steps().Events("default", "model_activated", 0, INT64_MAX);
   ASSERT_TRUE(events.ok());
   EXPECT_EQ(events->size(), 2u) << "each switch is in the history";
 }
@@ -325,7 +325,7 @@ TEST_F(ApiModel, AJobLeftRunningByACrashIsMarkedFailedAtStart) {
   job.requested_by = "api";
   job.from_s = kT0;
   job.to_s = kT0 + 86400;
-  ASSERT_TRUE(service_->store()->AddFitJob(&job).ok());
+  ASSERT_TRUE(service_->store()->houses().AddFitJob(&job).ok());
   Open();
   const json after = Json(Call("GET", kH + "/model/fits/" + std::to_string(job.id)));
   EXPECT_EQ(after["state"], "failed");

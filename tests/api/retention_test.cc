@@ -64,8 +64,8 @@ TEST_F(Retention, OldDaysBecomeQuarterHourMeansThatHistoryAndKpisStillRead) {
 
   // The raw samples of the thinned days are gone; the window's are kept.
   db::Store* store = service_->store();
-  EXPECT_TRUE(store->Measurements("default", kT0, kT0 + 2 * 86400)->empty());
-  EXPECT_EQ(store->Measurements("default", kT0 + 2 * 86400, end_s)->size(), 48u);
+  EXPECT_TRUE(store->samples().Measurements("default", kT0, kT0 + 2 * 86400)->empty());
+  EXPECT_EQ(store->samples().Measurements("default", kT0 + 2 * 86400, end_s)->size(), 48u);
 
   // A restart resumes from the kept state: the next sample steps.
   Open();
@@ -81,7 +81,7 @@ TEST_F(Retention, AQuarterHourKeepsTheMeanOfItsPointsAndALateSampleMergesIntoIt)
   }
   ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0 + 3 * 86400, 20.0)).status, 200);
   EXPECT_EQ(Thin(), 1);
-  auto points = service_->store()->Series("default", RoomSeries(), kT0, kT0 + 86400);
+  auto points = service_->store()->samples().Series("default", RoomSeries(), kT0, kT0 + 86400);
   ASSERT_TRUE(points.ok());
   ASSERT_EQ(points->size(), 1u);
   EXPECT_EQ((*points)[0].time_s, kT0);
@@ -91,7 +91,7 @@ TEST_F(Retention, AQuarterHourKeepsTheMeanOfItsPointsAndALateSampleMergesIntoIt)
   // Within max_backfill_s of the last step: stored raw, then folded into the same quarter.
   ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0 + 600 + 60, 24.0)).status, 200);
   EXPECT_EQ(Thin(), 1);
-  points = service_->store()->Series("default", RoomSeries(), kT0, kT0 + 86400);
+  points = service_->store()->samples().Series("default", RoomSeries(), kT0, kT0 + 86400);
   ASSERT_EQ(points->size(), 1u);
   EXPECT_DOUBLE_EQ((*points)[0].value, 21.0) << "(19 + 20 + 21 + 24) / 4";
   EXPECT_EQ((*points)[0].count, 4);
@@ -112,7 +112,7 @@ TEST_F(RetentionWindow, PointsFoldAfterTwoDaysSnapshotsThinToOneADayAndRewindSti
   // Newest kT0 + 119 h: points of days 1-2 fold (2 days kept), snapshots of days 1-3 keep
   // their first (1 day kept), nothing is older than the 4-day window.
   EXPECT_EQ(Thin(), 3);
-  EXPECT_EQ(service_->store()->Measurements("default", kT0, kT0 + 86400)->size(), 24u)
+  EXPECT_EQ(service_->store()->samples().Measurements("default", kT0, kT0 + 86400)->size(), 24u)
       << "raw samples stay for the window";
   EXPECT_EQ(History(RoomSeries(), kT0, kT0 + 120 * 3600).size(), 120u);
   // A rewind into day 2 resumes from that day's first snapshot.

@@ -29,25 +29,25 @@ class DbStore : public ::testing::Test {
 
 TEST_F(DbStore, SampleAtTheSameTimeReplacesAllItsSeries) {
   ASSERT_TRUE(
-      store_->AddMeasurements("h", {{100, "{a}", {{"a", 1.0}, {"b", 2.0}}}}, {"a", "b"}, 1).ok());
-  ASSERT_TRUE(store_->AddMeasurements("h", {{100, "{a2}", {{"a", 3.0}}}}, {"a", "b"}, 2).ok());
-  auto a = store_->Series("h", "a", 0, 1000);
-  auto b = store_->Series("h", "b", 0, 1000);
+      store_->samples().AddMeasurements("h", {{100, "{a}", {{"a", 1.0}, {"b", 2.0}}}}, {"a", "b"}, 1).ok());
+  ASSERT_TRUE(store_->samples().AddMeasurements("h", {{100, "{a2}", {{"a", 3.0}}}}, {"a", "b"}, 2).ok());
+  auto a = store_->samples().Series("h", "a", 0, 1000);
+  auto b = store_->samples().Series("h", "b", 0, 1000);
   ASSERT_TRUE(a.ok() && b.ok());
   ASSERT_EQ(a->size(), 1u);
   EXPECT_EQ((*a)[0].value, 3.0);
   EXPECT_TRUE(b->empty());
-  auto latest = store_->LatestMeasurement("h");
+  auto latest = store_->samples().LatestMeasurement("h");
   ASSERT_TRUE(latest.ok() && latest->has_value());
   EXPECT_EQ((*latest)->body, "{a2}");
-  EXPECT_TRUE(store_->Series("other", "a", 0, 1000)->empty());
+  EXPECT_TRUE(store_->samples().Series("other", "a", 0, 1000)->empty());
 }
 
 TEST_F(DbStore, SeriesRangeIsHalfOpenAndOrdered) {
   std::vector<MeasurementRecord> samples;
   for (int i = 9; i >= 0; --i) samples.push_back({i * 900, "{}", {{"x", double(i)}}});
-  ASSERT_TRUE(store_->AddMeasurements("h", samples, {"x"}, 1).ok());
-  auto points = store_->Series("h", "x", 900, 4 * 900);
+  ASSERT_TRUE(store_->samples().AddMeasurements("h", samples, {"x"}, 1).ok());
+  auto points = store_->samples().Series("h", "x", 900, 4 * 900);
   ASSERT_TRUE(points.ok());
   ASSERT_EQ(points->size(), 3u);
   EXPECT_EQ((*points)[0].time_s, 900);
@@ -56,14 +56,14 @@ TEST_F(DbStore, SeriesRangeIsHalfOpenAndOrdered) {
 
 TEST_F(DbStore, ForecastReplacesFromTheFirstNewPoint) {
   ASSERT_TRUE(
-      store_->ReplaceForecast("h", "prices", 5, 6, {{0, 1, 0}, {3600, 2, 0}, {7200, 3, 0}}).ok());
-  ASSERT_TRUE(store_->ReplaceForecast("h", "prices", 7, 8, {{3600, 9, 0}}).ok());
-  auto points = store_->Forecast("h", "prices", 0, INT64_MAX);
+      store_->forecasts().ReplaceForecast("h", "prices", 5, 6, {{0, 1, 0}, {3600, 2, 0}, {7200, 3, 0}}).ok());
+  ASSERT_TRUE(store_->forecasts().ReplaceForecast("h", "prices", 7, 8, {{3600, 9, 0}}).ok());
+  auto points = store_->forecasts().Forecast("h", "prices", 0, INT64_MAX);
   ASSERT_TRUE(points.ok());
   ASSERT_EQ(points->size(), 2u);
   EXPECT_EQ((*points)[1].value_a, 9.0);
-  EXPECT_EQ(*store_->ForecastIssuedAt("h", "prices"), 7);
-  EXPECT_FALSE(store_->ReplaceForecast("h", "prices", 7, 8, {}).ok());
+  EXPECT_EQ(*store_->forecasts().ForecastIssuedAt("h", "prices"), 7);
+  EXPECT_FALSE(store_->forecasts().ReplaceForecast("h", "prices", 7, 8, {}).ok());
 }
 
 TEST_F(DbStore, StepIsOneTransactionAndTheNewestStateWins) {
@@ -73,16 +73,16 @@ TEST_F(DbStore, StepIsOneTransactionAndTheNewestStateWins) {
   step.loop_state = "state-900";
   step.values = {{"setpoint_heat_pump_on", 1.0}};
   step.events = {{900, "fallback", "why"}};
-  ASSERT_TRUE(store_->SaveStep("h", step).ok());
+  ASSERT_TRUE(store_->steps().SaveStep("h", step).ok());
   step.time_s = 1800;
   step.loop_state = "state-1800";
   step.events = {{1800, "fallback", "why"}};
-  ASSERT_TRUE(store_->SaveStep("h", step).ok());
-  auto state = store_->LatestLoopState("h");
+  ASSERT_TRUE(store_->steps().SaveStep("h", step).ok());
+  auto state = store_->steps().LatestLoopState("h");
   ASSERT_TRUE(state.ok() && state->has_value());
   EXPECT_EQ((*state)->state, "state-1800");
-  EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 1800), 1);
-  EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 2000), 2);
+  EXPECT_EQ(*store_->steps().CountEvents("h", "fallback", 0, 1800), 1);
+  EXPECT_EQ(*store_->steps().CountEvents("h", "fallback", 0, 2000), 2);
 }
 
 // A failure in the middle of a step's transaction (the events insert, after setpoints,
@@ -94,7 +94,7 @@ TEST_F(DbStore, AStepThatFailsHalfwayLeavesNothingBehind) {
   step.loop_state = "state-900";
   step.plan = "{plan}";
   step.values = {{"setpoint_heat_pump_on", 1.0}};
-  ASSERT_TRUE(store_->SaveStep("h", step).ok());
+  ASSERT_TRUE(store_->steps().SaveStep("h", step).ok());
   // A second connection installs a trigger that makes every event insert fail.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open((dir_ / "s.sqlite").string().c_str(), &db), SQLITE_OK);
@@ -107,28 +107,28 @@ TEST_F(DbStore, AStepThatFailsHalfwayLeavesNothingBehind) {
   step.loop_state = "state-1800";
   step.values = {{"setpoint_heat_pump_on", 0.0}, {"another_series", 5.0}};
   step.events = {{1800, "fallback", "why"}};
-  const Status failed = store_->SaveStep("h", step);
+  const Status failed = store_->steps().SaveStep("h", step);
   EXPECT_FALSE(failed.ok());
   EXPECT_NE(failed.message().find("injected failure"), std::string::npos) << failed.message();
-  auto state = store_->LatestLoopState("h");
+  auto state = store_->steps().LatestLoopState("h");
   ASSERT_TRUE(state.ok() && state->has_value());
   EXPECT_EQ((*state)->state, "state-900");
-  EXPECT_EQ(store_->Series("h", "setpoint_heat_pump_on", 0, 10000)->size(), 1u);
-  EXPECT_TRUE(store_->Series("h", "another_series", 0, 10000)->empty());
-  EXPECT_EQ(*store_->CountEvents("h", "fallback", 0, 10000), 0);
+  EXPECT_EQ(store_->samples().Series("h", "setpoint_heat_pump_on", 0, 10000)->size(), 1u);
+  EXPECT_TRUE(store_->samples().Series("h", "another_series", 0, 10000)->empty());
+  EXPECT_EQ(*store_->steps().CountEvents("h", "fallback", 0, 10000), 0);
   // Once the cause is gone the same step commits.
   ASSERT_EQ(sqlite3_exec(db, "DROP TRIGGER fail_events", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
-  ASSERT_TRUE(store_->SaveStep("h", step).ok());
-  EXPECT_EQ((*store_->LatestLoopState("h"))->state, "state-1800");
+  ASSERT_TRUE(store_->steps().SaveStep("h", step).ok());
+  EXPECT_EQ((*store_->steps().LatestLoopState("h"))->state, "state-1800");
 }
 
 TEST_F(DbStore, HousesAreUniqueAndReferencesKeepTheNewestPerRoom) {
-  ASSERT_TRUE(store_->CreateHouse({"a", "{}", 1}).ok());
-  EXPECT_EQ(store_->CreateHouse({"a", "{}", 2}).code(), StatusCode::kFailedPrecondition);
-  ASSERT_TRUE(store_->SaveReferences("a", {{"0.1", 20}, {"0.2", 22}}, 10, 11).ok());
-  ASSERT_TRUE(store_->SaveReferences("a", {{"0.1", 23}}, 20, 21).ok());
-  auto refs = store_->References("a");
+  ASSERT_TRUE(store_->houses().CreateHouse({"a", "{}", 1}).ok());
+  EXPECT_EQ(store_->houses().CreateHouse({"a", "{}", 2}).code(), StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(store_->forecasts().SaveReferences("a", {{"0.1", 20}, {"0.2", 22}}, 10, 11).ok());
+  ASSERT_TRUE(store_->forecasts().SaveReferences("a", {{"0.1", 23}}, 20, 21).ok());
+  auto refs = store_->forecasts().References("a");
   ASSERT_TRUE(refs.ok());
   EXPECT_EQ(refs->at("0.1"), 23.0);
   EXPECT_EQ(refs->at("0.2"), 22.0);
@@ -136,29 +136,29 @@ TEST_F(DbStore, HousesAreUniqueAndReferencesKeepTheNewestPerRoom) {
 
 // A fit that finishes after its house was deleted stores nothing: no version of no house.
 TEST_F(DbStore, AModelVersionOfADeletedHouseIsRefusedAndStoresNothing) {
-  ASSERT_TRUE(store_->CreateHouse({"a", "{}", 1}).ok());
+  ASSERT_TRUE(store_->houses().CreateHouse({"a", "{}", 1}).ok());
   ModelVersionRecord v;
   v.origin = "fit";
   v.house_json = "{}";
-  ASSERT_TRUE(store_->AddModelVersion("a", &v, false, {1, "model_version_added", ""}).ok());
+  ASSERT_TRUE(store_->houses().AddModelVersion("a", &v, false, {1, "model_version_added", ""}).ok());
   EXPECT_EQ(v.version, 1);
-  ASSERT_TRUE(store_->DeleteHouse("a").ok());
+  ASSERT_TRUE(store_->houses().DeleteHouse("a").ok());
   ModelVersionRecord late;
   late.origin = "fit";
   late.house_json = "{}";
-  EXPECT_EQ(store_->AddModelVersion("a", &late, false, {2, "model_version_added", ""}).code(),
+  EXPECT_EQ(store_->houses().AddModelVersion("a", &late, false, {2, "model_version_added", ""}).code(),
             StatusCode::kNotFound);
-  auto versions = store_->ModelVersions("a", false);
+  auto versions = store_->houses().ModelVersions("a", false);
   ASSERT_TRUE(versions.ok());
   EXPECT_TRUE(versions->empty());
 }
 
 TEST_F(DbStore, StoredDataSurvivesReopening) {
-  ASSERT_TRUE(store_->AddMeasurements("h", {{100, "{}", {{"a", 1.0}}}}, {"a"}, 1).ok());
+  ASSERT_TRUE(store_->samples().AddMeasurements("h", {{100, "{}", {{"a", 1.0}}}}, {"a"}, 1).ok());
   store_.reset();
   auto reopened = Store::Open((dir_ / "s.sqlite").string());
   ASSERT_TRUE(reopened.ok());
-  EXPECT_EQ((*reopened)->Series("h", "a", 0, 1000)->size(), 1u);
+  EXPECT_EQ((*reopened)->samples().Series("h", "a", 0, 1000)->size(), 1u);
 }
 
 }  // namespace
