@@ -295,7 +295,20 @@ json Schemas() {
                                           "heat-pump hour, the end of the minimum off-time); "
                                           "null when it has no known end")}}),
               "room id -> how the room is doing after the step, and why")},
-       {"notes", Array(Str("e.g. forecast extended by persistence"))}});
+       {"notes", Array(Str("e.g. forecast extended by persistence"))},
+       {"following",
+        Obj({{"status",
+              {{"type", "string"},
+               {"enum", json::array({"following", "not_following"})},
+               {"description",
+                "not_following: an actuator's reported state has differed from its command "
+                "for actuation.following.not_following_after_s (docs/installation.md)"}}},
+             {"actuators",
+              Array(Obj(
+                  {{"actuator", Str("valve:<room id>, supply or heat_pump")},
+                   {"since", NullableTime("house time the mismatch began")},
+                   {"reason", Str("what was seen against what was commanded, e.g. "
+                                  "\"supply 27.8 C for 90 min, commanded 33.0 C: ...\"")}}))}})}});
   s["BudgetPoint"] = Obj({{"time", Time("start of the hour")},
                           {"heat_power_w", Num("planned heat, W")},
                           {"electric_power_w", Num("planned electric power, W")},

@@ -83,9 +83,13 @@ Setpoints ServedSetpoints(const HouseSnapshot& s, const HouseConfig& house, int6
       static_cast<double>(now_wall_s - s.last_room_received_wall_s) > stale_after_s;
   const bool no_steps =
       static_cast<double>(now_wall_s - s.last_step_wall_s) > stale_after_s + slot_s;
-  if (s.setpoints.stale || (!no_rooms && !no_steps)) return s.setpoints;
-  // The house's clock runs on with the wall clock since its last step.
-  const int64_t house_now_s = s.last_step_s + std::max<int64_t>(0, now_wall_s - s.last_step_wall_s);
+  const bool old_data = s.stale_by_data_time &&
+                        static_cast<double>(now_wall_s - s.setpoints.valid_until_s) > stale_after_s;
+  if (s.setpoints.stale || (!no_rooms && !no_steps && !old_data)) return s.setpoints;
+  // The house's clock runs on with the wall clock since its last step; a house whose data
+  // are old is told what to do now.
+  int64_t house_now_s = s.last_step_s + std::max<int64_t>(0, now_wall_s - s.last_step_wall_s);
+  if (old_data) house_now_s = std::max(house_now_s, now_wall_s);
   FrostSafeInputs in;
   in.slot_s = FloorToMultiple(house_now_s, static_cast<int64_t>(slot_s));
   for (const RoomEstimate& e : s.estimates) in.room_temperature_k.push_back(e.temperature_k);
@@ -93,10 +97,12 @@ Setpoints ServedSetpoints(const HouseSnapshot& s, const HouseConfig& house, int6
   in.heat_pump_on = s.heat_pump_on;
   in.heat_pump_switched_s = s.heat_pump_switched_s;
   const std::string since =
-      no_rooms ? (s.last_room_measurement_s > 0
-                      ? "no room measurement since " + FormatTime(s.last_room_measurement_s)
-                      : std::string("no room measurement received yet"))
-               : "no control step since " + FormatTime(s.last_step_s);
+      no_rooms   ? (s.last_room_measurement_s > 0
+                        ? "no room measurement since " + FormatTime(s.last_room_measurement_s)
+                        : std::string("no room measurement received yet"))
+      : no_steps ? "no control step since " + FormatTime(s.last_step_s)
+                 : "the newest data are of " + FormatTime(s.last_step_s) +
+                       ", more than the house's stale_after_s behind the server clock";
   return FrostSafeSetpoints(house, in, since + ": frost-safe heating");
 }
 double MeanFloorTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
@@ -128,7 +134,7 @@ StatusOr<std::unique_ptr<HouseRuntime>> HouseRuntime::Open(const HouseConfig& ho
 Status HouseRuntime::Restore() {
   std::lock_guard<std::mutex> lock(write_mutex_);
   if (Status s = RestoreReferencesLocked(); !s.ok()) return s;
-  auto stored = store_->LatestLoopState(house_.id);
+  auto stored = store_->steps().LatestLoopState(house_.id);
   if (!stored.ok()) return stored.status();
   if (*stored) {
     auto decoded = engine_->Decode((*stored)->state);
@@ -142,7 +148,7 @@ Status HouseRuntime::Restore() {
     last_step_wall_s_ = (*stored)->saved_at_s;
     if (state_.plan) {
       // The plan was computed by the step of its slot; that step's row has the wall time.
-      auto wall = store_->StepComputedAt(house_.id, state_.plan->computed_at_s);
+      auto wall = store_->steps().StepComputedAt(house_.id, state_.plan->computed_at_s);
       if (!wall.ok()) return wall.status();
       plan_computed_wall_s_ = wall->value_or(0);
     }
@@ -158,12 +164,12 @@ Status HouseRuntime::Restore() {
     state_ = engine_->InitialState(engine_->SlotStart(options_->now_s()));
   }
   // The newest value of every field, from the samples that can still count for a step.
-  auto latest = store_->LatestMeasurement(house_.id);
+  auto latest = store_->samples().LatestMeasurement(house_.id);
   if (!latest.ok()) return latest.status();
   if (*latest) {
     const int64_t back_s = static_cast<int64_t>(house_.operation.measurement_max_age_s) +
                            static_cast<int64_t>(engine_->slot_s());
-    auto recent = store_->Measurements(house_.id, (*latest)->time_s - back_s, INT64_MAX);
+    auto recent = store_->samples().Measurements(house_.id, (*latest)->time_s - back_s, INT64_MAX);
     if (!recent.ok()) return recent.status();
     for (const db::MeasurementRecord& record : *recent) {
       StatusOr<Measurement> m = DecodeStored(record.body);
@@ -179,13 +185,13 @@ Status HouseRuntime::Restore() {
   }
   const int64_t anchor_s = latest_.newest_s() > 0 ? latest_.newest_s() : state_.last_step_s;
   for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {
-    auto points = store_->Forecast(house_.id, ForecastKindName(kind),
-                                   anchor_s - ForecastBuffer::kKeepBehindS, INT64_MAX);
+    auto points = store_->forecasts().Forecast(house_.id, ForecastKindName(kind),
+                                               anchor_s - ForecastBuffer::kKeepBehindS, INT64_MAX);
     if (!points.ok()) return points.status();
     for (const db::ForecastPointRecord& p : *points) {
       forecasts_.Restore(kind, p.time_s, p.value_a, p.value_b);
     }
-    auto issued = store_->ForecastIssuedAt(house_.id, ForecastKindName(kind));
+    auto issued = store_->forecasts().ForecastIssuedAt(house_.id, ForecastKindName(kind));
     if (!issued.ok()) return issued.status();
     forecasts_.NoteIssued(*issued);
   }
@@ -206,7 +212,7 @@ Status HouseRuntime::RestoreReferencesLocked() {
   // The default reference counts as set before any schedule, so a schedule governs it.
   manual_.assign(house_.rooms.size(), {KelvinFromCelsius(house_.comfort.default_reference_c),
                                        std::numeric_limits<int64_t>::min()});
-  auto references = store_->ReferencesWithTimes(house_.id);
+  auto references = store_->forecasts().ReferencesWithTimes(house_.id);
   if (!references.ok()) return references.status();
   for (const auto& [room, stored] : *references) {
     if (int i = house_.RoomIndex(room); i >= 0) {
@@ -218,7 +224,7 @@ Status HouseRuntime::RestoreReferencesLocked() {
   // The excitation day: the schedule is a function of this start and the time, so a
   // restart mid-day carries on where it was.
   excitation_start_s_.reset();
-  if (auto body = store_->ReferenceSetting(house_.id, "excitation"); !body.ok()) {
+  if (auto body = store_->forecasts().ReferenceSetting(house_.id, "excitation"); !body.ok()) {
     return body.status();
   } else if (*body) {
     excitation_start_s_ = ParseTime(**body);
@@ -227,7 +233,7 @@ Status HouseRuntime::RestoreReferencesLocked() {
   // Stored as the API gave them back; a house file replaced with other rooms may make a
   // stored setting invalid: it is then dropped with a note rather than blocking the house.
   for (const char* kind : {"schedule", "away"}) {
-    auto body = store_->ReferenceSetting(house_.id, kind);
+    auto body = store_->forecasts().ReferenceSetting(house_.id, kind);
     if (!body.ok()) return body.status();
     if (!*body) continue;
     StatusOr<nlohmann::json> json = ParseJsonBody(**body);
@@ -277,7 +283,7 @@ StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const 
 }
 
 StatusOr<std::vector<Measurement>> HouseRuntime::StoredSamples(int64_t from_s, int64_t to_s) const {
-  auto records = store_->Measurements(house_.id, from_s, to_s);
+  auto records = store_->samples().Measurements(house_.id, from_s, to_s);
   if (!records.ok()) return StorageError(records.status());
   std::vector<Measurement> samples;
   samples.reserve(records->size());
@@ -306,6 +312,8 @@ void HouseRuntime::PublishLocked() {
   s->setpoints_computed_at_s = fresh_ ? 0 : setpoints_computed_at_s_;
   s->notes = notes_;
   s->rooms = rooms_;
+  s->following = state_.following;
+  s->stale_by_data_time = !options_->accept_past_data;
   s->plan = state_.plan;
   s->plan_computed_wall_s = state_.plan ? plan_computed_wall_s_ : 0;
   s->estimates = estimates_;
@@ -398,7 +406,8 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
       continue;
     }
     // A sample already stored at this time: merge into it, field by field.
-    auto stored = store_->Measurements(house_.id, samples[i].time_s, samples[i].time_s + 1);
+    auto stored =
+        store_->samples().Measurements(house_.id, samples[i].time_s, samples[i].time_s + 1);
     if (!stored.ok()) return StorageError(stored.status());
     if (!stored->empty()) {
       StatusOr<Measurement> old = DecodeStored(stored->front().body);
@@ -421,7 +430,8 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   });
   db::SampleBatch batch{std::move(records), SampleSeriesNames(house_), now_s};
   if (!steps) {
-    if (Status s = store_->AddMeasurements(house_.id, batch.samples, batch.replaced_series, now_s);
+    if (Status s = store_->samples().AddMeasurements(house_.id, batch.samples,
+                                                     batch.replaced_series, now_s);
         !s.ok()) {
       storage_error_ = s.message();
       PublishLocked();
@@ -477,14 +487,14 @@ Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* d
   const db::EventRecord event{at_s, "samples_deleted",
                               "samples from " + FormatTime(from_s) + " to " + FormatTime(to_s) +
                                   " deleted at " + FormatTime(options_->now_s())};
-  if (Status s = store_->DeleteMeasurements(house_.id, from_s, to_s, SampleSeriesNames(house_),
-                                            event, deleted);
+  if (Status s = store_->samples().DeleteMeasurements(house_.id, from_s, to_s,
+                                                      SampleSeriesNames(house_), event, deleted);
       !s.ok()) {
     return StorageError(s);
   }
   // What remains may hold older values of the deleted fields: rebuild from the store.
   latest_.Clear();
-  auto recent = store_->Measurements(
+  auto recent = store_->samples().Measurements(
       house_.id, to_s - static_cast<int64_t>(house_.operation.measurement_max_age_s) - 86400,
       INT64_MAX);
   if (!recent.ok()) return StorageError(recent.status());
@@ -502,9 +512,9 @@ Status HouseRuntime::Rewind(int64_t to_s) {
       to_s, "clock_rewound",
       "clock rewound from " + FormatTime(std::max(state_.last_step_s, latest_.newest_s())) +
           " to before " + FormatTime(to_s) + " at " + FormatTime(options_->now_s())};
-  if (Status s = store_->Rewind(house_.id, to_s, event); !s.ok()) return StorageError(s);
+  if (Status s = store_->houses().Rewind(house_.id, to_s, event); !s.ok()) return StorageError(s);
   // Resume from the newest state stored before to_s, or as a fresh house.
-  auto stored = store_->LatestLoopState(house_.id);
+  auto stored = store_->steps().LatestLoopState(house_.id);
   if (!stored.ok()) return StorageError(stored.status());
   if (*stored) {
     auto decoded = engine_->Decode((*stored)->state);
@@ -518,7 +528,7 @@ Status HouseRuntime::Rewind(int64_t to_s) {
   }
   latest_.Clear();
   last_room_received_wall_s_ = 0;
-  auto recent = store_->Measurements(
+  auto recent = store_->samples().Measurements(
       house_.id, to_s - static_cast<int64_t>(house_.operation.measurement_max_age_s) - 86400, to_s);
   if (!recent.ok()) return StorageError(recent.status());
   for (const db::MeasurementRecord& r : *recent) {
@@ -683,7 +693,18 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
     }
   }
   for (const std::string& note : r.notes) record.events.push_back({slot_s, "note", note});
-  if (Status s = store_->SaveStep(house_.id, record, pending_samples_); !s.ok()) {
+  // Each actuator that starts or stops following is an event (docs/installation.md).
+  for (size_t i = 0; i < r.following.actuators.size(); ++i) {
+    const ActuatorFollowing& a = r.following.actuators[i];
+    const bool before =
+        i < state_.following.actuators.size() && state_.following.actuators[i].not_following;
+    if (a.not_following && !before) {
+      record.events.push_back({slot_s, "not_following", a.actuator + ": " + a.reason});
+    } else if (!a.not_following && before) {
+      record.events.push_back({slot_s, "following", a.actuator + " follows again"});
+    }
+  }
+  if (Status s = store_->steps().SaveStep(house_.id, record, pending_samples_); !s.ok()) {
     storage_error_ = s.message();
     return StorageError(s);
   }
@@ -709,7 +730,8 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
   std::vector<db::ReferenceRecord> changes;
   for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
   const int64_t house_time_s = HouseTimeLocked();
-  if (Status s = store_->SaveReferences(house_.id, changes, house_time_s, options_->now_s());
+  if (Status s =
+          store_->forecasts().SaveReferences(house_.id, changes, house_time_s, options_->now_s());
       !s.ok()) {
     return StorageError(s);
   }
@@ -731,9 +753,9 @@ Status HouseRuntime::SetSchedule(const ReferenceSchedule& schedule) {
   }
   const int64_t house_time_s = HouseTimeLocked();
   const std::string body = ScheduleJson(next, house_).dump();
-  if (Status s =
-          store_->SaveReferenceSetting(house_.id, "schedule", body, house_time_s, options_->now_s(),
-                                       {house_time_s, "schedule_set", body});
+  if (Status s = store_->forecasts().SaveReferenceSetting(house_.id, "schedule", body, house_time_s,
+                                                          options_->now_s(),
+                                                          {house_time_s, "schedule_set", body});
       !s.ok()) {
     return StorageError(s);
   }
@@ -754,8 +776,8 @@ Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
   std::optional<std::string> body;
   if (away) body = AwayJson(*away, house_).dump();
   const db::EventRecord event{house_time_s, away ? "away_set" : "away_cleared", body.value_or("")};
-  if (Status s = store_->SaveReferenceSetting(house_.id, "away", body, house_time_s,
-                                              options_->now_s(), event);
+  if (Status s = store_->forecasts().SaveReferenceSetting(house_.id, "away", body, house_time_s,
+                                                          options_->now_s(), event);
       !s.ok()) {
     return StorageError(s);
   }
@@ -782,7 +804,7 @@ Status HouseRuntime::RequestExcitation(int64_t start_s) {
         .WithField("/start");
   }
   const std::string body = FormatTime(start_s);
-  if (Status s = store_->SaveReferenceSetting(
+  if (Status s = store_->forecasts().SaveReferenceSetting(
           house_.id, "excitation", body, house_time_s, options_->now_s(),
           {house_time_s, "excitation_requested", "excitation day from " + body + " requested"});
       !s.ok()) {
@@ -814,8 +836,8 @@ Status HouseRuntime::CancelExcitation() {
                                 " was cleared"}
           : db::EventRecord{house_time_s, "excitation_cancelled",
                             "excitation day from " + FormatTime(day.start_s()) + " cancelled"};
-  if (Status s = store_->SaveReferenceSetting(house_.id, "excitation", std::nullopt, house_time_s,
-                                              options_->now_s(), event);
+  if (Status s = store_->forecasts().SaveReferenceSetting(house_.id, "excitation", std::nullopt,
+                                                          house_time_s, options_->now_s(), event);
       !s.ok()) {
     return StorageError(s);
   }
@@ -854,8 +876,8 @@ Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& foreca
   }
   const int64_t now_s = options_->now_s();
   const int64_t issued_at_s = forecast.issued_at_s != 0 ? forecast.issued_at_s : now_s;
-  if (Status s =
-          store_->ReplaceForecast(house_.id, ForecastKindName(kind), issued_at_s, now_s, points);
+  if (Status s = store_->forecasts().ReplaceForecast(house_.id, ForecastKindName(kind), issued_at_s,
+                                                     now_s, points);
       !s.ok()) {
     return StorageError(s);
   }
@@ -902,9 +924,9 @@ Status HouseRuntime::RetiredError() const {
 
 StatusOr<ForecastReading> HouseRuntime::ReadForecast(ForecastKind kind, int64_t from_s,
                                                      int64_t to_s) const {
-  auto points = store_->Forecast(house_.id, ForecastKindName(kind), from_s, to_s);
+  auto points = store_->forecasts().Forecast(house_.id, ForecastKindName(kind), from_s, to_s);
   if (!points.ok()) return Internal("could not read the forecast: " + points.status().message());
-  auto issued = store_->ForecastIssuedAt(house_.id, ForecastKindName(kind));
+  auto issued = store_->forecasts().ForecastIssuedAt(house_.id, ForecastKindName(kind));
   if (!issued.ok()) return Internal("could not read the forecast: " + issued.status().message());
   return ForecastReading{*issued, std::move(*points)};
 }

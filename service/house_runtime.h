@@ -43,6 +43,10 @@ struct HouseSnapshot {
   int64_t setpoints_computed_at_s = 0;  // wall clock; 0 = initial
   std::vector<std::string> notes;       // of the last step
   std::vector<RoomStatus> rooms;        // of the last step: each room cold, ok or warm, why
+  FollowingState following;             // of the last step: did the house follow its commands
+  // Outside replays (ServiceOptions::accept_past_data false): setpoints whose valid_until is
+  // more than stale_after_s behind the server clock are stale, whenever their data arrived.
+  bool stale_by_data_time = false;
   std::optional<BudgetPlan> plan;
   int64_t plan_computed_wall_s = 0;  // wall clock the plan was computed; 0 = unknown
   std::vector<RoomEstimate> estimates;
@@ -217,7 +221,10 @@ class HouseRuntime {
 // room measurement has arrived for operation.stale_after_s of wall-clock time (or no step
 // has run for that long plus a slot), the frost-safe setpoint for the slot the house's
 // clock has reached, marked stale with the reason. Staleness is judged at read time, so a
-// house whose sensor feed died is told so even though no step runs.
+// house whose sensor feed died is told so even though no step runs. Outside replays the
+// data's own time counts too: setpoints valid until more than stale_after_s before the
+// server clock are stale even when the sample that made them arrived just now (a sample
+// posted now with a time 2 h ago).
 Setpoints ServedSetpoints(const HouseSnapshot& snapshot, const HouseConfig& house,
                           int64_t now_wall_s);
 // When (wall clock) the last step's setpoints go stale at read time.

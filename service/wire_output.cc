@@ -53,7 +53,20 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
         {"until", r.until_s ? json(FormatTime(*r.until_s)) : json(nullptr)}};
   }
   j["rooms"] = rooms;
+  j["following"] = FollowingJson(s.following);
   return j;
+}
+
+json FollowingJson(const FollowingState& f) {
+  json actuators = json::array();
+  for (const ActuatorFollowing& a : f.actuators) {
+    if (!a.not_following) continue;
+    actuators.push_back(
+        {{"actuator", a.actuator},
+         {"since", a.mismatch_since_s ? json(FormatTime(*a.mismatch_since_s)) : json(nullptr)},
+         {"reason", a.reason}});
+  }
+  return {{"status", AllFollowing(f) ? "following" : "not_following"}, {"actuators", actuators}};
 }
 
 json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) {

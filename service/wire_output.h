@@ -12,6 +12,9 @@ namespace heatmpc::service {
 // The setpoints a read serves at wall-clock now_s (ServedSetpoints: stale judged now).
 nlohmann::json SetpointsJson(const HouseSnapshot& snapshot, const HouseConfig& house,
                              int64_t now_s);
+// {"status": "following" | "not_following", "actuators": [{"actuator": "valve:0.7",
+// "since": ISO-8601, "reason": "..."}]}: only the actuators judged not following.
+nlohmann::json FollowingJson(const FollowingState& following);
 // computed_wall_s: the wall clock the plan was computed (0 = unknown: computed_at null).
 nlohmann::json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s);
 nlohmann::json StateJson(const HouseSnapshot& snapshot, const HouseConfig& house);

@@ -759,6 +759,9 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
       next.last_measurement_s = std::max(next.last_measurement_s, in.measurement.time_s);
     }
   }
+  // Judge the commands in force over the slot just ended against what the house reports.
+  if (fresh) UpdateFollowing(m.house, next.last_setpoints, in.measurement, &next.following);
+  out.following = next.following;
   const bool stale =
       next.last_measurement_s == 0 ||
       static_cast<double>(slot - next.last_measurement_s) > m.house.operation.stale_after_s;

@@ -11,7 +11,8 @@
 //      ahead (Figure 10.1); otherwise the setpoint is "flex_off".
 //   4. EKF time update with the input actually commanded (eq. 6.7).
 // During a requested excitation day (ControlStepInputs::excitation_start_s) step 3 gives
-// way to the staggered valve openings of thesis Table 2.1 inside the comfort band
+// way to the excitation schedule (a rotation after thesis Table 2.1, each room a 6 h square
+// wave lagging the one before; core/control/excitation_schedule.h) inside the comfort band
 // (source "excitation"); frost-safe heating and the switching guard still come first.
 // Forecasts shorter than a horizon are extended (persistence of the last point, or the
 // same hour a day earlier for prices) and the result says so. A solver that fails, is
@@ -31,6 +32,7 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/control/following.h"
 #include "core/estimation/estimator_state.h"
 #include "core/house/house.h"
 #include "core/signals/signals.h"
@@ -51,6 +53,9 @@ struct ControlLoopState {
   // Heat delivered over the current hour so far, for the KF's input (eq. 7.3): J and s.
   double hour_heat_j = 0.0;
   double hour_heat_s = 0.0;
+  // Did the house follow its commands (core/control/following.h)? Not stored by
+  // EncodeControlLoopState: after a restart the mismatch timers start again.
+  FollowingState following;
 };
 
 struct ControlStepInputs {
@@ -84,6 +89,7 @@ struct ControlStepResult {
   double mean_floor_temperature_k = 0.0;
   double step_time_ms = 0.0;      // the whole step (estimators, solvers, guards), wall time
   std::vector<RoomStatus> rooms;  // one per room: cold, ok or warm, and why
+  FollowingState following;       // after this step's sample
 };
 
 // Staleness and frost-safe heating come from the house's operation settings.

@@ -56,5 +56,38 @@ TEST_F(StaleAtReadTime, AHouseThatNeverSteppedIsInitialNotStale) {
   EXPECT_FALSE(sp["stale"].get<bool>());
 }
 
+// Staleness by the data's time: a sample posted now with a time 2 h ago steps, but setpoints
+// valid until 1 h 45 min ago are stale on a real server (not a replay).
+class StaleByDataTime : public ApiFixture {
+ protected:
+  void SetUp() override {
+    accept_past_data_ = false;
+    ApiFixture::SetUp();
+  }
+};
+
+TEST_F(StaleByDataTime, SetpointsForOldDataAreStaleWhateverArrivedWhen) {
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kNowS - 2 * 3600, 19.0)).status, 200);
+  nlohmann::json sp = Json(Call("GET", kH + "/setpoints"));
+  EXPECT_TRUE(sp["stale"].get<bool>()) << sp.dump();
+  EXPECT_EQ(sp["source"], "fallback");
+  EXPECT_NE(sp["reason"].get<std::string>().find("behind the server clock: frost-safe heating"),
+            std::string::npos)
+      << sp.dump();
+  EXPECT_GE(ParseTime(sp["valid_until"].get<std::string>()).value(), kNowS)
+      << "the frost-safe setpoint holds for now, not for the old slot";
+
+  // A sample of now: fresh again.
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kNowS, 19.0)).status, 200);
+  sp = Json(Call("GET", kH + "/setpoints"));
+  EXPECT_FALSE(sp["stale"].get<bool>()) << sp.dump();
+}
+
+TEST_F(StaleAtReadTime, AReplayJudgesOnlyByWhenDataArrived) {
+  // The fixture replays 2021 data at a 2023 server clock (accept_past_data): not stale.
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0, 19.0)).status, 200);
+  EXPECT_FALSE(Json(Call("GET", kH + "/setpoints"))["stale"].get<bool>());
+}
+
 }  // namespace
 }  // namespace heatmpc::testing

@@ -1,0 +1,56 @@
+#pragma once
+// Did the house follow? (issue 24, item 4; docs/installation.md, "When the house does not
+// follow"). Each slot compares what the house reports with what it was commanded for the
+// slot just ended, per actuator:
+//   - each room's valve (when the house reports valve states) against its command; with
+//     room thermostats the thermostat's own valve state against the target's intent;
+//   - the supply temperature against its setpoint while the pump runs (the pump's lag is
+//     allowed: a mismatch counts only beyond the profile's supply_tolerance_k);
+//   - the heat pump's electric power against on/off (running while commanded off, e.g. a
+//     pump that ignores its SG-Ready lock or enable relay; idle while commanded on).
+// A mismatch must persist for following.not_following_after_s before the actuator is
+// reported not following; one matching sample clears it. Samples that do not report an
+// actuator leave its judgement as it was (no data is not a mismatch).
+//
+// Pure functions over plain values; the state is part of ControlLoopState.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/house/house.h"
+#include "core/signals/signals.h"
+
+namespace heatmpc {
+
+// One actuator's judgement. Actuator names: "valve:<room id>", "supply", "heat_pump".
+struct ActuatorFollowing {
+  std::string actuator;
+  // Since when the present mismatch lasts (house time); none: it follows.
+  std::optional<int64_t> mismatch_since_s;
+  bool not_following = false;  // the mismatch lasted not_following_after_s
+  // What was seen against what was commanded, e.g. "supply 27.8 C for 90 min, commanded
+  // 33.0 C: the pump may be making hot water or defrosting". Empty while it follows.
+  std::string reason;
+  // Valves: the state the house really has (closed when stuck closed), for the plan.
+  std::optional<bool> observed_open;
+};
+
+struct FollowingState {
+  std::vector<ActuatorFollowing> actuators;  // in a fixed order: valves, supply, heat pump
+};
+
+// Updates the judgement with the sample m, taken while commanded was in force.
+void UpdateFollowing(const HouseConfig& house, const Setpoints& commanded, const Measurement& m,
+                     FollowingState* state);
+
+// True when no actuator is judged not following.
+bool AllFollowing(const FollowingState& state);
+
+// The valve state the plan should assume for each room: the observed state of a valve that
+// does not follow, none for one that does.
+std::vector<std::optional<bool>> ValveOverrides(const HouseConfig& house,
+                                                const FollowingState& state);
+
+}  // namespace heatmpc

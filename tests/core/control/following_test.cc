@@ -1,0 +1,135 @@
+// Did the house follow? (core/control/following.h): a stuck valve, a pump that ignores its
+// SG-Ready lock and a supply that misses its setpoint are reported only after the
+// configured time, cleared by one matching sample, and a sample without data judges nothing.
+#include "core/control/following.h"
+
+#include <gtest/gtest.h>
+
+#include "core/common/units.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+using testing::DefaultHouse;
+
+constexpr int64_t kT0 = 1610000000;
+
+Setpoints Commanded(const HouseConfig& h, bool on, double supply_c, bool open) {
+  Setpoints sp;
+  sp.heat_pump_on = on;
+  sp.supply_temperature_k = supply_c + kZeroCelsiusInKelvin;
+  sp.valves_open.assign(h.rooms.size(), open);
+  return sp;
+}
+
+Measurement Sample(const HouseConfig& h, int64_t t) {
+  Measurement m;
+  m.time_s = t;
+  m.room_temperature_k.assign(h.rooms.size(), std::nullopt);
+  m.valves_open.assign(h.rooms.size(), std::nullopt);
+  return m;
+}
+
+TEST(Following, AStuckValveIsReportedAfterTheConfiguredTimeAndClearedWhenItFollows) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.following.not_following_after_s = 3600;
+  const Setpoints sp = Commanded(h, true, 30.0, true);
+  FollowingState state;
+  for (int k = 0; k <= 3; ++k) {  // 0, 15, 30, 45 min: not yet
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.valves_open.assign(h.rooms.size(), true);
+    m.valves_open[6] = false;  // room 0.7 stays closed
+    UpdateFollowing(h, sp, m, &state);
+    EXPECT_TRUE(AllFollowing(state)) << k;
+  }
+  Measurement m = Sample(h, kT0 + 4 * 900);
+  m.valves_open.assign(h.rooms.size(), true);
+  m.valves_open[6] = false;
+  UpdateFollowing(h, sp, m, &state);
+  EXPECT_FALSE(AllFollowing(state));
+  EXPECT_TRUE(state.actuators[6].not_following);
+  EXPECT_EQ(state.actuators[6].actuator, "valve:" + h.rooms[6].id);
+  EXPECT_NE(state.actuators[6].reason.find("closed for 60 min, commanded open"), std::string::npos)
+      << state.actuators[6].reason;
+  for (size_t i = 0; i < h.rooms.size(); ++i) {
+    if (i != 6) {
+      EXPECT_FALSE(state.actuators[i].not_following) << i;
+    }
+  }
+  // The plan takes the valve as it is: closed.
+  auto overrides = ValveOverrides(h, state);
+  ASSERT_TRUE(overrides[6].has_value());
+  EXPECT_FALSE(*overrides[6]);
+  EXPECT_FALSE(overrides[0].has_value());
+
+  // A sample without valve states judges nothing; one that matches clears it.
+  UpdateFollowing(h, sp, Sample(h, kT0 + 5 * 900), &state);
+  EXPECT_TRUE(state.actuators[6].not_following);
+  m = Sample(h, kT0 + 6 * 900);
+  m.valves_open.assign(h.rooms.size(), true);
+  UpdateFollowing(h, sp, m, &state);
+  EXPECT_TRUE(AllFollowing(state));
+  EXPECT_FALSE(ValveOverrides(h, state)[6].has_value());
+}
+
+TEST(Following, APumpThatIgnoresItsSgReadyLockIsReported) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.heat_pump = HeatPumpActuation::kSgReady;
+  h.actuation.following.not_following_after_s = 1800;
+  Setpoints off = Commanded(h, false, 30.0, false);
+  off.actuation.sg_ready_state = 1;
+  FollowingState state;
+  for (int k = 0; k <= 2; ++k) {
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.heat_pump_electric_power_w = 800.0;
+    UpdateFollowing(h, off, m, &state);
+  }
+  const ActuatorFollowing& pump = state.actuators.back();
+  EXPECT_EQ(pump.actuator, "heat_pump");
+  EXPECT_TRUE(pump.not_following);
+  EXPECT_NE(pump.reason.find("runs (800 W) for 30 min, commanded off (SG-Ready state 1)"),
+            std::string::npos)
+      << pump.reason;
+  // In SG-Ready's normal state the pump decides by itself: never a mismatch.
+  Setpoints normal = Commanded(h, true, 30.0, true);
+  normal.actuation.sg_ready_state = 2;
+  FollowingState fresh;
+  for (int k = 0; k <= 8; ++k) {
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.heat_pump_electric_power_w = 0.0;
+    UpdateFollowing(h, normal, m, &fresh);
+  }
+  EXPECT_TRUE(AllFollowing(fresh));
+}
+
+TEST(Following, ASupplyBelowItsSetpointBeyondTheToleranceIsReportedAndALagIsNot) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.following.not_following_after_s = 5400;
+  h.actuation.following.supply_tolerance_k = 3.0;
+  const Setpoints sp = Commanded(h, true, 33.0, true);
+  FollowingState lag;
+  for (int k = 0; k <= 12; ++k) {  // 2.5 K low for 3 h: inside the tolerance
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.heat_pump_electric_power_w = 700.0;
+    m.supply_temperature_k = 30.5 + kZeroCelsiusInKelvin;
+    UpdateFollowing(h, sp, m, &lag);
+  }
+  EXPECT_TRUE(AllFollowing(lag));
+  FollowingState low;
+  for (int k = 0; k <= 6; ++k) {  // 27.8 C for 90 min
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.heat_pump_electric_power_w = 700.0;
+    m.supply_temperature_k = 27.8 + kZeroCelsiusInKelvin;
+    UpdateFollowing(h, sp, m, &low);
+  }
+  const ActuatorFollowing& supply = low.actuators[h.rooms.size()];
+  EXPECT_EQ(supply.actuator, "supply");
+  EXPECT_TRUE(supply.not_following);
+  EXPECT_EQ(supply.reason,
+            "supply 27.8 C for 90 min, commanded 33.0 C: the pump may be making hot water, "
+            "defrosting or at its power limit");
+}
+
+}  // namespace
+}  // namespace heatmpc
