@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(heatmpc VERSION 0.1.0 LANGUAGES CXX)
+project(heatmpc VERSION 0.23.0 LANGUAGES CXX)
 
 # Layout and dependency direction (see README): server -> api -> {core, db}.
 # core/io (house files, weather and price files) is its own library next to core.

@@ -275,8 +275,9 @@ void AddModelOpenApi(json* paths) {
          Responses({{"200", Ok("request", excitation)}}, false, false), hp);
   p[h + "/model/excitation"]["post"] =
       Op("request an excitation day: for 24 h from the slot of start the valves follow the "
-         "thesis's staggered openings (Table 2.1) in a randomised order instead of the comfort "
-         "MPC, inside the comfort band (a room near its lower bound is heated, one near its upper "
+         "excitation schedule (a rotation after thesis Table 2.1: each room a 6 h square wave "
+         "lagging the one before, not the thesis's staircase; docs/identification.md) instead "
+         "of the comfort MPC, inside the comfort band (a room near its lower bound is heated, one near its upper "
          "bound closed), with the heat pump on and the heating curve's supply; frost-safe "
          "heating and the heat pump's switching limits keep priority. Replaces an earlier "
          "request; recorded as an event excitation_requested, then excitation_started and "

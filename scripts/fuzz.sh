@@ -6,11 +6,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${HEATMPC_FUZZ_BUILD_DIR:-build-fuzz}
+launcher=()
+if [ "${HEATMPC_CCACHE:-1}" != 0 ] && command -v ccache >/dev/null 2>&1; then
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1  # as scripts/build.sh
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 # -O1 -g: libFuzzer's usual trade-off (fast enough, readable stacks); assertions stay off
 # as in the release build, so what is fuzzed is what ships.
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++-15 \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-  -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=OFF "$@" >/dev/null
+  -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=OFF "${launcher[@]}" "$@" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)" --target heatmpc_fuzzers
 ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-$(nproc)}"

@@ -14,7 +14,7 @@ packages=(
   libcli11-dev
   libmosquitto-dev mosquitto mosquitto-clients
   systemd
-  curl jq wrk
+  curl jq wrk sqlite3 ccache
   gnuplot-nox
   chromium
   clang-15 libfuzzer-15-dev llvm-15

@@ -56,11 +56,11 @@ kpis=$(api GET "$H/kpis?from=$(iso "$T0")&to=$(iso $((last_s + 3600)))")
 [ "$(jq .control_steps <<<"$kpis")" = $((DAYS * 24)) ] || fail "KPIs lost steps: $kpis"
 out=$(api POST "$H/measurements" "$(sample $((last_s + 3600)) 20.0)")
 [ "$(jq .control_steps_run <<<"$out")" = 1 ] || fail "no step after restart: $out"
-if command -v sqlite3 >/dev/null; then
-  stop_server
-  ok=$(sqlite3 "$WORK/data/heatmpc.sqlite" "PRAGMA integrity_check")
-  [ "$ok" = ok ] || fail "integrity_check: $ok"
-  raw=$(sqlite3 "$WORK/data/heatmpc.sqlite" "SELECT COUNT(*) FROM measurements WHERE time_s < $cutoff")
-  [ "$raw" = 0 ] || fail "$raw raw samples older than the window remain"
-fi
+# scripts/install-deps.sh installs the sqlite3 shell: without it these checks would not run.
+command -v sqlite3 >/dev/null || fail "the sqlite3 shell is missing (scripts/install-deps.sh installs it)"
+stop_server
+ok=$(sqlite3 "$WORK/data/heatmpc.sqlite" "PRAGMA integrity_check")
+[ "$ok" = ok ] || fail "integrity_check: $ok"
+raw=$(sqlite3 "$WORK/data/heatmpc.sqlite" "SELECT COUNT(*) FROM measurements WHERE time_s < $cutoff")
+[ "$raw" = 0 ] || fail "$raw raw samples older than the window remain"
 echo "service_retention: ok ($before_kill days thinned before kill -9, $after after restart; all $(wc -l < "$acked") samples in history)"

@@ -16,12 +16,12 @@ jq -e '.rbc.heat_kwh > 10 and .rbc.fallback_steps == 0 and (.rbc.rooms | length)
   "$out/k.json" > /dev/null || { echo "implausible KPIs"; cat "$out/k.json"; exit 1; }
 rows=$(wc -l < "$out/s.csv")
 [ "$rows" -eq $((2 * 96 + 1)) ] || { echo "expected 193 CSV lines, got $rows"; exit 1; }
-if command -v gnuplot > /dev/null; then
-  "$bin" simulate --days 1 --plot "$out/plots" > /dev/null 2>&1
-  for chart in rooms supply valves heat price-grid; do
-    [ -s "$out/plots/rbc-$chart.png" ] || { echo "chart $chart missing"; exit 1; }
-  done
-fi
+# scripts/install-deps.sh installs gnuplot-nox: without it the chart checks would not run.
+command -v gnuplot > /dev/null || { echo "gnuplot is missing (scripts/install-deps.sh installs it)"; exit 1; }
+"$bin" simulate --days 1 --plot "$out/plots" > /dev/null 2>&1
+for chart in rooms supply valves heat price-grid; do
+  [ -s "$out/plots/rbc-$chart.png" ] || { echo "chart $chart missing"; exit 1; }
+done
 "$bin" simulate --compare --days 1 --scenario synthetic --json "$out/cmp.json" \
   > /dev/null 2> "$out/cmp.err" || { cat "$out/cmp.err"; exit 1; }
 jq -e '(.rbc | has("cost_dkk")) and (.mpc | has("cost_dkk")) and .mpc.heat_kwh > 1' \

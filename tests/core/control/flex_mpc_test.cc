@@ -286,18 +286,7 @@ TEST(FlexMpc, ReturnsAFeasiblePlanFlaggedUnprovenWhenOutOfTime) {
   EXPECT_LE(r->lower_bound_dkk, r->objective_dkk);
 }
 
-TEST(FlexMpc, SolvesA96HourHorizon) {
-  // A generous budget so the proof does not depend on how loaded the machine is (this
-  // instance takes a few seconds; speed is measured by `heatmpc bench flex`).
-  HouseConfig house = WithHorizon(DefaultHouse(), 96);
-  house.flex_mpc.time_budget_ms = 120000.0;
-  const FlexMpcInput in = RandomInstance(96, 3);
-  const FlexMpcResult r = MustSolve(house, in);
-  ASSERT_EQ(r.hours.size(), 96u);
-  EXPECT_TRUE(r.proven_optimal()) << SolveOutcomeName(r.outcome);
-  EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, ScheduleOf(r)));
-  EXPECT_NEAR(r.lower_bound_dkk, r.objective_dkk, house.flex_mpc.optimality_gap_dkk + 1e-9);
-}
+// The 96 h horizon is in tests/slow/flex_long_horizon_test.cc (label slow).
 
 TEST(FlexMpc, RejectsForecastsOfTheWrongLength) {
   StatusOr<FlexMpc> mpc = FlexMpc::Create(DefaultHouse());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/test_house.h"
@@ -55,6 +56,42 @@ TEST(HouseFile, RoundTripsThroughJson) {
   HouseFileResult r = ParseHouseJson(HouseToJson(testing::DefaultHouse()));
   ASSERT_TRUE(r.ok()) << Describe(r);
   EXPECT_EQ(HouseToJson(r.house), HouseToJson(testing::DefaultHouse()));
+}
+
+// Every value of a source file comes back from the writer at the same place: comparing the
+// writer with itself would pass a field that the writer drops.
+void ExpectSourceFieldsWritten(const json& source, const json& written, const std::string& at) {
+  if (source.is_object()) {
+    ASSERT_TRUE(written.is_object()) << at;
+    for (const auto& [key, value] : source.items()) {
+      if (key.rfind("_", 0) == 0) continue;  // "_comment" and the like: not read
+      ASSERT_TRUE(written.contains(key)) << "the writer drops " << at << "/" << key;
+      ExpectSourceFieldsWritten(value, written[key], at + "/" + key);
+    }
+  } else if (source.is_array()) {
+    ASSERT_TRUE(written.is_array()) << at;
+    ASSERT_EQ(source.size(), written.size()) << at;
+    for (size_t i = 0; i < source.size(); ++i) {
+      ExpectSourceFieldsWritten(source[i], written[i], at + "/" + std::to_string(i));
+    }
+  } else if (source.is_number()) {
+    ASSERT_TRUE(written.is_number()) << at;
+    EXPECT_DOUBLE_EQ(source.get<double>(), written.get<double>()) << at;
+  } else {
+    EXPECT_EQ(source, written) << at;
+  }
+}
+
+TEST(HouseFile, TheWriterKeepsEveryFieldOfTheSourceFiles) {
+  for (const char* name : {"houses/bk2020.json"}) {
+    const std::string path = testing::SourcePath(name);
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    const json source = json::parse(in);
+    HouseFileResult r = LoadHouseFile(path);
+    ASSERT_TRUE(r.ok()) << Describe(r);
+    ExpectSourceFieldsWritten(source, json::parse(HouseToJson(r.house)), "");
+  }
 }
 
 TEST(HouseFile, ReportsEveryProblemByJsonPointer) {

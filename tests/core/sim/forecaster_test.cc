@@ -57,6 +57,12 @@ TEST(Forecaster, PerfectForecastsAreTheTruth) {
   fo.perfect = true;
   Forecaster forecaster(s, SolarConfig{}, fo);
   const Forecasts& f = forecaster.At(s.start_time_s + 5 * 3600);
+  // An empty forecast would pass the loop below: it must cover the 48 h ahead.
+  ASSERT_EQ(f.weather.size(), 49u);
+  ASSERT_FALSE(f.prices.empty());
+  for (const PricePoint& p : f.prices) {
+    EXPECT_EQ(p.price_dkk_per_kwh, PriceAt(s.prices, p.time_s));
+  }
   for (const WeatherPoint& p : f.weather) {
     EXPECT_EQ(p.outdoor_temperature_k, WeatherAt(s.weather, p.time_s).outdoor_temperature_k);
   }
