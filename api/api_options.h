@@ -8,9 +8,11 @@
 
 #include "core/house/house.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
+class Automation;  // service/automation.h
+}  // namespace heatmpc::service
 
-class Automation;  // api/automation.h
+namespace heatmpc::api {
 
 struct ApiOptions {
   // Largest request body accepted, bytes; larger is 413. 1 MiB holds about 3000 samples.
@@ -27,7 +29,7 @@ struct ApiOptions {
 
   // What the MQTT bridge and the forecast fetchers share with the API (forecast-source
   // settings, their reports for health and metrics); null: the router makes its own.
-  std::shared_ptr<Automation> automation;
+  std::shared_ptr<service::Automation> automation;
   // The house a sketched new house (POST /api/v1/houses with "sketch") takes its parameters
   // from, scaled by floor area (core/house/house_sketch.h); null: sketches are refused.
   std::shared_ptr<const HouseConfig> sketch_reference;

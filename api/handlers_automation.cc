@@ -1,15 +1,18 @@
 // Forecast-source settings and the automation adapters' status.
 #include "api/handlers_automation.h"
 
-#include "api/automation.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
+#include "service/automation.h"
 #include "service/wire_input.h"
 
 namespace heatmpc::api {
 namespace {
 
 using nlohmann::json;
+using service::Automation;
+using service::FetchReportJson;
+using service::MqttReport;
 
 json SourcesJson(const Automation& a, const HouseConfig& house) {
   json status = json::object();

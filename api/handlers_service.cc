@@ -3,7 +3,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "api/automation.h"
+#include "service/automation.h"
 #include "api/handlers.h"
 #include "api/health.h"
 #include "api/openapi.h"
@@ -43,7 +43,7 @@ Response NotFoundFile(const std::string& relative) {
 
 Response Health(const Context& c) {
   std::string body = HealthJson(c.service->options().version, c.service->uptime_s());
-  if (c.options.automation) {  // the MQTT bridge and forecast fetchers (api/automation.h)
+  if (c.options.automation) {  // the MQTT bridge and forecast fetchers (service/automation.h)
     nlohmann::json health = nlohmann::json::parse(body);
     health["automation"] = c.options.automation->HealthJson();
     body = health.dump();

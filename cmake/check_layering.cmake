@@ -36,7 +36,8 @@ set(allowed_core/identification core/identification core/estimation core/model c
 set(allowed_core/io core/io core/scenario core/house core/signals core/common)
 set(allowed_db db core/house core/signals core/common)
 set(allowed_service service db ${core_all})
-set(allowed_api api service db ${core_all})
+# api reaches the store only through service/ (README, "What is where").
+set(allowed_api api service ${core_all})
 set(allowed_server server api service db core/reference ${core_all})
 
 set(third_nlohmann core/io service api server)

@@ -8,12 +8,12 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # libmosquitto (Debian's libmosquitto-dev): the MQTT client of the MQTT bridge.
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
-# The home-automation adapters (docs/home-automation.md): MQTT bridge, Home Assistant
-# discovery, forecast fetchers. A library of their own so tests/server/ can link them.
-set(HEATMPC_AUTOMATION_REGEX "/server/(mqtt_[a-z_]+|home_assistant|fetchers/[a-z_]+)\\.cc$")
-set(HEATMPC_AUTOMATION_SOURCES ${HEATMPC_SERVER_SOURCES})
-list(FILTER HEATMPC_AUTOMATION_SOURCES INCLUDE REGEX "${HEATMPC_AUTOMATION_REGEX}")
-list(FILTER HEATMPC_SERVER_SOURCES EXCLUDE REGEX "${HEATMPC_AUTOMATION_REGEX}")
+# The home-automation adapters (docs/home-automation.md), the folder server/automation/:
+# MQTT bridge, Home Assistant discovery, forecast fetchers. A library of their own so
+# tests/server/ can link them.
+file(GLOB_RECURSE HEATMPC_AUTOMATION_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/automation/*.cc)
+list(FILTER HEATMPC_SERVER_SOURCES EXCLUDE REGEX "/server/automation/")
 add_library(heatmpc_automation STATIC ${HEATMPC_AUTOMATION_SOURCES})
 target_include_directories(heatmpc_automation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(heatmpc_automation PUBLIC heatmpc_api PkgConfig::HTTPLIB

@@ -74,7 +74,7 @@ void AddAutomationOptions(CLI::App* c, AutomationCliOptions* o) {
       ->group(fetch);
 }
 
-std::string AutomationAdapters::Start(service::Service* service, api::Automation* automation,
+std::string AutomationAdapters::Start(service::Service* service, service::Automation* automation,
                                       const AutomationCliOptions& options, size_t max_body_bytes,
                                       const std::string& version, Log log) {
   FetcherOptions fetch = options.fetch;

@@ -1,8 +1,8 @@
 #pragma once
 // `heatmpc serve`'s home-automation adapters, started and stopped together: the MQTT
-// bridge (server/mqtt_bridge.h) when --mqtt-host is given, and the forecast fetchers
-// (server/fetchers/forecast_fetcher.h), which fetch only for houses whose forecast sources
-// are enabled. Their command-line options live here so serve.cc only wires them in.
+// bridge (server/automation/mqtt_bridge.h) when --mqtt-host is given, and the forecast fetchers
+// (server/automation/fetchers/forecast_fetcher.h), which fetch only for houses whose forecast
+// sources are enabled. Their command-line options live here so serve.cc only wires them in.
 //
 // Thread-safety: Start and Stop from the thread that runs serve.
 
@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "api/automation.h"
-#include "server/fetchers/forecast_fetcher.h"
-#include "server/mqtt_bridge.h"
+#include "server/automation/fetchers/forecast_fetcher.h"
+#include "server/automation/mqtt_bridge.h"
+#include "service/automation.h"
 #include "service/service.h"
 
 namespace heatmpc::cli {
@@ -33,7 +33,7 @@ class AutomationAdapters {
   ~AutomationAdapters() { Stop(); }
   // Returns an error message ("" on success) for options that cannot work (an unreadable
   // password file, TLS files libmosquitto refuses).
-  std::string Start(service::Service* service, api::Automation* automation,
+  std::string Start(service::Service* service, service::Automation* automation,
                     const AutomationCliOptions& options, size_t max_body_bytes,
                     const std::string& version, Log log);
   void Stop();

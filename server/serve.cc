@@ -16,7 +16,6 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "api/automation.h"
 #include "api/routes.h"
 #include "core/common/time.h"
 #include "core/io/house_file.h"
@@ -31,6 +30,7 @@
 #include "server/plant_driver.h"
 #include "server/resources.h"
 #include "server/token.h"
+#include "service/automation.h"
 #include "service/control_engine.h"
 #include "service/service.h"
 
@@ -290,7 +290,7 @@ int RunServe(const ServeOptions& o) {
   }
 
   // Home automation: MQTT bridge and forecast fetchers share settings and reports with the API.
-  auto automation = std::make_shared<api::Automation>(service.store());
+  auto automation = std::make_shared<service::Automation>(service.store());
   api_options.automation = automation;
   auto router = api::BuildRouter(&service, api_options);
   httplib::Server server;

@@ -1,13 +1,13 @@
-// The forecast fetchers' response parsers (server/fetchers/): Open-Meteo's hourly weather
-// and Energi Data Service's day-ahead prices, on the same body. A response from outside
-// may be anything; an accepted one must give finite values in time order.
+// The forecast fetchers' response parsers (server/automation/fetchers/): Open-Meteo's hourly
+// weather and Energi Data Service's day-ahead prices, on the same body. A response from outside may
+// be anything; an accepted one must give finite values in time order.
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 
-#include "server/fetchers/energi_data_service.h"
-#include "server/fetchers/open_meteo.h"
+#include "server/automation/fetchers/energi_data_service.h"
+#include "server/automation/fetchers/open_meteo.h"
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

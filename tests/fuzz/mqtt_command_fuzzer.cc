@@ -1,4 +1,4 @@
-// MQTT command messages (server/mqtt_commands.h) through a Service with the default
+// MQTT command messages (server/automation/mqtt_commands.h) through a Service with the default
 // house and the fake engine: the input's first line is the topic, the rest the payload.
 // Every message answers on P/H/result or P/H/error with JSON (or not at all for a topic
 // that is not a command); an error reply is never a 5xx.
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
-#include "server/mqtt_commands.h"
+#include "server/automation/mqtt_commands.h"
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

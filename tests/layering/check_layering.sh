@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The layering check (cmake/check_layering.cmake) passes on the source tree and fails, naming
 # the file and the edge, on copies of it with one wrong edge each: core including api/,
-# core including db/, one module including another's internal header, SQLite outside db/.
+# core including db/, api including db/, one module including another's internal header, SQLite outside db/.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 CHECK="$ROOT/cmake/check_layering.cmake"
@@ -32,5 +32,7 @@ expect_rejected core/estimation/multizone_ekf.cc '#include "core/control/comfort
 expect_rejected core/sim/plant.cc '#include "core/control/internal/flex_problem.h"' \
   "includes another module's internal header"
 expect_rejected api/router.cc '#include <sqlite3.h>' "api may not use sqlite"
+expect_rejected api/handlers_automation.cc '#include "db/store.h"' \
+  "api/handlers_automation.cc: #include db/store.h: api may not depend on db"
 expect_rejected core/control/flex_mpc.cc '#include <IpTNLP.hpp>' "core/control may not use coin"
-echo "check_layering: ok (the tree passes; 6 wrong edges rejected)"
+echo "check_layering: ok (the tree passes; 7 wrong edges rejected)"

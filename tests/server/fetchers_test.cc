@@ -4,9 +4,9 @@
 #include <sstream>
 
 #include "core/common/time.h"
-#include "server/fetchers/energi_data_service.h"
-#include "server/fetchers/open_meteo.h"
-#include "server/fetchers/tariffs.h"
+#include "server/automation/fetchers/energi_data_service.h"
+#include "server/automation/fetchers/open_meteo.h"
+#include "server/automation/fetchers/tariffs.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc::cli {

@@ -1,6 +1,6 @@
-// Home Assistant discovery messages of the default house (server/home_assistant.h); the
+// Home Assistant discovery messages of the default house (server/automation/home_assistant.h); the
 // integration test checks them against HA's documented schema on a real broker.
-#include "server/home_assistant.h"
+#include "server/automation/home_assistant.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // MQTT commands against REST: the same body gives the same outcome and the same error, and
-// bad input stores nothing (server/mqtt_commands.h).
-#include "server/mqtt_commands.h"
+// bad input stores nothing (server/automation/mqtt_commands.h).
+#include "server/automation/mqtt_commands.h"
 
 #include <gtest/gtest.h>
 

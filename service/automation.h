@@ -1,10 +1,10 @@
 #pragma once
 // What the server's home-automation adapters (the MQTT bridge and the forecast fetchers in
-// server/) share with the REST API: each house's forecast-source settings as the API sets
-// them (persisted; they override the house file's "forecast_sources" section), the
-// fetchers' outcome per house and source, and the MQTT bridge's connection report. The API
-// serves these (GET/PUT .../forecast-sources, health, metrics); the adapters read the
-// settings and write their reports. docs/home-automation.md.
+// server/automation/) share with the REST API: each house's forecast-source settings as the API
+// sets them (persisted; they override the house file's "forecast_sources" section), the fetchers'
+// outcome per house and source, and the MQTT bridge's connection report. The API serves these
+// (GET/PUT .../forecast-sources, health, metrics); the adapters read the settings and write their
+// reports. docs/home-automation.md.
 //
 // Thread-safety: every method may be called from any thread (one short mutex).
 
@@ -18,9 +18,12 @@
 
 #include "core/common/status.h"
 #include "core/house/house.h"
-#include "db/store.h"
 
-namespace heatmpc::api {
+namespace heatmpc::db {
+class Store;  // db/store.h
+}  // namespace heatmpc::db
+
+namespace heatmpc::service {
 
 // The outcome of one house's fetcher of one kind ("prices" or "weather").
 struct FetchReport {
@@ -81,6 +84,13 @@ class Automation {
   // Reads the settings PUT stored for the house, once. Requires mutex_.
   void LoadLocked(const std::string& house_id) const;
 
+  // The only two calls into the store (kept together so a change of the store's interface
+  // touches these two functions only): the stored settings JSON of the house (nullopt when
+  // none was PUT) and saving them.
+  StatusOr<std::optional<std::string>> LoadStoredSettings(const std::string& house_id) const;
+  Status SaveStoredSettings(const std::string& house_id, const ForecastSourcesConfig& config,
+                            int64_t now_s);
+
   db::Store* const store_;
   mutable std::mutex mutex_;
   mutable std::map<std::string, ForecastSourcesConfig> overrides_;      // GUARDED_BY(mutex_)
@@ -92,4 +102,4 @@ class Automation {
 // The fetch report as served (times ISO-8601 UTC, null when never).
 nlohmann::json FetchReportJson(const FetchReport& report);
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

@@ -2,7 +2,7 @@
 // Fetches each house's forecasts on a schedule (docs/home-automation.md): day-ahead prices
 // from Energi Data Service with the house's tariffs applied, and the weather from
 // Open-Meteo, each only when enabled in the house's forecast sources (house file, or PUT
-// .../forecast-sources; api/automation.h). What it fetches goes through the same parsing,
+// .../forecast-sources; service/automation.h). What it fetches goes through the same parsing,
 // validation and storage as an uploaded forecast (service::ParseForecast, PutForecast),
 // so it is stored and read back like one. A failed fetch keeps the stored forecast, is
 // reported (GET .../forecast-sources, health, metrics) and retried with backoff from
@@ -20,7 +20,7 @@
 #include <thread>
 #include <utility>
 
-#include "api/automation.h"
+#include "service/automation.h"
 #include "service/service.h"
 
 namespace heatmpc::cli {
@@ -38,15 +38,15 @@ struct FetcherOptions {
 class ForecastFetcher {
  public:
   using Log = std::function<void(int level, const std::string& message)>;  // 0 info 1 warn 2 err
-  ForecastFetcher(service::Service* service, api::Automation* automation, FetcherOptions options,
-                  Log log);
+  ForecastFetcher(service::Service* service, service::Automation* automation,
+                  FetcherOptions options, Log log);
   ~ForecastFetcher();
   void Start();
   void Stop();
 
   // One fetch of one kind ("prices" or "weather") for the house, now; the report it made.
   // Used by the schedule and by tests.
-  api::FetchReport FetchNow(const service::HouseRuntime& house, const std::string& kind);
+  service::FetchReport FetchNow(const service::HouseRuntime& house, const std::string& kind);
 
  private:
   void Run();
@@ -55,7 +55,7 @@ class ForecastFetcher {
   StatusOr<std::string> Get(const std::string& base_url, const std::string& path);
 
   service::Service* const service_;
-  api::Automation* const automation_;
+  service::Automation* const automation_;
   const FetcherOptions options_;
   const Log log_;
   std::thread thread_;

@@ -1,4 +1,4 @@
-#include "server/fetchers/open_meteo.h"
+#include "server/automation/fetchers/open_meteo.h"
 
 #include <cmath>
 #include <cstdio>

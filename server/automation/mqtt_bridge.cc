@@ -1,4 +1,4 @@
-#include "server/mqtt_bridge.h"
+#include "server/automation/mqtt_bridge.h"
 
 #include <mosquitto.h>
 
@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/time.h"
-#include "server/home_assistant.h"
+#include "server/automation/home_assistant.h"
 #include "service/history.h"
 #include "service/wire_output.h"
 
@@ -66,8 +66,8 @@ std::string MqttOptions::Validate() const {
   return "";
 }
 
-MqttBridge::MqttBridge(service::Service* service, api::Automation* automation, MqttOptions options,
-                       Log log)
+MqttBridge::MqttBridge(service::Service* service, service::Automation* automation,
+                       MqttOptions options, Log log)
     : service_(service),
       automation_(automation),
       options_(std::move(options)),
@@ -427,7 +427,7 @@ bool MqttBridge::Publish(const std::string& topic, const std::string& payload, b
 
 void MqttBridge::Report() {
   if (automation_ == nullptr) return;
-  api::MqttReport copy;
+  service::MqttReport copy;
   {
     std::lock_guard<std::mutex> lock(report_mutex_);
     report_.connected = connected_;

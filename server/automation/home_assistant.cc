@@ -1,4 +1,4 @@
-#include "server/home_assistant.h"
+#include "server/automation/home_assistant.h"
 
 #include <cctype>
 

@@ -1,8 +1,8 @@
 #pragma once
 // The MQTT bridge of `heatmpc serve --mqtt-host` (docs/home-automation.md): publishes each
 // house's outputs on retained topics, takes measurements and references from command
-// topics (server/mqtt_commands.h: the same service calls and validation as REST), and
-// announces every house to Home Assistant by MQTT discovery (server/home_assistant.h).
+// topics (server/automation/mqtt_commands.h: the same service calls and validation as REST), and
+// announces every house to Home Assistant by MQTT discovery (server/automation/home_assistant.h).
 //
 // Threads: the network thread (mosquitto_loop; it also makes the first connection and every
 // reconnection, with backoff) only queues incoming
@@ -34,9 +34,9 @@
 #include <thread>
 #include <vector>
 
-#include "api/automation.h"
-#include "server/mqtt_commands.h"
-#include "server/mqtt_topics.h"
+#include "server/automation/mqtt_commands.h"
+#include "server/automation/mqtt_topics.h"
+#include "service/automation.h"
 #include "service/service.h"
 
 struct mosquitto;
@@ -73,7 +73,8 @@ struct MqttOptions {
 class MqttBridge {
  public:
   using Log = std::function<void(int level, const std::string& message)>;  // 0 info 1 warn 2 err
-  MqttBridge(service::Service* service, api::Automation* automation, MqttOptions options, Log log);
+  MqttBridge(service::Service* service, service::Automation* automation, MqttOptions options,
+             Log log);
   ~MqttBridge();
   MqttBridge(const MqttBridge&) = delete;
   MqttBridge& operator=(const MqttBridge&) = delete;
@@ -111,7 +112,7 @@ class MqttBridge {
   void Report();
 
   service::Service* const service_;
-  api::Automation* const automation_;
+  service::Automation* const automation_;
   const MqttOptions options_;
   const MqttTopics topics_;
   const Log log_;
@@ -140,7 +141,7 @@ class MqttBridge {
   std::set<std::string> skipped_houses_;
 
   std::mutex report_mutex_;
-  api::MqttReport report_;  // GUARDED_BY(report_mutex_)
+  service::MqttReport report_;  // GUARDED_BY(report_mutex_)
 };
 
 }  // namespace heatmpc::cli

@@ -1,4 +1,4 @@
-#include "server/fetchers/tariffs.h"
+#include "server/automation/fetchers/tariffs.h"
 
 namespace heatmpc::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "server/fetchers/forecast_fetcher.h"
+#include "server/automation/fetchers/forecast_fetcher.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/time.h"
-#include "server/fetchers/energi_data_service.h"
-#include "server/fetchers/open_meteo.h"
-#include "server/fetchers/tariffs.h"
+#include "server/automation/fetchers/energi_data_service.h"
+#include "server/automation/fetchers/open_meteo.h"
+#include "server/automation/fetchers/tariffs.h"
 #include "service/wire_input.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
@@ -32,7 +32,7 @@ int64_t Resolution(const std::vector<T>& points) {
 
 }  // namespace
 
-ForecastFetcher::ForecastFetcher(service::Service* service, api::Automation* automation,
+ForecastFetcher::ForecastFetcher(service::Service* service, service::Automation* automation,
                                  FetcherOptions options, Log log)
     : service_(service),
       automation_(automation),
@@ -98,11 +98,11 @@ StatusOr<std::string> ForecastFetcher::Get(const std::string& base_url, const st
   return response->body;
 }
 
-api::FetchReport ForecastFetcher::FetchNow(const service::HouseRuntime& const_house,
-                                           const std::string& kind) {
+service::FetchReport ForecastFetcher::FetchNow(const service::HouseRuntime& const_house,
+                                               const std::string& kind) {
   const std::string& id = const_house.house().id;
   auto house = service_->Find(id);
-  api::FetchReport report = automation_->Fetch(id, kind).value_or(api::FetchReport{});
+  service::FetchReport report = automation_->Fetch(id, kind).value_or(service::FetchReport{});
   const int64_t now_s = options_.now_s();
   report.last_attempt_s = now_s;
   const ForecastSourcesConfig config = automation_->Effective(const_house.house());

@@ -1,5 +1,5 @@
 #pragma once
-// What the MQTT bridge does with one message on a command topic (server/mqtt_topics.h),
+// What the MQTT bridge does with one message on a command topic (server/automation/mqtt_topics.h),
 // apart from the broker: the same service calls and the same wire parsing and validation
 // as the REST handlers (service/wire_input.h), the same error mapping (api::ErrorFromStatus),
 // so MQTT and REST can never disagree. Bad input stores nothing and answers on P/H/error
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "server/mqtt_topics.h"
+#include "server/automation/mqtt_topics.h"
 #include "service/service.h"
 
 namespace heatmpc::cli {

@@ -1,15 +1,26 @@
-#include "api/automation.h"
+#include "service/automation.h"
 
 #include "core/common/time.h"
 #include "core/io/house_file.h"
+#include "db/store.h"
 
-namespace heatmpc::api {
+namespace heatmpc::service {
 
 using nlohmann::json;
 
+StatusOr<std::optional<std::string>> Automation::LoadStoredSettings(
+    const std::string& house_id) const {
+  return store_->ForecastSourceSettings(house_id);
+}
+
+Status Automation::SaveStoredSettings(const std::string& house_id,
+                                      const ForecastSourcesConfig& config, int64_t now_s) {
+  return store_->SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config), now_s);
+}
+
 void Automation::LoadLocked(const std::string& house_id) const {
   if (loaded_[house_id] || store_ == nullptr) return;
-  auto stored = store_->ForecastSourceSettings(house_id);
+  auto stored = LoadStoredSettings(house_id);
   if (!stored.ok()) return;  // tried again at the next call
   loaded_[house_id] = true;
   if (!stored->has_value()) return;
@@ -34,9 +45,7 @@ std::string Automation::Origin(const std::string& house_id) const {
 Status Automation::Put(const std::string& house_id, const ForecastSourcesConfig& config,
                        int64_t now_s) {
   if (store_ != nullptr) {
-    if (Status s =
-            store_->SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config), now_s);
-        !s.ok()) {
+    if (Status s = SaveStoredSettings(house_id, config, now_s); !s.ok()) {
       return Internal("storing forecast-source settings: " + s.message())
           .WithReason("storage_error");
     }
@@ -161,4 +170,4 @@ std::string Automation::MetricsText() const {
   return t;
 }
 
-}  // namespace heatmpc::api
+}  // namespace heatmpc::service

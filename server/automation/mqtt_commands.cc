@@ -1,4 +1,4 @@
-#include "server/mqtt_commands.h"
+#include "server/automation/mqtt_commands.h"
 
 #include <nlohmann/json.hpp>
 

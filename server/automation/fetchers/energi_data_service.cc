@@ -1,4 +1,4 @@
-#include "server/fetchers/energi_data_service.h"
+#include "server/automation/fetchers/energi_data_service.h"
 
 #include <algorithm>
 #include <cctype>

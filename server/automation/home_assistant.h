@@ -5,8 +5,8 @@
 // floor temperatures and a binary sensor for the valve; per house the heat pump (on/off),
 // the supply temperature setpoint, the hour's planned heat and electric power and price,
 // the plan's expected cost, today's energy, cost and discomfort, and the step's source and
-// reason. Every entity's state comes from the retained topics of server/mqtt_topics.h, so
-// what Home Assistant shows is exactly what REST serves.
+// reason. Every entity's state comes from the retained topics of server/automation/mqtt_topics.h,
+// so what Home Assistant shows is exactly what REST serves.
 //
 // Units and device classes are those Home Assistant's sensor documentation lists (°C with
 // device_class temperature, W with power, kWh with energy and state_class total_increasing,
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/house/house.h"
-#include "server/mqtt_topics.h"
+#include "server/automation/mqtt_topics.h"
 
 namespace heatmpc::cli {
 
