@@ -295,7 +295,52 @@ json Schemas() {
                                           "heat-pump hour, the end of the minimum off-time); "
                                           "null when it has no known end")}}),
               "room id -> how the room is doing after the step, and why")},
-       {"notes", Array(Str("e.g. forecast extended by persistence"))}});
+       {"notes", Array(Str("e.g. forecast extended by persistence"))},
+       {"actuation", Ref("Actuation")}});
+  // The setpoints in the commands of the house's actuation profile (service/wire_actuation.h,
+  // docs/home-automation.md "Actuation"); a part the control loop did not fill is the default
+  // profile's, derived from the plain setpoints.
+  auto profile = [](const char* name, const char* description) {
+    return json{{"type", "string"}, {"enum", json::array({name})}, {"description", description}};
+  };
+  s["Actuation"] = Obj(
+      {{"heat_pump",
+        {{"oneOf",
+          json::array(
+              {Obj({{"profile", profile("supply_setpoint", "the supply temperature itself")},
+                    {"on", Bool("heat pump enabled")},
+                    {"supply_temperature_c", Num("supply temperature setpoint, C")}},
+                   {"profile", "on", "supply_temperature_c"}),
+               Obj({{"profile",
+                     profile("heating_curve_offset", "an offset on the pump's own heating curve")},
+                    {"offset_k", Num("offset, K (a multiple of the house file's offset_step_k)")},
+                    {"curve_supply_c",
+                     {{"type", "number"},
+                      {"nullable", true},
+                      {"description", "the supply the shifted curve gives now, C"}}}},
+                   {"profile", "offset_k"}),
+               Obj({{"profile", profile("sg_ready", "the two SG-Ready relays")},
+                    {"state", Int("SG-Ready state 1-4 (1 lock, 2 normal, 3 recommended on, 4 "
+                                  "forced on)")},
+                    {"relay_1", Bool("relay 1 closed (state 1: 1:0, 2: 0:0, 3: 0:1, 4: 1:1)")},
+                    {"relay_2", Bool("relay 2 closed")}},
+                   {"profile", "state", "relay_1", "relay_2"}),
+               Obj({{"profile", profile("enable_relay", "an enable relay, the pump on its curve")},
+                    {"on", Bool("enable relay closed")}},
+                   {"profile", "on"})})}}},
+       {"valves",
+        {{"oneOf",
+          json::array({Obj({{"profile", profile("relays", "one on/off output per room circuit")},
+                            {"rooms", MapOf(Obj({{"on", Bool("relay on (valve open)")}},
+                                                json::array({"on"})),
+                                            "room id -> relay")}},
+                           {"profile", "rooms"}),
+                       Obj({{"profile", profile("room_thermostats", "the room's own thermostat")},
+                            {"rooms", MapOf(Obj({{"target_c", Num("thermostat target, C")}},
+                                                json::array({"target_c"})),
+                                            "room id -> thermostat target")}},
+                           {"profile", "rooms"})})}}}},
+      {"heat_pump", "valves"});
   s["BudgetPoint"] = Obj({{"time", Time("start of the hour")},
                           {"heat_power_w", Num("planned heat, W")},
                           {"electric_power_w", Num("planned electric power, W")},
@@ -338,6 +383,9 @@ json Schemas() {
          {"description", "why the plan is not proven optimal; null when it is"}}}});
   s["State"] =
       Obj({{"time", Time("time of the estimate")},
+           {"last_room_measurement",
+            NullableTime("newest room temperature the estimate has seen; null: none yet, "
+                         "the estimates are the filter's start values")},
            {"rooms",
             MapOf(Obj({{"temperature_c", Num("estimated room air, C")},
                        {"floor_temperature_c", Num("estimated floor, C")},

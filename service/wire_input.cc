@@ -1,6 +1,8 @@
 #include "service/wire_input.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <set>
 
@@ -75,6 +77,24 @@ bool NoValue(const json& value) {
   return s == "unavailable" || s == "unknown";
 }
 
+// A sensor's state as Home Assistant sends it: its states are strings ("20.9", "on"/"off"),
+// so a number or a boolean may come as one. Used for measurements only (a forecast is
+// built by a program and stays strict).
+json SensorValue(const json& value, bool boolean) {
+  if (!value.is_string()) return value;
+  const std::string& s = value.get_ref<const std::string&>();
+  if (boolean) {
+    if (s == "on" || s == "true" || s == "open") return true;
+    if (s == "off" || s == "false" || s == "closed") return false;
+    return value;
+  }
+  if (s.empty() || std::isspace(static_cast<unsigned char>(s.front()))) return value;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size()) return value;  // not wholly a number: refused as a string
+  return v;
+}
+
 Status ParseSample(const json& j, const std::string& at, const HouseConfig& house,
                    const InputRanges& r, Measurement* m, std::vector<std::string>* ignored) {
   if (Status st = Object(j, at); !st.ok()) return st;
@@ -107,40 +127,47 @@ Status ParseSample(const json& j, const std::string& at, const HouseConfig& hous
           continue;
         }
         if (key == "valves_open") {
-          if (!entry.is_boolean()) {
-            return InvalidField(room_field, "must be true or false", "wrong_type");
+          const json open = SensorValue(entry, true);
+          if (!open.is_boolean()) {
+            return InvalidField(room_field, "must be true or false (or \"on\"/\"off\")",
+                                "wrong_type");
           }
-          m->valves_open[index] = entry.get<bool>();
+          m->valves_open[index] = open.get<bool>();
         } else {
-          if (Status st =
-                  Number(entry, room_field, r.room_temperature_min_c, r.room_temperature_max_c, &v);
+          if (Status st = Number(SensorValue(entry, false), room_field, r.room_temperature_min_c,
+                                 r.room_temperature_max_c, &v);
               !st.ok())
             return st;
           m->room_temperature_k[index] = KelvinFromCelsius(v);
         }
       }
     } else if (key == "outdoor_temperature_c") {
-      if (Status st =
-              Number(value, field, r.outdoor_temperature_min_c, r.outdoor_temperature_max_c, &v);
+      if (Status st = Number(SensorValue(value, false), field, r.outdoor_temperature_min_c,
+                             r.outdoor_temperature_max_c, &v);
           !st.ok())
         return st;
       m->outdoor_temperature_k = KelvinFromCelsius(v);
     } else if (key == "solar_irradiance_w_m2") {
-      if (Status st = Number(value, field, 0.0, r.solar_irradiance_max_w_m2, &v); !st.ok())
+      if (Status st =
+              Number(SensorValue(value, false), field, 0.0, r.solar_irradiance_max_w_m2, &v);
+          !st.ok())
         return st;
       m->solar_irradiance_w_m2 = v;
     } else if (key == "supply_temperature_c" || key == "return_temperature_c") {
-      if (Status st =
-              Number(value, field, r.water_temperature_min_c, r.water_temperature_max_c, &v);
+      if (Status st = Number(SensorValue(value, false), field, r.water_temperature_min_c,
+                             r.water_temperature_max_c, &v);
           !st.ok())
         return st;
       (key == "supply_temperature_c" ? m->supply_temperature_k : m->return_temperature_k) =
           KelvinFromCelsius(v);
     } else if (key == "heat_pump_electric_power_w") {
-      if (Status st = Number(value, field, 0.0, r.electric_power_max_w, &v); !st.ok()) return st;
+      if (Status st = Number(SensorValue(value, false), field, 0.0, r.electric_power_max_w, &v);
+          !st.ok())
+        return st;
       m->heat_pump_electric_power_w = v;
     } else if (key == "pv_power_w") {
-      if (Status st = Number(value, field, 0.0, r.pv_power_max_w, &v); !st.ok()) return st;
+      if (Status st = Number(SensorValue(value, false), field, 0.0, r.pv_power_max_w, &v); !st.ok())
+        return st;
       m->pv_power_w = v;
     } else {
       return InvalidField(field, "unknown field '" + key + "'", "unknown_field");

@@ -2,6 +2,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "service/wire_actuation.h"
 #include "service/wire_schedule.h"
 
 namespace heatmpc::service {
@@ -53,6 +54,8 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
         {"until", r.until_s ? json(FormatTime(*r.until_s)) : json(nullptr)}};
   }
   j["rooms"] = rooms;
+  // The same decision in the commands of the house's actuation profile.
+  j["actuation"] = ActuationJson(sp, house);
   return j;
 }
 
@@ -116,6 +119,10 @@ json StateJson(const HouseSnapshot& s, const HouseConfig& house) {
   }
   return {
       {"time", FormatTime(s.estimate_time_s)},
+      // Null before any room temperature: the estimates are then the filter's start values,
+      // not the house (Home Assistant shows the room sensors unknown).
+      {"last_room_measurement",
+       s.last_room_measurement_s > 0 ? json(FormatTime(s.last_room_measurement_s)) : json(nullptr)},
       {"rooms", rooms},
       {"mean_room_temperature_c", CelsiusForOutput(MeanRoomTemperatureK(house, s.estimates))},
       {"mean_floor_temperature_c", CelsiusForOutput(MeanFloorTemperatureK(house, s.estimates))}};

@@ -17,6 +17,10 @@ std::string JinjaString(const std::string& text) {
   return out + "'";
 }
 
+// Before any room temperature the estimates are the filter's start values (20 C), not the
+// house: the sensors read None, which Home Assistant shows as unknown.
+constexpr const char* kMeasuredElseNone = " if value_json.last_room_measurement else None }}";
+
 class Builder {
  public:
   Builder(const HouseConfig& house, const MqttTopics& topics, const std::string& discovery_prefix,
@@ -88,7 +92,8 @@ class Builder {
     c["temperature_state_topic"] = Topic("references");
     c["temperature_state_template"] = "{{ value_json.rooms[" + key + "] }}";
     c["current_temperature_topic"] = Topic("state");
-    c["current_temperature_template"] = "{{ value_json.rooms[" + key + "].temperature_c }}";
+    c["current_temperature_template"] =
+        "{{ value_json.rooms[" + key + "].temperature_c" + kMeasuredElseNone;
     c["action_topic"] = Topic("setpoints");
     c["action_template"] = "{{ 'heating' if value_json.heat_pump_on and value_json.valves_open[" +
                            key + "] else 'idle' }}";
@@ -100,10 +105,25 @@ class Builder {
     c["optimistic"] = false;
     Add("climate", id + "_climate", std::move(c));
     Sensor(id + "_temperature", name + " temperature (estimated)", "state",
-           "{{ value_json.rooms[" + key + "].temperature_c }}", "temperature", "°C", "measurement");
+           "{{ value_json.rooms[" + key + "].temperature_c" + kMeasuredElseNone, "temperature",
+           "°C", "measurement");
     Sensor(id + "_floor_temperature", name + " floor temperature (estimated)", "state",
-           "{{ value_json.rooms[" + key + "].floor_temperature_c }}", "temperature", "°C",
-           "measurement");
+           "{{ value_json.rooms[" + key + "].floor_temperature_c" + kMeasuredElseNone,
+           "temperature", "°C", "measurement");
+    // The room's output as the actuation block carries it (P/H/setpoints .actuation.valves),
+    // the entity a blueprint forwards to the room's relay or thermostat.
+    const std::string valves = "value_json.actuation.valves";
+    if (house_.actuation.valves == ValveActuation::kRelays) {
+      BinarySensor(id + "_relay_command", name + " relay (command)", "setpoints",
+                   "{{ ('ON' if " + valves + ".rooms[" + key + "].on else 'OFF') if " + valves +
+                       ".profile == 'relays' else None }}",
+                   "opening");
+    } else {
+      Sensor(id + "_thermostat_target_command", name + " thermostat target (command)", "setpoints",
+             "{{ " + valves + ".rooms[" + key + "].target_c if " + valves +
+                 ".profile == 'room_thermostats' else None }}",
+             "temperature", "°C", "measurement");
+    }
     BinarySensor(id + "_valve", name + " valve", "setpoints",
                  "{{ 'ON' if value_json.valves_open[" + key + "] else 'OFF' }}", "opening");
   }
@@ -114,7 +134,10 @@ class Builder {
     Sensor("supply_temperature", "Supply temperature setpoint", "setpoints",
            "{{ value_json.supply_temperature_c }}", "temperature", "°C", "measurement");
     Sensor("mean_room_temperature", "Mean room temperature (estimated)", "state",
-           "{{ value_json.mean_room_temperature_c }}", "temperature", "°C", "measurement");
+           std::string("{{ value_json.mean_room_temperature_c") + kMeasuredElseNone, "temperature",
+           "°C", "measurement");
+    HeatPumpCommands();
+    ModeSelect();
     const std::string first = "value_json.points[0]";
     const std::string none = " if value_json.points | length > 0 else None }}";
     Sensor("planned_heat_power", "Planned heat power this hour", "budget",
@@ -138,6 +161,67 @@ class Builder {
     // A Home Assistant state holds at most 255 characters.
     Sensor("step_reason", "Control step reason", "step",
            "{{ (value_json.reason or 'none')[:255] }}", nullptr, nullptr, nullptr, true);
+  }
+
+  // The heat pump's outputs in the house's profile (P/H/setpoints .actuation.heat_pump): each
+  // reads None (unknown) while the block is of another profile.
+  void HeatPumpCommands() {
+    const std::string hp = "value_json.actuation.heat_pump";
+    auto when = [&](const char* profile) {
+      return std::string(" if ") + hp + ".profile == '" + profile + "' else None }}";
+    };
+    auto on_off = [&](const std::string& field) {
+      return "{{ ('ON' if " + hp + "." + field + " else 'OFF')";
+    };
+    switch (house_.actuation.heat_pump) {
+      case HeatPumpActuation::kSupplySetpoint:
+        BinarySensor("heat_pump_enable_command", "Heat pump enable (command)", "setpoints",
+                     on_off("on") + when("supply_setpoint"), "running");
+        Sensor("supply_temperature_command", "Supply temperature (command)", "setpoints",
+               "{{ " + hp + ".supply_temperature_c" + when("supply_setpoint"), "temperature", "°C",
+               "measurement");
+        break;
+      case HeatPumpActuation::kHeatingCurveOffset:
+        // An offset is a temperature difference: no device class (Home Assistant would
+        // convert K as an absolute temperature).
+        Sensor("curve_offset_command", "Heating curve offset (command)", "setpoints",
+               "{{ " + hp + ".offset_k" + when("heating_curve_offset"), nullptr, "K",
+               "measurement");
+        Sensor("curve_supply_command", "Heating curve supply (command)", "setpoints",
+               "{{ " + hp + ".curve_supply_c" + when("heating_curve_offset"), "temperature", "°C",
+               "measurement");
+        break;
+      case HeatPumpActuation::kSgReady: {
+        json p = Base("sg_ready_state_command", "SG-Ready state (command)");
+        p["state_topic"] = Topic("setpoints");
+        p["value_template"] = "{{ " + hp + ".state | string" + when("sg_ready");
+        p["device_class"] = "enum";
+        p["options"] = json::array({"1", "2", "3", "4"});
+        Add("sensor", "sg_ready_state_command", std::move(p));
+        BinarySensor("sg_ready_relay_1_command", "SG-Ready relay 1 (command)", "setpoints",
+                     on_off("relay_1") + when("sg_ready"), "power");
+        BinarySensor("sg_ready_relay_2_command", "SG-Ready relay 2 (command)", "setpoints",
+                     on_off("relay_2") + when("sg_ready"), "power");
+        break;
+      }
+      case HeatPumpActuation::kEnableRelay:
+        BinarySensor("heat_pump_enable_command", "Heat pump enable (command)", "setpoints",
+                     on_off("on") + when("enable_relay"), "running");
+        break;
+    }
+  }
+
+  // Shadow or active (docs/identification.md): selecting publishes the option on
+  // P/H/mode/set, the same service call as PUT .../mode.
+  void ModeSelect() {
+    json p = Base("mode", "Control mode");
+    p["command_topic"] = Topic("mode/set");
+    p["state_topic"] = Topic("setpoints");
+    p["value_template"] = "{{ 'shadow' if value_json.advisory else 'active' }}";
+    p["options"] = json::array({"shadow", "active"});
+    p["retain"] = false;  // a retained command is refused (replayed at every subscription)
+    p["optimistic"] = false;
+    Add("select", "mode", std::move(p));
   }
 
   std::vector<DiscoveryMessage> Take() { return std::move(messages_); }

@@ -5,8 +5,12 @@
 // floor temperatures and a binary sensor for the valve; per house the heat pump (on/off),
 // the supply temperature setpoint, the hour's planned heat and electric power and price,
 // the plan's expected cost, today's energy, cost and discomfort, and the step's source and
-// reason. Every entity's state comes from the retained topics of server/automation/mqtt_topics.h,
-// so what Home Assistant shows is exactly what REST serves.
+// reason; the outputs of the house's actuation profile (docs/home-automation.md,
+// "Actuation": relay or thermostat target per room, the heat pump's enable, supply, curve
+// offset or SG-Ready state and relays) as sensors a blueprint can forward; and a select for
+// shadow/active mode (command topic P/H/mode/set). Every entity's state comes from the retained
+// topics of server/automation/mqtt_topics.h, so what Home Assistant shows is exactly what REST
+// serves.
 //
 // Units and device classes are those Home Assistant's sensor documentation lists (°C with
 // device_class temperature, W with power, kWh with energy and state_class total_increasing,

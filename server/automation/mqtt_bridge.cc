@@ -12,6 +12,7 @@
 
 #include "core/common/time.h"
 #include "server/automation/home_assistant.h"
+#include "server/automation/mqtt_actuation.h"
 #include "service/history.h"
 #include "service/wire_output.h"
 
@@ -216,10 +217,7 @@ void MqttBridge::Connected(int rc) {
     report_.last_error = "connect refused: " + why;
     return;
   }
-  const std::string prefix = topics_.prefix;
-  for (const std::string& sub :
-       {prefix + "/+/measurements", prefix + "/+/references/set",
-        prefix + "/+/rooms/+/reference/set", prefix + "/+/forecasts/+/set"}) {
+  for (const std::string& sub : CommandTopicPatterns(topics_)) {
     mosquitto_subscribe(mosq_, nullptr, sub.c_str(), kQos);
   }
   if (!options_.discovery_prefix.empty()) {
@@ -347,12 +345,46 @@ void MqttBridge::RunPublisher() {
       last_snapshot_.clear();
       last_kpi_step_.clear();
     }
-    for (const auto& house : service_->Houses()) PublishHouse(*house, discovery);
+    std::set<std::string> present;
+    for (const auto& house : service_->Houses()) {
+      present.insert(house->house().id);
+      PublishHouse(house, discovery);
+    }
+    ForgetRemovedHouses(present);
     Report();
   }
 }
 
-void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery) {
+void MqttBridge::ClearRetained(const std::set<std::string>& before,
+                               const std::set<std::string>& after) {
+  for (const std::string& topic : before) {
+    // An empty retained message deletes the broker's retained one (and, for a discovery
+    // config, the Home Assistant entity).
+    if (!after.count(topic)) Publish(topic, "", true);
+  }
+}
+
+void MqttBridge::ForgetRemovedHouses(const std::set<std::string>& present) {
+  for (auto it = retained_.begin(); it != retained_.end();) {
+    if (present.count(it->first)) {
+      ++it;
+      continue;
+    }
+    // A deleted house: its entities leave Home Assistant and its topics the broker.
+    std::set<std::string> all = it->second.discovery;
+    all.insert(it->second.actuation.begin(), it->second.actuation.end());
+    all.insert(it->second.outputs.begin(), it->second.outputs.end());
+    ClearRetained(all, {});
+    log_(0, "MQTT: house '" + it->first + "' is gone: its retained topics and discovery removed");
+    last_snapshot_.erase(it->first);
+    last_kpi_step_.erase(it->first);
+    it = retained_.erase(it);
+  }
+}
+
+void MqttBridge::PublishHouse(const std::shared_ptr<service::HouseRuntime>& runtime,
+                              bool discovery) {
+  const service::HouseRuntime& house = *runtime;
   const HouseConfig& config = house.house();
   if (!IsTopicLevel(config.id)) {
     if (skipped_houses_.insert(config.id).second) {
@@ -362,11 +394,20 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
     return;
   }
   const bool announced = last_snapshot_.count(config.id) > 0;
-  if (!options_.discovery_prefix.empty() && (discovery || !announced)) {
+  RetainedTopics& retained = retained_[config.id];
+  // A replaced house (PUT .../houses/H: rooms added or deleted) is a new runtime: announce
+  // it again and remove the entities of rooms it no longer has.
+  const bool replaced = retained.runtime.lock() != runtime;
+  retained.runtime = runtime;
+  if (!options_.discovery_prefix.empty() && (discovery || !announced || replaced)) {
+    std::set<std::string> now;
     for (const DiscoveryMessage& m :
          HomeAssistantDiscovery(config, topics_, options_.discovery_prefix, options_.version)) {
       Publish(m.topic, m.payload.dump(), true);
+      now.insert(m.topic);
     }
+    ClearRetained(retained.discovery, now);
+    retained.discovery = std::move(now);
   }
   auto snapshot = house.snapshot();
   // Setpoints are judged at read time (they go stale when data stop, with no new snapshot),
@@ -386,10 +427,25 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
       {"step", StepJson(setpoints).dump()}};
   for (const auto& [leaf, payload] : topics) {
     const std::string topic = topics_.House(config.id, leaf);
+    retained.outputs.insert(topic);
     auto it = last_published_.find(topic);
     if (it != last_published_.end() && it->second == payload) continue;
     if (Publish(topic, payload, true)) last_published_[topic] = payload;
   }
+  // One topic per output of the actuation profile, with each new setpoint; a topic of a
+  // profile no longer in use is cleared, so nothing acts on a stale command.
+  std::set<std::string> actuation_now;
+  for (const MqttMessage& m : ActuationMessages(topics_, config.id, setpoints.at("actuation"))) {
+    actuation_now.insert(m.topic);
+    auto it = last_published_.find(m.topic);
+    if (it != last_published_.end() && it->second == m.payload) continue;
+    if (Publish(m.topic, m.payload, true)) last_published_[m.topic] = m.payload;
+  }
+  for (const std::string& topic : retained.actuation) {
+    if (!actuation_now.count(topic)) last_published_.erase(topic);
+  }
+  ClearRetained(retained.actuation, actuation_now);
+  retained.actuation = std::move(actuation_now);
   // KPIs of the house clock's UTC day so far, once per control step.
   const int64_t step_s = snapshot->last_step_s;
   auto kpi = last_kpi_step_.find(config.id);
@@ -408,6 +464,7 @@ void MqttBridge::PublishHouse(const service::HouseRuntime& house, bool discovery
       json body = service::KpisJson(*kpis, config);
       body["from"] = FormatTime(from_s);
       body["to"] = FormatTime(to_s);
+      retained.outputs.insert(topics_.House(config.id, "kpis"));
       if (Publish(topics_.House(config.id, "kpis"), body.dump(), true)) {
         last_kpi_step_[config.id] = step_s;
       }

@@ -107,7 +107,11 @@ class MqttBridge {
   void RunNetwork();
   void RunWorker(Worker* worker);
   void RunPublisher();
-  void PublishHouse(const service::HouseRuntime& house, bool discovery);
+  void PublishHouse(const std::shared_ptr<service::HouseRuntime>& house, bool discovery);
+  // Deletes the retained messages on the topics in before but not in after.
+  void ClearRetained(const std::set<std::string>& before, const std::set<std::string>& after);
+  // Clears every retained topic and discovery config of a house no longer in present.
+  void ForgetRemovedHouses(const std::set<std::string>& present);
   bool Publish(const std::string& topic, const std::string& payload, bool retain);
   void Report();
 
@@ -139,6 +143,15 @@ class MqttBridge {
   std::map<std::string, std::shared_ptr<const service::HouseSnapshot>> last_snapshot_;
   std::map<std::string, int64_t> last_kpi_step_;
   std::set<std::string> skipped_houses_;
+  // Publisher thread only: per house, what the broker holds retained for it (kept across
+  // reconnects, unlike last_published_), so a deleted room or house can be removed.
+  struct RetainedTopics {
+    std::weak_ptr<service::HouseRuntime> runtime;  // the one announced (expired: replaced)
+    std::set<std::string> discovery;
+    std::set<std::string> actuation;
+    std::set<std::string> outputs;  // setpoints, budget, state, references, step, kpis
+  };
+  std::map<std::string, RetainedTopics> retained_;
 
   std::mutex report_mutex_;
   service::MqttReport report_;  // GUARDED_BY(report_mutex_)

@@ -107,6 +107,41 @@ MqttReply Forecast(service::Service* service, const MqttTopics& topics,
   return {topics.House(id, "result"), result.dump(), true};
 }
 
+// P/H/mode/set: shadow or active, through the service call REST's PUT .../mode makes.
+// Home Assistant's select entity sends the option as it is ("active"), so the payload may be
+// the bare word, a JSON string or REST's body {"mode": "active"}.
+MqttReply Mode(service::Service* service, const MqttTopics& topics, const std::string& house_id,
+               const std::string& topic, const std::string& payload) {
+  std::string mode = payload;
+  bool bare = true;  // the payload itself is to blame for a bad mode (field null)
+  if (!payload.empty() && (payload.front() == '{' || payload.front() == '"')) {
+    StatusOr<json> body = service::ParseJsonBody(payload);
+    if (!body.ok()) return StatusReply(topics, house_id, topic, body.status());
+    if (body->is_string()) {
+      mode = body->get<std::string>();
+    } else if (body->is_object() && body->contains("mode") && (*body)["mode"].is_string()) {
+      mode = (*body)["mode"].get<std::string>();
+      bare = false;
+    } else {
+      return ErrorReply(
+          topics, house_id, topic,
+          {422, "missing", "the body must be {\"mode\": \"shadow\" | \"active\"}", "/mode"});
+    }
+  }
+  if (Status s = service->SetMode(house_id, mode); !s.ok()) {
+    if (bare && s.field() == "/mode") {
+      s = Status(s.code(), s.message()).WithReason(s.reason()).WithField("");
+    }
+    return StatusReply(topics, house_id, topic, s);
+  }
+  // REST's answer (GET .../mode).
+  auto model = service->HouseModel(house_id);
+  if (!model.ok()) return StatusReply(topics, house_id, topic, model.status());
+  json result = {
+      {"topic", topic}, {"active_version", model->active_version}, {"mode", model->mode}};
+  return {topics.House(house_id, "result"), result.dump(), true};
+}
+
 }  // namespace
 
 bool IsCommandTopic(const MqttTopics& topics, const std::string& topic) {
@@ -114,7 +149,7 @@ bool IsCommandTopic(const MqttTopics& topics, const std::string& topic) {
   if (topic.compare(0, head.size(), head) != 0) return false;
   const std::vector<std::string> l = Levels(topic.substr(head.size()));
   if (l.size() == 2) return l[1] == "measurements";
-  if (l.size() == 3) return l[1] == "references" && l[2] == "set";
+  if (l.size() == 3) return (l[1] == "references" || l[1] == "mode") && l[2] == "set";
   if (l.size() == 4) {
     return l[1] == "forecasts" && l[3] == "set" &&
            (l[2] == "weather" || l[2] == "prices" || l[2] == "pv");
@@ -141,6 +176,7 @@ MqttReply HandleCommand(service::Service* service, const MqttTopics& topics,
                            std::to_string(limits.max_payload_bytes),
                        ""});
   }
+  if (l.size() == 3 && l[1] == "mode") return Mode(service, topics, house_id, topic, payload);
   StatusOr<json> body = service::ParseJsonBody(payload);
   if (!body.ok()) return StatusReply(topics, house_id, topic, body.status());
   if (l.size() == 2) return Measurements(service, topics, house.get(), topic, *body);

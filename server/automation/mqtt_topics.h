@@ -10,6 +10,9 @@
 //   P/H/references/set               in: the body of PUT .../references
 //   P/H/rooms/R/reference/set        in: one room's reference as a bare number ("21.5")
 //   P/H/forecasts/K/set              in: the body of PUT .../forecasts/K (weather, prices, pv)
+//   P/H/mode/set                     in: shadow | active (bare, as Home Assistant's select sends)
+//   P/H/actuation/...                out: one retained topic per actuation output
+//                                    (server/automation/mqtt_actuation.h)
 //   P/H/result                       out: what a command did ({"topic", ...the REST body})
 //   P/H/error                        out: {"topic", "http_status", "error": REST's error}
 //

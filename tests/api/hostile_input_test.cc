@@ -103,7 +103,11 @@ std::vector<std::string> MeasurementBodies() {
   const std::string t = "\"time\": \"2021-01-04T06:15:00Z\"";
   return {
       "{" + t + ", \"room_temperatures_c\": []}",
-      "{" + t + ", \"room_temperatures_c\": {\"0.1\": \"21\"}}",
+      // A number as a string ("21", as Home Assistant sends states) is a value; text
+      // around it is not (docs/home-automation.md).
+      "{" + t + ", \"room_temperatures_c\": {\"0.1\": \"21 C\"}}",
+      "{" + t + ", \"room_temperatures_c\": {\"0.1\": \" 21\"}}",
+      "{" + t + ", \"room_temperatures_c\": {\"0.1\": \"1e999\"}}",
       "{" + t + ", \"room_temperatures_c\": {\"0.1\": 1e308}}",
       "{" + t + ", \"room_temperatures_c\": {\"0.1\": -1e308}}",
       "{" + t + ", \"room_temperatures_c\": {\"9.9\": 21}}",

@@ -59,6 +59,11 @@ const components = {
       'temperature_state_template', 'temperature_state_topic', 'temperature_unit', 'temp_step',
       'value_template'],
   },
+  select: {
+    required: ['command_topic', 'options'],
+    allowed: ['command_template', 'command_topic', 'optimistic', 'options', 'retain',
+      'state_topic', 'value_template'],
+  },
   number: {
     required: ['command_topic'],
     allowed: ['command_template', 'command_topic', 'device_class', 'max', 'min', 'mode',
@@ -116,10 +121,12 @@ function checkTemplate(where, template, topic, numeric) {
   let json;
   try { json = JSON.parse(payload); } catch { return fail(`${where}: ${topic} is not JSON`); }
   const guarded = / if .* else None/.test(template);
+  // The state is what comes before a guard's " if " (the condition may read any field).
+  const valueEnd = guarded ? template.indexOf(' if ') : template.length;
   for (const m of template.matchAll(/value_json((?:\.[A-Za-z_][A-Za-z0-9_]*|\['[^']*'\]|\[\d+\])+)/g)) {
     const v = resolve(m[1], json);
     if (v === undefined && !guarded) fail(`${where}: ${m[0]} is not in ${topic}: ${payload.slice(0, 200)}`);
-    if (numeric && v !== undefined && v !== null && typeof v !== 'number' && typeof v !== 'object') {
+    if (numeric && m.index < valueEnd && v !== undefined && v !== null && typeof v !== 'number' && typeof v !== 'object') {
       fail(`${where}: ${m[0]} is ${JSON.stringify(v)}, not a number`);
     }
   }
@@ -201,10 +208,23 @@ for (const [topic, payload] of retained) {
     checkTemplate(where, c.action_template, c.action_topic, false);
     if (c.mode_state_topic) checkTemplate(where, c.mode_state_template, c.mode_state_topic, false);
   }
+  if (component === 'select') {
+    if (!Array.isArray(c.options) || c.options.length === 0) fail(`${where}: no options`);
+    if (!/^heatmpc\/[^/]+\/mode\/set$/.test(c.command_topic ?? '')) {
+      fail(`${where}: command topic ${c.command_topic} is no mode command`);
+    }
+    if (c.retain === true) fail(`${where}: a retained command is refused by heatmpc`);
+    const outs = [...(c.value_template ?? '').matchAll(/'([a-z_]+)'/g)].map((x) => x[1]);
+    for (const o of outs) if (!c.options.includes(o)) fail(`${where}: template yields ${o}, not an option`);
+    checkTemplate(where, c.value_template, c.state_topic, false);
+  }
 }
 const rooms = Number(roomCount);
 if ((counts.climate ?? 0) !== rooms) fail(`${counts.climate ?? 0} climate entities for ${rooms} rooms`);
-if ((counts.binary_sensor ?? 0) !== rooms + 1) fail(`${counts.binary_sensor ?? 0} binary sensors, expected ${rooms + 1}`);
+// Per room the valve and its relay command; the heat pump and its enable command (the
+// default actuation profile, supply_setpoint and relays).
+if ((counts.binary_sensor ?? 0) !== 2 * rooms + 2) fail(`${counts.binary_sensor ?? 0} binary sensors, expected ${2 * rooms + 2}`);
+if ((counts.select ?? 0) !== 1) fail(`${counts.select ?? 0} select entities, expected 1 (mode)`);
 if ((counts.sensor ?? 0) < 2 * rooms + 10) fail(`only ${counts.sensor ?? 0} sensors`);
 if (problems.length) {
   console.error(problems.join('\n'));

@@ -34,7 +34,8 @@ TEST(HomeAssistant, OneDevicePerHouseAClimateEntityPerRoomAndUniqueIds) {
             "heatmpc/default/rooms/0.1/reference/set");
   EXPECT_EQ(climate->payload["min_temp"], house.comfort.reference_min_c);
   EXPECT_EQ(climate->payload["current_temperature_template"],
-            "{{ value_json.rooms['0.1'].temperature_c }}");
+            "{{ value_json.rooms['0.1'].temperature_c if value_json.last_room_measurement else "
+            "None }}");
 }
 
 TEST(HomeAssistant, IdsAreSafeForTopics) {

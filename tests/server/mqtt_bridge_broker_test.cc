@@ -1,0 +1,214 @@
+// The MQTT bridge against a real broker (Debian's mosquitto, started on a free loopback port
+// for the test): the actuation topics are published retained, mode/set answers on the result
+// topic, and the discovery configs and retained topics of a deleted house, or of a room a
+// replaced house no longer has, are removed with empty retained messages.
+#include <gtest/gtest.h>
+#include <mosquitto.h>
+#include <netinet/in.h>
+#include <pwd.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "server/automation/home_assistant.h"
+#include "server/automation/mqtt_bridge.h"
+#include "tests/api/api_fixture.h"
+
+namespace heatmpc::testing {
+namespace {
+
+int FreePort() {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+  close(s);
+  return ntohs(a.sin_port);
+}
+
+// What the broker delivers on '#': the last payload per topic ("" = retained message
+// deleted), kept by a subscriber of its own.
+class Watcher {
+ public:
+  explicit Watcher(int port) {
+    mosq_ = mosquitto_new(nullptr, true, this);
+    mosquitto_message_callback_set(mosq_, [](mosquitto*, void* self, const mosquitto_message* m) {
+      auto* w = static_cast<Watcher*>(self);
+      std::lock_guard<std::mutex> lock(w->mutex_);
+      w->last_[m->topic] =
+          std::string(static_cast<const char*>(m->payload), static_cast<size_t>(m->payloadlen));
+    });
+    mosquitto_connect_callback_set(
+        mosq_, [](mosquitto* m, void*, int) { mosquitto_subscribe(m, nullptr, "#", 1); });
+    connected_ = mosquitto_connect(mosq_, "127.0.0.1", port, 30) == MOSQ_ERR_SUCCESS;
+    if (connected_) mosquitto_loop_start(mosq_);
+  }
+  ~Watcher() {
+    mosquitto_disconnect(mosq_);
+    mosquitto_loop_stop(mosq_, true);
+    mosquitto_destroy(mosq_);
+  }
+  bool connected() const { return connected_; }
+  std::optional<std::string> Last(const std::string& topic) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = last_.find(topic);
+    if (it == last_.end()) return std::nullopt;
+    return it->second;
+  }
+  std::map<std::string, std::string> All() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_;
+  }
+  void Publish(const std::string& topic, const std::string& payload) {
+    mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()),
+                      payload.data(), 1, false);
+  }
+  // Polls until pred holds; false after 10 s (a broker round trip takes milliseconds).
+  template <typename Pred>
+  bool WaitFor(Pred pred) {
+    for (int i = 0; i < 500; ++i) {
+      if (pred()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return pred();
+  }
+
+ private:
+  mosquitto* mosq_ = nullptr;
+  bool connected_ = false;
+  std::mutex mutex_;
+  std::map<std::string, std::string> last_;
+};
+
+class MqttBridgeBroker : public ApiFixture {
+ protected:
+  void SetUp() override {
+    ApiFixture::SetUp();
+    mosquitto_lib_init();
+    port_ = FreePort();
+    const std::string conf = (dir_ / "mosquitto.conf").string();
+    std::ofstream(conf) << "listener " << port_ << " 127.0.0.1\nallow_anonymous true\n"
+                        << "persistence false\nlog_dest none\nuser " << getpwuid(getuid())->pw_name
+                        << "\n";
+    broker_pid_ = fork();
+    if (broker_pid_ == 0) {
+      execlp("mosquitto", "mosquitto", "-c", conf.c_str(), static_cast<char*>(nullptr));
+      execl("/usr/sbin/mosquitto", "mosquitto", "-c", conf.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    ASSERT_GT(broker_pid_, 0);
+    for (int i = 0; i < 200 && !watcher_; ++i) {
+      auto w = std::make_unique<Watcher>(port_);
+      if (w->connected()) {
+        watcher_ = std::move(w);
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+    }
+    ASSERT_TRUE(watcher_) << "mosquitto did not start on port " << port_;
+  }
+  void TearDown() override {
+    bridge_.reset();
+    watcher_.reset();
+    if (broker_pid_ > 0) {
+      kill(broker_pid_, SIGTERM);
+      waitpid(broker_pid_, nullptr, 0);
+    }
+    ApiFixture::TearDown();
+  }
+  void StartBridge() {
+    cli::MqttOptions o;
+    o.host = "127.0.0.1";
+    o.port = port_;
+    o.client_id = "heatmpc-test-" + std::to_string(getpid());
+    o.publish_poll_ms = 50;
+    bridge_ = std::make_unique<cli::MqttBridge>(service_.get(), nullptr, o, [](int, auto&) {});
+    ASSERT_TRUE(bridge_->Start().ok());
+  }
+  bool Holds(const std::string& topic) {
+    auto v = watcher_->Last(topic);
+    return v && !v->empty();
+  }
+  bool Cleared(const std::string& topic) {
+    auto v = watcher_->Last(topic);
+    return v && v->empty();
+  }
+
+  int port_ = 0;
+  pid_t broker_pid_ = -1;
+  std::unique_ptr<Watcher> watcher_;
+  std::unique_ptr<cli::MqttBridge> bridge_;
+};
+
+TEST_F(MqttBridgeBroker, ActuationTopicsAndModeSetOverTheBroker) {
+  StartBridge();
+  const std::string r0 = DefaultHouse().rooms[0].id;
+  ASSERT_TRUE(
+      watcher_->WaitFor([&] { return Holds("heatmpc/default/actuation/heat_pump/enable"); }));
+  EXPECT_TRUE(Holds("heatmpc/default/actuation/heat_pump/supply_temperature_c"));
+  EXPECT_TRUE(Holds("heatmpc/default/actuation/rooms/" + r0 + "/valve"));
+  EXPECT_TRUE(Holds("homeassistant/select/heatmpc_default/mode/config"));
+  watcher_->Publish("heatmpc/default/mode/set", "shadow");
+  ASSERT_TRUE(watcher_->WaitFor([&] { return Holds("heatmpc/default/result"); }));
+  const auto result = nlohmann::json::parse(*watcher_->Last("heatmpc/default/result"));
+  EXPECT_EQ(result["mode"], "shadow");
+  EXPECT_EQ(result["topic"], "heatmpc/default/mode/set");
+  EXPECT_EQ(Json(Call("GET", "/api/v1/houses/default/mode"))["mode"], "shadow");
+  // The select's state (advisory) follows on the retained setpoints.
+  EXPECT_TRUE(watcher_->WaitFor([&] {
+    auto sp = watcher_->Last("heatmpc/default/setpoints");
+    return sp && !sp->empty() && nlohmann::json::parse(*sp)["advisory"] == true;
+  }));
+}
+
+TEST_F(MqttBridgeBroker, DeletedHousesAndRoomsLeaveHomeAssistant) {
+  HouseConfig two = DefaultHouseFirstRooms(2);
+  two.id = "two";
+  ASSERT_TRUE(service_->AddHouse(two, HouseToJson(two)).ok());
+  StartBridge();
+  const std::string room1 = cli::DiscoveryId(two.rooms[1].id);
+  const std::string climate1 = "homeassistant/climate/heatmpc_two/" + room1 + "_climate/config";
+  const std::string select = "homeassistant/select/heatmpc_two/mode/config";
+  ASSERT_TRUE(watcher_->WaitFor([&] { return Holds(climate1) && Holds(select); }));
+  ASSERT_TRUE(watcher_->WaitFor(
+      [&] { return Holds("heatmpc/two/actuation/rooms/" + two.rooms[1].id + "/valve"); }));
+
+  // The house replaced with one room: the second room's entities and topics go.
+  HouseConfig one = DefaultHouseFirstRooms(1);
+  one.id = "two";
+  std::vector<std::string> notes;
+  ASSERT_TRUE(service_->ReplaceHouse(one, HouseToJson(one), &notes).ok());
+  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(climate1); }));
+  EXPECT_TRUE(Cleared("heatmpc/two/actuation/rooms/" + two.rooms[1].id + "/valve"));
+  EXPECT_TRUE(Holds("homeassistant/climate/heatmpc_two/" + cli::DiscoveryId(two.rooms[0].id) +
+                    "_climate/config"));
+
+  // The house deleted: every config it had and its retained topics are emptied.
+  ASSERT_TRUE(service_->DeleteHouse("two").ok());
+  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(select); }));
+  for (const auto& [topic, payload] : watcher_->All()) {
+    if (topic.rfind("homeassistant/", 0) == 0 && topic.find("/heatmpc_two/") != std::string::npos) {
+      EXPECT_TRUE(payload.empty()) << topic;
+    }
+    if (topic.rfind("heatmpc/two/", 0) == 0) {
+      EXPECT_TRUE(payload.empty()) << topic;
+    }
+  }
+  // The other house is untouched.
+  EXPECT_TRUE(Holds("homeassistant/select/heatmpc_default/mode/config"));
+  EXPECT_TRUE(Holds("heatmpc/default/setpoints"));
+}
+
+}  // namespace
+}  // namespace heatmpc::testing
