@@ -360,7 +360,10 @@ void MqttBridge::ClearRetained(const std::set<std::string>& before,
   for (const std::string& topic : before) {
     // An empty retained message deletes the broker's retained one (and, for a discovery
     // config, the Home Assistant entity).
-    if (!after.count(topic)) Publish(topic, "", true);
+    if (after.count(topic)) continue;
+    Publish(topic, "", true);
+    // A house or room of the same id later must publish its topics again.
+    last_published_.erase(topic);
   }
 }
 
@@ -440,9 +443,6 @@ void MqttBridge::PublishHouse(const std::shared_ptr<service::HouseRuntime>& runt
     auto it = last_published_.find(m.topic);
     if (it != last_published_.end() && it->second == m.payload) continue;
     if (Publish(m.topic, m.payload, true)) last_published_[m.topic] = m.payload;
-  }
-  for (const std::string& topic : retained.actuation) {
-    if (!actuation_now.count(topic)) last_published_.erase(topic);
   }
   ClearRetained(retained.actuation, actuation_now);
   retained.actuation = std::move(actuation_now);

@@ -205,6 +205,11 @@ TEST_F(MqttBridgeBroker, DeletedHousesAndRoomsLeaveHomeAssistant) {
       EXPECT_TRUE(payload.empty()) << topic;
     }
   }
+  // The same house again: announced and published anew, though its payloads are those the
+  // bridge published before the deletion.
+  ASSERT_TRUE(service_->AddHouse(one, HouseToJson(one)).ok());
+  EXPECT_TRUE(watcher_->WaitFor([&] { return Holds(select) && Holds("heatmpc/two/setpoints"); }));
+  EXPECT_TRUE(Holds("heatmpc/two/actuation/rooms/" + two.rooms[0].id + "/valve"));
   // The other house is untouched.
   EXPECT_TRUE(Holds("homeassistant/select/heatmpc_default/mode/config"));
   EXPECT_TRUE(Holds("heatmpc/default/setpoints"));
