@@ -1,6 +1,6 @@
-// Home Assistant discovery messages of the default house (server/home_assistant.h); the
+// Home Assistant discovery messages of the default house (server/automation/home_assistant.h); the
 // integration test checks them against HA's documented schema on a real broker.
-#include "server/home_assistant.h"
+#include "server/automation/home_assistant.h"
 
 #include <gtest/gtest.h>
 
@@ -34,7 +34,8 @@ TEST(HomeAssistant, OneDevicePerHouseAClimateEntityPerRoomAndUniqueIds) {
             "heatmpc/default/rooms/0.1/reference/set");
   EXPECT_EQ(climate->payload["min_temp"], house.comfort.reference_min_c);
   EXPECT_EQ(climate->payload["current_temperature_template"],
-            "{{ value_json.rooms['0.1'].temperature_c }}");
+            "{{ value_json.rooms['0.1'].temperature_c if value_json.last_room_measurement else "
+            "None }}");
 }
 
 TEST(HomeAssistant, IdsAreSafeForTopics) {

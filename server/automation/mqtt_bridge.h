@@ -1,8 +1,8 @@
 #pragma once
 // The MQTT bridge of `heatmpc serve --mqtt-host` (docs/home-automation.md): publishes each
 // house's outputs on retained topics, takes measurements and references from command
-// topics (server/mqtt_commands.h: the same service calls and validation as REST), and
-// announces every house to Home Assistant by MQTT discovery (server/home_assistant.h).
+// topics (server/automation/mqtt_commands.h: the same service calls and validation as REST), and
+// announces every house to Home Assistant by MQTT discovery (server/automation/home_assistant.h).
 //
 // Threads: the network thread (mosquitto_loop; it also makes the first connection and every
 // reconnection, with backoff) only queues incoming
@@ -34,9 +34,9 @@
 #include <thread>
 #include <vector>
 
-#include "api/automation.h"
-#include "server/mqtt_commands.h"
-#include "server/mqtt_topics.h"
+#include "server/automation/mqtt_commands.h"
+#include "server/automation/mqtt_topics.h"
+#include "service/automation.h"
 #include "service/service.h"
 
 struct mosquitto;
@@ -73,7 +73,8 @@ struct MqttOptions {
 class MqttBridge {
  public:
   using Log = std::function<void(int level, const std::string& message)>;  // 0 info 1 warn 2 err
-  MqttBridge(service::Service* service, api::Automation* automation, MqttOptions options, Log log);
+  MqttBridge(service::Service* service, service::Automation* automation, MqttOptions options,
+             Log log);
   ~MqttBridge();
   MqttBridge(const MqttBridge&) = delete;
   MqttBridge& operator=(const MqttBridge&) = delete;
@@ -106,12 +107,16 @@ class MqttBridge {
   void RunNetwork();
   void RunWorker(Worker* worker);
   void RunPublisher();
-  void PublishHouse(const service::HouseRuntime& house, bool discovery);
+  void PublishHouse(const std::shared_ptr<service::HouseRuntime>& house, bool discovery);
+  // Deletes the retained messages on the topics in before but not in after.
+  void ClearRetained(const std::set<std::string>& before, const std::set<std::string>& after);
+  // Clears every retained topic and discovery config of a house no longer in present.
+  void ForgetRemovedHouses(const std::set<std::string>& present);
   bool Publish(const std::string& topic, const std::string& payload, bool retain);
   void Report();
 
   service::Service* const service_;
-  api::Automation* const automation_;
+  service::Automation* const automation_;
   const MqttOptions options_;
   const MqttTopics topics_;
   const Log log_;
@@ -138,9 +143,18 @@ class MqttBridge {
   std::map<std::string, std::shared_ptr<const service::HouseSnapshot>> last_snapshot_;
   std::map<std::string, int64_t> last_kpi_step_;
   std::set<std::string> skipped_houses_;
+  // Publisher thread only: per house, what the broker holds retained for it (kept across
+  // reconnects, unlike last_published_), so a deleted room or house can be removed.
+  struct RetainedTopics {
+    std::weak_ptr<service::HouseRuntime> runtime;  // the one announced (expired: replaced)
+    std::set<std::string> discovery;
+    std::set<std::string> actuation;
+    std::set<std::string> outputs;  // setpoints, budget, state, references, step, kpis
+  };
+  std::map<std::string, RetainedTopics> retained_;
 
   std::mutex report_mutex_;
-  api::MqttReport report_;  // GUARDED_BY(report_mutex_)
+  service::MqttReport report_;  // GUARDED_BY(report_mutex_)
 };
 
 }  // namespace heatmpc::cli
