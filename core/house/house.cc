@@ -4,6 +4,8 @@
 #include <set>
 #include <string>
 
+#include "core/house/actuation_rules.h"
+
 namespace heatmpc {
 
 int DailyGainHour(int64_t time_s) {
@@ -226,6 +228,7 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   for (HouseProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
     problems.push_back(std::move(p));
   }
+  for (HouseProblem& p : ValidateActuation(h, "/actuation")) problems.push_back(std::move(p));
   return problems;
 }
 

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/io/actuation_section.h"
+
 namespace heatmpc {
 namespace {
 
@@ -379,6 +381,7 @@ HouseFileResult ParseHouseJson(const std::string& text) {
     return result;
   }
   HouseConfig house;
+  ReadActuationSection(&document, &house.actuation, &result.problems);
   Reader reader(document, "", &result.problems);
   VisitHouse(reader, house);
   reader.RejectUnknownKeys();
@@ -435,6 +438,7 @@ std::string HouseToJson(const HouseConfig& house, int indent) {
   HouseConfig copy = house;
   Writer writer(&document);
   VisitHouse(writer, copy);
+  WriteActuationSection(house.actuation, &document);
   return document.dump(indent);
 }
 
