@@ -19,6 +19,7 @@
 #include "core/common/units.h"
 #include "core/control/control_loop_controller.h"
 #include "core/io/scenario_files.h"
+#include "core/sim/actuation_comparison.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
 #include "server/bench.h"
@@ -68,7 +69,33 @@ struct SimulateOptions {
   std::string schedule;          // a PUT .../schedule body (docs/schedules.md); empty: none
   bool schedule_unseen = false;  // the MPC learns each scheduled change only when it happens
   int excitation_day = -1;       // the MPC runs an excitation day on this day; -1: none
+  // Installation profiles (docs/installation-profiles.md): the house's actuation section
+  // replaced by the commissioned one for these; empty: the house file's.
+  std::string heat_pump_profile, valve_profile;
 };
+
+// --heat-pump-profile / --valve-profile: the commissioned actuation (CommissionedActuation)
+// for the named profiles, checked like a house file.
+bool ApplyProfileFlags(const SimulateOptions& o, HouseConfig* house) {
+  if (o.heat_pump_profile.empty() && o.valve_profile.empty()) return true;
+  HeatPumpActuation pump = house->actuation.heat_pump;
+  for (HeatPumpActuation p :
+       {HeatPumpActuation::kSupplySetpoint, HeatPumpActuation::kHeatingCurveOffset,
+        HeatPumpActuation::kSgReady, HeatPumpActuation::kEnableRelay}) {
+    if (o.heat_pump_profile == HeatPumpActuationName(p)) pump = p;
+  }
+  ValveActuation valves = house->actuation.valves;
+  for (ValveActuation v : {ValveActuation::kRelays, ValveActuation::kRoomThermostats}) {
+    if (o.valve_profile == ValveActuationName(v)) valves = v;
+  }
+  house->actuation = CommissionedActuation(*house, pump, valves);
+  if (std::vector<HouseProblem> problems = ValidateHouse(*house); !problems.empty()) {
+    std::fprintf(stderr, "heatmpc simulate: profile: %s: %s\n", problems.front().path.c_str(),
+                 problems.front().message.c_str());
+    return false;
+  }
+  return true;
+}
 
 std::string WithSuffix(const std::string& path, const std::string& suffix) {
   const std::filesystem::path p(path);
@@ -186,6 +213,7 @@ int RunSimulate(const SimulateOptions& o) {
 
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
+  if (!ApplyProfileFlags(o, &house)) return 2;
   if (!o.via_http.empty()) {
     return SimulateViaHttp(o.via_http, token, o.house_id, house, days == 0 ? 1 : days,
                            static_cast<uint64_t>(seed), o.reference_storm, o.start);
@@ -517,6 +545,14 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
               "with --schedule: the MPC is not told the schedule ahead, only the references in "
               "force (to measure what the look-ahead is worth)")
       ->needs("--schedule");
+  c->add_option("--heat-pump-profile", o->heat_pump_profile,
+                "installation profile of the heat pump, with the curve commissioned from the "
+                "house (docs/installation-profiles.md); the plant's hardware executes it")
+      ->check(
+          CLI::IsMember({"supply_setpoint", "heating_curve_offset", "sg_ready", "enable_relay"}));
+  c->add_option("--valve-profile", o->valve_profile,
+                "installation profile of the room valves (docs/installation-profiles.md)")
+      ->check(CLI::IsMember({"relays", "room_thermostats"}));
   c->add_option("--share-dir", o->share_dir, "what the program ships with")
       ->check(CLI::ExistingDirectory);
   c->callback([o, run] { *run = [o] { return RunSimulate(*o); }; });

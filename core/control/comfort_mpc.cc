@@ -45,8 +45,15 @@ class ComfortSolveContext {
     for (int l = 0; l < hp_; ++l) disturbance_term_.col(l) = mpc.KnownStepTermK(in, l);
     heat_flow_ = m_.nominal_flow_kg_per_s().cwiseProduct(mpc.heat_flow_weight());
     heat_return_ = mpc.heat_return_factor();
-    first_lower_ = std::clamp(in.min_first_supply_k - mpc.supply_min_k(), 0.0,
-                              mpc.supply_max_k() - mpc.supply_min_k());
+    // The profile's range (ComfortMpcInputs::supply_lower_k) inside the pump's.
+    t_min_ = mpc.supply_min_k();
+    t_max_ = mpc.supply_max_k();
+    if (in.supply_lower_k > 0.0 || in.supply_upper_k > 0.0) {
+      t_min_ = std::clamp(in.supply_lower_k, mpc.supply_min_k(), mpc.supply_max_k());
+      t_max_ = std::clamp(in.supply_upper_k, t_min_, mpc.supply_max_k());
+    }
+    first_lower_ = std::clamp(in.min_first_supply_k - t_min_, 0.0, t_max_ - t_min_);
+    first_upper_ = t_max_ - t_min_;
     // Open valve j (eq. 8.22/8.25 with z = v T exact): P_j = k_j (T_out - T_f,j) enters
     // through B_d(:, j), so floor column j of the state matrix becomes A_d(:, j) - B_d(:, j)
     // k_j and T_out enters through B_d(:, j) k_j.
@@ -80,7 +87,7 @@ class ComfortSolveContext {
   Leaf SolveLeaf(const std::vector<int8_t>& valves, const Eigen::VectorXd& warm_supply_k) {
     ++qps_solved_;
     const ComfortWeights& w = mpc_.weights();
-    const double t_min = mpc_.supply_min_k(), width_k = mpc_.supply_max_k() - t_min;
+    const double t_min = t_min_, width_k = t_max_ - t_min;
     const Eigen::VectorXd& q = heat_flow_;
     const Eigen::VectorXd& a_ret = heat_return_;
 
@@ -159,7 +166,7 @@ class ComfortSolveContext {
     // Stage 1 start: the warm supply temperatures if they keep P_h >= 0, else the greedy
     // lowest ones (FeasibleHeatStart).
     Eigen::VectorXd t0 = (warm_supply_k.array() - t_min).cwiseMax(0.0).cwiseMin(width_k).matrix();
-    t0(0) = std::max(t0(0), first_lower_);
+    t0(0) = std::clamp(t0(0), first_lower_, first_upper_);
     // Warm start on the previous leaf's active set: put the rows P_h,l >= 0 that were
     // active there on their boundary (each t_l in turn, P_h,l depends on t_0..t_l only), so
     // the QP starts with them in its working set.
@@ -168,12 +175,14 @@ class ComfortSolveContext {
       if (!previous_active_[l] || !(heat_rows(l, l) < 0.0)) continue;
       const double rest = heat_bound(l) - heat_rows.row(l).head(l).dot(on_active.head(l));
       const double t_l = rest / heat_rows(l, l);
-      if (t_l >= (l == 0 ? first_lower_ : 0.0) && t_l <= width_k) on_active(l) = t_l;
+      if (t_l >= (l == 0 ? first_lower_ : 0.0) && t_l <= (l == 0 ? first_upper_ : width_k)) {
+        on_active(l) = t_l;
+      }
     }
     if (RowsHold(heat_rows, heat_bound, on_active)) t0 = on_active;
     if (!RowsHold(heat_rows, heat_bound, t0)) {
       bool proven_infeasible = false;
-      if (!FeasibleHeatStart(heat_rows, heat_bound, first_lower_, width_k, &t0,
+      if (!FeasibleHeatStart(heat_rows, heat_bound, first_lower_, first_upper_, width_k, &t0,
                              &proven_infeasible)) {
         leaf.ok = proven_infeasible;
         return leaf;
@@ -182,6 +191,7 @@ class ComfortSolveContext {
     reduced_.lower.setZero(hp_);
     reduced_.lower(0) = first_lower_;
     reduced_.upper.setConstant(hp_, width_k);
+    reduced_.upper(0) = first_upper_;
     DenseQpOptions warm;
     warm.start_with_active_rows = true;
     const DenseQpResult stage1 = SolveDenseQp(reduced_, t0, warm);
@@ -234,6 +244,7 @@ class ComfortSolveContext {
     qp.lower(0) = first_lower_;
     qp.upper = Eigen::VectorXd::Constant(nv, kInf);
     qp.upper.head(hp_).setConstant(width_k);
+    qp.upper(0) = first_upper_;
     // Feasible start: stage 1's supply temperatures (they keep P_h >= 0), slacks at the
     // floors' violations.
     Eigen::VectorXd y0 = Eigen::VectorXd::Zero(nv);
@@ -281,7 +292,7 @@ class ComfortSolveContext {
   // of lower bounds bounds the sum. Nothing here assumes signs of A_d or B_d.
   double LowerBound(const std::vector<int8_t>& valves, double incumbent) {
     const ComfortWeights& w = mpc_.weights();
-    const double t_min = mpc_.supply_min_k(), t_max = mpc_.supply_max_k();
+    const double t_min = t_min_, t_max = t_max_;
     const Eigen::VectorXd& q = heat_flow_;
     const Eigen::VectorXd& a_ret = heat_return_;
     double flow_fixed = 0.0, flow_max = 0.0, flow_free_min = kInf;
@@ -421,8 +432,8 @@ class ComfortSolveContext {
   // compressor's stop hysteresis); raising t_0 only lowers later P_h in the monotone case,
   // so the argument still holds.
   static bool FeasibleHeatStart(const Eigen::MatrixXd& g, const Eigen::VectorXd& h,
-                                double first_lower, double width_k, Eigen::VectorXd* t,
-                                bool* proven_infeasible) {
+                                double first_lower, double first_upper, double width_k,
+                                Eigen::VectorXd* t, bool* proven_infeasible) {
     const int hp = static_cast<int>(h.size());
     bool monotone = true;
     t->setZero(hp);
@@ -443,7 +454,7 @@ class ComfortSolveContext {
         continue;
       }
       const double needed = rest / g(l, l);
-      if (needed > width_k) {
+      if (needed > (l == 0 ? first_upper : width_k)) {
         *proven_infeasible = monotone;
         return false;
       }
@@ -458,7 +469,17 @@ class ComfortSolveContext {
   const int n_, hp_;
   double c_ = 0.0;
   Eigen::VectorXd k_, heat_flow_, heat_return_;
-  double first_lower_ = 0.0;  // lower bound of t_0 = T_out,0 - T_out,min, K
+  double t_min_ = 0.0, t_max_ = 0.0;  // the supply range of this solve, K
+  double first_lower_ = 0.0;          // lower bound of t_0 = T_out,0 - T_out,min, K
+  double first_upper_ = 0.0;          // upper bound of t_0, K (t_max_ - t_min_ unless pinned)
+
+ public:
+  // Fixes T_out,0 at supply_k (a discrete profile's choice) for the following leaves.
+  void PinFirstSupply(double supply_k) {
+    first_lower_ = first_upper_ = std::clamp(supply_k - t_min_, 0.0, t_max_ - t_min_);
+  }
+
+ private:
   Eigen::MatrixXd disturbance_term_, supply_column_, open_floor_column_;
   Eigen::MatrixXd a_plus_, a_minus_, open_plus_, open_minus_, supply_plus_, supply_minus_;
   // Scratch (reused between nodes to avoid allocations).
@@ -559,6 +580,16 @@ Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
   if (!std::isfinite(in.min_heat_w) || in.min_heat_w < 0.0) {
     return InvalidArgument("min_heat_w must be finite and >= 0");
   }
+  if (!std::isfinite(in.supply_lower_k) || !std::isfinite(in.supply_upper_k) ||
+      in.supply_lower_k > in.supply_upper_k) {
+    return InvalidArgument("supply_lower_k and supply_upper_k must be finite, lower <= upper");
+  }
+  for (size_t i = 0; i < in.first_supply_choices_k.size(); ++i) {
+    if (!std::isfinite(in.first_supply_choices_k[i]) ||
+        (i > 0 && in.first_supply_choices_k[i] < in.first_supply_choices_k[i - 1])) {
+      return InvalidArgument("first_supply_choices_k must be finite and sorted");
+    }
+  }
   return Status::Ok();
 }
 
@@ -641,6 +672,43 @@ StatusOr<ComfortMpcResult> ComfortMpc::SolveForValves(const ComfortMpcInputs& in
   r.solve_time_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   return r;
 }
+
+namespace {
+
+// The discrete profiles' T_out,0 (ComfortMpcInputs::first_supply_choices_k) for valves
+// chosen with it free: the fixed-T_out,0 QP's optimal value is convex in T_out,0 (the
+// partial minimum of a convex QP), so the best choice is one of the two around the free
+// optimum; the others are tried only when neither is feasible. Returns the free leaf when
+// no choice is (the comfort layer then plans the range's nearest point; the translation
+// rounds it).
+ComfortSolveContext::Leaf ChooseFirstSupply(ComfortSolveContext& context,
+                                            const std::vector<double>& choices_k,
+                                            const std::vector<int8_t>& valves,
+                                            const ComfortSolveContext::Leaf& free,
+                                            bool* all_leaves_exact) {
+  const double t0_k = free.supply_k(0);
+  std::vector<size_t> around, rest;
+  size_t above = 0;
+  while (above < choices_k.size() && choices_k[above] < t0_k) ++above;
+  if (above > 0) around.push_back(above - 1);
+  if (above < choices_k.size()) around.push_back(above);
+  for (size_t i = 0; i < choices_k.size(); ++i) {
+    if (std::find(around.begin(), around.end(), i) == around.end()) rest.push_back(i);
+  }
+  ComfortSolveContext::Leaf best;
+  for (const std::vector<size_t>* group : {&around, &rest}) {
+    for (size_t i : *group) {
+      context.PinFirstSupply(choices_k[i]);
+      const ComfortSolveContext::Leaf leaf = context.SolveLeaf(valves, free.supply_k);
+      *all_leaves_exact = *all_leaves_exact && leaf.ok;
+      if (leaf.supply_k.size() > 0 && leaf.objective < best.objective) best = leaf;
+    }
+    if (best.supply_k.size() > 0) return best;
+  }
+  return free;
+}
+
+}  // namespace
 
 StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
                                              const ComfortMpcOptions& options) const {
@@ -781,6 +849,10 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     valves[room] = kFree;
   };
   search(search, 0, -kInf);
+  if (!in.first_supply_choices_k.empty()) {
+    best =
+        ChooseFirstSupply(context, in.first_supply_choices_k, best_valves, best, &all_leaves_exact);
+  }
 
   std::vector<bool> open(n);
   for (int i = 0; i < n; ++i) open[i] = best_valves[i] == kOpen;

@@ -63,6 +63,18 @@ struct ComfortMpcInputs {
   // a compressor stops when the supply runs more than its hysteresis above the command, so
   // the command may drop only that fast (ControlLoop: T_s - max_supply_drop_k). 0: none.
   double min_first_supply_k = 0.0;
+  // The supplies the heat pump's actuation profile can deliver now (core/control/
+  // actuation.h, AllowedSupply), K: every T_out,l lies in [supply_lower_k, supply_upper_k]
+  // intersected with the pump's range. 0 and 0 (supply_setpoint): the pump's range.
+  double supply_lower_k = 0.0;
+  double supply_upper_k = 0.0;
+  // Sorted; not empty: T_out,0, the supply applied now, must be one of these (the offset
+  // grid, the SG-Ready states, the curve alone). Solve first chooses the valves with T_out,0
+  // free in the range above, then, for those valves, the choice whose fixed-T_out,0 QP is
+  // best; that QP's value is convex in T_out,0, so only the two choices around the free
+  // optimum are tried (more only when neither is feasible). min_first_supply_k does not
+  // apply to a chosen T_out,0: a pump on its own curve runs its own compressor control.
+  std::vector<double> first_supply_choices_k;
   // A schedule's references for the state at the end of each step, N x Hp, K; empty (the
   // thesis's case): room_reference_k at every step.
   Eigen::MatrixXd room_reference_per_step_k;

@@ -8,6 +8,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/actuation.h"
 #include "core/control/excitation_schedule.h"
 #include "core/control/internal/fallback_rule.h"
 #include "core/control/internal/forecast_profile.h"
@@ -687,6 +688,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
       req.step_references_k.push_back(ReferencesAt(in, times[j] + slot_s));
   }
   req.time_budget_ms = house.comfort_mpc.time_budget_ms;
+  RestrictToProfile(house, DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k,
+                    &req);
   StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
   if (!decision.ok()) {
     return Fallback(slot, in, st, in.references_k,
@@ -779,6 +782,9 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
 
   m.GuardSwitching(slot, in, &s, &next, &out.notes);
   out.rooms = m.RoomStatuses(slot, in, fresh, next, s);
+  s.actuation = TranslateSetpoints(
+      m.house, s, m.DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k,
+      in.references_k);
   m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
   return out;
@@ -954,6 +960,9 @@ StatusOr<ControlStepResult> ControlLoop::FailSafeStep(const ControlStepInputs& i
         in.measurement.time_s > slot - m.slot_s && in.measurement.time_s <= slot + m.slot_s;
     out.rooms = m.RoomStatuses(slot, safe, fresh, next, s);
   }
+  s.actuation = TranslateSetpoints(
+      m.house, s, m.DisturbanceFor(safe.measurement, safe.forecasts, slot).ambient_temperature_k,
+      references_k);
   m.Finish(slot, started, std::move(s), &next, &out);
   *st = std::move(next);
   return out;

@@ -4,6 +4,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/actuation.h"
 #include "core/control/internal/fallback_rule.h"
 
 namespace heatmpc {
@@ -35,6 +36,7 @@ Setpoints FrostSafeSetpoints(const HouseConfig& house, const FrostSafeInputs& in
       s.reason += "; minimum off-time: the heat pump may restart at " + FormatTime(allowed_s);
     }
   }
+  s.actuation = TranslateSetpoints(house, s, in.outdoor_temperature_k, frost);
   return s;
 }
 

@@ -118,6 +118,9 @@ class ComfortMpcPlanner : public ComfortPlanner {
     }
     in.min_heat_w = r.min_heat_w;
     in.min_first_supply_k = r.min_first_supply_k;
+    in.supply_lower_k = r.supply_lower_k;
+    in.supply_upper_k = r.supply_upper_k;
+    in.first_supply_choices_k = r.first_supply_choices_k;
     ComfortMpcOptions options;
     options.time_budget_ms = r.time_budget_ms;
     StatusOr<ComfortMpcResult> result = mpc_.Solve(in, options);

@@ -57,6 +57,11 @@ struct ComfortRequest {
   double min_heat_w = 0.0;
   // The lowest first supply command that does not stop the running compressor, K (0: none).
   double min_first_supply_k = 0.0;
+  // What the heat pump's actuation profile can deliver now (ComfortMpcInputs, same names;
+  // core/control/actuation.h): 0, 0 and empty for supply_setpoint.
+  double supply_lower_k = 0.0;
+  double supply_upper_k = 0.0;
+  std::vector<double> first_supply_choices_k;
   // Per step, one per room: the references in force at the end of each step (a schedule);
   // empty: references_k at every step.
   std::vector<std::vector<double>> step_references_k;

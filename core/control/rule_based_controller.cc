@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/common/units.h"
+#include "core/control/actuation.h"
 
 namespace heatmpc {
 
@@ -139,6 +140,9 @@ Setpoints RuleBasedController::Step(int64_t time_s, const Measurement& latest,
                           (sp.supply_temperature_k - std::min(return_k, sp.supply_temperature_k)));
   }
   sp.planned_heat_power_w = planned_w;
+  // The baseline's outdoor temperature is the one it has (unfiltered when measured); its
+  // references are the thermostats' own.
+  sp.actuation = TranslateSetpoints(house_, sp, outdoor_k.value_or(outdoor), references_k);
   return sp;
 }
 

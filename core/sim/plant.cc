@@ -5,6 +5,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/actuation.h"
 
 namespace heatmpc {
 namespace {
@@ -48,6 +49,9 @@ std::string PlantOptions::Validate() const {
   if (!(room_sensor_noise_k >= 0.0) || !(room_sensor_bias_k >= 0.0) ||
       !(outdoor_sensor_noise_k >= 0.0))
     return "sensor noise and bias must be >= 0";
+  for (const StuckValve& v : stuck_closed_valves) {
+    if (v.room < 0 || v.room > 30) return "stuck_closed_valves: room index out of range";
+  }
   return "";
 }
 
@@ -130,6 +134,9 @@ StatusOr<Plant> Plant::Create(const HouseConfig& house, const PlantOptions& opti
       std::vector<double>(n, KelvinFromCelsius(house.comfort.default_reference_c)),
       KelvinFromCelsius(0.0));
   plant.last_valves_.assign(n, false);
+  plant.thermostat_open_.assign(n, false);
+  plant.executes_actuation_ = house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
+                              house.actuation.valves != ValveActuation::kRelays;
   return plant;
 }
 
@@ -194,21 +201,84 @@ double Plant::EquilibriumSupplyK(double electric_power_w, double h_total, double
   return 0.5 * (lo_k + hi_k);
 }
 
+void Plant::ExecuteCommands(const Setpoints& sp, double outdoor_k, bool* on, double* supply_k,
+                            std::vector<bool>* open) {
+  open->assign(n_, false);
+  const ActuationConfig& a = perturbed_.actuation;
+  const ActuationCommands& c = sp.actuation;
+  if (!executes_actuation_) {
+    *on = sp.heat_pump_on;
+    *supply_k = sp.supply_temperature_k;
+    for (int i = 0; i < n_ && i < static_cast<int>(sp.valves_open.size()); ++i) {
+      (*open)[i] = sp.valves_open[i];
+    }
+  } else {
+    const double curve_k =
+        KelvinFromCelsius(HeatingCurveSupplyC(a.heating_curve, CelsiusFromKelvin(outdoor_k)));
+    switch (a.heat_pump) {
+      case HeatPumpActuation::kSupplySetpoint:
+        *on = c.heat_pump_enable.value_or(false);
+        *supply_k = c.supply_setpoint_k.value_or(
+            KelvinFromCelsius(perturbed_.heat_pump.supply_temperature_min_c));
+        break;
+      case HeatPumpActuation::kHeatingCurveOffset:
+        *on = c.heat_pump_enable.value_or(false);
+        *supply_k = curve_k + c.curve_offset_k.value_or(0.0);
+        break;
+      case HeatPumpActuation::kSgReady: {
+        const int state = options_.ignores_sg_ready ? 2 : c.sg_ready_state.value_or(2);
+        *on = state != 1;
+        *supply_k = state == 1 ? curve_k : SgReadySupplyK(perturbed_, state, outdoor_k);
+        break;
+      }
+      case HeatPumpActuation::kEnableRelay:
+        *on = c.heat_pump_enable.value_or(false);
+        *supply_k = curve_k;
+        break;
+    }
+    if (a.valves == ValveActuation::kRelays) {
+      for (int i = 0; i < n_ && i < static_cast<int>(c.relay_on.size()); ++i) {
+        (*open)[i] = c.relay_on[i];
+      }
+    } else {
+      // The thermostat senses its room (with the room sensor's bias) and keeps its state
+      // inside target +- deadband / 2.
+      const double half_k = 0.5 * a.room_thermostats.deadband_k;
+      for (int i = 0; i < n_; ++i) {
+        if (i < static_cast<int>(c.thermostat_target_k.size())) {
+          const double sensed_k = z_(2 * n_ + i) + sensor_bias_k_[i];
+          const double target_k = c.thermostat_target_k[i];
+          if (sensed_k < target_k - half_k) thermostat_open_[i] = true;
+          if (sensed_k > target_k + half_k) thermostat_open_[i] = false;
+        }
+        (*open)[i] = thermostat_open_[i];
+      }
+    }
+  }
+  for (const PlantOptions::StuckValve& v : options_.stuck_closed_valves) {
+    if (v.room < n_ && time_s_ >= v.from_s) (*open)[v.room] = false;
+  }
+}
+
 PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
   const double dt = options_.step_s;
   const HeatPumpConfig& hp = heat_pump_.config();
   PlantStepResult result;
   result.time_s = time_s_;
   result.step_s = dt;
+  bool command_on = false;
+  double command_supply_k = 0.0;
+  std::vector<bool> command_open;
+  ExecuteCommands(sp, env.outdoor_temperature_k, &command_on, &command_supply_k, &command_open);
 
   // The controller's on/off command, with the restart refusal inside the minimum off-time.
-  if (sp.heat_pump_on && !enabled_) {
+  if (command_on && !enabled_) {
     if (time_s_ < lockout_until_s_) {
       result.restart_refused = true;
     } else {
       enabled_ = true;
     }
-  } else if (!sp.heat_pump_on && enabled_) {
+  } else if (!command_on && enabled_) {
     enabled_ = false;
     lockout_until_s_ = time_s_ + static_cast<int64_t>(hp.min_off_time_s);
   }
@@ -216,7 +286,7 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
   uint32_t mask = 0;
   double h_total = 0.0, h_floor = 0.0, flow_kg_per_s = 0.0;
   for (int i = 0; i < n_; ++i) {
-    const bool open = i < static_cast<int>(sp.valves_open.size()) && sp.valves_open[i];
+    const bool open = command_open[i];
     last_valves_[i] = open;
     if (!open) continue;
     mask |= 1u << i;
@@ -230,7 +300,7 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
   result.compressor_started = run && !compressor_on_;
 
   const double commanded_k =
-      std::clamp(sp.supply_temperature_k, KelvinFromCelsius(hp.supply_temperature_min_c),
+      std::clamp(command_supply_k, KelvinFromCelsius(hp.supply_temperature_min_c),
                  KelvinFromCelsius(hp.supply_temperature_max_c));
   double supply_in_k = floor_k;  // circulating water without the compressor carries no heat
   double supply_end_k = h_total > 0.0 ? floor_k : supply_k_;

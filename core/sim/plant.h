@@ -20,6 +20,17 @@
 //   internal_min_off_s). After the controller switches the heat pump off it refuses any
 //   restart for min_off_time_s (3 h); the refusal is counted. No flow (all valves closed)
 //   means no compressor operation.
+// * Hardware (docs/simulation.md, "Installation profiles"): when the house's "actuation"
+//   section names a profile other than supply_setpoint + relays, the plant executes
+//   Setpoints::actuation, not the plain setpoints: a pump on its own heating curve (the
+//   section's curve at the true outdoor temperature) that takes an offset
+//   (heating_curve_offset, with an enable input), SG-Ready states (1 locked, 2 own curve,
+//   3 and 4 curve + boost, clamped into the supply range), or an enable relay (own curve);
+//   room thermostats with the section's deadband that open and close their valve from
+//   their target and the room temperature they sense (true + the room sensor's bias), or
+//   one relay per room. A command the profile needs but did not get is the hardware's idle
+//   state: pump disabled (SG-Ready: state 2), relay off, thermostat valve unchanged.
+//   Faults for tests (PlantOptions): valves stuck closed, a pump that ignores SG-Ready.
 // * Exact integration: the state z = [T_fl(N); T_fu(N); T_r(N); E_heat; E_loss] is linear
 //   with the valves fixed and the inputs [T_sup; I_s; T_a; gains(N)] held over a step, so
 //   each step is z+ = A_d(v) z + B_d(v) w with the zero-order-hold matrix exponential,
@@ -66,6 +77,14 @@ struct PlantOptions {
   double outdoor_sensor_noise_k = 0.3;    // std
   bool internal_gains = true;
   InternalGainOptions gains;
+  // Fault injection: a valve that stays closed from from_s on, whatever it is told.
+  struct StuckValve {
+    int room = 0;  // index, house order
+    int64_t from_s = 0;
+  };
+  std::vector<StuckValve> stuck_closed_valves;
+  // An SG-Ready pump that ignores its relays: state 2 (own curve) whatever it is told.
+  bool ignores_sg_ready = false;
 
   // Empty when valid; else names the field and the rule.
   std::string Validate() const;
@@ -130,6 +149,10 @@ class Plant {
   const DiscreteLinearSystem& SystemFor(uint32_t valve_mask);
   // Supply temperature at which the open circuits absorb the heat pump's output at
   // electric_power_w; h_total = sum c q b, floor_k = flow-weighted lower-slab temperature.
+  // What the hardware does with the setpoints: the pump's on/off and supply target, and
+  // the valves (the profile's commands when executes_actuation_, else the plain setpoints).
+  void ExecuteCommands(const Setpoints& sp, double outdoor_k, bool* heat_pump_on,
+                       double* supply_command_k, std::vector<bool>* valves_open);
   double EquilibriumSupplyK(double electric_power_w, double h_total, double floor_k,
                             double ambient_k, double lo_k, double hi_k) const;
 
@@ -156,6 +179,8 @@ class Plant {
   PlantStepResult last_;
   double last_flow_kg_per_s_ = 0.0;
   std::vector<bool> last_valves_;
+  bool executes_actuation_ = false;
+  std::vector<bool> thermostat_open_;  // the room thermostats' hysteresis state
 };
 
 }  // namespace heatmpc

@@ -1,0 +1,64 @@
+// The installation profiles in closed loop (docs/installation-profiles.md, short form):
+// two winter days on the default house, the plant executing each profile's commands. A
+// profile may cost a little more than the supply setpoint (it cannot deliver every supply),
+// but no room may be colder.
+#include "core/sim/actuation_comparison.h"
+
+#include <gtest/gtest.h>
+
+#include "core/scenario/synthetic_winter.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+// The enable relay's measured extra cost over the supply setpoint (see the page).
+constexpr double kEnableRelayCostMargin = 0.05;
+
+TEST(ActuationComparison, CommissionedCurveIsValidAndFalling) {
+  const HouseConfig& house = testing::DefaultHouse();
+  const std::vector<HeatingCurvePoint> curve = CommissionedHeatingCurve(house);
+  ASSERT_GE(curve.size(), 2u);
+  EXPECT_GT(curve.front().supply_c, curve.back().supply_c);
+  for (const ProfileCase& c : StandardProfileCases(house)) {
+    HouseConfig h = house;
+    h.actuation = c.actuation;
+    EXPECT_TRUE(ValidateHouse(h).empty()) << c.name;
+  }
+}
+
+TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) {
+  const HouseConfig& house = testing::DefaultHouse();
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  StatusOr<std::vector<ProfileRun>> runs =
+      CompareActuationProfiles(house, scenario, StandardProfileCases(house), options);
+  ASSERT_TRUE(runs.ok()) << runs.status().message();
+  ASSERT_EQ(runs->size(), 5u);
+  const Kpis& base = runs->front().result.kpis;
+  ASSERT_EQ(runs->front().name, "supply_setpoint");
+  for (const ProfileRun& run : *runs) {
+    SCOPED_TRACE(run.name);
+    const Kpis& k = run.result.kpis;
+    // Measured margins (docs/installation-profiles.md): within 5 %, except that an enable
+    // relay cannot modulate the supply at all.
+    const double margin = run.name == "enable_relay" ? kEnableRelayCostMargin : 0.05;
+    EXPECT_LE(k.cost_dkk, (1.0 + margin) * base.cost_dkk) << k.cost_dkk << " vs " << base.cost_dkk;
+    ASSERT_EQ(k.discomfort_cold_kh_per_room.size(), base.discomfort_cold_kh_per_room.size());
+    for (size_t i = 0; i < k.discomfort_cold_kh_per_room.size(); ++i) {
+      EXPECT_LE(k.discomfort_cold_kh_per_room[i], base.discomfort_cold_kh_per_room[i] + 1.0)
+          << "room " << house.rooms[i].id;
+    }
+    EXPECT_EQ(k.fallback_steps, 0);
+    EXPECT_GT(k.energy_kwh, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace heatmpc
