@@ -682,10 +682,19 @@ namespace {
 // no choice is (the comfort layer then plans the range's nearest point; the translation
 // rounds it).
 ComfortSolveContext::Leaf ChooseFirstSupply(ComfortSolveContext& context,
-                                            const std::vector<double>& choices_k,
+                                            const std::vector<double>& all_choices_k,
+                                            double min_first_supply_k,
                                             const std::vector<int8_t>& valves,
                                             const ComfortSolveContext::Leaf& free,
                                             bool* all_leaves_exact) {
+  // The supply ramp-down (ComfortMpcInputs::min_first_supply_k) holds for a pump on its own
+  // curve too: a command far below the running supply stops its compressor at low load.
+  // Only the members at or above it count; none: the highest.
+  std::vector<double> choices_k;
+  for (double c : all_choices_k) {
+    if (c >= min_first_supply_k - 1e-9) choices_k.push_back(c);
+  }
+  if (choices_k.empty()) choices_k.push_back(all_choices_k.back());
   const double t0_k = free.supply_k(0);
   std::vector<size_t> around, rest;
   size_t above = 0;
@@ -850,8 +859,8 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
   };
   search(search, 0, -kInf);
   if (!in.first_supply_choices_k.empty()) {
-    best =
-        ChooseFirstSupply(context, in.first_supply_choices_k, best_valves, best, &all_leaves_exact);
+    best = ChooseFirstSupply(context, in.first_supply_choices_k, in.min_first_supply_k, best_valves,
+                             best, &all_leaves_exact);
   }
 
   std::vector<bool> open(n);

@@ -72,8 +72,8 @@ struct ComfortMpcInputs {
   // grid, the SG-Ready states, the curve alone). Solve first chooses the valves with T_out,0
   // free in the range above, then, for those valves, the choice whose fixed-T_out,0 QP is
   // best; that QP's value is convex in T_out,0, so only the two choices around the free
-  // optimum are tried (more only when neither is feasible). min_first_supply_k does not
-  // apply to a chosen T_out,0: a pump on its own curve runs its own compressor control.
+  // optimum are tried (more only when neither is feasible). Members below
+  // min_first_supply_k are left out (all below: the highest is taken).
   std::vector<double> first_supply_choices_k;
   // A schedule's references for the state at the end of each step, N x Hp, K; empty (the
   // thesis's case): room_reference_k at every step.

@@ -71,7 +71,7 @@ TEST(Actuation, CurveOffsetIsTheNearestStepInsideTheRange) {
   EXPECT_NEAR(allowed.upper_k, KelvinFromCelsius(31.5), 1e-9);
   h.actuation.curve_offset = {-10.0, 10.0, 1.0};
   const SupplyChoices capped = AllowedSupply(h, kOutdoorK);
-  EXPECT_NEAR(capped.upper_k, KelvinFromCelsius(35.0), 1e-9);  // 29.5 + 5.5 is the last
+  EXPECT_NEAR(capped.upper_k, KelvinFromCelsius(34.5), 1e-9);  // 29.5 + 6 is above 35 C
   EXPECT_NEAR(capped.lower_k, KelvinFromCelsius(20.5), 1e-9);  // 29.5 - 9
 }
 
@@ -147,14 +147,16 @@ TEST(Actuation, ComfortMpcPlansOnlyWhatTheProfileDelivers) {
       EXPECT_GE(r.supply_temperature_k(l), choices.front() - 1e-9);
       EXPECT_LE(r.supply_temperature_k(l), choices.back() + 1e-9);
     }
-    // No other member does better for the valves chosen: pin each and compare.
+    // No other member does better for the valves chosen: pin each and compare (a member
+    // that cannot keep P_h >= 0 for them is not delivered at all: the result then is not
+    // pinned).
     for (double c : choices) {
       ComfortMpcInputs pinned = in;
       pinned.first_supply_choices_k = {c};
-      pinned.supply_lower_k = choices.front();
       const ComfortMpcResult other = *mpc.Solve(pinned);
-      if (other.valves_open == r.valves_open) {
-        EXPECT_LE(r.objective, other.objective + 1e-9);
+      if (other.valves_open == r.valves_open &&
+          std::abs(other.supply_temperature_k(0) - c) < 1e-9) {
+        EXPECT_LE(r.objective, other.objective + 1e-9 * std::abs(other.objective));
       }
     }
     // A restriction costs: the free optimum is at least as good.

@@ -48,6 +48,16 @@ ActuationCommands AllRelays(const HouseConfig& house) {
   return c;
 }
 
+// The first `open` circuits open. Three are a load the pump meets at every SG-Ready state's
+// supply (with all eleven open it runs at full power and its supply is capacity-bound, the
+// same in 2-4); at a low supply it needs six, or its minimum output overshoots the target.
+ActuationCommands FirstRelays(const HouseConfig& house, int open = 3) {
+  ActuationCommands c;
+  c.relay_on.assign(house.rooms.size(), false);
+  for (int i = 0; i < open; ++i) c.relay_on[i] = true;
+  return c;
+}
+
 // Mean supply over the second hour of running with the commands held.
 double SettledSupplyC(Plant& plant, const Setpoints& s, bool* ran) {
   *ran = false;
@@ -65,18 +75,16 @@ TEST(PlantActuation, SgReadyStatesLockRunTheCurveAndBoostIt) {
   double supply_c[5] = {0, 0, 0, 0, 0};
   for (int state = 1; state <= 4; ++state) {
     Plant plant = MakePlant(house);
-    ActuationCommands c = AllRelays(house);
+    ActuationCommands c = FirstRelays(house);
     c.sg_ready_state = state;
     bool ran = false;
     supply_c[state] = SettledSupplyC(plant, Commanded(house, c), &ran);
     EXPECT_EQ(ran, state != 1) << "state " << state;
   }
-  // The load of 11 open circuits pulls the supply below the command when the compressor
-  // is at its limit; the states must still rank and stay near their targets.
-  EXPECT_LT(supply_c[2], supply_c[3]);
-  EXPECT_LT(supply_c[3], supply_c[4]);
-  EXPECT_LE(supply_c[2], 29.5 + 2.5);
-  EXPECT_LE(supply_c[4], 35.0 + 0.5);
+  // Curve 29.5 C at 1.5 C outdoors, boosts 3 and 6 K, the last capped at the pump's 35 C.
+  EXPECT_NEAR(supply_c[2], 29.5, 0.2);
+  EXPECT_NEAR(supply_c[3], 32.5, 0.2);
+  EXPECT_NEAR(supply_c[4], 35.0, 0.2);
 }
 
 TEST(PlantActuation, APumpThatIgnoresSgReadyRunsItsCurveWhateverItIsTold) {
@@ -85,7 +93,7 @@ TEST(PlantActuation, APumpThatIgnoresSgReadyRunsItsCurveWhateverItIsTold) {
   faulty.ignores_sg_ready = true;
   Plant plant = MakePlant(house, faulty);
   Plant normal = MakePlant(house);
-  ActuationCommands c = AllRelays(house);
+  ActuationCommands c = FirstRelays(house);
   c.sg_ready_state = 1;  // lock
   bool ran = false, normal_ran = true;
   SettledSupplyC(plant, Commanded(house, c), &ran);
@@ -94,15 +102,15 @@ TEST(PlantActuation, APumpThatIgnoresSgReadyRunsItsCurveWhateverItIsTold) {
   EXPECT_FALSE(normal_ran);
   c.sg_ready_state = 4;
   Plant boosted = MakePlant(house), ignoring = MakePlant(house, faulty);
-  EXPECT_GT(SettledSupplyC(boosted, Commanded(house, c), &ran),
-            SettledSupplyC(ignoring, Commanded(house, c), &ran) + 1.0);
+  EXPECT_NEAR(SettledSupplyC(boosted, Commanded(house, c), &ran), 35.0, 0.2);
+  EXPECT_NEAR(SettledSupplyC(ignoring, Commanded(house, c), &ran), 29.5, 0.2);
 }
 
 TEST(PlantActuation, CurveOffsetMovesTheSupplyAndEnableSwitchesThePump) {
   const HouseConfig house = HouseWith(HeatPumpActuation::kHeatingCurveOffset);
-  ActuationCommands c = AllRelays(house);
+  ActuationCommands c = FirstRelays(house, 6);
   c.heat_pump_enable = true;
-  c.curve_offset_k = -6.0;
+  c.curve_offset_k = -4.0;
   Plant low = MakePlant(house);
   bool ran = false;
   const double low_c = SettledSupplyC(low, Commanded(house, c), &ran);
@@ -110,7 +118,8 @@ TEST(PlantActuation, CurveOffsetMovesTheSupplyAndEnableSwitchesThePump) {
   c.curve_offset_k = 0.0;
   Plant curve = MakePlant(house);
   const double curve_c = SettledSupplyC(curve, Commanded(house, c), &ran);
-  EXPECT_GT(curve_c, low_c + 3.0);
+  EXPECT_NEAR(low_c, 25.5, 0.3);
+  EXPECT_NEAR(curve_c, 29.5, 0.2);
   c.heat_pump_enable = false;
   Plant off = MakePlant(house);
   SettledSupplyC(off, Commanded(house, c), &ran);
@@ -124,7 +133,7 @@ TEST(PlantActuation, CurveOffsetMovesTheSupplyAndEnableSwitchesThePump) {
 
 TEST(PlantActuation, EnableRelayRunsTheOwnCurve) {
   const HouseConfig house = HouseWith(HeatPumpActuation::kEnableRelay);
-  ActuationCommands c = AllRelays(house);
+  ActuationCommands c = FirstRelays(house);
   c.heat_pump_enable = true;
   Setpoints s = Commanded(house, c);
   s.supply_temperature_k = KelvinFromCelsius(35.0);  // ignored: the pump has no such input
@@ -132,7 +141,7 @@ TEST(PlantActuation, EnableRelayRunsTheOwnCurve) {
   bool ran = false;
   const double supply_c = SettledSupplyC(plant, s, &ran);
   EXPECT_TRUE(ran);
-  EXPECT_LT(supply_c, 29.5 + 2.5);
+  EXPECT_NEAR(supply_c, 29.5, 0.2);
 }
 
 TEST(PlantActuation, RoomThermostatsFollowTheirTargetWithADeadband) {
