@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/scenario/synthetic_winter.h"
 #include "tests/support/test_house.h"
 
@@ -59,6 +61,45 @@ TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) 
     EXPECT_EQ(k.fallback_steps, 0);
     EXPECT_GT(k.energy_kwh, 0.0);
   }
+}
+
+// The faults reach the closed loop: a valve stuck closed leaves its room cooler than
+// with the valve working; a pump that ignores SG-Ready never boosts its supply.
+TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
+  const HouseConfig& house = testing::DefaultHouse();
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  const std::vector<ProfileCase> sg = {StandardProfileCases(house)[2]};
+  ASSERT_EQ(sg.front().name, "sg_ready");
+  const ClosedLoopResult healthy =
+      CompareActuationProfiles(house, scenario, sg, options)->front().result;
+  ClosedLoopOptions faulty = options;
+  faulty.plant.stuck_closed_valves = {{3, scenario.start_time_s + 6 * 3600}};
+  faulty.plant.ignores_sg_ready = true;
+  const ClosedLoopResult broken =
+      CompareActuationProfiles(house, scenario, sg, faulty)->front().result;
+  // The room over the last day: its slab has cooled by then.
+  auto mean_room = [](const ClosedLoopResult& r, int room) {
+    double sum = 0.0;
+    const size_t from = r.rows.size() / 2;
+    for (size_t k = from; k < r.rows.size(); ++k) sum += r.rows[k].room_temperature_k[room];
+    return sum / static_cast<double>(r.rows.size() - from);
+  };
+  auto max_supply = [](const ClosedLoopResult& r) {
+    double m = 0.0;
+    for (const TimeSeriesRow& row : r.rows) m = std::max(m, row.supply_temperature_k);
+    return m;
+  };
+  // Measured: 0.20 K cooler over the second day (the slab and the neighbours hold room 0.4
+  // up; the cold K h come later), and 2.3 K less at the warmest supply.
+  EXPECT_LT(mean_room(broken, 3), mean_room(healthy, 3) - 0.1);
+  EXPECT_LT(max_supply(broken), max_supply(healthy) - 1.0);
 }
 
 }  // namespace
