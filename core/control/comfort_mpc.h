@@ -152,7 +152,8 @@ class ComfortMpc {
   StatusOr<ComfortMpcResult> Solve(const ComfortMpcInputs& inputs,
                                    const ComfortMpcOptions& options = {}) const;
   // The optimum for one fixed valve vector (one QP); the outcome refers to that QP.
-  // FailedPrecondition when no supply trajectory keeps P_h >= 0 for these valves.
+  // FailedPrecondition when no supply trajectory keeps P_h >= 0 for these valves. It
+  // honours the supply range of the inputs but not first_supply_choices_k (Solve does).
   StatusOr<ComfortMpcResult> SolveForValves(const ComfortMpcInputs& inputs,
                                             const std::vector<bool>& valves_open) const;
   // Evaluates V for given valves and supply temperatures (the floor slacks at their
