@@ -1,0 +1,106 @@
+// The installation profiles in closed loop (docs/installation-profiles.md, short form):
+// two winter days on the default house, the plant executing each profile's commands. A
+// profile may cost a little more than the supply setpoint (it cannot deliver every supply),
+// but no room may be colder.
+#include "core/sim/actuation_comparison.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "core/scenario/synthetic_winter.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+// SG-Ready has three supplies to choose from: over these two days it cost 7.4 % more than
+// the supply setpoint (3.9 % over the week, docs/installation-profiles.md). The enable relay
+// cannot modulate at all but cost less here (-6 %): its curve overheats instead (warm K h).
+constexpr double kSgReadyCostMargin = 0.10;
+
+TEST(ActuationComparison, CommissionedCurveIsValidAndFalling) {
+  const HouseConfig& house = testing::DefaultHouse();
+  const std::vector<HeatingCurvePoint> curve = CommissionedHeatingCurve(house);
+  ASSERT_GE(curve.size(), 2u);
+  EXPECT_GT(curve.front().supply_c, curve.back().supply_c);
+  for (const ProfileCase& c : StandardProfileCases(house)) {
+    HouseConfig h = house;
+    h.actuation = c.actuation;
+    EXPECT_TRUE(ValidateHouse(h).empty()) << c.name;
+  }
+}
+
+TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) {
+  const HouseConfig& house = testing::DefaultHouse();
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  StatusOr<std::vector<ProfileRun>> runs =
+      CompareActuationProfiles(house, scenario, StandardProfileCases(house), options);
+  ASSERT_TRUE(runs.ok()) << runs.status().message();
+  ASSERT_EQ(runs->size(), 5u);
+  const Kpis& base = runs->front().result.kpis;
+  ASSERT_EQ(runs->front().name, "supply_setpoint");
+  for (const ProfileRun& run : *runs) {
+    SCOPED_TRACE(run.name);
+    const Kpis& k = run.result.kpis;
+    // Within 5 %, except SG-Ready's measured margin above.
+    const double margin = run.name == "sg_ready" ? kSgReadyCostMargin : 0.05;
+    EXPECT_LE(k.cost_dkk, (1.0 + margin) * base.cost_dkk) << k.cost_dkk << " vs " << base.cost_dkk;
+    ASSERT_EQ(k.discomfort_cold_kh_per_room.size(), base.discomfort_cold_kh_per_room.size());
+    for (size_t i = 0; i < k.discomfort_cold_kh_per_room.size(); ++i) {
+      EXPECT_LE(k.discomfort_cold_kh_per_room[i], base.discomfort_cold_kh_per_room[i] + 1.0)
+          << "room " << house.rooms[i].id;
+    }
+    EXPECT_EQ(k.fallback_steps, 0);
+    EXPECT_GT(k.energy_kwh, 0.0);
+  }
+}
+
+// The faults reach the closed loop: a valve stuck closed leaves its room cooler than
+// with the valve working; a pump that ignores SG-Ready never boosts its supply.
+TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
+  const HouseConfig& house = testing::DefaultHouse();
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  const std::vector<ProfileCase> sg = {StandardProfileCases(house)[2]};
+  ASSERT_EQ(sg.front().name, "sg_ready");
+  const ClosedLoopResult healthy =
+      CompareActuationProfiles(house, scenario, sg, options)->front().result;
+  ClosedLoopOptions faulty = options;
+  faulty.plant.stuck_closed_valves = {{3, scenario.start_time_s + 6 * 3600}};
+  faulty.plant.ignores_sg_ready = true;
+  const ClosedLoopResult broken =
+      CompareActuationProfiles(house, scenario, sg, faulty)->front().result;
+  // The room over the last day: its slab has cooled by then.
+  auto mean_room = [](const ClosedLoopResult& r, int room) {
+    double sum = 0.0;
+    const size_t from = r.rows.size() / 2;
+    for (size_t k = from; k < r.rows.size(); ++k) sum += r.rows[k].room_temperature_k[room];
+    return sum / static_cast<double>(r.rows.size() - from);
+  };
+  auto max_supply = [](const ClosedLoopResult& r) {
+    double m = 0.0;
+    for (const TimeSeriesRow& row : r.rows) m = std::max(m, row.supply_temperature_k);
+    return m;
+  };
+  // Measured: 0.20 K cooler over the second day (the slab and the neighbours hold room 0.4
+  // up; the cold K h come later), and 2.3 K less at the warmest supply.
+  EXPECT_LT(mean_room(broken, 3), mean_room(healthy, 3) - 0.1);
+  EXPECT_LT(max_supply(broken), max_supply(healthy) - 1.0);
+}
+
+}  // namespace
+}  // namespace heatmpc
