@@ -89,6 +89,9 @@ export function houseApi(houseId) {
     budget: () => request('GET', `${base}/budget`),
     references: () => request('GET', `${base}/references`),
     schedule: () => request('GET', `${base}/schedule`),
+    putSchedule: (rooms) => request('PUT', `${base}/schedule`, { rooms }, { auth: true }),
+    putAway: (body) => request('PUT', `${base}/away`, body, { auth: true }),
+    deleteAway: () => request('DELETE', `${base}/away`, undefined, { auth: true }),
     putReferences: (rooms) => request('PUT', `${base}/references`, { rooms }, { auth: true }),
     seriesCatalogue: () => request('GET', `${base}/history/series`),
     // The server caps the series per query (64 in the first server): ask in chunks of 32

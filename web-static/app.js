@@ -11,7 +11,10 @@ import { ReferenceEditor, askToken, updateTokenButton } from './refs.js';
 import { renderKpis } from './figures.js';
 import { renderPlan } from './plan.js';
 import { renderSummary as fillSummary } from './summary.js';
-import { buildRoomTable, renderSetpoints, renderRooms } from './now.js';
+import { buildRoomTable, renderSetpoints, renderRooms, heatPumpLine } from './now.js';
+import { ScheduleEditor } from './schedule.js';
+import { MoneyView } from './money.js';
+import { setUpTheme } from './theme.js';
 import { ModelPanel } from './model.js';
 
 const $ = (id) => document.getElementById(id);
@@ -146,14 +149,17 @@ async function selectHouse(id) {
   buildRoomTable(app.rooms);
   buildRoomPicker();
   editor.build(app.comfort);
+  schedules.build();
   await refreshAll();
 }
 
+// Loads everything once: each request is sent once (refreshNow does not start the
+// window itself here, and the window waits for the house's clock from refreshNow).
 async function refreshAll() {
   if (!app.api) return; // main() is still loading the houses
   await refreshCatalogue();
-  await refreshNow();
-  await Promise.all([refreshWindow(), refreshPlan(), modelPanel.refresh()]);
+  await refreshNow({ all: true });
+  await Promise.all([refreshWindow(), refreshPlan(), modelPanel.refresh(), money.refresh(), schedules.refresh()]);
 }
 
 // The model panel (versions, validation, accept/rollback, mode).
@@ -239,7 +245,7 @@ function latestTime(...times) {
   return ms.length ? new Date(Math.max(...ms)) : null;
 }
 
-async function refreshNow() {
+async function refreshNow({ all = false } = {}) {
   if (!app.api) return;
   const api = app.api;
   const measuredNames = app.rooms.map((r) => ROOM_MEASURED(r.id)).filter((n) => app.catalogue.has(n));
@@ -251,6 +257,8 @@ async function refreshNow() {
   ]);
   if (api !== app.api) return; // the house changed meanwhile
   if (sp !== undefined) app.setpoints = sp;
+  if (references) app.references = references;
+  if (schedule !== undefined) app.schedule = schedule;
   const clockGuess = latestTime(sp && sp.time, state && state.time) || app.houseTime || new Date();
   const measured = {};
   if (measuredNames.length) {
@@ -266,12 +274,32 @@ async function refreshNow() {
   renderSetpoints(app.setpoints);
   renderRooms(state, references, measured, app.setpoints, schedule);
   renderSummary();
+  renderHeatPumpLine();
+  renderFollowing(app.setpoints);
   if (updateSelection()) drawRoomChart(); // a room left or came back to its band
   if (references) editor.show(references);
+  if (schedule) schedules.show(schedule);
   editor.renderNext(app.setpoints);
   window.heatmpcDashboard.refreshed.now = Date.now();
   pulse();
-  if (!before && app.houseTime && app.window.kind !== 'custom') await refreshWindow();
+  if (!all && !before && app.houseTime && app.window.kind !== 'custom') await refreshWindow();
+}
+
+function renderHeatPumpLine() {
+  const line = heatPumpLine(app.setpoints, app.budget, { rooms: app.rooms, references: app.references, comfort: app.comfort });
+  $('hp-line').textContent = line;
+}
+
+// Setpoints "following" (when the server sends it): whether the house does what heatmpc
+// asked. A warning names each actuator that does not, since when and why.
+function renderFollowing(sp) {
+  const f = sp && sp.following;
+  const box = $('following-warning');
+  if (!f || f.status !== 'not_following') { box.hidden = true; box.textContent = ''; return; }
+  const parts = (f.actuators || []).map((a) => `${a.actuator}${a.since ? ` since ${fmt.when(a.since)}` : ''}` +
+    `${a.reason ? ` (${fmt.localiseTimes(a.reason)})` : ''}`);
+  box.textContent = `Warning: the house is not doing what heatmpc asked${parts.length ? `: ${parts.join('; ')}` : ''}.`;
+  box.hidden = false;
 }
 
 const renderSummary = () => fillSummary(app);
@@ -450,7 +478,8 @@ function drawRoomChart() {
     if (!app.selection.rooms.has(room.id)) return;
     const color = PALETTE[i % PALETTE.length];
     specs.push({ name: ROOM_MEASURED(room.id), what: `${room.name} temperature`, color, room: room.id, role: 'measured' });
-    specs.push({ name: ROOM_REFERENCE(room.id), what: `${room.name} reference`, color, room: room.id, role: 'reference', dash: [5, 4], width: 1.2 });
+    specs.push({ name: ROOM_REFERENCE(room.id), what: `${room.name} target`, color, room: room.id, role: 'reference', dash: [5, 4], width: 1.2,
+      bandK: Number.isFinite(app.comfort.band_k) ? app.comfort.band_k : 1 });
   });
   drawHistory(charts.rooms, specs, app.selection.rooms.size ? '' : 'Pick rooms above.');
 }
@@ -474,6 +503,7 @@ async function refreshPlan() {
   app.budget = budget;
   renderPlan(budget, charts);
   renderSummary();
+  renderHeatPumpLine();
   window.heatmpcDashboard.refreshed.plan = Date.now();
 }
 
@@ -486,7 +516,19 @@ const editor = new ReferenceEditor({
   onSaved: () => { refreshNow(); },
 });
 
+const schedules = new ScheduleEditor({
+  getApi: () => app.api,
+  getRooms: () => app.rooms,
+  getComfort: () => app.comfort,
+  getHouseTime: () => app.houseTime,
+  onSaved: () => { refreshNow(); },
+});
+
+const money = new MoneyView({ getApi: () => app.api, getHouseTime: () => app.houseTime });
+window.heatmpcDashboard.money = money;
+
 function setUpControls() {
+  setUpTheme(() => { for (const c of Object.values(registry)) c.restyle(); money.redraw(); });
   $('tz').textContent = `${fmt.timeZone} (${new Intl.DateTimeFormat().resolvedOptions().locale})`;
   updateTokenButton();
   $('token-button').addEventListener('click', async () => {
@@ -550,6 +592,7 @@ async function main() {
     if (app.window.kind !== 'custom') await refreshWindow();
     await refreshPlan();
     await modelPanel.refresh();
+    await money.refresh();
   }, POLL_CHARTS_MS);
   window.heatmpcDashboard.ready = true;
 }

@@ -6,6 +6,7 @@
 // series) as the value in force. uPlot is loaded as the global `uPlot` from /vendor/uplot/.
 import { timeTicks, num, integer, when } from './format.js';
 import { display, alignLines, valueAt } from './series.js';
+import { themeColor } from './theme.js';
 
 export const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf',
   '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22', '#393b79', '#637939'];
@@ -50,7 +51,12 @@ export class Chart {
     this.readoutEl.className = 'chart-readout';
     this.note = document.createElement('p');
     this.note.className = 'chart-note';
-    el.append(this.holder, this.readoutEl, this.note);
+    // The chart in words, for those who do not see it (and anyone reading quickly).
+    this.summaryEl = document.createElement('p');
+    this.summaryEl.className = 'chart-summary';
+    this.holder.setAttribute('role', 'img');
+    el.append(this.holder, this.readoutEl, this.note, this.summaryEl);
+    this.last = null;
     registry[name] = this;
     this.resizer = new ResizeObserver(() => {
       if (this.plot) this.plot.setSize({ width: this.width(), height: this.plotHeight() });
@@ -65,7 +71,9 @@ export class Chart {
   // color, dash, width}]. range: [from, to] Dates for the x axis (the window). note: text
   // under the chart (what is missing, in words).
   update(lines, { range = null, note = '' } = {}) {
+    this.last = [lines, { range, note }];
     this.note.textContent = note;
+    this.summaryEl.textContent = '';
     if (typeof uPlot === 'undefined') { // the library did not load: say so, draw nothing
       this.el.classList.add('empty');
       this.note.textContent = MISSING_LIBRARY;
@@ -99,6 +107,29 @@ export class Chart {
       this.signature = signature;
       this.plot = new uPlot(this.options(shown, units), data, this.holder);
     }
+    this.summaryEl.textContent = this.describe(data);
+    this.holder.setAttribute('aria-label', this.summaryEl.textContent);
+  }
+
+  // Redraws with the theme's colours (after a switch between light and dark).
+  restyle() {
+    this.signature = '';
+    if (this.last) this.update(...this.last);
+  }
+
+  // One sentence per line: its range and its last value; a state's share of the time on.
+  describe(data) {
+    const xs = data[0];
+    if (!xs.length) return '';
+    const parts = this.lines.map((line, i) => {
+      const ys = data[i + 1].filter((v) => v !== null && v !== undefined && Number.isFinite(v));
+      if (!ys.length) return `${line.label}: no data`;
+      if (line.state) return `${line.label}: on ${integer(100 * ys.filter((v) => v > 0.5).length / ys.length)} % of the time`;
+      const f = (v) => (line.integer ? integer(v) : `${num(v, line.digits)}${line.unit ? ` ${line.unit}` : ''}`);
+      const lo = Math.min(...ys); const hi = Math.max(...ys);
+      return `${line.label}: ${lo === hi ? f(lo) : `${f(lo)} to ${f(hi)}`}, last ${f(ys[ys.length - 1])}`;
+    });
+    return `In words, ${when(xs[0])} – ${when(xs[xs.length - 1])}: ${parts.join('; ')}.`;
   }
 
   // The text a line reads at index idx of the plot's data ("21.3 °C", "on", "–").
@@ -114,24 +145,28 @@ export class Chart {
 
   options(shown, units) {
     const scales = { x: { time: true, range: (_u, min, max) => this.range || [min, max] } };
-    const axes = [{ values: timeTicks, space: 80, size: 44, stroke: '#555', grid: { stroke: '#eee' } }];
+    const ink = themeColor('--chart-ink', '#444'); const grid = themeColor('--chart-grid', '#e6e6e6');
+    const axes = [{ values: timeTicks, space: 80, size: 44, stroke: ink, grid: { stroke: grid }, ticks: { stroke: grid } }];
     units.forEach((unit, i) => {
       const key = `u${i}`;
       const line = shown.find((l) => !l.state && l.unit === unit);
       scales[key] = line.integer ? { range: (_u, _min, max) => [0, Math.max(1, Math.ceil(max))] } : { auto: true };
       if (i > 1) return; // a third unit: read in the legend, no axis of its own
+      // Every axis says what it measures: a long unit as its label, a count (no unit)
+      // by the name of its line ("Open valves (setpoint)").
       const long = unit.length > 3;
+      const label = long ? unit : (unit === '' ? line.label : '');
       axes.push({
-        scale: key, side: i === 0 ? 3 : 1, stroke: '#555', size: axisSize, grid: { show: i === 0, stroke: '#eee' },
+        scale: key, side: i === 0 ? 3 : 1, stroke: ink, size: axisSize, grid: { show: i === 0, stroke: grid }, ticks: { stroke: grid },
         values: tickValues(long ? '' : unit, line.digits, line.integer),
-        ...(long ? { label: unit, labelSize: 18, labelFont: '12px system-ui, sans-serif' } : {}),
+        ...(label ? { label, labelSize: 18, labelFont: '12px system-ui, sans-serif' } : {}),
       });
     });
     if (shown.some((l) => l.state)) {
       scales[STATE_SCALE] = { range: [0, 1] };
       // Alone on a chart, a state gets an axis reading off/on; beside others, only its band.
       if (!units.length) {
-        axes.push({ scale: STATE_SCALE, side: 3, size: 50, stroke: '#555', splits: () => [0, 1],
+        axes.push({ scale: STATE_SCALE, side: 3, size: 50, stroke: ink, splits: () => [0, 1],
           values: (_u, splits) => splits.map((v) => (v >= 0.5 ? 'on' : 'off')) });
       }
     }
@@ -154,11 +189,18 @@ export class Chart {
       // series is often the next hour's.
       cursor: { points: { size: 5 }, dataIdx: (_u, _seriesIdx, idx) => idx }, legend: { live: true },
     };
+    // The comfort band: a line with bandK (a room's target) gets its band, target ± bandK,
+    // shaded under the lines in the line's colour.
+    const banded = shown.map((l, i) => [l, i]).filter(([l]) => Number.isFinite(l.bandK));
+    if (banded.length) {
+      opts.hooks = { drawClear: [(u) => this.drawBands(u, banded)] };
+    }
     if (this.readout) {
       opts.legend = { show: false };
       const idle = 'Point at the chart to read values.';
       this.readoutEl.textContent = idle;
       opts.hooks = {
+        ...(opts.hooks || {}),
         setCursor: [(u) => {
           const idx = u.cursor.idx;
           this.readoutEl.textContent = idx === null || idx === undefined ? idle : this.readout(this, idx);
@@ -166,5 +208,30 @@ export class Chart {
       };
     }
     return opts;
+  }
+
+  drawBands(u, banded) {
+    const ctx = u.ctx;
+    const { left, top, width, height } = u.bbox;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(left, top, width, height);
+    ctx.clip();
+    for (const [line, i] of banded) {
+      const xs = u.data[0]; const ys = u.data[i + 1];
+      const scale = u.series[i + 1].scale;
+      ctx.fillStyle = `${line.color}22`;
+      for (let k = 0; k < xs.length; ++k) {
+        const v = valueAt(xs, ys, k, this.lines[i].threshold);
+        if (v === null || v === undefined) continue;
+        // A target holds until the next point (a step): each point's band reaches the next.
+        const x0 = u.valToPos(xs[k], 'x', true);
+        const x1 = u.valToPos(k + 1 < xs.length ? xs[k + 1] : xs[k], 'x', true);
+        const yHi = u.valToPos(v + line.bandK, scale, true);
+        const yLo = u.valToPos(v - line.bandK, scale, true);
+        ctx.fillRect(x0, yHi, Math.max(1, x1 - x0), yLo - yHi);
+      }
+    }
+    ctx.restore();
   }
 }

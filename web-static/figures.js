@@ -44,32 +44,40 @@ export function renderKpis(k, { roomNames, roomCount }) {
   const energyKnown = k.energy_known_hours > 0;
   const split = Number.isFinite(k.discomfort_cold_kh) && Number.isFinite(k.discomfort_warm_kh)
     ? `${fmt.kh(k.discomfort_cold_kh)} too cold, ${fmt.kh(k.discomfort_warm_kh)} too warm` : '';
+  // Everyday figures first; the engineering ones under "Advanced" (a <details> inside
+  // the grid, so every card is still one of #kpis).
   box.append(
-    figure('Comfort RMS', k.comfort_rms_k, (v) => fmt.kelvin(v), {
-      key: 'comfort_rms_k', why: noRooms, title: 'Root mean square of room temperature minus reference, over rooms and time' }),
-    figure('Discomfort', k.discomfort_kh, (v) => fmt.kh(v), {
-      key: 'discomfort_kh', why: noRooms, detail: split,
-      title: 'Time integral of how far rooms were outside the comfort band, summed over rooms' }),
+    figure('Outside the comfort band', k.discomfort_kh, (v) => `${fmt.num(v, 1)} °C·h`, {
+      key: 'discomfort_kh', why: noRooms, detail: split ? `${split}; 1 °C too cold for 1 hour counts 1` : '1 °C too cold for 1 hour counts 1',
+      title: 'How far and how long rooms were outside their comfort band, summed over rooms' }),
     worstRoomCard(k, roomNames, noRooms),
     figure('Electricity', k.energy_kwh, (v) => fmt.kwh(v), { key: 'energy_kwh', why: noPower, title: 'Heat pump electricity' }),
     figure('From the grid', k.grid_energy_kwh, (v) => fmt.kwh(v), { key: 'grid_energy_kwh', why: noPower,
-      title: 'Heat pump electricity not covered by PV' }),
-    figure('Cost', k.cost_dkk, (v) => fmt.dkk(v), { key: 'cost_dkk', why: noPower, title: 'Grid electricity times the price in force' }),
+      title: 'Heat pump electricity not covered by solar panels' }),
+    figure('Cost', k.cost_dkk, (v) => fmt.dkk(v), { key: 'cost_dkk', why: noPower, title: 'Grid electricity times the price at the time' }),
     // The server answers null for delivered heat and starts without their data; fallback
     // steps are 0 in a window without steps, so read that as unknown.
     figure('Heat delivered', k.heat_kwh, (v) => fmt.kwh(v), { key: 'heat_kwh',
       why: 'no delivered heat (supply, return and valves) in this window',
       title: 'Heat into the floors, from supply, return and open valves' }),
+  );
+  const advanced = document.createElement('details');
+  advanced.className = 'advanced kpi-advanced';
+  advanced.innerHTML = '<summary>Advanced figures</summary><div class="kpis"></div>';
+  advanced.querySelector('.kpis').append(
+    figure('Typical distance from target (RMS)', k.comfort_rms_k, (v) => `${fmt.num(v, 2)} °C`, {
+      key: 'comfort_rms_k', why: noRooms, title: 'Root mean square of room temperature minus target, over rooms and time' }),
     figure('Compressor starts', k.compressor_starts, (v) => fmt.integer(v), {
       key: 'compressor_starts', why: noPower }),
     figure('Fallback steps', k.control_steps > 0 ? k.fallback_steps : null, (v) => fmt.integer(v), {
       key: 'fallback_steps', why: 'no control steps in this window',
-      detail: k.control_steps > 0 ? `of ${fmt.integer(k.control_steps)} control steps` : '',
-      title: 'Control steps decided by the rule-based fallback' }),
+      detail: k.control_steps > 0 ? `decided by the simple rule, of ${fmt.integer(k.control_steps)} quarter-hours` : '',
+      title: 'Quarter-hour control steps decided by the simple thermostat rule instead of the optimiser' }),
   );
+  box.append(advanced);
   const parts = [];
   if (!(k.room_known_hours > 0) && !energyKnown && !(k.control_steps > 0)) parts.push('The server has no data for this window.');
-  if (Number.isFinite(k.comfort_band_k)) parts.push(`Comfort band: ±${fmt.numShort(k.comfort_band_k, 2)} K around each reference.`);
+  if (Number.isFinite(k.comfort_band_k)) parts.push(`Comfort band: ±${fmt.numShort(k.comfort_band_k, 2)} °C around each target.`);
   if (Number.isFinite(k.hours)) {
     parts.push(`Room temperatures known for ${fmt.numShort(k.room_known_hours, 1)} of ${fmt.numShort(k.hours * roomCount, 1)} room-hours; ` +
       `heat-pump power for ${fmt.numShort(k.energy_known_hours, 1)} of ${fmt.numShort(k.hours, 1)} h.`);

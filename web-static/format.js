@@ -94,7 +94,7 @@ export function listWords(items) {
 
 // Who decided the setpoints, in words (API.md: setpoints "source").
 const SOURCE_TEXT = {
-  comfort_mpc: 'comfort MPC', flex_off: 'the plan: heat pump off', fallback: 'fallback rule',
-  initial: 'nothing computed yet', excitation: 'excitation day (staggered valve openings)',
+  comfort_mpc: 'heatmpc, room by room', flex_off: 'heatmpc\'s plan: heat pump off', fallback: 'a simple thermostat rule',
+  initial: 'nothing computed yet', excitation: 'a test day (the valves open in turn)',
 };
 export const sourceText = (source) => SOURCE_TEXT[source] || source || '–';

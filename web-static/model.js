@@ -3,7 +3,7 @@
 // chart of the measured temperature on the held-out days against the old and the new
 // model's predictions) and its parameters (old against new), a button to use a version
 // (adopt a fit, or roll back), and the shadow/active mode.
-import { withToken } from './refs.js';
+import { withToken, confirmDialog } from './refs.js';
 import * as fmt from './format.js';
 import { Chart, PALETTE } from './charts.js';
 
@@ -41,6 +41,8 @@ export class ModelPanel {
       return;
     }
     this.mode = list.mode;
+    // The header says on every screen whether heatmpc switches anything.
+    $('mode-badge').hidden = list.mode !== 'shadow';
     $('model-mode').textContent = list.mode === 'shadow' ? 'shadow (advice only)' : 'active';
     $('model-mode-help').textContent = list.mode === 'shadow'
       ? 'The setpoints are advice; the house keeps its own thermostats.'
@@ -105,6 +107,10 @@ export class ModelPanel {
       cell(row, num(single.old_rms_k && single.old_rms_k['24h']));
       cell(row, num(single.new_rms_k && single.new_rms_k['24h']));
     }
+    // A house-file version has no validation or fit: say so instead of empty tables.
+    const noRooms = !rooms.rows.length;
+    $('model-rooms').closest('.table-scroll').hidden = noRooms;
+    $('model-rooms').closest('.table-scroll').previousElementSibling.hidden = noRooms;
     const names = Object.fromEntries(((v.house && v.house.rooms) || []).map((r) => [r.id, r.name || r.id]));
     this.series = report.holdout_series && Array.isArray(report.holdout_series.rooms) &&
       report.holdout_series.rooms.length ? { ...report.holdout_series, names } : null;
@@ -128,6 +134,9 @@ export class ModelPanel {
       cell(row, sci(p.new));
       cell(row, sci(p.std_error));
     }
+    const noParams = !params.rows.length;
+    $('model-params').closest('.table-scroll').hidden = noParams;
+    $('model-params').closest('.table-scroll').previousElementSibling.hidden = noParams;
     // Parameters the data could not determine (a floor whose valve hardly opened) were kept.
     const held = Array.isArray(report.held_parameters) ? report.held_parameters : [];
     $('model-held').hidden = held.length === 0;
@@ -177,6 +186,13 @@ export class ModelPanel {
 
   async toggleMode() {
     $('model-error').textContent = '';
+    if (this.mode === 'shadow' && !await confirmDialog('Let heatmpc control the heating?',
+      'From the next control step heatmpc switches the heat pump and opens and closes the ' +
+      'room valves itself; your thermostats no longer decide. You can switch back to advice ' +
+      'only at any time.', 'Yes, let heatmpc control')) {
+      $('model-status').textContent = 'Nothing changed: heatmpc still gives advice only.';
+      return;
+    }
     try {
       const answer = await withToken(() => this.getApi().putMode(this.mode === 'shadow' ? 'active' : 'shadow'));
       $('model-status').textContent = `Mode: ${answer.mode}.`;

@@ -59,8 +59,8 @@ export function renderPlan(b, charts) {
   const from = Date.parse(points[0].time);
   const to = Date.parse(points[points.length - 1].time) + dtS * 1000;
   const outcome = b.outcome ? `, ${b.outcome === 'optimal' ? 'proven optimal' : fmt.localiseTimes(b.reason || b.outcome)}` : '';
-  $('plan-label').textContent = `Planned at ${fmt.when(b.planned_at ?? b.computed_at)} for ${fmt.when(new Date(from))} – ${fmt.when(new Date(to))}, ` +
-    `${fmt.integer(points.length)} steps of ${fmt.integer(dtS / 60)} min` +
+  $('plan-label').textContent = `Made at ${fmt.when(b.planned_at ?? b.computed_at)}, for ${fmt.when(new Date(from))} – ${fmt.when(new Date(to))}.`;
+  $('plan-detail').textContent = `${fmt.integer(points.length)} steps of ${fmt.integer(dtS / 60)} min` +
     `${Number.isFinite(b.solve_time_ms) ? `; solved in ${fmt.ms(b.solve_time_ms)}` : ''}${outcome}.`;
   const cost = planCost(b);
   const base = b.baseline_estimate || {};
@@ -69,7 +69,7 @@ export function renderPlan(b, charts) {
     kpiCard('Expected cost', fmt.dkk(cost.value), { key: 'expected_cost', title: cost.fromPlan ? 'The plan\'s own figure'
       : 'This server sends no expected cost: grid power bought × price, summed over the plan' }),
     kpiCard('Electricity', fmt.kwh(planEnergy(b)), { key: 'energy', title: 'Heat pump electricity over the plan' }),
-    figure('Thermostat (estimate)', base.cost_dkk, (v) => fmt.dkk(v), {
+    figure('A thermostat would pay (estimate)', base.cost_dkk, (v) => fmt.dkk(v), {
       key: 'baseline_cost', why: 'the server sends no thermostat estimate',
       detail: Number.isFinite(base.energy_kwh) ? `${fmt.kwh(base.energy_kwh)}, the planner's estimate` : '',
       title: base.description || '' }),

@@ -54,6 +54,24 @@ export async function withToken(write) {
   throw new ApiError(401, 'token_refused', 'The server did not accept the token: nothing was changed.', null);
 }
 
+// Asks before a change that acts on the house at once; resolves true when confirmed.
+export function confirmDialog(title, text, okLabel) {
+  const dialog = $('confirm-dialog');
+  $('confirm-title').textContent = title;
+  $('confirm-text').textContent = text;
+  $('confirm-ok').textContent = okLabel;
+  return new Promise((resolve) => {
+    const done = () => {
+      dialog.removeEventListener('close', done);
+      resolve(dialog.returnValue === 'ok');
+    };
+    dialog.addEventListener('close', done);
+    dialog.returnValue = '';
+    dialog.showModal();
+    $('confirm-cancel').focus();
+  });
+}
+
 export function updateTokenButton() {
   $('token-button').textContent = getToken() ? 'Forget token' : 'Sign in to change';
 }
@@ -151,6 +169,12 @@ export class ReferenceEditor {
     const range = this.rangeText ? ` between ${this.rangeText}` : '';
     if (r.error === 'empty') return { error: `Empty: type a temperature${range}.` };
     if (r.error) return { error: `"${raw.trim()}" is not a temperature: type a number such as ${fmt.num(21.5, 1)}.` };
+    // The house's range is checked here, before anything is sent (the server checks it too).
+    const { reference_min_c: min, reference_max_c: max } = this.comfort || {};
+    if (Number.isFinite(min) && Number.isFinite(max) && (r.value < min || r.value > max)) {
+      return { error: `${fmt.numShort(r.value, 2)} °C is outside the house's range: choose between ` +
+        `${fmt.numShort(min, 1)} °C and ${fmt.numShort(max, 1)} °C.` };
+    }
     return r;
   }
 
@@ -259,7 +283,7 @@ export class ReferenceEditor {
       tr.innerHTML = '<td></td><td></td><td></td>';
       tr.children[0].textContent = room.name;
       tr.children[1].textContent = fmt.celsius(this.watch.refs[room.id]);
-      tr.children[2].innerHTML = open === undefined ? '–' : `<span class="valve ${open ? 'open' : 'closed'}">${open ? 'open' : 'closed'}</span>`;
+      tr.children[2].innerHTML = open === undefined ? '–' : `<span class="valve-badge ${open ? 'open' : 'closed'}">${open ? 'open' : 'closed'}</span>`;
       body.append(tr);
     }
     table.hidden = false;

@@ -71,8 +71,8 @@ const browser = await chromium.launch({
 });
 
 // A page in a fresh context (own sessionStorage) that records what went wrong.
-async function openPage(url, { locale = 'en-US', width = 1400, height = 1000 } = {}) {
-  const context = await browser.newContext({ locale, timezoneId: 'Europe/Copenhagen', viewport: { width, height } });
+async function openPage(url, { locale = 'en-US', width = 1400, height = 1000, colorScheme = 'light' } = {}) {
+  const context = await browser.newContext({ locale, timezoneId: 'Europe/Copenhagen', viewport: { width, height }, colorScheme });
   const page = await context.newPage();
   page.setDefaultTimeout(10000);
   const problems = []; const requests = [];
@@ -142,6 +142,62 @@ async function windowRefreshed(page, action) {
   return until(() => page.evaluate((b) => (window.heatmpcDashboard.refreshed.window || 0) > b, before), 20000, 100);
 }
 
+
+// WCAG 2 contrast of every visible element matching the selectors against the first
+// opaque background behind it (relative luminance, (L1 + 0.05) / (L2 + 0.05)). A sample
+// of every badge variant is put in a card first, so that each is measured whatever the
+// house's state is, then removed.
+const BADGE_SAMPLES = ['status-badge status-cold', 'status-badge status-warm', 'status-badge status-ok',
+  'status-badge status-unknown', 'valve-badge open', 'valve-badge closed', 'badge source-comfort_mpc',
+  'badge source-flex_off', 'badge source-fallback', 'badge source-initial', 'badge stale', 'badge'];
+const contrastReport = (page) => page.evaluate((samples) => {
+  const box = document.createElement('div');
+  box.className = 'card contrast-samples';
+  for (const cls of samples) {
+    const span = document.createElement('span');
+    span.className = cls;
+    span.textContent = 'sample';
+    box.append(span, ' ');
+  }
+  document.querySelector('main').append(box);
+  const parse = (c) => {
+    const m = /rgba?\(([^)]+)\)/.exec(c);
+    if (!m) return null;
+    const p = m[1].split(/[\s,/]+/).filter(Boolean).map(Number);
+    return { r: p[0], g: p[1], b: p[2], a: p.length > 3 ? p[3] : 1 };
+  };
+  const lum = ({ r, g, b }) => {
+    const f = (v) => { const x = v / 255; return x <= 0.03928 ? x / 12.92 : ((x + 0.055) / 1.055) ** 2.4; };
+    return 0.2126 * f(r) + 0.7152 * f(g) + 0.0722 * f(b);
+  };
+  const bg = (el) => {
+    for (let e = el; e; e = e.parentElement) {
+      const c = parse(getComputedStyle(e).backgroundColor);
+      if (c && c.a > 0.5) return c;
+    }
+    return parse(getComputedStyle(document.documentElement).backgroundColor) || { r: 255, g: 255, b: 255 };
+  };
+  const out = [];
+  const selectors = ['.status-badge', '.valve-badge', '.badge', '.mode-badge', '.tile-heat', '.tile-target', '.muted',
+    '.kpi-label', '.chart-summary', 'button', '.segmented label'];
+  for (const el of document.querySelectorAll(selectors.join(','))) {
+    if (!el.offsetParent || !el.textContent.trim()) continue;
+    const L1 = lum(parse(getComputedStyle(el).color)); const L2 = lum(bg(el));
+    out.push({ what: `${el.className || el.tagName.toLowerCase()} "${el.textContent.trim().slice(0, 18)}"`,
+      ratio: (Math.max(L1, L2) + 0.05) / (Math.min(L1, L2) + 0.05) });
+  }
+  box.remove();
+  return out;
+}, BADGE_SAMPLES);
+
+// The page's background luminance (0 black .. 1 white).
+const backgroundLuminance = (page) => page.evaluate(() => {
+  const m = /rgba?\(([^)]+)\)/.exec(getComputedStyle(document.body).backgroundColor) ||
+    /rgba?\(([^)]+)\)/.exec(getComputedStyle(document.documentElement).backgroundColor);
+  const [r, g, b] = m[1].split(/[\s,/]+/).map(Number);
+  return (0.2126 * r + 0.7152 * g + 0.0722 * b) / 255;
+});
+
 let mainContext = null;
 try {
   const houses = (await api('GET', '/api/v1/houses')).json;
@@ -157,6 +213,8 @@ try {
   mainContext = context;
   check(await until(() => page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000),
     'page loads its modules and the house list');
+  // Everything the first load asked for (the polls start after "ready").
+  const loadRequests = requests.slice();
 
   // --- charts draw data -----------------------------------------------------------------
   // The demo's simulator needs a little while to post history and for the flex MPC to plan.
@@ -178,6 +236,55 @@ try {
   check((other.values > 0 && other.painted > 200) || (other.note || '').length > 10, 'chart \'other\' draws data or says why not',
     other.values > 0 ? `${other.values} values` : `note "${other.note}"`);
   check(problems.length === 0, 'no console errors while loading and drawing', problems.join(' | '));
+
+  // --- issue 26: each request once on load ---------------------------------------------
+  {
+    const gets = loadRequests.filter((r) => r.method === 'GET' && new URL(r.url).pathname.startsWith('/api/v1/'));
+    const counts = {};
+    for (const r of gets) counts[r.url] = (counts[r.url] || 0) + 1;
+    const twice = Object.entries(counts).filter(([, n]) => n > 1).map(([u, n]) => `${n}x ${new URL(u).pathname}${new URL(u).search.slice(0, 60)}`);
+    check(twice.length === 0 && gets.some((r) => /\/history\?/.test(r.url)) && gets.some((r) => /\/kpis\?/.test(r.url)),
+      'on load each API request (history and KPIs among them) is sent once', twice.join('; ') || `${gets.length} requests, none twice`);
+  }
+
+  // --- issue 26: room tiles at the top ------------------------------------------------------
+  const STATUS_WORDS = { cold: 'Too cold', warm: 'Too warm', ok: 'Comfortable', unknown: 'No reading' };
+  const tileState = () => page.evaluate(() => {
+    const app = window.heatmpcDashboard.app;
+    return { sp: app.setpoints, tiles: [...document.querySelectorAll('#tiles .tile')].map((t) => ({
+      room: t.dataset.room, name: t.querySelector('.tile-name').textContent, now: t.querySelector('.tile-now').textContent,
+      target: t.querySelector('.tile-ref').textContent, status: t.querySelector('.tile-status').textContent.trim(),
+      icon: t.querySelector('.tile-status .icon')?.textContent || '', key: t.dataset.status,
+      heat: t.querySelector('.tile-heat').textContent.trim(), heatValue: t.querySelector('.tile-heat').dataset.value })) };
+  });
+  {
+    const ts = await until(async () => {
+      const s = await tileState();
+      return s.sp && s.tiles.every((t) => t.heatValue !== '') ? s : null;
+    }, 20000, 500) || await tileState();
+    const status = ts.sp?.rooms || {};
+    const wrong = ts.tiles.filter((t) => {
+      const comfort = status[t.room]?.comfort;
+      const key = STATUS_WORDS[comfort] ? comfort : comfort ? 'ok' : 'unknown';
+      return t.key !== key || !t.status.endsWith(STATUS_WORDS[key]) || !t.icon ||
+        t.heatValue !== String(!!ts.sp.valves_open?.[t.room]) || !/heating now/.test(t.heat);
+    });
+    check(ts.tiles.length === roomIds.length && ts.tiles.every((t, i) => t.room === roomIds[i] && t.name === roomNames[roomIds[i]]) &&
+        ts.tiles.every((t) => /^\d+[.,]\d$/.test(t.now) && /°C$/.test(t.target)) && wrong.length === 0,
+      'a tile per room: its name, the temperature now, the target, the status in words with an icon, heating now or not (as GET .../setpoints)',
+      ts.tiles.map((t) => `${t.name} ${t.now} (${t.target}) ${t.status} / ${t.heat}`).join('; '));
+    const line = await text(page, '#hp-line');
+    check(line.startsWith(ts.sp?.heat_pump_on ? 'On' : 'Off') && /: .+\.$/.test(line) && !/_/.test(line),
+      'the heat pump panel says in a sentence whether it is on or off and why', line);
+  }
+
+  // --- issue 26: contrast of the badges and text (light) ------------------------------------
+  {
+    const report = await contrastReport(page);
+    const low = report.filter((r) => r.ratio < 4.5);
+    check(report.length > 20 && low.length === 0, 'light theme: every badge and muted text has contrast >= 4.5:1 (WCAG AA)',
+      low.map((r) => `${r.what} ${r.ratio.toFixed(2)}`).join('; ') || `${report.length} elements, lowest ${Math.min(...report.map((r) => r.ratio)).toFixed(2)}`);
+  }
 
   // --- 3. charts say the right thing ----------------------------------------------------
   // On/off series: on a 0-1 scale of their own, read as on/off, as the API has them.
@@ -478,32 +585,36 @@ try {
     document.getElementById('next-status').textContent), 60000, 1000);
   check(!!answer && /decided by [^._]+[.(]/.test(answer) && !/_/.test(answer), 'the next setpoints after the change are shown, in words', answer || '');
 
-  // --- a bad value shows the API's message next to the field ----------------------------
+  // --- an out-of-range value is refused at the field, with the unit, before sending ---
+  // The API refuses it too (422); the page checks the house's range first, so nothing
+  // reaches the server and the message names the range in °C.
   const bad = 99;
   const expected = await api('PUT', `${hp}/references`, { rooms: { [room]: bad } }, true);
   check(expected.status === 422 && expected.json?.error?.message, 'the API refuses 99 °C with 422 and a message',
     `${expected.status} ${JSON.stringify(expected.json)}`);
+  const rangeWords = new RegExp(`${comfort.reference_min_c} °C and ${comfort.reference_max_c} °C`);
+  let putsBefore = puts();
   await input.fill(String(bad));
   await page.click('#ref-form button[type=submit]');
   check(!(await page.evaluate(() => document.getElementById('token-dialog').open)), 'the second write does not ask for the token again');
   const errorText = await until(async () => (await errorOf(room).textContent()) || null, 10000, 200);
-  check(errorText === expected.json?.error?.message, 'the API\'s message is shown next to the room\'s field',
-    `"${errorText}" vs "${expected.json?.error?.message}" (field ${expected.json?.error?.field})`);
+  check(!!errorText && rangeWords.test(errorText) && puts() === putsBefore,
+    '99 °C is refused next to the room\'s field with the range in °C, and nothing is sent', `"${errorText}", ${puts() - putsBefore} PUTs`);
   check(await input.getAttribute('aria-invalid') === 'true', 'the field is marked invalid');
   check((await api('GET', `${hp}/references`)).json.rooms[room] === wanted, 'the refused value changed nothing');
 
   // --- 6. all rooms at 99: the error is the all-rooms field's, no room is blamed ----------
-  const expectedAll = await api('PUT', `${hp}/references`, { rooms: Object.fromEntries(roomIds.map((r) => [r, bad])) }, true);
   await page.reload({ waitUntil: 'load' }); // a fresh form, the token still in the tab
   await until(() => page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+  putsBefore = puts();
   await page.fill('#ref-all', String(bad));
   await page.click('#ref-all-form button[type=submit]');
   const allError = await until(async () => (await text(page, '#ref-all-error')) || null, 10000, 200);
   const blamed = await page.evaluate(() => [...document.querySelectorAll('#ref-rooms input')].filter((i) => i.getAttribute('aria-invalid') === 'true' ||
     i.closest('.field').querySelector('.field-error').textContent).map((i) => i.dataset.room));
-  check(allError === expectedAll.json?.error?.message && blamed.length === 0 && await page.locator('#ref-all').getAttribute('aria-invalid') === 'true',
-    'all rooms at 99 °C: the API\'s message under the all-rooms field, as sent, and no single room blamed',
-    `"${allError}" vs "${expectedAll.json?.error?.message}", rooms marked: ${blamed.join(', ') || 'none'}`);
+  check(!!allError && rangeWords.test(allError) && puts() === putsBefore && blamed.length === 0 && await page.locator('#ref-all').getAttribute('aria-invalid') === 'true',
+    'all rooms at 99 °C: the range in °C under the all-rooms field, nothing sent, and no single room blamed',
+    `"${allError}", rooms marked: ${blamed.join(', ') || 'none'}`);
 
   // --- 7. which room is short of heat and why ---------------------------------------------
   const coldRoom = roomIds[roomIds.length - 1];
@@ -517,7 +628,7 @@ try {
   const reason = coldSummary.status?.[coldRoom]?.reason || '';
   const reasonPattern = new RegExp(reason.split(/\d{4}-\d{2}-\d{2}T\d{2}:\d{2}(?::\d{2})?Z/)
     .map((s) => s.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')).join('.+?'));
-  check(!!coldSummary.text && /below its reference/.test(coldSummary.text) && !!reason && reasonPattern.test(coldSummary.text) &&
+  check(!!coldSummary.text && /below its target/.test(coldSummary.text) && !!reason && reasonPattern.test(coldSummary.text) &&
       !/\d{4}-\d{2}-\d{2}T/.test(coldSummary.text),
     'the top of the page names the room short of heat and the controller\'s reason, with times in words',
     `${coldSummary.text || 'no sentence naming the cold room'} (server reason: ${reason})`);
@@ -530,7 +641,7 @@ try {
     .map((el) => el.id || el.outerHTML.slice(0, 60)));
   check(unlabelled.length === 0, 'every field, list and button has a label', unlabelled.join(', '));
 
-  const unexpected = problems.filter((e) => !/status of (401|422)|HTTP (401|422) for PUT [^ ]*\/references\)$/.test(e));
+  const unexpected = problems.filter((e) => !/status of (401|422)|HTTP (401|422) for PUT [^ ]*\/(references|schedule|away)\)$/.test(e));
   check(unexpected.length === 0, 'no console errors but the refused writes', unexpected.join(' | '));
 
   // --- the decimal comma where the locale writes one ------------------------------------
@@ -586,12 +697,26 @@ try {
       return /in use/.test(t) ? t : null;
     }, 10000, 200);
     check(!!v1, 'the panel then marks version 1 in use', v1 || '');
+    // Shadow mode says so in the header; switching to active asks first.
+    check(await m.page.locator('#mode-badge').isVisible() && /Advice only/.test(await text(m.page, '#mode-badge')),
+      'in shadow mode the header says "Advice only: your thermostats are in control"');
     await act('switch to active', () => m.page.click('#model-mode-toggle'));
+    const asked = await until(() => m.page.evaluate(() => document.getElementById('confirm-dialog').open), 5000, 100);
+    check(asked, 'switching to active asks for confirmation first');
+    await act('cancel the switch', () => m.page.click('#confirm-cancel'));
+    await sleep(1000);
+    check((await api('GET', '/api/v1/houses/panel-test/mode')).json.mode === 'shadow',
+      'cancelling the confirmation leaves the house in shadow mode (nothing sent)');
+    await act('switch to active again', () => m.page.click('#model-mode-toggle'));
+    await until(() => m.page.evaluate(() => document.getElementById('confirm-dialog').open), 5000, 100);
+    await act('confirm the switch', () => m.page.click('#confirm-ok'));
     const mode = await until(async () => {
       const v = (await api('GET', '/api/v1/houses/panel-test/mode')).json.mode;
       return v === 'active' ? v : null;
     }, 10000, 200);
-    check(mode === 'active', 'the mode button switches the house to active');
+    check(mode === 'active', 'the mode button switches the house to active once confirmed');
+    check(await until(() => m.page.locator('#mode-badge').isHidden(), 20000, 200),
+      'in active mode the header has no "Advice only" badge');
     // (The reload after storing the token aborts the first load's requests: not a problem.)
     const modelProblems = m.problems.filter((e) => /page error|\/model\/|\/mode\b/.test(e) && !/ERR_ABORTED/.test(e));
     check(modelProblems.length === 0, 'no page errors or refused model calls on the model panel', modelProblems.join(' | '));
@@ -692,6 +817,170 @@ try {
     await api('DELETE', fp, undefined, true);
   }
 
+  // --- issue 26: the week's schedule round-trips through the API -------------------------
+  {
+    const putsNow = () => requests.filter((r) => r.method === 'PUT' && /\/schedule$/.test(r.url)).length;
+    const sRoom = roomIds[1] || roomIds[0];
+    await api('PUT', `${hp}/schedule`, { rooms: {} }, true);
+    await page.reload({ waitUntil: 'load' });
+    await until(() => page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+    await act('pick the room in the schedule editor', () => page.selectOption('#sched-room', sRoom));
+    const mon = page.locator('#sched-week .sched-day[data-day="mon"]');
+    await act('add a time on Monday', () => mon.locator('.sched-add').click());
+    await act('type the time and target', async () => {
+      await mon.locator('.sched-point').last().locator('.sched-time').fill('06:30');
+      await mon.locator('.sched-point').last().locator('.sched-ref').fill('40');
+    });
+    // Out of range: refused at the page with the unit, nothing sent.
+    let before = putsNow();
+    await page.click('#sched-save');
+    const schedError = await until(async () => (await text(page, '#sched-error')) || null, 3000, 100);
+    check(!!schedError && /°C/.test(schedError) && putsNow() === before,
+      'a target out of the house\'s range is refused in the editor, with the unit, before sending', schedError || 'no message');
+    await act('type a good target', () => mon.locator('.sched-point').last().locator('.sched-ref').fill('21,5'));
+    await act('copy Monday to every weekday', () => mon.locator('.sched-copy').selectOption('weekdays'));
+    await page.click('#sched-save');
+    const weekdays = ['mon', 'tue', 'wed', 'thu', 'fri'];
+    const saved = await until(async () => {
+      const pts = (await api('GET', `${hp}/schedule`)).json?.rooms?.[sRoom] || [];
+      return pts.find((q) => q.time === '06:30' && q.reference_c === 21.5 && JSON.stringify(q.days) === JSON.stringify(weekdays)) ? pts : null;
+    }, 10000, 300);
+    check(!!saved, 'the editor\'s Monday 06:30 at 21,5 °C, copied to the weekdays, reaches GET .../schedule', JSON.stringify(saved));
+    const shownTue = await text(page, '#sched-week .sched-day[data-day="thu"]');
+    const tueTime = await page.locator('#sched-week .sched-day[data-day="thu"] .sched-time').first().inputValue().catch(() => '');
+    check(tueTime === '06:30' && !/no change/.test(shownTue), 'the editor then shows the schedule the server answered (Thursday 06:30)', tueTime);
+    await act('save this week for every room', async () => { await page.check('#sched-all-rooms'); await page.click('#sched-save'); });
+    const allRooms = await until(async () => {
+      const r = (await api('GET', `${hp}/schedule`)).json?.rooms || {};
+      return roomIds.every((id) => JSON.stringify(r[id]) === JSON.stringify(saved)) ? r : null;
+    }, 10000, 300);
+    check(!!allRooms, 'one save gives every room the same week', Object.keys(allRooms || {}).length + ' rooms');
+    await page.uncheck('#sched-all-rooms').catch(() => {});
+
+    // Away and boost: the API's one override.
+    await act('set away', async () => { await page.fill('#away-temp', '16'); await page.click('#away-save'); });
+    const away = await until(async () => {
+      const a = (await api('GET', `${hp}/schedule`)).json?.away;
+      return a && a.reference_c === 16 && !(a.rooms && a.rooms.length) ? a : null;
+    }, 10000, 300);
+    check(!!away && /16/.test(await text(page, '#away-now')), 'away from the page reaches PUT .../away for every room, and the page says so', JSON.stringify(away));
+    await act('boost a room', async () => {
+      await page.selectOption('#boost-room', sRoom); await page.fill('#boost-temp', '23'); await page.selectOption('#boost-hours', '2');
+      await page.click('#boost-save');
+    });
+    const houseClock = await page.evaluate(() => +window.heatmpcDashboard.app.houseTime);
+    const boost = await until(async () => {
+      const a = (await api('GET', `${hp}/schedule`)).json?.away;
+      return a && a.reference_c === 23 && JSON.stringify(a.rooms) === JSON.stringify([sRoom]) ? a : null;
+    }, 10000, 300);
+    check(!!boost && Math.abs(Date.parse(boost.until) - houseClock - 2 * 3600e3) < 120e3,
+      'boost: 23 °C in one room for 2 h of the house\'s clock', JSON.stringify(boost));
+    await act('end the boost', () => page.click('#away-clear'));
+    check(await until(async () => (await api('GET', `${hp}/schedule`)).json?.away === null, 10000, 300),
+      'ending the boost clears the override (DELETE .../away)');
+    await api('PUT', `${hp}/schedule`, { rooms: {} }, true);
+  }
+
+  // --- issue 26: money as daily bars from the KPIs ---------------------------------------
+  {
+    const moneyDays = () => page.evaluate(() => {
+      const m = window.heatmpcDashboard.money;
+      const canvas = document.querySelector('#money-chart canvas');
+      let painted = 0;
+      if (canvas) {
+        const px = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+        for (let i = 3; i < px.length; i += 4) if (px[i] !== 0) painted += 1;
+      }
+      return { kind: m.kind, painted, summary: document.getElementById('money-summary').textContent,
+        bars: m.plot ? m.plot.data[2].length : 0,
+        days: m.days.map((d) => ({ from: d.from.toISOString().replace('.000Z', 'Z'), to: d.to.toISOString().replace('.000Z', 'Z'), cost: d.cost })) };
+    });
+    const week = await until(async () => { const m = await moneyDays(); return m.days.some((d) => d.cost !== null) && m.painted > 100 ? m : null; }, 30000, 500) || await moneyDays();
+    const mismatch = [];
+    for (const d of week.days) {
+      const k = (await api('GET', `${hp}/kpis?from=${d.from}&to=${d.to}`)).json;
+      if ((k?.cost_dkk ?? null) === null ? d.cost !== null : Math.abs(k.cost_dkk - d.cost) > 1e-6) mismatch.push(`${d.from}: ${d.cost} vs ${k?.cost_dkk}`);
+    }
+    check(week.days.length >= 1 && week.days.length <= 7 && week.bars === week.days.length && week.painted > 100 && mismatch.length === 0 &&
+        /cost/.test(week.summary),
+      'money: this week\'s daily bars are drawn from GET .../kpis of each day', `${week.days.length} days, ${week.painted} px; ${mismatch.join('; ') || week.summary}`);
+    await act('show yesterday', () => page.click('input[name=money-period][value=yesterday]'));
+    const yesterday = await until(async () => { const m = await moneyDays(); return m.days.length === 1 ? m : null; }, 10000, 300);
+    check(!!yesterday && Date.parse(yesterday.days[0].to) - Date.parse(yesterday.days[0].from) >= 23 * 3600e3,
+      'money: yesterday is one whole day', JSON.stringify(yesterday?.days));
+    await act('show this month', () => page.click('input[name=money-period][value=month]'));
+    const month = await until(async () => { const m = await moneyDays(); return m.kind === 'month' && m.bars === m.days.length ? m : null; }, 10000, 300);
+    const dayOfMonth = await page.evaluate(() => new Date(window.heatmpcDashboard.app.houseTime).getDate());
+    check(!!month && month.days.length === dayOfMonth, 'money: this month has a bar per day so far', `${month?.days.length} bars, day ${dayOfMonth}`);
+    await page.click('input[name=money-period][value=week]').catch(() => {});
+  }
+
+  // --- issue 26: dark mode -----------------------------------------------------------------
+  {
+    const lightLum = await backgroundLuminance(page);
+    const d = await openPage(`${base}/`, { colorScheme: 'dark' });
+    await until(() => d.page.evaluate(() => window.heatmpcDashboard?.ready === true), 30000);
+    const darkLum = await backgroundLuminance(d.page);
+    const inkDark = await d.page.evaluate(() => getComputedStyle(document.documentElement).getPropertyValue('--chart-ink').trim());
+    check(lightLum > 0.8 && darkLum < 0.15, 'under prefers-color-scheme: dark the page is dark (and light otherwise)',
+      `background luminance ${lightLum.toFixed(2)} light, ${darkLum.toFixed(2)} dark; chart ink ${inkDark}`);
+    await until(async () => (await d.page.evaluate(() => document.querySelectorAll('#tiles .tile-heat[data-value="true"], #tiles .tile-heat[data-value="false"]').length)) > 0, 20000, 300);
+    const report = await contrastReport(d.page);
+    const low = report.filter((r) => r.ratio < 4.5);
+    check(report.length > 20 && low.length === 0, 'dark theme: every badge and muted text has contrast >= 4.5:1 (WCAG AA)',
+      low.map((r) => `${r.what} ${r.ratio.toFixed(2)}`).join('; ') || `${report.length} elements, lowest ${Math.min(...report.map((r) => r.ratio)).toFixed(2)}`);
+    await d.page.evaluate(() => window.scrollTo(0, 0));
+    await d.page.screenshot({ path: path.join(artifacts, 'dashboard-dark.png'), fullPage: true });
+    await d.page.setViewportSize({ width: 390, height: 844 });
+    await sleep(800);
+    await d.page.screenshot({ path: path.join(artifacts, 'dashboard-phone-dark.png'), fullPage: true });
+    await d.context.close();
+    // The toggle: dark on a light system, and back.
+    await act('the theme toggle', () => page.click('#theme-toggle'));
+    const toggled = await backgroundLuminance(page);
+    await act('the theme toggle back', () => page.click('#theme-toggle'));
+    const back = await backgroundLuminance(page);
+    check(toggled < 0.15 && back > 0.8, 'the header\'s toggle switches to dark and back', `${toggled.toFixed(2)}, then ${back.toFixed(2)}`);
+  }
+
+  // --- issue 26: load time with 7 days of history ------------------------------------------
+  {
+    const file = (await api('GET', hp)).json;
+    delete file.status;
+    file.id = 'load-test';
+    const created = (await api('POST', '/api/v1/houses', file, true)).status === 201;
+    const lp = '/api/v1/houses/load-test';
+    const t0 = Date.parse('2021-02-01T00:00:00Z') / 1000;
+    const iso = (t) => new Date(t * 1000).toISOString().replace('.000Z', 'Z');
+    let batch = []; let posted = created;
+    for (let t = t0; t <= t0 + 7 * 86400; t += 900) {
+      const rooms = {}; const valves = {};
+      file.rooms.forEach((r, i) => { rooms[r.id] = 21 + 0.5 * Math.sin((2 * Math.PI * (t - t0)) / 86400 + i); valves[r.id] = (Math.floor(t / 900) + i) % 3 !== 0; });
+      const on = Math.floor(t / 3600) % 2 === 0;
+      batch.push({ time: iso(t), room_temperatures_c: rooms, outdoor_temperature_c: 2, solar_irradiance_w_m2: 0,
+        supply_temperature_c: on ? 30 : 22, return_temperature_c: on ? 26 : 21, heat_pump_electric_power_w: on ? 800 : 0, valves_open: valves });
+      if (batch.length === 96) { posted = posted && (await api('POST', `${lp}/measurements`, { samples: batch }, true)).status === 200; batch = []; }
+    }
+    if (batch.length) posted = posted && (await api('POST', `${lp}/measurements`, { samples: batch }, true)).status === 200;
+    check(posted, 'a house with 7 days of 15-minute samples is created for the load measurement');
+    const l = await openPage('about:blank');
+    const started = Date.now();
+    await l.page.goto(`${base}/#house=load-test`, { waitUntil: 'load' });
+    await until(() => l.page.evaluate(() => window.heatmpcDashboard?.ready === true), 60000, 20);
+    const readyMs = Date.now() - started;
+    const before7 = await l.page.evaluate(() => window.heatmpcDashboard.refreshed.window || 0);
+    const t7 = Date.now();
+    await l.page.evaluate(() => document.querySelector('input[name=window][value="7d"]').click());
+    await until(() => l.page.evaluate((b) => (window.heatmpcDashboard.refreshed.window || 0) > b, before7), 60000, 20);
+    const sevenMs = Date.now() - t7;
+    const drawn = (await chartState(l.page)).rooms;
+    console.log(`# load time, 7 days of history (house load-test, ${file.rooms.length} rooms, 15-min samples): ` +
+      `page ready ${readyMs} ms (navigation to every first request answered and drawn); ` +
+      `7-day window ${sevenMs} ms (click to charts redrawn, ${drawn.points} times on the room chart)`);
+    await l.context.close();
+    await api('DELETE', lp, undefined, true);
+  }
+
   // --- screenshots at both sizes; the page fits a phone -----------------------------------
   await act('the room chart goes back to the rooms off their band', () => page.click('#room-picker button[data-action="auto"]'));
   await windowRefreshed(page, () => selectWindow(page, '24h'));
@@ -701,6 +990,10 @@ try {
   await sleep(800);
   const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
   check(overflow <= 1, 'nothing sticks out sideways on a 390 px phone screen', `${overflow} px`);
+  const tileBoxes = await page.evaluate(() => [...document.querySelectorAll('#tiles .tile')].map((t) => t.getBoundingClientRect().toJSON()));
+  check(tileBoxes.length === roomIds.length && tileBoxes.every((b) => b.width >= 140 && b.right <= 390) &&
+      new Set(tileBoxes.map((b) => Math.round(b.top))).size <= Math.ceil(roomIds.length / 2),
+    'on a phone the tiles sit two to a row, inside the screen', tileBoxes.map((b) => `${Math.round(b.width)}@${Math.round(b.left)}`).join(' '));
   await page.screenshot({ path: path.join(artifacts, 'dashboard-phone.png'), fullPage: true });
   console.log(`screenshots in ${artifacts}`);
 

@@ -1,0 +1,162 @@
+// Money: what heating cost day by day (yesterday, this week, this month) as bars, each
+// from GET .../kpis over that day in the house's local time (cost_dkk: grid electricity
+// at the price in force, docs/kpis.md), against what the same grid electricity would have
+// cost at the day's average price (GET .../history of the price): the difference is
+// what heating at the cheaper hours saved. The KPIs hold no thermostat estimate for past
+// days (only the plan ahead has one, GET .../budget baseline_estimate, in the summary).
+// Completed days are asked for once and kept; today's figure is asked again at most
+// once a minute.
+import * as fmt from './format.js';
+import { isoUtc } from './api.js';
+import { themeColor } from './theme.js';
+
+const $ = (id) => document.getElementById(id);
+const DAY = 86400 * 1000;
+const PRICE = 'forecast.price_dkk_per_kwh';
+
+const startOfDay = (d) => new Date(d.getFullYear(), d.getMonth(), d.getDate());
+const addDays = (d, n) => new Date(d.getFullYear(), d.getMonth(), d.getDate() + n);
+
+// [{from, to}] of the period's days, local midnight to midnight, today cut at `now`.
+export function periodDays(kind, now) {
+  const today = startOfDay(now);
+  let first;
+  if (kind === 'yesterday') return [{ from: addDays(today, -1), to: today }];
+  if (kind === 'month') first = new Date(today.getFullYear(), today.getMonth(), 1);
+  else first = addDays(today, -((today.getDay() + 6) % 7)); // this week's Monday
+  const days = [];
+  for (let d = first; d <= today; d = addDays(d, 1)) {
+    const end = addDays(d, 1);
+    days.push({ from: d, to: end > now ? now : end });
+  }
+  return days.filter((d) => d.to > d.from);
+}
+
+// The time-weighted mean of a held price series over [from, to) (null without prices).
+export function meanPrice(points, from, to) {
+  const a = +from; const b = +to;
+  let sum = 0; let covered = 0;
+  for (let i = 0; i < points.length; ++i) {
+    const t0 = Date.parse(points[i][0]);
+    const t1 = i + 1 < points.length ? Date.parse(points[i + 1][0]) : t0 + 3600 * 1000;
+    const lo = Math.max(a, t0); const hi = Math.min(b, t1);
+    if (hi > lo && Number.isFinite(points[i][1])) { sum += points[i][1] * (hi - lo); covered += hi - lo; }
+  }
+  return covered > 0 ? sum / covered : null;
+}
+
+export class MoneyView {
+  constructor({ getApi, getHouseTime }) {
+    this.getApi = getApi;
+    this.getHouseTime = getHouseTime;
+    this.kind = 'week';
+    this.cache = new Map(); // completed day's from (ISO) -> kpis
+    this.todayAt = 0;       // when today's figure was last asked for (wall clock)
+    this.days = [];
+    this.plot = null;
+    this.api = null;
+    for (const input of document.querySelectorAll('input[name=money-period]')) {
+      input.addEventListener('change', () => { this.kind = input.value; this.refresh(); });
+    }
+  }
+
+  async refresh() {
+    const api = this.getApi();
+    const now = this.getHouseTime();
+    if (!api || !now) return;
+    if (api !== this.api) { this.cache.clear(); this.api = api; this.priceKey = ''; }
+    const days = periodDays(this.kind, now);
+    const from = days[0].from; const to = days[days.length - 1].to;
+    const todayDue = Date.now() - this.todayAt > 60000;
+    const wanted = days.filter((d) => !this.cache.has(isoUtc(d.from)) || (+d.to === +now && todayDue));
+    const priceKey = `${isoUtc(from)}|${days.length}`;
+    const askPrice = priceKey !== this.priceKey || wanted.length > 0;
+    if (!wanted.length && !askPrice) return;
+    let answers; let prices;
+    try {
+      [answers, prices] = await Promise.all([
+        Promise.all(wanted.map((d) => api.kpis(d.from, d.to))),
+        askPrice ? api.history([PRICE], from, to) : Promise.resolve(null),
+      ]);
+    } catch (e) {
+      $('money-summary').textContent = `The daily figures could not be read: ${e.message}`;
+      return;
+    }
+    if (api !== this.getApi()) return;
+    wanted.forEach((d, i) => {
+      // A day still running is asked again later; a finished one is kept.
+      if (+d.to === +now) this.todayAt = Date.now();
+      this.cache.set(isoUtc(d.from), { kpis: answers[i], complete: +d.to !== +now });
+    });
+    if (prices) { this.prices = (prices.series && prices.series[PRICE]) || []; this.priceKey = priceKey; }
+    this.days = days.map((d) => {
+      const k = (this.cache.get(isoUtc(d.from)) || {}).kpis || {};
+      const mean = meanPrice(this.prices || [], d.from, d.to);
+      const grid = k.grid_energy_kwh;
+      return {
+        from: d.from, to: d.to, partial: d.to - d.from < DAY - 3600 * 1000,
+        cost: Number.isFinite(k.cost_dkk) ? k.cost_dkk : null,
+        energy: Number.isFinite(k.energy_kwh) ? k.energy_kwh : null,
+        flat: Number.isFinite(grid) && mean !== null ? grid * mean : null,
+      };
+    });
+    this.render();
+  }
+
+  render() {
+    const known = this.days.filter((d) => d.cost !== null);
+    const summary = $('money-summary');
+    const label = { yesterday: 'Yesterday', week: 'This week', month: 'This month' }[this.kind];
+    if (!known.length) {
+      summary.textContent = `${label}: no electricity figures yet.`;
+    } else {
+      const cost = known.reduce((a, d) => a + d.cost, 0);
+      const energy = known.reduce((a, d) => a + (d.energy || 0), 0);
+      const flatDays = known.filter((d) => d.flat !== null);
+      const flat = flatDays.reduce((a, d) => a + d.flat, 0);
+      const paidFlat = flatDays.reduce((a, d) => a + d.cost, 0);
+      const saved = flat - paidFlat;
+      let text = `${label}: heating cost ${fmt.dkk(cost)} for ${fmt.kwh(energy)} of electricity` +
+        `${known.length > 1 ? ` over ${fmt.integer(known.length)} days` : ''}.`;
+      if (flatDays.length) {
+        text += saved >= 0
+          ? ` At each day's average price it would have cost ${fmt.dkk(flat)}: heating at cheaper hours saved ${fmt.dkk(saved)}.`
+          : ` At each day's average price it would have cost ${fmt.dkk(flat)}: ${fmt.dkk(-saved)} more was paid by heating at dearer hours.`;
+      }
+      summary.textContent = text;
+    }
+    this.draw();
+  }
+
+  redraw() { if (this.plot) { this.plot.destroy(); this.plot = null; } this.draw(); }
+
+  draw() {
+    const el = $('money-chart');
+    if (typeof uPlot === 'undefined' || !this.days.length) return;
+    const xs = this.days.map((d) => (+d.from + DAY / 2) / 1000);
+    const data = [xs, this.days.map((d) => d.flat), this.days.map((d) => d.cost)];
+    if (this.plot) this.plot.destroy();
+    el.textContent = '';
+    const ink = themeColor('--chart-ink', '#444'); const grid = themeColor('--chart-grid', '#e6e6e6');
+    const bar = themeColor('--money-bar', '#0b6bcb'); const flat = themeColor('--money-flat', '#667085');
+    const dayTicks = (_u, splits) => splits.map((s) => fmt.day(s));
+    const pad = DAY / 2000;
+    this.plot = new uPlot({
+      width: Math.max(240, el.clientWidth), height: window.innerWidth < 600 ? 200 : 230,
+      scales: { x: { time: true, range: [xs[0] - pad, xs[xs.length - 1] + pad] }, y: { range: (_u, _min, max) => [0, Math.max(1, max * 1.15)] } },
+      axes: [
+        { stroke: ink, grid: { show: false }, ticks: { stroke: grid }, values: dayTicks, space: 60, splits: () => xs },
+        { stroke: ink, grid: { stroke: grid }, ticks: { stroke: grid }, label: 'kr per day', labelSize: 18, size: 56,
+          values: (_u, splits) => splits.map((v) => fmt.num(v, v < 10 ? 1 : 0)) },
+      ],
+      series: [
+        { value: (_u, v) => (v === null ? '–' : fmt.day(v)) },
+        { label: 'At the day\'s average price', stroke: flat, width: 2, fill: 'transparent',
+          paths: uPlot.paths.bars({ size: [0.75, 90] }), points: { show: false }, value: (_u, v) => fmt.dkk(v) },
+        { label: 'Paid', stroke: bar, fill: bar, width: 0, paths: uPlot.paths.bars({ size: [0.5, 60] }),
+          points: { show: false }, value: (_u, v) => fmt.dkk(v) },
+      ],
+      legend: { live: true },
+    }, data, el);
+  }
+}
