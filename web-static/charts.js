@@ -170,7 +170,9 @@ export class Chart {
           values: (_u, splits) => splits.map((v) => (v >= 0.5 ? 'on' : 'off')) });
       }
     }
-    const uSeries = [{ value: (_u, v) => (v === null || v === undefined ? '–' : when(v)) }];
+    // The legend reads every line at the pointer's time (not the nearest point of each),
+    // and says so in its first entry.
+    const uSeries = [{ label: 'At the pointer', value: (_u, v) => (v === null || v === undefined ? 'point at the chart' : when(v)) }];
     shown.forEach((l, i) => {
       const s = {
         label: l.label, scale: l.state ? STATE_SCALE : `u${units.indexOf(l.unit)}`, stroke: l.color,

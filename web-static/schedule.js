@@ -117,7 +117,9 @@ export class ScheduleEditor {
         this.week[d].push({ time: last ? '22:00' : '06:00', ref: last ? last.ref : (this.getComfort()?.default_reference_c ?? 21) });
         this.changed();
       });
-      head.append(copy, add);
+      const actions = document.createElement('div');
+      actions.className = 'sched-actions';
+      actions.append(add, copy);
       row.append(head);
       const list = document.createElement('div');
       list.className = 'sched-points';
@@ -145,7 +147,7 @@ export class ScheduleEditor {
         item.querySelector('.sched-remove').addEventListener('click', () => { this.week[d].splice(k, 1); this.changed(); });
         list.append(item);
       });
-      row.append(list);
+      row.append(list, actions);
       box.append(row);
     }
   }
