@@ -28,7 +28,7 @@ function worstRoomCard(k, roomNames, why) {
   const title = 'The room longest and furthest outside its comfort band';
   if (!Number.isFinite(v)) return kpiCard('Worst room', 'No data', { key: 'worst_room', detail: why, title: why, missing: true });
   const name = roomNames[k.worst_room];
-  if (v > 0 && name) return kpiCard('Worst room', fmt.kh(v), { key: 'worst_room', detail: name, title });
+  if (v > 0 && name) return kpiCard('Worst room', `${fmt.num(v, 1)} °C·h`, { key: 'worst_room', detail: name, title });
   return kpiCard('Worst room', 'None', { key: 'worst_room', detail: 'no room left its band', title });
 }
 
@@ -47,7 +47,7 @@ export function renderKpis(k, { roomNames, roomCount }) {
   // Everyday figures first; the engineering ones under "Advanced" (a <details> inside
   // the grid, so every card is still one of #kpis).
   box.append(
-    figure('Outside the comfort band', k.discomfort_kh, (v) => `${fmt.num(v, 1)} °C·h`, {
+    figure('Too cold or too warm', k.discomfort_kh, (v) => `${fmt.num(v, 1)} °C·h`, {
       key: 'discomfort_kh', why: noRooms, detail: split ? `${split}; 1 °C too cold for 1 hour counts 1` : '1 °C too cold for 1 hour counts 1',
       title: 'How far and how long rooms were outside their comfort band, summed over rooms' }),
     worstRoomCard(k, roomNames, noRooms),

@@ -55,6 +55,11 @@ export class MoneyView {
     this.days = [];
     this.plot = null;
     this.api = null;
+    // The bars follow the card's width (a phone turned, a window resized).
+    new ResizeObserver(() => {
+      const el = $('money-chart');
+      if (this.plot) this.plot.setSize({ width: Math.max(240, el.clientWidth), height: this.plot.height });
+    }).observe($('money-chart'));
     for (const input of document.querySelectorAll('input[name=money-period]')) {
       input.addEventListener('change', () => { this.kind = input.value; this.refresh(); });
     }

@@ -192,10 +192,12 @@ const contrastReport = (page) => page.evaluate((samples) => {
 
 // The page's background luminance (0 black .. 1 white).
 const backgroundLuminance = (page) => page.evaluate(() => {
-  const m = /rgba?\(([^)]+)\)/.exec(getComputedStyle(document.body).backgroundColor) ||
-    /rgba?\(([^)]+)\)/.exec(getComputedStyle(document.documentElement).backgroundColor);
-  const [r, g, b] = m[1].split(/[\s,/]+/).map(Number);
-  return (0.2126 * r + 0.7152 * g + 0.0722 * b) / 255;
+  for (const el of [document.body, document.documentElement]) {
+    const m = /rgba?\(([^)]+)\)/.exec(getComputedStyle(el).backgroundColor);
+    const [r, g, b, a = 1] = m ? m[1].split(/[\s,/]+/).filter(Boolean).map(Number) : [0, 0, 0, 0];
+    if (a > 0.5) return (0.2126 * r + 0.7152 * g + 0.0722 * b) / 255;
+  }
+  return 1; // nothing painted: the browser's white
 });
 
 let mainContext = null;
@@ -904,15 +906,15 @@ try {
     check(week.days.length >= 1 && week.days.length <= 7 && week.bars === week.days.length && week.painted > 100 && mismatch.length === 0 &&
         /cost/.test(week.summary),
       'money: this week\'s daily bars are drawn from GET .../kpis of each day', `${week.days.length} days, ${week.painted} px; ${mismatch.join('; ') || week.summary}`);
-    await act('show yesterday', () => page.click('input[name=money-period][value=yesterday]'));
+    await act('show yesterday', () => page.click('label:has(input[name=money-period][value=yesterday])'));
     const yesterday = await until(async () => { const m = await moneyDays(); return m.days.length === 1 ? m : null; }, 10000, 300);
     check(!!yesterday && Date.parse(yesterday.days[0].to) - Date.parse(yesterday.days[0].from) >= 23 * 3600e3,
       'money: yesterday is one whole day', JSON.stringify(yesterday?.days));
-    await act('show this month', () => page.click('input[name=money-period][value=month]'));
+    await act('show this month', () => page.click('label:has(input[name=money-period][value=month])'));
     const month = await until(async () => { const m = await moneyDays(); return m.kind === 'month' && m.bars === m.days.length ? m : null; }, 10000, 300);
     const dayOfMonth = await page.evaluate(() => new Date(window.heatmpcDashboard.app.houseTime).getDate());
     check(!!month && month.days.length === dayOfMonth, 'money: this month has a bar per day so far', `${month?.days.length} bars, day ${dayOfMonth}`);
-    await page.click('input[name=money-period][value=week]').catch(() => {});
+    await page.click('label:has(input[name=money-period][value=week])').catch(() => {});
   }
 
   // --- issue 26: dark mode -----------------------------------------------------------------
