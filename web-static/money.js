@@ -55,6 +55,7 @@ export class MoneyView {
     this.days = [];
     this.plot = null;
     this.api = null;
+    this.request = 0;
     // The bars follow the card's width (a phone turned, a window resized).
     new ResizeObserver(() => {
       const el = $('money-chart');
@@ -77,6 +78,8 @@ export class MoneyView {
     const priceKey = `${isoUtc(from)}|${days.length}`;
     const askPrice = priceKey !== this.priceKey || wanted.length > 0;
     if (!wanted.length && !askPrice) return;
+    // A period chosen while an answer is on its way: only the newest request is drawn.
+    const request = ++this.request;
     let answers; let prices;
     try {
       [answers, prices] = await Promise.all([
@@ -88,6 +91,10 @@ export class MoneyView {
       return;
     }
     if (api !== this.getApi()) return;
+    if (request !== this.request) {
+      wanted.forEach((d, i) => { if (+d.to !== +now) this.cache.set(isoUtc(d.from), { kpis: answers[i], complete: true }); });
+      return;
+    }
     wanted.forEach((d, i) => {
       // A day still running is asked again later; a finished one is kept.
       if (+d.to === +now) this.todayAt = Date.now();

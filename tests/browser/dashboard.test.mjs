@@ -911,8 +911,8 @@ try {
     check(!!yesterday && Date.parse(yesterday.days[0].to) - Date.parse(yesterday.days[0].from) >= 23 * 3600e3,
       'money: yesterday is one whole day', JSON.stringify(yesterday?.days));
     await act('show this month', () => page.click('label:has(input[name=money-period][value=month])'));
-    const month = await until(async () => { const m = await moneyDays(); return m.kind === 'month' && m.bars === m.days.length ? m : null; }, 10000, 300);
     const dayOfMonth = await page.evaluate(() => new Date(window.heatmpcDashboard.app.houseTime).getDate());
+    const month = await until(async () => { const m = await moneyDays(); return m.kind === 'month' && m.days.length > 1 && m.bars === m.days.length ? m : null; }, 15000, 300);
     check(!!month && month.days.length === dayOfMonth, 'money: this month has a bar per day so far', `${month?.days.length} bars, day ${dayOfMonth}`);
     await page.click('label:has(input[name=money-period][value=week])').catch(() => {});
   }
