@@ -296,7 +296,14 @@ function renderFollowing(sp) {
   const f = sp && sp.following;
   const box = $('following-warning');
   if (!f || f.status !== 'not_following') { box.hidden = true; box.textContent = ''; return; }
-  const parts = (f.actuators || []).map((a) => `${a.actuator}${a.since ? ` since ${fmt.when(a.since)}` : ''}` +
+  // "valve:0.7" is the valve of that room, by name; "heat_pump" the heat pump.
+  const actuatorName = (id) => {
+    const [kind, room] = String(id || '').split(':');
+    if (kind === 'valve' && room) return `the valve of ${app.roomNames[room] || `room ${room}`}`;
+    if (kind === 'heat_pump') return 'the heat pump';
+    return String(id || 'an actuator').replace(/_/g, ' ');
+  };
+  const parts = (f.actuators || []).map((a) => `${actuatorName(a.actuator)}${a.since ? ` since ${fmt.when(a.since)}` : ''}` +
     `${a.reason ? ` (${fmt.localiseTimes(a.reason)})` : ''}`);
   box.textContent = `Warning: the house is not doing what heatmpc asked${parts.length ? `: ${parts.join('; ')}` : ''}.`;
   box.hidden = false;

@@ -280,6 +280,31 @@ try {
       'the heat pump panel says in a sentence whether it is on or off and why', line);
   }
 
+  // --- issue 26: a warning when the house does not follow (setpoints "following") ---------
+  {
+    const shown = await page.evaluate(() => !document.getElementById('following-warning').hidden);
+    const sp = (await api('GET', `${hp}/setpoints`)).json;
+    check(!shown || sp.following?.status === 'not_following', 'no "not following" warning while the setpoints do not say so',
+      JSON.stringify(sp.following ?? 'no following block'));
+    // The same page with the setpoints answer saying one valve does not follow.
+    const w = await openPage('about:blank');
+    const since = sp.time;
+    await w.page.route('**/setpoints', async (route) => {
+      const response = await route.fetch();
+      const body = await response.json();
+      body.following = { status: 'not_following', actuators: [{ actuator: `valve:${roomIds[0]}`, since, reason: 'the room warms while its valve is closed' }] };
+      await route.fulfill({ response, json: body });
+    });
+    await w.page.goto(`${base}/`);
+    const warning = await until(async () => (await w.page.evaluate(() => {
+      const el = document.getElementById('following-warning');
+      return el.hidden ? '' : el.textContent;
+    })) || null, 20000, 200);
+    check(!!warning && warning.includes(roomNames[roomIds[0]]) && /warms while its valve is closed/.test(warning) && !/valve:/.test(warning),
+      'setpoints "following": not_following shows a warning naming the room\'s valve, since when and why', warning || 'no warning');
+    await w.context.close();
+  }
+
   // --- issue 26: contrast of the badges and text (light) ------------------------------------
   {
     const report = await contrastReport(page);
