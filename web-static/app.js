@@ -249,6 +249,7 @@ async function refreshNow({ all = false } = {}) {
   if (!app.api) return;
   const api = app.api;
   const measuredNames = app.rooms.map((r) => ROOM_MEASURED(r.id)).filter((n) => app.catalogue.has(n));
+  const askedAt = performance.now();
   const [sp, state, references, schedule] = await Promise.all([
     read('setpoints', () => api.setpoints()),
     read('state', () => api.state()),
@@ -278,7 +279,7 @@ async function refreshNow({ all = false } = {}) {
   renderFollowing(app.setpoints);
   if (updateSelection()) drawRoomChart(); // a room left or came back to its band
   if (references) editor.show(references);
-  if (schedule) schedules.show(schedule);
+  if (schedule) schedules.show(schedule, askedAt);
   editor.renderNext(app.setpoints);
   window.heatmpcDashboard.refreshed.now = Date.now();
   pulse();

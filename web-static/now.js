@@ -188,7 +188,9 @@ export function heatPumpLine(sp, budget, { rooms = [], references = null, comfor
   }
   const roomUntil = Object.values(sp.rooms || {}).map((r) => Date.parse(r.until)).filter((x) => Number.isFinite(x) && x > t);
   if (until === null && roomUntil.length) until = Math.min(...roomUntil);
-  const head = `${on ? 'On' : 'Off'}${until !== null ? ` until ${fmt.clock(new Date(until))}` : ''}`;
+  // Until a time today reads as a clock time, a later one with its day.
+  const untilText = (ms) => (fmt.day(new Date(ms)) === fmt.day(new Date(t)) ? fmt.clock(new Date(ms)) : `${fmt.day(new Date(ms))} ${fmt.clock(new Date(ms))}`);
+  const head = `${on ? 'On' : 'Off'}${until !== null ? ` until ${untilText(until)}` : ''}`;
   const prices = points.map((p) => p.price_dkk_per_kwh).filter(Number.isFinite);
   const mean = prices.length ? prices.reduce((a, b) => a + b, 0) / prices.length : NaN;
   const price = nowPoint ? nowPoint.price_dkk_per_kwh : NaN;
@@ -216,6 +218,6 @@ export function heatPumpLine(sp, budget, { rooms = [], references = null, comfor
     why.push(`${fmt.integer(open)} ${open === 1 ? 'room is' : 'rooms are'} being heated`);
   }
   if (cold.length) why.push(`${fmt.listWords(cold.map((r) => r.name))} ${cold.length === 1 ? 'is' : 'are'} below target`);
-  else if (lows.length && sp.source !== 'initial') why.push(`every room stays above ${fmt.celsius(Math.min(...lows))}`);
+  else if (lows.length && sp.source !== 'initial') why.push(`every room is kept above ${fmt.celsius(Math.min(...lows))}`);
   return `${head}: ${why.join('; ')}.`;
 }

@@ -40,6 +40,7 @@ export class ScheduleEditor {
     this.server = null; // the last GET .../schedule
     this.week = null;   // the week being edited (the selected room's)
     this.dirty = false;
+    this.wroteAt = -Infinity;
     $('sched-room').addEventListener('change', () => this.load());
     $('sched-form').addEventListener('submit', (e) => { e.preventDefault(); this.save(); });
     $('sched-revert').addEventListener('click', () => { this.dirty = false; this.load(); });
@@ -77,7 +78,10 @@ export class ScheduleEditor {
     return r;
   }
 
-  show(schedule) {
+  // askedAt: when the GET was sent (performance.now()); an answer asked for before the
+  // page's last write would put the old schedule back, and is dropped.
+  show(schedule, askedAt = Infinity) {
+    if (askedAt < this.wroteAt) return;
     this.server = schedule;
     if (!this.dirty) this.load();
     this.showOverride();
@@ -194,6 +198,7 @@ export class ScheduleEditor {
     }
     status.textContent = 'Saving…';
     try {
+      this.wroteAt = performance.now();
       const answer = await withToken(() => this.getApi().putSchedule(rooms));
       this.dirty = false;
       this.show(answer);
@@ -223,6 +228,7 @@ export class ScheduleEditor {
     error.textContent = '';
     $('away-status').textContent = 'Saving…';
     try {
+      this.wroteAt = performance.now();
       const answer = await withToken(() => this.getApi().putAway(body));
       this.show(answer);
       $('away-status').textContent = what;
@@ -258,6 +264,7 @@ export class ScheduleEditor {
   async clearAway() {
     $('away-error').textContent = '';
     try {
+      this.wroteAt = performance.now();
       const answer = await withToken(() => this.getApi().deleteAway());
       this.show(answer);
       $('away-status').textContent = 'Ended: the schedule applies again.';

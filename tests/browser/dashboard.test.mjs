@@ -890,7 +890,9 @@ try {
       const a = (await api('GET', `${hp}/schedule`)).json?.away;
       return a && a.reference_c === 16 && !(a.rooms && a.rooms.length) ? a : null;
     }, 10000, 300);
-    check(!!away && /16/.test(await text(page, '#away-now')), 'away from the page reaches PUT .../away for every room, and the page says so', JSON.stringify(away));
+    const awayText = await until(async () => { const t = await text(page, '#away-now'); return /16[.,]0 °C in every room until/.test(t) ? t : null; }, 10000, 200);
+    check(!!away && !!awayText, 'away from the page reaches PUT .../away for every room, and the page says so',
+      `${JSON.stringify(away)}; "${awayText || await text(page, '#away-now')}"`);
     await act('boost a room', async () => {
       await page.selectOption('#boost-room', sRoom); await page.fill('#boost-temp', '23'); await page.selectOption('#boost-hours', '2');
       await page.click('#boost-save');
