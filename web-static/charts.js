@@ -150,7 +150,26 @@ export class Chart {
     units.forEach((unit, i) => {
       const key = `u${i}`;
       const line = shown.find((l) => !l.state && l.unit === unit);
-      scales[key] = line.integer ? { range: (_u, _min, max) => [0, Math.max(1, Math.ceil(max))] } : { auto: true };
+      // A scale with comfort bands spans them too, so a band is never cut off.
+      const bands = shown.filter((l) => !l.state && l.unit === unit && Number.isFinite(l.bandK));
+      if (line.integer) scales[key] = { range: (_u, _min, max) => [0, Math.max(1, Math.ceil(max))] };
+      else if (bands.length) {
+        scales[key] = {
+          auto: true,
+          range: (u, min, max) => {
+            let lo = min; let hi = max;
+            shown.forEach((l, i) => {
+              if (!bands.includes(l)) return;
+              for (const v of u.data[i + 1]) {
+                if (v === null || v === undefined) continue;
+                lo = Math.min(lo, v - l.bandK); hi = Math.max(hi, v + l.bandK);
+              }
+            });
+            const pad = Math.max(0.2, 0.05 * (hi - lo));
+            return [Math.floor((lo - pad) * 2) / 2, Math.ceil((hi + pad) * 2) / 2];
+          },
+        };
+      } else scales[key] = { auto: true };
       if (i > 1) return; // a third unit: read in the legend, no axis of its own
       // Every axis says what it measures: a long unit as its label, a count (no unit)
       // by the name of its line ("Open valves (setpoint)").
@@ -231,7 +250,9 @@ export class Chart {
         const x1 = u.valToPos(k + 1 < xs.length ? xs[k + 1] : xs[k], 'x', true);
         const yHi = u.valToPos(v + line.bandK, scale, true);
         const yLo = u.valToPos(v - line.bandK, scale, true);
-        ctx.fillRect(x0, yHi, Math.max(1, x1 - x0), yLo - yHi);
+        // Whole pixels: neighbouring steps meet without overlapping (no stripes).
+        const left = Math.round(x0);
+        ctx.fillRect(left, yHi, Math.round(x1) - left, yLo - yHi);
       }
     }
     ctx.restore();

@@ -43,7 +43,7 @@ export function renderKpis(k, { roomNames, roomCount }) {
   const noPower = 'no measured heat-pump power in this window';
   const energyKnown = k.energy_known_hours > 0;
   const split = Number.isFinite(k.discomfort_cold_kh) && Number.isFinite(k.discomfort_warm_kh)
-    ? `${fmt.kh(k.discomfort_cold_kh)} too cold, ${fmt.kh(k.discomfort_warm_kh)} too warm` : '';
+    ? `${fmt.num(k.discomfort_cold_kh, 1)} °C·h too cold, ${fmt.num(k.discomfort_warm_kh, 1)} °C·h too warm` : '';
   // Everyday figures first; the engineering ones under "Advanced" (a <details> inside
   // the grid, so every card is still one of #kpis).
   box.append(
