@@ -452,7 +452,7 @@ function roomReadout(chart, idx) {
   const parts = [];
   chart.lines.forEach((line, i) => {
     if (line.role !== 'measured') return;
-    const ref = chart.lines.findIndex((l) => l.role === 'reference' && l.room === line.room);
+    const ref = chart.lines.findIndex((l) => l.role === 'reference' && (l.room === line.room || l.shared));
     const wants = ref >= 0 ? chart.valueText(ref, idx) : '–';
     parts.push(`${app.roomNames[line.room]} ${chart.valueText(i, idx)}${wants !== '–' ? ` (wants ${wants})` : ''}`);
   });
@@ -471,7 +471,7 @@ function drawHistory(chart, specs, note = '') {
     if (!entry) { absent.push(spec.what || spec.name); continue; }
     const points = pts(spec.name);
     if (!points.length) empty.push(entry.label);
-    lines.push({ ...spec, label: entry.label, unit: entry.unit, held: entry.held, holdS: entry.holdS, points });
+    lines.push({ ...spec, label: spec.label || entry.label, unit: entry.unit, held: entry.held, holdS: entry.holdS, points });
   }
   const notes = [note];
   if (absent.length) notes.push(`The server lists no ${fmt.listWords([...new Set(absent)])} series.`);
@@ -482,13 +482,24 @@ function drawHistory(chart, specs, note = '') {
 function drawRoomChart() {
   if (!app.history) return;
   const specs = [];
+  const bandK = Number.isFinite(app.comfort.band_k) ? app.comfort.band_k : 1;
+  const shown = app.rooms.filter((room) => app.selection.rooms.has(room.id));
+  // Rooms that all follow the same target get one target line and one band (11 dashed
+  // lines on top of each other read as one anyway, and their bands would pile up).
+  const targets = shown.map((room) => JSON.stringify(pts(ROOM_REFERENCE(room.id))));
+  const shared = shown.length > 1 && targets[0] !== '[]' && targets.every((t) => t === targets[0]);
   app.rooms.forEach((room, i) => {
     if (!app.selection.rooms.has(room.id)) return;
     const color = PALETTE[i % PALETTE.length];
     specs.push({ name: ROOM_MEASURED(room.id), what: `${room.name} temperature`, color, room: room.id, role: 'measured' });
-    specs.push({ name: ROOM_REFERENCE(room.id), what: `${room.name} target`, color, room: room.id, role: 'reference', dash: [5, 4], width: 1.2,
-      bandK: Number.isFinite(app.comfort.band_k) ? app.comfort.band_k : 1 });
+    if (!shared) {
+      specs.push({ name: ROOM_REFERENCE(room.id), what: `${room.name} target`, color, room: room.id, role: 'reference', dash: [5, 4], width: 1.2, bandK });
+    }
   });
+  if (shared) {
+    specs.push({ name: ROOM_REFERENCE(shown[0].id), what: 'target', label: 'Target (every room shown)', color: '#2b8a3e',
+      room: null, shared: true, role: 'reference', dash: [5, 4], width: 1.4, bandK });
+  }
   drawHistory(charts.rooms, specs, app.selection.rooms.size ? '' : 'Pick rooms above.');
 }
 

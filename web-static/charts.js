@@ -96,7 +96,7 @@ export class Chart {
     this.lines = shown.map((l, i) => ({
       name: l.name || '', label: l.label, unit: l.unit, state: l.state, integer: l.integer,
       digits: l.digits, held: !!l.held, threshold: thresholds[i],
-      scale: l.state ? STATE_SCALE : `u${units.indexOf(l.unit)}`, room: l.room ?? null, role: l.role || '',
+      scale: l.state ? STATE_SCALE : `u${units.indexOf(l.unit)}`, room: l.room ?? null, role: l.role || '', shared: !!l.shared,
     }));
     const signature = JSON.stringify([units, shown.map((l) => [l.label, l.unit, l.held, l.color, l.dash])]);
     if (this.plot && signature === this.signature) {

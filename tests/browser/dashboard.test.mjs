@@ -419,7 +419,14 @@ try {
   check(picked.checked.every((r) => hovered.readout.includes(roomNames[r])) && idsInReadout.length === 0,
     'the room chart readout names the rooms, not their ids', hovered.readout);
   await act('the room chart has an "all rooms" button', () => page.click('#room-picker button[data-action="all rooms"]'));
-  const allLines = await until(() => page.evaluate(() => window.heatmpcDashboard.charts.rooms.lines?.length), 3000, 100);
+  // Every room's temperature, and every room's target, or one shared target line when
+  // all the rooms follow the same target.
+  const allLineRoles = await until(() => page.evaluate(() => {
+    const lines = window.heatmpcDashboard.charts.rooms.lines || [];
+    return lines.length ? { measured: lines.filter((l) => l.role === 'measured').length,
+      targets: lines.filter((l) => l.role === 'reference').length, shared: lines.some((l) => l.shared) } : null;
+  }), 3000, 100) || {};
+  const allLines = allLineRoles.measured + (allLineRoles.shared && allLineRoles.targets === 1 ? allLineRoles.measured : allLineRoles.targets);
   const allChecked = await page.locator('#room-picker input:checked').count();
   check(allChecked === roomIds.length && allLines === 2 * roomIds.length, 'one click on "all rooms" shows every room',
     `${allChecked} chips, ${allLines} lines`);
