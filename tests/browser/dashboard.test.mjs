@@ -429,7 +429,7 @@ try {
   const allLines = allLineRoles.measured + (allLineRoles.shared && allLineRoles.targets === 1 ? allLineRoles.measured : allLineRoles.targets);
   const allChecked = await page.locator('#room-picker input:checked').count();
   check(allChecked === roomIds.length && allLines === 2 * roomIds.length, 'one click on "all rooms" shows every room',
-    `${allChecked} chips, ${allLines} lines`);
+    `${allChecked} chips, ${allLineRoles.measured} temperatures, ${allLineRoles.targets} target line(s)${allLineRoles.shared ? ' (shared)' : ''}`);
 
   // KPI cards: words and integers, no internal figures.
   const cards = await page.evaluate(() => [...document.querySelectorAll('#kpis .kpi')].map((k) => ({
