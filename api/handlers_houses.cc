@@ -114,6 +114,16 @@ Response ListHouses(const Context& c) {
   return JsonResponse(list.dump());
 }
 
+// GET .../houses/{id} adds the read-only "status" object: a body read back from GET is
+// taken without it (GET -> PUT or POST round-trips). Any other use of the key is refused.
+static void StripReadOnlyStatus(json* body) {
+  if (!body->is_object()) return;
+  if (auto st = body->find("status");
+      st != body->end() && st->is_object() && st->contains("setpoint_source")) {
+    body->erase(st);
+  }
+}
+
 Response GetHouse(const Context& c, const PathParams& params) {
   Response response;
   auto house = FindHouse(c, params, &response);
@@ -135,7 +145,8 @@ Response GetHouse(const Context& c, const PathParams& params) {
 Response CreateHouse(const Context& c, const Request& request) {
   StatusOr<json> parsed_body = service::ParseJsonBody(request.body);
   if (!parsed_body.ok()) return StatusResponse(parsed_body.status());
-  const json& body = *parsed_body;
+  json body = *parsed_body;
+  StripReadOnlyStatus(&body);
   if (!body.is_object())
     return ErrorResponse({422, "wrong_type", "the body must be a house file object", ""});
   const char* rule = "1-64 letters, digits, '-', '_' or '.' (it is part of the house's URL)";
@@ -195,6 +206,7 @@ Response PutHouse(const Context& c, const Request& request, const PathParams& pa
   if (!body.is_object()) {
     return ErrorResponse({422, "wrong_type", "the body must be a house file object", ""});
   }
+  StripReadOnlyStatus(&body);
   const std::string& id = params.at("house");
   if (body.contains("id") && body["id"] != id) {
     return ErrorResponse(

@@ -568,6 +568,12 @@ Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
   if (in.heat_budget_w.size() != hp || !in.heat_budget_w.allFinite()) {
     return InvalidArgument("heat_budget_w must hold " + std::to_string(hp) + " finite values");
   }
+  if (!in.valve_fixed.empty() && static_cast<int>(in.valve_fixed.size()) != n) {
+    return InvalidArgument("valve_fixed must be empty or hold " + std::to_string(n) + " entries");
+  }
+  for (int8_t v : in.valve_fixed) {
+    if (v < -1 || v > 1) return InvalidArgument("valve_fixed entries are -1, 0 or 1");
+  }
   if ((in.room_heat_w.size() != 0 && in.room_heat_w.size() != n) || !in.room_heat_w.allFinite()) {
     return InvalidArgument("room_heat_w must be empty or hold " + std::to_string(n) +
                            " finite values");
@@ -730,8 +736,16 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
 
   // Branching order: the rooms whose valve matters most first (largest reference error),
   // so that interval bounds become decisive near the root.
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
+  // Valves the house does not move (a valve that does not follow its command,
+  // core/control/following.h) are fixed at the state they have; only the others branch.
+  auto fixed = [&](int i) -> int8_t {
+    return i < static_cast<int>(in.valve_fixed.size()) ? in.valve_fixed[i] : kFree;
+  };
+  std::vector<int> order;
+  for (int i = 0; i < n; ++i) {
+    if (fixed(i) == kFree) order.push_back(i);
+  }
+  const int n_free = static_cast<int>(order.size());
   const Eigen::VectorXd room_error = in.state_k.tail(n) - in.room_reference_k;
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return std::abs(room_error(a)) > std::abs(room_error(b)); });
@@ -740,14 +754,16 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
   // returns nothing, however short the budget). If P_h >= 0 cannot hold for it (only with
   // floors far above 29 C), all valves closed is always feasible (P_h = 0).
   std::vector<int8_t> best_valves(n);
-  for (int i = 0; i < n; ++i) best_valves[i] = room_error(i) < 0.0 ? kOpen : kClosed;
+  for (int i = 0; i < n; ++i) {
+    best_valves[i] = fixed(i) != kFree ? fixed(i) : room_error(i) < 0.0 ? kOpen : kClosed;
+  }
   const Eigen::VectorXd mid_supply_k =
       Eigen::VectorXd::Constant(horizon_steps(), 0.5 * (supply_min_k_ + supply_max_k_));
   ComfortSolveContext::Leaf best = context.SolveLeaf(best_valves, mid_supply_k);
   bool all_leaves_exact = best.ok;
   if (best.supply_k.size() == 0 && in.min_heat_w > 0.0) {
     // All valves open take the most heat at any supply temperature.
-    std::fill(best_valves.begin(), best_valves.end(), kOpen);
+    for (int i = 0; i < n; ++i) best_valves[i] = fixed(i) != kFree ? fixed(i) : kOpen;
     best = context.SolveLeaf(best_valves, mid_supply_k);
     all_leaves_exact = all_leaves_exact && best.ok;
     if (best.supply_k.size() == 0) {
@@ -761,7 +777,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     }
   }
   if (best.supply_k.size() == 0) {
-    std::fill(best_valves.begin(), best_valves.end(), kClosed);
+    for (int i = 0; i < n; ++i) best_valves[i] = fixed(i) != kFree ? fixed(i) : kClosed;
     best = context.SolveLeaf(best_valves, mid_supply_k);
     all_leaves_exact = all_leaves_exact && best.ok;
     if (best.supply_k.size() == 0) return Internal("fixed-valve QP failed");
@@ -778,7 +794,8 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
   if (!options.exhaustive) {
     for (bool improved = true; improved && !over_time;) {
       improved = false;
-      for (int i = 0; i < n && !over_time; ++i) {
+      for (int i : order) {
+        if (over_time) break;
         std::vector<int8_t> flipped = best_valves;
         flipped[i] = flipped[i] == kOpen ? kClosed : kOpen;
         const ComfortSolveContext::Leaf leaf = context.SolveLeaf(flipped, best.supply_k);
@@ -794,11 +811,12 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     stopped = over_time;
   }
   std::vector<int8_t> valves(n, kFree);
+  for (int i = 0; i < n; ++i) valves[i] = fixed(i);
   // Branching order by a one-level look-ahead: the rooms whose fixed valve raises the
   // bound of one child most go first, so whole subtrees are pruned near the root.
   if (!options.exhaustive && !stopped) {
     std::vector<double> score(n);
-    for (int i = 0; i < n; ++i) {
+    for (int i : order) {
       valves[i] = kOpen;
       const double open_bound = context.LowerBound(valves, best.objective);
       valves[i] = kClosed;
@@ -825,7 +843,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
     if (!options.exhaustive && node_bound >= best.objective - 1e-12 * std::abs(best.objective)) {
       return;
     }
-    if (depth == n) {
+    if (depth == n_free) {
       // Warm start from the previous leaf: depth-first neighbours differ in few valves, so
       // their optima (and active sets) are close.
       const ComfortSolveContext::Leaf leaf = context.SolveLeaf(valves, warm_supply_k);
@@ -844,7 +862,7 @@ StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
       // Small subtrees are not bounded: on the default house the interval bound pruned
       // 3-9% of the nodes with fewer than 32 leaves below, and one bound costs about a
       // third of a leaf QP, so bounding them cost more than it saved.
-      child_bound[v] = options.exhaustive || n - (depth + 1) < kUnboundedLevels
+      child_bound[v] = options.exhaustive || n_free - (depth + 1) < kUnboundedLevels
                            ? -kInf
                            : context.LowerBound(valves, best.objective);
     }

@@ -78,6 +78,9 @@ struct ComfortMpcInputs {
   // A schedule's references for the state at the end of each step, N x Hp, K; empty (the
   // thesis's case): room_reference_k at every step.
   Eigen::MatrixXd room_reference_per_step_k;
+  // Valves fixed at a state, one per room (-1 free, 0 closed, 1 open): a valve that does
+  // not follow its command is planned as it is (core/control/following.h). Empty: all free.
+  std::vector<int8_t> valve_fixed;
   double RoomReferenceK(int room, int step) const {
     return room_reference_per_step_k.size() == 0 ? room_reference_k(room)
                                                  : room_reference_per_step_k(room, step);

@@ -690,6 +690,10 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   req.time_budget_ms = house.comfort_mpc.time_budget_ms;
   RestrictToProfile(house, DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k,
                     &req);
+  // A valve that does not follow its command is planned as it is (core/control/following.h).
+  for (const std::optional<bool>& v : ValveOverrides(house, st.following)) {
+    req.valve_fixed.push_back(v ? (*v ? 1 : 0) : -1);
+  }
   StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
   if (!decision.ok()) {
     return Fallback(slot, in, st, in.references_k,

@@ -22,6 +22,13 @@ class ControlLoopController : public Controller {
     upcoming_k_ = std::move(trajectory_k);
   }
   const ControlLoopState& state() const { return state_; }
+  std::vector<std::string> NotFollowing() const override {
+    std::vector<std::string> names;
+    for (const ActuatorFollowing& a : state_.following.actuators) {
+      if (a.not_following) names.push_back(a.actuator);
+    }
+    return names;
+  }
   // An excitation day from start_s (ControlStepInputs::excitation_start_s); none: no day.
   void SetExcitationStart(std::optional<int64_t> start_s) { excitation_start_s_ = start_s; }
 

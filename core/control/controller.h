@@ -29,6 +29,9 @@ class Controller {
   // at time_s + j * period_s (ControlStepInputs::reference_trajectory_k). Called before
   // Step when the references come from a schedule; the default ignores them.
   virtual void SetUpcomingReferences(std::vector<std::vector<double>> /*trajectory_k*/) {}
+  // The actuators judged not following their commands after the last Step
+  // (core/control/following.h), e.g. "valve:0.4"; empty when all follow or not judged.
+  virtual std::vector<std::string> NotFollowing() const { return {}; }
 };
 
 }  // namespace heatmpc

@@ -78,10 +78,21 @@ void UpdateFollowing(const HouseConfig& house, const Setpoints& commanded, const
     if (thermostats && i < static_cast<int>(commanded.actuation.thermostat_target_k.size())) {
       command += " (target " + Celsius(commanded.actuation.thermostat_target_k[i]) + ")";
     }
+    // A valve judged not following stays so while it keeps the state it was stuck in, even
+    // once the plan, taking it as it is, commands that state: only a move clears it (else
+    // the judgement would flip every time the plan gives in).
+    const bool still_stuck = a->not_following && a->observed_open && open == *a->observed_open;
+    const std::string why =
+        thermostats ? "check the thermostat's mode and that it takes targets from heatmpc"
+                    : "it may be stuck, or its relay not wired to this circuit";
+    if (still_stuck) {
+      const int64_t lasted_s = t - a->mismatch_since_s.value_or(t);
+      a->reason = who + (open ? " open" : " closed") + " for " + Minutes(lasted_s) +
+                  ", whatever it is commanded: " + why;
+      continue;
+    }
     Judge(a, open != want, t, cfg.not_following_after_s, who + (open ? " open" : " closed"),
-          command,
-          thermostats ? "check the thermostat's mode and that it takes targets from heatmpc"
-                      : "it may be stuck, or its relay not wired to this circuit");
+          command, why);
     if (a->mismatch_since_s) a->observed_open = open;
   }
 

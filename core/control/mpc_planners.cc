@@ -121,6 +121,9 @@ class ComfortMpcPlanner : public ComfortPlanner {
     in.supply_lower_k = r.supply_lower_k;
     in.supply_upper_k = r.supply_upper_k;
     in.first_supply_choices_k = r.first_supply_choices_k;
+    if (std::any_of(r.valve_fixed.begin(), r.valve_fixed.end(), [](int8_t v) { return v >= 0; })) {
+      in.valve_fixed = r.valve_fixed;
+    }
     ComfortMpcOptions options;
     options.time_budget_ms = r.time_budget_ms;
     StatusOr<ComfortMpcResult> result = mpc_.Solve(in, options);

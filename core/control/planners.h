@@ -62,6 +62,8 @@ struct ComfortRequest {
   double supply_lower_k = 0.0;
   double supply_upper_k = 0.0;
   std::vector<double> first_supply_choices_k;
+  // Valves fixed at a state (ComfortMpcInputs::valve_fixed); empty: all free.
+  std::vector<int8_t> valve_fixed;
   // Per step, one per room: the references in force at the end of each step (a schedule);
   // empty: references_k at every step.
   std::vector<std::vector<double>> step_references_k;

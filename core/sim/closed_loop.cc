@@ -79,6 +79,7 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
       row.planned_heat_w =
           current.planned_heat_power_w.value_or(std::numeric_limits<double>::quiet_NaN());
       row.source = SetpointSourceName(current.source);
+      row.not_following = controller.NotFollowing();
       row.price_dkk_per_kwh = PriceAt(scenario.prices, t);
       row_steps = 0;
     }

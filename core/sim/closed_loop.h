@@ -52,6 +52,8 @@ struct TimeSeriesRow {
   double grid_w = 0.0;
   double price_dkk_per_kwh = 0.0;
   std::string source;
+  // Actuators the controller judged not following at the period's start (following.h).
+  std::vector<std::string> not_following;
 };
 
 struct ClosedLoopResult {

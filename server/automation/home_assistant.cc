@@ -138,6 +138,17 @@ class Builder {
            "°C", "measurement");
     HeatPumpCommands();
     ModeSelect();
+    // Did the house follow its commands (docs/installation.md)? On: an actuator has not
+    // followed for actuation.following.not_following_after_s; the reason is the diagnostic.
+    BinarySensor("not_following", "Not following commands", "setpoints",
+                 "{{ 'ON' if value_json.following is defined and value_json.following.status == "
+                 "'not_following' else 'OFF' }}",
+                 "problem");
+    Sensor("not_following_reason", "Not following: why", "setpoints",
+           "{{ (value_json.following.actuators | map(attribute='reason') | join('; ')) if "
+           "value_json.following is defined and value_json.following.actuators else 'following' "
+           "}}",
+           nullptr, nullptr, nullptr, true);
     const std::string first = "value_json.points[0]";
     const std::string none = " if value_json.points | length > 0 else None }}";
     Sensor("planned_heat_power", "Planned heat power this hour", "budget",

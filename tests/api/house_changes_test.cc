@@ -36,6 +36,22 @@ TEST_F(HouseChanges, PutReplacesTheFileAndKeepsTheHistory) {
   EXPECT_EQ(Json(Call("GET", kH))["name"], "Renamed house");
 }
 
+// What GET gives can be edited and PUT back: its read-only "status" is not an unknown field.
+TEST_F(HouseChanges, GetThenPutRoundTrips) {
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0, 20.0)).status, 200);
+  json house = Json(Call("GET", kH));
+  ASSERT_TRUE(house.contains("status"));
+  house["name"] = "Edited after GET";
+  api::Response r = Call("PUT", kH, house.dump());
+  EXPECT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(Json(Call("GET", kH))["name"], "Edited after GET");
+  // A "status" that is not GET's is still an unknown field.
+  house["status"] = "mine";
+  r = Call("PUT", kH, house.dump());
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(Json(r)["error"]["field"], "/status");
+}
+
 TEST_F(HouseChanges, RemovingARoomRestartsTheEstimatorsAndSaysWhatToCheck) {
   ASSERT_EQ(Call("PUT", kH + "/references", R"({"rooms":{"0.1":22,"1.4":19}})").status, 200);
   HouseConfig smaller = DefaultHouse();

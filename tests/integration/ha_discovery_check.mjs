@@ -223,7 +223,7 @@ const rooms = Number(roomCount);
 if ((counts.climate ?? 0) !== rooms) fail(`${counts.climate ?? 0} climate entities for ${rooms} rooms`);
 // Per room the valve and its relay command; the heat pump and its enable command (the
 // default actuation profile, supply_setpoint and relays).
-if ((counts.binary_sensor ?? 0) !== 2 * rooms + 2) fail(`${counts.binary_sensor ?? 0} binary sensors, expected ${2 * rooms + 2}`);
+if ((counts.binary_sensor ?? 0) !== 2 * rooms + 3) fail(`${counts.binary_sensor ?? 0} binary sensors, expected ${2 * rooms + 3} (per room the valve and its command; the heat pump, its enable command, not following)`);
 if ((counts.select ?? 0) !== 1) fail(`${counts.select ?? 0} select entities, expected 1 (mode)`);
 if ((counts.sensor ?? 0) < 2 * rooms + 10) fail(`only ${counts.sensor ?? 0} sensors`);
 if (problems.length) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/common/units.h"
 #include "core/reference/comfort_instances.h"
@@ -153,6 +154,41 @@ TEST(ComfortMpc, OpensTheValveOfARoomFarBelowItsReference) {
   EXPECT_TRUE(r->valves_open[cold]);
   // Its room warms over the horizon.
   EXPECT_GT(r->predicted_room_temperature_k(cold, mpc.horizon_steps() - 1), in.state_k(n + cold));
+}
+
+// A valve that does not follow (core/control/following.h) is planned as it is: fixed, and
+// the others chosen optimally around it (checked against enumerating the free valves).
+TEST(ComfortMpc, AFixedValveIsPlannedAsItIsAndTheRestOptimally) {
+  const ComfortMpc& mpc = DefaultMpc();
+  const int n = mpc.model().room_count();
+  ComfortMpcInputs in = SteadyInputs(mpc, 1500.0);
+  const int cold = 4;  // room 0.5, far below its reference: it would be opened
+  in.state_k(n + cold) = KelvinFromCelsius(18.0);
+  in.room_reference_k(cold) = KelvinFromCelsius(23.0);
+  in.valve_fixed.assign(n, -1);
+  in.valve_fixed[cold] = 0;  // stuck closed
+  StatusOr<ComfortMpcResult> r = mpc.Solve(in);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->proven_optimal());
+  EXPECT_FALSE(r->valves_open[cold]);
+  // Enumerate every choice of the free valves through Evaluate's own cost.
+  double best = std::numeric_limits<double>::infinity();
+  for (uint32_t mask = 0; mask < (1u << n); ++mask) {
+    if (mask & (1u << cold)) continue;
+    std::vector<bool> open(n);
+    for (int i = 0; i < n; ++i) open[i] = (mask >> i) & 1u;
+    StatusOr<ComfortMpcResult> all_fixed = [&] {
+      ComfortMpcInputs each = in;
+      for (int i = 0; i < n; ++i) each.valve_fixed[i] = open[i] ? 1 : 0;
+      return mpc.Solve(each);
+    }();
+    ASSERT_TRUE(all_fixed.ok());
+    best = std::min(best, all_fixed->objective);
+  }
+  EXPECT_LT(RelativeDifference(r->objective, best), 1e-9);
+  // Malformed: a wrong length is refused.
+  in.valve_fixed.pop_back();
+  EXPECT_FALSE(mpc.Solve(in).ok());
 }
 
 TEST(ComfortMpc, HeatPowerFollowsTheBudget) {

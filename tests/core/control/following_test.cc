@@ -63,10 +63,20 @@ TEST(Following, AStuckValveIsReportedAfterTheConfiguredTimeAndClearedWhenItFollo
   EXPECT_FALSE(*overrides[6]);
   EXPECT_FALSE(overrides[0].has_value());
 
-  // A sample without valve states judges nothing; one that matches clears it.
+  // A sample without valve states judges nothing.
   UpdateFollowing(h, sp, Sample(h, kT0 + 5 * 900), &state);
   EXPECT_TRUE(state.actuators[6].not_following);
+  // The plan takes it as it is and commands it closed: still not following (it has not moved).
+  Setpoints planned_closed = sp;
+  planned_closed.valves_open[6] = false;
   m = Sample(h, kT0 + 6 * 900);
+  m.valves_open.assign(h.rooms.size(), true);
+  m.valves_open[6] = false;
+  UpdateFollowing(h, planned_closed, m, &state);
+  EXPECT_TRUE(state.actuators[6].not_following);
+  EXPECT_NE(state.actuators[6].reason.find("whatever it is commanded"), std::string::npos);
+  // It moves (opens as commanded): it follows again.
+  m = Sample(h, kT0 + 7 * 900);
   m.valves_open.assign(h.rooms.size(), true);
   UpdateFollowing(h, sp, m, &state);
   EXPECT_TRUE(AllFollowing(state));

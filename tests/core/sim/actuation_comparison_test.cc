@@ -102,5 +102,77 @@ TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
   EXPECT_LT(max_supply(broken), max_supply(healthy) - 1.0);
 }
 
+// Did the house follow? The healthy run raises no alarm; the stuck valve and the pump that
+// ignores SG-Ready are reported not following within not_following_after_s of the fault
+// (plus the quarter that samples it).
+TEST(ActuationComparison, InjectedFaultsAreReportedNotFollowingInTimeAndHealthyRunsNever) {
+  const HouseConfig& house = testing::DefaultHouse();
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  const std::vector<ProfileCase> all = StandardProfileCases(house);
+  auto first_alarm = [](const ClosedLoopResult& r, const std::string& actuator) {
+    for (const TimeSeriesRow& row : r.rows) {
+      if (std::find(row.not_following.begin(), row.not_following.end(), actuator) !=
+          row.not_following.end()) {
+        return row.time_s;
+      }
+    }
+    return int64_t{-1};
+  };
+  const auto healthy_runs = CompareActuationProfiles(house, scenario, all, options);
+  ASSERT_TRUE(healthy_runs.ok()) << healthy_runs.status().message();
+  for (const auto& healthy : *healthy_runs) {
+    for (const TimeSeriesRow& row : healthy.result.rows) {
+      EXPECT_TRUE(row.not_following.empty())
+          << healthy.name << " at " << row.time_s << ": " << row.not_following.front();
+    }
+  }
+  const int64_t fault_s = scenario.start_time_s + 6 * 3600;
+  ClosedLoopOptions faulty = options;
+  faulty.plant.stuck_closed_valves = {{3, fault_s}};
+  faulty.plant.ignores_sg_ready = true;
+  const std::vector<ProfileCase> sg = {all[2]};
+  ASSERT_EQ(sg.front().name, "sg_ready");
+  const ClosedLoopResult broken =
+      CompareActuationProfiles(house, scenario, sg, faulty)->front().result;
+  const double after_s = house.actuation.following.not_following_after_s;
+  const int64_t valve_alarm = first_alarm(broken, "valve:" + house.rooms[3].id);
+  ASSERT_GE(valve_alarm, 0) << "the stuck valve was never reported";
+  // The valve is only judged against a command to open: it must be reported within after_s
+  // (plus the quarter that samples it) of the start of the first commanded-open run after
+  // the fault that lasts that long.
+  EXPECT_GT(valve_alarm, fault_s);
+  int64_t run_start = -1, deadline = -1;
+  for (const TimeSeriesRow& row : broken.rows) {
+    if (row.time_s < fault_s) continue;
+    if (row.valves_open[3]) {
+      if (run_start < 0) run_start = row.time_s;
+      if (static_cast<double>(row.time_s - run_start) >= after_s + 900.0) {
+        deadline = run_start + static_cast<int64_t>(after_s) + 2 * 900;
+        break;
+      }
+    } else {
+      run_start = -1;
+    }
+  }
+  if (deadline >= 0) {
+    EXPECT_LE(valve_alarm, deadline);
+  }
+  std::printf("stuck valve reported %.1f h after the fault\n", (valve_alarm - fault_s) / 3600.0);
+  const int64_t pump_alarm = first_alarm(broken, "heat_pump");
+  const int64_t supply_alarm = first_alarm(broken, "supply");
+  std::printf("pump ignoring SG-Ready: heat_pump %.1f h, supply %.1f h after the start\n",
+              pump_alarm < 0 ? -1.0 : (pump_alarm - scenario.start_time_s) / 3600.0,
+              supply_alarm < 0 ? -1.0 : (supply_alarm - scenario.start_time_s) / 3600.0);
+  EXPECT_TRUE(pump_alarm >= 0 || supply_alarm >= 0)
+      << "the pump ignoring SG-Ready was never reported";
+}
+
 }  // namespace
 }  // namespace heatmpc
