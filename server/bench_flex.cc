@@ -2,7 +2,11 @@
 // (ambient -8..8 C with a daily swing, sun and PV by day, prices with an evening peak,
 // random state around the reference and random on/off history). With --verify, short
 // horizons are also solved by enumerating every feasible schedule with Ipopt per schedule
-// (core/control/flex_reference.h) and the optima compared.
+// (core/control/flex_reference.h) and the optima compared. With --lock-windows and
+// --power-cap-w the instances carry grid limits (docs/flex-mpc.md, "Grid limits"): lock
+// windows at random hours of each day (the same for every run of a seed) and a cap on the
+// heat pump's electric power over the whole horizon.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,7 +32,32 @@ struct BenchFlexOptions {
   std::string house;
   bool verify = false;
   bool json = false;
+  long long lock_windows = 0;  // per day
+  double lock_duration_h = 2.0;
+  double power_cap_w = 0.0;  // 0: none
 };
+
+// n lock windows of duration_steps per day of the horizon at random, non-overlapping
+// starts, none before first_step (a lock right at the start could cut a run the history
+// holds on, which the control loop cuts before it asks; the bench leaves such runs alone).
+std::vector<bool> RandomLockSteps(int horizon, int steps_per_day, int n, int duration_steps,
+                                  int first_step, std::mt19937_64& rng) {
+  std::vector<bool> locked(horizon, false);
+  if (n <= 0) return locked;
+  for (int day = 0; day * steps_per_day < horizon; ++day) {
+    const int slots = steps_per_day / std::max(duration_steps, 1);
+    std::vector<int> slot(slots);
+    for (int k = 0; k < slots; ++k) slot[k] = k;
+    std::shuffle(slot.begin(), slot.end(), rng);
+    for (int k = 0; k < n && k < slots; ++k) {
+      const int start = day * steps_per_day + slot[k] * duration_steps;
+      for (int j = std::max(start, first_step); j < start + duration_steps && j < horizon; ++j) {
+        locked[j] = true;
+      }
+    }
+  }
+  return locked;
+}
 
 int RunBenchFlex(const BenchFlexOptions& o) {
   const long long instances = o.instances, horizon_h = o.horizon_h, seed = o.seed;
@@ -48,11 +77,26 @@ int RunBenchFlex(const BenchFlexOptions& o) {
     return 1;
   }
   std::mt19937_64 rng(static_cast<uint64_t>(seed));
+  // A generator of its own for the grid limits, so the instances stay those without them.
+  std::mt19937_64 limits_rng(static_cast<uint64_t>(seed) * 7919 + 1);
+  const int horizon = house.flex_mpc.horizon_steps;
+  const double step_s = house.flex_mpc.sample_time_s;
+  const int steps_per_day = static_cast<int>(std::lround(86400.0 / step_s));
+  const int lock_steps =
+      std::max(1, static_cast<int>(std::lround(o.lock_duration_h * 3600.0 / step_s)));
+  const int first_lock_step = static_cast<int>(std::ceil(house.heat_pump.min_on_time_s / step_s));
   std::vector<double> ms, nodes;
-  long long proven = 0, matched = 0;
+  long long proven = 0, matched = 0, locked_steps = 0;
   double worst_gap_dkk = 0.0, reference_ms = 0.0;
   for (long long i = 0; i < instances; ++i) {
-    const FlexMpcInput in = RandomFlexInstance(house.flex_mpc.horizon_steps, rng);
+    FlexMpcInput in = RandomFlexInstance(horizon, rng);
+    if (o.lock_windows > 0) {
+      in.heat_pump_locked =
+          RandomLockSteps(horizon, steps_per_day, static_cast<int>(o.lock_windows), lock_steps,
+                          first_lock_step, limits_rng);
+      locked_steps += std::count(in.heat_pump_locked.begin(), in.heat_pump_locked.end(), true);
+    }
+    if (o.power_cap_w > 0.0) in.electric_power_max_w.assign(horizon, o.power_cap_w);
     StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = budget_ms});
     if (!r.ok()) {
       std::fprintf(stderr, "heatmpc bench flex: %s\n", r.status().message().c_str());
@@ -79,8 +123,10 @@ int RunBenchFlex(const BenchFlexOptions& o) {
     std::printf(
         "{\"instances\": %lld, \"horizon_h\": %lld, \"seed\": %lld, \"median_ms\": %.3f, "
         "\"p99_ms\": %.3f, \"max_ms\": %.3f, \"proven_optimal\": %lld, \"median_nodes\": %.0f, "
-        "\"max_nodes\": %.0f",
-        instances, horizon_h, seed, t.median, t.p99, t.max, proven, n.median, n.max);
+        "\"max_nodes\": %.0f, \"lock_windows_per_day\": %lld, \"lock_duration_h\": %.2f, "
+        "\"locked_steps_per_instance\": %.2f, \"power_cap_w\": %.0f",
+        instances, horizon_h, seed, t.median, t.p99, t.max, proven, n.median, n.max, o.lock_windows,
+        o.lock_duration_h, static_cast<double>(locked_steps) / instances, o.power_cap_w);
     if (verify) {
       std::printf(
           ", \"matched_enumeration\": %lld, \"max_abs_difference_dkk\": %.3g, "
@@ -93,6 +139,14 @@ int RunBenchFlex(const BenchFlexOptions& o) {
         "flex MPC, %lld instances, %lld h: median %.2f ms, p99 %.2f ms, max %.2f ms; "
         "%lld proven optimal; nodes median %.0f, max %.0f\n",
         instances, horizon_h, t.median, t.p99, t.max, proven, n.median, n.max);
+    if (o.lock_windows > 0 || o.power_cap_w > 0.0) {
+      std::printf(
+          "grid limits: %lld lock window(s) of %.2f h a day (%.1f locked steps per "
+          "instance), cap %s\n",
+          o.lock_windows, o.lock_duration_h, static_cast<double>(locked_steps) / instances,
+          o.power_cap_w > 0.0 ? (std::to_string(std::lround(o.power_cap_w)) + " W").c_str()
+                              : "none");
+    }
     if (verify) {
       std::printf("enumeration with Ipopt: %lld of %lld equal (max |difference| %.3g DKK)\n",
                   matched, instances, worst_gap_dkk);
@@ -124,6 +178,17 @@ void AddBenchFlex(CLI::App* bench, CommandRun* run) {
   c->add_flag("--verify", o->verify,
               "also enumerate every feasible schedule with Ipopt (horizons up to 12 h) and "
               "count the instances whose optima agree");
+  c->add_option("--lock-windows", o->lock_windows,
+                "grid lock windows per day at random hours (the heat pump off; 0: none)")
+      ->check(CLI::Range(0LL, 12LL))
+      ->capture_default_str();
+  c->add_option("--lock-duration-h", o->lock_duration_h, "length of each lock window, h")
+      ->check(CLI::Range(0.25, 12.0))
+      ->capture_default_str();
+  c->add_option("--power-cap-w", o->power_cap_w,
+                "cap on the heat pump's electric power over the whole horizon, W (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   c->add_flag("--json", o->json, "JSON output");
   c->callback([o, run] { *run = [o] { return RunBenchFlex(*o); }; });
 }

@@ -82,6 +82,8 @@ nlohmann::json KpiJson(const ClosedLoopResult& r, const HouseConfig& house) {
   nlohmann::json j = service::KpisJson(k, house);
   j["commanded_starts"] = k.commanded_starts;
   j["refused_restarts"] = k.refused_restarts;
+  j["compressor_minutes_in_locks"] = k.compressor_minutes_in_locks;
+  j["dimmed_minutes"] = k.dimmed_minutes;
   j["step_ms_median"] = k.step_ms_median;
   j["step_ms_p99"] = k.step_ms_p99;
   j["step_ms_max"] = k.step_ms_max;

@@ -9,6 +9,7 @@
 #include "core/common/time.h"
 #include "core/common/units.h"
 #include "core/control/excitation_schedule.h"
+#include "core/control/grid_limits.h"
 #include "core/control/internal/fallback_rule.h"
 #include "core/control/internal/forecast_profile.h"
 #include "core/control/planners.h"
@@ -114,9 +115,20 @@ struct ControlLoop::Impl {
   Setpoints Excitation(int64_t slot, const ControlStepInputs& in, const ControlLoopState& st,
                        const ExcitationSchedule& day, std::vector<std::string>* notes) const;
   // Never restart inside the minimum off-time, never stop inside the minimum on-time
-  // (section 4.3.2), whatever path produced s; then records a switch in st.
+  // (section 4.3.2), whatever path produced s; then the grid operator's limits, which
+  // override both (a lock switches the heat pump off, a cap lowers its supply); then
+  // records a switch in st.
   void GuardSwitching(int64_t slot, const ControlStepInputs& in, Setpoints* s, ControlLoopState* st,
                       std::vector<std::string>* notes) const;
+  // Whether the plan has the heat pump on in an hour a lock now overlaps, or plans more
+  // electric power than a cap now allows, from the hour of `slot` on (limits pushed after
+  // it was made).
+  bool PlanBreaksGridLimits(const BudgetPlan& plan, const ControlStepInputs& in,
+                            int64_t hour) const;
+  // The lowest first supply command that does not stop the running compressor, K (0: no
+  // such bound): the measured supply less comfort_mpc.max_supply_drop_k while it runs.
+  double LowestSupplyWhileRunningK(int64_t slot, const ControlStepInputs& in,
+                                   const ControlLoopState& st) const;
   std::vector<RoomEstimate> EstimatesOf(const ControlLoopState& st) const;
   // Each room against its band after the step, and what the setpoints do about it.
   std::vector<RoomStatus> RoomStatuses(int64_t slot, const ControlStepInputs& in, bool fresh,
@@ -393,6 +405,13 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   req.seconds_in_state_s = st->heat_pump_switched_s
                                ? static_cast<double>(hour - *st->heat_pump_switched_s)
                                : std::numeric_limits<double>::infinity();
+  if (!in.grid_limits.empty()) {
+    GridLimitSteps limits = GridLimitsForSteps(in.grid_limits, hour, hour_s, horizon);
+    if (limits.any()) {
+      req.heat_pump_locked = std::move(limits.locked);
+      req.electric_power_max_w = std::move(limits.electric_power_max_w);
+    }
+  }
   req.time_budget_ms = house.flex_mpc.time_budget_ms;
   StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(req); });
   if (!plan.ok()) {
@@ -500,6 +519,40 @@ std::vector<double> ControlLoop::Impl::RoomShortfallsK(const BudgetPlan& plan,
     }
   }
   return shortfall_k;
+}
+
+double ControlLoop::Impl::LowestSupplyWhileRunningK(int64_t slot, const ControlStepInputs& in,
+                                                    const ControlLoopState& st) const {
+  // The water is as warm as measured while the compressor runs; commanding it much cooler
+  // stops the compressor (max_supply_drop_k).
+  const bool running =
+      st.heat_pump_on && st.last_setpoints.heat_pump_on &&
+      (!in.measurement.heat_pump_electric_power_w ||
+       *in.measurement.heat_pump_electric_power_w > house.operation.heat_pump_on_threshold_w);
+  const bool fresh_supply = in.measurement.supply_temperature_k &&
+                            in.measurement.time_s > slot - slot_s &&
+                            in.measurement.time_s <= slot + slot_s;
+  if (house.comfort_mpc.max_supply_drop_k > 0.0 && running && fresh_supply) {
+    return *in.measurement.supply_temperature_k - house.comfort_mpc.max_supply_drop_k;
+  }
+  return 0.0;
+}
+
+bool ControlLoop::Impl::PlanBreaksGridLimits(const BudgetPlan& plan, const ControlStepInputs& in,
+                                             int64_t hour) const {
+  if (in.grid_limits.empty()) return false;
+  for (const BudgetPoint& p : plan.points) {
+    if (p.time_s < hour || !p.heat_pump_on) continue;
+    const int64_t end_s = p.time_s + hour_s;
+    if (LockOverlapping(in.grid_limits, p.time_s, end_s)) return true;
+    const double cap_w =
+        ElectricCapOverlapping(in.grid_limits, p.time_s, end_s).electric_power_max_w;
+    // Rounding of the plan's own cap: 1 mW.
+    if (p.electric_power_w > cap_w + 1e-3 || cap_w < house.heat_pump.electric_power_min_w) {
+      return true;
+    }
+  }
+  return false;
 }
 
 Setpoints ControlLoop::Impl::Fallback(int64_t slot, const ControlStepInputs& in,
@@ -650,19 +703,7 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   if (house.comfort_mpc.min_heat_while_running) {
     req.min_heat_w = MinimumHeatW(req.multizone_state_k, in, slot);
   }
-  // The water is as warm as measured while the compressor runs; commanding it much cooler
-  // stops the compressor (max_supply_drop_k).
-  const bool running =
-      st.heat_pump_on && st.last_setpoints.heat_pump_on &&
-      (!in.measurement.heat_pump_electric_power_w ||
-       *in.measurement.heat_pump_electric_power_w > house.operation.heat_pump_on_threshold_w);
-  const bool fresh_supply = in.measurement.supply_temperature_k &&
-                            in.measurement.time_s > slot - slot_s &&
-                            in.measurement.time_s <= slot + slot_s;
-  if (house.comfort_mpc.max_supply_drop_k > 0.0 && running && fresh_supply) {
-    req.min_first_supply_k =
-        *in.measurement.supply_temperature_k - house.comfort_mpc.max_supply_drop_k;
-  }
+  req.min_first_supply_k = LowestSupplyWhileRunningK(slot, in, st);
   req.time_s = slot;
   std::vector<int64_t> times(steps);
   for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
@@ -678,7 +719,20 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   // quarter, so no extra offset is needed here (docs/comfort-mpc.md, "Timing").
   for (int j = 0; j < steps; ++j) {
     const BudgetPoint* p = st.plan->PointAt(slot + j * slot_s);
-    req.heat_budget_w.push_back(p ? p->heat_power_w : 0.0);
+    double budget_w = p ? p->heat_power_w : 0.0;
+    if (!in.grid_limits.empty()) {
+      // Under a cap, no more heat than the pump gives at it with the supply at its maximum:
+      // the plan's heat assumes the Carnot COP of the supply when it was made (eq. 9.19),
+      // and a budget the cap cannot deliver would only drive the supply up for the cap to
+      // cut it down again (ApplyGridLimits).
+      const int64_t t = slot + j * slot_s;
+      budget_w = std::min(
+          budget_w, HeatUnderElectricCapW(
+                        house.heat_pump,
+                        ElectricCapOverlapping(in.grid_limits, t, t + slot_s).electric_power_max_w,
+                        req.ambient_temperature_k[j]));
+    }
+    req.heat_budget_w.push_back(budget_w);
   }
   req.references_k = in.references_k;
   if (!in.reference_trajectory_k.empty()) {
@@ -735,6 +789,13 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
       static_cast<int>(in.measurement.room_temperature_k.size()) != n) {
     return InvalidArgument("measurement must have one room entry per room");
   }
+  for (size_t i = 0; i < in.grid_limits.size(); ++i) {
+    const GridLimitInterval& g = in.grid_limits[i];
+    if (g.to_s <= g.from_s || (!g.lock && !(g.electric_power_max_w >= 0.0))) {
+      return InvalidArgument("grid_limits/" + std::to_string(i) +
+                             ": needs to_s after from_s and, for a cap, electric_power_max_w >= 0");
+    }
+  }
   ControlStepResult out;
   ControlLoopState next = *st;
   if (m.ekf.Upgrade(&next.ekf) | m.kf.Upgrade(&next.kf)) {
@@ -773,6 +834,9 @@ StatusOr<ControlStepResult> ControlLoop::Step(const ControlStepInputs& in,
     // was made for the old references.
     out.notes.push_back("references changed: flex plan recomputed");
     m.Replan(hour, in, stale, &next, &out, &plan_failure);
+  } else if (next.plan && m.PlanBreaksGridLimits(*next.plan, in, hour)) {
+    out.notes.push_back("grid limits changed: flex plan recomputed");
+    m.Replan(hour, in, stale, &next, &out, &plan_failure);
   }
 
   Setpoints s = m.Decide(slot, in, stale, next, plan_failure, &out.notes);
@@ -800,6 +864,7 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
     }
   }
   const Eigen::VectorXd disturbance_w = ekf.HeatDisturbanceW(st.ekf);  // zeros if not estimated
+  const std::optional<int64_t> lock_until_s = LockOverlapping(in.grid_limits, slot, slot + slot_s);
   std::vector<RoomStatus> out(n);
   for (int i = 0; i < n; ++i) {
     RoomStatus& r = out[i];
@@ -821,7 +886,10 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
                                          : RoomComfort::kOk;
     if (r.comfort == RoomComfort::kOk) continue;
     const bool open = i < static_cast<int>(s.valves_open.size()) && s.valves_open[i];
-    if (s.stale) {
+    if (lock_until_s && r.comfort == RoomComfort::kCold) {
+      r.reason = "grid lock until " + DanishClockTime(*lock_until_s) + ": the heat pump is off";
+      r.until_s = lock_until_s;
+    } else if (s.stale) {
       r.reason = s.reason;
     } else if (s.source == SetpointSource::kFallback) {
       r.reason = "fallback setpoint (" + s.reason + ")";
@@ -884,7 +952,7 @@ void ControlLoop::Impl::GuardSwitching(int64_t slot, const ControlStepInputs& in
     s->source = SetpointSource::kFallback;
     s->reason = "minimum off-time: the heat pump may restart at " + FormatTime(allowed);
   } else if (!s->heat_pump_on && st->heat_pump_on && since_switch_s < hp.min_on_time_s &&
-             !s->stale) {
+             !s->stale && !LockOverlapping(in.grid_limits, slot, slot + slot_s)) {
     notes->push_back("minimum on-time: heat pump kept on");
     Setpoints keep = Fallback(slot, in, *st, in.references_k, "minimum on-time");
     s->heat_pump_on = true;
@@ -895,6 +963,27 @@ void ControlLoop::Impl::GuardSwitching(int64_t slot, const ControlStepInputs& in
         s->valves_open.assign(n, true);  // somewhere for the heat to go
       }
     }
+  }
+  if (!in.grid_limits.empty()) {
+    // For a cap: the heat open circuits take at a supply temperature, on the EKF's floors
+    // (eq. 3.17); the running compressor's supply rule; the warmest rooms close first.
+    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st->ekf, n);
+    GridCapContext cap;
+    cap.ambient_k = DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k;
+    cap.heat_w = [&](const std::vector<bool>& open, double supply_k) {
+      return model().HeatInflowsW(x, {model().FlowsForValves(open), supply_k}).sum();
+    };
+    cap.lowest_supply_k = LowestSupplyWhileRunningK(slot, in, *st);
+    const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st->ekf);
+    std::vector<double> above_k(n, 0.0);  // a fail-safe step may have no references
+    for (int i = 0; i < n && i < static_cast<int>(in.references_k.size()); ++i) {
+      above_k[i] = rooms_k[i] - in.references_k[i];
+    }
+    for (int i = 0; i < n; ++i) cap.closable_rooms.push_back(i);
+    std::stable_sort(cap.closable_rooms.begin(), cap.closable_rooms.end(),
+                     [&](int a, int b) { return above_k[a] > above_k[b]; });
+    const std::string note = ApplyGridLimits(house, in.grid_limits, slot, slot + slot_s, cap, s);
+    if (!note.empty()) notes->push_back(note);
   }
   if (s->heat_pump_on != st->heat_pump_on) {
     st->heat_pump_on = s->heat_pump_on;

@@ -13,6 +13,8 @@
 // During a requested excitation day (ControlStepInputs::excitation_start_s) step 3 gives
 // way to the staggered valve openings of thesis Table 2.1 inside the comfort band
 // (source "excitation"); frost-safe heating and the switching guard still come first.
+// The grid operator's locks and caps (ControlStepInputs::grid_limits) come last and
+// override every path: a locked slot has the heat pump off.
 // Forecasts shorter than a horizon are extended (persistence of the last point, or the
 // same hour a day earlier for prices) and the result says so. A solver that fails, is
 // infeasible or runs past its budget gives a rule-based fallback setpoint with a reason;
@@ -72,6 +74,14 @@ struct ControlStepInputs {
   // comfort MPC. Stale data (frost-safe heating) and the heat pump's switching limits keep
   // priority. None: no excitation day.
   std::optional<int64_t> excitation_start_s;
+  // The grid operator's limits on the heat pump (core/control/grid_limits.h): the house
+  // file's windows and the pushed intervals, as absolute intervals (MergeGridLimits), over
+  // at least [start of the slot's hour, that + the flex MPC's horizon + one hour): the plan
+  // starts at the hour. In a slot that overlaps a lock the
+  // heat pump is off whatever produced the setpoint (reason "grid lock until HH:MM"); under
+  // a cap the supply is lowered until the heat pump model's electric power fits it (off
+  // when the cap is below its minimum); the flex MPC plans with both. Empty: no limits.
+  std::vector<GridLimitInterval> grid_limits;
 };
 
 struct ControlStepResult {

@@ -9,8 +9,13 @@ Setpoints ControlLoopController::Step(int64_t time_s, const Measurement& latest,
     state_ = loop_->InitialState(time_s);
     started_ = true;
   }
-  ControlStepInputs in{
-      time_s, latest, forecasts, references_k, std::move(upcoming_k_), excitation_start_s_};
+  ControlStepInputs in{.time_s = time_s,
+                       .measurement = latest,
+                       .forecasts = forecasts,
+                       .references_k = references_k,
+                       .reference_trajectory_k = std::move(upcoming_k_),
+                       .excitation_start_s = excitation_start_s_,
+                       .grid_limits = grid_limits_};
   upcoming_k_.clear();
   StatusOr<ControlStepResult> result = loop_->Step(in, &state_);
   if (result.ok()) return result->setpoints;

@@ -21,6 +21,9 @@ class ControlLoopController : public Controller {
   void SetUpcomingReferences(std::vector<std::vector<double>> trajectory_k) override {
     upcoming_k_ = std::move(trajectory_k);
   }
+  void SetGridLimits(std::vector<GridLimitInterval> limits) override {
+    grid_limits_ = std::move(limits);
+  }
   const ControlLoopState& state() const { return state_; }
   // An excitation day from start_s (ControlStepInputs::excitation_start_s); none: no day.
   void SetExcitationStart(std::optional<int64_t> start_s) { excitation_start_s_ = start_s; }
@@ -31,6 +34,7 @@ class ControlLoopController : public Controller {
   bool started_ = false;
   std::vector<std::vector<double>> upcoming_k_;  // for the next Step only
   std::optional<int64_t> excitation_start_s_;
+  std::vector<GridLimitInterval> grid_limits_;
 };
 
 }  // namespace heatmpc

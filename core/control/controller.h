@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/house/actuation.h"
 #include "core/signals/signals.h"
 
 namespace heatmpc {
@@ -29,6 +30,10 @@ class Controller {
   // at time_s + j * period_s (ControlStepInputs::reference_trajectory_k). Called before
   // Step when the references come from a schedule; the default ignores them.
   virtual void SetUpcomingReferences(std::vector<std::vector<double>> /*trajectory_k*/) {}
+  // The grid operator's limits on the heat pump as absolute intervals (core/control/
+  // grid_limits.h), for every later Step until set again. The default ignores them (a
+  // thermostat knows nothing of the grid; the plant still enforces a lock).
+  virtual void SetGridLimits(std::vector<GridLimitInterval> /*limits*/) {}
 };
 
 }  // namespace heatmpc

@@ -201,10 +201,22 @@ StatusOr<FlexMpcResult> FlexMpc::Solve(const FlexMpcInput& input,
   for (size_t j = 0; j < input.heat_pump_on_decided.size() && j < root.size(); ++j) {
     root[j] = input.heat_pump_on_decided[j] ? 1 : 0;
   }
+  // Locked steps (and caps below P_e,min) are fixed off at the root: never branched on,
+  // and the propagation counts them as off time for the minimum off-time.
+  bool any_forced_off = false;
+  for (int j = 0; j < problem->horizon; ++j) {
+    if (!problem->hours[j].forced_off) continue;
+    root[j] = 0;
+    any_forced_off = true;
+  }
   if (std::vector<std::array<bool, 2>> feasible; !rules.Propagate(root, &feasible)) {
     return InvalidArgument(
-        "heat_pump_on_decided: no schedule respects the minimum on- and off-times with these "
-        "decided steps and heat_pump_on_history");
+        any_forced_off
+            ? "heat_pump_locked: no schedule respects the minimum on- and off-times with these "
+              "locked steps, decided steps and heat_pump_on_history (a lock cuts a run in "
+              "progress only through CutSwitchingHistoryAtLock)"
+            : "heat_pump_on_decided: no schedule respects the minimum on- and off-times with "
+              "these decided steps and heat_pump_on_history");
   }
   Search search(*problem, model_, input, rules, house_.flex_mpc.optimality_gap_dkk);
   search.Run(root, deadline);

@@ -48,6 +48,21 @@ struct FlexMpcInput {
   // off-time holds it: a replan within the hour (FlexSwitchingHistoryFor). Must agree with
   // the rules given heat_pump_on_history (kInvalidArgument otherwise). Empty: none.
   std::vector<bool> heat_pump_on_decided;
+  // The grid operator's limits per step (docs/flex-mpc.md, "Grid limits"); each empty (no
+  // limit at all) or horizon_steps entries. heat_pump_locked[j]: some part of step j lies
+  // in a lock window (EVU lock), so the heat pump is off for the whole step (conservative);
+  // a locked step is never branched on, and it is off time for the minimum off-time, so a
+  // pump a lock switched off restarts no earlier than min_off_time_s after it stopped. A
+  // lock never shortens a run that has not had its minimum on-time: a run in progress at
+  // the horizon start that a lock cuts is the caller's to shorten
+  // (CutSwitchingHistoryAtLock in core/control/internal/flex_problem.h).
+  std::vector<bool> heat_pump_locked;
+  // electric_power_max_w[j]: the smallest cap on the heat pump's electric power that
+  // overlaps step j (German section 14a dimming), W; +infinity for none. P_e <= cap in
+  // every relaxation and plan; a cap below heat_pump.electric_power_min_w forces the step
+  // off like a lock. Decided on-steps that a lock or such a cap forces off are
+  // kInvalidArgument, naming the field.
+  std::vector<double> electric_power_max_w;
 };
 
 struct FlexMpcSolveOptions {

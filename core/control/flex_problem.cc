@@ -56,6 +56,28 @@ FlexSwitchingHistory FlexSwitchingHistoryFor(int min_on_steps, int min_off_steps
   return out;
 }
 
+void CutSwitchingHistoryAtLock(int min_on_steps, const std::vector<bool>& off_steps,
+                               FlexSwitchingHistory* history) {
+  const auto first_off = std::find(off_steps.begin(), off_steps.end(), true);
+  if (first_off == off_steps.end()) return;
+  const int lock = static_cast<int>(first_off - off_steps.begin());
+  const int n = std::max(1, min_on_steps);
+  // Steps the run in progress holds on: its decided on-steps, and the rest of the minimum
+  // on-time of an on-run at the end of the history.
+  int held = 0;
+  while (held < static_cast<int>(history->decided.size()) && history->decided[held]) ++held;
+  const std::vector<bool>& past = history->on_history;
+  if (!past.empty() && past.back()) {
+    int run = 0;
+    for (auto it = past.rbegin(); it != past.rend() && *it; ++it) ++run;
+    held = std::max(held, n - run);
+  }
+  if (held <= lock) return;
+  history->on_history.assign(1, false);
+  history->on_history.insert(history->on_history.end(), n, true);
+  history->decided.assign(lock, true);
+}
+
 int FlexSwitchingRules::Next(int state, int value) const {
   if (state < min_on_) {  // on for r = state + 1 steps
     const int r = state + 1;
@@ -182,14 +204,27 @@ double FlexProblem::ElectricForHeatKw(int hour, double heat_kw) const {
   // (eq. 4.22), written as 2c / (-b - sqrt(D)) to avoid cancellation.
   const double cop = hours[hour].cop_carnot;
   const double a = c2_per_kw * cop, b = c1 * cop, c = k0_kw + c0_kw * cop - heat_kw;
-  double e = electric_max_kw;
+  const double e_max = hours[hour].electric_max_kw;
+  double e = e_max;
   if (a == 0.0) {
     e = -c / b;
   } else {
     const double d = b * b - 4.0 * a * c;
     if (d >= 0.0) e = 2.0 * c / (-b - std::sqrt(d));
   }
-  return std::clamp(e, electric_min_kw, electric_max_kw);
+  return std::clamp(e, electric_min_kw, e_max);
+}
+
+std::vector<bool> FlexForcedOffSteps(const HeatPumpConfig& heat_pump,
+                                     const std::vector<bool>& heat_pump_locked,
+                                     const std::vector<double>& electric_power_max_w, int steps) {
+  std::vector<bool> off(std::max(steps, 0), false);
+  for (int j = 0; j < steps; ++j) {
+    off[j] = (j < static_cast<int>(heat_pump_locked.size()) && heat_pump_locked[j]) ||
+             (j < static_cast<int>(electric_power_max_w.size()) &&
+              electric_power_max_w[j] < heat_pump.electric_power_min_w);
+  }
+  return off;
 }
 
 namespace {
@@ -244,6 +279,18 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   for (double t : input.ambient_temperature_k) {
     if (t <= 0.0) return InvalidArgument("ambient_temperature_k must be in kelvin (> 0)");
   }
+  if (!input.heat_pump_locked.empty() && static_cast<int>(input.heat_pump_locked.size()) != h) {
+    return InvalidArgument("heat_pump_locked must be empty or hold one value per step");
+  }
+  if (!input.electric_power_max_w.empty() &&
+      static_cast<int>(input.electric_power_max_w.size()) != h) {
+    return InvalidArgument("electric_power_max_w must be empty or hold one value per step");
+  }
+  for (double cap : input.electric_power_max_w) {
+    if (std::isnan(cap) || cap < 0.0) {
+      return InvalidArgument("electric_power_max_w must be >= 0 W (+infinity: no cap)");
+    }
+  }
 
   FlexProblem p;
   p.horizon = h;
@@ -269,12 +316,34 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
     d.grid_cost_dkk_per_kw = std::max(d.price_dkk_per_kwh, 0.0) * p.step_h;
     d.reference_k = input.reference_k[j];
   }
+  const std::vector<bool> forced_off =
+      FlexForcedOffSteps(hp, input.heat_pump_locked, input.electric_power_max_w, h);
   for (int j = 0; j < h; ++j) {
-    p.hours[j].heat_min_kw = p.CurveKw(j, p.electric_min_kw, 1.0);
-    p.hours[j].heat_max_kw = p.CurveKw(j, p.electric_max_kw, 1.0);
-    if (!(p.hours[j].heat_min_kw > 0.0) || !(p.hours[j].heat_max_kw > p.hours[j].heat_min_kw)) {
+    FlexHourData& d = p.hours[j];
+    d.electric_max_kw = p.electric_max_kw;
+    d.heat_min_kw = p.CurveKw(j, p.electric_min_kw, 1.0);
+    d.heat_max_kw = p.CurveKw(j, p.electric_max_kw, 1.0);
+    if (!(d.heat_min_kw > 0.0) || !(d.heat_max_kw > d.heat_min_kw)) {
       return InvalidArgument("heat-pump curve gives no positive, rising heat range at step " +
                              std::to_string(j));
+    }
+    // Grid limits: a lock, or a cap below P_e,min, forces the step off; a cap in the
+    // range lowers the step's electric and so its heat maximum (the curve rises in P_e).
+    const double cap_kw = input.electric_power_max_w.empty()
+                              ? std::numeric_limits<double>::infinity()
+                              : input.electric_power_max_w[j] / 1000.0;
+    d.forced_off = forced_off[j];
+    if (!d.forced_off && cap_kw < p.electric_max_kw) {
+      d.electric_max_kw = cap_kw;
+      d.heat_max_kw = p.CurveKw(j, cap_kw, 1.0);
+    }
+    if (d.forced_off && j < static_cast<int>(input.heat_pump_on_decided.size()) &&
+        input.heat_pump_on_decided[j]) {
+      const bool locked = !input.heat_pump_locked.empty() && input.heat_pump_locked[j];
+      return InvalidArgument(
+          "heat_pump_on_decided: step " + std::to_string(j) + " is decided on, but " +
+          (locked ? std::string("heat_pump_locked locks the heat pump then")
+                  : "electric_power_max_w caps it below its minimum electric power then"));
     }
   }
 

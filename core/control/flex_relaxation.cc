@@ -16,6 +16,17 @@ constexpr double kDualTolerance = 1e-8;
 constexpr double kComplementarityTolerance = 1e-11;
 constexpr double kMaxBarrierCurvature = 1e14;
 constexpr double kMaxFractionToBoundary = 0.995;
+// A grid cap at P_e,min leaves c2 and c3 no interior (e = P_e,min delta), where the
+// interior-point method stalls. The relaxation keeps at least this electric range, kW: a
+// superset, so its bound stays valid, and plans are evaluated at the true cap
+// (EvaluateFlexPlan clamps to it).
+constexpr double kMinimumElectricRangeKw = 1e-6;
+
+// The step's electric maximum in the relaxation: its own (the cap when lower than P_e,max),
+// at least kMinimumElectricRangeKw above P_e,min.
+double RelaxedElectricMaxKw(const FlexProblem& p, const FlexHourData& d) {
+  return std::max(d.electric_max_kw, p.electric_min_kw + kMinimumElectricRangeKw);
+}
 
 struct Step {
   int hour = 0;
@@ -43,8 +54,9 @@ void EvaluateConstraints(const FlexProblem& p, Step* st) {
   st->grad[0] = Vec4(-1.0, cop * (p.c1 + 2.0 * p.c2_per_kw * e), 0.0, p.k0_kw + p.c0_kw * cop);
   st->c[1] = e - p.electric_min_kw * delta;
   st->grad[1] = Vec4(0.0, 1.0, 0.0, -p.electric_min_kw);
-  st->c[2] = p.electric_max_kw * delta - e;
-  st->grad[2] = Vec4(0.0, -1.0, 0.0, p.electric_max_kw);
+  const double e_max = RelaxedElectricMaxKw(p, d);  // P_e,max, or the grid's cap when lower
+  st->c[2] = e_max * delta - e;
+  st->grad[2] = Vec4(0.0, -1.0, 0.0, e_max);
   st->c[3] = u - d.heat_min_kw * delta;
   st->grad[3] = Vec4(1.0, 0.0, 0.0, -d.heat_min_kw);
   st->c[4] = g - e + d.pv_kw;
@@ -102,7 +114,7 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
     total_constraints += st.m;
     const FlexHourData& d = p.hours[st.hour];
     const double delta = st.free ? 0.5 : 1.0;
-    const double e = delta * 0.5 * (p.electric_min_kw + p.electric_max_kw);
+    const double e = delta * 0.5 * (p.electric_min_kw + RelaxedElectricMaxKw(p, d));
     const double u = 0.5 * (d.heat_min_kw * delta + p.CurveKw(st.hour, e, delta));
     st.z = Vec4(u, e, std::max(e - d.pv_kw, 0.0) + 0.5, delta);
     EvaluateConstraints(p, &st);

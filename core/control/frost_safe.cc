@@ -4,6 +4,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/grid_limits.h"
 #include "core/control/internal/fallback_rule.h"
 
 namespace heatmpc {
@@ -34,6 +35,23 @@ Setpoints FrostSafeSetpoints(const HouseConfig& house, const FrostSafeInputs& in
       s.valves_open.assign(house.rooms.size(), false);
       s.reason += "; minimum off-time: the heat pump may restart at " + FormatTime(allowed_s);
     }
+  }
+  if (!in.grid_limits.empty()) {
+    // Heat into the open circuits c q b (T_s - T_f) with the rooms for the floors: floors
+    // that heat are warmer than their rooms, so this overstates the heat and P_e.
+    GridCapContext cap;
+    cap.ambient_k = in.outdoor_temperature_k;
+    cap.heat_w = [&](const std::vector<bool>& open, double supply_k) {
+      double heat_w = 0.0;
+      for (size_t i = 0; i < house.rooms.size(); ++i) {
+        if (!open[i]) continue;
+        const RoomConfig& r = house.rooms[i];
+        heat_w += house.water_specific_heat_j_per_kg_k * r.nominal_flow_kg_per_s * r.floor_bias *
+                  (supply_k - fi.room_temperature_k[i]);
+      }
+      return heat_w;
+    };
+    ApplyGridLimits(house, in.grid_limits, s.time_s, s.valid_until_s, cap, &s);
   }
   return s;
 }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/house/actuation.h"
 #include "core/house/house.h"
 #include "core/signals/signals.h"
 
@@ -23,9 +24,14 @@ struct FrostSafeInputs {
   double outdoor_temperature_k = 273.15;   // best known
   bool heat_pump_on = false;               // as last commanded
   std::optional<int64_t> heat_pump_switched_s;
+  // The grid operator's limits (ControlStepInputs::grid_limits): a lock switches the heat
+  // pump off, a cap lowers the supply (the rooms stand in for the floors, which only
+  // overstates the heat, so the electric power stays under the cap). Empty: none.
+  std::vector<GridLimitInterval> grid_limits;
 };
 
-// Source kFallback, stale, valid for one slot, with `reason`.
+// Source kFallback, stale, valid for one slot, with `reason` (after "grid lock until HH:MM; "
+// in a locked slot).
 Setpoints FrostSafeSetpoints(const HouseConfig& house, const FrostSafeInputs& in,
                              const std::string& reason);
 

@@ -37,9 +37,20 @@ class FlexMpcPlanner : public FlexPlanner {
     // inside the first hour (a replan within the hour) decides the leading steps instead.
     const double step_s = mpc_.house().flex_mpc.sample_time_s;
     const HeatPumpConfig& hp = mpc_.house().heat_pump;
-    const FlexSwitchingHistory history = FlexSwitchingHistoryFor(
-        SwitchingRuleSteps(hp.min_on_time_s, step_s), SwitchingRuleSteps(hp.min_off_time_s, step_s),
-        step_s, r.heat_pump_on, r.seconds_in_state_s);
+    const int min_on_steps = SwitchingRuleSteps(hp.min_on_time_s, step_s);
+    FlexSwitchingHistory history =
+        FlexSwitchingHistoryFor(min_on_steps, SwitchingRuleSteps(hp.min_off_time_s, step_s), step_s,
+                                r.heat_pump_on, r.seconds_in_state_s);
+    in.heat_pump_locked = r.heat_pump_locked;
+    in.electric_power_max_w = r.electric_power_max_w;
+    if (!in.heat_pump_locked.empty() || !in.electric_power_max_w.empty()) {
+      // The grid operator ends a run in progress at a lock, whatever its minimum on-time.
+      CutSwitchingHistoryAtLock(
+          min_on_steps,
+          FlexForcedOffSteps(hp, in.heat_pump_locked, in.electric_power_max_w,
+                             static_cast<int>(r.ambient_temperature_k.size())),
+          &history);
+    }
     in.heat_pump_on_history = history.on_history;
     in.heat_pump_on_decided = history.decided;
     FlexMpcSolveOptions options;

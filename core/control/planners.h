@@ -31,6 +31,11 @@ struct FlexRequest {
   // the time of its last switch. Negative when it switched after hour_start_s (a replan
   // within the hour); +infinity when it never switched.
   double seconds_in_state_s = std::numeric_limits<double>::infinity();
+  // The grid operator's limits per hour (GridLimitsForSteps, core/control/grid_limits.h):
+  // hours a lock overlaps, and the smallest cap overlapping each hour, W (+infinity: none).
+  // Each empty (no limits) or one entry per hour.
+  std::vector<bool> heat_pump_locked;
+  std::vector<double> electric_power_max_w;
   double time_budget_ms = 0.0;
 };
 

@@ -226,6 +226,50 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   for (HouseProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
     problems.push_back(std::move(p));
   }
+  for (HouseProblem& p : ValidateGridLimits(h.grid_limits, "/grid_limits")) {
+    problems.push_back(std::move(p));
+  }
+  return problems;
+}
+
+std::vector<HouseProblem> ValidateGridLimits(const GridLimitsConfig& g, const std::string& prefix) {
+  std::vector<HouseProblem> problems;
+  Checker c(&problems);
+  c.InRange(prefix + "/max_locks_per_day", g.max_locks_per_day, 0, 24);
+  int locks_per_weekday[7] = {0, 0, 0, 0, 0, 0, 0};
+  for (size_t i = 0; i < g.windows.size(); ++i) {
+    const GridLimitWindowConfig& w = g.windows[i];
+    const std::string p = prefix + "/windows/" + std::to_string(i);
+    std::set<int> days;
+    for (size_t k = 0; k < w.weekdays.size(); ++k) {
+      const std::string d = p + "/weekdays/" + std::to_string(k);
+      if (w.weekdays[k] < 0 || w.weekdays[k] > 6) {
+        c.Fail(d, "must be a weekday, 0 (Monday) .. 6 (Sunday)");
+      } else if (!days.insert(w.weekdays[k]).second) {
+        c.Fail(d, "lists a weekday twice");
+      }
+    }
+    c.InRange(p + "/start", w.start_minute, 0, 1439);
+    c.InRange(p + "/end", w.end_minute, 0, 1439);
+    if (w.start_minute == w.end_minute) {
+      c.Fail(p + "/end",
+             "must differ from start (a window may run past midnight, not a whole day)");
+    }
+    if (!w.lock) {
+      // Section 14a dims, never to zero; a limit of 0 W is a lock and is written as one.
+      c.Positive(p + "/electric_power_max_w", w.electric_power_max_w);
+      continue;
+    }
+    bool over = false;
+    for (int d = 0; d < 7; ++d) {
+      if (!w.weekdays.empty() && !days.count(d)) continue;
+      over = ++locks_per_weekday[d] > g.max_locks_per_day || over;
+    }
+    if (over) {
+      c.Fail(p, "one lock window too many on some weekday: at most max_locks_per_day = " +
+                    std::to_string(g.max_locks_per_day) + " a day");
+    }
+  }
   return problems;
 }
 

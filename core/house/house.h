@@ -204,4 +204,12 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& house);
 std::vector<HouseProblem> ValidateForecastSources(const ForecastSourcesConfig& config,
                                                   const std::string& prefix);
 
+// The rules of the "grid_limits" section (docs/house-file.md): max_locks_per_day 0-24;
+// per window weekdays 0-6 without repeats, start and end minutes 0-1439 and different (an
+// end at or before the start runs past midnight), a cap's electric_power_max_w finite and
+// > 0 W, and on no weekday more lock windows than max_locks_per_day (the window that goes
+// over is blamed). Paths start with prefix ("/grid_limits" in a house file).
+std::vector<HouseProblem> ValidateGridLimits(const GridLimitsConfig& config,
+                                             const std::string& prefix);
+
 }  // namespace heatmpc

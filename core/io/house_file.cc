@@ -1,10 +1,13 @@
 #include "core/io/house_file.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+
+#include "core/signals/reference_schedule.h"
 
 namespace heatmpc {
 namespace {
@@ -89,6 +92,61 @@ class Reader {
     }
     first = (*item)[0].get<std::string>();
     second = (*item)[1].get<std::string>();
+  }
+  // A time of day "HH:MM" (00:00-23:59), as minutes after midnight.
+  void ClockTime(const char* key, int& minute, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
+    int hours = -1, minutes = -1;
+    char tail = 0;
+    if (text.size() != 5 || text[2] != ':' ||
+        std::sscanf(text.c_str(), "%2d:%2d%c", &hours, &minutes, &tail) != 2 || hours < 0 ||
+        hours > 23 || minutes < 0 || minutes > 59) {
+      return Fail(key, "must be a time of day \"HH:MM\" (00:00-23:59)");
+    }
+    minute = hours * 60 + minutes;
+  }
+  // Weekday names ["mon", ..., "sun"] as 0 (Monday) .. 6.
+  void Weekdays(const char* key, std::vector<int>& days) {
+    const json* item = Find(key, Need::kOptional);
+    if (item == nullptr) return;
+    if (!item->is_array()) return Fail(key, "must be an array of weekdays (\"mon\" .. \"sun\")");
+    days.clear();
+    for (size_t i = 0; i < item->size(); ++i) {
+      const int day = (*item)[i].is_string() ? WeekdayFromName((*item)[i].get<std::string>()) : -1;
+      if (day < 0) {
+        problems_->push_back({path_ + "/" + Escape(key) + "/" + std::to_string(i),
+                              "must be one of \"mon\", \"tue\", \"wed\", \"thu\", \"fri\", "
+                              "\"sat\", \"sun\""});
+        continue;
+      }
+      days.push_back(day);
+    }
+  }
+  // One of two words, e.g. "lock" (true) or "cap" (false).
+  void Choice(const char* key, bool& value, const char* if_true, const char* if_false,
+              Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
+    if (text == if_true) {
+      value = true;
+    } else if (text == if_false) {
+      value = false;
+    } else {
+      Fail(key, std::string("must be \"") + if_true + "\" or \"" + if_false + "\"");
+    }
+  }
+  // A field that must not be there (it belongs to another kind of object).
+  void Absent(const char* key, const char* why) {
+    if (Find(key, Need::kOptional) != nullptr) Fail(key, why);
+  }
+  // A section written only when it differs from its default (written_when is for the
+  // Writer; reading it is an ordinary optional section).
+  template <typename T, typename Visit>
+  void SectionUnlessDefault(const char* key, T& value, Visit visit, bool /*written_when*/) {
+    Section(key, value, visit);
   }
   template <typename T, typename Visit>
   void Section(const char* key, T& value, Visit visit, Need need = Need::kOptional) {
@@ -175,6 +233,27 @@ class Writer {
   }
   void Pair(const char* key, std::string& first, std::string& second) {
     (*object_)[key] = json::array({first, second});
+  }
+  void ClockTime(const char* key, int& minute, Need = Need::kOptional) {
+    char text[8];
+    std::snprintf(text, sizeof text, "%02d:%02d", (minute / 60) % 100, minute % 60);
+    (*object_)[key] = text;
+  }
+  // Written only when some days are given (none: every day).
+  void Weekdays(const char* key, std::vector<int>& days) {
+    if (days.empty()) return;
+    json array = json::array();
+    for (int d : days) array.push_back(WeekdayName(d));
+    (*object_)[key] = std::move(array);
+  }
+  void Choice(const char* key, bool& value, const char* if_true, const char* if_false,
+              Need = Need::kOptional) {
+    (*object_)[key] = value ? if_true : if_false;
+  }
+  void Absent(const char*, const char*) {}
+  template <typename T, typename Visit>
+  void SectionUnlessDefault(const char* key, T& value, Visit visit, bool written) {
+    if (written) Section(key, value, visit);
   }
   template <typename T, typename Visit>
   void Section(const char* key, T& value, Visit visit, Need = Need::kOptional) {
@@ -340,6 +419,26 @@ void VisitForecastSources(V& v, ForecastSourcesConfig& f) {
 }
 
 template <typename V>
+void VisitGridLimitWindow(V& v, GridLimitWindowConfig& w) {
+  v.Weekdays("weekdays", w.weekdays);
+  v.ClockTime("start", w.start_minute, kRequired);
+  v.ClockTime("end", w.end_minute, kRequired);
+  v.Choice("kind", w.lock, "lock", "cap", kRequired);
+  if (w.lock) {
+    v.Absent("electric_power_max_w", "only a window of kind \"cap\" has a power limit");
+  } else {
+    v.Field("electric_power_max_w", w.electric_power_max_w, kRequired);
+  }
+}
+
+template <typename V>
+void VisitGridLimits(V& v, GridLimitsConfig& g) {
+  v.Field("max_locks_per_day", g.max_locks_per_day);
+  v.List("windows", g.windows,
+         [](auto& w, GridLimitWindowConfig& x) { VisitGridLimitWindow(w, x); });
+}
+
+template <typename V>
 void VisitHouse(V& v, HouseConfig& h) {
   v.Field("id", h.id, kRequired);
   v.Field("name", h.name);
@@ -361,6 +460,11 @@ void VisitHouse(V& v, HouseConfig& h) {
   v.Section("flex_mpc", h.flex_mpc, [](auto& w, FlexMpcConfig& x) { VisitFlexMpc(w, x); });
   v.Section("forecast_sources", h.forecast_sources,
             [](auto& w, ForecastSourcesConfig& x) { VisitForecastSources(w, x); });
+  // Written only when set, so houses without grid limits keep their JSON as it was.
+  v.SectionUnlessDefault(
+      "grid_limits", h.grid_limits, [](auto& w, GridLimitsConfig& x) { VisitGridLimits(w, x); },
+      !h.grid_limits.windows.empty() ||
+          h.grid_limits.max_locks_per_day != GridLimitsConfig{}.max_locks_per_day);
 }
 
 }  // namespace

@@ -54,6 +54,12 @@ struct Kpis {
   int64_t low_load_stops = 0;
   int64_t commanded_starts = 0;     // simulations: off -> on commands
   int64_t refused_restarts = 0;     // simulations: on-commands refused inside the lockout
+  // Simulations with grid limits: minutes inside lock windows in which the heat pump was
+  // commanded on with open circuits (the plant keeps the compressor off; 0 for a controller
+  // that obeys locks), and minutes the plant held the compressor at a cap below what it
+  // was asked.
+  double compressor_minutes_in_locks = 0.0;
+  double dimmed_minutes = 0.0;
   double hours = 0.0;               // length of the window that was accumulated
   double room_known_hours = 0.0;    // room-hours with both temperature and reference known
   double energy_known_hours = 0.0;  // hours with the electric power known
@@ -89,6 +95,8 @@ class KpiAccumulator {
   void AddLowLoadStop() { ++kpis_.low_load_stops; }
   void CountLowLoadStops() { kpis_.low_load_stops_counted = true; }
   void AddRefusedRestart() { ++kpis_.refused_restarts; }
+  void AddCompressorSecondsInLocks(double s) { kpis_.compressor_minutes_in_locks += s / 60.0; }
+  void AddDimmedSeconds(double s) { kpis_.dimmed_minutes += s / 60.0; }
   Kpis Finish() const;
 
  private:

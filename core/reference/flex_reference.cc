@@ -72,6 +72,15 @@ class FlexNlp {
     c2_ = hp.c2_per_w * 1000.0;
     e_min_ = hp.electric_power_min_w / 1000.0;
     e_max_ = hp.electric_power_max_w / 1000.0;
+    // Grid limits: P_e <= min(P_e,max, cap) per step; a lock or a cap below P_e,min fixes
+    // the step off (FlexMpcInput::heat_pump_locked, electric_power_max_w).
+    for (int j = 0; j < h_; ++j) {
+      const double cap_kw = j < static_cast<int>(input.electric_power_max_w.size())
+                                ? input.electric_power_max_w[j] / 1000.0
+                                : kInf;
+      step_e_max_.push_back(std::min(e_max_, cap_kw));
+      off_.push_back(FlexStepForcedOff(house, input, j));
+    }
     w_track_ = house.flex_mpc.tracking_weight_dkk_per_k2;
     w_terminal_ = house.flex_mpc.terminal_slack_weight_dkk_per_k2;
     if (fixed_schedule) fixed_ = *fixed_schedule;
@@ -95,7 +104,7 @@ class FlexNlp {
         linear_.push_back(row);
       }
       linear_.push_back({{{V(j, kE), 1.0}, {V(j, kDelta), -e_min_}}, 0.0, kInf});  // eq. 9.23
-      linear_.push_back({{{V(j, kE), -1.0}, {V(j, kDelta), e_max_}}, 0.0, kInf});
+      linear_.push_back({{{V(j, kE), -1.0}, {V(j, kDelta), step_e_max_[j]}}, 0.0, kInf});
       linear_.push_back({{{V(j, kU), 1.0}, {V(j, kDelta), -heat_min_kw_[j]}}, 0.0, kInf});
       linear_.push_back({{{V(j, kG), 1.0}, {V(j, kE), -1.0}},
                          -input.pv_power_w[j] / 1000.0,
@@ -119,7 +128,7 @@ class FlexNlp {
       x_l[V(j, kU)] = 0.0;
       x_u[V(j, kU)] = kInf;
       x_l[V(j, kE)] = 0.0;
-      x_u[V(j, kE)] = e_max_;
+      x_u[V(j, kE)] = step_e_max_[j];
       x_l[V(j, kG)] = 0.0;
       x_u[V(j, kG)] = kInf;
       x_l[V(j, kDelta)] = 0.0;
@@ -128,7 +137,8 @@ class FlexNlp {
       if (j < static_cast<int>(input_.heat_pump_on_decided.size())) {
         x_l[V(j, kDelta)] = x_u[V(j, kDelta)] = input_.heat_pump_on_decided[j] ? 1.0 : 0.0;
       }
-      if (!fixed_.empty() && fixed_[j] == 0) {
+      if (off_[j]) x_u[V(j, kDelta)] = 0.0;
+      if ((!fixed_.empty() && fixed_[j] == 0) || off_[j]) {
         x_u[V(j, kU)] = x_u[V(j, kE)] = x_u[V(j, kG)] = 0.0;
       }
       for (int v : {kTf, kTr}) {
@@ -149,7 +159,7 @@ class FlexNlp {
     for (int j = 0; j < h_; ++j) {
       const double delta = fixed_.empty() ? 0.5 : fixed_[j];
       x[V(j, kDelta)] = delta;
-      x[V(j, kE)] = delta * 0.5 * (e_min_ + e_max_);
+      x[V(j, kE)] = delta * 0.5 * (e_min_ + step_e_max_[j]);
       x[V(j, kU)] = delta * heat_min_kw_[j];
       x[V(j, kG)] = x[V(j, kE)];
       x[V(j, kTf)] = state(0);
@@ -285,7 +295,8 @@ class FlexNlp {
   const HouseConfig& house_;
   const FlexMpcInput& input_;
   int h_;
-  std::vector<double> cop_, heat_min_kw_, price_;
+  std::vector<double> cop_, heat_min_kw_, price_, step_e_max_;
+  std::vector<bool> off_;
   double k0_ = 0, c0_ = 0, c1_ = 0, c2_ = 0, e_min_ = 0, e_max_ = 0, w_track_ = 0, w_terminal_ = 0;
   std::vector<int8_t> fixed_;
   std::vector<LinearRow> linear_;
@@ -424,6 +435,13 @@ Status CheckInput(const HouseConfig& house, const FlexMpcInput& input) {
       input.reference_k.size() != h) {
     return InvalidArgument("every forecast must have flex_mpc.horizon_steps entries");
   }
+  if ((!input.heat_pump_locked.empty() && input.heat_pump_locked.size() != h) ||
+      (!input.electric_power_max_w.empty() && input.electric_power_max_w.size() != h)) {
+    return InvalidArgument("grid limits must be empty or have flex_mpc.horizon_steps entries");
+  }
+  for (double cap : input.electric_power_max_w) {
+    if (std::isnan(cap) || cap < 0.0) return InvalidArgument("electric_power_max_w must be >= 0");
+  }
   return Status::Ok();
 }
 
@@ -462,6 +480,14 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 }
 
 }  // namespace
+
+bool FlexStepForcedOff(const HouseConfig& house, const FlexMpcInput& input, int step) {
+  const bool locked =
+      step < static_cast<int>(input.heat_pump_locked.size()) && input.heat_pump_locked[step];
+  const bool capped_off = step < static_cast<int>(input.electric_power_max_w.size()) &&
+                          input.electric_power_max_w[step] < house.heat_pump.electric_power_min_w;
+  return locked || capped_off;
+}
 
 bool FlexScheduleRespectsRules(const HouseConfig& house, const std::vector<bool>& history,
                                const std::vector<int8_t>& schedule,
@@ -522,6 +548,12 @@ StatusOr<FlexReferenceResult> SolveFlexByEnumeration(const HouseConfig& house,
                                    input.heat_pump_on_decided)) {
       continue;
     }
+    bool on_when_forced_off = false;
+    for (int j = 0; j < h; ++j) {
+      on_when_forced_off =
+          on_when_forced_off || (schedule[j] == 1 && FlexStepForcedOff(house, input, j));
+    }
+    if (on_when_forced_off) continue;
     StatusOr<FlexReferenceResult> r = SolveScheduleLocked(house, *model, input, schedule);
     if (!r.ok()) return r.status();
     // The start cost (flex_mpc.start_cost_dkk) is a constant of the schedule.

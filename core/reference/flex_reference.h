@@ -14,7 +14,8 @@
 //
 // The same modelling decisions as FlexMpc (docs/flex-mpc.md): prices below zero count as
 // zero in the objective, the Carnot lift is at least 5 K, the supply temperature is clamped
-// into its range, an on step delivers at least P_h(P_e,min).
+// into its range, an on step delivers at least P_h(P_e,min), and the grid limits (locked
+// steps off, P_e under the cap) are bounds.
 //
 // Thread-safety: each call holds IpoptProcessMutex() for its solves; callable from any
 // thread, but serialised.
@@ -54,5 +55,10 @@ StatusOr<FlexReferenceResult> SolveFlexWithBonmin(const HouseConfig& house,
 bool FlexScheduleRespectsRules(const HouseConfig& house, const std::vector<bool>& history,
                                const std::vector<int8_t>& schedule,
                                const std::vector<bool>& decided = {});
+
+// Whether the grid limits force step `step` off: heat_pump_locked, or electric_power_max_w
+// below the heat pump's minimum electric power. Every reference fixes such steps off and
+// bounds P_e by min(P_e,max, electric_power_max_w) in the others.
+bool FlexStepForcedOff(const HouseConfig& house, const FlexMpcInput& input, int step);
 
 }  // namespace heatmpc

@@ -6,6 +6,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/grid_limits.h"
 
 namespace heatmpc {
 
@@ -25,6 +26,16 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
   const WeatherPoint first = WeatherAt(scenario.weather, scenario.start_time_s);
   plant.InitialiseSteadyState(ReferencesAt(scenario, scenario.start_time_s),
                               first.outdoor_temperature_k);
+  // The grid operator's limits over the whole run and the last plan's horizon, known ahead.
+  const int64_t horizon_s =
+      std::llround(house.flex_mpc.horizon_steps * house.flex_mpc.sample_time_s);
+  std::vector<GridLimitInterval> grid_limits =
+      MergeGridLimits(house.grid_limits, options.pushed_grid_limits, scenario.start_time_s,
+                      scenario.end_time_s + horizon_s + kSecondsPerDay);
+  if (!grid_limits.empty()) {
+    plant.SetGridLimits(grid_limits);
+    controller.SetGridLimits(grid_limits);
+  }
   Forecaster forecaster(scenario, house.solar, options.forecast);
   KpiAccumulator kpis(plant.area_weights(), options.kpis);
   kpis.CountLowLoadStops();  // the plant knows them
@@ -94,6 +105,9 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     if (r.compressor_started) kpis.AddCompressorStart();
     if (r.low_load_stop) kpis.AddLowLoadStop();
     if (r.restart_refused) kpis.AddRefusedRestart();
+    if (r.compressor_blocked_by_lock) kpis.AddCompressorSecondsInLocks(r.step_s);
+    if (r.dimmed_by_cap) kpis.AddDimmedSeconds(r.step_s);
+    row.grid_locked = row.grid_locked || r.grid_locked;
 
     ++row_steps;
     row.outdoor_temperature_k += w.outdoor_temperature_k;

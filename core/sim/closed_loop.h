@@ -29,6 +29,10 @@ struct ClosedLoopOptions {
   ForecastOptions forecast;
   KpiOptions kpis;
   double record_period_s = 900.0;  // time-series rows (means over the period)
+  // Grid limits besides the house file's windows (house.grid_limits), as if pushed over
+  // REST/MQTT. Both reach the controller (Controller::SetGridLimits) and the plant, which
+  // keeps the compressor off in a lock whatever it is told.
+  std::vector<GridLimitInterval> pushed_grid_limits;
   // Called now and then with the simulated fraction done (0..1); may be empty.
   std::function<void(double)> progress;
 };
@@ -45,6 +49,7 @@ struct TimeSeriesRow {
   double supply_command_k = 0.0;
   bool heat_pump_on = false;  // command
   double compressor_on_fraction = 0.0;
+  bool grid_locked = false;  // some plant step of the period lay in a lock
   double heat_w = 0.0;
   double planned_heat_w = 0.0;  // NaN when the controller gave no plan
   double electric_w = 0.0;

@@ -5,6 +5,7 @@
 
 #include "core/common/time.h"
 #include "core/common/units.h"
+#include "core/control/grid_limits.h"
 
 namespace heatmpc {
 namespace {
@@ -226,7 +227,24 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
   }
   const double floor_k = h_total > 0.0 ? h_floor / h_total : z_.head(n_).mean();
   const double ambient_k = env.outdoor_temperature_k;
-  const bool run = enabled_ && h_total > 0.0 && time_s_ >= internal_off_until_s_;
+  // Grid limits over this step: a lock (or a cap below P_e,min) keeps the compressor off;
+  // a cap lowers its electric maximum.
+  double electric_max_w = hp.electric_power_max_w;
+  if (!grid_limits_.empty()) {
+    const int64_t end_s = time_s_ + static_cast<int64_t>(dt);
+    const double cap_w = ElectricCapOverlapping(grid_limits_, time_s_, end_s).electric_power_max_w;
+    result.grid_locked = LockOverlapping(grid_limits_, time_s_, end_s).has_value() ||
+                         cap_w < hp.electric_power_min_w;
+    electric_max_w = std::min(electric_max_w, cap_w);
+  }
+  const bool could_run =
+      enabled_ && h_total > 0.0 && time_s_ >= internal_off_until_s_ && time_s_ >= lockout_until_s_;
+  const bool run = could_run && !result.grid_locked;
+  result.compressor_blocked_by_lock = enabled_ && h_total > 0.0 && result.grid_locked;
+  if (result.grid_locked && compressor_on_) {
+    // The lock stopped a running compressor: it rests its minimum off-time from now.
+    lockout_until_s_ = time_s_ + static_cast<int64_t>(hp.min_off_time_s);
+  }
   result.compressor_started = run && !compressor_on_;
 
   const double commanded_k =
@@ -238,9 +256,10 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
     double goal_k = commanded_k;
     const double cop = commanded_k / std::max(commanded_k - ambient_k, 1.0);
     const double need_w = h_total * (commanded_k - floor_k);
-    if (need_w > heat_pump_.MaxHeatPowerW(cop)) {
-      goal_k = EquilibriumSupplyK(hp.electric_power_max_w, h_total, floor_k, ambient_k, floor_k,
-                                  commanded_k);
+    if (need_w > heat_pump_.HeatPowerW(electric_max_w, cop)) {
+      result.dimmed_by_cap = electric_max_w < hp.electric_power_max_w;
+      goal_k =
+          EquilibriumSupplyK(electric_max_w, h_total, floor_k, ambient_k, floor_k, commanded_k);
     } else if (need_w < heat_pump_.MinHeatPowerW(cop)) {
       goal_k = EquilibriumSupplyK(hp.electric_power_min_w, h_total, floor_k, ambient_k, commanded_k,
                                   commanded_k + 40.0);
@@ -277,9 +296,9 @@ PlantStepResult Plant::Step(const Setpoints& sp, const PlantEnvironment& env) {
     double electric_w = hp.electric_power_min_w;
     if (result.heat_w > 0.0) {
       StatusOr<double> pe = heat_pump_.ElectricPowerForHeatW(result.heat_w, cop);
-      electric_w = pe.ok() ? *pe : hp.electric_power_max_w;
+      electric_w = pe.ok() ? *pe : electric_max_w;
     }
-    result.electric_w = std::clamp(electric_w, hp.electric_power_min_w, hp.electric_power_max_w);
+    result.electric_w = std::clamp(electric_w, hp.electric_power_min_w, electric_max_w);
     compressor_on_ = true;
     if (supply_end_k > commanded_k + options_.cycling_hysteresis_k) {
       // Low-load stop: the compressor rests, the controller's command stays on.

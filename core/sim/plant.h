@@ -20,6 +20,12 @@
 //   internal_min_off_s). After the controller switches the heat pump off it refuses any
 //   restart for min_off_time_s (3 h); the refusal is counted. No flow (all valves closed)
 //   means no compressor operation.
+// * Grid limits (SetGridLimits): in a step that overlaps a lock, or a cap below P_e,min,
+//   the compressor does not run whatever it is told (the utility's relay); a compressor a
+//   lock stops rests min_off_time_s from then. Minutes in a lock in which it was commanded
+//   on with open circuits are counted (compressor_blocked_by_lock). Under a cap the compressor is dimmed:
+//   P_e,max is the cap, and the supply settles where the circuits take P_h(cap), like at
+//   P_e,max (dimmed_by_cap when the cap, not P_e,max, holds it).
 // * Exact integration: the state z = [T_fl(N); T_fu(N); T_r(N); E_heat; E_loss] is linear
 //   with the valves fixed and the inputs [T_sup; I_s; T_a; gains(N)] held over a step, so
 //   each step is z+ = A_d(v) z + B_d(v) w with the zero-order-hold matrix exponential,
@@ -95,6 +101,11 @@ struct PlantStepResult {
   bool compressor_started = false;
   bool low_load_stop = false;    // the compressor stopped on its own: too little load
   bool restart_refused = false;  // commanded on inside the minimum off-time
+  bool grid_locked = false;      // the step overlaps a lock (or a cap below P_e,min)
+  // Commanded on with open circuits in a locked step: the controller asked for the
+  // compressor and the lock kept it off.
+  bool compressor_blocked_by_lock = false;
+  bool dimmed_by_cap = false;  // held at the grid operator's cap below what was asked
 };
 
 class Plant {
@@ -109,6 +120,9 @@ class Plant {
 
   // Advances one step_s holding the setpoints and the environment.
   PlantStepResult Step(const Setpoints& setpoints, const PlantEnvironment& environment);
+
+  // The grid operator's locks and caps the heat pump obeys from now on (absolute intervals).
+  void SetGridLimits(std::vector<GridLimitInterval> limits) { grid_limits_ = std::move(limits); }
 
   // A sensor reading now (noisy); the power fields are the last step's means.
   Measurement Measure(double outdoor_temperature_k, double solar_irradiance_w_m2);
@@ -156,6 +170,7 @@ class Plant {
   PlantStepResult last_;
   double last_flow_kg_per_s_ = 0.0;
   std::vector<bool> last_valves_;
+  std::vector<GridLimitInterval> grid_limits_;
 };
 
 }  // namespace heatmpc

@@ -70,10 +70,30 @@ struct FlexSwitchingHistory {
 FlexSwitchingHistory FlexSwitchingHistoryFor(int min_on_steps, int min_off_steps, double step_s,
                                              bool on, double seconds_in_state_s);
 
+// A lock ends the heat pump's run in progress whatever its minimum on-time (the grid
+// operator switches the pump off; FlexMpcInput::heat_pump_locked). `off_steps[j]` is true
+// where the pump must be off (a lock, or a cap below its minimum electric power). When the
+// run the history or the decided steps hold on reaches the first such step, the history
+// becomes "on for min_on_steps" (the run may end there) and only the steps before it stay
+// decided on, so the off-run, and with it the minimum off-time, starts at that step. Other
+// histories are left as they are; a plan never starts a run that a lock would cut short.
+void CutSwitchingHistoryAtLock(int min_on_steps, const std::vector<bool>& off_steps,
+                               FlexSwitchingHistory* history);
+// The steps the grid limits force off (FlexMpcInput::heat_pump_locked and
+// electric_power_max_w, each empty or one entry per step): locked, or capped below the heat
+// pump's minimum electric power. `steps` entries.
+std::vector<bool> FlexForcedOffSteps(const HeatPumpConfig& heat_pump,
+                                     const std::vector<bool>& heat_pump_locked,
+                                     const std::vector<double>& electric_power_max_w, int steps);
+
 struct FlexHourData {
   double cop_carnot = 0.0;   // eq. 4.17 with the solve's supply temperature
   double heat_min_kw = 0.0;  // P_h(P_e,min) (eq. 4.18)
-  double heat_max_kw = 0.0;  // P_h(P_e,max)
+  double heat_max_kw = 0.0;  // P_h(electric_max_kw)
+  // The highest electric power this step: P_e,max, or the grid operator's cap when lower.
+  double electric_max_kw = 0.0;
+  // Off whatever the plan: a lock, or a cap below P_e,min (FlexMpcInput grid limits).
+  bool forced_off = false;
   double pv_kw = 0.0;
   double price_dkk_per_kwh = 0.0;  // as given
   // What the optimiser charges per kW of grid power held one step: max(price, 0) * step_h.
@@ -86,7 +106,7 @@ struct FlexProblem {
   double step_h = 1.0;
   // eq. 4.18 in kW: P_h = k0 + (c0 + c1 P_e + c2 P_e^2) COP.
   double k0_kw = 0.0, c0_kw = 0.0, c1 = 0.0, c2_per_kw = 0.0;
-  double electric_min_kw = 0.0, electric_max_kw = 0.0;
+  double electric_min_kw = 0.0, electric_max_kw = 0.0;  // the heat pump's P_e range
   std::vector<FlexHourData> hours;
   Eigen::MatrixXd room_gain_k_per_kw;       // G, H x H
   Eigen::VectorXd free_room_k;              // y_free, H
@@ -110,7 +130,8 @@ struct FlexProblem {
     return (k0_kw + c0_kw * cop) * delta +
            cop * (c1 * electric_kw + c2_per_kw * electric_kw * electric_kw);
   }
-  // The least electric power (kW) that delivers heat_kw when on: max(P_e,min, eq. 4.22).
+  // The least electric power (kW) that delivers heat_kw when on: max(P_e,min, eq. 4.22),
+  // at most the step's electric_max_kw.
   double ElectricForHeatKw(int hour, double heat_kw) const;
   // Tracking + terminal cost of a heat sequence (kW, H entries), DKK.
   double QuadraticCostDkk(const Eigen::VectorXd& heat_kw) const {
@@ -119,7 +140,7 @@ struct FlexProblem {
 };
 
 // Validates the input against the config and builds the problem. Errors: kInvalidArgument
-// naming the offending field.
+// naming the offending field (also a decided on-step that a grid limit forces off).
 StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZoneModel& model,
                                        const FlexMpcInput& input);
 

@@ -7,7 +7,8 @@
 // (all c(z) >= 0; at delta in {0, 1} they are exactly the stated model):
 //   c1 = (k0 + c0 COP) delta + COP (c1 e + c2 e^2) - u   heat-pump curve, eq. 9.3/9.18 in
 //                                                       the square-root-free form
-//   c2 = e - P_e,min delta,  c3 = P_e,max delta - e     electric range, eq. 9.23
+//   c2 = e - P_e,min delta,  c3 = P_e,max,j delta - e   electric range, eq. 9.23, with
+//                                                       P_e,max,j the grid's cap if lower
 //   c4 = u - P_h,min delta                             an "on" step delivers heat
 //   c5 = g - e + P_pv,  c6 = g                         eqs. 9.29-9.30
 //   c7 = delta,  c8 = 1 - delta                        free steps only, eq. 9.16

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <random>
+
 #include "core/control/flex_mpc.h"
 #include "core/control/internal/flex_problem.h"
 #include "core/control/internal/flex_relaxation.h"
@@ -70,6 +73,51 @@ TEST(FlexReference, BranchAndBoundEqualsEnumerationOnRandomShortHorizons) {
     }
   }
   EXPECT_EQ(instances, 12);
+}
+
+// The grid operator's limits are exact constraints of the branch and bound: with lock
+// windows (fixed off, off time for the minimum off-time) and caps (P_e <= cap; below
+// P_e,min off), the proven optimum equals the best of all schedules enumerated with Ipopt
+// on the sparse form, which takes the limits as bounds of its own.
+TEST(FlexReference, BranchAndBoundEqualsEnumerationWithLockWindowsAndCaps) {
+  int instances = 0, binding_caps = 0;
+  for (int horizon : {6, 7, 8}) {
+    const HouseConfig house = WithHorizon(DefaultHouse(), horizon);
+    StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+    ASSERT_TRUE(mpc.ok());
+    for (unsigned seed = 200; seed < 204; ++seed) {
+      FlexMpcInput in = RandomInstance(horizon, seed + 10 * horizon);
+      std::mt19937 rng(seed * 31 + horizon);
+      std::uniform_int_distribution<int> start(0, horizon - 2), length(1, 2);
+      in.heat_pump_locked.assign(horizon, false);
+      const int lock_from = start(rng), lock_to = std::min(horizon, lock_from + length(rng));
+      for (int j = lock_from; j < lock_to; ++j) in.heat_pump_locked[j] = true;
+      // Caps: none, tight, one below the minimum electric power, and one at it.
+      const double caps[] = {std::numeric_limits<double>::infinity(), 700.0, 500.0, 200.0, 250.0};
+      std::uniform_int_distribution<int> pick(0, 4);
+      for (int j = 0; j < horizon; ++j) in.electric_power_max_w.push_back(caps[pick(rng)]);
+      StatusOr<FlexMpcResult> mine = mpc->Solve(in, {.time_budget_ms = 600000.0});
+      ASSERT_TRUE(mine.ok()) << mine.status().message();
+      EXPECT_TRUE(mine->proven_optimal()) << SolveOutcomeName(mine->outcome);
+      StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
+      ASSERT_TRUE(ref.ok()) << ref.status().message();
+      EXPECT_GT(ref->schedules_solved, 0);
+      EXPECT_NEAR(mine->objective_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
+          << "horizon " << horizon << " seed " << seed;
+      std::vector<int8_t> schedule;
+      for (int j = 0; j < horizon; ++j) {
+        const FlexHourPlan& p = mine->hours[j];
+        schedule.push_back(p.heat_pump_on ? 1 : 0);
+        EXPECT_FALSE(p.heat_pump_on && FlexStepForcedOff(house, in, j)) << "step " << j;
+        EXPECT_LE(p.electric_power_w, in.electric_power_max_w[j] + 1e-9) << "step " << j;
+        binding_caps += p.heat_pump_on && p.electric_power_w > in.electric_power_max_w[j] - 1e-6;
+      }
+      EXPECT_TRUE(FlexScheduleRespectsRules(house, in.heat_pump_on_history, schedule));
+      ++instances;
+    }
+  }
+  EXPECT_EQ(instances, 12);
+  EXPECT_GT(binding_caps, 0) << "some cap binds, so the test sees the bound";
 }
 
 }  // namespace
