@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/house/actuation.h"
 #include "core/signals/signals.h"
 
 namespace heatmpc {
@@ -32,6 +33,10 @@ class Controller {
   // The actuators judged not following their commands after the last Step
   // (core/control/following.h), e.g. "valve:0.4"; empty when all follow or not judged.
   virtual std::vector<std::string> NotFollowing() const { return {}; }
+  // The grid operator's limits on the heat pump as absolute intervals (core/control/
+  // grid_limits.h), for every later Step until set again. The default ignores them (a
+  // thermostat knows nothing of the grid; the plant still enforces a lock).
+  virtual void SetGridLimits(std::vector<GridLimitInterval> /*limits*/) {}
 };
 
 }  // namespace heatmpc
