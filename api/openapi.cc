@@ -281,7 +281,9 @@ json Schemas() {
         MapOf(Obj({{"comfort",
                     {{"type", "string"},
                      {"enum", json::array({"unknown", "cold", "ok", "warm"})},
-                     {"description", "the room against reference +- comfort.band_k"}}},
+                     {"description",
+                      "the room against [reference - comfort.band_cold_k, reference + "
+                      "comfort.band_warm_k]"}}},
                    {"temperature_c", Num("measured in this step's sample, else the estimate, C")},
                    {"measured", Bool("temperature_c was measured (not estimated)")},
                    {"deviation_k", Num("temperature minus reference, K")},

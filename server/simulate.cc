@@ -46,7 +46,8 @@ struct SimulateOptions {
   std::string json, csv, plot;
   bool progress = false;
   double perturbation = 0.1;
-  double band_k = 1.0;
+  double band_k = -1.0;                           // < 0: the house file's comfort band
+  double band_cold_k = -1.0, band_warm_k = -1.0;  // < 0: band_k, else the house file's
   bool perfect_forecasts = false;
   std::string via_http;
   std::string token;
@@ -60,6 +61,7 @@ struct SimulateOptions {
   bool perturbation_given = false, lockout_given = false;
   int jobs = 0;
   std::vector<std::string> campaign_scenarios;
+  std::vector<std::string> campaign_families;
   int campaign_fit_days = 0;
   bool campaign_fit_daily_gains = false;
   bool campaign_fit_single_zone = false;
@@ -186,6 +188,14 @@ int RunSimulate(const SimulateOptions& o) {
 
   HouseConfig house;
   if (!LoadHouseForCommand(kCommand, house_path, &house)) return 1;
+  // Discomfort is counted outside the house file's comfort band (cold and warm sides), or
+  // outside +- --band when that is given.
+  const double band_cold_k = o.band_cold_k >= 0.0 ? o.band_cold_k
+                             : band_k >= 0.0      ? band_k
+                                                  : house.comfort.band_cold_k;
+  const double band_warm_k = o.band_warm_k >= 0.0 ? o.band_warm_k
+                             : band_k >= 0.0      ? band_k
+                                                  : house.comfort.band_warm_k;
   if (!o.via_http.empty()) {
     return SimulateViaHttp(o.via_http, token, o.house_id, house, days == 0 ? 1 : days,
                            static_cast<uint64_t>(seed), o.reference_storm, o.start);
@@ -198,7 +208,9 @@ int RunSimulate(const SimulateOptions& o) {
     campaign.first_seed = static_cast<uint64_t>(seed);
     if (o.perturbation_given) campaign.perturbation = perturbation;
     if (o.lockout_given) campaign.low_load_lockout_s = o.low_load_lockout_s;
-    campaign.band_k = band_k;
+    campaign.band_cold_k = band_cold_k;
+    campaign.band_warm_k = band_warm_k;
+    if (!o.campaign_families.empty()) campaign.families = o.campaign_families;
     campaign.days = days;
     campaign.jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
     campaign.data_dir = data_dir;
@@ -286,7 +298,8 @@ int RunSimulate(const SimulateOptions& o) {
   options.plant.internal_min_off_s = o.low_load_lockout_s;
   options.forecast.seed = static_cast<uint64_t>(seed) + 1000;
   options.forecast.perfect = perfect;
-  options.kpis.band_k = band_k;
+  options.kpis.band_cold_k = band_cold_k;
+  options.kpis.band_warm_k = band_warm_k;
   if (plot_dir) std::filesystem::create_directories(*plot_dir);
 
   std::vector<ClosedLoopResult> results;
@@ -338,7 +351,8 @@ int RunSimulate(const SimulateOptions& o) {
                           {"days", scenario->duration_s() / 86400.0},
                           {"seed", seed},
                           {"plant_perturbation", perturbation},
-                          {"discomfort_band_k", band_k}};
+                          {"discomfort_band_cold_k", band_cold_k},
+                          {"discomfort_band_warm_k", band_warm_k}};
     if (!o.schedule.empty()) doc["schedule"] = o.schedule;
     for (const ClosedLoopResult& r : results) doc[r.controller] = KpiJson(r, house);
     std::ofstream out(*json_path);
@@ -444,9 +458,16 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
       ->check(CLI::Range(0.0, 0.9))
       ->each([o](const std::string&) { o->perturbation_given = true; })
       ->capture_default_str();
-  c->add_option("--band", o->band_k, "comfort band half-width for discomfort, K")
-      ->check(CLI::Range(0.0, 10.0))
-      ->capture_default_str();
+  c->add_option("--band", o->band_k,
+                "symmetric comfort band half-width for discomfort, K (default: the house file's "
+                "comfort.band_cold_k and band_warm_k)")
+      ->check(CLI::Range(0.0, 10.0));
+  c->add_option("--band-cold", o->band_cold_k,
+                "discomfort counts below reference - K (overrides --band and the house file)")
+      ->check(CLI::Range(0.0, 10.0));
+  c->add_option("--band-warm", o->band_warm_k,
+                "discomfort counts above reference + K (overrides --band and the house file)")
+      ->check(CLI::Range(0.0, 10.0));
   c->add_flag("--perfect-forecasts", o->perfect_forecasts,
               "forecasts equal to the truth (the thesis's setting)");
   CLI::Option* via = c->add_option("--via-http", o->via_http,
@@ -479,6 +500,12 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "with --campaign: periods (default dtu-2021-01 dtu-2024-12)")
       ->needs(campaign)
       ->check(CLI::IsMember({"synthetic", "thesis", "dtu-2021-01", "dtu-2024-12"}));
+  c->add_option("--families", o->campaign_families,
+                "with --campaign: plant families (default uniform lognormal): uniform = every "
+                "parameter times 1 + 0.25 u; lognormal = times exp(0.15 z) with a 30-minute "
+                "supply lag (docs/comfort-every-room.md)")
+      ->needs(campaign)
+      ->check(CLI::IsMember({"uniform", "lognormal"}));
   c->add_option("--fit-days", o->campaign_fit_days,
                 "with --campaign: shadow mode, then the fitted house: fit the model to this "
                 "many days of the thermostat run (plus 3 held out) and run the MPC again on it")

@@ -24,7 +24,9 @@ namespace heatmpc::cli {
 namespace {
 
 struct RunResult {
+  std::string family;  // CampaignOptions::families
   std::string scenario;
+  size_t scenario_index = 0;
   uint64_t seed = 0;
   std::string error;  // empty when both controllers ran
   Kpis rbc, mpc;
@@ -67,15 +69,23 @@ RoomSplit SplitRooms(const Kpis& k) {
 // controller_house (the same house, or one fitted to the plant's history).
 StatusOr<ClosedLoopResult> RunOneFull(const HouseConfig& house, const HouseConfig& controller_house,
                                       const Scenario& scenario, const std::string& name,
-                                      const CampaignOptions& o, uint64_t seed) {
+                                      const CampaignOptions& o, const std::string& family,
+                                      uint64_t seed) {
   StatusOr<std::unique_ptr<Controller>> controller = MakeController(name, controller_house);
   if (!controller.ok()) return controller.status();
   ClosedLoopOptions options;
   options.plant.seed = seed;
-  options.plant.parameter_perturbation = o.perturbation;
+  if (family == "lognormal") {
+    options.plant.perturbation_distribution = PerturbationDistribution::kLognormal;
+    options.plant.parameter_perturbation = o.lognormal_sigma;
+    options.plant.supply_time_constant_s = o.lognormal_supply_lag_s;
+  } else {
+    options.plant.parameter_perturbation = o.perturbation;
+  }
   options.plant.internal_min_off_s = o.low_load_lockout_s;
   options.forecast.seed = seed + 1000;
-  options.kpis.band_k = o.band_k;
+  options.kpis.band_cold_k = o.band_cold_k;
+  options.kpis.band_warm_k = o.band_warm_k;
   return RunClosedLoop(house, scenario, **controller, options);
 }
 
@@ -107,9 +117,10 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   r->fit_old_rms_k = fit->old_total_rms_k;
   r->fit_new_rms_k = fit->new_total_rms_k;
   r->fit_wall_s = fit->fit.wall_s;
-  const std::string out_prefix = o.fit_out_dir.empty() ? std::string()
-                                                       : o.fit_out_dir + "/" + scenario.name +
-                                                             "-seed" + std::to_string(r->seed);
+  const std::string out_prefix = o.fit_out_dir.empty()
+                                     ? std::string()
+                                     : o.fit_out_dir + "/" + r->family + "-" + scenario.name +
+                                           "-seed" + std::to_string(r->seed);
   if (!out_prefix.empty()) {
     std::ofstream out(out_prefix + "-fitted.json");
     out << HouseToJson(fit->house) << "\n";
@@ -118,7 +129,7 @@ void RunFitted(const HouseConfig& house, const Scenario& scenario, const Campaig
   if (fit->accepted && o.fit_ekf_disturbance_w2 >= 0.0) {
     model.ekf.heat_disturbance_variance_w2 = o.fit_ekf_disturbance_w2;
   }
-  StatusOr<ClosedLoopResult> mpc = RunOneFull(house, model, scenario, "mpc", o, r->seed);
+  StatusOr<ClosedLoopResult> mpc = RunOneFull(house, model, scenario, "mpc", o, r->family, r->seed);
   if (!mpc.ok()) {
     r->error = "mpc on the fitted house: " + mpc.status().message();
     return;
@@ -175,8 +186,107 @@ void PrintTotals(const std::string& label, const Totals& t) {
       t.fallback_met, t.runs);
 }
 
+// The per-room targets of issue 30 for one run (docs/comfort-every-room.md): cost <= 0.85 x
+// the thermostat; every room's cold K h <= the thermostat's + 1 K h and its mean error
+// >= -0.1 K; warm K h summed over the rooms <= the thermostat's; starts <= the thermostat's;
+// no fallback step; the MPC's control step p99 < 1 s.
+struct RoomTargets {
+  bool cost = false, rooms_cold = false, rooms_mean = false, warm = false, starts = false,
+       no_fallback = false, step_p99 = false;
+  int critical_room = -1;  // the MPC's largest cold K h
+  std::string missed;      // which rooms missed, by how much
+  bool all() const {
+    return cost && rooms_cold && rooms_mean && warm && starts && no_fallback && step_p99;
+  }
+};
+
+RoomTargets EvaluateRoomTargets(const RunResult& r, const HouseConfig& house) {
+  RoomTargets t;
+  const Kpis &m = r.mpc, &b = r.rbc;
+  t.cost = Within(m.cost_dkk, b.cost_dkk, 0.85);
+  t.rooms_cold = true;
+  t.rooms_mean = true;
+  char buffer[160];
+  for (size_t i = 0; i < m.discomfort_cold_kh_per_room.size(); ++i) {
+    const double cold = m.discomfort_cold_kh_per_room[i], base = b.discomfort_cold_kh_per_room[i];
+    const double error = m.mean_error_k_per_room[i];
+    if (t.critical_room < 0 || cold > m.discomfort_cold_kh_per_room[t.critical_room]) {
+      t.critical_room = static_cast<int>(i);
+    }
+    if (cold > base + 1.0 + 1e-9) {
+      t.rooms_cold = false;
+      std::snprintf(buffer, sizeof(buffer), "%s%s cold %.2f K h (rbc %.2f)",
+                    t.missed.empty() ? "" : "; ", house.rooms[i].id.c_str(), cold, base);
+      t.missed += buffer;
+    }
+    if (error < -0.1) {
+      t.rooms_mean = false;
+      std::snprintf(buffer, sizeof(buffer), "%s%s mean %+.2f K (rbc %+.2f)",
+                    t.missed.empty() ? "" : "; ", house.rooms[i].id.c_str(), error,
+                    b.mean_error_k_per_room[i]);
+      t.missed += buffer;
+    }
+  }
+  t.warm = m.discomfort_warm_kh <= b.discomfort_warm_kh + 1e-9;
+  t.starts = m.compressor_starts <= b.compressor_starts;
+  t.no_fallback = m.fallback_steps == 0;
+  t.step_p99 = m.step_ms_p99 < 1000.0;
+  return t;
+}
+
+// Per run and per room: mean error, cold and warm K h, MPC / thermostat.
+void PrintRooms(const std::vector<RunResult>& runs, const HouseConfig& house,
+                const CampaignOptions& o) {
+  std::printf(
+      "\nper room, mpc / rbc: mean error K, cold K h below reference - %.2f K, warm K h above "
+      "reference + %.2f K\n",
+      o.band_cold_k, o.band_warm_k);
+  for (const RunResult& r : runs) {
+    if (!r.error.empty()) continue;
+    const RoomTargets t = EvaluateRoomTargets(r, house);
+    std::printf("%-9s %-12s seed %llu, critical room %s:\n", r.family.c_str(), r.scenario.c_str(),
+                static_cast<unsigned long long>(r.seed),
+                t.critical_room >= 0 ? house.rooms[t.critical_room].id.c_str() : "-");
+    for (size_t i = 0; i < r.mpc.mean_error_k_per_room.size(); ++i) {
+      std::printf("    %-5s mean %+6.2f / %+6.2f   cold %7.2f / %-7.2f  warm %7.2f / %-7.2f\n",
+                  house.rooms[i].id.c_str(), r.mpc.mean_error_k_per_room[i],
+                  r.rbc.mean_error_k_per_room[i], r.mpc.discomfort_cold_kh_per_room[i],
+                  r.rbc.discomfort_cold_kh_per_room[i], r.mpc.discomfort_warm_kh_per_room[i],
+                  r.rbc.discomfort_warm_kh_per_room[i]);
+    }
+  }
+  std::printf(
+      "\ntargets per run (cost <= 0.85 x rbc; every room cold <= rbc + 1 K h and mean error >= "
+      "-0.1 K; warm summed over rooms <= rbc; starts <= rbc; no fallback; step p99 < 1 s):\n");
+  std::printf("%-9s %-12s %4s  %6s  %-5s %-5s %-5s %-14s %-11s %-3s %-9s  %s\n", "family",
+              "scenario", "seed", "cost", "cost", "cold", "mean", "warm mpc/rbc", "starts", "fb",
+              "p99 ms", "missed");
+  int met = 0, counted = 0;
+  for (const RunResult& r : runs) {
+    if (!r.error.empty()) continue;
+    const RoomTargets t = EvaluateRoomTargets(r, house);
+    ++counted;
+    met += t.all() ? 1 : 0;
+    auto yes = [](bool v) { return v ? "yes" : "NO"; };
+    char warm[32], starts[24];
+    std::snprintf(warm, sizeof(warm), "%.1f/%.1f", r.mpc.discomfort_warm_kh,
+                  r.rbc.discomfort_warm_kh);
+    std::snprintf(starts, sizeof(starts), "%lld/%lld",
+                  static_cast<long long>(r.mpc.compressor_starts),
+                  static_cast<long long>(r.rbc.compressor_starts));
+    std::printf(
+        "%-9s %-12s %4llu  %6.3f  %-5s %-5s %-5s %-10s %-3s %-7s %-3s %-3s %6.0f %-3s  %s\n",
+        r.family.c_str(), r.scenario.c_str(), static_cast<unsigned long long>(r.seed),
+        r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9), yes(t.cost), yes(t.rooms_cold),
+        yes(t.rooms_mean), warm, yes(t.warm), starts, yes(t.starts), yes(t.no_fallback),
+        r.mpc.step_ms_p99, yes(t.step_p99), t.missed.c_str());
+  }
+  std::printf("all targets met in %d of %d runs\n", met, counted);
+}
+
 nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
-  nlohmann::json j = {{"scenario", r.scenario}, {"seed", r.seed}, {"wall_s", r.wall_s}};
+  nlohmann::json j = {
+      {"family", r.family}, {"scenario", r.scenario}, {"seed", r.seed}, {"wall_s", r.wall_s}};
   if (!r.error.empty()) {
     j["error"] = r.error;
     return j;
@@ -187,6 +297,9 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
     kj["commanded_starts"] = k->commanded_starts;
     kj["refused_restarts"] = k->refused_restarts;
     kj["step_ms_p99"] = k->step_ms_p99;
+    kj["mean_error_k_per_room"] = k->mean_error_k_per_room;
+    kj["cold_kh_per_room"] = k->discomfort_cold_kh_per_room;
+    kj["warm_kh_per_room"] = k->discomfort_warm_kh_per_room;
     j[name] = kj;
   }
   if (r.fitted) {
@@ -208,6 +321,17 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
       {"worst_zone", Within(r.mpc.discomfort_kh_worst_room, r.rbc.discomfort_kh_worst_room, 1.0)},
       {"starts", r.mpc.compressor_starts <= r.rbc.compressor_starts},
       {"no_fallback", r.mpc.fallback_steps == 0}};
+  const RoomTargets t = EvaluateRoomTargets(r, house);
+  j["room_targets"] = {
+      {"critical_room", t.critical_room >= 0 ? house.rooms[t.critical_room].id : ""},
+      {"cost", t.cost},
+      {"rooms_cold", t.rooms_cold},
+      {"rooms_mean_error", t.rooms_mean},
+      {"warm_sum", t.warm},
+      {"starts", t.starts},
+      {"no_fallback", t.no_fallback},
+      {"step_p99", t.step_p99},
+      {"missed", t.missed}};
   return j;
 }
 
@@ -265,39 +389,49 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
     scenarios.push_back(std::move(s).value());
   }
   std::vector<RunResult> runs;
-  for (const Scenario& s : scenarios) {
-    for (int i = 0; i < o.seeds; ++i) {
-      RunResult r;
-      r.scenario = s.name;
-      r.seed = o.first_seed + static_cast<uint64_t>(i);
-      runs.push_back(r);
+  for (const std::string& family : o.families) {
+    if (family != "uniform" && family != "lognormal") {
+      std::fprintf(stderr, "heatmpc simulate: unknown campaign family '%s'\n", family.c_str());
+      return 2;
+    }
+    for (size_t k = 0; k < scenarios.size(); ++k) {
+      for (int i = 0; i < o.seeds; ++i) {
+        RunResult r;
+        r.family = family;
+        r.scenario = scenarios[k].name;
+        r.scenario_index = k;
+        r.seed = o.first_seed + static_cast<uint64_t>(i);
+        runs.push_back(r);
+      }
     }
   }
   std::fprintf(stderr,
-               "campaign: %zu runs (%zu periods x %d plant seeds from %llu), perturbation %.2f, "
+               "campaign: %zu runs (%zu families x %zu periods x %d plant seeds from %llu), "
+               "uniform perturbation %.2f, lognormal sigma %.2f with a %.0f s supply lag, "
                "low-load lockout %.0f s, %d workers\n",
-               runs.size(), scenarios.size(), o.seeds,
-               static_cast<unsigned long long>(o.first_seed), o.perturbation, o.low_load_lockout_s,
-               o.jobs);
+               runs.size(), o.families.size(), scenarios.size(), o.seeds,
+               static_cast<unsigned long long>(o.first_seed), o.perturbation, o.lognormal_sigma,
+               o.lognormal_supply_lag_s, o.low_load_lockout_s, o.jobs);
 
   std::atomic<size_t> next{0};
   std::mutex print_mutex;
   auto worker = [&] {
     for (size_t i = next++; i < runs.size(); i = next++) {
       RunResult& r = runs[i];
-      const Scenario& scenario = scenarios[i / static_cast<size_t>(o.seeds)];
+      const Scenario& scenario = scenarios[r.scenario_index];
       const auto start = std::chrono::steady_clock::now();
-      StatusOr<ClosedLoopResult> rbc = RunOneFull(house, house, scenario, "rbc", o, r.seed);
+      StatusOr<ClosedLoopResult> rbc =
+          RunOneFull(house, house, scenario, "rbc", o, r.family, r.seed);
       StatusOr<ClosedLoopResult> mpc =
-          rbc.ok() ? RunOneFull(house, house, scenario, "mpc", o, r.seed) : rbc.status();
+          rbc.ok() ? RunOneFull(house, house, scenario, "mpc", o, r.family, r.seed) : rbc.status();
       if (!rbc.ok() || !mpc.ok()) {
         r.error = (!rbc.ok() ? rbc.status() : mpc.status()).message();
       } else {
         r.rbc = rbc->kpis;
         r.mpc = mpc->kpis;
         if (!o.fit_out_dir.empty()) {
-          const std::string prefix =
-              o.fit_out_dir + "/" + scenario.name + "-seed" + std::to_string(r.seed);
+          const std::string prefix = o.fit_out_dir + "/" + r.family + "-" + scenario.name +
+                                     "-seed" + std::to_string(r.seed);
           if (!WriteSimulationCsv(prefix + "-rbc.csv", house, *rbc) ||
               !WriteSimulationCsv(prefix + "-mpc.csv", house, *mpc)) {
             r.error = "cannot write the series under " + o.fit_out_dir;
@@ -307,8 +441,8 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
       }
       r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::lock_guard<std::mutex> lock(print_mutex);
-      std::fprintf(stderr, "  %s seed %llu done in %.1f s%s\n", r.scenario.c_str(),
-                   static_cast<unsigned long long>(r.seed), r.wall_s,
+      std::fprintf(stderr, "  %s %s seed %llu done in %.1f s%s\n", r.family.c_str(),
+                   r.scenario.c_str(), static_cast<unsigned long long>(r.seed), r.wall_s,
                    r.error.empty() ? "" : (": " + r.error).c_str());
     }
   };
@@ -317,9 +451,9 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
   for (std::thread& t : threads) t.join();
 
   bool failed = false;
-  std::printf("%-12s %4s  %8s %8s %6s  %-23s  %-23s  %-30s  %-30s  %5s  %9s  %9s  %4s\n",
-              "scenario", "seed", "cost mpc", "cost rbc", "ratio", "mean zone cold mpc/rbc",
-              "mean zone warm mpc/rbc", "worst cold mpc/rbc K h (room)",
+  std::printf("%-9s %-12s %4s  %8s %8s %6s  %-23s  %-23s  %-30s  %-30s  %5s  %9s  %9s  %4s\n",
+              "family", "scenario", "seed", "cost mpc", "cost rbc", "ratio",
+              "mean zone cold mpc/rbc", "mean zone warm mpc/rbc", "worst cold mpc/rbc K h (room)",
               "worst zone mpc/rbc K h (room)", "rms", "starts", "low-load", "fb");
   auto room = [&](int i) { return i >= 0 ? house.rooms[static_cast<size_t>(i)].id : "-"; };
   std::map<std::string, Totals> per_scenario;
@@ -327,7 +461,7 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
   for (const RunResult& r : runs) {
     if (!r.error.empty()) {
       failed = true;
-      std::printf("%-12s %4llu  failed: %s\n", r.scenario.c_str(),
+      std::printf("%-9s %-12s %4llu  failed: %s\n", r.family.c_str(), r.scenario.c_str(),
                   static_cast<unsigned long long>(r.seed), r.error.c_str());
       continue;
     }
@@ -340,28 +474,33 @@ int RunCampaign(const HouseConfig& house, const CampaignOptions& o) {
                   r.mpc.discomfort_kh_worst_room, room(r.mpc.worst_room).c_str(),
                   r.rbc.discomfort_kh_worst_room, room(r.rbc.worst_room).c_str());
     std::printf(
-        "%-12s %4llu  %8.2f %8.2f %6.3f  %10.2f / %-10.2f  %10.2f / %-10.2f  %-30s  %-30s  "
+        "%-9s %-12s %4llu  %8.2f %8.2f %6.3f  %10.2f / %-10.2f  %10.2f / %-10.2f  %-30s  %-30s  "
         "%.3f  %4lld/%-4lld  %4lld/%-4lld  %4lld\n",
-        r.scenario.c_str(), static_cast<unsigned long long>(r.seed), r.mpc.cost_dkk, r.rbc.cost_dkk,
-        r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9), m.mean_cold_kh, b.mean_cold_kh,
-        m.mean_warm_kh, b.mean_warm_kh, worst_cold, worst_zone, r.mpc.comfort_rms_mean_k,
-        static_cast<long long>(r.mpc.compressor_starts),
+        r.family.c_str(), r.scenario.c_str(), static_cast<unsigned long long>(r.seed),
+        r.mpc.cost_dkk, r.rbc.cost_dkk, r.mpc.cost_dkk / std::max(r.rbc.cost_dkk, 1e-9),
+        m.mean_cold_kh, b.mean_cold_kh, m.mean_warm_kh, b.mean_warm_kh, worst_cold, worst_zone,
+        r.mpc.comfort_rms_mean_k, static_cast<long long>(r.mpc.compressor_starts),
         static_cast<long long>(r.rbc.compressor_starts),
         static_cast<long long>(r.mpc.low_load_stops), static_cast<long long>(r.rbc.low_load_stops),
         static_cast<long long>(r.mpc.fallback_steps));
-    Add(r, &per_scenario[r.scenario]);
+    Add(r, &per_scenario[r.family + " " + r.scenario]);
     Add(r, &all);
   }
   std::printf("\n");
   for (const auto& [name, totals] : per_scenario) PrintTotals(name, totals);
   PrintTotals("all", all);
+  PrintRooms(runs, house, o);
   if (o.fit_days > 0) PrintFitted(runs, house);
 
   if (!o.json.empty()) {
     nlohmann::json doc = {{"perturbation", o.perturbation},
                           {"perturbation_distribution", "uniform: (1 + f u), u ~ U[-1, 1]"},
+                          {"families", o.families},
+                          {"lognormal_sigma", o.lognormal_sigma},
+                          {"lognormal_supply_lag_s", o.lognormal_supply_lag_s},
                           {"low_load_lockout_s", o.low_load_lockout_s},
-                          {"discomfort_band_k", o.band_k},
+                          {"discomfort_band_cold_k", o.band_cold_k},
+                          {"discomfort_band_warm_k", o.band_warm_k},
                           {"targets",
                            "per run: cost <= 0.85 x rbc, mean zone discomfort <= 0.7 x rbc, worst "
                            "zone <= rbc, compressor starts <= rbc, no MPC fallback steps"},

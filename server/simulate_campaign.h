@@ -12,12 +12,22 @@ namespace heatmpc::cli {
 
 struct CampaignOptions {
   std::vector<std::string> scenarios = {"dtu-2021-01", "dtu-2024-12"};
+  // Plant families, each run on every scenario and seed (docs/comfort-every-room.md):
+  // "uniform": every parameter times (1 + perturbation u), u ~ U[-1, 1];
+  // "lognormal" (harder): every parameter, walls included, times exp(lognormal_sigma z),
+  // z ~ N(0, 1), and a supply that lags its setpoint by lognormal_supply_lag_s.
+  std::vector<std::string> families = {"uniform", "lognormal"};
   int seeds = 6;  // plant seeds first_seed .. first_seed + seeds - 1
   uint64_t first_seed = 1;
   double perturbation = 0.25;  // every plant parameter times (1 + f u), u ~ U[-1, 1]
+  double lognormal_sigma = 0.15;
+  double lognormal_supply_lag_s = 1800.0;  // first-order time constant (uniform: 600 s)
   // Compressor rest after a low-load stop, s: a real pump locks out for 3 h (thesis 4.3).
   double low_load_lockout_s = 10800.0;
-  double band_k = 1.0;
+  // Discomfort: cold K h below reference - band_cold_k, warm K h above reference +
+  // band_warm_k (the house file's comfort band by default, issue 30).
+  double band_cold_k = 0.5;
+  double band_warm_k = 1.5;
   int days = 0;  // 0: each scenario's own length
   int jobs = 2;
   std::string data_dir;

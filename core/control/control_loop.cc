@@ -43,10 +43,11 @@ auto Guarded(const char* what, Call&& call) -> decltype(call()) {
     return Internal(std::string(what) + " raised an unknown exception");
   }
 }
-// The excitation day's comfort guard acts this share of the band before each bound: a room
-// 0.5 K below its reference (band 1 K) is heated whatever the schedule says, one 0.5 K above
-// is closed. Half the band, because a floor keeps heating (or not) for hours after its
-// valve moves: on the plant twin a guard at 0.7 K let rooms overshoot the band by up to 1 K.
+// The excitation day's comfort guard acts this share of each side of the band before its
+// bound: a room 0.25 K below its reference (cold side 0.5 K) is heated whatever the schedule
+// says, one 0.75 K above (warm side 1.5 K) is closed. Half the band, because a floor keeps heating
+// (or not) for hours after its valve moves: on the plant twin a guard at 0.7 K let rooms overshoot
+// the band by up to 1 K.
 constexpr double kExcitationGuardMarginShare = 0.5;
 // The room check (Replan): shortfalls below this are noise, K; no hour's mean reference is
 // raised by more than the other, K (a plan that cannot keep a room in its band then still
@@ -449,7 +450,10 @@ std::vector<double> ControlLoop::Impl::RoomShortfallsK(const BudgetPlan& plan,
   const int steps_per_hour = static_cast<int>(hour_s / slot_s);
   const double supply_min_k = KelvinFromCelsius(house.heat_pump.supply_temperature_min_c);
   const double supply_max_k = KelvinFromCelsius(house.heat_pump.supply_temperature_max_c);
-  const double limit_below_reference_k = house.comfort.band_k - house.flex_mpc.room_check_margin_k;
+  // The cold side of the band, less the margin; never above the reference (a margin wider
+  // than the cold side would otherwise ask every room to be warmer than its reference).
+  const double limit_below_reference_k =
+      std::max(0.0, house.comfort.band_cold_k - house.flex_mpc.room_check_margin_k);
   const Eigen::VectorXd k_w_per_k =
       m.water_specific_heat_j_per_kg_k() * m.nominal_flow_kg_per_s().cwiseProduct(m.floor_bias());
   const Eigen::VectorXd disturbance_w = ekf.HeatDisturbanceW(st.ekf);  // zeros if none
@@ -524,9 +528,10 @@ Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& i
                                         const ControlLoopState& st, const ExcitationSchedule& day,
                                         std::vector<std::string>* notes) const {
   const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st.ekf);
-  const double band_k = house.comfort.band_k;
-  const ExcitationGuardResult guard = ExcitationComfortGuard(
-      day.ValvesOpen(slot), rooms_k, in.references_k, band_k, kExcitationGuardMarginShare * band_k);
+  const double band_cold_k = house.comfort.band_cold_k, band_warm_k = house.comfort.band_warm_k;
+  const ExcitationGuardResult guard =
+      ExcitationComfortGuard(day.ValvesOpen(slot), rooms_k, in.references_k, band_cold_k,
+                             band_warm_k, kExcitationGuardMarginShare);
   // The supply the commissioned heating curve gives for the weather and the house's mean
   // error (within the heat pump's supply range): enough for the open rooms, and steady,
   // as the thesis's constant T_out,ref was.
@@ -558,7 +563,7 @@ Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& i
     std::vector<int> candidates;
     for (int i = 0; i < rooms(); ++i) {
       if (!s.valves_open[i] &&
-          rooms_k[i] - in.references_k[i] < band_k * (1.0 - kExcitationGuardMarginShare)) {
+          rooms_k[i] - in.references_k[i] < band_warm_k * (1.0 - kExcitationGuardMarginShare)) {
         candidates.push_back(i);
       }
     }
@@ -573,9 +578,10 @@ Setpoints ControlLoop::Impl::Excitation(int64_t slot, const ControlStepInputs& i
     }
     bool heating_a_cold_room = false;
     for (int i = 0; i < rooms(); ++i) {
-      heating_a_cold_room = heating_a_cold_room ||
-                            (s.valves_open[i] && rooms_k[i] - in.references_k[i] <=
-                                                     -band_k * (1.0 - kExcitationGuardMarginShare));
+      heating_a_cold_room =
+          heating_a_cold_room ||
+          (s.valves_open[i] &&
+           rooms_k[i] - in.references_k[i] <= -band_cold_k * (1.0 - kExcitationGuardMarginShare));
     }
     below_minimum = w < min_w && !heating_a_cold_room;
   }
@@ -788,7 +794,7 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
                                                         bool fresh, const ControlLoopState& st,
                                                         const Setpoints& s) const {
   const int n = rooms();
-  const double band_k = house.comfort.band_k;
+  const double band_cold_k = house.comfort.band_cold_k, band_warm_k = house.comfort.band_warm_k;
   // When the plan next has the heat pump on, for "off until" reasons.
   std::optional<int64_t> next_on_s;
   if (st.plan) {
@@ -816,9 +822,9 @@ std::vector<RoomStatus> ControlLoop::Impl::RoomStatuses(int64_t slot, const Cont
       continue;  // kUnknown
     }
     r.deviation_k = r.temperature_k - in.references_k[i];
-    r.comfort = r.deviation_k < -band_k  ? RoomComfort::kCold
-                : r.deviation_k > band_k ? RoomComfort::kWarm
-                                         : RoomComfort::kOk;
+    r.comfort = r.deviation_k < -band_cold_k  ? RoomComfort::kCold
+                : r.deviation_k > band_warm_k ? RoomComfort::kWarm
+                                              : RoomComfort::kOk;
     if (r.comfort == RoomComfort::kOk) continue;
     const bool open = i < static_cast<int>(s.valves_open.size()) && s.valves_open[i];
     if (s.stale) {

@@ -68,18 +68,20 @@ std::vector<bool> ExcitationSchedule::ValvesOpen(int64_t time_s) const {
 
 ExcitationGuardResult ExcitationComfortGuard(const std::vector<bool>& scheduled,
                                              const std::vector<double>& temperature_k,
-                                             const std::vector<double>& references_k, double band_k,
-                                             double margin_k) {
+                                             const std::vector<double>& references_k,
+                                             double band_cold_k, double band_warm_k,
+                                             double margin_share) {
   ExcitationGuardResult out;
   out.valves_open = scheduled;
-  const double margin = std::clamp(margin_k, 0.0, std::max(0.0, band_k));
+  const double share = std::clamp(margin_share, 0.0, 1.0);
+  const double cold_k = std::max(0.0, band_cold_k), warm_k = std::max(0.0, band_warm_k);
   const size_t n = std::min({scheduled.size(), temperature_k.size(), references_k.size()});
   for (size_t i = 0; i < n; ++i) {
     const double deviation_k = temperature_k[i] - references_k[i];
-    if (deviation_k <= -band_k + margin) {
+    if (deviation_k <= -cold_k * (1.0 - share)) {
       if (!scheduled[i]) out.forced_open.push_back(static_cast<int>(i));
       out.valves_open[i] = true;
-    } else if (deviation_k >= band_k - margin) {
+    } else if (deviation_k >= warm_k * (1.0 - share)) {
       if (scheduled[i]) out.forced_closed.push_back(static_cast<int>(i));
       out.valves_open[i] = false;
     }

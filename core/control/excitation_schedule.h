@@ -72,18 +72,20 @@ class ExcitationSchedule {
   std::vector<int> rank_;  // rank_[room] = position in order_
 };
 
-// The comfort guard, per room: a room at or below reference - band + margin gets heat
-// whatever the schedule says (forced_open), one at or above reference + band - margin is
-// closed (forced_closed); between the two the schedule's valve stands.
+// The comfort guard, per room: a room at or below reference - band_cold + margin_cold gets
+// heat whatever the schedule says (forced_open), one at or above reference + band_warm -
+// margin_warm is closed (forced_closed); between the two the schedule's valve stands.
 struct ExcitationGuardResult {
   std::vector<bool> valves_open;
   std::vector<int> forced_open;    // room indices
   std::vector<int> forced_closed;  // room indices
 };
-// margin_k: how near a bound counts as near it (clamped to [0, band_k]).
+// margin_share: how near a bound counts as near it, as a share of that side of the band
+// (clamped to [0, 1]).
 ExcitationGuardResult ExcitationComfortGuard(const std::vector<bool>& scheduled,
                                              const std::vector<double>& temperature_k,
-                                             const std::vector<double>& references_k, double band_k,
-                                             double margin_k);
+                                             const std::vector<double>& references_k,
+                                             double band_cold_k, double band_warm_k,
+                                             double margin_share);
 
 }  // namespace heatmpc

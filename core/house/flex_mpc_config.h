@@ -21,7 +21,7 @@ struct FlexMpcConfig {
   double start_cost_dkk = 0.0;
   // The room check (not in the thesis; docs/comfort-every-room.md): the plan is simulated
   // room by room on the multi-zone model, and where a room would fall below its reference -
-  // comfort.band_k + room_check_margin_k, the mean's reference of those hours is raised by
+  // comfort.band_cold_k + room_check_margin_k, the mean's reference of those hours is raised by
   // the shortfall and the plan made once more. false: the thesis's single-zone plan alone.
   bool room_check = true;
   double room_check_margin_k = 0.3;

@@ -184,7 +184,8 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.InRange("/comfort/floor_temperature_max_c", cf.floor_temperature_max_c, 0.0, 50.0);
   c.Less("/comfort/floor_temperature_min_c", cf.floor_temperature_min_c, cf.floor_temperature_max_c,
          "floor_temperature_max_c");
-  c.InRange("/comfort/band_k", cf.band_k, 0.0, 10.0);
+  c.InRange("/comfort/band_cold_k", cf.band_cold_k, 0.0, 10.0);
+  c.InRange("/comfort/band_warm_k", cf.band_warm_k, 0.0, 10.0);
 
   const OperationConfig& op = h.operation;
   c.InRange("/operation/stale_after_s", op.stale_after_s, 900.0, 7 * 86400.0);

@@ -79,9 +79,13 @@ struct ComfortConfig {
   double default_reference_c = 21.0;
   double floor_temperature_min_c = 19.0;
   double floor_temperature_max_c = 29.0;
-  // Half-width of the band around each room's reference that counts as comfortable: a
-  // room further off is reported cold or warm (room status, dashboards), K.
-  double band_k = 1.0;
+  // The band around each room's reference that counts as comfortable, K: a room more than
+  // band_cold_k below its reference is cold, one more than band_warm_k above it warm (room
+  // status, notes, dashboards, the room check, the KPIs). Asymmetric because a homeowner
+  // minds a cold room more than one warm after dinner (issue 30). The house file's band_k
+  // is shorthand for both sides (docs/house-file.md).
+  double band_cold_k = 0.5;
+  double band_warm_k = 1.5;
 };
 
 // Solar intensity and PV (MODEL-NOTES.md "Solar intensity and PV").

@@ -79,6 +79,19 @@ class Reader {
       Fail(key, "must be \"delivered\" or \"eq_3_34\"");
     }
   }
+  // The comfort band: band_k is shorthand for a symmetric band, and band_cold_k /
+  // band_warm_k, when given, override their side (docs/house-file.md).
+  void ComfortBand(ComfortConfig& c) {
+    if (object_.contains("band_k")) {
+      double symmetric_k = c.band_cold_k;
+      Field("band_k", symmetric_k);
+      if (!(symmetric_k >= 0.0 && symmetric_k <= 10.0)) Fail("band_k", "must be between 0 and 10");
+      c.band_cold_k = symmetric_k;
+      c.band_warm_k = symmetric_k;
+    }
+    Field("band_cold_k", c.band_cold_k);
+    Field("band_warm_k", c.band_warm_k);
+  }
   // A two-element array of strings, e.g. the rooms an inner wall joins.
   void Pair(const char* key, std::string& first, std::string& second) {
     const json* item = Find(key, Need::kRequired);
@@ -176,6 +189,10 @@ class Writer {
   void Pair(const char* key, std::string& first, std::string& second) {
     (*object_)[key] = json::array({first, second});
   }
+  void ComfortBand(ComfortConfig& c) {
+    (*object_)["band_cold_k"] = c.band_cold_k;
+    (*object_)["band_warm_k"] = c.band_warm_k;
+  }
   template <typename T, typename Visit>
   void Section(const char* key, T& value, Visit visit, Need = Need::kOptional) {
     json inner = json::object();
@@ -256,7 +273,7 @@ void VisitComfort(V& v, ComfortConfig& c) {
   v.Field("default_reference_c", c.default_reference_c);
   v.Field("floor_temperature_min_c", c.floor_temperature_min_c);
   v.Field("floor_temperature_max_c", c.floor_temperature_max_c);
-  v.Field("band_k", c.band_k);
+  v.ComfortBand(c);
 }
 
 template <typename V>

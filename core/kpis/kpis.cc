@@ -52,7 +52,9 @@ KpiAccumulator::KpiAccumulator(std::vector<double> area_weights, const KpiOption
     : weights_(std::move(area_weights)),
       options_(options),
       cold_ks_(weights_.size(), 0.0),
-      warm_ks_(weights_.size(), 0.0) {}
+      warm_ks_(weights_.size(), 0.0),
+      error_ks_(weights_.size(), 0.0),
+      error_known_s_(weights_.size(), 0.0) {}
 
 void KpiAccumulator::AddInterval(const KpiInterval& in) {
   const double dt = in.duration_s;
@@ -60,7 +62,7 @@ void KpiAccumulator::AddInterval(const KpiInterval& in) {
   time_s_ += dt;
   const std::vector<double>& t = *in.room_temperature_k;
   const std::vector<double>& r = *in.reference_k;
-  const double band = options_.band_k;
+  const double band_cold_k = options_.ColdK(), band_warm_k = options_.WarmK();
   double mean_t = 0.0, mean_r = 0.0;
   bool all_known = !weights_.empty();
   for (size_t i = 0; i < weights_.size(); ++i) {
@@ -68,8 +70,10 @@ void KpiAccumulator::AddInterval(const KpiInterval& in) {
       all_known = false;
       continue;
     }
-    cold_ks_[i] += std::max(0.0, (r[i] - band) - t[i]) * dt;
-    warm_ks_[i] += std::max(0.0, t[i] - (r[i] + band)) * dt;
+    cold_ks_[i] += std::max(0.0, (r[i] - band_cold_k) - t[i]) * dt;
+    warm_ks_[i] += std::max(0.0, t[i] - (r[i] + band_warm_k)) * dt;
+    error_ks_[i] += (t[i] - r[i]) * dt;
+    error_known_s_[i] += dt;
     room_squared_k2s_ += (t[i] - r[i]) * (t[i] - r[i]) * dt;
     room_known_s_ += dt;
     mean_t += weights_[i] * t[i];
@@ -109,7 +113,11 @@ void KpiAccumulator::AddControlStep(bool fallback, double step_ms, bool commande
 Kpis KpiAccumulator::Finish() const {
   Kpis k = kpis_;
   k.band_k = options_.band_k;
+  k.band_cold_k = options_.ColdK();
+  k.band_warm_k = options_.WarmK();
   for (size_t i = 0; i < weights_.size(); ++i) {
+    k.mean_error_k_per_room.push_back(error_known_s_[i] > 0.0 ? error_ks_[i] / error_known_s_[i]
+                                                              : 0.0);
     const double cold_kh = cold_ks_[i] / kSecondsPerHour, warm_kh = warm_ks_[i] / kSecondsPerHour;
     k.discomfort_cold_kh_per_room.push_back(cold_kh);
     k.discomfort_warm_kh_per_room.push_back(warm_kh);

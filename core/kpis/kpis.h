@@ -4,8 +4,9 @@
 // history, each sample held until the next one). Definitions (docs/kpis.md):
 //
 // * Discomfort, BOPTEST style: per room the time integral of the distance of the room
-//   temperature outside the band [reference - band_k, reference + band_k], K h, split into
-//   too cold and too warm; the total, the mean over rooms and the worst room.
+//   temperature outside the band [reference - band_cold_k, reference + band_warm_k], K h,
+//   split into too cold and too warm; the total, the mean over rooms and the worst room.
+// * mean_error_k_per_room: the time mean of (room temperature - reference), K.
 // * comfort_rms_k: RMS over rooms and time of (room temperature - reference), K.
 // * comfort_rms_mean_k: the thesis's measure (eq. 10.1): RMS over time of the area-weighted
 //   mean room temperature minus the area-weighted mean reference, K (only while every room
@@ -27,11 +28,23 @@
 namespace heatmpc {
 
 struct KpiOptions {
-  double band_k = 1.0;  // comfort band half-width around each room's reference, K
+  // The comfort band around each room's reference, K: cold discomfort counts below
+  // reference - band_cold_k, warm above reference + band_warm_k. A side < 0 (the default)
+  // takes band_k, the symmetric shorthand.
+  double band_k = 1.0;
+  double band_cold_k = -1.0;
+  double band_warm_k = -1.0;
+  double ColdK() const { return band_cold_k >= 0.0 ? band_cold_k : band_k; }
+  double WarmK() const { return band_warm_k >= 0.0 ? band_warm_k : band_k; }
 };
 
 struct Kpis {
-  double band_k = 1.0;
+  double band_k = 1.0;  // the symmetric shorthand as given (KpiOptions::band_k)
+  double band_cold_k = 1.0;
+  double band_warm_k = 1.0;
+  // Per room, the mean over time of (room temperature - reference), K: a room that sits
+  // 0.2 K below its reference inside its band shows here, not in the discomfort.
+  std::vector<double> mean_error_k_per_room;
   std::vector<double> discomfort_kh_per_room;
   std::vector<double> discomfort_cold_kh_per_room;
   std::vector<double> discomfort_warm_kh_per_room;
@@ -95,7 +108,8 @@ class KpiAccumulator {
   std::vector<double> weights_;
   KpiOptions options_;
   Kpis kpis_;
-  std::vector<double> cold_ks_, warm_ks_;  // per room, K s
+  std::vector<double> cold_ks_, warm_ks_;         // per room, K s
+  std::vector<double> error_ks_, error_known_s_;  // per room, K s and s
   double room_squared_k2s_ = 0.0, room_known_s_ = 0.0;
   double mean_squared_k2s_ = 0.0, mean_known_s_ = 0.0;
   double time_s_ = 0.0, energy_known_s_ = 0.0, heat_known_s_ = 0.0, pv_known_s_ = 0.0;

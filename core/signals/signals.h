@@ -150,7 +150,8 @@ struct BudgetPlan {
 };
 
 // How one room is doing after a step, and why, for people (GET .../setpoints "rooms",
-// dashboards, MQTT): its temperature against the band reference +- ComfortConfig::band_k.
+// dashboards, MQTT): its temperature against the band [reference - ComfortConfig::band_cold_k,
+// reference + band_warm_k].
 enum class RoomComfort { kUnknown, kCold, kOk, kWarm };
 const char* RoomComfortName(RoomComfort comfort);  // "unknown", "cold", "ok", "warm"
 struct RoomStatus {

@@ -15,11 +15,16 @@ constexpr int kSolarInput = 1;
 constexpr int kAmbientInput = 2;
 constexpr int kFirstGainInput = 3;
 
-HouseConfig Perturb(const HouseConfig& house, double f, uint64_t seed) {
+HouseConfig Perturb(const HouseConfig& house, double f, PerturbationDistribution distribution,
+                    uint64_t seed) {
   HouseConfig p = house;
   std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 17);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  auto scale = [&](double value) { return value * (1.0 + f * u(rng)); };
+  std::normal_distribution<double> z(0.0, 1.0);
+  auto scale = [&](double value) {
+    return distribution == PerturbationDistribution::kLognormal ? value * std::exp(f * z(rng))
+                                                                : value * (1.0 + f * u(rng));
+  };
   for (RoomConfig& r : p.rooms) {
     r.floor_capacity_j_per_k = scale(r.floor_capacity_j_per_k);
     r.air_capacity_j_per_k = scale(r.air_capacity_j_per_k);
@@ -52,7 +57,8 @@ std::string PlantOptions::Validate() const {
 }
 
 Plant::Plant(const HouseConfig& house, const PlantOptions& options, int64_t start_time_s, int days)
-    : perturbed_(Perturb(house, options.parameter_perturbation, options.seed)),
+    : perturbed_(Perturb(house, options.parameter_perturbation, options.perturbation_distribution,
+                         options.seed)),
       options_(options),
       heat_pump_(house.heat_pump),
       gains_(house, options.gains, options.seed, start_time_s, days),

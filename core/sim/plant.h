@@ -8,8 +8,9 @@
 //   the room air through U_fu chosen so that U_lu and U_fu in series equal U_f (same
 //   steady state, different dynamics). Pipes heat the lower node:
 //   P_i = c q_i b_i (T_sup - T_fl,i)  (eq. 3.17 applied to the pipe layer).
-// * Every RC parameter (capacities, conductances, solar gains, floor bias, inner walls) is
-//   multiplied by (1 + f u), u ~ U[-1, 1], f = parameter_perturbation, drawn from `seed`.
+// * Every RC parameter (capacities, conductances, solar gains, floor bias, nominal flows,
+//   inner walls) is multiplied by (1 + f u), u ~ U[-1, 1], or by exp(f z), z ~ N(0, 1)
+//   (perturbation_distribution), f = parameter_perturbation, drawn from `seed`.
 // * Internal gains (occupants, cooking, appliances) enter the room air (internal_gains.h).
 // * Heat pump: the supply temperature follows its target with a first-order lag
 //   (supply_time_constant_s). The target is the commanded supply temperature, lowered when
@@ -52,9 +53,16 @@
 
 namespace heatmpc {
 
+// How each RC parameter is perturbed (the campaign's families, docs/comfort-every-room.md).
+enum class PerturbationDistribution {
+  kUniform,    // times (1 + f u), u ~ U[-1, 1]
+  kLognormal,  // times exp(f z), z ~ N(0, 1): heavier tails, never negative (sigma = f)
+};
+
 struct PlantOptions {
-  uint64_t seed = 1;                      // perturbation, sensor noise and gains
-  double parameter_perturbation = 0.1;    // f: each parameter times (1 + f u), u ~ U[-1,1]
+  uint64_t seed = 1;                    // perturbation, sensor noise and gains
+  double parameter_perturbation = 0.1;  // f: each parameter times (1 + f u), u ~ U[-1,1]
+  PerturbationDistribution perturbation_distribution = PerturbationDistribution::kUniform;
   double step_s = 60.0;                   // integration step
   double lower_slab_fraction = 0.6;       // share of C_f in the pipe layer
   double slab_coupling_ratio = 4.0;       // U_lu / U_f (> 1)

@@ -385,6 +385,56 @@ TEST(ControlLoop, TheRoomCheckHeatsForALeakyRoomTheMeanHides) {
       << "at least 1 kWh more in the dear hours, for the room the mean hides";
 }
 
+// The room check's bound is the cold side of the band, less the margin: a leaky room on the
+// same plan falls 0.5 K further below the default house's bound (reference - 0.5 + 0.3 K)
+// than below a symmetric 1 K band's (reference - 1 + 0.3 K, the band before issue 30), so
+// the check lifts the mean's reference by 0.5 K more and the plan buys more heat.
+TEST(ControlLoop, TheRoomCheckActsOnTheColdSideOfTheBand) {
+  const int n = static_cast<int>(testing::DefaultHouse().rooms.size());
+  const int leaky = 6;  // room 0.7
+  auto run = [&](const HouseConfig& house, ControlStepResult* result) {
+    auto loop = MakeLoop({}, {}, house);
+    ControlLoopState state = loop->InitialState(kT0);
+    state.ekf.mean.head(n).setConstant(KelvinFromCelsius(24.0));
+    state.ekf.mean.segment(n, n).setConstant(KelvinFromCelsius(21.8));
+    state.ekf.mean(leaky) = KelvinFromCelsius(21.0);
+    state.ekf.mean(n + leaky) = KelvinFromCelsius(20.9);
+    state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.75);
+    ControlStepInputs in = Inputs(kT0, 21.8, 21.8);
+    in.measurement.room_temperature_k[leaky] = KelvinFromCelsius(20.9);
+    in.measurement.outdoor_temperature_k = KelvinFromCelsius(-4.0);
+    for (int h = 0; h < 48; ++h) {
+      in.forecasts.prices.push_back({kT0 + h * 3600, h < 8 ? 5.0 : 0.1});
+    }
+    auto r = loop->Step(in, &state);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_TRUE(r->plan.has_value());
+    *result = *r;
+  };
+  // The shortfall the note gives for room 0.7, K; -1 without a note.
+  auto shortfall_k = [](const ControlStepResult& r) {
+    for (const std::string& s : r.notes) {
+      const std::string key = "room check: room 0.7 would fall ";
+      if (s.rfind(key, 0) == 0) return std::stod(s.substr(key.size()));
+    }
+    return -1.0;
+  };
+  auto planned_heat_j = [](const ControlStepResult& r) {
+    double j = 0.0;
+    for (const BudgetPoint& p : r.plan->points) j += p.heat_pump_on ? p.heat_power_w * 3600.0 : 0.0;
+    return j;
+  };
+  HouseConfig symmetric = testing::DefaultHouse();
+  symmetric.comfort.band_cold_k = symmetric.comfort.band_warm_k = 1.0;
+  ControlStepResult wide, narrow;
+  run(symmetric, &wide);
+  run(testing::DefaultHouse(), &narrow);
+  ASSERT_GT(shortfall_k(wide), 0.0) << "the leaky room falls past the wide band's bound too";
+  ASSERT_GT(shortfall_k(narrow), 0.0);
+  EXPECT_NEAR(shortfall_k(narrow) - shortfall_k(wide), 0.5, 0.011);
+  EXPECT_GT(planned_heat_j(narrow), planned_heat_j(wide));
+}
+
 TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   auto loop = MakeLoop();
   ControlLoopState state = loop->InitialState(kT0);
@@ -394,7 +444,11 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   state.kf.mean.head<2>() << KelvinFromCelsius(24.0), KelvinFromCelsius(21.8);
   ControlStepInputs in = Inputs(kT0, 21.8);
   in.measurement.outdoor_temperature_k = KelvinFromCelsius(-8.0);
+  // References 21 C. The default house's band is 0.5 K on the cold side and 1.5 K on the
+  // warm side.
+  in.measurement.room_temperature_k[1] = KelvinFromCelsius(20.3);  // 0.2: 0.7 K low, cold
   in.measurement.room_temperature_k[2] = KelvinFromCelsius(19.5);  // room 0.3 is cold
+  in.measurement.room_temperature_k[3] = KelvinFromCelsius(22.2);  // 0.4: 1.2 K up, ok
   in.measurement.room_temperature_k[4] = KelvinFromCelsius(23.0);  // room 0.5 is warm
   for (int h = 0; h < 48; ++h) in.forecasts.prices.push_back({kT0 + h * 3600, h < 3 ? 5.0 : 0.1});
   auto r = loop->Step(in, &state);
@@ -414,6 +468,9 @@ TEST(ControlLoop, EachRoomIsReportedColdOkOrWarmWithWhatTheSetpointsDo) {
   EXPECT_GE(*r->rooms[2].until_s, kT0 + 3 * 3600) << "not in the dear hours";
   EXPECT_EQ(r->rooms[4].comfort, RoomComfort::kWarm);
   EXPECT_FALSE(r->rooms[4].reason.empty());
+  EXPECT_EQ(r->rooms[1].comfort, RoomComfort::kCold) << "0.7 K below: past the cold side";
+  EXPECT_EQ(r->rooms[3].comfort, RoomComfort::kOk) << "1.2 K above: inside the warm side";
+  EXPECT_TRUE(r->rooms[3].reason.empty());
 }
 
 // A room the estimator finds short of heat says so, with the amount, beside the reason.

@@ -102,12 +102,15 @@ TEST(ExcitationSchedule, ManyRoomsStillOpenEveryRoom) {
 }
 
 TEST(ExcitationComfortGuard, ColdRoomGetsHeatAndWarmRoomIsClosed) {
-  const double ref = 294.15, band = 1.0, margin = 0.3;
-  // Room 0 cold and scheduled closed; room 1 warm and scheduled open; rooms 2, 3 inside
+  // The band is asymmetric (0.5 K cold, 1.5 K warm) and the guard acts 30 % of each side
+  // before its bound: heat at or below -0.35 K, close at or above +1.05 K.
+  const double ref = 294.15, band_cold = 0.5, band_warm = 1.5, share = 0.3;
+  // Room 0 cold and scheduled closed; room 1 warm and scheduled open; rooms 2 (+0.9 K:
+  // inside the warm side, which a symmetric 0.5 K band would have closed) and 3 inside
   // the band follow the schedule.
   const ExcitationGuardResult g = ExcitationComfortGuard(
-      {false, true, true, false}, {ref - 0.8, ref + 0.8, ref + 0.5, ref - 0.5},
-      {ref, ref, ref, ref}, band, margin);
+      {false, true, true, false}, {ref - 0.4, ref + 1.1, ref + 0.9, ref - 0.3},
+      {ref, ref, ref, ref}, band_cold, band_warm, share);
   EXPECT_EQ(g.valves_open, (std::vector<bool>{true, false, true, false}));
   EXPECT_EQ(g.forced_open, std::vector<int>{0});
   EXPECT_EQ(g.forced_closed, std::vector<int>{1});

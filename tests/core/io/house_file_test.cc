@@ -153,6 +153,41 @@ TEST(HouseFile, DailyGainsAreOptionalAndRoundTrip) {
   EXPECT_TRUE(HasProblem(r, "/rooms/2/daily_gains_w/5")) << Describe(r);
 }
 
+TEST(HouseFile, TheComfortBandHasColdAndWarmSidesAndBandKIsTheSymmetricShorthand) {
+  // The default house: 0.5 K cold, 1.5 K warm; written back as both sides.
+  EXPECT_DOUBLE_EQ(testing::DefaultHouse().comfort.band_cold_k, 0.5);
+  EXPECT_DOUBLE_EQ(testing::DefaultHouse().comfort.band_warm_k, 1.5);
+  EXPECT_DOUBLE_EQ(DefaultJson()["comfort"]["band_warm_k"].get<double>(), 1.5);
+  // Neither given: the defaults 0.5 / 1.5.
+  json j = DefaultJson();
+  j["comfort"].erase("band_cold_k");
+  j["comfort"].erase("band_warm_k");
+  HouseFileResult r = ParseHouseJson(j.dump());
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_cold_k, 0.5);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_warm_k, 1.5);
+  // band_k alone: both sides equal it (a file written before issue 30 keeps its band).
+  j["comfort"]["band_k"] = 1.0;
+  r = ParseHouseJson(j.dump());
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_cold_k, 1.0);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_warm_k, 1.0);
+  // band_k with one side: that side overrides.
+  j["comfort"]["band_warm_k"] = 2.0;
+  r = ParseHouseJson(j.dump());
+  ASSERT_TRUE(r.ok()) << Describe(r);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_cold_k, 1.0);
+  EXPECT_DOUBLE_EQ(r.house.comfort.band_warm_k, 2.0);
+  // Out of range: named by pointer.
+  j["comfort"]["band_k"] = -1.0;
+  r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/comfort/band_k")) << Describe(r);
+  j["comfort"]["band_k"] = 1.0;
+  j["comfort"]["band_warm_k"] = 11.0;
+  r = ParseHouseJson(j.dump());
+  EXPECT_TRUE(HasProblem(r, "/comfort/band_warm_k")) << Describe(r);
+}
+
 TEST(HouseFile, RejectsOutOfRangeSettings) {
   json j = DefaultJson();
   j["comfort"]["default_reference_c"] = 35.0;

@@ -41,6 +41,32 @@ TEST(Kpis, DiscomfortIntegratesDistanceOutsideTheBand) {
   EXPECT_NEAR(k.hours, 2.5, 1e-12);
 }
 
+TEST(Kpis, AnAsymmetricBandCountsColdAndWarmFromTheirOwnSidesAndEachRoomsMeanError) {
+  // Cold below reference - 0.5 K, warm above reference + 1.5 K.
+  KpiAccumulator acc({0.5, 0.5}, KpiOptions{.band_cold_k = 0.5, .band_warm_k = 1.5});
+  const std::vector<double> refs = {294.15, 294.15};
+  const std::vector<double> first = {293.45, 295.45};   // -0.7 K (0.2 K cold), +1.3 K (ok)
+  const std::vector<double> second = {294.05, 295.95};  // -0.1 K (ok), +1.8 K (0.3 K warm)
+  acc.AddInterval({3600.0, &first, &refs});
+  acc.AddInterval({3600.0, &second, &refs});
+  const Kpis k = acc.Finish();
+  EXPECT_NEAR(k.discomfort_cold_kh_per_room[0], 0.2, 1e-9);
+  EXPECT_NEAR(k.discomfort_warm_kh_per_room[0], 0.0, 1e-12);
+  EXPECT_NEAR(k.discomfort_cold_kh_per_room[1], 0.0, 1e-12);
+  EXPECT_NEAR(k.discomfort_warm_kh_per_room[1], 0.3, 1e-9);
+  EXPECT_EQ(k.band_cold_k, 0.5);
+  EXPECT_EQ(k.band_warm_k, 1.5);
+  // Room 0 sits 0.4 K below its reference on average though only 0.2 K h is cold.
+  ASSERT_EQ(k.mean_error_k_per_room.size(), 2u);
+  EXPECT_NEAR(k.mean_error_k_per_room[0], -0.4, 1e-9);
+  EXPECT_NEAR(k.mean_error_k_per_room[1], 1.55, 1e-9);
+  // A symmetric band_k alone still gives both sides.
+  KpiAccumulator symmetric({1.0}, KpiOptions{.band_k = 0.6});
+  const std::vector<double> one_ref = {294.15}, cold = {293.45};
+  symmetric.AddInterval({3600.0, &cold, &one_ref});
+  EXPECT_NEAR(symmetric.Finish().discomfort_cold_kh, 0.1, 1e-9);
+}
+
 TEST(Kpis, InsideTheBandIsNoDiscomfort) {
   KpiAccumulator acc({1.0}, KpiOptions{.band_k = 1.0});
   const std::vector<double> refs = {293.15}, t = {294.10};

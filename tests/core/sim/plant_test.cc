@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "core/common/units.h"
 #include "tests/support/test_house.h"
@@ -127,6 +130,47 @@ TEST(Plant, PerturbationIsSeededAndBounded) {
     differs |= c1 != p3.perturbed_house().rooms[i].floor_capacity_j_per_k;
   }
   EXPECT_TRUE(differs);
+}
+
+TEST(Plant, LognormalPerturbationScattersEveryParameterWithTheGivenSigma) {
+  // The harder campaign family: every parameter, walls included, times exp(0.15 z). Over
+  // 8 seeds x (11 rooms x 7 parameters + 22 walls) the log-ratios have mean ~0 and standard
+  // deviation ~0.15, and some exceed the uniform family's +-25 % (heavier tails).
+  const HouseConfig& nominal = testing::DefaultHouse();
+  std::vector<double> logs;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    PlantOptions o;
+    o.seed = seed;
+    o.parameter_perturbation = 0.15;
+    o.perturbation_distribution = PerturbationDistribution::kLognormal;
+    const Plant p = MakePlant(o);
+    const HouseConfig& h = p.perturbed_house();
+    for (size_t i = 0; i < nominal.rooms.size(); ++i) {
+      const RoomConfig &r = h.rooms[i], &n = nominal.rooms[i];
+      for (const auto& [a, b] : {std::pair{r.floor_capacity_j_per_k, n.floor_capacity_j_per_k},
+                                 {r.air_capacity_j_per_k, n.air_capacity_j_per_k},
+                                 {r.solar_gain_w, n.solar_gain_w},
+                                 {r.floor_conductance_w_per_k, n.floor_conductance_w_per_k},
+                                 {r.ambient_conductance_w_per_k, n.ambient_conductance_w_per_k},
+                                 {r.nominal_flow_kg_per_s, n.nominal_flow_kg_per_s}}) {
+        ASSERT_GT(a, 0.0);
+        logs.push_back(std::log(a / b));
+      }
+    }
+    for (size_t w = 0; w < nominal.inner_walls.size(); ++w) {
+      logs.push_back(std::log(h.inner_walls[w].conductance_w_per_k /
+                              nominal.inner_walls[w].conductance_w_per_k));
+    }
+  }
+  double mean = 0.0, squares = 0.0, largest = 0.0;
+  for (double l : logs) mean += l / static_cast<double>(logs.size());
+  for (double l : logs) {
+    squares += (l - mean) * (l - mean) / static_cast<double>(logs.size() - 1);
+    largest = std::max(largest, std::abs(l));
+  }
+  EXPECT_NEAR(mean, 0.0, 0.03);
+  EXPECT_NEAR(std::sqrt(squares), 0.15, 0.03);
+  EXPECT_GT(largest, std::log(1.25));
 }
 
 TEST(Plant, SensorsAreNoisyButUnbiasedOnAverage) {
