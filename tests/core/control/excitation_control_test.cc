@@ -76,8 +76,9 @@ TEST(ExcitationControl, TheComfortGuardHeatsAColdRoomAndClosesAWarmOne) {
   ASSERT_TRUE(scheduled[open_room]);
   ASSERT_FALSE(scheduled[closed_room]);
   std::vector<double> rooms_c(n, 21.0);
-  rooms_c[open_room] = 21.6;    // above reference + 0.5 K
-  rooms_c[closed_room] = 20.4;  // below reference - 0.5 K
+  // The guard acts half of each side of the band (0.5 K cold, 1.5 K warm) before its bound.
+  rooms_c[open_room] = 21.8;    // above reference + 0.75 K
+  rooms_c[closed_room] = 20.4;  // below reference - 0.25 K
   ControlLoopState state = loop->InitialState(kT0);
   auto r = loop->Step(Inputs(kT0, rooms_c, kT0), &state);
   ASSERT_TRUE(r.ok());
@@ -100,7 +101,7 @@ TEST(ExcitationControl, TooFewOpenRoomsForTheMinimumOutputOpenMoreOrStopTheHeatP
   const int other = day.OpeningOrder()[1];  // closed by the schedule at the first slot
   // Every other room above the guard's upper bound: the guard closes them, and one circuit
   // cannot take the heat pump's minimum output, so it must not run for it alone.
-  std::vector<double> rooms_c(n, 21.6);
+  std::vector<double> rooms_c(n, 21.8);  // above reference + 0.75 K, half the warm side
   rooms_c[only] = 21.0;
   ControlLoopState state = loop->InitialState(kT0);
   auto alone = loop->Step(Inputs(kT0, rooms_c, kT0), &state);
