@@ -89,6 +89,11 @@ nlohmann::json KpiJson(const ClosedLoopResult& r, const HouseConfig& house) {
   j["step_ms_max"] = k.step_ms_max;
   j["valve_configurations"] = r.valve_configurations;
   j["wall_s"] = r.wall_s;
+  // The band the discomfort was counted in (the service's comfort_band_k is symmetric).
+  j["comfort_band_k"] = nullptr;
+  j["comfort_band_cold_k"] = k.band_cold_k;
+  j["comfort_band_warm_k"] = k.band_warm_k;
+  j["mean_error_k_per_room"] = k.mean_error_k_per_room;
   return j;
 }
 

@@ -298,6 +298,10 @@ nlohmann::json RunJson(const RunResult& r, const HouseConfig& house) {
     kj["refused_restarts"] = k->refused_restarts;
     kj["step_ms_p99"] = k->step_ms_p99;
     kj["mean_error_k_per_room"] = k->mean_error_k_per_room;
+    // The band the discomfort was counted in (the service's comfort_band_k is symmetric).
+    kj["comfort_band_k"] = nullptr;
+    kj["comfort_band_cold_k"] = k->band_cold_k;
+    kj["comfort_band_warm_k"] = k->band_warm_k;
     kj["cold_kh_per_room"] = k->discomfort_cold_kh_per_room;
     kj["warm_kh_per_room"] = k->discomfort_warm_kh_per_room;
     j[name] = kj;
