@@ -1,5 +1,6 @@
 #include "core/house/actuation_rules.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace heatmpc {
@@ -25,8 +26,9 @@ std::vector<HouseProblem> ValidateActuation(const HouseConfig& house, const std:
     }
     // The thermostat must follow the commanded state everywhere inside the comfort band:
     // open below target - deadband/2 = reference + shift - deadband/2, which must lie above
-    // reference + band (and symmetrically for closing).
-    const double needed_k = house.comfort.band_k + 0.5 * t.deadband_k;
+    // reference + the band's wider side (and symmetrically for closing).
+    const double needed_k =
+        std::max(house.comfort.band_cold_k, house.comfort.band_warm_k) + 0.5 * t.deadband_k;
     if (!Finite(t.shift_k) || t.shift_k > 20.0) {
       fail(p + "/shift_k", "must be a finite number <= 20 K");
     } else if (!(t.shift_k > needed_k)) {
