@@ -121,10 +121,10 @@ TEST(ActuationSection, ProfileRulesNameTheField) {
                                        {"offset_min_k", 2}}}});
   EXPECT_TRUE(HasProblem(r, "/actuation/heat_pump/offset_step_k")) << Describe(r);
   EXPECT_TRUE(HasProblem(r, "/actuation/heat_pump/offset_min_k")) << Describe(r);  // no 0
-  // bk2020's band is 1 K: shift must exceed 1 + 0.5 / 2.
-  r = WithActuation({{"valves", {{"profile", "room_thermostats"}, {"shift_k", 1.2}}}});
+  // bk2020's band is 0.5 K cold, 1.5 K warm: shift must exceed the wider side + 0.5 / 2.
+  r = WithActuation({{"valves", {{"profile", "room_thermostats"}, {"shift_k", 1.7}}}});
   EXPECT_TRUE(HasProblem(r, "/actuation/valves/shift_k")) << Describe(r);
-  r = WithActuation({{"valves", {{"profile", "room_thermostats"}, {"shift_k", 1.3}}}});
+  r = WithActuation({{"valves", {{"profile", "room_thermostats"}, {"shift_k", 1.8}}}});
   EXPECT_TRUE(r.ok()) << Describe(r);
   r = WithActuation(
       {{"valves", {{"profile", "room_thermostats"}, {"target_min_c", 25}, {"target_max_c", 20}}}});
