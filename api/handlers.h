@@ -46,6 +46,8 @@ Response GetSchedule(const Context& c, const PathParams& params);
 Response PutSchedule(const Context& c, const Request& request, const PathParams& params);
 Response PutAway(const Context& c, const Request& request, const PathParams& params);
 Response DeleteAway(const Context& c, const PathParams& params);
+Response GetGridLimits(const Context& c, const PathParams& params);
+Response PutGridLimits(const Context& c, const Request& request, const PathParams& params);
 
 Response PostMeasurements(const Context& c, const Request& request, const PathParams& params);
 Response PutForecast(const Context& c, const Request& request, const PathParams& params,

@@ -5,6 +5,7 @@
 #include "core/common/time.h"
 #include "core/house/house_sketch.h"
 #include "core/io/house_file.h"
+#include "service/wire_grid_limits.h"
 #include "service/wire_output.h"
 #include "service/wire_schedule.h"
 
@@ -306,6 +307,27 @@ Response DeleteAway(const Context& c, const PathParams& params) {
   if (!house) return response;
   if (Status s = house->SetAway(std::nullopt); !s.ok()) return StatusResponse(s);
   return JsonResponse(service::ScheduleResourceJson(*house->snapshot(), house->house()).dump());
+}
+
+Response GetGridLimits(const Context& c, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  return JsonResponse(service::GridLimitsResourceJson(*house->snapshot(), house->house()).dump());
+}
+
+Response PutGridLimits(const Context& c, const Request& request, const PathParams& params) {
+  Response response;
+  auto house = FindHouse(c, params, &response);
+  if (!house) return response;
+  StatusOr<json> body = service::ParseJsonBody(request.body);
+  if (!body.ok()) return StatusResponse(body.status());
+  std::vector<GridLimitInterval> intervals;
+  if (Status s = service::ParseGridLimits(*body, house->house(), &intervals); !s.ok()) {
+    return StatusResponse(s);
+  }
+  if (Status s = house->SetGridLimits(intervals); !s.ok()) return StatusResponse(s);
+  return JsonResponse(service::GridLimitsResourceJson(*house->snapshot(), house->house()).dump());
 }
 
 }  // namespace heatmpc::api::handlers

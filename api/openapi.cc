@@ -356,6 +356,18 @@ json Schemas() {
                                             "room id -> thermostat target")}},
                            {"profile", "rooms"})})}}}},
       {"heat_pump", "valves"});
+  s["GridLimitInterval"] =
+      Obj({{"from", Time("start")},
+           {"to", Time("end (after from)")},
+           {"lock", Bool("true: no compressor operation (EVU lock); give this or a cap")},
+           {"electric_power_max_w", Num("cap on the heat pump's electric power, W, (0, 100000]")}},
+          {"from", "to"});
+  s["GridLimits"] = Obj({{"intervals", Array(Ref("GridLimitInterval"))}}, {"intervals"});
+  s["GridLimitsResource"] =
+      Obj({{"pushed", Array(Ref("GridLimitInterval"))},
+           {"in_force_next_48h", Array(Ref("GridLimitInterval"))},
+           {"from", NullableTime("the house's clock the 48 h start from (null: no data yet)")},
+           {"max_locks_per_day", Int("the house file's grid_limits.max_locks_per_day")}});
   s["BudgetPoint"] = Obj({{"time", Time("start of the hour")},
                           {"heat_power_w", Num("planned heat, W")},
                           {"electric_power_w", Num("planned electric power, W")},
@@ -605,6 +617,20 @@ json OpenApiDocument() {
          "beats the schedule and manual references; recorded as an event away_set",
          Responses({{"200", Ok("the schedule now", Ref("ScheduleResource"))}}, true, true, true),
          hp, Body(Ref("Away")), true);
+  paths[h + "/grid-limits"]["get"] = Op(
+      "the grid operator's limits on the heat pump: the intervals pushed over PUT and every "
+      "lock and cap in force over the 48 h from the house's clock (the house file's "
+      "grid_limits windows with the pushed intervals; docs/installation.md)",
+      Responses({{"200", Ok("grid limits", Ref("GridLimitsResource"))}}, false, true, false), hp);
+  paths[h + "/grid-limits"]["put"] =
+      Op("replace the pushed grid limits (EVU lock windows, section 14a power caps) as absolute "
+         "intervals, like a forecast; an empty list clears them. The flex plan, the comfort "
+         "layer and frost-safe heating keep them exactly (0 compressor minutes in a lock; "
+         "electric power under a cap); more locks a day than the house file's "
+         "grid_limits.max_locks_per_day (its windows counted) are 422; recorded as an event "
+         "grid_limits_set",
+         Responses({{"200", Ok("grid limits now", Ref("GridLimitsResource"))}}, true, true, true),
+         hp, Body(Ref("GridLimits")), true);
   paths[h + "/away"]["delete"] = Op(
       "end the away override now; recorded as an event away_cleared",
       Responses({{"200", Ok("the schedule now", Ref("ScheduleResource"))}}, true, true, false), hp);

@@ -50,6 +50,10 @@ std::unique_ptr<Router> BuildRouter(service::Service* service, const ApiOptions&
         [s](const Request& q, const PathParams& p) { return PutAway(*s, q, p); });
   r.Add("DELETE", h + "/away", Access::kWrite,
         [s](auto&, const PathParams& p) { return DeleteAway(*s, p); });
+  r.Add("GET", h + "/grid-limits", Access::kRead,
+        [s](auto&, const PathParams& p) { return GetGridLimits(*s, p); });
+  r.Add("PUT", h + "/grid-limits", Access::kWrite,
+        [s](const Request& q, const PathParams& p) { return PutGridLimits(*s, q, p); });
   r.Add("POST", h + "/measurements", Access::kWrite,
         [s](const Request& q, const PathParams& p) { return PostMeasurements(*s, q, p); });
   for (ForecastKind kind : {ForecastKind::kWeather, ForecastKind::kPrices, ForecastKind::kPv}) {

@@ -11,7 +11,9 @@
 #include "core/common/units.h"
 #include "core/control/excitation_schedule.h"
 #include "core/control/frost_safe.h"
+#include "core/control/grid_limits.h"
 #include "service/series_catalogue.h"
+#include "service/wire_grid_limits.h"
 #include "service/wire_output.h"
 #include "service/wire_schedule.h"
 
@@ -96,6 +98,9 @@ Setpoints ServedSetpoints(const HouseSnapshot& s, const HouseConfig& house, int6
   if (s.outdoor_temperature_k) in.outdoor_temperature_k = *s.outdoor_temperature_k;
   in.heat_pump_on = s.heat_pump_on;
   in.heat_pump_switched_s = s.heat_pump_switched_s;
+  // The grid operator's locks and caps hold for frost-safe heating too.
+  in.grid_limits = MergeGridLimits(house.grid_limits, s.grid_limits_pushed, in.slot_s - 3600,
+                                   in.slot_s + 2 * 3600);
   const std::string since =
       no_rooms   ? (s.last_room_measurement_s > 0
                         ? "no room measurement since " + FormatTime(s.last_room_measurement_s)
@@ -230,6 +235,18 @@ Status HouseRuntime::RestoreReferencesLocked() {
     excitation_start_s_ = ParseTime(**body);
     if (!excitation_start_s_) notes_.push_back("stored excitation day ignored: not a time");
   }
+  grid_limits_pushed_.clear();
+  if (auto body = store_->forecasts().ReferenceSetting(house_.id, "grid_limits"); !body.ok()) {
+    return body.status();
+  } else if (*body) {
+    StatusOr<nlohmann::json> json = ParseJsonBody(**body);
+    Status parsed =
+        json.ok() ? ParseGridLimits(*json, house_, &grid_limits_pushed_) : json.status();
+    if (!parsed.ok()) {
+      grid_limits_pushed_.clear();
+      notes_.push_back("stored grid limits ignored: " + parsed.field() + " " + parsed.message());
+    }
+  }
   // Stored as the API gave them back; a house file replaced with other rooms may make a
   // stored setting invalid: it is then dropped with a note rather than blocking the house.
   for (const char* kind : {"schedule", "away"}) {
@@ -322,6 +339,7 @@ void HouseRuntime::PublishLocked() {
     s->references_c.push_back(CelsiusForOutput(k));
   }
   s->schedule = schedule_;
+  s->grid_limits_pushed = grid_limits_pushed_;
   s->last_step_s = fresh_ ? 0 : state_.last_step_s;
   s->last_step_wall_s = last_step_wall_s_;
   s->last_measurement_s = latest_.newest_s();
@@ -559,6 +577,13 @@ ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
   const int64_t slot_s = engine_->SlotStart(time_s);
   in.references_k = ReferencesInForce(schedule_, manual_, slot_s);
   in.excitation_start_s = excitation_start_s_;
+  // The grid operator's limits over the flex horizon from the slot's hour, and an hour more
+  // (the loop needs the limits of every step it plans).
+  const int64_t hour_s = FloorToMultiple(slot_s, int64_t{3600});
+  const int64_t horizon_s = static_cast<int64_t>(house_.flex_mpc.horizon_steps) *
+                            std::llround(house_.flex_mpc.sample_time_s);
+  in.grid_limits =
+      MergeGridLimits(house_.grid_limits, grid_limits_pushed_, hour_s, hour_s + horizon_s + 3600);
   if (!schedule_.empty()) {
     const int64_t period_s = std::llround(engine_->slot_s());
     const int slots = static_cast<int>(house_.flex_mpc.horizon_steps *
@@ -782,6 +807,24 @@ Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
     return StorageError(s);
   }
   schedule_.away = away;
+  PublishLocked();
+  return Status::Ok();
+}
+
+Status HouseRuntime::SetGridLimits(const std::vector<GridLimitInterval>& intervals) {
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (retired_) return RetiredError();
+  const int64_t house_time_s = HouseTimeLocked();
+  const std::string body = nlohmann::json{{"intervals", GridLimitIntervalsJson(intervals)}}.dump();
+  const db::EventRecord event{house_time_s, "grid_limits_set", body};
+  std::optional<std::string> stored;
+  if (!intervals.empty()) stored = body;
+  if (Status s = store_->forecasts().SaveReferenceSetting(house_.id, "grid_limits", stored,
+                                                          house_time_s, options_->now_s(), event);
+      !s.ok()) {
+    return StorageError(s);
+  }
+  grid_limits_pushed_ = intervals;
   PublishLocked();
   return Status::Ok();
 }

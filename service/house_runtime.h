@@ -47,6 +47,9 @@ struct HouseSnapshot {
   // Outside replays (ServiceOptions::accept_past_data false): setpoints whose valid_until is
   // more than stale_after_s behind the server clock are stale, whenever their data arrived.
   bool stale_by_data_time = false;
+  // Grid limits pushed over REST (PUT .../grid-limits); the house file's windows are added
+  // where they are used (MergeGridLimits).
+  std::vector<GridLimitInterval> grid_limits_pushed;
   std::optional<BudgetPlan> plan;
   int64_t plan_computed_wall_s = 0;  // wall clock the plan was computed; 0 = unknown
   std::vector<RoomEstimate> estimates;
@@ -122,6 +125,10 @@ class HouseRuntime {
   // An override that ends at or before the house's clock is refused (InvalidArgument,
   // field /until).
   Status SetAway(const std::optional<AwayOverride>& away);
+  // Replaces the grid limits pushed by the grid operator's signal (ParseGridLimits checked
+  // them), stored and recorded as an event "grid_limits_set" with the body; an empty list
+  // clears them. The house file's grid_limits windows always hold besides.
+  Status SetGridLimits(const std::vector<GridLimitInterval>& intervals);
   // The excitation day (thesis Table 2.1, docs/identification.md): requests the day from
   // the slot of start_s, event "excitation_requested" (a request replaces an earlier one).
   // InvalidArgument naming /start when the start lies more than a slot before the house's
@@ -197,6 +204,7 @@ class HouseRuntime {
   bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
   std::vector<ManualReference> manual_;  // house order, K, with the house time set
   ReferenceSchedule schedule_;
+  std::vector<GridLimitInterval> grid_limits_pushed_;
   std::optional<int64_t> excitation_start_s_;  // the stored request, if any
   ForecastBuffer forecasts_;
   LatestValues latest_;

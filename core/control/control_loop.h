@@ -55,8 +55,8 @@ struct ControlLoopState {
   // Heat delivered over the current hour so far, for the KF's input (eq. 7.3): J and s.
   double hour_heat_j = 0.0;
   double hour_heat_s = 0.0;
-  // Did the house follow its commands (core/control/following.h)? Not stored by
-  // EncodeControlLoopState: after a restart the mismatch timers start again.
+  // Did the house follow its commands (core/control/following.h)? Stored with the rest, so
+  // a restart or a model switch keeps the mismatch timers and the valves planned as they are.
   FollowingState following;
 };
 

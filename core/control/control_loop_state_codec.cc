@@ -113,6 +113,12 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
           << Hex(b.mean_room_temperature_k) << " " << Hex(b.mean_floor_temperature_k) << "\n";
     }
   }
+  // Did the house follow (core/control/following.h): one line per actuator judged so far.
+  for (const ActuatorFollowing& a : s.following.actuators) {
+    out << "following " << Escape(a.actuator) << " " << (a.mismatch_since_s ? 1 : 0) << " "
+        << a.mismatch_since_s.value_or(0) << " " << (a.not_following ? 1 : 0) << " "
+        << (a.observed_open ? (*a.observed_open ? 1 : 0) : -1) << " " << Escape(a.reason) << "\n";
+  }
   out << "end\n";
   return out.str();
 }
@@ -200,6 +206,20 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
       }
       b.heat_pump_on = on == 1;
       s.plan->points.push_back(b);
+    } else if (key == "following") {
+      ActuatorFollowing a;
+      std::string name, reason;
+      int has_since = 0, not_following = 0, observed = -1;
+      int64_t since_s = 0;
+      if (!(fields >> name >> has_since >> since_s >> not_following >> observed >> reason) ||
+          !Unescape(name, &a.actuator) || !Unescape(reason, &a.reason) || observed < -1 ||
+          observed > 1) {
+        return bad(key);
+      }
+      if (has_since == 1) a.mismatch_since_s = since_s;
+      a.not_following = not_following == 1;
+      if (observed >= 0) a.observed_open = observed == 1;
+      s.following.actuators.push_back(std::move(a));
     } else {
       return InvalidArgument("control loop state: unknown line '" + key + "'");
     }

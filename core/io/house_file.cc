@@ -268,6 +268,7 @@ class Writer {
   template <typename T, typename Visit>
   void SectionUnlessDefault(const char* key, T& value, Visit visit, bool written) {
     if (written) Section(key, value, visit);
+  }
   void ComfortBand(ComfortConfig& c) {
     (*object_)["band_cold_k"] = c.band_cold_k;
     (*object_)["band_warm_k"] = c.band_warm_k;

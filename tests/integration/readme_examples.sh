@@ -40,7 +40,7 @@ for block in "${blocks[@]}"; do
   sed -e "s#build/bin/heatmpc#$HEATMPC#g" -e "s#127\.0\.0\.1:8080#127.0.0.1:$port#g" \
       -e "s#mktemp -d)#mktemp -d $WORK/data.XXXXXX)/#" "$block" > "$WORK/$name.run.sh"
   echo "readme_examples: running block '$name' ($(wc -l < "$block") lines)"
-  if ! (cd "$ROOT" && PATH="$WORK/bin:$PATH" bash -euo pipefail "$WORK/$name.run.sh" \
+  if ! (cd "$ROOT" && PATH="$WORK/bin:$PATH" timeout 600 bash -euo pipefail "$WORK/$name.run.sh" \
           > "$WORK/$name.out" 2>&1); then
     echo "FAIL: README block '$name' failed; its output:"
     tail -40 "$WORK/$name.out"

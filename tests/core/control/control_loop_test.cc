@@ -143,10 +143,25 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   plan.mean_reference_k = 294.15;
   plan.source = "a source with spaces %";
   state.plan = plan;
+  // A valve judged not following, with its reason and the state it is stuck in.
+  ActuatorFollowing stuck;
+  stuck.actuator = "valve:0.7";
+  stuck.mismatch_since_s = kT0 + 900;
+  stuck.not_following = true;
+  stuck.observed_open = false;
+  stuck.reason = "valve of room 0.7 closed for 90 min, commanded open: it may be stuck";
+  ActuatorFollowing supply;
+  supply.actuator = "supply";
+  state.following.actuators = {stuck, supply};
   const std::string text = EncodeControlLoopState(state);
   auto restored = DecodeControlLoopState(text);
   ASSERT_TRUE(restored.ok()) << restored.status().message();
   EXPECT_EQ(EncodeControlLoopState(*restored), text);
+  ASSERT_EQ(restored->following.actuators.size(), 2u);
+  EXPECT_EQ(restored->following.actuators[0].reason, stuck.reason);
+  EXPECT_EQ(restored->following.actuators[0].mismatch_since_s, kT0 + 900);
+  EXPECT_EQ(restored->following.actuators[0].observed_open, std::optional<bool>(false));
+  EXPECT_FALSE(restored->following.actuators[1].mismatch_since_s.has_value());
   EXPECT_TRUE(restored->ekf == state.ekf);
   EXPECT_EQ(restored->plan->source, "a source with spaces %");
   EXPECT_EQ(restored->plan->outcome, SolveOutcome::kBudgetReached);
