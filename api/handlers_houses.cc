@@ -174,7 +174,7 @@ Response CreateHouse(const Context& c, const Request& request) {
     if (!house.ok()) return StatusResponse(house.status());
     parsed.house = std::move(house).value();
   } else {
-    parsed = ParseHouseJson(request.body);
+    parsed = ParseHouseJson(body.dump());
   }
   if (!parsed.ok()) {
     std::string message;

@@ -98,7 +98,11 @@ done
 [ "$(stat -c '%u %a' "$STATE/token")" = "$OWNER 600" ] || fail "token: $(stat -c '%u %a' "$STATE/token")"
 HEATMPC_TOKEN=$(cat "$STATE/token")
 [ -f "$STATE/heatmpc.sqlite" ] || fail "no database in the state directory"
-api GET /api/v1/health | jq -e '.status == "ok" and .version == "0.1.0"' >/dev/null || fail "health: $(cat "$WORK/body")"
+# The version is the project's (CMakeLists.txt), the one the package carries.
+version=$(sed -n 's/^project(heatmpc VERSION \([0-9.]*\).*/\1/p' "$(dirname "$0")/../../CMakeLists.txt")
+[ -n "$version" ] || fail "no project version in CMakeLists.txt"
+api GET /api/v1/health | jq -e --arg v "$version" '.status == "ok" and .version == $v' >/dev/null ||
+  fail "health (version $version expected): $(cat "$WORK/body")"
 page=$(curl -s "$BASE/")  # the whole body first: grep -q would cut the pipe (pipefail)
 grep -qi '<html' <<<"$page" || fail "dashboard page"
 [ "$(curl -s -o /dev/null -w '%{http_code}' "$BASE/vendor/uplot/uPlot.iife.min.js")" = 200 ] || fail "chart library"

@@ -32,7 +32,14 @@ TEST(ActuationComparison, CommissionedCurveIsValidAndFalling) {
 }
 
 TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) {
-  const HouseConfig& house = testing::DefaultHouse();
+  // The symmetric 1 K band the profile figures (docs/installation-profiles.md) were measured
+  // with. With the two-sided default (0.5 K cold, 1.5 K warm) the supply setpoint uses the
+  // wider warm side to store cheap heat, which a pump on its own curve cannot: over these
+  // 2 days sg_ready then costs 1.10 x and enable_relay 1.25 x supply_setpoint (measured on
+  // this test, docs/installation-profiles.md).
+  HouseConfig house = testing::DefaultHouse();
+  house.comfort.band_cold_k = 1.0;
+  house.comfort.band_warm_k = 1.0;
   SyntheticWinterOptions winter;
   winter.days = 2;
   Scenario scenario = GenerateSyntheticWinter(winter);
