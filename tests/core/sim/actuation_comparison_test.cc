@@ -14,6 +14,24 @@
 namespace heatmpc {
 namespace {
 
+// The setting of every test here: two synthetic January days, every room at 21 C, plant
+// and forecast seeds fixed.
+Scenario TwoDays(const HouseConfig& house) {
+  SyntheticWinterOptions winter;
+  winter.days = 2;
+  Scenario scenario = GenerateSyntheticWinter(winter);
+  scenario.references =
+      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
+  return scenario;
+}
+
+ClosedLoopOptions SeededOptions() {
+  ClosedLoopOptions options;
+  options.plant.seed = 1;
+  options.forecast.seed = 1001;
+  return options;
+}
+
 // SG-Ready has three supplies to choose from: over these two days it cost 7.4 % more than
 // the supply setpoint (3.9 % over the week, docs/installation-profiles.md). The enable relay
 // cannot modulate at all but cost less here (-6 %): its curve overheats instead (warm K h).
@@ -40,14 +58,8 @@ TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) 
   HouseConfig house = testing::DefaultHouse();
   house.comfort.band_cold_k = 1.0;
   house.comfort.band_warm_k = 1.0;
-  SyntheticWinterOptions winter;
-  winter.days = 2;
-  Scenario scenario = GenerateSyntheticWinter(winter);
-  scenario.references =
-      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
-  ClosedLoopOptions options;
-  options.plant.seed = 1;
-  options.forecast.seed = 1001;
+  const Scenario scenario = TwoDays(house);
+  const ClosedLoopOptions options = SeededOptions();
   StatusOr<std::vector<ProfileRun>> runs =
       CompareActuationProfiles(house, scenario, StandardProfileCases(house), options);
   ASSERT_TRUE(runs.ok()) << runs.status().message();
@@ -74,14 +86,8 @@ TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) 
 // with the valve working; a pump that ignores SG-Ready never boosts its supply.
 TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
   const HouseConfig& house = testing::DefaultHouse();
-  SyntheticWinterOptions winter;
-  winter.days = 2;
-  Scenario scenario = GenerateSyntheticWinter(winter);
-  scenario.references =
-      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
-  ClosedLoopOptions options;
-  options.plant.seed = 1;
-  options.forecast.seed = 1001;
+  const Scenario scenario = TwoDays(house);
+  const ClosedLoopOptions options = SeededOptions();
   const std::vector<ProfileCase> sg = {StandardProfileCases(house)[2]};
   ASSERT_EQ(sg.front().name, "sg_ready");
   const ClosedLoopResult healthy =
@@ -114,14 +120,8 @@ TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
 // (plus the quarter that samples it).
 TEST(ActuationComparison, InjectedFaultsAreReportedNotFollowingInTimeAndHealthyRunsNever) {
   const HouseConfig& house = testing::DefaultHouse();
-  SyntheticWinterOptions winter;
-  winter.days = 2;
-  Scenario scenario = GenerateSyntheticWinter(winter);
-  scenario.references =
-      UniformReferences(static_cast<int>(house.rooms.size()), scenario.start_time_s, 21.0);
-  ClosedLoopOptions options;
-  options.plant.seed = 1;
-  options.forecast.seed = 1001;
+  const Scenario scenario = TwoDays(house);
+  const ClosedLoopOptions options = SeededOptions();
   const std::vector<ProfileCase> all = StandardProfileCases(house);
   auto first_alarm = [](const ClosedLoopResult& r, const std::string& actuator) {
     for (const TimeSeriesRow& row : r.rows) {
