@@ -7,18 +7,6 @@ using nlohmann::json;
 
 std::string OnOff(const json& value) { return value.get<bool>() ? "ON" : "OFF"; }
 
-std::vector<std::string> Levels(const std::string& text) {
-  std::vector<std::string> levels;
-  size_t start = 0;
-  while (true) {
-    const size_t slash = text.find('/', start);
-    levels.push_back(text.substr(start, slash - start));
-    if (slash == std::string::npos) break;
-    start = slash + 1;
-  }
-  return levels;
-}
-
 }  // namespace
 
 std::vector<MqttMessage> ActuationMessages(const MqttTopics& topics, const std::string& house_id,
@@ -82,7 +70,7 @@ std::vector<std::string> CommandTopicPatterns(const MqttTopics& topics) {
 }
 
 bool TopicMatches(const std::string& pattern, const std::string& topic) {
-  const std::vector<std::string> p = Levels(pattern), t = Levels(topic);
+  const std::vector<std::string> p = TopicLevels(pattern), t = TopicLevels(topic);
   for (size_t i = 0; i < p.size(); ++i) {
     if (p[i] == "#") return true;
     if (i >= t.size()) return false;

@@ -12,18 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-std::vector<std::string> Levels(const std::string& text) {
-  std::vector<std::string> levels;
-  size_t start = 0;
-  while (true) {
-    const size_t slash = text.find('/', start);
-    levels.push_back(text.substr(start, slash - start));
-    if (slash == std::string::npos) break;
-    start = slash + 1;
-  }
-  return levels;
-}
-
 MqttReply ErrorReply(const MqttTopics& topics, const std::string& house_id,
                      const std::string& topic, const api::ApiError& error) {
   json body = json::parse(api::ErrorResponse(error).body);
@@ -147,7 +135,7 @@ MqttReply Mode(service::Service* service, const MqttTopics& topics, const std::s
 bool IsCommandTopic(const MqttTopics& topics, const std::string& topic) {
   const std::string head = topics.prefix + "/";
   if (topic.compare(0, head.size(), head) != 0) return false;
-  const std::vector<std::string> l = Levels(topic.substr(head.size()));
+  const std::vector<std::string> l = TopicLevels(topic.substr(head.size()));
   if (l.size() == 2) return l[1] == "measurements";
   if (l.size() == 3) return (l[1] == "references" || l[1] == "mode") && l[2] == "set";
   if (l.size() == 4) {
@@ -162,7 +150,7 @@ MqttReply HandleCommand(service::Service* service, const MqttTopics& topics,
                         const MqttCommandLimits& limits, const std::string& topic,
                         const std::string& payload) {
   if (!IsCommandTopic(topics, topic)) return {};
-  const std::vector<std::string> l = Levels(topic.substr(topics.prefix.size() + 1));
+  const std::vector<std::string> l = TopicLevels(topic.substr(topics.prefix.size() + 1));
   const std::string& house_id = l[0];
   auto house = service->Find(house_id);
   if (!house) {

@@ -19,6 +19,7 @@
 // Thread-safety: a plain value.
 
 #include <string>
+#include <vector>
 
 namespace heatmpc::cli {
 
@@ -35,6 +36,19 @@ struct MqttTopics {
 };
 
 // True when text can stand as one topic level: not empty, no '/', '+', '#' or NUL.
+// The levels of a topic, "a/b/c" -> {"a", "b", "c"} (an empty level stays: "a//b").
+inline std::vector<std::string> TopicLevels(const std::string& text) {
+  std::vector<std::string> levels;
+  size_t start = 0;
+  while (true) {
+    const size_t slash = text.find('/', start);
+    levels.push_back(text.substr(start, slash - start));
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return levels;
+}
+
 inline bool IsTopicLevel(const std::string& text) {
   if (text.empty()) return false;
   for (char c : text) {

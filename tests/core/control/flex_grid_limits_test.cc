@@ -18,30 +18,13 @@ namespace {
 
 using testing::DefaultHouse;
 using testing::FlatDay;
+using testing::HeatKwh;
+using testing::MustSolve;
 using testing::RandomInstance;
+using testing::ScheduleOf;
 using testing::WithHorizon;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-FlexMpcResult MustSolve(const HouseConfig& house, const FlexMpcInput& in) {
-  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
-  EXPECT_TRUE(mpc.ok()) << mpc.status().message();
-  StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
-  EXPECT_TRUE(r.ok()) << r.status().message();
-  return r.ok() ? *r : FlexMpcResult{};
-}
-
-std::vector<int8_t> ScheduleOf(const FlexMpcResult& r) {
-  std::vector<int8_t> s;
-  for (const FlexHourPlan& h : r.hours) s.push_back(h.heat_pump_on ? 1 : 0);
-  return s;
-}
-
-double HeatKwh(const FlexMpcResult& r, int from, int to) {
-  double sum = 0.0;
-  for (int j = from; j < to; ++j) sum += r.hours[j].heat_power_w / 1000.0;
-  return sum;
-}
 
 TEST(FlexGridLimits, NoLimitsAndLimitsThatNeverBindGiveTheSamePlanBitForBit) {
   const HouseConfig house = WithHorizon(DefaultHouse(), 24);

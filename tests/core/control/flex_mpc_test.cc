@@ -17,30 +17,11 @@ namespace {
 
 using testing::DefaultHouse;
 using testing::FlatDay;
+using testing::HeatKwh;
+using testing::MustSolve;
 using testing::RandomInstance;
+using testing::ScheduleOf;
 using testing::WithHorizon;
-
-// Optimality must not depend on how fast or loaded the machine is: a 10-minute budget
-// (the budget's own behaviour is tested with an explicit tiny one).
-FlexMpcResult MustSolve(const HouseConfig& house, const FlexMpcInput& in) {
-  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
-  EXPECT_TRUE(mpc.ok()) << mpc.status().message();
-  StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
-  EXPECT_TRUE(r.ok()) << r.status().message();
-  return r.ok() ? *r : FlexMpcResult{};
-}
-
-std::vector<int8_t> ScheduleOf(const FlexMpcResult& r) {
-  std::vector<int8_t> s;
-  for (const FlexHourPlan& h : r.hours) s.push_back(h.heat_pump_on ? 1 : 0);
-  return s;
-}
-
-double HeatKwh(const FlexMpcResult& r, int from, int to) {
-  double sum = 0.0;
-  for (int j = from; j < to; ++j) sum += r.hours[j].heat_power_w / 1000.0;
-  return sum;
-}
 
 // The square-root-free constraint P_h <= k0 delta + COP (c0 delta + c1 P_e + c2 P_e^2) is
 // eq. 4.18 with equality at delta = 1, its inverse is eq. 4.22, it forces P_h <= 0 at

@@ -1,11 +1,15 @@
 #pragma once
-// Scenario builders for the flex MPC tests: winter days with price curves, PV and history.
+// Scenario builders for the flex MPC tests: winter days with price curves, PV and history,
+// and the solve and read-out helpers they share.
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "core/common/units.h"
+#include "core/control/flex_mpc.h"
 #include "core/control/flex_mpc_types.h"
 #include "core/house/house.h"
 #include "core/reference/flex_instances.h"
@@ -37,6 +41,30 @@ inline HouseConfig WithHorizon(const HouseConfig& house, int horizon) {
   HouseConfig h = house;
   h.flex_mpc.horizon_steps = horizon;
   return h;
+}
+
+// Optimality must not depend on how fast or loaded the machine is: a 10-minute budget
+// (the budget's own behaviour is tested with an explicit tiny one).
+inline FlexMpcResult MustSolve(const HouseConfig& house, const FlexMpcInput& in) {
+  StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+  EXPECT_TRUE(mpc.ok()) << mpc.status().message();
+  StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return r.ok() ? *r : FlexMpcResult{};
+}
+
+// The plan's on/off schedule (1 on, 0 off).
+inline std::vector<int8_t> ScheduleOf(const FlexMpcResult& r) {
+  std::vector<int8_t> s;
+  for (const FlexHourPlan& h : r.hours) s.push_back(h.heat_pump_on ? 1 : 0);
+  return s;
+}
+
+// Planned heat over hours [from, to), kWh.
+inline double HeatKwh(const FlexMpcResult& r, int from, int to) {
+  double sum = 0.0;
+  for (int j = from; j < to; ++j) sum += r.hours[j].heat_power_w / 1000.0;
+  return sum;
 }
 
 }  // namespace heatmpc::testing
