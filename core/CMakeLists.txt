@@ -7,7 +7,7 @@
 #   signals   measurements, forecasts, setpoints, plans  common
 #   model     multi-zone, single-zone, heat pump         house common, Eigen
 #   estimation EKF and KF                                model house common
-#   solvers   dense QP, Ipopt adapter and its lock       common, Eigen, Ipopt (private)
+#   solvers   dense QP, Ipopt adapter and its lock, MILP common, Eigen, Ipopt and Clp (private)
 #   control   both MPCs, the loop, rule-based baseline   estimation model solvers house signals
 #   reference Ipopt/Bonmin references, instances         control solvers, Ipopt+Bonmin (private)
 #             (tests and `heatmpc bench` only)
@@ -39,7 +39,7 @@ heatmpc_module(heatmpc_signals signals DEPS heatmpc_common)
 heatmpc_module(heatmpc_model model DEPS heatmpc_house heatmpc_common Eigen3::Eigen)
 heatmpc_module(heatmpc_estimation estimation DEPS heatmpc_model)
 heatmpc_module(heatmpc_solvers solvers DEPS heatmpc_common Eigen3::Eigen Threads::Threads
-               PRIVATE_DEPS PkgConfig::IPOPT)
+               PRIVATE_DEPS PkgConfig::IPOPT PkgConfig::CLP)
 heatmpc_module(heatmpc_control control
                DEPS heatmpc_estimation heatmpc_model heatmpc_solvers heatmpc_house heatmpc_signals)
 heatmpc_module(heatmpc_reference reference DEPS heatmpc_control heatmpc_solvers

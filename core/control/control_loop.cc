@@ -54,6 +54,8 @@ constexpr double kExcitationGuardMarginShare = 0.5;
 // The room check (Replan): shortfalls below this are noise, K; no hour's mean reference is
 // raised by more than the other, K (a plan that cannot keep a room in its band then still
 // heats it as much as two kelvin of the mean buy, rather than without bound).
+// A room whose share of the per-room plan's heat in an hour is below this coasts.
+constexpr double kCoastShare = 0.02;
 constexpr double kRoomCheckMinLiftK = 0.05;
 constexpr double kRoomCheckMaxLiftK = 2.0;
 // A gap longer than this between steps resets the estimators instead of predicting blind.
@@ -415,6 +417,17 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
     }
   }
   req.time_budget_ms = house.flex_mpc.time_budget_ms;
+  const bool have_rooms = static_cast<int>(st->ekf.mean.size()) >= 2 * rooms();
+  if (house.flex_mpc.upper_layer == UpperLayer::kPerRoom && have_rooms) {
+    // The per-room upper layer plans every room on the multi-zone model from the EKF's
+    // estimate, with the references in force at the end of each hour.
+    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st->ekf, rooms());
+    req.multizone_state_k = x;
+    for (int h = 0; h < horizon; ++h)
+      req.room_reference_k.push_back(ReferencesAt(in, hour + (h + 1) * hour_s));
+    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st->ekf);
+    req.room_heat_disturbance_w.assign(w.data(), w.data() + w.size());
+  }
   StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(req); });
   if (!plan.ok()) {
     *plan_failure = "flex MPC failed: " + plan.status().message();
@@ -427,7 +440,9 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   // by room on the multi-zone model and, where a room would leave its band, raise the mean's
   // reference by that room's shortfall in those hours and plan once more: the extra heat the
   // plan then buys goes, through the comfort layer's valves, to the rooms below reference.
-  if (house.flex_mpc.room_check && static_cast<int>(st->ekf.mean.size()) >= 2 * rooms()) {
+  if (!plan->note.empty()) out->notes.push_back(plan->note);
+  // A per-room plan has every room in it already; the check is for the mean's plan.
+  if (house.flex_mpc.room_check && have_rooms && plan->source != "room_plan") {
     int worst_room = -1;
     const std::vector<double> shortfall_k = RoomShortfallsK(*plan, req, in, *st, &worst_room);
     const double max_shortfall_k =
@@ -455,7 +470,7 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   }
   plan->computed_at_s = std::max(hour, in.time_s);
   plan->mean_reference_k = mean_ref;
-  plan->source = "flex_mpc";
+  if (plan->source.empty()) plan->source = "flex_mpc";
   st->plan = *plan;
   out->plan = *plan;
 }
@@ -753,6 +768,26 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
   // A valve that does not follow its command is planned as it is (core/control/following.h).
   for (const std::optional<bool>& v : ValveOverrides(house, st.following)) {
     req.valve_fixed.push_back(v ? (*v ? 1 : 0) : -1);
+  }
+  // The per-room plan says which floors take this hour's heat. A room it gives none (less
+  // than kCoastShare of the hour's) coasts on its slab: its valve stays closed, so the
+  // compressor's least output goes where the plan put it rather than into a slow floor that
+  // would be warm hours later (docs/per-room-plan.md). A room already half way to its cold
+  // bound is left to the comfort layer whatever the plan said.
+  if (now->room_heat_power_w.size() == static_cast<size_t>(rooms())) {
+    double total_w = 0.0;
+    for (double q : now->room_heat_power_w) total_w += q;
+    if (req.valve_fixed.empty()) req.valve_fixed.assign(static_cast<size_t>(rooms()), -1);
+    const std::vector<double> rooms_k = BestRoomTemperatures(in.measurement, st.ekf);
+    for (int i = 0; i < rooms(); ++i) {
+      const bool cooling =
+          rooms_k[static_cast<size_t>(i)] <
+          in.references_k[static_cast<size_t>(i)] - 0.5 * house.comfort.band_cold_k;
+      if (req.valve_fixed[static_cast<size_t>(i)] == -1 && !cooling &&
+          now->room_heat_power_w[static_cast<size_t>(i)] < kCoastShare * total_w) {
+        req.valve_fixed[static_cast<size_t>(i)] = 0;
+      }
+    }
   }
   StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
   if (!decision.ok()) {

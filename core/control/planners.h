@@ -36,6 +36,12 @@ struct FlexRequest {
   // Each empty (no limits) or one entry per hour.
   std::vector<bool> heat_pump_locked;
   std::vector<double> electric_power_max_w;
+  // For the per-room upper layer (flex_mpc.upper_layer "per_room"; empty otherwise): the
+  // EKF mean [T_f; T_r], the references of every room in force at the end of each hour
+  // (one vector per hour, one value per room), and the EKF's heat disturbance per room, W.
+  Eigen::VectorXd multizone_state_k;
+  std::vector<std::vector<double>> room_reference_k;
+  std::vector<double> room_heat_disturbance_w;
   double time_budget_ms = 0.0;
 };
 

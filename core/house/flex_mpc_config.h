@@ -4,6 +4,11 @@
 
 namespace heatmpc {
 
+// What the upper layer plans on: the thesis's single-zone model of the mean room (chapter
+// 9), or every room on the multi-zone model (core/control/room_plan_mpc.h,
+// docs/per-room-plan.md). House file: "upper_layer": "single_zone" or "per_room".
+enum class UpperLayer { kSingleZone, kPerRoom };
+
 struct FlexMpcConfig {
   // Control period of the upper layer, s (thesis: 3600 s).
   double sample_time_s = 3600.0;
@@ -25,6 +30,13 @@ struct FlexMpcConfig {
   // the shortfall and the plan made once more. false: the thesis's single-zone plan alone.
   bool room_check = true;
   double room_check_margin_k = 0.3;
+  UpperLayer upper_layer = UpperLayer::kSingleZone;
+  // The per-room plan's comfort costs, DKK per K and hour of each room's temperature at the
+  // end of a step: below its reference (tracking), below reference - comfort.band_cold_k
+  // (on top of the first: the cold bound people feel), above reference + band_warm_k.
+  double room_below_reference_dkk_per_k_h = 0.5;
+  double room_cold_dkk_per_k_h = 10.0;
+  double room_warm_dkk_per_k_h = 0.5;
   // Wall-clock budget of one solve, ms; past it the best solution so far is returned.
   double time_budget_ms = 5000.0;
   // Branch and bound stops when no open node can beat the best plan by more than this, DKK.

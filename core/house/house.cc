@@ -226,6 +226,10 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
   c.NonNegative("/flex_mpc/terminal_slack_weight_dkk_per_k2", fm.terminal_slack_weight_dkk_per_k2);
   c.Positive("/flex_mpc/time_budget_ms", fm.time_budget_ms);
   c.Positive("/flex_mpc/optimality_gap_dkk", fm.optimality_gap_dkk);
+  c.InRange("/flex_mpc/room_below_reference_dkk_per_k_h", fm.room_below_reference_dkk_per_k_h, 0.0,
+            1000.0);
+  c.InRange("/flex_mpc/room_cold_dkk_per_k_h", fm.room_cold_dkk_per_k_h, 0.0, 1000.0);
+  c.InRange("/flex_mpc/room_warm_dkk_per_k_h", fm.room_warm_dkk_per_k_h, 0.0, 1000.0);
   for (HouseProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
     problems.push_back(std::move(p));
   }

@@ -83,6 +83,18 @@ class Reader {
       Fail(key, "must be \"delivered\" or \"eq_3_34\"");
     }
   }
+  void Field(const char* key, UpperLayer& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
+    if (text == "single_zone") {
+      value = UpperLayer::kSingleZone;
+    } else if (text == "per_room") {
+      value = UpperLayer::kPerRoom;
+    } else {
+      Fail(key, "must be \"single_zone\" or \"per_room\"");
+    }
+  }
   // The comfort band: band_k is shorthand for a symmetric band, and band_cold_k /
   // band_warm_k, when given, override their side (docs/house-file.md).
   void ComfortBand(ComfortConfig& c) {
@@ -241,6 +253,9 @@ class Writer {
   }
   void Field(const char* key, HeatTracking& value, Need = Need::kOptional) {
     (*object_)[key] = value == HeatTracking::kDeliveredToFloors ? "delivered" : "eq_3_34";
+  }
+  void Field(const char* key, UpperLayer& value, Need = Need::kOptional) {
+    (*object_)[key] = value == UpperLayer::kPerRoom ? "per_room" : "single_zone";
   }
   void OptionalList(const char* key, std::vector<double>& values) {
     if (!values.empty()) (*object_)[key] = values;
@@ -410,6 +425,10 @@ void VisitFlexMpc(V& v, FlexMpcConfig& f) {
   v.Field("start_cost_dkk", f.start_cost_dkk);
   v.Field("room_check", f.room_check);
   v.Field("room_check_margin_k", f.room_check_margin_k);
+  v.Field("upper_layer", f.upper_layer);
+  v.Field("room_below_reference_dkk_per_k_h", f.room_below_reference_dkk_per_k_h);
+  v.Field("room_cold_dkk_per_k_h", f.room_cold_dkk_per_k_h);
+  v.Field("room_warm_dkk_per_k_h", f.room_warm_dkk_per_k_h);
   v.Field("time_budget_ms", f.time_budget_ms);
   v.Field("optimality_gap_dkk", f.optimality_gap_dkk);
 }

@@ -125,6 +125,9 @@ struct BudgetPoint {
   double price_dkk_per_kwh = 0.0;
   double mean_room_temperature_k = 0.0;   // predicted
   double mean_floor_temperature_k = 0.0;  // predicted
+  // The per-room plan's heat into each room's floor, W, in house order (empty for a plan of
+  // the mean room).
+  std::vector<double> room_heat_power_w;
 };
 
 // The latest hourly plan: the heat budget the comfort MPC follows.
@@ -141,7 +144,10 @@ struct BudgetPlan {
   SolveOutcome outcome = SolveOutcome::kOptimal;
   double solve_time_ms = 0.0;
   double mean_reference_k = 0.0;  // the area-weighted mean reference it was made for
-  std::string source;             // the planner that made it ("flex_mpc")
+  std::string source;             // the planner that made it ("flex_mpc", "room_plan")
+  // What people should know about how it was made (a per-room plan that fell back to the
+  // mean room's, and why); empty when nothing.
+  std::string note;
 
   bool proven_optimal() const { return outcome == SolveOutcome::kOptimal; }
 

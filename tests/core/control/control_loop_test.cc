@@ -135,7 +135,7 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   }
   BudgetPlan plan;
   plan.computed_at_s = kT0;
-  plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5}};
+  plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5, {}}};
   plan.energy_cost_dkk = 12.5;
   plan.tracking_cost_dkk = 3.25;
   plan.outcome = SolveOutcome::kBudgetReached;
@@ -661,7 +661,7 @@ TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
   ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());
   BudgetPlan plan;
   plan.computed_at_s = kT0;
-  plan.points = {{kT0, 2000.0, 600.0, 300.0, 300.0, true, 0.62, 294.0, 296.5}};
+  plan.points = {{kT0, 2000.0, 600.0, 300.0, 300.0, true, 0.62, 294.0, 296.5, {}}};
   plan.source = "flex_mpc";
   state.plan = plan;
   std::string text = EncodeControlLoopState(state);

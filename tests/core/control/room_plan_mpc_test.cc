@@ -1,0 +1,240 @@
+// The per-room upper layer (core/control/room_plan_mpc.h): what it plans for the rooms a
+// mean would hide, that it honours the heat pump's rules and the grid operator's limits, and
+// that Cbc's optimum is the best of every on/off schedule solved apart by Ipopt.
+#include "core/control/room_plan_mpc.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "core/common/units.h"
+#include "core/control/internal/flex_problem.h"
+#include "core/solvers/ipopt_qp.h"
+#include "tests/core/control/flex_test_support.h"
+#include "tests/support/test_house.h"
+
+namespace heatmpc {
+namespace {
+
+using testing::DefaultHouse;
+using testing::FlatDay;
+using testing::WithHorizon;
+
+constexpr double kReferenceC = 21.0;
+
+// A day at a constant ambient temperature with every room and floor at the given offsets
+// from the reference.
+RoomPlanInput Day(const HouseConfig& house, double ambient_c, double price_dkk_per_kwh,
+                  double room_offset_k = 0.0, double floor_offset_k = 1.0) {
+  const int n = static_cast<int>(house.rooms.size());
+  const int h = house.flex_mpc.horizon_steps;
+  RoomPlanInput in;
+  in.flex = FlatDay(h, ambient_c, price_dkk_per_kwh, kReferenceC);
+  in.multizone_state_k = Eigen::VectorXd(2 * n);
+  in.multizone_state_k.head(n).setConstant(KelvinFromCelsius(kReferenceC + floor_offset_k));
+  in.multizone_state_k.tail(n).setConstant(KelvinFromCelsius(kReferenceC + room_offset_k));
+  in.room_reference_k = Eigen::MatrixXd::Constant(n, h, KelvinFromCelsius(kReferenceC));
+  return in;
+}
+
+RoomPlanResult MustSolve(const HouseConfig& house, const RoomPlanInput& in) {
+  StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
+  EXPECT_TRUE(mpc.ok()) << mpc.status().message();
+  StatusOr<RoomPlanResult> r = mpc->Solve(in, {.time_budget_ms = 600000.0});
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return r.ok() ? *r : RoomPlanResult{};
+}
+
+int RoomIndex(const HouseConfig& house, const std::string& id) {
+  for (size_t i = 0; i < house.rooms.size(); ++i) {
+    if (house.rooms[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+TEST(RoomPlanMpc, KeepsEveryRoomAtItsReferenceOnAColdDay) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 24);
+  const RoomPlanResult r = MustSolve(house, Day(house, -5.0, 1.0));
+  ASSERT_EQ(r.plan.hours.size(), 24u);
+  EXPECT_TRUE(r.plan.proven_optimal());
+  EXPECT_LE(r.plan.objective_dkk - r.plan.lower_bound_dkk,
+            house.flex_mpc.optimality_gap_dkk + 1e-9);
+  // Every room from the fifth hour (the floors need that long to reach the air) to the
+  // last four (where heat bought lasts past the horizon, and the plan lets a room drift a
+  // little, as any finite horizon does): at its reference within 0.02 K, since heat costs
+  // less than a room below it; and none below the cold bound at any hour.
+  EXPECT_NEAR(r.cold_k_h, 0.0, 1e-9);
+  for (int i = 0; i < r.room_temperature_k.rows(); ++i) {
+    for (int j = 4; j < r.room_temperature_k.cols() - 4; ++j) {
+      EXPECT_GE(r.room_temperature_k(i, j), KelvinFromCelsius(kReferenceC) - 0.02)
+          << "room " << house.rooms[i].id << " hour " << j;
+    }
+  }
+  // The room that loses most for its floor (0.7) gets more heat per square metre than the
+  // house on average.
+  const int leaky = RoomIndex(house, "0.7");
+  ASSERT_GE(leaky, 0);
+  double total_w = r.room_heat_w.sum(), area_m2 = house.TotalFloorAreaM2();
+  EXPECT_GT(r.room_heat_w.row(leaky).sum() / house.rooms[leaky].floor_area_m2,
+            1.2 * total_w / area_m2);
+  // The plan's heat per hour is the rooms' sum, and the electricity the true curve needs.
+  for (int j = 0; j < 24; ++j) {
+    EXPECT_NEAR(r.plan.hours[j].heat_power_w, r.room_heat_w.col(j).sum(), 1e-6);
+    if (r.plan.hours[j].heat_pump_on) {
+      EXPECT_GE(r.plan.hours[j].electric_power_w, house.heat_pump.electric_power_min_w - 1e-6);
+    } else {
+      EXPECT_EQ(r.plan.hours[j].heat_power_w, 0.0);
+    }
+  }
+}
+
+TEST(RoomPlanMpc, BuysHeatInCheapHoursAndCoastsThroughDearOnes) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 24);
+  RoomPlanInput in = Day(house, 0.0, 1.0);
+  for (int j = 8; j < 14; ++j) in.flex.price_dkk_per_kwh[j] = 6.0;
+  const RoomPlanResult r = MustSolve(house, in);
+  double dear_kwh = 0.0, before_kwh = 0.0;
+  for (int j = 8; j < 14; ++j) dear_kwh += r.plan.hours[j].heat_power_w / 1000.0;
+  for (int j = 2; j < 8; ++j) before_kwh += r.plan.hours[j].heat_power_w / 1000.0;
+  EXPECT_LT(dear_kwh, 0.5 * before_kwh);
+  EXPECT_NEAR(r.cold_k_h, 0.0, 1e-9);
+}
+
+TEST(RoomPlanMpc, HonoursLocksCapsAndTheSwitchingRules) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 24);
+  RoomPlanInput in = Day(house, -8.0, 1.0);
+  in.flex.heat_pump_locked.assign(24, false);
+  in.flex.electric_power_max_w.assign(24, std::numeric_limits<double>::infinity());
+  for (int j = 4; j < 6; ++j) in.flex.heat_pump_locked[j] = true;
+  for (int j = 10; j < 16; ++j) in.flex.electric_power_max_w[j] = 600.0;
+  const RoomPlanResult r = MustSolve(house, in);
+  std::vector<int8_t> schedule;
+  for (int j = 0; j < 24; ++j) {
+    schedule.push_back(r.plan.hours[j].heat_pump_on ? 1 : 0);
+    if (j >= 4 && j < 6) {
+      EXPECT_FALSE(r.plan.hours[j].heat_pump_on) << j;
+    }
+    if (j >= 10 && j < 16) {
+      EXPECT_LE(r.plan.hours[j].electric_power_w, 600.0 + 1e-6) << j;
+    }
+  }
+  const HeatPumpConfig& hp = house.heat_pump;
+  const double step_s = house.flex_mpc.sample_time_s;
+  FlexSwitchingRules rules(SwitchingRuleSteps(hp.min_on_time_s, step_s),
+                           SwitchingRuleSteps(hp.min_off_time_s, step_s), {});
+  EXPECT_TRUE(rules.IsFeasible(schedule));
+}
+
+TEST(RoomPlanMpc, NamesTheFieldOfABadInput) {
+  const HouseConfig house = WithHorizon(DefaultHouse(), 6);
+  StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
+  ASSERT_TRUE(mpc.ok());
+  RoomPlanInput in = Day(house, 0.0, 1.0);
+  in.multizone_state_k = Eigen::VectorXd::Zero(3);
+  StatusOr<RoomPlanResult> r = mpc->Solve(in);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("multizone_state_k"), std::string::npos);
+  in = Day(house, 0.0, 1.0);
+  in.room_reference_k(2, 3) = std::nan("");
+  r = mpc->Solve(in);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("room_reference_k"), std::string::npos);
+}
+
+// The MILP with its on/off columns fixed is an LP; Ipopt solves it as a QP with a zero
+// Hessian (dense, small horizons only).
+double SolveFixedWithIpopt(const MilpProblem& milp, const std::vector<int>& on_columns,
+                           const std::vector<int8_t>& schedule, bool* feasible) {
+  const int n = milp.column_count();
+  IpoptQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(n, n);
+  qp.gradient = Eigen::Map<const Eigen::VectorXd>(milp.objective().data(), n);
+  qp.lower = Eigen::Map<const Eigen::VectorXd>(milp.column_lower().data(), n);
+  qp.upper = Eigen::Map<const Eigen::VectorXd>(milp.column_upper().data(), n);
+  for (size_t j = 0; j < on_columns.size(); ++j) {
+    const double v = schedule[j];
+    if (v < qp.lower(on_columns[j]) || v > qp.upper(on_columns[j])) {
+      *feasible = false;
+      return 0.0;
+    }
+    qp.lower(on_columns[j]) = qp.upper(on_columns[j]) = v;
+  }
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(milp.row_count(), n);
+  for (const MilpProblem::Entry& e : milp.entries()) rows(e.row, e.column) += e.value;
+  std::vector<int> eq, le, ge;
+  for (int i = 0; i < milp.row_count(); ++i) {
+    const double lo = milp.row_lower()[i], hi = milp.row_upper()[i];
+    if (lo == hi) {
+      eq.push_back(i);
+      continue;
+    }
+    if (std::isfinite(hi)) le.push_back(i);
+    if (std::isfinite(lo)) ge.push_back(i);
+  }
+  qp.equality.resize(static_cast<int>(eq.size()), n);
+  qp.equality_rhs.resize(static_cast<int>(eq.size()));
+  for (size_t k = 0; k < eq.size(); ++k) {
+    qp.equality.row(k) = rows.row(eq[k]);
+    qp.equality_rhs(k) = milp.row_lower()[eq[k]];
+  }
+  const int m = static_cast<int>(le.size() + ge.size());
+  qp.inequality.resize(m, n);
+  qp.inequality_bound.resize(m);
+  int k = 0;
+  for (int i : le) {
+    qp.inequality.row(k) = rows.row(i);
+    qp.inequality_bound(k++) = milp.row_upper()[i];
+  }
+  for (int i : ge) {
+    qp.inequality.row(k) = -rows.row(i);
+    qp.inequality_bound(k++) = -milp.row_lower()[i];
+  }
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(n);
+  StatusOr<IpoptQpResult> r =
+      SolveQpWithIpopt(qp, start, {.tolerance = 1e-9, .max_iterations = 3000});
+  *feasible = r.ok();
+  return r.ok() ? r->objective : 0.0;
+}
+
+// Every on/off schedule of a 6-hour horizon that the switching rules allow, each solved
+// apart by Ipopt: Cbc's plan is the best of them.
+TEST(RoomPlanReference, MatchesIpoptEnumerationOverEveryOnOffSchedule) {
+  const int h = 6;
+  const HouseConfig house = WithHorizon(DefaultHouse(), h);
+  StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
+  ASSERT_TRUE(mpc.ok());
+  const HeatPumpConfig& hp = house.heat_pump;
+  const double step_s = house.flex_mpc.sample_time_s;
+  for (int instance = 0; instance < 3; ++instance) {
+    RoomPlanInput in = Day(house, instance == 0 ? -5.0 : 2.0, 1.0, instance == 2 ? -0.8 : 0.2, 0.5);
+    for (int j = 0; j < h; ++j) in.flex.price_dkk_per_kwh[j] = 0.5 + ((j * 7 + instance * 3) % 5);
+    StatusOr<RoomPlanResult> planned = mpc->Solve(in, {.time_budget_ms = 600000.0});
+    ASSERT_TRUE(planned.ok()) << planned.status().message();
+    ASSERT_TRUE(planned->plan.proven_optimal());
+    StatusOr<RoomPlanMpc::Built> built = mpc->Build(in);
+    ASSERT_TRUE(built.ok());
+    FlexSwitchingRules rules(SwitchingRuleSteps(hp.min_on_time_s, step_s),
+                             SwitchingRuleSteps(hp.min_off_time_s, step_s), {});
+    double best = std::numeric_limits<double>::infinity();
+    int solved = 0;
+    for (int pattern = 0; pattern < (1 << h); ++pattern) {
+      std::vector<int8_t> schedule(h);
+      for (int j = 0; j < h; ++j) schedule[j] = (pattern >> j) & 1;
+      if (!rules.IsFeasible(schedule)) continue;
+      bool feasible = false;
+      const double value = SolveFixedWithIpopt(built->milp, built->on_column, schedule, &feasible);
+      if (!feasible) continue;
+      ++solved;
+      best = std::min(best, value);
+    }
+    ASSERT_GT(solved, 3);
+    EXPECT_NEAR(planned->plan.objective_dkk, best, 1e-5 * std::max(1.0, std::abs(best)) + 1e-4)
+        << "instance " << instance;
+  }
+}
+
+}  // namespace
+}  // namespace heatmpc
