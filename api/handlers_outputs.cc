@@ -1,5 +1,5 @@
 // Setpoints, budget and state: served from the published snapshot, never waiting for a
-// control step in progress (API.md; issue 5, "reads never wait for a solve").
+// control step in progress (docs/api.md; issue 5, "reads never wait for a solve").
 #include "api/handlers.h"
 #include "service/wire_output.h"
 

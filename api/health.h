@@ -1,5 +1,5 @@
 #pragma once
-// GET /api/v1/health body (API.md, "Service").
+// GET /api/v1/health body (docs/api.md, "Service").
 
 #include <string>
 

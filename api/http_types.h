@@ -31,7 +31,7 @@ struct Response {
   std::map<std::string, std::string> headers;
 };
 
-// The API.md error: status and {"error": {"code", "message", "field"}}.
+// The REST error (docs/api.md, "Errors"): status and {"error": {"code", "message", "field"}}.
 struct ApiError {
   int status = 500;
   std::string code;
@@ -40,7 +40,7 @@ struct ApiError {
 };
 
 Response ErrorResponse(const ApiError& error);
-// The one mapping from the service's Status to HTTP (API.md, "Errors"): kInvalidArgument
+// The one mapping from the service's Status to HTTP (docs/api.md, "Errors"): kInvalidArgument
 // and kOutOfRange 422, kMalformed 400, kNotFound 404, kFailedPrecondition 409,
 // kResourceExhausted 413, kUnavailable 503, kInternal 500. The error code is the status's
 // reason (or one named for its code) and the field its field().

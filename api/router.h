@@ -53,7 +53,7 @@ class Router {
 
  private:
   // Why the request may not use the route (token missing, not this server's, or a
-  // read token used for a write: 401 as API.md has it, code read_only_token), or nullopt
+  // read token used for a write: 401 as docs/api.md has it, code read_only_token), or nullopt
   // when it may.
   std::optional<ApiError> Refusal(const Request& request, Access access) const;
   RouterOptions options_;

@@ -1,5 +1,5 @@
 #pragma once
-// Every endpoint of API.md (and the additions documented in /openapi.json), registered on
+// Every endpoint of docs/api.md (and the additions documented in /openapi.json), registered on
 // one Router bound to a Service.
 
 #include <memory>

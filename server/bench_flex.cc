@@ -114,7 +114,7 @@ int RunBenchFlex(const BenchFlexOptions& o) {
       reference_ms += ref->solve_time_ms;
       const double gap = r->objective_dkk - ref->objective_dkk;
       worst_gap_dkk = std::max(worst_gap_dkk, std::abs(gap));
-      // Ipopt's own tolerance (SOLVERS.md) dominates: relative 1e-5.
+      // Ipopt's own tolerance (docs/solvers.md) dominates: relative 1e-5.
       if (std::abs(gap) <= 1e-5 * std::max(1.0, std::abs(ref->objective_dkk))) ++matched;
     }
   }

@@ -55,7 +55,7 @@ void BindRouter(
   server->Delete(any, handler);
   server->Patch(any, handler);
   server->Options(any, handler);
-  // Errors httplib answers itself (oversized bodies, bad request lines) get the API.md shape.
+  // Errors httplib answers itself (oversized bodies, bad request lines) get the REST error shape.
   server->set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (!res.body.empty()) return;
     const char* code = res.status == 413   ? "body_too_large"

@@ -65,7 +65,7 @@ struct StoredTimeResult {
 };
 StoredTimeResult NewestStoredTime(const DriveOptions& options);
 
-// The setpoints of a GET .../setpoints body (API.md) for the slot starting at time_s, as the
+// The setpoints of a GET .../setpoints body (docs/api.md) for the slot starting at time_s, as the
 // plant applies them: a missing field is the safe value (heat pump off, valves shut).
 Setpoints PlantSetpointsFromServed(const nlohmann::json& body, const HouseConfig& house,
                                    int64_t time_s);

@@ -1,4 +1,4 @@
-// heatmpc serve: the REST server (API.md) for one or more houses, optionally with a demo
+// heatmpc serve: the REST server (docs/api.md) for one or more houses, optionally with a demo
 // plant simulation feeding it (docs/service.md).
 #include <arpa/inet.h>
 #include <pthread.h>
@@ -392,7 +392,7 @@ void AddServeCommand(CLI::App* parent, CommandRun* run) {
   auto o = std::make_shared<ServeOptions>();
   CLI::App* c = parent->add_subcommand(
       kCommand,
-      "run the REST server (API.md; OpenAPI at /openapi.json, dashboard at /) for one or more "
+      "run the REST server (docs/api.md; OpenAPI at /openapi.json, dashboard at /) for one or more "
       "houses");
   c->footer(
       "Writes need 'Authorization: Bearer <token>': HEATMPC_TOKEN, or DIR/token (created on "

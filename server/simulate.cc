@@ -476,8 +476,9 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
       ->capture_default_str();
   c->add_option("--house", o->house, "the house file (default <share>/houses/bk2020.json)")
       ->check(ReadableFile("house file"));
-  c->add_option("--data-dir", o->data_dir,
-                "scenario data folder (default <share>/data; ../shared/data has the same layout)")
+  c->add_option(
+       "--data-dir", o->data_dir,
+       "scenario data folder (default <share>/data; another needs its layout, data/README.md)")
       ->check(CLI::ExistingDirectory);
   c->add_option("--json", o->json, "KPIs as JSON, an object keyed by controller name");
   c->add_option("--csv", o->csv,

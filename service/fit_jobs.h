@@ -3,7 +3,7 @@
 // identification at a time, at a lower scheduling priority than the control steps, so a
 // fit never delays a setpoint read (reads take no lock) or a control step (the step
 // workers win the CPU). Identification is Levenberg-Marquardt, not Ipopt, so it takes no
-// solver lock (SOLVERS.md). Cancelling a running fit raises the flag its Work gets; the
+// solver lock (docs/solvers.md). Cancelling a running fit raises the flag its Work gets; the
 // service hands it to Identify as IdentificationOptions::should_stop, which the
 // Levenberg-Marquardt loop checks every few simulations, so the fit ends within
 // milliseconds and stores nothing (docs/identification.md, "Time budget and

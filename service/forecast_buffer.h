@@ -1,6 +1,6 @@
 #pragma once
 // The forecasts a house's next control steps use, kept in memory beside the store: each
-// PUT replaces its kind from its first point onwards (API.md, "Forecasts"), a step sees the
+// PUT replaces its kind from its first point onwards (docs/api.md, "Forecasts"), a step sees the
 // window around its slot, and points too old to matter are dropped after each step.
 //
 // Thread-safety: none; the owning HouseRuntime guards it with its write mutex.

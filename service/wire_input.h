@@ -1,5 +1,5 @@
 #pragma once
-// The service's wire format in: JSON bodies (API.md) to core types, with the first problem
+// The service's wire format in: JSON bodies (docs/api.md) to core types, with the first problem
 // found as a Status whose field() is the JSON pointer to blame and reason() a short code
 // ("out_of_range", "unknown_room", ...). Used by the REST API, by MQTT payloads and to read
 // back stored samples. Nothing here touches storage: a body is fully validated before
@@ -22,7 +22,7 @@
 
 namespace heatmpc::service {
 
-// Physical ranges accepted on input (API.md: values out of physical range are 422).
+// Physical ranges accepted on input (docs/api.md: values out of physical range are 422).
 struct InputRanges {
   double room_temperature_min_c = -30.0, room_temperature_max_c = 60.0;
   double outdoor_temperature_min_c = -60.0, outdoor_temperature_max_c = 60.0;

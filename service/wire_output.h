@@ -1,6 +1,6 @@
 #pragma once
-// The service's wire format out: core values to the API.md bodies (C, UTC times with Z),
-// as served over REST and MQTT and as samples are stored.
+// The service's wire format out: core values to the REST bodies of docs/api.md (C, UTC times with
+// Z), as served over REST and MQTT and as samples are stored.
 
 #include <nlohmann/json.hpp>
 

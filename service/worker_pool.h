@@ -1,7 +1,7 @@
 #pragma once
 // A fixed pool of threads that runs control steps, so the number of CPU-heavy solves at
 // once is bounded by the pool, not by the number of HTTP connections. (Ipopt solves are
-// additionally serialised inside core; see SOLVERS.md.)
+// additionally serialised inside core; see docs/solvers.md.)
 //
 // Thread-safety: Run may be called from any thread; it blocks until the task has run.
 

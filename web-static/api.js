@@ -1,4 +1,4 @@
-// Talking to the heatmpc REST API (API.md): JSON in and out, UTC ISO-8601 times, the
+// Talking to the heatmpc REST API (docs/api.md): JSON in and out, UTC ISO-8601 times, the
 // bearer token (kept for the browser session only; sent with every call once known, for
 // servers that close reads too), errors as ApiError with messages in words.
 

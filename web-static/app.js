@@ -1,7 +1,7 @@
 // The heatmpc dashboard: in one sentence how the rooms are and what the plan saves, what
 // the controller does now, what happened over a window, what it plans for the next 24 h,
 // and where the room references are changed. Everything on the page comes from the REST
-// API (API.md); it refreshes itself by polling. Times shown are the house's (its data's
+// API (docs/api.md); it refreshes itself by polling. Times shown are the house's (its data's
 // clock), in the reader's time zone.
 import { listHouses, houseApi, ApiError, getToken, setToken } from './api.js';
 import { readCatalogue, lastPoint } from './series.js';

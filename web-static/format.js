@@ -92,7 +92,7 @@ export function listWords(items) {
   return `${items.slice(0, -1).join(', ')} and ${items[items.length - 1]}`;
 }
 
-// Who decided the setpoints, in words (API.md: setpoints "source").
+// Who decided the setpoints, in words (docs/api.md: setpoints "source").
 const SOURCE_TEXT = {
   comfort_mpc: 'heatmpc, room by room', flex_off: 'heatmpc\'s plan: heat pump off', fallback: 'a simple thermostat rule',
   initial: 'nothing computed yet', excitation: 'a test day (the valves open in turn)',

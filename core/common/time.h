@@ -1,7 +1,7 @@
 #pragma once
 // Civil (proleptic Gregorian) UTC dates to and from Unix seconds, without the C library's
 // time-zone state, so scenario code, file readers and the API are deterministic and
-// thread-safe; and the one ISO-8601 form people and clients read times in (API.md,
+// thread-safe; and the one ISO-8601 form people and clients read times in (docs/api.md,
 // "Conventions"): output always UTC with a "Z" ("2021-01-04T06:15:00Z"); input may carry
 // "Z" or an explicit offset ("+01:00", "-0230") and optional fractional seconds.
 

@@ -1,6 +1,6 @@
 #pragma once
 // Unit conversions and physical constants. Internally everything is SI and kelvin; people
-// and clients see degrees Celsius, watts, kWh and DKK (API.md). Names carry units.
+// and clients see degrees Celsius, watts, kWh and DKK (docs/api.md). Names carry units.
 
 #include <cmath>
 

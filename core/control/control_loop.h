@@ -1,5 +1,5 @@
 #pragma once
-// The control hierarchy of one house (thesis chapter 5 and section 10.1, PRODUCT.md):
+// The control hierarchy of one house (thesis chapter 5 and section 10.1; docs/closed-loop.md):
 // used unchanged by the closed-loop simulator and by the server.
 //
 // Every 15-minute slot (Step):

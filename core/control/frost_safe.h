@@ -1,5 +1,5 @@
 #pragma once
-// Frost-safe heating (PRODUCT.md, "When things go wrong"): what a house is told when its
+// Frost-safe heating (docs/closed-loop.md, "When things go wrong"): what a house is told when its
 // measurements have stopped. The fallback rule (room thermostats on the valves, the
 // commissioned heating curve) against the frost reference, under the heat pump's minimum
 // off-time. Pure: the service evaluates it at read time, so a house whose sensor feed died

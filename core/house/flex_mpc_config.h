@@ -10,7 +10,7 @@ struct FlexMpcConfig {
   // Prediction horizon in steps (thesis: 24 h). Must work up to 96.
   int horizon_steps = 24;
   // Weight on the squared mean-room-temperature error, DKK per K^2 per step. The thesis
-  // tuned Bryson's rule by 1.5e9 without stating units (MODEL-NOTES.md); we state the
+  // tuned Bryson's rule by 1.5e9 without stating units (docs/model-notes.md); we state the
   // cost in DKK so this weight reads as "DKK a 1 K error costs for one hour".
   double tracking_weight_dkk_per_k2 = 2.0;
   // Weight on the soft terminal constraint's slack, DKK per K^2.

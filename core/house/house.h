@@ -72,7 +72,7 @@ struct HeatPumpConfig {
   double supply_temperature_max_c = 35.0;
 };
 
-// Comfort and safety bounds (thesis section 1.3.4, Table 8.1; API.md).
+// Comfort and safety bounds (thesis section 1.3.4, Table 8.1; docs/api.md).
 struct ComfortConfig {
   double reference_min_c = 15.0;  // the range a client may set a room reference in
   double reference_max_c = 28.0;
@@ -88,14 +88,14 @@ struct ComfortConfig {
   double band_warm_k = 1.5;
 };
 
-// Solar intensity and PV (MODEL-NOTES.md "Solar intensity and PV").
+// Solar intensity and PV (docs/model-notes.md "Solar intensity and PV").
 struct SolarConfig {
   double irradiance_full_scale_w_m2 = 1000.0;  // I_s = G / this
   double pv_area_m2 = 0.0;                     // panels; 0 = none (the thesis house declares 35.8)
   double pv_efficiency = 0.18;
 };
 
-// How the house's data arrive and when they count as missing (PRODUCT.md, "When things go
+// How the house's data arrive and when they count as missing (docs/closed-loop.md, "When things go
 // wrong"; docs/house-file.md).
 struct OperationConfig {
   // No room measurement for longer than this: setpoints are stale and heating falls back to

@@ -1,7 +1,7 @@
 #pragma once
 // The named scenarios of `heatmpc simulate`, built from the synthetic generator and, where
 // they need real data, from files under a data folder (data/ in the repository,
-// <share>/data when installed, or ../shared/data: the same layout; data/README.md lists
+// <share>/data when installed, or any folder with that layout; data/README.md lists
 // the files, their provenance and time conventions). A missing folder or file is a
 // NotFound error naming it: a scenario never quietly runs on other data.
 //

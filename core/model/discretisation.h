@@ -3,7 +3,7 @@
 // (thesis eq. 3.23 and 4.8).
 //
 // The thesis writes B_d = A^-1 (A_d - I) B, which needs A invertible. We use the exact
-// augmented-matrix exponential instead (SOLVERS.md):
+// augmented-matrix exponential instead (docs/solvers.md):
 //   expm([[A, B], [0, 0]] * T_s) = [[A_d, B_d], [0, I]]
 // which equals the thesis's formula whenever A is invertible and also works when it is
 // not (a zone without ambient coupling makes A singular).

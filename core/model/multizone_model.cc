@@ -55,7 +55,7 @@ StatusOr<MultiZoneModel> MultiZoneModel::Create(const HouseConfig& house, double
     // Room node: U_f T_f - (U_f + U_a + sum U_w) T_r + sum U_w T_l + s I_s + U_a T_a.
     m.a_rc_(n + i, i) = r.floor_conductance_w_per_k;
     m.a_rc_(n + i, n + i) = -(r.floor_conductance_w_per_k + r.ambient_conductance_w_per_k);
-    // E_rc's room rows are [s, U_a] (MODEL-NOTES.md on eq. 3.12).
+    // E_rc's room rows are [s, U_a] (docs/model-notes.md on eq. 3.12).
     m.e_rc_(n + i, 0) = r.solar_gain_w;
     m.e_rc_(n + i, 1) = r.ambient_conductance_w_per_k;
   }

@@ -27,7 +27,7 @@ namespace heatmpc {
 
 // Disturbance d = [I_s; T_a] (eq. 3.10).
 struct Disturbance {
-  double solar_intensity = 0.0;        // I_s, dimensionless, G / 1000 W/m2 (MODEL-NOTES.md)
+  double solar_intensity = 0.0;        // I_s, dimensionless, G / 1000 W/m2 (docs/model-notes.md)
   double ambient_temperature_k = 0.0;  // T_a
   Eigen::Vector2d AsVector() const { return {solar_intensity, ambient_temperature_k}; }
 };

@@ -1,5 +1,5 @@
 #pragma once
-// Bonmin B-BB set up as both references use it (SOLVERS.md: B-BB is one of the two
+// Bonmin B-BB set up as both references use it (docs/solvers.md: B-BB is one of the two
 // algorithms that returned the global optimum; the others can report a worse point as
 // optimal; print levels zero so a test's output stays readable).
 

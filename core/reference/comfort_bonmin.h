@@ -1,6 +1,6 @@
 #pragma once
 // Independent reference for the comfort MPC: the whole mixed-integer problem in the
-// thesis's MLD form (eqs. 8.19-8.32), solved by Bonmin B-BB (SOLVERS.md: B-BB and B-OA are
+// thesis's MLD form (eqs. 8.19-8.32), solved by Bonmin B-BB (docs/solvers.md: B-BB and B-OA are
 // the algorithms that did not return wrong optima). Shares no code with ComfortMpc's
 // condensed QPs or its branch and bound: states, auxiliaries and slacks are variables.
 //

@@ -9,7 +9,7 @@
 //  * SolveFlexScheduleWithIpopt: the convex problem of one fixed on/off schedule (Ipopt).
 //  * SolveFlexByEnumeration: every schedule that respects the rules, each by Ipopt; the best
 //    is the global optimum of the stated model (short horizons only: 2^H patterns).
-//  * SolveFlexWithBonmin: the whole MINLP by Bonmin B-BB (SOLVERS.md: B-BB and B-OA are the
+//  * SolveFlexWithBonmin: the whole MINLP by Bonmin B-BB (docs/solvers.md: B-BB and B-OA are the
 //    algorithms that did not return wrong optima).
 //
 // The same modelling decisions as FlexMpc (docs/flex-mpc.md): prices below zero count as

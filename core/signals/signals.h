@@ -1,5 +1,5 @@
 #pragma once
-// The values that flow through the control hierarchy (PRODUCT.md, "Data flow"):
+// The values that flow through the control hierarchy (docs/closed-loop.md, "One step"):
 // measurements and forecasts in, setpoints out. SI units and kelvin inside; the API layer
 // converts to and from degrees Celsius. Times are seconds since the Unix epoch, UTC.
 //
@@ -13,7 +13,7 @@
 
 namespace heatmpc {
 
-// One sample from the house; any field may be missing (API.md, "Measurements").
+// One sample from the house; any field may be missing (docs/api.md, "Measurements").
 struct Measurement {
   int64_t time_s = 0;
   std::vector<std::optional<double>> room_temperature_k;  // one per room, house order
@@ -80,7 +80,7 @@ struct ActuationCommands {
   std::vector<double> thermostat_target_k;
 };
 
-// What the house is told to do until valid_until_s (API.md, "Control outputs").
+// What the house is told to do until valid_until_s (docs/api.md, "Control outputs").
 struct Setpoints {
   int64_t time_s = 0;
   int64_t valid_until_s = 0;
@@ -114,7 +114,7 @@ const char* SolveOutcomeName(SolveOutcome outcome);  // "optimal", "budget_reach
 // What it means for people, e.g. "time budget reached; best plan so far"; "" for kOptimal.
 const char* SolveOutcomeMessage(SolveOutcome outcome);
 
-// One hour of the flex MPC's plan (API.md, "GET .../budget").
+// One hour of the flex MPC's plan (docs/api.md, "Control outputs").
 struct BudgetPoint {
   int64_t time_s = 0;  // start of the hour
   double heat_power_w = 0.0;
@@ -165,7 +165,7 @@ struct RoomStatus {
   std::optional<int64_t> until_s;
 };
 
-// The estimate of one room (API.md, "GET .../state").
+// The estimate of one room (docs/api.md, "Control outputs").
 struct RoomEstimate {
   double temperature_k = 0.0;
   double floor_temperature_k = 0.0;

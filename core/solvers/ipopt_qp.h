@@ -1,6 +1,6 @@
 #pragma once
 // Solves a convex QP with Ipopt (interior point, MUMPS), as an independent reference for
-// our own solvers (SOLVERS.md): the same problem form as DenseQp plus equality rows,
+// our own solvers (docs/solvers.md): the same problem form as DenseQp plus equality rows,
 //
 //   minimise    1/2 x^T H x + g^T x
 //   subject to  A x = b,   G x <= h,   lower <= x <= upper.

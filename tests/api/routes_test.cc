@@ -1,4 +1,4 @@
-// Routing, access rules, limits and the handlers of API.md, through the Router with a fake
+// Routing, access rules, limits and the handlers of docs/api.md, through the Router with a fake
 // engine (no sockets, no solvers).
 #include <algorithm>
 #include <fstream>
@@ -77,7 +77,7 @@ TEST_F(ApiRoutes, MissingRefusedAndReadOnlyTokensAreToldApart) {
   r.headers["authorization"] = "Bearer reader";
   api::Response read_only = router_->Handle(r);
   EXPECT_EQ(read_only.status, 401)
-      << "API.md: 401 for a missing or wrong token; the code tells which";
+      << "docs/api.md: 401 for a missing or wrong token; the code tells which";
   EXPECT_EQ(Json(read_only)["error"]["code"], "read_only_token");
   EXPECT_EQ(Json(Call("GET", kH + "/references"))["rooms"]["0.1"], 21.0) << "nothing changed";
 }

@@ -3,6 +3,7 @@
 # in README.md, data/README.md and docs/**/*.md names a file or folder of the repository (an
 # anchor after '#' must be a heading of the target page), and every page named in the text as
 # docs/<page>.md exists. Links inside code blocks and to http(s) addresses are not checked.
+# And the repository stands alone: no file of it points into a folder beside the checkout.
 # The binary argument ctest passes to every integration test is not used.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -48,6 +49,24 @@ for page in sorted(pages):
     for named in sorted(set(re.findall(r"\bdocs/[\w./-]*?\.md\b", text))):
         if not os.path.exists(os.path.join(root, named)):
             failures.append(f"{rel}: names {named}: no such page")
+
+outside = re.compile(r"\.\./" + "shared/|" + r"\bshared/" + r"(design|seed)/")
+for top in ["README.md", "CMakeLists.txt", "api", "cmake", "core", "data", "db", "docs",
+            "examples", "houses", "packaging", "scripts", "server", "service", "tests",
+            "web-static"]:
+    start = os.path.join(root, top)
+    walk = [(root, [], [top])] if os.path.isfile(start) else os.walk(start)
+    for folder, _, files in walk:
+        for name in files:
+            path = os.path.join(folder, name)
+            try:
+                text = open(path, encoding="utf-8").read()
+            except (UnicodeDecodeError, OSError):
+                continue  # binary data, images
+            for number, line in enumerate(text.splitlines(), 1):
+                if outside.search(line):
+                    failures.append(f"{os.path.relpath(path, root)}:{number}: points outside "
+                                    f"the repository: {line.strip()[:80]}")
 
 for f in failures:
     print("FAIL:", f)

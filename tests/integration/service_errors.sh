@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every API.md error class, each leaving the stored data unchanged.
+# Every docs/api.md error class, each leaving the stored data unchanged.
 source "$(dirname "$0")/common.bash"
 start_server --max-body-bytes 20000 --max-samples 3
 

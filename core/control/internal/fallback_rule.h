@@ -1,6 +1,6 @@
 #pragma once
 // The rule-based setpoint the hierarchy falls back to when an MPC layer cannot be used
-// (PRODUCT.md): room thermostats on the valves and a weather-compensated supply
+// (docs/closed-loop.md): room thermostats on the valves and a weather-compensated supply
 // temperature. Stateless on purpose: it must give a safe answer from whatever is known
 // right now, with no history that could itself be corrupt.
 

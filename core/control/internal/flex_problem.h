@@ -124,7 +124,7 @@ struct FlexProblem {
   int min_on_steps = 1, min_off_steps = 1;
 
   // Heat the curve allows at electric power e (kW) and on/off value delta in [0, 1]:
-  // the convex relaxation (k0 + c0 COP) delta + COP (c1 e + c2 e^2) (MODEL-NOTES.md).
+  // the convex relaxation (k0 + c0 COP) delta + COP (c1 e + c2 e^2) (docs/model-notes.md).
   double CurveKw(int hour, double electric_kw, double delta) const {
     const double cop = hours[hour].cop_carnot;
     return (k0_kw + c0_kw * cop) * delta +

@@ -1,6 +1,6 @@
 #pragma once
 // Turning the forecasts a client sent into the regular series an MPC needs, extending
-// what is missing (PRODUCT.md, "When things go wrong": never refuse to control).
+// what is missing (docs/closed-loop.md, "When things go wrong": never refuse to control).
 //
 // Extension rule, for a time t after the last point: the value at the same time a day
 // earlier if that is known (prices and sunshine follow the day), else the last value
@@ -38,7 +38,7 @@ inline constexpr double kFlatPriceDkkPerKwh = 1.0;
 // quarter-hourly points both work).
 Profile SamplePrices(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                      int64_t step_s);
-// PV power; without a PV forecast, P_pv = eta * A * G from the irradiance (MODEL-NOTES.md).
+// PV power; without a PV forecast, P_pv = eta * A * G from the irradiance (docs/model-notes.md).
 Profile SamplePv(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                  const std::vector<double>& irradiance_w_m2, double pv_area_m2,
                  double pv_efficiency);

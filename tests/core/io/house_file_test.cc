@@ -33,7 +33,7 @@ TEST(HouseFile, DefaultHouseLoadsWithThesisParameters) {
   const HouseConfig& h = r.house;
   EXPECT_EQ(h.id, "default");
   ASSERT_EQ(h.rooms.size(), 11u);
-  // Table 3.3, room 0.1 (MODEL-NOTES.md gives the column order).
+  // Table 3.3, room 0.1 (docs/model-notes.md gives the column order).
   EXPECT_DOUBLE_EQ(h.rooms[0].floor_capacity_j_per_k, 1.68e7);
   EXPECT_DOUBLE_EQ(h.rooms[0].air_capacity_j_per_k, 1.59e4);
   EXPECT_DOUBLE_EQ(h.rooms[0].solar_gain_w, 333.0);
@@ -45,7 +45,7 @@ TEST(HouseFile, DefaultHouseLoadsWithThesisParameters) {
   EXPECT_DOUBLE_EQ(h.rooms[8].return_factor, 0.9778);              // Table 3.5, a_1,2
   EXPECT_DOUBLE_EQ(h.single_zone.floor_capacity_j_per_k, 9.05e7);  // Table 4.1
   EXPECT_DOUBLE_EQ(h.heat_pump.c2_per_w, -4.245e-5);               // Table 4.2
-  // Area split per floor (MODEL-NOTES.md): totals 129 m2 and 101 m2.
+  // Area split per floor (docs/model-notes.md): totals 129 m2 and 101 m2.
   double ground = 0, first = 0;
   for (const RoomConfig& room : h.rooms) (room.floor == 0 ? ground : first) += room.floor_area_m2;
   EXPECT_NEAR(ground, 129.0, 0.01);

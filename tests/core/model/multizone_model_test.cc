@@ -29,7 +29,7 @@ TEST(MultiZoneModel, DefaultHouseHasElevenRoomsAndTwentyTwoStates) {
   EXPECT_NEAR(m.area_weights().sum(), 1.0, 1e-12);
 }
 
-// MODEL-NOTES.md: Table 3.4's walls 20-22 are read as inter-floor walls.
+// docs/model-notes.md: Table 3.4's walls 20-22 are read as inter-floor walls.
 TEST(MultiZoneModel, EveryInterFloorWallJoinsGroundFloorToFirstFloor) {
   const HouseConfig& house = testing::DefaultHouse();
   ASSERT_EQ(house.inner_walls.size(), 22u);

@@ -1,4 +1,4 @@
-// The comfort MPC against the independent Ipopt enumeration (SOLVERS.md: compare the
+// The comfort MPC against the independent Ipopt enumeration (docs/solvers.md: compare the
 // objective with a relative tolerance and the valve pattern, not bit for bit).
 #include "core/reference/comfort_reference.h"
 

@@ -20,7 +20,7 @@ using testing::DefaultHouse;
 using testing::RandomInstance;
 using testing::WithHorizon;
 
-// Objectives are DKK of order 1-100; Ipopt leaves violations near 4e-5 (SOLVERS.md).
+// Objectives are DKK of order 1-100; Ipopt leaves violations near 4e-5 (docs/solvers.md).
 double Tolerance(double objective) { return 1e-5 * std::max(1.0, std::abs(objective)); }
 
 TEST(FlexReference, EveryFixedScheduleMatchesIpopt) {
