@@ -262,7 +262,7 @@ json Schemas() {
          {"description",
           "initial: nothing computed yet; comfort_mpc; flex_off: the plan has the heat pump off; "
           "fallback: rule-based because the MPC could not be used (see reason); excitation: an "
-          "excitation day's staggered valve openings (POST .../model/excitation)"}}},
+          "excitation day's rotation of valve openings (POST .../model/excitation)"}}},
        {"reason",
         {{"type", "string"},
          {"nullable", true},
@@ -275,8 +275,8 @@ json Schemas() {
              "act (docs/identification.md)")},
        {"excitation",
         Bool("an excitation day is under way (POST .../model/excitation): the valves follow its "
-             "staggered openings within the comfort band, not the comfort MPC "
-             "(docs/identification.md)")},
+             "rotation (each room 3 h open, 3 h closed, one after another) inside the comfort "
+             "band, not the comfort MPC (docs/identification.md)")},
        {"rooms",
         MapOf(Obj({{"comfort",
                     {{"type", "string"},

@@ -310,7 +310,7 @@ int RunSimulate(const SimulateOptions& o) {
   }
   if (o.excitation_day >= 0) {
     // docs/identification.md, "The excitation day": the hierarchy's valves follow the
-    // staggered openings for that day of the scenario; a thermostat has no such day.
+    // excitation rotation for that day of the scenario; a thermostat has no such day.
     bool applied = false;
     for (const std::unique_ptr<Controller>& c : controllers) {
       if (auto* mpc = dynamic_cast<ControlLoopController*>(c.get())) {
@@ -485,7 +485,7 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
                 "15-minute time series (with --compare one file per controller, the name "
                 "before the extension)");
   c->add_option("--excitation-day", o->excitation_day,
-                "run an excitation day (staggered valve openings inside the comfort band, "
+                "run an excitation day (a rotation of valve openings inside the comfort band, "
                 "docs/identification.md) on this day of the scenario, 0 = the first; mpc only")
       ->check(CLI::Range(0, 59));
   c->add_option("--plot", o->plot, "PNG charts via gnuplot, with the script and data used");

@@ -34,7 +34,7 @@ json SetpointsJson(const HouseSnapshot& s, const HouseConfig& house, int64_t now
             // Shadow mode (docs/identification.md): advice only, the house's own
             // thermostats act.
             {"advisory", s.advisory},
-            // The excitation day's staggered openings (docs/identification.md), not the
+            // The excitation day's rotation of valve openings (docs/identification.md), not the
             // comfort MPC's choice.
             {"excitation", sp.source == SetpointSource::kExcitation},
             {"notes", s.notes}};

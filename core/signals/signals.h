@@ -54,7 +54,7 @@ enum class SetpointSource {
   kFlexOff,     // the flex plan has the heat pump off this hour
   kFallback,    // a rule-based setpoint because the MPC could not be used (see reason)
   kRuleBased,   // the rule-based baseline controller (simulation comparisons)
-  // The excitation day's staggered valve openings under the comfort guard
+  // The excitation day's rotation of valve openings under the comfort guard
   // (core/control/excitation_schedule.h). Last, so stored states keep their numbers.
   kExcitation,
 };
