@@ -310,7 +310,7 @@ int RunSimulate(const SimulateOptions& o) {
   }
   if (o.excitation_day >= 0) {
     // docs/identification.md, "The excitation day": the hierarchy's valves follow the
-    // staggered openings for that day of the scenario; a thermostat has no such day.
+    // excitation rotation for that day of the scenario; a thermostat has no such day.
     bool applied = false;
     for (const std::unique_ptr<Controller>& c : controllers) {
       if (auto* mpc = dynamic_cast<ControlLoopController*>(c.get())) {
@@ -476,15 +476,16 @@ void AddSimulateCommand(CLI::App* parent, CommandRun* run) {
       ->capture_default_str();
   c->add_option("--house", o->house, "the house file (default <share>/houses/bk2020.json)")
       ->check(ReadableFile("house file"));
-  c->add_option("--data-dir", o->data_dir,
-                "scenario data folder (default <share>/data; ../shared/data has the same layout)")
+  c->add_option(
+       "--data-dir", o->data_dir,
+       "scenario data folder (default <share>/data; another needs its layout, data/README.md)")
       ->check(CLI::ExistingDirectory);
   c->add_option("--json", o->json, "KPIs as JSON, an object keyed by controller name");
   c->add_option("--csv", o->csv,
                 "15-minute time series (with --compare one file per controller, the name "
                 "before the extension)");
   c->add_option("--excitation-day", o->excitation_day,
-                "run an excitation day (staggered valve openings inside the comfort band, "
+                "run an excitation day (a rotation of valve openings inside the comfort band, "
                 "docs/identification.md) on this day of the scenario, 0 = the first; mpc only")
       ->check(CLI::Range(0, 59));
   c->add_option("--plot", o->plot, "PNG charts via gnuplot, with the script and data used");
