@@ -50,8 +50,8 @@ std::vector<MqttMessage> ActuationMessages(const MqttTopics& topics, const std::
 std::vector<std::string> PublishedTopicPatterns(const MqttTopics& topics) {
   std::vector<std::string> out = {topics.Availability()};
   for (const char* leaf :
-       {"setpoints", "budget", "state", "references", "kpis", "step", "result", "error",
-        "actuation/heat_pump/enable", "actuation/heat_pump/supply_temperature_c",
+       {"setpoints", "budget", "state", "references", "grid_limits", "kpis", "step", "result",
+        "error", "actuation/heat_pump/enable", "actuation/heat_pump/supply_temperature_c",
         "actuation/heat_pump/curve_offset_k", "actuation/heat_pump/curve_supply_c",
         "actuation/heat_pump/sg_ready_state", "actuation/heat_pump/relay_1",
         "actuation/heat_pump/relay_2", "actuation/rooms/+/valve", "actuation/rooms/+/target_c"}) {
@@ -62,8 +62,8 @@ std::vector<std::string> PublishedTopicPatterns(const MqttTopics& topics) {
 
 std::vector<std::string> CommandTopicPatterns(const MqttTopics& topics) {
   std::vector<std::string> out;
-  for (const char* leaf :
-       {"measurements", "references/set", "rooms/+/reference/set", "forecasts/+/set", "mode/set"}) {
+  for (const char* leaf : {"measurements", "references/set", "rooms/+/reference/set",
+                           "forecasts/+/set", "mode/set", "grid_limits/set"}) {
     out.push_back(topics.House("+", leaf));
   }
   return out;

@@ -14,6 +14,7 @@
 #include "server/automation/home_assistant.h"
 #include "server/automation/mqtt_actuation.h"
 #include "service/history.h"
+#include "service/wire_grid_limits.h"
 #include "service/wire_output.h"
 
 namespace heatmpc::cli {
@@ -427,6 +428,8 @@ void MqttBridge::PublishHouse(const std::shared_ptr<service::HouseRuntime>& runt
       {"budget", service::BudgetJson(snapshot->plan, snapshot->plan_computed_wall_s).dump()},
       {"state", service::StateJson(*snapshot, config).dump()},
       {"references", service::ReferencesJson(*snapshot, config).dump()},
+      // What is in force (GET .../grid-limits): its 48 h window moves with each step.
+      {"grid_limits", service::GridLimitsResourceJson(*snapshot, config).dump()},
       {"step", StepJson(setpoints).dump()}};
   for (const auto& [leaf, payload] : topics) {
     const std::string topic = topics_.House(config.id, leaf);

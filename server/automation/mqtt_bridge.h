@@ -149,7 +149,7 @@ class MqttBridge {
     std::weak_ptr<service::HouseRuntime> runtime;  // the one announced (expired: replaced)
     std::set<std::string> discovery;
     std::set<std::string> actuation;
-    std::set<std::string> outputs;  // setpoints, budget, state, references, step, kpis
+    std::set<std::string> outputs;  // setpoints, budget, state, references, grid_limits, step, kpis
   };
   std::map<std::string, RetainedTopics> retained_;
 

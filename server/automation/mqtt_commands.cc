@@ -4,6 +4,7 @@
 
 #include "api/http_types.h"
 #include "core/common/time.h"
+#include "service/wire_grid_limits.h"
 #include "service/wire_input.h"
 #include "service/wire_output.h"
 
@@ -130,6 +131,24 @@ MqttReply Mode(service::Service* service, const MqttTopics& topics, const std::s
   return {topics.House(house_id, "result"), result.dump(), true};
 }
 
+// P/H/grid_limits/set: the body of PUT .../grid-limits, through the same parser and the same
+// store call, so a push over MQTT replaces the earlier ones as a PUT does (an empty list
+// clears them). The answer is REST's body (GET .../grid-limits).
+MqttReply GridLimits(const MqttTopics& topics, service::HouseRuntime* house,
+                     const std::string& topic, const json& body) {
+  const std::string& id = house->house().id;
+  std::vector<GridLimitInterval> intervals;
+  if (Status s = service::ParseGridLimits(body, house->house(), &intervals); !s.ok()) {
+    return StatusReply(topics, id, topic, s);
+  }
+  if (Status s = house->SetGridLimits(intervals); !s.ok()) {
+    return StatusReply(topics, id, topic, s);
+  }
+  json result = service::GridLimitsResourceJson(*house->snapshot(), house->house());
+  result["topic"] = topic;
+  return {topics.House(id, "result"), result.dump(), true};
+}
+
 }  // namespace
 
 bool IsCommandTopic(const MqttTopics& topics, const std::string& topic) {
@@ -137,7 +156,9 @@ bool IsCommandTopic(const MqttTopics& topics, const std::string& topic) {
   if (topic.compare(0, head.size(), head) != 0) return false;
   const std::vector<std::string> l = TopicLevels(topic.substr(head.size()));
   if (l.size() == 2) return l[1] == "measurements";
-  if (l.size() == 3) return (l[1] == "references" || l[1] == "mode") && l[2] == "set";
+  if (l.size() == 3) {
+    return (l[1] == "references" || l[1] == "mode" || l[1] == "grid_limits") && l[2] == "set";
+  }
   if (l.size() == 4) {
     return l[1] == "forecasts" && l[3] == "set" &&
            (l[2] == "weather" || l[2] == "prices" || l[2] == "pv");
@@ -168,6 +189,7 @@ MqttReply HandleCommand(service::Service* service, const MqttTopics& topics,
   StatusOr<json> body = service::ParseJsonBody(payload);
   if (!body.ok()) return StatusReply(topics, house_id, topic, body.status());
   if (l.size() == 2) return Measurements(service, topics, house.get(), topic, *body);
+  if (l.size() == 3 && l[1] == "grid_limits") return GridLimits(topics, house.get(), topic, *body);
   if (l.size() == 3) return References(topics, house.get(), topic, *body, false);
   if (l.size() == 4) return Forecast(service, topics, house.get(), topic, *body, l[2]);
   // P/H/rooms/R/reference/set: a bare number, as Home Assistant's climate entity sends it.

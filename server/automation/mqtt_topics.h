@@ -4,6 +4,7 @@
 //   P/status                         availability: "online", the last will "offline" (retained)
 //   P/H/setpoints, P/H/budget,       the REST bodies of GET .../setpoints, budget, state,
 //   P/H/state, P/H/references        references (retained, QoS 0, republished at reconnect)
+//   P/H/grid_limits                  GET .../grid-limits: the pushed limits and those in force
 //   P/H/kpis                         GET .../kpis over the house clock's UTC day so far
 //   P/H/step                         {"time", "source", "reason", "stale", "notes"}
 //   P/H/measurements                 in: the body of POST .../measurements
@@ -11,6 +12,7 @@
 //   P/H/rooms/R/reference/set        in: one room's reference as a bare number ("21.5")
 //   P/H/forecasts/K/set              in: the body of PUT .../forecasts/K (weather, prices, pv)
 //   P/H/mode/set                     in: shadow | active (bare, as Home Assistant's select sends)
+//   P/H/grid_limits/set              in: the body of PUT .../grid-limits
 //   P/H/actuation/...                out: one retained topic per actuation output
 //                                    (server/automation/mqtt_actuation.h)
 //   P/H/result                       out: what a command did ({"topic", ...the REST body})

@@ -1,6 +1,8 @@
 // The MQTT bridge against a real broker (Debian's mosquitto, started on a free loopback port
 // for the test): the actuation topics are published retained, mode/set answers on the result
-// topic, and the discovery configs and retained topics of a deleted house, or of a room a
+// topic, grid limits pushed on grid_limits/set are stored (or refused on the error topic
+// naming the field) and what is in force is on the retained grid_limits topic, and the
+// discovery configs and retained topics of a deleted house, or of a room a
 // replaced house no longer has, are removed with empty retained messages.
 #include <gtest/gtest.h>
 #include <mosquitto.h>
@@ -70,9 +72,9 @@ class Watcher {
     std::lock_guard<std::mutex> lock(mutex_);
     return last_;
   }
-  void Publish(const std::string& topic, const std::string& payload) {
+  void Publish(const std::string& topic, const std::string& payload, bool retain = false) {
     mosquitto_publish(mosq_, nullptr, topic.c_str(), static_cast<int>(payload.size()),
-                      payload.data(), 1, false);
+                      payload.data(), 1, retain);
   }
   // Polls until pred holds; false after 10 s (a broker round trip takes milliseconds).
   template <typename Pred>
@@ -170,6 +172,61 @@ TEST_F(MqttBridgeBroker, ActuationTopicsAndModeSetOverTheBroker) {
     auto sp = watcher_->Last("heatmpc/default/setpoints");
     return sp && !sp->empty() && nlohmann::json::parse(*sp)["advisory"] == true;
   }));
+}
+
+TEST_F(MqttBridgeBroker, GridLimitsPushedOverTheBroker) {
+  using nlohmann::json;
+  const std::string h = "/api/v1/houses/default";
+  ASSERT_EQ(Call("POST", h + "/measurements", Sample(kT0, 20.0)).status, 200);
+  auto lock = [](int64_t from_s, int64_t to_s) {
+    return json{{"from", FormatTime(from_s)}, {"to", FormatTime(to_s)}, {"lock", true}};
+  };
+  // A retained push (replayed by the broker at the bridge's subscription) is never run.
+  watcher_->Publish("heatmpc/default/grid_limits/set",
+                    json{{"intervals", {lock(kT0 + 900, kT0 + 1800)}}}.dump(), true);
+  ASSERT_TRUE(watcher_->WaitFor([&] { return Holds("heatmpc/default/grid_limits/set"); }));
+  StartBridge();
+  ASSERT_TRUE(watcher_->WaitFor([&] { return Holds("heatmpc/default/error"); }));
+  EXPECT_EQ(json::parse(*watcher_->Last("heatmpc/default/error"))["error"]["code"],
+            "retained_command");
+  EXPECT_TRUE(Json(Call("GET", h + "/grid-limits"))["pushed"].empty());
+  auto pushed = [&](const std::string& topic) {
+    auto v = watcher_->Last(topic);
+    return v && !v->empty() ? json::parse(*v)["pushed"].size() : size_t{99};
+  };
+  // At start: what is in force (nothing pushed yet) on the retained state topic.
+  ASSERT_TRUE(watcher_->WaitFor([&] { return pushed("heatmpc/default/grid_limits") == 0; }));
+
+  // A good push: stored (GET shows it), answered on the result topic, the state follows.
+  const json good = {{"intervals", {lock(kT0 + 3600, kT0 + 7200)}}};
+  watcher_->Publish("heatmpc/default/grid_limits/set", good.dump());
+  ASSERT_TRUE(watcher_->WaitFor([&] { return pushed("heatmpc/default/result") == 1; }));
+  const json result = json::parse(*watcher_->Last("heatmpc/default/result"));
+  EXPECT_EQ(result["topic"], "heatmpc/default/grid_limits/set");
+  const json stored = Json(Call("GET", h + "/grid-limits"));
+  ASSERT_EQ(stored["pushed"].size(), 1u);
+  EXPECT_EQ(stored["pushed"][0], good["intervals"][0]);
+  EXPECT_TRUE(watcher_->WaitFor([&] { return pushed("heatmpc/default/grid_limits") == 1; }));
+  EXPECT_EQ(json::parse(*watcher_->Last("heatmpc/default/grid_limits")), stored);
+
+  // Bad pushes: answered on the error topic naming the field; nothing stored.
+  json many = json::array();
+  for (int k = 0; k < 4; ++k) many.push_back(lock(kT0 + k * 7200, kT0 + k * 7200 + 1800));
+  const std::pair<json, std::string> bad[] = {
+      {json{{"intervals", {lock(kT0 + 7200, kT0 + 3600)}}}, "/intervals/0/to"},
+      {json{{"intervals", many}}, "/intervals/"}};  // more locks a day than max_locks_per_day
+  for (const auto& [body, field] : bad) {
+    watcher_->Publish("heatmpc/default/error", "");  // forget the last error
+    ASSERT_TRUE(watcher_->WaitFor([&] { return watcher_->Last("heatmpc/default/error") == ""; }));
+    watcher_->Publish("heatmpc/default/grid_limits/set", body.dump());
+    ASSERT_TRUE(watcher_->WaitFor([&] { return Holds("heatmpc/default/error"); })) << body;
+    const json error = json::parse(*watcher_->Last("heatmpc/default/error"));
+    EXPECT_EQ(error["topic"], "heatmpc/default/grid_limits/set");
+    EXPECT_EQ(error["http_status"], 422);
+    EXPECT_EQ(error["error"]["field"].get<std::string>().rfind(field, 0), 0u) << error.dump();
+    EXPECT_EQ(Json(Call("GET", h + "/grid-limits")), stored) << "nothing stored: " << body;
+  }
+  EXPECT_EQ(pushed("heatmpc/default/grid_limits"), 1u);
 }
 
 TEST_F(MqttBridgeBroker, DeletedHousesAndRoomsLeaveHomeAssistant) {

@@ -105,6 +105,50 @@ TEST_F(MqttCommands, ForecastsAsRestBodies) {
             Json(Call("PUT", kH + "/forecasts/prices", bad))["error"]);
 }
 
+TEST_F(MqttCommands, GridLimitsAsRestBodies) {
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0, 20.0)).status, 200);
+  auto lock = [](int64_t from_s, int64_t to_s) {
+    return json{{"from", FormatTime(from_s)}, {"to", FormatTime(to_s)}, {"lock", true}};
+  };
+  // Bad bodies: REST's error (field named), nothing stored. The checks of the REST test
+  // (tests/api/grid_limits_test.cc) are the parser's; these show MQTT reaches the same one.
+  json many = json::array();
+  for (int k = 0; k < 4; ++k) many.push_back(lock(kT0 + k * 7200, kT0 + k * 7200 + 1800));
+  const std::string bad[] = {
+      "{not json", "[]", json{{"intervals", {lock(kT0 + 7200, kT0 + 3600)}}}.dump(),
+      json{{"intervals", {{{"from", FormatTime(kT0)}, {"to", FormatTime(kT0 + 3600)}}}}}.dump(),
+      json{{"intervals", many}}.dump()};
+  for (const std::string& body : bad) {
+    const api::Response rest = Call("PUT", kH + "/grid-limits", body);
+    const cli::MqttReply mqtt = Send("grid_limits/set", body);
+    EXPECT_FALSE(mqtt.ok) << body;
+    EXPECT_EQ(mqtt.topic, "heatmpc/default/error");
+    const json reply = json::parse(mqtt.payload);
+    EXPECT_EQ(reply["error"], Json(rest)["error"]) << body;
+    EXPECT_EQ(reply["http_status"], rest.status) << body;
+    EXPECT_EQ(reply["topic"], "heatmpc/default/grid_limits/set");
+  }
+  EXPECT_EQ(json::parse(Send("grid_limits/set", bad[2]).payload)["error"]["field"],
+            "/intervals/0/to");
+  EXPECT_TRUE(Json(Call("GET", kH + "/grid-limits"))["pushed"].empty());
+
+  // A good body: stored as a PUT stores it, answered with REST's body.
+  const std::string good = json{{"intervals", {lock(kT0 + 3600, kT0 + 7200)}}}.dump();
+  cli::MqttReply reply = Send("grid_limits/set", good);
+  ASSERT_TRUE(reply.ok) << reply.payload;
+  EXPECT_EQ(reply.topic, "heatmpc/default/result");
+  json answer = json::parse(reply.payload);
+  EXPECT_EQ(answer["topic"], "heatmpc/default/grid_limits/set");
+  answer.erase("topic");
+  EXPECT_EQ(answer, Json(Call("GET", kH + "/grid-limits")));
+  EXPECT_EQ(answer["pushed"][0]["from"], FormatTime(kT0 + 3600));
+  // A bad push after it leaves it in force; an empty list clears it.
+  EXPECT_FALSE(Send("grid_limits/set", bad[4]).ok);
+  EXPECT_EQ(Json(Call("GET", kH + "/grid-limits"))["pushed"].size(), 1u);
+  ASSERT_TRUE(Send("grid_limits/set", R"({"intervals":[]})").ok);
+  EXPECT_TRUE(Json(Call("GET", kH + "/grid-limits"))["pushed"].empty());
+}
+
 TEST_F(MqttCommands, UnknownHouseAndOversizedPayload) {
   cli::MqttReply reply =
       cli::HandleCommand(service_.get(), topics_, limits_, "heatmpc/nohouse/measurements", "{}");
@@ -129,6 +173,8 @@ TEST_F(MqttCommands, OnlyTheCommandTopicsAreCommands) {
   EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/references/set"));
   EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/rooms/0.1/reference/set"));
   EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/forecasts/prices/set"));
+  EXPECT_TRUE(cli::IsCommandTopic(topics_, "heatmpc/h/grid_limits/set"));
+  EXPECT_FALSE(cli::IsCommandTopic(topics_, "heatmpc/h/grid_limits"));
   EXPECT_FALSE(cli::IsCommandTopic(topics_, "heatmpc/h/forecasts/tides/set"));
   EXPECT_FALSE(cli::IsCommandTopic(topics_, "heatmpc/h/setpoints"));
   EXPECT_FALSE(cli::IsCommandTopic(topics_, "heatmpc/h/references"));
