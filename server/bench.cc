@@ -48,6 +48,7 @@ void AddBenchCommand(CLI::App* parent, CommandRun* run) {
   AddBenchServer(bench, run);
   AddBenchFleet(bench, run);
   AddBenchIdentify(bench, run);
+  AddBenchMqtt(bench, run);
 }
 
 }  // namespace heatmpc::cli

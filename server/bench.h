@@ -27,5 +27,6 @@ void AddBenchComfort(CLI::App* bench, CommandRun* run);
 void AddBenchServer(CLI::App* bench, CommandRun* run);
 void AddBenchFleet(CLI::App* bench, CommandRun* run);     // server/bench_fleet.cc
 void AddBenchIdentify(CLI::App* bench, CommandRun* run);  // server/identify.cc
+void AddBenchMqtt(CLI::App* bench, CommandRun* run);      // server/bench_mqtt.cc
 
 }  // namespace heatmpc::cli
