@@ -376,7 +376,14 @@ json Schemas() {
                           {"heat_pump_on", Bool("planned on")},
                           {"price_dkk_per_kwh", Num("price, DKK/kWh")},
                           {"mean_room_temperature_c", Num("predicted, C")},
-                          {"mean_floor_temperature_c", Num("predicted, C")}});
+                          {"mean_floor_temperature_c", Num("predicted, C")},
+                          {"room_heat_power_w", [] {
+                             json a = Array(Num("W"));
+                             a["description"] =
+                                 "the per-room plan's heat into each room's floor, W, in the "
+                                 "house's room order (only in a plan whose source is room_plan)";
+                             return a;
+                           }()}});
   s["Budget"] = Obj(
       {{"computed_at", NullableTime("wall-clock time the plan was computed (as the setpoints' "
                                     "computed_at); null when not known")},
@@ -403,7 +410,17 @@ json Schemas() {
        {"proven_optimal", Bool("outcome is optimal")},
        {"solve_time_ms", Num("ms")},
        {"source",
-        {{"type", "string"}, {"nullable", true}, {"description", "the planner (flex_mpc)"}}},
+        {{"type", "string"},
+         {"nullable", true},
+         {"description",
+          "the planner: flex_mpc (the mean room, single-zone model) or room_plan (every room, "
+          "flex_mpc.upper_layer per_room)"}}},
+       {"note",
+        {{"type", "string"},
+         {"nullable", true},
+         {"description",
+          "how the plan was made when people should know, e.g. a per-room plan "
+          "that fell back to the mean room's and why; null otherwise"}}},
        {"reason",
         {{"type", "string"},
          {"nullable", true},

@@ -85,15 +85,17 @@ json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) 
     heat_kwh += p.heat_power_w / 1000.0 * step_h;
     grid_kwh += p.grid_power_w / 1000.0 * step_h;
     on_hours += p.heat_pump_on ? step_h : 0.0;
-    points.push_back({{"time", FormatTime(p.time_s)},
-                      {"heat_power_w", p.heat_power_w},
-                      {"electric_power_w", p.electric_power_w},
-                      {"grid_power_w", p.grid_power_w},
-                      {"pv_power_w", p.pv_power_w},
-                      {"heat_pump_on", p.heat_pump_on},
-                      {"price_dkk_per_kwh", p.price_dkk_per_kwh},
-                      {"mean_room_temperature_c", CelsiusForOutput(p.mean_room_temperature_k)},
-                      {"mean_floor_temperature_c", CelsiusForOutput(p.mean_floor_temperature_k)}});
+    json point = {{"time", FormatTime(p.time_s)},
+                  {"heat_power_w", p.heat_power_w},
+                  {"electric_power_w", p.electric_power_w},
+                  {"grid_power_w", p.grid_power_w},
+                  {"pv_power_w", p.pv_power_w},
+                  {"heat_pump_on", p.heat_pump_on},
+                  {"price_dkk_per_kwh", p.price_dkk_per_kwh},
+                  {"mean_room_temperature_c", CelsiusForOutput(p.mean_room_temperature_k)},
+                  {"mean_floor_temperature_c", CelsiusForOutput(p.mean_floor_temperature_k)}};
+    if (!p.room_heat_power_w.empty()) point["room_heat_power_w"] = p.room_heat_power_w;
+    points.push_back(std::move(point));
   }
   // computed_at is the wall clock, as the setpoints' is; planned_at the house time.
   return {{"computed_at", computed_wall_s ? json(FormatTime(computed_wall_s)) : json(nullptr)},
@@ -117,6 +119,7 @@ json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) 
           {"proven_optimal", plan->proven_optimal()},
           {"solve_time_ms", plan->solve_time_ms},
           {"source", plan->source},
+          {"note", plan->note.empty() ? json(nullptr) : json(plan->note)},
           {"reason",
            plan->proven_optimal() ? json(nullptr) : json(SolveOutcomeMessage(plan->outcome))}};
 }

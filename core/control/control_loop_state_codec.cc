@@ -110,7 +110,13 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
       out << "point " << b.time_s << " " << Hex(b.heat_power_w) << " " << Hex(b.electric_power_w)
           << " " << Hex(b.grid_power_w) << " " << Hex(b.pv_power_w) << " "
           << (b.heat_pump_on ? 1 : 0) << " " << Hex(b.price_dkk_per_kwh) << " "
-          << Hex(b.mean_room_temperature_k) << " " << Hex(b.mean_floor_temperature_k) << "\n";
+          << Hex(b.mean_room_temperature_k) << " " << Hex(b.mean_floor_temperature_k);
+      // The per-room plan's heat per room, when there is one (older states end here).
+      if (!b.room_heat_power_w.empty()) {
+        out << " " << b.room_heat_power_w.size();
+        for (double q : b.room_heat_power_w) out << " " << Hex(q);
+      }
+      out << "\n";
     }
   }
   // Did the house follow (core/control/following.h): one line per actuator judged so far.
@@ -203,6 +209,14 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
           !ParseDouble(fields, &b.mean_room_temperature_k) ||
           !ParseDouble(fields, &b.mean_floor_temperature_k)) {
         return bad(key);
+      }
+      size_t room_count = 0;
+      if (fields >> room_count) {
+        if (room_count > 10000) return bad(key);
+        b.room_heat_power_w.resize(room_count);
+        for (double& q : b.room_heat_power_w) {
+          if (!ParseDouble(fields, &q)) return bad(key);
+        }
       }
       b.heat_pump_on = on == 1;
       s.plan->points.push_back(b);

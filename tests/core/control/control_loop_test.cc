@@ -135,7 +135,10 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   }
   BudgetPlan plan;
   plan.computed_at_s = kT0;
-  plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5, {}}};
+  // The second point as a per-room plan makes it: heat per room.
+  plan.points = {
+      {kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5, {}},
+      {kT0 + 3600, 900.0, 300.0, 300.0, 0.0, true, 0.7, 294.1, 296.4, {600.5, 0.0, 299.5}}};
   plan.energy_cost_dkk = 12.5;
   plan.tracking_cost_dkk = 3.25;
   plan.outcome = SolveOutcome::kBudgetReached;
@@ -165,6 +168,9 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   EXPECT_TRUE(restored->ekf == state.ekf);
   EXPECT_EQ(restored->plan->source, "a source with spaces %");
   EXPECT_EQ(restored->plan->outcome, SolveOutcome::kBudgetReached);
+  ASSERT_EQ(restored->plan->points.size(), 2u);
+  EXPECT_TRUE(restored->plan->points[0].room_heat_power_w.empty());
+  EXPECT_EQ(restored->plan->points[1].room_heat_power_w, (std::vector<double>{600.5, 0.0, 299.5}));
 
   ControlLoopState a = state, b = *restored;
   auto ra = loop->Step(Inputs(kT0 + 10 * 900, 21.5), &a);
@@ -688,6 +694,55 @@ TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
   EXPECT_EQ(restored->plan->outcome, SolveOutcome::kOptimal);
   EXPECT_EQ(restored->plan->points.size(), 1u);
   EXPECT_TRUE(restored->ekf == state.ekf);
+}
+
+}  // namespace
+}  // namespace heatmpc
+
+namespace heatmpc {
+namespace {
+
+// flex_mpc.upper_layer "per_room": the hourly plan is made for every room (source
+// room_plan, heat per room summing to the hour's heat), and in the quarters the pump runs
+// the valves of rooms the plan gives no heat stay closed unless they are cooling.
+TEST(ControlLoop, PerRoomPlanSharesTheHoursHeatAndClosesTheRoomsItLeavesOut) {
+  HouseConfig house = testing::DefaultHouse();
+  house.flex_mpc.upper_layer = UpperLayer::kPerRoom;
+  auto loop = MakeLoop({}, {}, house);
+  ControlLoopState state = loop->InitialState(kT0);
+  const int n = static_cast<int>(house.rooms.size());
+  int plans = 0, heating_quarters = 0;
+  std::optional<BudgetPlan> plan;
+  for (int k = 0; k < 12; ++k) {
+    ControlStepInputs in = Inputs(kT0 + k * 900, 21.0);
+    in.measurement.outdoor_temperature_k = KelvinFromCelsius(-6.0);
+    StatusOr<ControlStepResult> r = loop->Step(in, &state);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    if (r->plan) {
+      ++plans;
+      plan = r->plan;
+      EXPECT_EQ(plan->source, "room_plan");
+      EXPECT_TRUE(plan->proven_optimal());
+      for (const BudgetPoint& p : plan->points) {
+        ASSERT_EQ(p.room_heat_power_w.size(), static_cast<size_t>(n));
+        double sum_w = 0.0;
+        for (double q : p.room_heat_power_w) sum_w += q;
+        EXPECT_NEAR(sum_w, p.heat_power_w, 1e-6);
+      }
+    }
+    ASSERT_TRUE(plan.has_value());
+    const BudgetPoint* now = plan->PointAt(in.time_s);
+    ASSERT_NE(now, nullptr);
+    if (!r->setpoints.heat_pump_on || r->setpoints.source != SetpointSource::kComfortMpc) continue;
+    ++heating_quarters;
+    for (int i = 0; i < n; ++i) {
+      if (now->room_heat_power_w[i] < 0.02 * now->heat_power_w) {
+        EXPECT_FALSE(r->setpoints.valves_open[i]) << "room " << house.rooms[i].id << " slot " << k;
+      }
+    }
+  }
+  EXPECT_GE(plans, 3);
+  EXPECT_GT(heating_quarters, 0);
 }
 
 }  // namespace
