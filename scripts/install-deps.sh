@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev
-  coinor-libipopt-dev coinor-libbonmin-dev coinor-libcbc-dev
+  coinor-libipopt-dev coinor-libbonmin-dev coinor-libcbc-dev coinor-libclp-dev
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev

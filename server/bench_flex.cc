@@ -14,8 +14,10 @@
 
 #include "core/common/units.h"
 #include "core/control/flex_mpc.h"
+#include "core/control/room_plan_mpc.h"
 #include "core/reference/flex_instances.h"
 #include "core/reference/flex_reference.h"
+#include "core/reference/room_plan_reference.h"
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
@@ -35,7 +37,28 @@ struct BenchFlexOptions {
   long long lock_windows = 0;  // per day
   double lock_duration_h = 2.0;
   double power_cap_w = 0.0;  // 0: none
+  bool per_room = false;     // the per-room upper layer instead of the flex MPC
 };
+
+// The per-room plan's input for a random flex instance: every room and floor at the
+// instance's single-zone state plus its own offset (uniform +-0.8 K), the references the
+// instance's, per room.
+RoomPlanInput RoomPlanInstance(const HouseConfig& house, const FlexMpcInput& flex,
+                               std::mt19937_64& rng) {
+  const int n = static_cast<int>(house.rooms.size());
+  const int h = static_cast<int>(flex.reference_k.size());
+  std::uniform_real_distribution<double> offset_k(-0.8, 0.8);
+  RoomPlanInput in;
+  in.flex = flex;
+  in.multizone_state_k.resize(2 * n);
+  for (int i = 0; i < n; ++i) {
+    in.multizone_state_k(i) = flex.state_k(0) + offset_k(rng);
+    in.multizone_state_k(n + i) = flex.state_k(1) + offset_k(rng);
+  }
+  in.room_reference_k.resize(n, h);
+  for (int j = 0; j < h; ++j) in.room_reference_k.col(j).setConstant(flex.reference_k[j]);
+  return in;
+}
 
 // n lock windows of duration_steps per day of the horizon at random, non-overlapping
 // starts, none before first_step (a lock right at the start could cut a run the history
@@ -72,6 +95,11 @@ int RunBenchFlex(const BenchFlexOptions& o) {
   house.flex_mpc.horizon_steps =
       static_cast<int>(std::lround(horizon_h * kSecondsPerHour / house.flex_mpc.sample_time_s));
   StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+  StatusOr<RoomPlanMpc> per_room = RoomPlanMpc::Create(house);
+  if (!per_room.ok()) {
+    std::fprintf(stderr, "heatmpc bench flex: %s\n", per_room.status().message().c_str());
+    return 1;
+  }
   if (!mpc.ok()) {
     std::fprintf(stderr, "heatmpc bench flex: %s\n", mpc.status().message().c_str());
     return 1;
@@ -79,6 +107,7 @@ int RunBenchFlex(const BenchFlexOptions& o) {
   std::mt19937_64 rng(static_cast<uint64_t>(seed));
   // A generator of its own for the grid limits, so the instances stay those without them.
   std::mt19937_64 limits_rng(static_cast<uint64_t>(seed) * 7919 + 1);
+  std::mt19937_64 room_rng(static_cast<uint64_t>(seed) * 104729 + 3);  // per-room offsets
   const int horizon = house.flex_mpc.horizon_steps;
   const double step_s = house.flex_mpc.sample_time_s;
   const int steps_per_day = static_cast<int>(std::lround(86400.0 / step_s));
@@ -97,6 +126,30 @@ int RunBenchFlex(const BenchFlexOptions& o) {
       locked_steps += std::count(in.heat_pump_locked.begin(), in.heat_pump_locked.end(), true);
     }
     if (o.power_cap_w > 0.0) in.electric_power_max_w.assign(horizon, o.power_cap_w);
+    if (o.per_room) {
+      const RoomPlanInput room_in = RoomPlanInstance(house, in, room_rng);
+      StatusOr<RoomPlanResult> r = per_room->Solve(room_in, {.time_budget_ms = budget_ms});
+      if (!r.ok()) {
+        std::fprintf(stderr, "heatmpc bench flex: %s\n", r.status().message().c_str());
+        return 1;
+      }
+      ms.push_back(r->plan.solve_time_ms);
+      nodes.push_back(r->plan.nodes);
+      proven += r->plan.proven_optimal();
+      if (verify) {
+        StatusOr<RoomPlanReferenceResult> ref = SolveRoomPlanByEnumeration(*per_room, room_in);
+        if (!ref.ok()) {
+          std::fprintf(stderr, "heatmpc bench flex: reference: %s\n",
+                       ref.status().message().c_str());
+          return 1;
+        }
+        reference_ms += ref->solve_time_ms;
+        const double gap = r->plan.objective_dkk - ref->objective_dkk;
+        worst_gap_dkk = std::max(worst_gap_dkk, std::abs(gap));
+        if (std::abs(gap) <= 1e-5 * std::max(1.0, std::abs(ref->objective_dkk)) + 1e-4) ++matched;
+      }
+      continue;
+    }
     StatusOr<FlexMpcResult> r = mpc->Solve(in, {.time_budget_ms = budget_ms});
     if (!r.ok()) {
       std::fprintf(stderr, "heatmpc bench flex: %s\n", r.status().message().c_str());
@@ -124,9 +177,10 @@ int RunBenchFlex(const BenchFlexOptions& o) {
         "{\"instances\": %lld, \"horizon_h\": %lld, \"seed\": %lld, \"median_ms\": %.3f, "
         "\"p99_ms\": %.3f, \"max_ms\": %.3f, \"proven_optimal\": %lld, \"median_nodes\": %.0f, "
         "\"max_nodes\": %.0f, \"lock_windows_per_day\": %lld, \"lock_duration_h\": %.2f, "
-        "\"locked_steps_per_instance\": %.2f, \"power_cap_w\": %.0f",
+        "\"locked_steps_per_instance\": %.2f, \"power_cap_w\": %.0f, \"planner\": \"%s\"",
         instances, horizon_h, seed, t.median, t.p99, t.max, proven, n.median, n.max, o.lock_windows,
-        o.lock_duration_h, static_cast<double>(locked_steps) / instances, o.power_cap_w);
+        o.lock_duration_h, static_cast<double>(locked_steps) / instances, o.power_cap_w,
+        o.per_room ? "room_plan" : "flex_mpc");
     if (verify) {
       std::printf(
           ", \"matched_enumeration\": %lld, \"max_abs_difference_dkk\": %.3g, "
@@ -136,9 +190,10 @@ int RunBenchFlex(const BenchFlexOptions& o) {
     std::printf("}\n");
   } else {
     std::printf(
-        "flex MPC, %lld instances, %lld h: median %.2f ms, p99 %.2f ms, max %.2f ms; "
+        "%s, %lld instances, %lld h: median %.2f ms, p99 %.2f ms, max %.2f ms; "
         "%lld proven optimal; nodes median %.0f, max %.0f\n",
-        instances, horizon_h, t.median, t.p99, t.max, proven, n.median, n.max);
+        o.per_room ? "per-room plan" : "flex MPC", instances, horizon_h, t.median, t.p99, t.max,
+        proven, n.median, n.max);
     if (o.lock_windows > 0 || o.power_cap_w > 0.0) {
       std::printf(
           "grid limits: %lld lock window(s) of %.2f h a day (%.1f locked steps per "
@@ -189,6 +244,9 @@ void AddBenchFlex(CLI::App* bench, CommandRun* run) {
                 "cap on the heat pump's electric power over the whole horizon, W (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  c->add_flag("--per-room", o->per_room,
+              "the per-room upper layer (flex_mpc.upper_layer per_room) on the same instances, "
+              "every room and floor at its own random offset from the instance's state");
   c->add_flag("--json", o->json, "JSON output");
   c->callback([o, run] { *run = [o] { return RunBenchFlex(*o); }; });
 }

@@ -273,6 +273,9 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
   add_switch_rows(fp->min_on_steps, true);
   add_switch_rows(fp->min_off_steps, false);
   built.on_column = L->on;
+  built.schedule_allowed = [rules](const std::vector<int8_t>& schedule) {
+    return rules.IsFeasible(schedule);
+  };
   L->problem = std::move(fp).value();
   return built;
 }

@@ -30,6 +30,8 @@
 // MILP solves are serialised by SolveMilp).
 
 #include <Eigen/Dense>
+#include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/common/status.h"
@@ -77,6 +79,9 @@ class RoomPlanMpc {
   struct Built {
     MilpProblem milp;
     std::vector<int> on_column;  // delta_j, H entries
+    // Whether an on/off schedule (H entries, 0 or 1) meets the switching rules with the
+    // input's history (the automaton of the flex MPC; the MILP has them as rows).
+    std::function<bool(const std::vector<int8_t>&)> schedule_allowed;
   };
   StatusOr<Built> Build(const RoomPlanInput& input) const;
 

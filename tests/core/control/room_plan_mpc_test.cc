@@ -11,7 +11,7 @@
 
 #include "core/common/units.h"
 #include "core/control/internal/flex_problem.h"
-#include "core/solvers/ipopt_qp.h"
+#include "core/reference/room_plan_reference.h"
 #include "tests/core/control/flex_test_support.h"
 #include "tests/support/test_house.h"
 
@@ -144,93 +144,24 @@ TEST(RoomPlanMpc, NamesTheFieldOfABadInput) {
   EXPECT_NE(r.status().message().find("room_reference_k"), std::string::npos);
 }
 
-// The MILP with its on/off columns fixed is an LP; Ipopt solves it as a QP with a zero
-// Hessian (dense, small horizons only).
-double SolveFixedWithIpopt(const MilpProblem& milp, const std::vector<int>& on_columns,
-                           const std::vector<int8_t>& schedule, bool* feasible) {
-  const int n = milp.column_count();
-  IpoptQp qp;
-  qp.hessian = Eigen::MatrixXd::Zero(n, n);
-  qp.gradient = Eigen::Map<const Eigen::VectorXd>(milp.objective().data(), n);
-  qp.lower = Eigen::Map<const Eigen::VectorXd>(milp.column_lower().data(), n);
-  qp.upper = Eigen::Map<const Eigen::VectorXd>(milp.column_upper().data(), n);
-  for (size_t j = 0; j < on_columns.size(); ++j) {
-    const double v = schedule[j];
-    if (v < qp.lower(on_columns[j]) || v > qp.upper(on_columns[j])) {
-      *feasible = false;
-      return 0.0;
-    }
-    qp.lower(on_columns[j]) = qp.upper(on_columns[j]) = v;
-  }
-  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(milp.row_count(), n);
-  for (const MilpProblem::Entry& e : milp.entries()) rows(e.row, e.column) += e.value;
-  std::vector<int> eq, le, ge;
-  for (int i = 0; i < milp.row_count(); ++i) {
-    const double lo = milp.row_lower()[i], hi = milp.row_upper()[i];
-    if (lo == hi) {
-      eq.push_back(i);
-      continue;
-    }
-    if (std::isfinite(hi)) le.push_back(i);
-    if (std::isfinite(lo)) ge.push_back(i);
-  }
-  qp.equality.resize(static_cast<int>(eq.size()), n);
-  qp.equality_rhs.resize(static_cast<int>(eq.size()));
-  for (size_t k = 0; k < eq.size(); ++k) {
-    qp.equality.row(k) = rows.row(eq[k]);
-    qp.equality_rhs(k) = milp.row_lower()[eq[k]];
-  }
-  const int m = static_cast<int>(le.size() + ge.size());
-  qp.inequality.resize(m, n);
-  qp.inequality_bound.resize(m);
-  int k = 0;
-  for (int i : le) {
-    qp.inequality.row(k) = rows.row(i);
-    qp.inequality_bound(k++) = milp.row_upper()[i];
-  }
-  for (int i : ge) {
-    qp.inequality.row(k) = -rows.row(i);
-    qp.inequality_bound(k++) = -milp.row_lower()[i];
-  }
-  Eigen::VectorXd start = Eigen::VectorXd::Zero(n);
-  StatusOr<IpoptQpResult> r =
-      SolveQpWithIpopt(qp, start, {.tolerance = 1e-9, .max_iterations = 3000});
-  *feasible = r.ok();
-  return r.ok() ? r->objective : 0.0;
-}
-
 // Every on/off schedule of a 6-hour horizon that the switching rules allow, each solved
-// apart by Ipopt: Cbc's plan is the best of them.
+// apart by Ipopt (core/reference/room_plan_reference.h): the branch and bound's plan is the
+// best of them.
 TEST(RoomPlanReference, MatchesIpoptEnumerationOverEveryOnOffSchedule) {
   const int h = 6;
   const HouseConfig house = WithHorizon(DefaultHouse(), h);
   StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
   ASSERT_TRUE(mpc.ok());
-  const HeatPumpConfig& hp = house.heat_pump;
-  const double step_s = house.flex_mpc.sample_time_s;
   for (int instance = 0; instance < 3; ++instance) {
     RoomPlanInput in = Day(house, instance == 0 ? -5.0 : 2.0, 1.0, instance == 2 ? -0.8 : 0.2, 0.5);
     for (int j = 0; j < h; ++j) in.flex.price_dkk_per_kwh[j] = 0.5 + ((j * 7 + instance * 3) % 5);
     StatusOr<RoomPlanResult> planned = mpc->Solve(in, {.time_budget_ms = 600000.0});
     ASSERT_TRUE(planned.ok()) << planned.status().message();
     ASSERT_TRUE(planned->plan.proven_optimal());
-    StatusOr<RoomPlanMpc::Built> built = mpc->Build(in);
-    ASSERT_TRUE(built.ok());
-    FlexSwitchingRules rules(SwitchingRuleSteps(hp.min_on_time_s, step_s),
-                             SwitchingRuleSteps(hp.min_off_time_s, step_s), {});
-    double best = std::numeric_limits<double>::infinity();
-    int solved = 0;
-    for (int pattern = 0; pattern < (1 << h); ++pattern) {
-      std::vector<int8_t> schedule(h);
-      for (int j = 0; j < h; ++j) schedule[j] = (pattern >> j) & 1;
-      if (!rules.IsFeasible(schedule)) continue;
-      bool feasible = false;
-      const double value = SolveFixedWithIpopt(built->milp, built->on_column, schedule, &feasible);
-      if (!feasible) continue;
-      ++solved;
-      best = std::min(best, value);
-    }
-    ASSERT_GT(solved, 3);
+    StatusOr<RoomPlanReferenceResult> reference = SolveRoomPlanByEnumeration(*mpc, in);
+    ASSERT_TRUE(reference.ok()) << reference.status().message();
+    ASSERT_GT(reference->schedules_solved, 3);
+    const double best = reference->objective_dkk;
     EXPECT_NEAR(planned->plan.objective_dkk, best, 1e-5 * std::max(1.0, std::abs(best)) + 1e-4)
         << "instance " << instance;
   }
