@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <string>
 
 namespace heatmpc {
@@ -213,13 +214,25 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
   open.push_back(Node{lp.getObjValue(), {}, {}});
   double best_open_bound = lp.getObjValue();
   bool stopped = false;
-  while (!open.empty()) {
-    std::pop_heap(open.begin(), open.end(), worse);
-    Node node = std::move(open.back());
-    open.pop_back();
-    best_open_bound = node.bound;
+  // Each branching dives into the child on the side the LP value rounds to (depth first,
+  // near the parent's basis, finding incumbents early); the other child waits in the heap,
+  // and when a dive ends the node with the best bound is taken next.
+  std::optional<Node> dive;
+  while (dive || !open.empty()) {
+    Node node;
+    const bool diving = dive.has_value();
+    if (diving) {
+      node = std::move(*dive);
+      dive.reset();
+    } else {
+      std::pop_heap(open.begin(), open.end(), worse);
+      node = std::move(open.back());
+      open.pop_back();
+      best_open_bound = node.bound;
+    }
     if (!best.empty() && gap_closed(node.bound)) {
-      open.clear();
+      if (diving) continue;
+      open.clear();  // the best bound left cannot beat the incumbent: proven
       break;
     }
     const double elapsed_s =
@@ -263,9 +276,9 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
     down.bound = up.bound = value;
     down.upper.emplace_back(branch, std::floor(v));
     up.lower.emplace_back(branch, std::ceil(v));
-    open.push_back(std::move(down));
-    std::push_heap(open.begin(), open.end(), worse);
-    open.push_back(std::move(up));
+    const bool up_first = v - std::floor(v) >= 0.5;
+    dive = up_first ? std::move(up) : std::move(down);
+    open.push_back(up_first ? std::move(down) : std::move(up));
     std::push_heap(open.begin(), open.end(), worse);
   }
   if (!best.empty()) {
@@ -276,6 +289,7 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
     result.objective = problem.ObjectiveOf(result.values);
     double bound = incumbent;
     for (const Node& node : open) bound = std::min(bound, node.bound);
+    if (dive) bound = std::min(bound, dive->bound);
     if (stopped) bound = std::min(bound, best_open_bound);
     result.best_bound = std::min(bound, result.objective);
     result.status = stopped ? MilpStatus::kFeasible : MilpStatus::kOptimal;
