@@ -30,8 +30,8 @@ Status Service::EnsureModelRecord(const std::string& id, const std::string& hous
   if (model->active_version > 0) return Status::Ok();
   const int64_t now_s = options_.now_s();
   if (model->updated_at_s == 0) {
-    if (Status s = store_->houses().SetHouseMode(id, mode, now_s,
-                                        {now_s, "mode_set", "house starts in " + mode + " mode"});
+    if (Status s = store_->houses().SetHouseMode(
+            id, mode, now_s, {now_s, "mode_set", "house starts in " + mode + " mode"});
         !s.ok()) {
       return s;
     }
@@ -42,8 +42,8 @@ Status Service::EnsureModelRecord(const std::string& id, const std::string& hous
   version.description = "the house file the house was created with";
   version.house_json = house_json;
   version.reason = "a house file is taken as given";
-  return store_->houses().AddModelVersion(id, &version, true,
-                                 {now_s, "model_version_added", "version 1: the house file"});
+  return store_->houses().AddModelVersion(
+      id, &version, true, {now_s, "model_version_added", "version 1: the house file"});
 }
 
 Status Service::ApplyModel(HouseRuntime* runtime) {
@@ -124,7 +124,7 @@ Status Service::SetMode(const std::string& id, const std::string& mode) {
   }
   const int64_t house_time_s = HouseTimeS(*house);
   if (Status s = store_->houses().SetHouseMode(id, mode, options_.now_s(),
-                                      {house_time_s, "mode_set", "mode set to " + mode});
+                                               {house_time_s, "mode_set", "mode set to " + mode});
       !s.ok()) {
     return Internal("could not store: " + s.message()).WithReason("storage_error");
   }
@@ -160,6 +160,33 @@ StatusOr<IdentificationData> Service::FitData(const HouseRuntime& house, int64_t
                " days to fit and " + std::to_string(static_cast<int>(options->holdout_s / 86400)) +
                " held out for validation)")
         .WithReason("window_too_short")
+        .WithField("/from");
+  }
+  // A window reaching back before the house's first sample fails on its first slot; say
+  // that (how much history there is, how much a fit needs) rather than report a gap.
+  auto span = store_->samples().SeriesTimeSpan(house.house().id);
+  if (!span.ok()) return span.status();
+  const int64_t first_slot_s = (from_s + 899) / 900 * 900;
+  if (*span && (*span)->first > first_slot_s + 900) {
+    const int64_t first_s = (*span)->first;
+    const std::string held = "the house has " + std::to_string((newest_s - first_s) / 3600) +
+                             " h of samples (" + FormatTime(first_s) + " .. " +
+                             FormatTime(newest_s) + ")";
+    if (static_cast<double>(newest_s - first_s) < min_s) {
+      return InvalidArgument(
+                 held + "; a fit needs at least " + std::to_string(static_cast<int>(min_s / 3600)) +
+                 " h (" + std::to_string(static_cast<int>(options->min_fit_s / 86400)) +
+                 " days to fit and " +
+                 std::to_string(static_cast<int>(options->holdout_s / 86400)) +
+                 " held out for validation), and the window starts at " + FormatTime(from_s) +
+                 ", before the first sample: wait for more data or post older history")
+          .WithReason("history_too_short")
+          .WithField("/from");
+    }
+    return InvalidArgument(held + "; the window starts at " + FormatTime(from_s) +
+                           ", before the first sample: choose from at or after " +
+                           FormatTime(first_s))
+        .WithReason("window_before_history")
         .WithField("/from");
   }
   const double max_age_s = house.house().operation.measurement_max_age_s;
@@ -354,9 +381,10 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
   // Core's reason starts with the verdict; a stand-in's may not.
   const std::string said =
       result->reason.rfind(verdict, 0) == 0 ? result->reason : verdict + ": " + result->reason;
-  if (Status s = store_->houses().AddModelVersion(job.house_id, &version, false,
-                                         {HouseTimeS(*house), "model_version_added",
-                                          "fit job " + std::to_string(job.id) + ": " + said});
+  if (Status s =
+          store_->houses().AddModelVersion(job.house_id, &version, false,
+                                           {HouseTimeS(*house), "model_version_added",
+                                            "fit job " + std::to_string(job.id) + ": " + said});
       !s.ok()) {
     return finish("failed", "could not store the version: " + s.message());
   }

@@ -238,6 +238,33 @@ TEST_F(ApiModel, BadWindowsAndPoorDataAreRefusedNamingTheFieldAndStoreNothing) {
   EXPECT_EQ(fits_run_, 0);
 }
 
+// Issue 25: a new house with one day of data and the default window (from 6 days before
+// its newest sample) was told about "a gap" instead of that its history is too short.
+TEST_F(ApiModel, ADefaultWindowOnTooShortAHistorySaysHowMuchThereIsAndHowMuchAFitNeeds) {
+  PostDays(1);
+  const api::Response r = Call("POST", kH + "/model/fits", "{}");
+  EXPECT_EQ(r.status, 422) << r.body;
+  const json error = Json(r)["error"];
+  EXPECT_EQ(error["code"], "history_too_short") << r.body;
+  EXPECT_EQ(error["field"], "/from") << r.body;
+  const std::string message = error["message"];
+  EXPECT_EQ(message.find("gap"), std::string::npos) << message;
+  EXPECT_NE(message.find("25 h of samples"), std::string::npos) << message;
+  EXPECT_NE(message.find("at least 120 h"), std::string::npos) << message;
+  EXPECT_EQ(Jobs(), 0u);
+  // Enough history, but a window reaching back before it: named, with the first sample.
+  PostDays(6);
+  const api::Response early =
+      Call("POST", kH + "/model/fits", Window(kT0 - 86400, kT0 + 6 * 86400));
+  EXPECT_EQ(early.status, 422) << early.body;
+  EXPECT_EQ(Json(early)["error"]["code"], "window_before_history") << early.body;
+  EXPECT_NE(Json(early)["error"]["message"].get<std::string>().find(FormatTime(kT0 - 3600)),
+            std::string::npos)
+      << early.body;
+  EXPECT_EQ(Jobs(), 0u);
+  EXPECT_EQ(fits_run_, 0);
+}
+
 TEST_F(ApiModel, ConstantDataIsRefusedAsNotExciting) {
   PostDays(6, 0, 0, true);
   const api::Response r = Call("POST", kH + "/model/fits", Window(kT0, kT0 + 6 * 86400));
