@@ -36,6 +36,14 @@ json Param(const std::string& name, const std::string& description) {
 json Body(json schema) {
   return {{"required", true}, {"content", {{"application/json", {{"schema", std::move(schema)}}}}}};
 }
+// A body whose fields are all optional: none at all (Content-Length 0, no Content-Type)
+// is the empty object.
+json OptionalBody(json schema) {
+  json body = Body(std::move(schema));
+  body["required"] = false;
+  body["description"] = "optional: no body is {}";
+  return body;
+}
 // The errors every route here may answer, plus its own.
 json Responses(json own, bool write, bool body) {
   own["404"] = Error("unknown house, version or job");
@@ -124,14 +132,14 @@ void AddModelOpenApi(json* paths) {
                                "bad time_budget_s (field /time_budget_s)")}},
                 true, true),
       hp,
-      Body(Obj({{"from", Time("window start; default to - identify_days")},
-                {"to", Time("window end; default the newest sample's slot")},
-                {"time_budget_s",
-                 {{"type", "number"},
-                  {"exclusiveMinimum", 0},
-                  {"description",
-                   "this fit's wall-clock budget, s: > 0 and at most the server's "
-                   "--identify-time-budget-s (its default)"}}}})),
+      OptionalBody(Obj({{"from", Time("window start; default to - identify_days")},
+                        {"to", Time("window end; default the newest sample's slot")},
+                        {"time_budget_s",
+                         {{"type", "number"},
+                          {"exclusiveMinimum", 0},
+                          {"description",
+                           "this fit's wall-clock budget, s: > 0 and at most the server's "
+                           "--identify-time-budget-s (its default)"}}}})),
       true);
   p[h + "/model/fits"]["get"] = Op(
       "the house's fit jobs, newest first (at most 100)",
@@ -277,7 +285,8 @@ void AddModelOpenApi(json* paths) {
       Op("request an excitation day: for 24 h from the slot of start the valves follow the "
          "excitation schedule (a rotation after thesis Table 2.1: each room a 6 h square wave "
          "lagging the one before, not the thesis's staircase; docs/identification.md) instead "
-         "of the comfort MPC, inside the comfort band (a room near its lower bound is heated, one near its upper "
+         "of the comfort MPC, inside the comfort band (a room near its lower bound is heated, one "
+         "near its upper "
          "bound closed), with the heat pump on and the heating curve's supply; frost-safe "
          "heating and the heat pump's switching limits keep priority. Replaces an earlier "
          "request; recorded as an event excitation_requested, then excitation_started and "

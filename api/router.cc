@@ -120,7 +120,10 @@ Response Router::Handle(const Request& request) const {
                               ""});
   } else {
     ApiError error;
-    const bool has_body = request.method == "POST" || request.method == "PUT";
+    // An empty body has no type to check: clients send a body-less POST without one
+    // (the handler decides whether the request needed fields).
+    const bool has_body =
+        (request.method == "POST" || request.method == "PUT") && !request.body.empty();
     if (has_body && !CheckJsonContentType(request.Header("content-type"), &error)) {
       response = ErrorResponse(error);
     } else {

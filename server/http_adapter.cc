@@ -48,6 +48,17 @@ void BindRouter(
                      .count());
     }
   };
+  // A POST or PUT with neither Content-Length nor Transfer-Encoding has an empty body
+  // (RFC 9112, 6.3; curl -X POST sends one), but httplib answers it 400 before any handler
+  // runs. Route it here, before httplib reads a body, with the empty body it has.
+  server->set_pre_routing_handler([handler](const httplib::Request& req, httplib::Response& res) {
+    const bool body_less = (req.method == "POST" || req.method == "PUT" || req.method == "PATCH") &&
+                           !req.has_header("Content-Length") &&
+                           !req.has_header("Transfer-Encoding");
+    if (!body_less) return httplib::Server::HandlerResponse::Unhandled;
+    handler(req, res);
+    return httplib::Server::HandlerResponse::Handled;
+  });
   const char* any = R"(/.*)";
   server->Get(any, handler);
   server->Post(any, handler);

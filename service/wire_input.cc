@@ -305,6 +305,12 @@ class StructureCheck {
 }  // namespace
 
 StatusOr<json> ParseJsonBody(const std::string& body) {
+  if (body.empty()) {
+    // Say what is wrong rather than the parser's "unexpected end of input" (a POST without
+    // a body; endpoints whose fields are all optional take it as {} before calling this).
+    return Malformed("the body is empty: this request needs a JSON body with its fields")
+        .WithReason("empty_body");
+  }
   if (const size_t bad = FirstInvalidUtf8(body); bad != std::string::npos) {
     std::string message = "the body is not valid UTF-8 (byte ";
     message.append(std::to_string(bad)).append(" of ").append(std::to_string(body.size()));

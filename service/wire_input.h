@@ -33,7 +33,8 @@ struct InputRanges {
   double price_min_dkk_per_kwh = -20.0, price_max_dkk_per_kwh = 200.0;
 };
 
-// kMalformed on malformed JSON (NaN and Infinity are not JSON and land here too).
+// kMalformed on malformed JSON (NaN and Infinity are not JSON and land here too), and on
+// an empty body (reason empty_body).
 StatusOr<nlohmann::json> ParseJsonBody(const std::string& body);
 
 // One sample or {"samples": [...]}; at most max_samples. pointers[i] is the JSON pointer

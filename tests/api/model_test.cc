@@ -265,6 +265,30 @@ TEST_F(ApiModel, ADefaultWindowOnTooShortAHistorySaysHowMuchThereIsAndHowMuchAFi
   EXPECT_EQ(fits_run_, 0);
 }
 
+// Issue 25: a POST without a body (Content-Length 0, often no Content-Type either) to an
+// endpoint whose fields are all optional is the empty object; one that needs fields says
+// the body is empty.
+TEST_F(ApiModel, AnEmptyBodyIsTheEmptyObjectWhereEveryFieldIsOptional) {
+  PostDays(6);
+  for (const std::string type : {"", "application/json"}) {
+    const api::Response fit = Call("POST", kH + "/model/fits", "", true, type);
+    EXPECT_EQ(fit.status, 202) << "content type '" << type << "': " << fit.body;
+    service_->WaitForFits();
+  }
+  EXPECT_EQ(Jobs(), 2u);
+  const api::Response excitation = Call("POST", kH + "/model/excitation", "", true, "");
+  EXPECT_EQ(excitation.status, 400) << excitation.body;
+  EXPECT_EQ(Json(excitation)["error"]["code"], "empty_body") << excitation.body;
+  EXPECT_NE(Json(excitation)["error"]["message"].get<std::string>().find("empty"),
+            std::string::npos)
+      << excitation.body;
+  const api::Response mode = Call("PUT", kH + "/mode", "", true, "");
+  EXPECT_EQ(mode.status, 400) << mode.body;
+  EXPECT_EQ(Json(mode)["error"]["code"], "empty_body") << mode.body;
+  // A body that is there still needs the JSON content type.
+  EXPECT_EQ(Call("POST", kH + "/model/fits", "{}", true, "text/plain").status, 415);
+}
+
 TEST_F(ApiModel, ConstantDataIsRefusedAsNotExciting) {
   PostDays(6, 0, 0, true);
   const api::Response r = Call("POST", kH + "/model/fits", Window(kT0, kT0 + 6 * 86400));

@@ -44,6 +44,17 @@ api GET "/api/v1/houses" | jq -e 'length == 2' >/dev/null || fail "house list"
 check 422 "series" GET "$H/history?series=bogus" ""
 [ "$(count)" = "$n0" ] || fail "an invalid request changed history ($n0 -> $(count))"
 [ "$(api GET "$H/references" | jq '.rooms["0.2"]')" = 21 ] || fail "a refused reference PUT changed references"
+# No body at all (curl -X POST sends neither Content-Length nor Content-Type) is the empty
+# body: the fit's fields are all optional, so it reaches the fit's own checks; a step
+# needs its time and says the body is empty.
+no_body() { # no_body CODE ERROR_CODE PATH
+  curl -s -o "$WORK/body" -w '%{http_code}' -X POST -H "Authorization: Bearer $HEATMPC_TOKEN" \
+    "$BASE$3" > "$WORK/status"
+  expect_status "$1" "POST $3 without a body"
+  [ "$(jq -r .error.code "$WORK/body")" = "$2" ] || fail "POST $3 without a body: $(cat "$WORK/body")"
+}
+no_body 422 history_too_short "$H/model/fits"
+no_body 400 empty_body "$H/control/step"
 # A sample posted again at the same time replaces it (not an error).
 api POST "$H/measurements" "$(sample "$T0" 19.0)" >/dev/null; expect_status 200 "replace"
 [ "$(api GET "$H/history?series=room_temperature_c.0.1" | jq '.series["room_temperature_c.0.1"][0][1]')" = 19 ] || fail "replace"
