@@ -1,6 +1,7 @@
 #include "db/backup.h"
 
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -35,6 +36,13 @@ StatusOr<std::string> QueryOne(sqlite3* handle, const char* sql) {
   return value;
 }
 
+// The WAL and shared-memory files SQLite may leave beside path.
+void RemoveWalFiles(const std::string& path) {
+  std::error_code ignored;
+  std::filesystem::remove(path + "-wal", ignored);
+  std::filesystem::remove(path + "-shm", ignored);
+}
+
 }  // namespace
 
 Status VerifyBackup(const std::string& path) {
@@ -67,6 +75,24 @@ Status BackupDatabase(const std::string& source_path, const std::string& target_
   if (std::filesystem::exists(target_path)) {
     return FailedPrecondition("'" + target_path + "' exists; a backup never overwrites a file");
   }
+  // The folder is checked before anything is copied, so the answer names it rather than
+  // SQLite's "unable to open database file" about the partial copy.
+  std::filesystem::path folder = std::filesystem::path(target_path).parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code ec;
+  const std::filesystem::file_status folder_status = std::filesystem::status(folder, ec);
+  if (!std::filesystem::exists(folder_status)) {
+    return FailedPrecondition("the folder '" + folder.string() + "' of the backup file '" +
+                              target_path + "' does not exist: create it first");
+  }
+  if (!std::filesystem::is_directory(folder_status)) {
+    return FailedPrecondition("'" + folder.string() + "' (in the backup file '" + target_path +
+                              "') is not a folder");
+  }
+  if (access(folder.c_str(), W_OK | X_OK) != 0) {
+    return FailedPrecondition("the folder '" + folder.string() + "' of the backup file '" +
+                              target_path + "' is not writable by this user");
+  }
   if (Status s = VerifyBackup(source_path); !s.ok()) return s;
   const std::string partial = target_path + ".partial";
   std::filesystem::remove(partial);
@@ -97,9 +123,25 @@ Status BackupDatabase(const std::string& source_path, const std::string& target_
     sqlite3_backup_finish(backup);
     if (rc != SQLITE_DONE) {
       std::filesystem::remove(partial);
+      RemoveWalFiles(partial);
       return Internal("backup failed: " + std::string(sqlite3_errstr(rc)));
     }
+    // The copy carries the source's WAL mode in its header, so every later open of it
+    // (the check below, a restore's read) would make -wal and -shm files beside it, which
+    // a read-only connection leaves behind. A backup is one self-contained file: switch
+    // the copy to a rollback journal, which leaves none (the server switches a restored
+    // database back to WAL when it opens it).
+    StatusOr<std::string> mode = QueryOne(target.handle, "PRAGMA journal_mode=DELETE");
+    if (!mode.ok() || *mode != "delete") {
+      sqlite3_close(target.handle);
+      target.handle = nullptr;
+      std::filesystem::remove(partial);
+      RemoveWalFiles(partial);
+      return Internal("backup: cannot set the copy's journal mode: " +
+                      (mode.ok() ? *mode : mode.status().message()));
+    }
   }
+  RemoveWalFiles(partial);
   if (Status s = VerifyBackup(partial); !s.ok()) {
     std::filesystem::remove(partial);
     return s;

@@ -23,6 +23,13 @@ writer=$!
 wait "$writer"
 grep -q "integrity checked" "$WORK/backup.log" || fail "backup output: $(cat "$WORK/backup.log")"
 [ ! -e "$WORK/backup.sqlite.partial" ] || fail "a partial backup file was left"
+left=$(ls "$WORK" | grep -E '^backup\.sqlite.' || true)
+[ -z "$left" ] || fail "files left beside the backup: $left"
+# A target folder that does not exist is named before anything is copied.
+if "$HEATMPC" backup --data-dir "$WORK/data" --to "$WORK/missing/b.sqlite" > "$WORK/missing.log" 2>&1; then
+  fail "a backup into a missing folder succeeded"
+fi
+grep -q "folder '$WORK/missing' of the backup file .* does not exist" "$WORK/missing.log" || fail "missing folder message: $(cat "$WORK/missing.log")"
 after=$(rooms_at)
 [ "$after" -eq 24 ] || fail "expected 24 stored samples after the writer, got $after"
 
