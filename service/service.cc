@@ -65,7 +65,8 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
           newest_s - std::min(options_.retention_s, options_.full_snapshots_s);
       db::ThinReport report;
       const auto start = std::chrono::steady_clock::now();
-      if (Status st = store_->samples().ThinDay(house->house().id, names, limits, &report); !st.ok()) {
+      if (Status st = store_->samples().ThinDay(house->house().id, names, limits, &report);
+          !st.ok()) {
         return st;
       }
       const double ms =
@@ -160,7 +161,8 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   // Build the runtime before storing, so a house whose engine cannot be built is not stored.
   auto engine = factory_(house);
   if (!engine.ok()) return engine.status();
-  if (Status s = store_->houses().CreateHouse({house.id, house_json, options_.now_s()}); !s.ok()) return s;
+  if (Status s = store_->houses().CreateHouse({house.id, house_json, options_.now_s()}); !s.ok())
+    return s;
   if (Status s = EnsureModelRecord(house.id, house_json, options_.new_house_mode); !s.ok()) {
     return s;
   }
@@ -169,9 +171,13 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   if (!runtime.ok()) return runtime.status();
   std::shared_ptr<HouseRuntime> shared(std::move(runtime).value());
   if (Status s = ApplyModel(shared.get()); !s.ok()) return s;
-  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
-  houses_[house.id] = shared;
-  house_json_[house.id] = house_json;
+  {
+    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    houses_[house.id] = shared;
+    house_json_[house.id] = house_json;
+  }
+  LogInfo("house '" + house.id + "' created (" + std::to_string(house.rooms.size()) + " rooms, " +
+          (shared->advisory() ? "shadow" : "active") + " mode)");
   return Status::Ok();
 }
 
@@ -179,22 +185,34 @@ Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_
                              std::vector<std::string>* notes) {
   std::lock_guard<std::mutex> create(create_mutex_);
   // A new house file is a new model version (origin "house_file"), active at once.
-  return SwitchLocked(
+  int version_added = 0;
+  bool rooms_kept = false;
+  Status s = SwitchLocked(
       house, house_json,
       [&](int64_t house_time_s, bool same_rooms) {
+        rooms_kept = same_rooms;
         db::ModelVersionRecord version;
         version.created_at_s = options_.now_s();
         version.origin = "house_file";
         version.description = "house file replaced (PUT or --replace-stored-houses)";
         version.house_json = house_json;
         version.reason = "a house file is taken as given";
-        return store_->houses().AddModelVersion(
+        Status added = store_->houses().AddModelVersion(
             house.id, &version, true,
             {house_time_s, "house_replaced",
              same_rooms ? "house file replaced; same rooms: estimators carried over"
                         : "house file replaced; rooms changed: estimators restarted"});
+        version_added = version.version;
+        return added;
       },
       notes);
+  if (s.ok()) {
+    LogInfo("house '" + house.id + "': house file replaced, now model version " +
+            std::to_string(version_added) +
+            (rooms_kept ? " (same rooms: estimators carry on)"
+                        : " (rooms changed: estimators restart)"));
+  }
+  return s;
 }
 
 Status Service::SwitchLocked(const HouseConfig& house, const std::string& house_json,
@@ -251,9 +269,12 @@ Status Service::DeleteHouse(const std::string& id) {
     old->Unretire();
     return s;
   }
-  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
-  houses_.erase(id);
-  house_json_.erase(id);
+  {
+    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    houses_.erase(id);
+    house_json_.erase(id);
+  }
+  LogInfo("house '" + id + "' deleted with everything stored for it");
   return Status::Ok();
 }
 

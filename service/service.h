@@ -118,6 +118,11 @@ class Service {
   int queued_steps() const { return pool_.queued(); }
 
  private:
+  // One line for the operator's log (ServiceOptions::log_info; the server logs it): houses
+  // created and deleted, fits queued, started and ended, versions switched, mode changes.
+  void LogInfo(const std::string& message) const {
+    if (options_.log_info) options_.log_info(message);
+  }
   StatusOr<std::shared_ptr<HouseRuntime>> OpenRuntime(const HouseConfig& house);
   // Records version 1 (the house file) and the mode for a house that has none yet.
   Status EnsureModelRecord(const std::string& id, const std::string& house_json,

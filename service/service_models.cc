@@ -101,7 +101,7 @@ Status Service::ActivateModelVersion(const std::string& id, int version,
                      "); activated because it was asked for");
   }
   const int from_version = current->model_version();
-  return SwitchLocked(
+  Status switched = SwitchLocked(
       parsed.house, (*stored)->house_json,
       [&](int64_t house_time_s, bool) {
         return store_->houses().ActivateModelVersion(
@@ -112,6 +112,12 @@ Status Service::ActivateModelVersion(const std::string& id, int version,
                  FormatTime(options_.now_s())});
       },
       notes);
+  if (switched.ok()) {
+    LogInfo("house '" + id + "': model version " + std::to_string(version) + " (" +
+            (*stored)->origin + (((*stored)->accepted) ? "" : ", failed validation") +
+            ") activated, replacing version " + std::to_string(from_version));
+  }
+  return switched;
 }
 
 Status Service::SetMode(const std::string& id, const std::string& mode) {
@@ -123,12 +129,15 @@ Status Service::SetMode(const std::string& id, const std::string& mode) {
         .WithField("/mode");
   }
   const int64_t house_time_s = HouseTimeS(*house);
+  const std::string before = house->advisory() ? "shadow" : "active";
   if (Status s = store_->houses().SetHouseMode(id, mode, options_.now_s(),
                                                {house_time_s, "mode_set", "mode set to " + mode});
       !s.ok()) {
     return Internal("could not store: " + s.message()).WithReason("storage_error");
   }
   house->SetAdvisory(mode == "shadow");
+  LogInfo("house '" + id + "': mode " +
+          (before == mode ? mode + " (unchanged)" : before + " -> " + mode));
   return Status::Ok();
 }
 
@@ -236,6 +245,8 @@ StatusOr<db::FitJobRecord> Service::StartFit(const std::string& id, int64_t from
     return Internal("could not store: " + s.message()).WithReason("storage_error");
   }
   fit_jobs_->Enqueue(job);
+  LogInfo("house '" + id + "': fit job " + std::to_string(job.id) + " queued (" +
+          FormatTime(from_s) + " .. " + FormatTime(to_s) + ", requested by " + requested_by + ")");
   return job;
 }
 
@@ -334,10 +345,15 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
     if (Status s = store_->houses().UpdateFitJob(job); !s.ok() && options_.log_error) {
       options_.log_error("fit job " + std::to_string(job.id) + ": " + s.message());
     }
+    LogInfo("house '" + job.house_id + "': fit job " + std::to_string(job.id) + " " + state +
+            (job.version > 0 ? " (model version " + std::to_string(job.version) + ")" : "") + ": " +
+            reason);
   };
   job.state = "running";
   job.started_at_s = options_.now_s();
   if (Status s = store_->houses().UpdateFitJob(job); !s.ok()) return finish("failed", s.message());
+  LogInfo("house '" + job.house_id + "': fit job " + std::to_string(job.id) + " started (" +
+          FormatTime(job.from_s) + " .. " + FormatTime(job.to_s) + ")");
   std::shared_ptr<HouseRuntime> house = Find(job.house_id);
   if (!house) return finish("failed", "the house was deleted");
   IdentificationOptions options;

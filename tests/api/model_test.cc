@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <mutex>
 #include <thread>
 
 #include "api/http_types.h"
@@ -23,6 +24,10 @@ class ApiModel : public ApiFixture {
       o->max_samples_per_request = 1000;
       o->identify_days = 6;
       o->adopt_accepted_fits = adopt_;
+      o->log_info = [this](const std::string& message) {
+        std::lock_guard<std::mutex> lock(logged_mutex_);
+        logged_info_.push_back(message);
+      };
       // A fast stand-in for the fit: the prior with room 0.1's floor capacity scaled, with
       // the verdict the test asks for. The service's own checks of the data still run.
       o->identify = [this](const HouseConfig& prior, const IdentificationData& data,
@@ -117,6 +122,15 @@ class ApiModel : public ApiFixture {
   std::atomic<int> fits_run_{0};
   std::atomic<bool> wait_for_stop_{false}, saw_stop_{false};
   std::atomic<double> budget_s_{-1.0};
+  std::mutex logged_mutex_;
+  std::vector<std::string> logged_info_;  // ServiceOptions::log_info, from any thread
+  // The lines logged so far, for a message naming what is missing.
+  std::string LoggedInfo() {
+    std::lock_guard<std::mutex> lock(logged_mutex_);
+    std::string all;
+    for (const std::string& line : logged_info_) all += line + "\n";
+    return all;
+  }
 };
 
 TEST_F(ApiModel, ANewHouseHasVersionOneAndStartsInShadowModeWithAdvisorySetpoints) {
@@ -287,6 +301,31 @@ TEST_F(ApiModel, AnEmptyBodyIsTheEmptyObjectWhereEveryFieldIsOptional) {
   EXPECT_EQ(Json(mode)["error"]["code"], "empty_body") << mode.body;
   // A body that is there still needs the JSON content type.
   EXPECT_EQ(Call("POST", kH + "/model/fits", "{}", true, "text/plain").status, 415);
+}
+
+// Issue 25: the server's log said nothing when houses came and went, fits ran, versions
+// switched or the mode changed. One info line each, with the house and what changed.
+TEST_F(ApiModel, HouseFitVersionAndModeChangesAreLoggedWithTheHouseAndWhatChanged) {
+  PostDays(6);
+  ASSERT_EQ(Call("POST", kH + "/model/fits", Window(kT0, kT0 + 6 * 86400)).status, 202);
+  service_->WaitForFits();
+  ASSERT_EQ(Call("PUT", kH + "/model/active", R"({"version":2})").status, 200);
+  ASSERT_EQ(Call("PUT", kH + "/mode", R"({"mode":"active"})").status, 200);
+  json file = json::parse(HouseToJson(DefaultHouse()));
+  file["id"] = "annex";
+  ASSERT_EQ(Call("POST", "/api/v1/houses", file.dump()).status, 201);
+  ASSERT_EQ(Call("DELETE", "/api/v1/houses/annex").status, 204);
+  const std::string log = LoggedInfo();
+  for (const std::string line :
+       {"house 'default': fit job 1 queued (2021-01-04T00:00:00Z .. 2021-01-10T00:00:00Z, "
+        "requested by api)",
+        "house 'default': fit job 1 started (2021-01-04T00:00:00Z .. 2021-01-10T00:00:00Z)",
+        "house 'default': fit job 1 done (model version 2): accepted",
+        "house 'default': model version 2 (fit) activated, replacing version 1",
+        "house 'default': mode shadow -> active", "house 'annex' created (11 rooms, shadow mode)",
+        "house 'annex' deleted"}) {
+    EXPECT_NE(log.find(line), std::string::npos) << "missing: " << line << "\nlogged:\n" << log;
+  }
 }
 
 TEST_F(ApiModel, ConstantDataIsRefusedAsNotExciting) {
