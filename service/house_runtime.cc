@@ -63,6 +63,58 @@ Status StorageError(const Status& s) {
   return Internal("could not store: " + s.message()).WithReason("storage_error");
 }
 
+// The last step's room statuses, stored as its "room_status" event so a restart or a
+// model switch serves them (GET .../setpoints "rooms") until the next step. Kelvin and
+// seconds, doubles exactly as computed.
+std::string EncodeRoomStatuses(const std::vector<RoomStatus>& rooms) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const RoomStatus& r : rooms) {
+    list.push_back({{"comfort", RoomComfortName(r.comfort)},
+                    {"temperature_k", r.temperature_k},
+                    {"measured", r.measured},
+                    {"deviation_k", r.deviation_k},
+                    {"reason", r.reason},
+                    {"until_s", r.until_s ? nlohmann::json(*r.until_s) : nlohmann::json(nullptr)}});
+  }
+  return list.dump();
+}
+
+// nullopt when text is not a list of room_count statuses (then the rooms wait for the
+// next step, as before statuses were stored).
+std::optional<std::vector<RoomStatus>> DecodeRoomStatuses(const std::string& text,
+                                                          size_t room_count) {
+  const nlohmann::json list = nlohmann::json::parse(text, nullptr, false);
+  if (!list.is_array() || list.size() != room_count) return std::nullopt;
+  std::vector<RoomStatus> rooms;
+  for (const nlohmann::json& e : list) {
+    if (!e.is_object() || !e.value("comfort", nlohmann::json()).is_string()) return std::nullopt;
+    RoomStatus r;
+    const std::string comfort = e["comfort"].get<std::string>();
+    bool known = false;
+    for (RoomComfort c :
+         {RoomComfort::kUnknown, RoomComfort::kCold, RoomComfort::kOk, RoomComfort::kWarm}) {
+      if (comfort == RoomComfortName(c)) {
+        r.comfort = c;
+        known = true;
+      }
+    }
+    if (!known) return std::nullopt;
+    const nlohmann::json &t = e.value("temperature_k", nlohmann::json()),
+                         &d = e.value("deviation_k", nlohmann::json()),
+                         &m = e.value("measured", nlohmann::json()),
+                         &why = e.value("reason", nlohmann::json()),
+                         &until = e.value("until_s", nlohmann::json());
+    // An unknown room's figures may be NaN, which JSON stores as null.
+    r.temperature_k = t.is_number() ? t.get<double>() : std::nan("");
+    r.deviation_k = d.is_number() ? d.get<double>() : std::nan("");
+    r.measured = m.is_boolean() && m.get<bool>();
+    if (why.is_string()) r.reason = why.get<std::string>();
+    if (until.is_number_integer()) r.until_s = until.get<int64_t>();
+    rooms.push_back(std::move(r));
+  }
+  return rooms;
+}
+
 }  // namespace
 
 double MeanRoomTemperatureK(const HouseConfig& house, const std::vector<RoomEstimate>& estimates) {
@@ -156,6 +208,23 @@ Status HouseRuntime::Restore() {
       auto wall = store_->steps().StepComputedAt(house_.id, state_.plan->computed_at_s);
       if (!wall.ok()) return wall.status();
       plan_computed_wall_s_ = wall->value_or(0);
+    }
+    if (engine_->Fits(state_) && state_.last_step_s > 0) {
+      // What the last step said about the rooms and its notes, served until the next step
+      // instead of nothing (its events, stored with it).
+      const int64_t step_s = state_.last_step_s;
+      auto notes = store_->steps().Events(house_.id, "note", step_s, step_s + 1);
+      if (!notes.ok()) return notes.status();
+      std::vector<std::string> stored_notes;
+      for (const db::EventRecord& e : *notes) stored_notes.push_back(e.message);
+      notes_.insert(notes_.begin(), stored_notes.begin(), stored_notes.end());
+      auto rooms = store_->steps().Events(house_.id, "room_status", step_s, step_s + 1);
+      if (!rooms.ok()) return rooms.status();
+      if (!rooms->empty()) {
+        if (auto decoded = DecodeRoomStatuses(rooms->back().message, house_.rooms.size())) {
+          rooms_ = std::move(*decoded);
+        }
+      }
     }
     if (!engine_->Fits(state_)) {
       // The house's rooms changed (PUT .../houses/{id}): the stored estimates are of another
@@ -718,6 +787,9 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
     }
   }
   for (const std::string& note : r.notes) record.events.push_back({slot_s, "note", note});
+  if (!r.rooms.empty()) {
+    record.events.push_back({slot_s, "room_status", EncodeRoomStatuses(r.rooms)});
+  }
   // Each actuator that starts or stops following is an event (docs/installation.md).
   for (size_t i = 0; i < r.following.actuators.size(); ++i) {
     const ActuatorFollowing& a = r.following.actuators[i];

@@ -114,7 +114,8 @@ constexpr const char* kThinnedRows[] = {
     "DELETE FROM setpoints WHERE house_id = ? AND time_s >= ? AND time_s < ?",
     "DELETE FROM loop_states WHERE house_id = ? AND time_s >= ? AND time_s < ?",
     "DELETE FROM plans WHERE house_id = ? AND computed_at_s >= ? AND computed_at_s < ?",
-    ("DELETE FROM events WHERE house_id = ? AND kind IN ('note', 'fallback', 'stale') AND "
+    ("DELETE FROM events WHERE house_id = ? AND kind IN ('note', 'room_status', 'fallback', "
+     "'stale') AND "
      "time_s >= ? AND time_s < ?"),
 };
 

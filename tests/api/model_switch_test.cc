@@ -76,7 +76,10 @@ class ModelSwitch : public ApiFixture {
       v.origin = "manual";
       v.description = "test";
       v.house_json = HouseToJson(house);
-      EXPECT_TRUE(service_->store()->houses().AddModelVersion("default", &v, false, {kT0, "test", ""}).ok());
+      EXPECT_TRUE(service_->store()
+                      ->houses()
+                      .AddModelVersion("default", &v, false, {kT0, "test", ""})
+                      .ok());
       std::vector<std::string> notes;
       const Status s = service_->ActivateModelVersion("default", v.version, &notes);
       EXPECT_TRUE(s.ok()) << s.message();
@@ -116,6 +119,37 @@ TEST_F(ModelSwitch, AChangedVersionStartsFromTheSameEstimatesAndMovesThemOnlyByO
   EXPECT_LT(std::abs(changed.setpoints["supply_temperature_c"].get<double>() -
                      none.setpoints["supply_temperature_c"].get<double>()),
             3.0);
+}
+
+// Issue 25: after a restart or a model switch the setpoints read "rooms": {} and
+// "notes": [] until the next step (the dashboard said it had not judged the rooms yet).
+// The last step's statuses and notes are stored with it and served again.
+TEST_F(ModelSwitch, TheLastStepsRoomStatusesAndNotesSurviveARestartAndAModelSwitch) {
+  Run(Switch::kNone);
+  // A sample without the outdoor temperature: the step notes the input it left out.
+  json sample = SampleAt(kT0 + 13 * 900 + 60 * 60);
+  sample.erase("outdoor_temperature_c");
+  ASSERT_EQ(Call("POST", kH + "/measurements", sample.dump()).status, 200);
+  const json before = Json(Call("GET", kH + "/setpoints"));
+  ASSERT_EQ(before["rooms"].size(), DefaultHouse().rooms.size()) << before.dump();
+  ASSERT_FALSE(before["notes"].empty()) << before.dump();
+  Open();  // a restart
+  const json restarted = Json(Call("GET", kH + "/setpoints"));
+  EXPECT_EQ(restarted["time"], before["time"]);
+  EXPECT_EQ(restarted["rooms"], before["rooms"]);
+  EXPECT_EQ(restarted["notes"], before["notes"]);
+  db::ModelVersionRecord v;
+  v.created_at_s = now_s_;
+  v.origin = "manual";
+  v.description = "test";
+  v.house_json = HouseToJson(DefaultHouse());
+  ASSERT_TRUE(
+      service_->store()->houses().AddModelVersion("default", &v, false, {kT0, "test", ""}).ok());
+  std::vector<std::string> notes;
+  ASSERT_TRUE(service_->ActivateModelVersion("default", v.version, &notes).ok());
+  const json switched = Json(Call("GET", kH + "/setpoints"));
+  EXPECT_EQ(switched["rooms"], before["rooms"]);
+  EXPECT_EQ(switched["notes"], before["notes"]);
 }
 
 }  // namespace
