@@ -164,8 +164,7 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
     Eigen::VectorXd into_air_w = air_w;
     if (input.room_gains_w.size() != 0) into_air_w += input.room_gains_w.col(j);
     Eigen::VectorXd rhs = E * d + G * into_air_w;
-    // The state columns hold T - T0 (T0 the mean reference): kelvin near zero keep the
-    // simplex well scaled.
+    // The state columns hold T - T0 (T0 the mean reference), a few kelvin rather than 294.
     const Eigen::VectorXd ones = Eigen::VectorXd::Ones(ns);
     if (j == 0) {
       rhs += A * input.multizone_state_k - ones * L->offset_k;
