@@ -38,6 +38,7 @@
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
+#include "server/forecast_bodies.h"
 #include "server/plant_driver.h"
 #include "service/wire_output.h"
 
@@ -147,20 +148,9 @@ struct HourForecasts {
   std::string weather, prices;
 };
 
-HourForecasts ForecastBodies(Forecaster* forecaster, int64_t t) {
-  const Forecasts& f = forecaster->At(t);
-  json weather = json::array(), prices = json::array();
-  for (const WeatherPoint& p : f.weather) {
-    weather.push_back({{"time", FormatTime(p.time_s)},
-                       {"outdoor_temperature_c", CelsiusFromKelvin(p.outdoor_temperature_k)},
-                       {"solar_irradiance_w_m2", std::max(0.0, p.solar_irradiance_w_m2)}});
-  }
-  for (const PricePoint& p : f.prices) {
-    prices.push_back({{"time", FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
-  }
-  const std::string issued = FormatTime(f.issued_at_s != 0 ? f.issued_at_s : t);
-  return {json{{"issued_at", issued}, {"points", weather}}.dump(),
-          json{{"issued_at", issued}, {"points", prices}}.dump()};
+HourForecasts HourForecastBodies(Forecaster* forecaster, int64_t t) {
+  const ForecastBodies f = ForecastBodiesFor(forecaster->At(t), t);
+  return {f.weather.dump(), f.prices.dump()};
 }
 
 std::unique_ptr<httplib::Client> Connect(int port) {
@@ -266,7 +256,7 @@ int RunBenchFleet(const FleetOptions& o) {
   std::map<int64_t, HourForecasts> forecasts;
   for (int k = 0; k < o.slots; ++k) {
     const int64_t t = *start_s + int64_t{k} * 900;
-    if (t % 3600 == 0 || k == 0) forecasts[t] = ForecastBodies(&forecaster, t);
+    if (t % 3600 == 0 || k == 0) forecasts[t] = HourForecastBodies(&forecaster, t);
   }
 
   // 3. The schedule: every house once per slot, at a random moment in the first `spread`

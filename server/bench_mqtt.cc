@@ -54,6 +54,7 @@
 #include "server/bench.h"
 #include "server/cli.h"
 #include "server/commands.h"
+#include "server/forecast_bodies.h"
 #include "server/resources.h"
 #include "service/wire_output.h"
 
@@ -334,25 +335,11 @@ class MqttDevice : public Controller {
 
  private:
   template <typename Send>
-  void PublishForecasts(const Forecasts& f, int64_t time_s, Send& send) {
-    json weather = json::array(), prices = json::array(), pv = json::array();
-    for (const WeatherPoint& p : f.weather) {
-      weather.push_back({{"time", FormatTime(p.time_s)},
-                         {"outdoor_temperature_c", CelsiusFromKelvin(p.outdoor_temperature_k)},
-                         {"solar_irradiance_w_m2", std::max(0.0, p.solar_irradiance_w_m2)}});
-    }
-    for (const PricePoint& p : f.prices) {
-      prices.push_back(
-          {{"time", FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
-    }
-    for (const PvPoint& p : f.pv) {
-      pv.push_back({{"time", FormatTime(p.time_s)}, {"pv_power_w", std::max(0.0, p.pv_power_w)}});
-    }
-    const std::string issued = FormatTime(f.issued_at_s != 0 ? f.issued_at_s : time_s);
-    if (!weather.empty())
-      send("forecasts/weather/set", {{"issued_at", issued}, {"points", weather}});
-    if (!prices.empty()) send("forecasts/prices/set", {{"issued_at", issued}, {"points", prices}});
-    if (!pv.empty()) send("forecasts/pv/set", {{"issued_at", issued}, {"points", pv}});
+  void PublishForecasts(const Forecasts& forecasts, int64_t time_s, Send& send) {
+    const ForecastBodies f = ForecastBodiesFor(forecasts, time_s);
+    if (f.has_weather()) send("forecasts/weather/set", f.weather);
+    if (f.has_prices()) send("forecasts/prices/set", f.prices);
+    if (f.has_pv()) send("forecasts/pv/set", f.pv);
   }
 
   static SetpointSource SourceOf(const std::string& name) {

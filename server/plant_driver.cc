@@ -12,6 +12,7 @@
 #include "core/scenario/synthetic_winter.h"
 #include "core/sim/forecaster.h"
 #include "core/sim/plant.h"
+#include "server/forecast_bodies.h"
 #include "service/wire_output.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.
@@ -117,24 +118,11 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
     const auto slot_wall_start = std::chrono::steady_clock::now();
     const int64_t t = o.start_time_s + int64_t{k} * 900;
     if (t % 3600 == 0 || k == 0) {
-      const Forecasts& f = forecaster.At(t);
-      json weather = json::array(), prices = json::array();
-      for (const WeatherPoint& p : f.weather) {
-        weather.push_back({{"time", FormatTime(p.time_s)},
-                           {"outdoor_temperature_c", CelsiusFromKelvin(p.outdoor_temperature_k)},
-                           {"solar_irradiance_w_m2", std::max(0.0, p.solar_irradiance_w_m2)}});
-      }
-      for (const PricePoint& p : f.prices) {
-        prices.push_back(
-            {{"time", FormatTime(p.time_s)}, {"price_dkk_per_kwh", p.price_dkk_per_kwh}});
-      }
-      const std::string issued = FormatTime(f.issued_at_s != 0 ? f.issued_at_s : t);
-      if ((!weather.empty() &&
-           !Send(client, "PUT", base + "/forecasts/weather",
-                 {{"issued_at", issued}, {"points", weather}}, headers, nullptr, &result.error)) ||
-          (!prices.empty() &&
-           !Send(client, "PUT", base + "/forecasts/prices",
-                 {{"issued_at", issued}, {"points", prices}}, headers, nullptr, &result.error))) {
+      const ForecastBodies f = ForecastBodiesFor(forecaster.At(t), t);
+      if ((f.has_weather() && !Send(client, "PUT", base + "/forecasts/weather", f.weather, headers,
+                                    nullptr, &result.error)) ||
+          (f.has_prices() && !Send(client, "PUT", base + "/forecasts/prices", f.prices, headers,
+                                   nullptr, &result.error))) {
         return result;
       }
     }
