@@ -304,11 +304,16 @@ json Schemas() {
                {"enum", json::array({"following", "not_following"})},
                {"description",
                 "not_following: an actuator's reported state has differed from its command "
-                "for actuation.following.not_following_after_s (docs/installation.md)"}}},
+                "for actuation.following.not_following_after_s (a valve: in all, since it "
+                "last moved; docs/installation.md)"}}},
              {"actuators",
               Array(Obj(
                   {{"actuator", Str("valve:<room id>, supply or heat_pump")},
                    {"since", NullableTime("house time the mismatch began")},
+                   {"mismatched_s",
+                    Num("s told otherwise since then (a valve: the slots added up, as a valve "
+                        "stuck closed agrees with every closed command; only a move clears "
+                        "it)")},
                    {"reason", Str("what was seen against what was commanded, e.g. "
                                   "\"supply 27.8 C for 90 min, commanded 33.0 C: ...\"")}}))}})},
        {"actuation", Ref("Actuation")}});

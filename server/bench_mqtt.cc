@@ -76,6 +76,20 @@ struct BenchMqttOptions {
   double perturbation = 0.1;     // as simulate's --perturbation
   double slot_timeout_s = 60.0;  // longest wait for heatmpc's answer to one slot
   std::string prefix;            // empty: heatmpc-bench-<pid>
+  // Faults of the hardware, from fault_after_h into the run: these rooms' valves stay
+  // closed whatever they are told; the pump ignores its SG-Ready relays (state 2).
+  std::vector<std::string> stuck_valves;
+  bool ignores_sg_ready = false;
+  double fault_after_h = 6.0;
+};
+
+// What heatmpc reported through the setpoints' `following` block: the first slot each
+// actuator was reported not following, and why.
+struct Alarm {
+  int64_t first_s = 0;
+  std::optional<int64_t> since_s;  // when the mismatch it reports began, as heatmpc says
+  double mismatched_s = 0.0;       // the time told otherwise it reports, as heatmpc says
+  std::string reason;
 };
 
 // A broker client of the device: the last payload on every topic it subscribed to, and
@@ -230,8 +244,10 @@ struct DeviceCounters {
   // Room-slots with the relay on, or with the thermostat's target above the room's reading
   // (it calls for heat).
   long long valve_open_room_slots = 0;
-  std::map<std::string, int> sources;  // the setpoint's source -> slots
-  std::vector<double> slot_ms;         // wall time from the measurement to the commands
+  std::map<std::string, int> sources;   // the setpoint's source -> slots
+  std::vector<double> slot_ms;          // wall time from the measurement to the commands
+  std::map<std::string, Alarm> alarms;  // actuator -> its first not_following report
+  int not_following_slots = 0;          // slots whose setpoints said not_following
 };
 
 // The house's hardware and home-automation system, as a Controller the closed loop drives:
@@ -326,6 +342,7 @@ class MqttDevice : public Controller {
     }
     counters_.slot_ms.push_back(
         std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    RecordFollowing(setpoints, time_s);
     Setpoints sp = FromActuationTopics(idle, latest);
     sp.source = SourceOf(setpoints.value("source", std::string()));
     ++counters_.sources[setpoints.value("source", std::string("?"))];
@@ -334,6 +351,24 @@ class MqttDevice : public Controller {
   }
 
  private:
+  // The `following` block as Home Assistant's not_following binary sensor reads it.
+  void RecordFollowing(const json& setpoints, int64_t time_s) {
+    const json following = setpoints.value("following", json::object());
+    if (following.value("status", std::string()) != "not_following") return;
+    ++counters_.not_following_slots;
+    for (const json& a : following.value("actuators", json::array())) {
+      const std::string name = a.value("actuator", std::string("?"));
+      if (counters_.alarms.count(name) == 0) {
+        Alarm alarm{time_s, std::nullopt, a.value("mismatched_s", 0.0),
+                    a.value("reason", std::string())};
+        if (a.contains("since") && a.at("since").is_string()) {
+          alarm.since_s = ParseTime(a.at("since").get<std::string>());
+        }
+        counters_.alarms[name] = alarm;
+      }
+    }
+  }
+
   template <typename Send>
   void PublishForecasts(const Forecasts& forecasts, int64_t time_s, Send& send) {
     const ForecastBodies f = ForecastBodiesFor(forecasts, time_s);
@@ -486,6 +521,61 @@ std::string Tail(const std::string& path, size_t bytes) {
   return text.size() > bytes ? text.substr(text.size() - bytes) : text;
 }
 
+// Every actuator heatmpc reported not following, when first and why, set against the
+// faults injected. An alarm is
+// * "fault": on a faulty actuator, after its fault began;
+// * "consequence": on another actuator whose mismatch began after a fault did (a valve
+//   stuck closed while it is the only circuit told to open leaves the pump no flow, so it
+//   idles while told to run: the house really did not do what it was told);
+// * "false": anything else, and every alarm of a run without faults.
+// The pump that ignores SG-Ready does so from the start; the heat pump's alarm and the
+// supply's both count as reporting it.
+json FollowingReport(const HouseConfig& house, const BenchMqttOptions& o, int64_t start_s,
+                     int64_t fault_s, const DeviceCounters& c) {
+  std::map<std::string, int64_t> faults;  // actuator -> from when it is faulty
+  for (const std::string& room : o.stuck_valves) faults["valve:" + room] = fault_s;
+  if (o.ignores_sg_ready) faults["heat_pump"] = faults["supply"] = start_s;
+  std::optional<int64_t> first_fault_s;
+  for (const auto& [actuator, from_s] : faults) {
+    first_fault_s = std::min(first_fault_s.value_or(from_s), from_s);
+  }
+  json reported = json::object();
+  int false_alarms = 0;
+  for (const auto& [actuator, alarm] : c.alarms) {
+    auto fault = faults.find(actuator);
+    const int64_t began_s = alarm.since_s.value_or(alarm.first_s);
+    const char* kind = "false";
+    if (fault != faults.end() && alarm.first_s >= fault->second) {
+      kind = "fault";
+    } else if (first_fault_s && began_s >= *first_fault_s) {
+      kind = "consequence";
+    }
+    false_alarms += std::strcmp(kind, "false") == 0 ? 1 : 0;
+    reported[actuator] = {
+        {"kind", kind},
+        {"first_reported", FormatTime(alarm.first_s)},
+        {"hours_after_fault",
+         fault != faults.end() ? json((alarm.first_s - fault->second) / 3600.0) : json(nullptr)},
+        // When the house first did not do as told, and how long it had been told otherwise
+        // when reported: not_following_after_s, or the quarter after it that samples it.
+        {"mismatch_since", alarm.since_s ? json(FormatTime(*alarm.since_s)) : json(nullptr)},
+        {"detected_after_s", alarm.mismatched_s},
+        {"reason", alarm.reason}};
+  }
+  json missed = json::array();
+  for (const std::string& room : o.stuck_valves) {
+    if (c.alarms.count("valve:" + room) == 0) missed.push_back("valve:" + room);
+  }
+  if (o.ignores_sg_ready && c.alarms.count("heat_pump") == 0 && c.alarms.count("supply") == 0) {
+    missed.push_back("heat_pump");
+  }
+  return {{"not_following_after_s", house.actuation.following.not_following_after_s},
+          {"not_following_slots", c.not_following_slots},
+          {"reported", reported},
+          {"false_alarms", false_alarms},
+          {"missed", missed}};
+}
+
 int RunBenchMqtt(const BenchMqttOptions& o) {
   constexpr const char* kCommand = "bench mqtt";
   HouseConfig house;
@@ -618,6 +708,17 @@ int RunBenchMqtt(const BenchMqttOptions& o) {
   options.forecast.seed = static_cast<uint64_t>(o.seed) + 1000;
   options.kpis.band_cold_k = house.comfort.band_cold_k;
   options.kpis.band_warm_k = house.comfort.band_warm_k;
+  const int64_t fault_s =
+      scenario->start_time_s + static_cast<int64_t>(std::llround(o.fault_after_h * 3600.0));
+  for (const std::string& room : o.stuck_valves) {
+    const int index = house.RoomIndex(room);
+    if (index < 0) return UsageError(kCommand, "--stuck-valve: no room '" + room + "'");
+    options.plant.stuck_closed_valves.push_back({index, fault_s});
+  }
+  if (o.ignores_sg_ready && house.actuation.heat_pump != HeatPumpActuation::kSgReady) {
+    return UsageError(kCommand, "--ignores-sg-ready needs --heat-pump-profile sg_ready");
+  }
+  options.plant.ignores_sg_ready = o.ignores_sg_ready;
   MqttDevice device(house, &link, topics, o.slot_timeout_s);
   const auto wall_start = Clock::now();
   StatusOr<ClosedLoopResult> run = RunClosedLoop(house, *scenario, device, options);
@@ -663,6 +764,7 @@ int RunBenchMqtt(const BenchMqttOptions& o) {
                       {"slot_ms_median", slot.median},
                       {"slot_ms_max", slot.max},
                       {"wall_s", wall_s}}},
+                    {"following", FollowingReport(house, o, scenario->start_time_s, fault_s, c)},
                     {"error", nullptr}};
   std::printf("%s\n", out.dump(2).c_str());
   std::fprintf(stderr,
@@ -672,6 +774,10 @@ int RunBenchMqtt(const BenchMqttOptions& o) {
                ValveActuationName(house.actuation.valves), scenario->duration_s() / 3600.0,
                k.cost_dkk, k.energy_kwh, k.discomfort_kh, k.discomfort_cold_kh,
                k.discomfort_warm_kh, c.slots, wall_s);
+  for (const auto& [actuator, alarm] : c.alarms) {
+    std::fprintf(stderr, "not following: %s from %s: %s\n", actuator.c_str(),
+                 FormatTime(alarm.first_s).c_str(), alarm.reason.c_str());
+  }
   return 0;
 }
 
@@ -709,6 +815,14 @@ void AddBenchMqtt(CLI::App* bench, CommandRun* run) {
                 "plant parameter perturbation (as simulate's --perturbation)")
       ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
+  c->add_option("--stuck-valve", o->stuck_valves,
+                "a room whose valve stays closed from --fault-after-h on, whatever it is told "
+                "(repeatable)");
+  c->add_option("--fault-after-h", o->fault_after_h, "when the stuck valves stick, h into the run")
+      ->check(CLI::Range(0.0, 1440.0))
+      ->capture_default_str();
+  c->add_flag("--ignores-sg-ready", o->ignores_sg_ready,
+              "the pump ignores its SG-Ready relays from the start (runs on its own curve)");
   c->add_option("--slot-timeout-s", o->slot_timeout_s,
                 "longest wait for heatmpc's answer to one slot, s")
       ->check(CLI::Range(1.0, 3600.0))

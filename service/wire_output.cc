@@ -67,6 +67,7 @@ json FollowingJson(const FollowingState& f) {
     actuators.push_back(
         {{"actuator", a.actuator},
          {"since", a.mismatch_since_s ? json(FormatTime(*a.mismatch_since_s)) : json(nullptr)},
+         {"mismatched_s", a.mismatch_s},
          {"reason", a.reason}});
   }
   return {{"status", AllFollowing(f) ? "following" : "not_following"}, {"actuators", actuators}};

@@ -123,7 +123,9 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
   for (const ActuatorFollowing& a : s.following.actuators) {
     out << "following " << Escape(a.actuator) << " " << (a.mismatch_since_s ? 1 : 0) << " "
         << a.mismatch_since_s.value_or(0) << " " << (a.not_following ? 1 : 0) << " "
-        << (a.observed_open ? (*a.observed_open ? 1 : 0) : -1) << " " << Escape(a.reason) << "\n";
+        << (a.observed_open ? (*a.observed_open ? 1 : 0) : -1) << " " << Escape(a.reason) << " "
+        << a.mismatch_s << " " << (a.last_sample_s ? 1 : 0) << " " << a.last_sample_s.value_or(0)
+        << "\n";
   }
   out << "end\n";
   return out.str();
@@ -229,6 +231,17 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
           !Unescape(name, &a.actuator) || !Unescape(reason, &a.reason) || observed < -1 ||
           observed > 1) {
         return bad(key);
+      }
+      // A valve's added-up mismatch and its last sample (states written before they were
+      // kept end at the reason: the time told otherwise then counts from the next sample).
+      int64_t mismatch_s = 0, last_s = 0;
+      int has_last = 0;
+      if (fields >> mismatch_s) {
+        if (!(fields >> has_last >> last_s) || mismatch_s < 0 || has_last < 0 || has_last > 1) {
+          return bad(key);
+        }
+        a.mismatch_s = mismatch_s;
+        if (has_last == 1) a.last_sample_s = last_s;
       }
       if (has_since == 1) a.mismatch_since_s = since_s;
       a.not_following = not_following == 1;

@@ -26,10 +26,12 @@ void Judge(ActuatorFollowing* a, bool mismatch, int64_t t, double after_s, const
     a->not_following = false;
     a->reason.clear();
     a->observed_open.reset();
+    a->mismatch_s = 0;
     return;
   }
   if (!a->mismatch_since_s) a->mismatch_since_s = t;
   const int64_t lasted_s = t - *a->mismatch_since_s;
+  a->mismatch_s = lasted_s;
   a->not_following = static_cast<double>(lasted_s) >= after_s;
   a->reason = what + " for " + Minutes(lasted_s) + ", commanded " + commanded;
   if (!why.empty()) a->reason += ": " + why;
@@ -78,22 +80,43 @@ void UpdateFollowing(const HouseConfig& house, const Setpoints& commanded, const
     if (thermostats && i < static_cast<int>(commanded.actuation.thermostat_target_k.size())) {
       command += " (target " + Celsius(commanded.actuation.thermostat_target_k[i]) + ")";
     }
-    // A valve judged not following stays so while it keeps the state it was stuck in, even
-    // once the plan, taking it as it is, commands that state: only a move clears it (else
-    // the judgement would flip every time the plan gives in).
-    const bool still_stuck = a->not_following && a->observed_open && open == *a->observed_open;
     const std::string why =
         thermostats ? "check the thermostat's mode and that it takes targets from heatmpc"
                     : "it may be stuck, or its relay not wired to this circuit";
-    if (still_stuck) {
-      const int64_t lasted_s = t - a->mismatch_since_s.value_or(t);
-      a->reason = who + (open ? " open" : " closed") + " for " + Minutes(lasted_s) +
-                  ", whatever it is commanded: " + why;
+    const std::optional<int64_t> previous_s = a->last_sample_s;
+    a->last_sample_s = t;
+    if (open != want) {
+      // Told otherwise over the slot since the previous sample (none at the first).
+      if (!a->mismatch_since_s) {
+        a->mismatch_since_s = t;
+        a->mismatch_s = 0;
+      } else if (previous_s && t > *previous_s) {
+        a->mismatch_s += t - *previous_s;
+      }
+      a->observed_open = open;
+      a->not_following = static_cast<double>(a->mismatch_s) >= cfg.not_following_after_s;
+      const int64_t span_s = t - *a->mismatch_since_s;
+      a->reason = who + (open ? " open" : " closed") + " for " + Minutes(a->mismatch_s) +
+                  (span_s > a->mismatch_s ? " of the last " + Minutes(span_s) : std::string()) +
+                  ", commanded " + command + ": " + why;
       continue;
     }
-    Judge(a, open != want, t, cfg.not_following_after_s, who + (open ? " open" : " closed"),
-          command, why);
-    if (a->mismatch_since_s) a->observed_open = open;
+    // It agrees. A move away from the state it was seen in while mismatched shows it
+    // works: that clears it. Agreeing because the command came round to the state it is in
+    // proves nothing, so the time told otherwise is kept (and a valve judged not following
+    // stays so: else the judgement would flip every time the plan, taking it as it is,
+    // gives in).
+    if (!a->observed_open || open != *a->observed_open) {
+      a->mismatch_since_s.reset();
+      a->mismatch_s = 0;
+      a->not_following = false;
+      a->reason.clear();
+      a->observed_open.reset();
+    } else if (a->not_following) {
+      a->reason = who + (open ? " open" : " closed") + " for " +
+                  Minutes(t - a->mismatch_since_s.value_or(t)) +
+                  ", whatever it is commanded: " + why;
+    }
   }
 
   // Heat pump on/off from its electric power.

@@ -9,8 +9,12 @@
 //   - the heat pump's electric power against on/off (running while commanded off, e.g. a
 //     pump that ignores its SG-Ready lock or enable relay; idle while commanded on).
 // A mismatch must persist for following.not_following_after_s before the actuator is
-// reported not following; one matching sample clears it. Samples that do not report an
-// actuator leave its judgement as it was (no data is not a mismatch).
+// reported not following. For the supply and the heat pump one matching sample clears it.
+// A valve's mismatch time adds up over the slots it was told otherwise, and only a move
+// clears it: a valve stuck closed agrees with every "closed" command without proving
+// anything, so a plan that opens it for 45 minutes at a time, closes it and opens it
+// again would otherwise never see it stuck. Samples that do not report an actuator leave
+// its judgement as it was (no data is not a mismatch).
 //
 // Pure functions over plain values; the state is part of ControlLoopState.
 
@@ -35,6 +39,11 @@ struct ActuatorFollowing {
   std::string reason;
   // Valves: the state the house really has (closed when stuck closed), for the plan.
   std::optional<bool> observed_open;
+  // The time told otherwise since mismatch_since_s (supply, heat pump: the whole span;
+  // valves: the slots added up), and for valves the time of the last sample that reported
+  // it (the slot a mismatch covers runs from it).
+  int64_t mismatch_s = 0;
+  std::optional<int64_t> last_sample_s;
 };
 
 struct FollowingState {

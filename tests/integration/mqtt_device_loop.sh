@@ -4,7 +4,9 @@
 # house's hardware on the other side of the broker (sensor states as strings in, the
 # actuation topics of the profile out, driving the plant twin). For three profiles over 6
 # simulated hours: every slot's commands came from the actuation topics, the MPC made them,
-# the plant ran the heat pump because it was told to, and every room stayed in its band. One
+# the plant ran the heat pump because it was told to, every room stayed in its band and
+# nothing was reported not following. Two days with a stuck valve and a pump that ignores
+# SG-Ready: both reported, in time, on the setpoints topic. One
 # day of SG-Ready through MQTT costs and heats what `simulate` in one process does.
 source "$(dirname "$0")/common.bash"
 source "$(dirname "$0")/mqtt_common.bash"
@@ -34,8 +36,29 @@ for profile in "sg_ready relays" "enable_relay relays" "heating_curve_offset roo
   # Every room in its band (0.5 K cold, 1.5 K warm): under 0.25 K h outside it in 6 h.
   jq -e '[.rooms[] | .cold_kh + .warm_kh] | max < 0.25' <<<"$out" >/dev/null ||
     fail "$profile: a room left its band: $(jq -c '.rooms' <<<"$out")"
+  # A house that does what it is told is never reported not following.
+  jq -e '.following.not_following_slots == 0' <<<"$out" >/dev/null ||
+    fail "$profile: a false not_following: $(jq -c '.following' <<<"$out")"
   echo "mqtt_device_loop: $pump + $valves, 6 h: $(jq -r '"cost \(.cost_dkk * 100 | round / 100) DKK, \(.energy_kwh * 100 | round / 100) kWh, worst room \([.rooms[] | .cold_kh + .warm_kh] | max * 1000 | round / 1000) K h, \(.mqtt.wall_s * 10 | round / 10) s"' <<<"$out")"
 done
+
+# Faults behind the broker: from hour 6 room 0.4's valve stays closed whatever its relay
+# says, and the pump ignores its SG-Ready relays from the start. Both reach heatmpc only
+# through the measurements the device posts; both must come back on the setpoints topic
+# (what Home Assistant's not_following sensor reads) once the house has been told otherwise
+# for not_following_after_s (plus the quarter that samples it; a valve's time adds up over
+# its openings), and nothing else may be reported before the faults began.
+bench --days 2 --heat-pump-profile sg_ready --stuck-valve 0.4 --fault-after-h 6 --ignores-sg-ready
+out=$(cat "$WORK/bench.json")
+jq -e '.following.missed == [] and .following.false_alarms == 0' <<<"$out" >/dev/null ||
+  fail "faults not reported: $(jq -c '.following' <<<"$out")"
+jq -e '.following.reported["valve:0.4"].kind == "fault" and
+  ([.following.reported.heat_pump, .following.reported.supply] | map(select(. != null and .kind == "fault")) | length) >= 1' \
+  <<<"$out" >/dev/null || fail "the wrong actuators reported: $(jq -c '.following.reported' <<<"$out")"
+jq -e '[.following.reported[] | select(.kind == "fault") | .detected_after_s <= $after + 900] | all' \
+  --argjson after "$(jq '.following.not_following_after_s' <<<"$out")" <<<"$out" >/dev/null ||
+  fail "a fault reported late: $(jq -c '.following.reported' <<<"$out")"
+echo "mqtt_device_loop: faults reported through MQTT: $(jq -r '[.following.reported | to_entries[] | "\(.key) after \(.value.detected_after_s / 60) min told otherwise"] | join(", ")' <<<"$out")"
 
 # One day of SG-Ready: through MQTT as in one process (the same plant, weather, prices and
 # seeds; the MQTT side rounds sensor states to 0.01 K): cost within 10 %, discomfort within

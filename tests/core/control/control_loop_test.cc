@@ -152,6 +152,8 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   stuck.mismatch_since_s = kT0 + 900;
   stuck.not_following = true;
   stuck.observed_open = false;
+  stuck.mismatch_s = 4500;
+  stuck.last_sample_s = kT0 + 7200;
   stuck.reason = "valve of room 0.7 closed for 90 min, commanded open: it may be stuck";
   ActuatorFollowing supply;
   supply.actuator = "supply";
@@ -164,6 +166,9 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   EXPECT_EQ(restored->following.actuators[0].reason, stuck.reason);
   EXPECT_EQ(restored->following.actuators[0].mismatch_since_s, kT0 + 900);
   EXPECT_EQ(restored->following.actuators[0].observed_open, std::optional<bool>(false));
+  EXPECT_EQ(restored->following.actuators[0].mismatch_s, 4500);
+  EXPECT_EQ(restored->following.actuators[0].last_sample_s, std::optional<int64_t>(kT0 + 7200));
+  EXPECT_FALSE(restored->following.actuators[1].last_sample_s.has_value());
   EXPECT_FALSE(restored->following.actuators[1].mismatch_since_s.has_value());
   EXPECT_TRUE(restored->ekf == state.ekf);
   EXPECT_EQ(restored->plan->source, "a source with spaces %");

@@ -1,6 +1,7 @@
 // Did the house follow? (core/control/following.h): a stuck valve, a pump that ignores its
 // SG-Ready lock and a supply that misses its setpoint are reported only after the
-// configured time, cleared by one matching sample, and a sample without data judges nothing.
+// configured time, cleared by one matching sample (a valve: by a move), and a sample without
+// data judges nothing.
 #include "core/control/following.h"
 
 #include <gtest/gtest.h>
@@ -81,6 +82,46 @@ TEST(Following, AStuckValveIsReportedAfterTheConfiguredTimeAndClearedWhenItFollo
   UpdateFollowing(h, sp, m, &state);
   EXPECT_TRUE(AllFollowing(state));
   EXPECT_FALSE(ValveOverrides(h, state)[6].has_value());
+}
+
+// A plan that opens a room for 30 minutes at a time: a valve stuck closed is told to open
+// for no 60 minutes in a row, but for 60 minutes in all after four openings. A working valve
+// whose state is reported one slot late at every opening is never reported.
+TEST(Following, AValveStuckClosedUnderShortOpeningsIsReportedOnTheTimeAddedUp) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.following.not_following_after_s = 3600;
+  FollowingState stuck, lagging;
+  int64_t reported_s = -1;
+  bool lagging_reported = false;
+  bool previous_want = false;
+  for (int k = 0; k < 48; ++k) {  // 12 h of quarters: open 2, closed 2, ...
+    const bool want = (k / 2) % 2 == 0;
+    const int64_t t = kT0 + k * 900;
+    Measurement m = Sample(h, t);
+    m.valves_open.assign(h.rooms.size(), false);
+    m.valves_open[6] = false;  // stuck closed
+    UpdateFollowing(h, Commanded(h, true, 30.0, want), m, &stuck);
+    if (reported_s < 0 && stuck.actuators[6].not_following) reported_s = t;
+    // The working valve: its first quarter of every opening still reads closed.
+    Measurement late = Sample(h, t);
+    late.valves_open.assign(h.rooms.size(), false);
+    late.valves_open[6] = want && previous_want;
+    UpdateFollowing(h, Commanded(h, true, 30.0, want), late, &lagging);
+    lagging_reported = lagging_reported || lagging.actuators[6].not_following;
+    previous_want = want;
+  }
+  // Each opening adds its two quarters (the very first only one: it starts the count), so
+  // the 60 minutes are reached at the third opening, 2 h in.
+  ASSERT_GE(reported_s, 0) << "never reported";
+  EXPECT_EQ(reported_s, kT0 + 2 * 3600);
+  // The run ends told closed: the valve is still judged by the state it is stuck in.
+  EXPECT_NE(stuck.actuators[6].reason.find("closed for 705 min, whatever it is commanded"),
+            std::string::npos)
+      << stuck.actuators[6].reason;
+  EXPECT_FALSE(lagging_reported) << lagging.actuators[6].reason;
+  // The other rooms, told open or closed and always closed, were told open just as often:
+  // they are "stuck" too, by the same rule (the test's houses report them closed).
+  EXPECT_TRUE(stuck.actuators[0].not_following);
 }
 
 TEST(Following, APumpThatIgnoresItsSgReadyLockIsReported) {
