@@ -246,31 +246,42 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
       if (j > 0) p.Add(row, L->on[j - 1], 1.0);
     }
   }
-  // Minimum on- and off-times inside the horizon (eqs. 9.24-9.25): a switch at step j holds
-  // the new state for the following min_on - 1 (min_off - 1) steps. The history's own
-  // constraints on the leading steps are the fixings above.
+  // Minimum on- and off-times inside the horizon (eqs. 9.24-9.25), in the start/stop form
+  // of Rajan and Takriti (2005): with v_j, w_j >= 0 and delta_j - delta_{j-1} = v_j - w_j,
+  //   sum_{k=j-min_on+1..j} v_k <= delta_j,   sum_{k=j-min_off+1..j} w_k <= 1 - delta_j.
+  // For on/off values that are whole it says what the pairwise rows delta_t >= delta_j -
+  // delta_{j-1} (t < j + min_on) say, and its relaxation is the convex hull of the allowed
+  // schedules, so fractional on/off values that no schedule averages are cut off before
+  // any branching (the pairwise rows needed several times the nodes). The history's own
+  // constraints on the leading steps are the fixings above; sums start at step 0.
   const double on_before = fp->on_before_horizon ? 1.0 : 0.0;
-  auto add_switch_rows = [&](int length, bool on_run) {
+  if (fp->min_on_steps > 1 || fp->min_off_steps > 1) {
+    std::vector<int> up(static_cast<size_t>(H)), down(static_cast<size_t>(H));
     for (int j = 0; j < H; ++j) {
-      for (int t = j + 1; t < std::min(H, j + length); ++t) {
-        // on: delta_t >= delta_j - delta_{j-1};  off: delta_t <= 1 - (delta_{j-1} - delta_j)
-        const double before_term = j == 0 ? on_before : 0.0;
-        if (on_run) {
-          const int row = p.AddRow(-before_term, kMilpInfinity);  // d_t - d_j + d_{j-1} >= 0
-          p.Add(row, L->on[t], 1.0);
-          p.Add(row, L->on[j], -1.0);
-          if (j > 0) p.Add(row, L->on[j - 1], 1.0);
-        } else {
-          const int row = p.AddRow(-kMilpInfinity, 1.0 - before_term);  // d_t + d_{j-1} - d_j <= 1
-          p.Add(row, L->on[t], 1.0);
-          p.Add(row, L->on[j], -1.0);
-          if (j > 0) p.Add(row, L->on[j - 1], 1.0);
+      up[j] = p.AddColumn(0.0, 1.0, 0.0);
+      down[j] = p.AddColumn(0.0, 1.0, 0.0);
+      const double before = j == 0 ? on_before : 0.0;
+      const int row = p.AddRow(before, before);  // d_j - v_j + w_j = d_{j-1}
+      p.Add(row, L->on[j], 1.0);
+      if (j > 0) p.Add(row, L->on[j - 1], -1.0);
+      p.Add(row, up[j], -1.0);
+      p.Add(row, down[j], 1.0);
+    }
+    for (int j = 0; j < H; ++j) {
+      if (fp->min_on_steps > 1) {
+        const int row = p.AddRow(-kMilpInfinity, 0.0);  // sum v_k - d_j <= 0
+        for (int k = std::max(0, j - fp->min_on_steps + 1); k <= j; ++k) p.Add(row, up[k], 1.0);
+        p.Add(row, L->on[j], -1.0);
+      }
+      if (fp->min_off_steps > 1) {
+        const int row = p.AddRow(-kMilpInfinity, 1.0);  // sum w_k + d_j <= 1
+        for (int k = std::max(0, j - fp->min_off_steps + 1); k <= j; ++k) {
+          p.Add(row, down[k], 1.0);
         }
+        p.Add(row, L->on[j], 1.0);
       }
     }
-  };
-  add_switch_rows(fp->min_on_steps, true);
-  add_switch_rows(fp->min_off_steps, false);
+  }
   built.on_column = L->on;
   built.schedule_allowed = [rules](const std::vector<int8_t>& schedule) {
     return rules.IsFeasible(schedule);

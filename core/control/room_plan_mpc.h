@@ -23,8 +23,10 @@
 // needs for the planned heat (eq. 4.22). A room below reference - band_cold costs w_cold
 // per K and hour on top of w_below, more than any heat a room can use in an hour.
 //
-// Solver: Cbc (branch and cut, core/solvers/milp.h) over the on/off values; kOptimal means
-// proven within flex_mpc.optimality_gap_dkk.
+// The minimum on/off times are in the start/stop form of Rajan and Takriti, whose
+// relaxation is the convex hull of the allowed schedules. Solver: our branch and bound over
+// Clp (core/solvers/milp.h) over the on/off values; kOptimal means proven within
+// flex_mpc.optimality_gap_dkk.
 //
 // Thread-safety: immutable after Create(); Solve() is const and may run concurrently (the
 // MILP solves are serialised by SolveMilp).

@@ -1,5 +1,7 @@
 // SolveMilp: best-first branch and bound over the integer columns with Clp (COIN-OR's
-// simplex, through OsiClpSolverInterface) solving every node's LP warm from the last basis.
+// simplex, through OsiClpSolverInterface) solving every node's LP warm: a dive from the
+// basis it stands on, a node taken from the heap from its parent's. It branches by
+// pseudo-costs (the bound's mean rise per unit a branching moved each column).
 // Cbc's own driver was tried first: on the per-room plan (24 binaries, 1656 columns) it
 // re-solved the whole LP from scratch for every incumbent it checked and took 0.4-2.9 s,
 // where this takes a few LP re-solves (docs/per-room-plan.md).
@@ -7,10 +9,12 @@
 
 #include <CoinMessageHandler.hpp>
 #include <CoinPackedMatrix.hpp>
+#include <CoinWarmStart.hpp>
 #include <OsiClpSolverInterface.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -177,9 +181,32 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
   for (int j = 0; j < n; ++j) {
     if (problem.integer()[static_cast<size_t>(j)]) integer_columns.push_back(j);
   }
+  // A node keeps its parent's optimal basis: a node taken from the heap after a dive
+  // elsewhere starts from it instead of from the far end of that dive (dual feasible after
+  // the one bound change that made the node).
+  using Basis = std::shared_ptr<const CoinWarmStart>;
+  auto basis_now = [&lp]() { return Basis(lp.getWarmStart()); };
   struct Node {
     double bound;
     std::vector<std::pair<int, double>> lower, upper;  // tightened integer bounds
+    Basis basis;                                       // the parent's (none: the last one)
+    // The branching that made it: which column, up or down, and by how much the parent's
+    // value had to move (for the pseudo-costs).
+    int branched = -1;
+    bool branched_up = false;
+    double moved = 0.0;
+  };
+  // Pseudo-costs: per integer column and direction, the mean rise of the LP value per unit
+  // the branching moved the column, over the children solved so far.
+  std::vector<double> cost_sum[2], cost_count[2];
+  for (auto* v : {&cost_sum[0], &cost_sum[1], &cost_count[0], &cost_count[1]}) {
+    v->assign(static_cast<size_t>(n), 0.0);
+  }
+  auto learn = [&](const Node& node, double rise) {
+    if (node.branched < 0 || node.moved <= 0.0) return;
+    const int d = node.branched_up ? 1 : 0;
+    cost_sum[d][static_cast<size_t>(node.branched)] += std::max(0.0, rise) / node.moved;
+    cost_count[d][static_cast<size_t>(node.branched)] += 1.0;
   };
   auto worse = [](const Node& x, const Node& y) { return x.bound > y.bound; };
   std::vector<Node> open;
@@ -197,7 +224,9 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
            std::max(options.absolute_gap, options.relative_gap * std::abs(incumbent));
   };
   // Rounds the node's LP solution and solves the rest: a feasible incumbent when it works.
+  // The node's basis is put back afterwards, so the dive goes on from where it was.
   auto try_rounding = [&](const Node& node, const double* x) {
+    const Basis before = basis_now();
     Node fixed = node;
     for (int j : integer_columns) {
       const double v = std::round(x[j]);
@@ -210,8 +239,9 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
       incumbent = lp.getObjValue();
       best.assign(lp.getColSolution(), lp.getColSolution() + n);
     }
+    if (before) lp.setWarmStart(before.get());
   };
-  open.push_back(Node{lp.getObjValue(), {}, {}});
+  open.push_back(Node{lp.getObjValue(), {}, {}, nullptr});
   double best_open_bound = lp.getObjValue();
   bool stopped = false;
   // Each branching dives into the child on the side the LP value rounds to (depth first,
@@ -243,20 +273,43 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
       break;
     }
     apply(node);
+    if (!diving && node.basis) lp.setWarmStart(node.basis.get());
     lp.resolve();
     ++result.nodes;
     if (!lp.isProvenOptimal()) continue;  // infeasible subtree
     const double value = lp.getObjValue();
+    learn(node, value - node.bound);
     if (!best.empty() && gap_closed(value)) continue;
     const double* x = lp.getColSolution();
-    // Branch on the most fractional integer column (the first fractional one in column
-    // order, tried too, needed twice the nodes on the per-room plan's hardest instances).
+    // Branch on the fractional column whose children are expected to raise the bound most
+    // (the product of the two pseudo-costs times the distances; a direction not yet
+    // tried counts as the mean of those tried), the most fractional one until any is
+    // known. Most fractional alone, and the first fractional one in column order, needed
+    // up to several times the nodes on the per-room plan's hardest instances.
+    double mean_cost[2] = {0.0, 0.0};
+    for (int d = 0; d < 2; ++d) {
+      double sum = 0.0, count = 0.0;
+      for (int j : integer_columns) {
+        if (cost_count[d][static_cast<size_t>(j)] > 0.0) {
+          sum += cost_sum[d][static_cast<size_t>(j)] / cost_count[d][static_cast<size_t>(j)];
+          count += 1.0;
+        }
+      }
+      mean_cost[d] = count > 0.0 ? sum / count : 1.0;
+    }
     int branch = -1;
-    double most_fractional = 1e-6;
+    double best_score = -1.0;
     for (int j : integer_columns) {
-      const double f = std::abs(x[j] - std::round(x[j]));
-      if (f > most_fractional) {
-        most_fractional = f;
+      const double f = x[j] - std::floor(x[j]);
+      if (std::min(f, 1.0 - f) <= 1e-6) continue;
+      double c[2];
+      for (int d = 0; d < 2; ++d) {
+        const size_t k = static_cast<size_t>(j);
+        c[d] = cost_count[d][k] > 0.0 ? cost_sum[d][k] / cost_count[d][k] : mean_cost[d];
+      }
+      const double score = std::max(f * c[0], 1e-6) * std::max((1.0 - f) * c[1], 1e-6);
+      if (score > best_score) {
+        best_score = score;
         branch = j;
       }
     }
@@ -272,11 +325,17 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
       std::vector<double> copy(x, x + n);
       try_rounding(node, copy.data());
     }
+    const bool up_first = v - std::floor(v) >= 0.5;
     Node down = node, up = node;
     down.bound = up.bound = value;
+    // Only the child left in the heap needs the basis: the dive starts from the LP as it is.
+    (up_first ? down : up).basis = basis_now();
     down.upper.emplace_back(branch, std::floor(v));
     up.lower.emplace_back(branch, std::ceil(v));
-    const bool up_first = v - std::floor(v) >= 0.5;
+    down.branched = up.branched = branch;
+    up.branched_up = true;
+    down.moved = v - std::floor(v);
+    up.moved = std::ceil(v) - v;
     dive = up_first ? std::move(up) : std::move(down);
     open.push_back(up_first ? std::move(down) : std::move(up));
     std::push_heap(open.begin(), open.end(), worse);

@@ -1,6 +1,7 @@
 // The per-room upper layer (core/control/room_plan_mpc.h): what it plans for the rooms a
 // mean would hide, that it honours the heat pump's rules and the grid operator's limits, and
-// that Cbc's optimum is the best of every on/off schedule solved apart by Ipopt.
+// that the branch and bound's optimum is the best of every on/off schedule solved apart by
+// Ipopt.
 #include "core/control/room_plan_mpc.h"
 
 #include <gtest/gtest.h>
@@ -127,6 +128,58 @@ TEST(RoomPlanMpc, HonoursLocksCapsAndTheSwitchingRules) {
   EXPECT_TRUE(rules.IsFeasible(schedule));
 }
 
+// The switching rows cut off exactly the schedules the rules forbid. The reference below
+// enumerates only what the rules allow and solves the plan's own LP for each, so a row that
+// wrongly forbids an allowed schedule would pass it unseen: here, with the pump on or off
+// before the horizon and switched 1-3 hours ago (the minimum off-time is 3 h, the on-time
+// 1 h), each of the 2^6 on/off schedules must be feasible in the plan's LP if and only if
+// the flex MPC's automaton allows it.
+TEST(RoomPlanMpc, ItsSwitchingRowsAllowExactlyTheSchedulesTheRulesAllow) {
+  const int h = 6;
+  const HouseConfig house = WithHorizon(DefaultHouse(), h);
+  StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
+  ASSERT_TRUE(mpc.ok());
+  const std::vector<std::vector<bool>> histories = {{},
+                                                    {true},
+                                                    {false},
+                                                    {true, false},
+                                                    {false, true},
+                                                    {true, true},
+                                                    {false, false},
+                                                    {true, false, false},
+                                                    {true, true, true, true}};
+  for (const std::vector<bool>& history : histories) {
+    RoomPlanInput in = Day(house, -2.0, 1.0);
+    in.flex.heat_pump_on_history = history;
+    StatusOr<RoomPlanMpc::Built> built = mpc->Build(in);
+    ASSERT_TRUE(built.ok()) << built.status().message();
+    std::string name;
+    for (bool on : history) name += on ? '1' : '0';
+    int allowed = 0;
+    for (int mask = 0; mask < (1 << h); ++mask) {
+      std::vector<int8_t> schedule(h);
+      MilpProblem lp = built->milp;
+      bool within_bounds = true;
+      for (int j = 0; j < h; ++j) {
+        schedule[j] = static_cast<int8_t>((mask >> j) & 1);
+        const int c = built->on_column[j];
+        // The history's own constraints on the leading steps are fixed bounds.
+        if (schedule[j] < lp.column_lower()[c] || schedule[j] > lp.column_upper()[c]) {
+          within_bounds = false;
+        }
+        lp.SetColumnBounds(c, schedule[j], schedule[j]);
+      }
+      StatusOr<MilpResult> r = SolveMilp(lp);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      const bool feasible = within_bounds && r->has_solution();
+      EXPECT_EQ(feasible, built->schedule_allowed(schedule))
+          << "history '" << name << "', schedule mask " << mask;
+      allowed += feasible ? 1 : 0;
+    }
+    EXPECT_GT(allowed, 1) << name;
+  }
+}
+
 TEST(RoomPlanMpc, NamesTheFieldOfABadInput) {
   const HouseConfig house = WithHorizon(DefaultHouse(), 6);
   StatusOr<RoomPlanMpc> mpc = RoomPlanMpc::Create(house);
@@ -154,6 +207,9 @@ TEST(RoomPlanReference, MatchesIpoptEnumerationOverEveryOnOffSchedule) {
   ASSERT_TRUE(mpc.ok());
   for (int instance = 0; instance < 3; ++instance) {
     RoomPlanInput in = Day(house, instance == 0 ? -5.0 : 2.0, 1.0, instance == 2 ? -0.8 : 0.2, 0.5);
+    // The pump on before the horizon (instance 1) and stopped an hour ago (instance 2).
+    if (instance == 1) in.flex.heat_pump_on_history = {true, true};
+    if (instance == 2) in.flex.heat_pump_on_history = {true, false};
     for (int j = 0; j < h; ++j) in.flex.price_dkk_per_kwh[j] = 0.5 + ((j * 7 + instance * 3) % 5);
     StatusOr<RoomPlanResult> planned = mpc->Solve(in, {.time_budget_ms = 600000.0});
     ASSERT_TRUE(planned.ok()) << planned.status().message();
