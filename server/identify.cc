@@ -206,8 +206,8 @@ StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseC
     from_s = *t;
   }
   const double max_age_s = house->operation.measurement_max_age_s;
-  auto records =
-      (*store)->samples().Measurements(o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
+  auto records = (*store)->samples().Measurements(
+      o.house_id, from_s - static_cast<int64_t>(max_age_s), to_s + 900);
   if (!records.ok()) return records.status();
   std::vector<Measurement> samples;
   for (const db::MeasurementRecord& r : *records) {
@@ -375,7 +375,7 @@ int RunIdentify(const IdentifyCommandOptions& o) {
 }  // namespace
 
 // heatmpc bench identify: the fit time of Identify on twin history, repeated.
-int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
+int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats, bool as_json) {
   HouseConfig house;
   if (!LoadHouseForCommand("bench identify", o.house.empty() ? DefaultHouseFile() : o.house,
                            &house)) {
@@ -428,7 +428,17 @@ int RunBenchIdentify(const IdentifyCommandOptions& o, int repeats) {
                       {"single_zone_iterations", last.single_zone.fit.iterations},
                       // A nightly refit of a fleet, one fit after another on one core.
                       {"fleet_100_houses_one_core_s", 100.0 * cpu.median}};
-  std::printf("%s\n", j.dump(2).c_str());
+  if (as_json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf(
+        "grey-box fit (%zu rooms, %d samples, %d held out): median %.2f s wall, %.2f s CPU "
+        "(max %.2f s wall), %d iterations, %d simulations (%.2f ms each), %s; 100 houses on "
+        "one core: %.0f s\n",
+        house.rooms.size(), last.fit_samples, last.holdout_samples, t.median, cpu.median, t.max,
+        last.fit.iterations, last.fit.simulations, 1000.0 * t.median / last.fit.simulations,
+        last.accepted ? "accepted" : "not accepted", 100.0 * cpu.median);
+  }
   return 0;
 }
 
@@ -436,8 +446,8 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
   auto o = std::make_shared<IdentifyCommandOptions>();
   o->simulate_seed = 1;
   auto repeats = std::make_shared<int>(3);
-  CLI::App* c = bench->add_subcommand(
-      "identify", "time the grey-box fit (heatmpc identify) on twin history, as JSON");
+  CLI::App* c =
+      bench->add_subcommand("identify", "time the grey-box fit (heatmpc identify) on twin history");
   c->add_option("--house", o->house, "house file (default bk2020)")
       ->check(ReadableFile("house file"));
   c->add_option("--days", o->days, "days of history to fit (default 14)")
@@ -448,8 +458,11 @@ void AddBenchIdentify(CLI::App* bench, CommandRun* run) {
   c->add_flag("--daily-gains", o->daily_gains, "also fit the daily internal-gains profiles");
   c->add_flag("--single-zone", o->single_zone,
               "also fit the single-zone model (to see what it costs)");
-  c->callback(
-      [o, repeats, run] { *run = [o, repeats] { return RunBenchIdentify(*o, *repeats); }; });
+  auto as_json = std::make_shared<bool>(false);
+  c->add_flag("--json", *as_json, "JSON output");
+  c->callback([o, repeats, as_json, run] {
+    *run = [o, repeats, as_json] { return RunBenchIdentify(*o, *repeats, *as_json); };
+  });
 }
 
 void AddIdentifyCommand(CLI::App* parent, CommandRun* run) {

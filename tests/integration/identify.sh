@@ -33,7 +33,7 @@ set +e
 [ $? -eq 2 ] || { echo "both sources should be a usage error"; exit 1; }
 set -e
 grep -q "exactly one of" "$out/both.err" || { cat "$out/both.err"; exit 1; }
-"$bin" bench identify --days 2 --repeats 1 > "$out/bench.json" 2> /dev/null
+"$bin" bench identify --days 2 --repeats 1 --json > "$out/bench.json" 2> /dev/null
 jq -e '.rooms == 11 and .fit_samples == 192 and .wall_s_median > 0 and .simulations > 0' \
   "$out/bench.json" > /dev/null || { echo "bench identify"; cat "$out/bench.json"; exit 1; }
 echo "identify integration: ok"
