@@ -34,7 +34,8 @@ struct SeriesPoint {
   int64_t count = 1;
 };
 
-// One measurement sample: its raw (normalised) body and the history values it yields.
+// One measurement sample: its body (service/stored_sample.h encodes it) and the history
+// values it yields.
 struct MeasurementRecord {
   int64_t time_s = 0;
   std::string body;

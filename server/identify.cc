@@ -29,6 +29,7 @@
 #include "server/resources.h"
 #include "service/identification_data.h"
 #include "service/model_report.h"
+#include "service/stored_sample.h"
 #include "service/wire_input.h"
 
 namespace heatmpc::cli {
@@ -211,15 +212,12 @@ StatusOr<IdentificationData> FromDataDir(const IdentifyCommandOptions& o, HouseC
   if (!records.ok()) return records.status();
   std::vector<Measurement> samples;
   for (const db::MeasurementRecord& r : *records) {
-    StatusOr<nlohmann::json> body = service::ParseJsonBody(r.body);
-    std::vector<Measurement> one;
-    std::vector<std::string> pointers;
-    if (!body.ok() ||
-        !service::ParseMeasurements(*body, *house, service::InputRanges{}, 1, &one, &pointers)
-             .ok()) {
-      return Internal("the stored sample at " + FormatTime(r.time_s) + " does not parse");
+    StatusOr<Measurement> m = service::DecodeStoredSample(r.body, *house, service::InputRanges{});
+    if (!m.ok()) {
+      return Internal("the stored sample at " + FormatTime(r.time_s) +
+                      " does not parse: " + m.status().message());
     }
-    samples.push_back(one.front());
+    samples.push_back(std::move(m).value());
   }
   return service::BuildIdentificationData(*house, samples, from_s, to_s, max_age_s);
 }

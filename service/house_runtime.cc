@@ -13,6 +13,7 @@
 #include "core/control/frost_safe.h"
 #include "core/control/grid_limits.h"
 #include "service/series_catalogue.h"
+#include "service/stored_sample.h"
 #include "service/wire_grid_limits.h"
 #include "service/wire_output.h"
 #include "service/wire_schedule.h"
@@ -345,27 +346,7 @@ int64_t HouseRuntime::HouseTimeLocked() const {
 }
 
 StatusOr<Measurement> HouseRuntime::DecodeStored(const std::string& body) const {
-  std::vector<Measurement> samples;
-  std::vector<std::string> pointers;
-  StatusOr<nlohmann::json> json = ParseJsonBody(body);
-  if (!json.ok()) return json.status();
-  // A stored sample was checked against the house of its time: after PUT .../houses/{id}
-  // removed or renamed a room, its entries name no room of this house and are left out
-  // (the rest of the sample stands), or the house could not open again.
-  if (json->is_object()) {
-    for (const char* key : {"room_temperatures_c", "valves_open"}) {
-      auto rooms = json->find(key);
-      if (rooms == json->end() || !rooms->is_object()) continue;
-      for (auto room = rooms->begin(); room != rooms->end();) {
-        room = house_.RoomIndex(room.key()) < 0 ? rooms->erase(room) : std::next(room);
-      }
-    }
-  }
-  if (Status s = ParseMeasurements(*json, house_, options_->ranges, 1, &samples, &pointers);
-      !s.ok()) {
-    return s;
-  }
-  return samples.front();
+  return DecodeStoredSample(body, house_, options_->ranges);
 }
 
 StatusOr<std::vector<Measurement>> HouseRuntime::StoredSamples(int64_t from_s, int64_t to_s) const {
@@ -507,7 +488,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   std::vector<db::MeasurementRecord> records;
   for (const Measurement& m : merged) {
     records.push_back(
-        {m.time_s, MeasurementToJson(m, house_).dump(), SeriesValuesOfSample(house_, m), 0});
+        {m.time_s, EncodeStoredSample(m, house_), SeriesValuesOfSample(house_, m), 0});
   }
   const int64_t now_s = options_->now_s();
   // Samples that open a slot are stored in their step's transaction (one commit, one fsync
