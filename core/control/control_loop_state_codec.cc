@@ -125,7 +125,7 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
         << a.mismatch_since_s.value_or(0) << " " << (a.not_following ? 1 : 0) << " "
         << (a.observed_open ? (*a.observed_open ? 1 : 0) : -1) << " " << Escape(a.reason) << " "
         << a.mismatch_s << " " << (a.last_sample_s ? 1 : 0) << " " << a.last_sample_s.value_or(0)
-        << "\n";
+        << " " << (a.last_running_s ? 1 : 0) << " " << a.last_running_s.value_or(0) << "\n";
   }
   out << "end\n";
   return out.str();
@@ -242,6 +242,12 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
         }
         a.mismatch_s = mismatch_s;
         if (has_last == 1) a.last_sample_s = last_s;
+        int has_running = 0;
+        int64_t running_s = 0;
+        if (fields >> has_running) {
+          if (!(fields >> running_s) || has_running < 0 || has_running > 1) return bad(key);
+          if (has_running == 1) a.last_running_s = running_s;
+        }
       }
       if (has_since == 1) a.mismatch_since_s = since_s;
       a.not_following = not_following == 1;

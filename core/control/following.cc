@@ -128,8 +128,16 @@ void UpdateFollowing(const HouseConfig& house, const Setpoints& commanded, const
                             commanded.actuation.sg_ready_state.value_or(0) == 2;
   if (running) {
     ActuatorFollowing* a = &state->actuators[rooms + 1];
+    // A pump that stopped by itself rests its minimum off-time (the plant's own protection,
+    // which no command overrides): idle while told to run is expected until it has passed.
+    const bool resting =
+        !*running && a->last_running_s &&
+        static_cast<double>(t - *a->last_running_s) < house.heat_pump.min_off_time_s;
+    if (*running) a->last_running_s = t;
     // In SG-Ready's normal state the pump decides by itself whether to run.
-    const bool mismatch = own_decision ? false : *running != commanded.heat_pump_on;
+    const bool mismatch =
+        own_decision ? false
+                     : *running != commanded.heat_pump_on && !(commanded.heat_pump_on && resting);
     char power[48];
     std::snprintf(power, sizeof power, "heat pump %s (%.0f W)", *running ? "runs" : "idle",
                   *m.heat_pump_electric_power_w);

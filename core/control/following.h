@@ -7,7 +7,8 @@
 //   - the supply temperature against its setpoint while the pump runs (the pump's lag is
 //     allowed: a mismatch counts only beyond the profile's supply_tolerance_k);
 //   - the heat pump's electric power against on/off (running while commanded off, e.g. a
-//     pump that ignores its SG-Ready lock or enable relay; idle while commanded on).
+//     pump that ignores its SG-Ready lock or enable relay; idle while commanded on, once
+//     heat_pump.min_off_time_s has passed since it was last seen running).
 // A mismatch must persist for following.not_following_after_s before the actuator is
 // reported not following. For the supply and the heat pump one matching sample clears it.
 // A valve's mismatch time adds up over the slots it was told otherwise, and only a move
@@ -44,6 +45,10 @@ struct ActuatorFollowing {
   // it (the slot a mismatch covers runs from it).
   int64_t mismatch_s = 0;
   std::optional<int64_t> last_sample_s;
+  // The heat pump: the last sample it was seen running. A pump that stopped by itself (its
+  // own curve reached, a low load) rests its minimum off-time before it can start again:
+  // idle while told to run is no mismatch until heat_pump.min_off_time_s has passed.
+  std::optional<int64_t> last_running_s;
 };
 
 struct FollowingState {

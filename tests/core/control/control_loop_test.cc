@@ -157,6 +157,7 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   stuck.reason = "valve of room 0.7 closed for 90 min, commanded open: it may be stuck";
   ActuatorFollowing supply;
   supply.actuator = "supply";
+  supply.last_running_s = kT0 + 1800;
   state.following.actuators = {stuck, supply};
   const std::string text = EncodeControlLoopState(state);
   auto restored = DecodeControlLoopState(text);
@@ -169,6 +170,8 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   EXPECT_EQ(restored->following.actuators[0].mismatch_s, 4500);
   EXPECT_EQ(restored->following.actuators[0].last_sample_s, std::optional<int64_t>(kT0 + 7200));
   EXPECT_FALSE(restored->following.actuators[1].last_sample_s.has_value());
+  EXPECT_EQ(restored->following.actuators[1].last_running_s, std::optional<int64_t>(kT0 + 1800));
+  EXPECT_FALSE(restored->following.actuators[0].last_running_s.has_value());
   EXPECT_FALSE(restored->following.actuators[1].mismatch_since_s.has_value());
   EXPECT_TRUE(restored->ekf == state.ekf);
   EXPECT_EQ(restored->plan->source, "a source with spaces %");

@@ -154,6 +154,38 @@ TEST(Following, APumpThatIgnoresItsSgReadyLockIsReported) {
   EXPECT_TRUE(AllFollowing(fresh));
 }
 
+// An enable-relay pump told to run stops by itself (its own curve met, a low load) and
+// rests its minimum off-time (3 h) before it may start again: that is the pump protecting
+// itself, not a fault. Idle while told to run counts only once the off-time has passed.
+TEST(Following, APumpRestingItsOwnMinimumOffTimeIsNotReportedUntilItHasPassed) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.heat_pump = HeatPumpActuation::kEnableRelay;
+  h.actuation.following.not_following_after_s = 5400;
+  h.heat_pump.min_off_time_s = 10800;
+  const Setpoints on = Commanded(h, true, 30.0, true);
+  FollowingState state;
+  int64_t reported_s = -1;
+  for (int k = 0; k <= 32; ++k) {  // runs for the first hour, then idle for 7 h
+    const int64_t t = kT0 + k * 900;
+    Measurement m = Sample(h, t);
+    m.heat_pump_electric_power_w = k < 4 ? 900.0 : 0.0;
+    UpdateFollowing(h, on, m, &state);
+    if (reported_s < 0 && state.actuators.back().not_following) reported_s = t;
+  }
+  // Last seen running at k = 3 (45 min): resting until 3 h 45 min, then 90 min told to run.
+  EXPECT_EQ(reported_s, kT0 + 2700 + 10800 + 5400);
+  EXPECT_NE(state.actuators.back().reason.find("idle (0 W)"), std::string::npos)
+      << state.actuators.back().reason;
+  // Told off, idle: no mismatch whatever the off-time.
+  FollowingState off_state;
+  for (int k = 0; k <= 32; ++k) {
+    Measurement m = Sample(h, kT0 + k * 900);
+    m.heat_pump_electric_power_w = 0.0;
+    UpdateFollowing(h, Commanded(h, false, 30.0, false), m, &off_state);
+  }
+  EXPECT_TRUE(AllFollowing(off_state));
+}
+
 TEST(Following, ASupplyBelowItsSetpointBeyondTheToleranceIsReportedAndALagIsNot) {
   HouseConfig h = DefaultHouse();
   h.actuation.following.not_following_after_s = 5400;
