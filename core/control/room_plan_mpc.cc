@@ -252,8 +252,9 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
   // For on/off values that are whole it says what the pairwise rows delta_t >= delta_j -
   // delta_{j-1} (t < j + min_on) say, and its relaxation is the convex hull of the allowed
   // schedules, so fractional on/off values that no schedule averages are cut off before
-  // any branching (the pairwise rows needed several times the nodes). The history's own
-  // constraints on the leading steps are the fixings above; sums start at step 0.
+  // any branching (its effect alone on the node counts was not measured: docs/solvers.md
+  // gives the three solver changes together). The history's own constraints on the
+  // leading steps are the fixings above; sums start at step 0.
   const double on_before = fp->on_before_horizon ? 1.0 : 0.0;
   if (fp->min_on_steps > 1 || fp->min_off_steps > 1) {
     std::vector<int> up(static_cast<size_t>(H)), down(static_cast<size_t>(H));
