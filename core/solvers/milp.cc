@@ -284,8 +284,9 @@ StatusOr<MilpResult> SolveMilp(const MilpProblem& problem, const MilpOptions& op
     // Branch on the fractional column whose children are expected to raise the bound most
     // (the product of the two pseudo-costs times the distances; a direction not yet
     // tried counts as the mean of those tried), the most fractional one until any is
-    // known. Most fractional alone, and the first fractional one in column order, needed
-    // up to several times the nodes on the per-room plan's hardest instances.
+    // known. The first fractional column in column order needed up to twice the nodes of
+    // the most fractional one on the per-room plan; what pseudo-costs add alone was not
+    // measured apart from the other solver changes (docs/solvers.md gives them together).
     double mean_cost[2] = {0.0, 0.0};
     for (int d = 0; d < 2; ++d) {
       double sum = 0.0, count = 0.0;
