@@ -128,6 +128,7 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
 
   Built built;
   MilpProblem& p = built.milp;
+  const double on_before = fp->on_before_horizon ? 1.0 : 0.0;  // delta_{-1}
   for (int j = 0; j < H; ++j) {
     const FlexHourData& hd = fp->hours[j];
     const double lo = feasible[j][0] ? 0.0 : 1.0, hi = feasible[j][1] ? 1.0 : 0.0;
@@ -239,7 +240,7 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
     }
     // Starts: s_j >= delta_j - delta_{j-1}.
     if (L->start[j] >= 0) {
-      const double before = j == 0 ? (fp->on_before_horizon ? 1.0 : 0.0) : 0.0;
+      const double before = j == 0 ? on_before : 0.0;
       const int row = p.AddRow(-before, kMilpInfinity);
       p.Add(row, L->start[j], 1.0);
       p.Add(row, L->on[j], -1.0);
@@ -255,7 +256,6 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
   // any branching (its effect alone on the node counts was not measured: docs/solvers.md
   // gives the three solver changes together). The history's own constraints on the
   // leading steps are the fixings above; sums start at step 0.
-  const double on_before = fp->on_before_horizon ? 1.0 : 0.0;
   if (fp->min_on_steps > 1 || fp->min_off_steps > 1) {
     std::vector<int> up(static_cast<size_t>(H)), down(static_cast<size_t>(H));
     for (int j = 0; j < H; ++j) {
