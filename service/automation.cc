@@ -15,7 +15,8 @@ StatusOr<std::optional<std::string>> Automation::LoadStoredSettings(
 
 Status Automation::SaveStoredSettings(const std::string& house_id,
                                       const ForecastSourcesConfig& config, int64_t now_s) {
-  return store_->houses().SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config), now_s);
+  return store_->houses().SaveForecastSourceSettings(house_id, ForecastSourcesToJson(config),
+                                                     now_s);
 }
 
 void Automation::LoadLocked(const std::string& house_id) const {
@@ -30,14 +31,14 @@ void Automation::LoadLocked(const std::string& house_id) const {
 }
 
 ForecastSourcesConfig Automation::Effective(const HouseConfig& house) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   LoadLocked(house.id);
   auto it = overrides_.find(house.id);
   return it == overrides_.end() ? house.forecast_sources : it->second;
 }
 
 std::string Automation::Origin(const std::string& house_id) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   LoadLocked(house_id);
   return overrides_.count(house_id) ? "api" : "house_file";
 }
@@ -50,7 +51,7 @@ Status Automation::Put(const std::string& house_id, const ForecastSourcesConfig&
           .WithReason("storage_error");
     }
   }
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   overrides_[house_id] = config;
   loaded_[house_id] = true;
   // New settings are fetched with at once, not at the old schedule's next time.
@@ -62,25 +63,25 @@ Status Automation::Put(const std::string& house_id, const ForecastSourcesConfig&
 
 void Automation::ReportFetch(const std::string& house_id, const std::string& kind,
                              const FetchReport& report) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   fetches_[{house_id, kind}] = report;
 }
 
 std::optional<FetchReport> Automation::Fetch(const std::string& house_id,
                                              const std::string& kind) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = fetches_.find({house_id, kind});
   if (it == fetches_.end()) return std::nullopt;
   return it->second;
 }
 
 void Automation::ReportMqtt(const MqttReport& report) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   mqtt_ = report;
 }
 
 MqttReport Automation::Mqtt() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return mqtt_;
 }
 
@@ -105,7 +106,7 @@ json FetchReportJson(const FetchReport& r) {
 }
 
 json Automation::HealthJson() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   json failing = json::array();
   for (const auto& [key, report] : fetches_) {
     if (!report.last_error.empty()) failing.push_back(key.first + "/" + key.second);
@@ -120,7 +121,7 @@ json Automation::HealthJson() const {
 }
 
 std::string Automation::MetricsText() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   std::string t;
   auto line = [&t](const std::string& name, const std::string& labels, double value) {
     t += name + labels + " " + std::to_string(value) + "\n";

@@ -10,7 +10,6 @@
 
 #include <cstdint>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -18,6 +17,7 @@
 
 #include "core/common/status.h"
 #include "core/house/house.h"
+#include "service/thread_annotations.h"
 
 namespace heatmpc::db {
 class Store;  // db/store.h
@@ -81,8 +81,8 @@ class Automation {
   std::string MetricsText() const;
 
  private:
-  // Reads the settings PUT stored for the house, once. Requires mutex_.
-  void LoadLocked(const std::string& house_id) const;
+  // Reads the settings PUT stored for the house, once.
+  void LoadLocked(const std::string& house_id) const REQUIRES(mutex_);
 
   // The only two calls into the store (kept together so a change of the store's interface
   // touches these two functions only): the stored settings JSON of the house (nullopt when
@@ -92,11 +92,11 @@ class Automation {
                             int64_t now_s);
 
   db::Store* const store_;
-  mutable std::mutex mutex_;
-  mutable std::map<std::string, ForecastSourcesConfig> overrides_;      // GUARDED_BY(mutex_)
-  mutable std::map<std::string, bool> loaded_;                          // GUARDED_BY(mutex_)
-  std::map<std::pair<std::string, std::string>, FetchReport> fetches_;  // GUARDED_BY(mutex_)
-  MqttReport mqtt_;                                                     // GUARDED_BY(mutex_)
+  mutable Mutex mutex_;
+  mutable std::map<std::string, ForecastSourcesConfig> overrides_ GUARDED_BY(mutex_);
+  mutable std::map<std::string, bool> loaded_ GUARDED_BY(mutex_);
+  std::map<std::pair<std::string, std::string>, FetchReport> fetches_ GUARDED_BY(mutex_);
+  MqttReport mqtt_ GUARDED_BY(mutex_);
 };
 
 // The fetch report as served (times ISO-8601 UTC, null when never).

@@ -12,7 +12,7 @@ FitJobs::FitJobs(Work work) : work_(std::move(work)), thread_([this] { Loop(); }
 
 FitJobs::~FitJobs() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     stopping_ = true;
     queue_.clear();
     cancel_running_ = true;  // the fit returns within milliseconds (should_stop)
@@ -23,14 +23,14 @@ FitJobs::~FitJobs() {
 
 void FitJobs::Enqueue(const db::FitJobRecord& job) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     queue_.push_back(job);
   }
   changed_.notify_all();
 }
 
 FitJobs::Cancelled FitJobs::Cancel(int64_t id) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = std::find_if(queue_.begin(), queue_.end(),
                          [id](const db::FitJobRecord& j) { return j.id == id; });
   if (it != queue_.end()) {
@@ -45,38 +45,42 @@ FitJobs::Cancelled FitJobs::Cancel(int64_t id) {
 }
 
 bool FitJobs::Active(const std::string& house_id) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   if (running_id_ != 0 && running_house_ == house_id) return true;
   return std::any_of(queue_.begin(), queue_.end(),
                      [&](const db::FitJobRecord& j) { return j.house_id == house_id; });
 }
 
 void FitJobs::WaitIdle() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [this] { return stopping_ || (queue_.empty() && running_id_ == 0); });
+  MutexLock lock(mutex_);
+  while (!stopping_ && !(queue_.empty() && running_id_ == 0)) lock.Wait(changed_);
 }
 
 bool FitJobs::WaitNotRunning(int64_t id, std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return changed_.wait_for(lock, timeout, [&] { return running_id_ != id; });
+  MutexLock lock(mutex_);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (running_id_ == id) {
+    if (!lock.WaitUntil(changed_, deadline)) return running_id_ != id;
+  }
+  return true;
 }
 
 void FitJobs::Loop() {
   // Below the control steps (nice 10 on this thread only; Linux schedules threads by their
   // own nice value): a fit takes the CPU the steps leave.
   setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (;;) {
-    changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    while (!stopping_ && queue_.empty()) lock.Wait(changed_);
     if (stopping_) return;
     db::FitJobRecord job = queue_.front();
     queue_.pop_front();
     running_id_ = job.id;
     running_house_ = job.house_id;
     cancel_running_ = false;
-    lock.unlock();
+    lock.Unlock();
     work_(job, cancel_running_);
-    lock.lock();
+    lock.Lock();
     running_id_ = 0;
     running_house_.clear();
     changed_.notify_all();

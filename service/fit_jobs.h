@@ -17,10 +17,10 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
-#include <mutex>
 #include <thread>
 
 #include "db/store.h"
+#include "service/thread_annotations.h"
 
 namespace heatmpc::service {
 
@@ -49,13 +49,13 @@ class FitJobs {
  private:
   void Loop();
   const Work work_;
-  mutable std::mutex mutex_;
+  mutable Mutex mutex_;
   std::condition_variable changed_;
-  std::deque<db::FitJobRecord> queue_;  // GUARDED_BY(mutex_)
-  int64_t running_id_ = 0;              // GUARDED_BY(mutex_)
-  std::string running_house_;           // GUARDED_BY(mutex_)
+  std::deque<db::FitJobRecord> queue_ GUARDED_BY(mutex_);
+  int64_t running_id_ GUARDED_BY(mutex_) = 0;
+  std::string running_house_ GUARDED_BY(mutex_);
   std::atomic<bool> cancel_running_{false};
-  bool stopping_ = false;  // GUARDED_BY(mutex_)
+  bool stopping_ GUARDED_BY(mutex_) = false;
   std::thread thread_;
 };
 

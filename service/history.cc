@@ -30,7 +30,8 @@ StatusOr<std::vector<db::SeriesPoint>> ReadSeries(db::Store* store, const HouseC
   if (info == nullptr) {
     return NotFound("no series '" + name + "' (see history/series)").WithReason("unknown_series");
   }
-  if (info->origin != SeriesOrigin::kForecast) return store->samples().Series(house.id, name, from_s, to_s);
+  if (info->origin != SeriesOrigin::kForecast)
+    return store->samples().Series(house.id, name, from_s, to_s);
   const char* kind = name == series::kForecastPrice ? "prices"
                      : name == series::kForecastPv  ? "pv"
                                                     : "weather";

@@ -190,7 +190,7 @@ StatusOr<std::unique_ptr<HouseRuntime>> HouseRuntime::Open(const HouseConfig& ho
 }
 
 Status HouseRuntime::Restore() {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (Status s = RestoreReferencesLocked(); !s.ok()) return s;
   auto stored = store_->steps().LatestLoopState(house_.id);
   if (!stored.ok()) return stored.status();
@@ -366,7 +366,7 @@ StatusOr<std::vector<Measurement>> HouseRuntime::StoredSamples(int64_t from_s, i
 }
 
 std::shared_ptr<const HouseSnapshot> HouseRuntime::snapshot() const {
-  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  MutexLock lock(snapshot_mutex_);
   return snapshot_;
 }
 
@@ -403,7 +403,7 @@ void HouseRuntime::PublishLocked() {
   s->advisory = advisory_.load();
   s->excitation_start_s = excitation_start_s_;
   s->storage_error = storage_error_;
-  std::lock_guard<std::mutex> lock(snapshot_mutex_);
+  MutexLock lock(snapshot_mutex_);
   snapshot_ = std::move(s);
 }
 
@@ -451,7 +451,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
                                      const std::vector<std::string>& pointers,
                                      MeasurementsOutcome* outcome) {
   *outcome = MeasurementsOutcome();
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   for (size_t i = 0; i < samples.size(); ++i) {
     if (Status s = CheckTimeLocked(samples[i].time_s, pointers[i] + "/time"); !s.ok()) return s;
@@ -493,9 +493,10 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   const int64_t now_s = options_->now_s();
   // Samples that open a slot are stored in their step's transaction (one commit, one fsync
   // per slot; a failed step stores nothing of the request). Others commit on their own.
-  const bool steps = std::any_of(merged.begin(), merged.end(), [&](const Measurement& m) {
-    return fresh_ || engine_->SlotStart(m.time_s) > state_.last_step_s;
-  });
+  const bool steps =
+      std::any_of(merged.begin(), merged.end(), [&](const Measurement& m) REQUIRES(write_mutex_) {
+        return fresh_ || engine_->SlotStart(m.time_s) > state_.last_step_s;
+      });
   db::SampleBatch batch{std::move(records), SampleSeriesNames(house_), now_s};
   if (!steps) {
     if (Status s = store_->samples().AddMeasurements(house_.id, batch.samples,
@@ -514,7 +515,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
   // values just before its own step, as if the request's samples had been posted one by
   // one: a step must not see a later sample's values (LatestValues::At leaves a value newer
   // than the step out, so a backfill of several slots would step each but the last stale).
-  auto take = [&](const Measurement& m) {
+  auto take = [&](const Measurement& m) REQUIRES(write_mutex_) {
     latest_.Add(m);
     if (HasRoomTemperature(m)) last_room_received_wall_s_ = now_s;
   };
@@ -549,7 +550,7 @@ Status HouseRuntime::AddMeasurements(std::vector<Measurement> samples,
 }
 
 Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* deleted) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   const int64_t at_s = std::max<int64_t>(from_s, state_.last_step_s);
   const db::EventRecord event{at_s, "samples_deleted",
@@ -574,7 +575,7 @@ Status HouseRuntime::DeleteMeasurements(int64_t from_s, int64_t to_s, int64_t* d
 }
 
 Status HouseRuntime::Rewind(int64_t to_s) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   const db::EventRecord event{
       to_s, "clock_rewound",
@@ -649,6 +650,9 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
                                                           double* step_s) {
   std::optional<StatusOr<ControlStepResult>> result;
   std::string exception;  // what the engine threw, if it did
+  // The fail-safe step's start, read here, under write_mutex_ (the task runs on a worker
+  // thread, which the analysis cannot see holding it; the lock does outlive the task).
+  const ControlLoopState* const last_state = fresh_ ? nullptr : &state_;
   pool_->Run([&] {
     const auto start = std::chrono::steady_clock::now();
     // CPU time of this worker thread: what capacity planning needs (wall time also counts
@@ -665,7 +669,7 @@ StatusOr<ControlStepResult> HouseRuntime::RunEngineLocked(const ControlStepInput
       exception = "unknown exception";
     }
     if (!exception.empty()) {
-      *next = fresh_ ? engine_->InitialState(slot_s) : state_;
+      *next = last_state != nullptr ? *last_state : engine_->InitialState(slot_s);
       try {
         result.emplace(engine_->FailSafeStep(inputs, next, "internal error: " + exception));
       } catch (const std::exception& e) {
@@ -803,7 +807,7 @@ Status HouseRuntime::StepLocked(int64_t time_s) {
 }
 
 Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& references) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   std::vector<db::ReferenceRecord> changes;
   for (const auto& [index, value] : references) changes.push_back({house_.rooms[index].id, value});
@@ -821,7 +825,7 @@ Status HouseRuntime::SetReferences(const std::vector<std::pair<int, double>>& re
 }
 
 Status HouseRuntime::SetSchedule(const ReferenceSchedule& schedule) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   ReferenceSchedule next = schedule;
   next.rooms.resize(house_.rooms.size());
@@ -843,7 +847,7 @@ Status HouseRuntime::SetSchedule(const ReferenceSchedule& schedule) {
 }
 
 Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   const int64_t house_time_s = HouseTimeLocked();
   if (away && away->until_s <= house_time_s) {
@@ -865,7 +869,7 @@ Status HouseRuntime::SetAway(const std::optional<AwayOverride>& away) {
 }
 
 Status HouseRuntime::SetGridLimits(const std::vector<GridLimitInterval>& intervals) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   const int64_t house_time_s = HouseTimeLocked();
   const std::string body = nlohmann::json{{"intervals", GridLimitIntervalsJson(intervals)}}.dump();
@@ -883,7 +887,7 @@ Status HouseRuntime::SetGridLimits(const std::vector<GridLimitInterval>& interva
 }
 
 Status HouseRuntime::RequestExcitation(int64_t start_s) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   const int64_t house_time_s = HouseTimeLocked();
   const int64_t slot_s = std::llround(engine_->slot_s());
@@ -912,7 +916,7 @@ Status HouseRuntime::RequestExcitation(int64_t start_s) {
 }
 
 Status HouseRuntime::CancelExcitation() {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   if (!excitation_start_s_) {
     return NotFound("no excitation day is requested").WithReason("no_excitation_day");
@@ -943,7 +947,7 @@ Status HouseRuntime::CancelExcitation() {
 }
 
 Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& forecast) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   if (Status s = CheckNotTooOldLocked(forecast.first_time_s(), "/points/0/time"); !s.ok()) {
     return s;
@@ -983,7 +987,7 @@ Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& foreca
 }
 
 Status HouseRuntime::RunStep(int64_t time_s) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   if (retired_) return RetiredError();
   if (Status s = CheckTimeLocked(time_s, "/time"); !s.ok()) return s;
   if (!fresh_ && engine_->SlotStart(time_s) <= state_.last_step_s) {
@@ -997,18 +1001,18 @@ Status HouseRuntime::RunStep(int64_t time_s) {
 }
 
 void HouseRuntime::SetAdvisory(bool advisory) {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   advisory_.store(advisory);
   PublishLocked();
 }
 
 void HouseRuntime::Retire() {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   retired_ = true;
 }
 
 void HouseRuntime::Unretire() {
-  std::lock_guard<std::mutex> lock(write_mutex_);
+  MutexLock lock(write_mutex_);
   retired_ = false;
 }
 

@@ -20,7 +20,6 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +31,7 @@
 #include "service/latest_values.h"
 #include "service/metrics.h"
 #include "service/service_options.h"
+#include "service/thread_annotations.h"
 #include "service/wire_input.h"
 #include "service/worker_pool.h"
 
@@ -164,27 +164,30 @@ class HouseRuntime {
   Status Restore();
   // The stored sample body as a Measurement.
   StatusOr<Measurement> DecodeStored(const std::string& body) const;
-  // Everything below requires write_mutex_.
+  // The *Locked functions run with write_mutex_ held (REQUIRES: clang checks every call).
   // Overload: Unavailable "overloaded" when every worker is busy and
   // options.max_queued_steps steps already wait; checked before anything of a write that
   // would step is stored.
-  Status AdmitStepLocked() const;
+  Status AdmitStepLocked() const REQUIRES(write_mutex_);
   // The step of the slot containing time_s, with the newest fields known then.
-  Status StepLocked(int64_t time_s);
+  Status StepLocked(int64_t time_s) REQUIRES(write_mutex_);
   // The engine's step, behind the barrier: an exception becomes the fail-safe step.
   StatusOr<ControlStepResult> RunEngineLocked(const ControlStepInputs& inputs, int64_t slot_s,
-                                              ControlLoopState* next, double* step_s);
+                                              ControlLoopState* next, double* step_s)
+      REQUIRES(write_mutex_);
   // A sample or step time: not in the future (max_future_s) and not too old.
-  Status CheckTimeLocked(int64_t time_s, const std::string& field) const;
+  Status CheckTimeLocked(int64_t time_s, const std::string& field) const REQUIRES(write_mutex_);
   // Not before plausible operation, not older than retention on a house without history,
   // not more than max_backfill_s before its last step.
-  Status CheckNotTooOldLocked(int64_t time_s, const std::string& field) const;
+  Status CheckNotTooOldLocked(int64_t time_s, const std::string& field) const
+      REQUIRES(write_mutex_);
   // *left_out names the fields too old (or never sent) to count.
-  ControlStepInputs InputsLocked(int64_t time_s, std::vector<std::string>* left_out) const;
-  void PublishLocked();
+  ControlStepInputs InputsLocked(int64_t time_s, std::vector<std::string>* left_out) const
+      REQUIRES(write_mutex_);
+  void PublishLocked() REQUIRES(write_mutex_);
   // The house's clock: its newest sample, else its last step, else (never stepped) now.
-  int64_t HouseTimeLocked() const;
-  Status RestoreReferencesLocked();
+  int64_t HouseTimeLocked() const REQUIRES(write_mutex_);
+  Status RestoreReferencesLocked() REQUIRES(write_mutex_);
 
   const HouseConfig house_;
   const std::unique_ptr<ControlEngine> engine_;
@@ -196,33 +199,35 @@ class HouseRuntime {
   std::atomic<bool> advisory_{false};
   std::atomic<int> model_version_{0};
 
-  std::mutex write_mutex_;
-  // Everything below is GUARDED_BY(write_mutex_).
-  bool retired_ = false;
-  Status RetiredError() const;
-  ControlLoopState state_;
-  bool fresh_ = true;  // no step yet: state_ is re-initialised at the first step's slot
-  std::vector<ManualReference> manual_;  // house order, K, with the house time set
-  ReferenceSchedule schedule_;
-  std::vector<GridLimitInterval> grid_limits_pushed_;
-  std::optional<int64_t> excitation_start_s_;  // the stored request, if any
-  ForecastBuffer forecasts_;
-  LatestValues latest_;
-  int64_t last_room_received_wall_s_ = 0;
-  int64_t setpoints_computed_at_s_ = 0;
-  int64_t plan_computed_wall_s_ = 0;  // wall clock; 0 = unknown
-  int64_t last_step_wall_s_ = 0;
-  int64_t steps_run_ = 0;
-  std::string storage_error_;  // see HouseSnapshot::storage_error
+  Mutex write_mutex_;
+  bool retired_ GUARDED_BY(write_mutex_) = false;
+  Status RetiredError() const REQUIRES(write_mutex_);
+  ControlLoopState state_ GUARDED_BY(write_mutex_);
+  bool fresh_ GUARDED_BY(write_mutex_) =
+      true;  // no step yet: state_ is re-initialised at the first step's slot
+  std::vector<ManualReference> manual_
+      GUARDED_BY(write_mutex_);  // house order, K, with the house time set
+  ReferenceSchedule schedule_ GUARDED_BY(write_mutex_);
+  std::vector<GridLimitInterval> grid_limits_pushed_ GUARDED_BY(write_mutex_);
+  std::optional<int64_t> excitation_start_s_
+      GUARDED_BY(write_mutex_);  // the stored request, if any
+  ForecastBuffer forecasts_ GUARDED_BY(write_mutex_);
+  LatestValues latest_ GUARDED_BY(write_mutex_);
+  int64_t last_room_received_wall_s_ GUARDED_BY(write_mutex_) = 0;
+  int64_t setpoints_computed_at_s_ GUARDED_BY(write_mutex_) = 0;
+  int64_t plan_computed_wall_s_ GUARDED_BY(write_mutex_) = 0;  // wall clock; 0 = unknown
+  int64_t last_step_wall_s_ GUARDED_BY(write_mutex_) = 0;
+  int64_t steps_run_ GUARDED_BY(write_mutex_) = 0;
+  std::string storage_error_ GUARDED_BY(write_mutex_);  // see HouseSnapshot::storage_error
   // Samples of the request being handled that StepLocked stores with its step; null when
   // none are waiting (AddMeasurements).
-  db::SampleBatch* pending_samples_ = nullptr;
-  std::vector<std::string> notes_;
-  std::vector<RoomStatus> rooms_;
-  std::vector<RoomEstimate> estimates_;
+  db::SampleBatch* pending_samples_ GUARDED_BY(write_mutex_) = nullptr;
+  std::vector<std::string> notes_ GUARDED_BY(write_mutex_);
+  std::vector<RoomStatus> rooms_ GUARDED_BY(write_mutex_);
+  std::vector<RoomEstimate> estimates_ GUARDED_BY(write_mutex_);
 
-  mutable std::mutex snapshot_mutex_;
-  std::shared_ptr<const HouseSnapshot> snapshot_;  // GUARDED_BY(snapshot_mutex_)
+  mutable Mutex snapshot_mutex_;
+  std::shared_ptr<const HouseSnapshot> snapshot_ GUARDED_BY(snapshot_mutex_);
 };
 
 // The setpoints a read serves now (GET .../setpoints, MQTT): the last step's, or, once no

@@ -36,13 +36,13 @@ void Metrics::Histogram::Observe(double value) {
 
 void Metrics::ObserveRequest(const std::string& method, const std::string& route, int status,
                              double latency_s) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   ++requests_[{method, route, status}];
   latency_[route].Observe(latency_s);
 }
 
 void Metrics::ObserveStep(const std::string& house_id, double step_s, bool fallback) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (size_t i = 0; i < kStepBuckets.size(); ++i) {
     if (step_s <= kStepBuckets[i]) ++steps_.counts[i];
   }
@@ -52,23 +52,23 @@ void Metrics::ObserveStep(const std::string& house_id, double step_s, bool fallb
 }
 
 void Metrics::ObserveStepException(const std::string& house_id) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   ++exceptions_[house_id];
 }
 
 void Metrics::ObserveStepCpu(bool hourly, double cpu_s) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   step_cpu_s_[hourly ? 1 : 0] += cpu_s;
   ++step_cpu_count_[hourly ? 1 : 0];
 }
 
 void Metrics::ObserveOverload() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   ++overload_refusals_;
 }
 
 std::string Metrics::Text() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   std::string out;
   out += "# HELP heatmpc_http_requests_total HTTP requests by method, route and status.\n";
   out += "# TYPE heatmpc_http_requests_total counter\n";

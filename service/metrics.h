@@ -7,9 +7,10 @@
 #include <array>
 #include <cstdint>
 #include <map>
-#include <mutex>
 #include <string>
 #include <tuple>
+
+#include "service/thread_annotations.h"
 
 namespace heatmpc::service {
 
@@ -44,9 +45,9 @@ class Metrics {
     uint64_t count = 0;
     double sum = 0.0;
   };
-  mutable std::mutex mutex_;
-  std::map<std::tuple<std::string, std::string, int>, uint64_t> requests_;  // GUARDED_BY(mutex_)
-  std::map<std::string, Histogram> latency_;                                // by route
+  mutable Mutex mutex_;
+  std::map<std::tuple<std::string, std::string, int>, uint64_t> requests_ GUARDED_BY(mutex_);
+  std::map<std::string, Histogram> latency_;  // by route
   StepHistogram steps_;
   std::map<std::string, uint64_t> fallbacks_;   // by house
   std::map<std::string, uint64_t> exceptions_;  // by house

@@ -26,14 +26,14 @@ Service::Service(ServiceOptions options, std::unique_ptr<db::Store> store,
 
 Service::~Service() {
   {
-    std::lock_guard<std::mutex> lock(nightly_mutex_);
+    MutexLock lock(nightly_mutex_);
     stopping_ = true;
   }
   nightly_wake_.notify_all();
   if (nightly_.joinable()) nightly_.join();
   fit_jobs_.reset();  // waits for a running fit; it uses the houses and the store
   {
-    std::lock_guard<std::mutex> lock(retention_mutex_);
+    MutexLock lock(retention_mutex_);
     retention_stopping_ = true;
   }
   retention_wake_.notify_all();
@@ -54,7 +54,7 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
     }
     for (;;) {
       {
-        std::lock_guard<std::mutex> lock(retention_mutex_);
+        MutexLock lock(retention_mutex_);
         if (retention_stopping_) return Status::Ok();
       }
       if (max_days > 0 && *days_thinned >= max_days) return Status::Ok();
@@ -91,17 +91,19 @@ Status Service::ThinOnce(int64_t max_days, int64_t* days_thinned) {
 void Service::StartRetention() {
   if (retention_thread_.joinable()) return;
   retention_thread_ = std::thread([this] {
-    std::unique_lock<std::mutex> lock(retention_mutex_);
+    MutexLock lock(retention_mutex_);
     while (!retention_stopping_) {
-      lock.unlock();
+      lock.Unlock();
       int64_t days = 0;
       if (Status s = ThinOnce(0, &days); !s.ok() && options_.log_error) {
         // A full disk can fail thinning too; it retries at the next interval.
         options_.log_error("retention: thinning failed: " + s.message());
       }
-      lock.lock();
-      retention_wake_.wait_for(lock, std::chrono::seconds(options_.retention_interval_s),
-                               [this] { return retention_stopping_; });
+      lock.Lock();
+      const auto deadline =
+          std::chrono::steady_clock::now() + std::chrono::seconds(options_.retention_interval_s);
+      while (!retention_stopping_ && lock.WaitUntil(retention_wake_, deadline)) {
+      }
     }
   });
 }
@@ -143,7 +145,7 @@ Status Service::LoadStoredHouses() {
     }
     auto runtime = OpenRuntime(parsed.house);
     if (!runtime.ok()) return runtime.status();
-    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    WriterLock lock(houses_mutex_);
     houses_[h.id] = *runtime;
     house_json_[h.id] = h.house_json;
   }
@@ -156,7 +158,7 @@ Status Service::AddHouse(const HouseConfig& house, const std::string& house_json
 }
 
 Status Service::CreateHouse(const HouseConfig& house, const std::string& house_json) {
-  std::lock_guard<std::mutex> create(create_mutex_);
+  MutexLock create(create_mutex_);
   if (Find(house.id)) return FailedPrecondition("house '" + house.id + "' exists");
   // Build the runtime before storing, so a house whose engine cannot be built is not stored.
   auto engine = factory_(house);
@@ -172,7 +174,7 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
   std::shared_ptr<HouseRuntime> shared(std::move(runtime).value());
   if (Status s = ApplyModel(shared.get()); !s.ok()) return s;
   {
-    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    WriterLock lock(houses_mutex_);
     houses_[house.id] = shared;
     house_json_[house.id] = house_json;
   }
@@ -183,7 +185,7 @@ Status Service::CreateHouse(const HouseConfig& house, const std::string& house_j
 
 Status Service::ReplaceHouse(const HouseConfig& house, const std::string& house_json,
                              std::vector<std::string>* notes) {
-  std::lock_guard<std::mutex> create(create_mutex_);
+  MutexLock create(create_mutex_);
   // A new house file is a new model version (origin "house_file"), active at once.
   int version_added = 0;
   bool rooms_kept = false;
@@ -254,14 +256,14 @@ Status Service::SwitchLocked(const HouseConfig& house, const std::string& house_
         "the rooms changed but single_zone did not: check its parameters (the whole-house "
         "model the hourly plan uses)");
   }
-  std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+  WriterLock lock(houses_mutex_);
   houses_[house.id] = shared;
   house_json_[house.id] = house_json;
   return Status::Ok();
 }
 
 Status Service::DeleteHouse(const std::string& id) {
-  std::lock_guard<std::mutex> create(create_mutex_);
+  MutexLock create(create_mutex_);
   std::shared_ptr<HouseRuntime> old = Find(id);
   if (!old) return NotFound("no house '" + id + "'");
   old->Retire();
@@ -270,7 +272,7 @@ Status Service::DeleteHouse(const std::string& id) {
     return s;
   }
   {
-    std::unique_lock<std::shared_mutex> lock(houses_mutex_);
+    WriterLock lock(houses_mutex_);
     houses_.erase(id);
     house_json_.erase(id);
   }
@@ -279,20 +281,20 @@ Status Service::DeleteHouse(const std::string& id) {
 }
 
 std::shared_ptr<HouseRuntime> Service::Find(const std::string& id) const {
-  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  ReaderLock lock(houses_mutex_);
   auto it = houses_.find(id);
   return it == houses_.end() ? nullptr : it->second;
 }
 
 std::vector<std::shared_ptr<HouseRuntime>> Service::Houses() const {
-  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  ReaderLock lock(houses_mutex_);
   std::vector<std::shared_ptr<HouseRuntime>> all;
   for (const auto& [id, runtime] : houses_) all.push_back(runtime);
   return all;
 }
 
 std::string Service::StoredHouseJson(const std::string& id) const {
-  std::shared_lock<std::shared_mutex> lock(houses_mutex_);
+  ReaderLock lock(houses_mutex_);
   auto it = house_json_.find(id);
   return it == house_json_.end() ? std::string() : it->second;
 }

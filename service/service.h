@@ -13,7 +13,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <shared_mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,6 +23,7 @@
 #include "service/house_runtime.h"
 #include "service/metrics.h"
 #include "service/service_options.h"
+#include "service/thread_annotations.h"
 #include "service/worker_pool.h"
 
 namespace heatmpc::service {
@@ -130,10 +130,10 @@ class Service {
   // Sets the runtime's advisory flag and model version from the store.
   Status ApplyModel(HouseRuntime* runtime);
   // Retires the running house, commits the switch (commit), reopens it with house and
-  // publishes it. Requires create_mutex_.
+  // publishes it.
   Status SwitchLocked(const HouseConfig& house, const std::string& house_json,
                       const std::function<Status(int64_t house_time_s, bool same_rooms)>& commit,
-                      std::vector<std::string>* notes);
+                      std::vector<std::string>* notes) REQUIRES(create_mutex_);
   // The fit window's data, checked (StartFit and the job).
   StatusOr<IdentificationData> FitData(const HouseRuntime& house, int64_t from_s, int64_t to_s,
                                        IdentificationOptions* options) const;
@@ -146,20 +146,20 @@ class Service {
   Metrics metrics_;
   WorkerPool pool_;
   const std::chrono::steady_clock::time_point started_;
-  mutable std::shared_mutex houses_mutex_;
-  std::map<std::string, std::shared_ptr<HouseRuntime>> houses_;  // GUARDED_BY(houses_mutex_)
-  std::map<std::string, std::string> house_json_;                // GUARDED_BY(houses_mutex_)
-  std::mutex create_mutex_;  // serialises house creation (not lookups)
+  mutable SharedMutex houses_mutex_;
+  std::map<std::string, std::shared_ptr<HouseRuntime>> houses_ GUARDED_BY(houses_mutex_);
+  std::map<std::string, std::string> house_json_ GUARDED_BY(houses_mutex_);
+  Mutex create_mutex_;  // serialises house creation (not lookups)
   // The nightly scheduler (only with identify_at_minute >= 0).
-  std::mutex nightly_mutex_;
+  Mutex nightly_mutex_;
   std::condition_variable nightly_wake_;
-  bool stopping_ = false;  // GUARDED_BY(nightly_mutex_)
+  bool stopping_ GUARDED_BY(nightly_mutex_) = false;
   std::thread nightly_;
   // Last: destroyed first, so a running fit finishes while everything it uses exists.
   std::unique_ptr<service::FitJobs> fit_jobs_;
-  std::mutex retention_mutex_;
+  Mutex retention_mutex_;
   std::condition_variable retention_wake_;
-  bool retention_stopping_ = false;  // GUARDED_BY(retention_mutex_)
+  bool retention_stopping_ GUARDED_BY(retention_mutex_) = false;
   std::thread retention_thread_;
 };
 

@@ -77,7 +77,7 @@ StatusOr<db::HouseModelRecord> Service::HouseModel(const std::string& id) const 
 
 Status Service::ActivateModelVersion(const std::string& id, int version,
                                      std::vector<std::string>* notes) {
-  std::lock_guard<std::mutex> create(create_mutex_);
+  MutexLock create(create_mutex_);
   std::shared_ptr<HouseRuntime> current = Find(id);
   if (!current) return UnknownHouse(id);
   auto stored = store_->houses().ModelVersion(id, version);
@@ -370,7 +370,7 @@ void Service::RunFitJob(db::FitJobRecord job, const std::atomic<bool>& cancelled
   if (cancelled) {
     bool server_stopping = false;
     {
-      std::lock_guard<std::mutex> lock(nightly_mutex_);
+      MutexLock lock(nightly_mutex_);
       server_stopping = stopping_;
     }
     // As the next start would mark it (a job does not outlive the process).
@@ -445,20 +445,20 @@ void Service::NightlyLoop() {
   const int64_t start_s = options_.now_s();
   int64_t last_day =
       start_s / 86400 - ((start_s % 86400) / 60 >= options_.identify_at_minute ? 0 : 1);
-  std::unique_lock<std::mutex> lock(nightly_mutex_);
+  MutexLock lock(nightly_mutex_);
   while (!stopping_) {
     const int64_t now_s = options_.now_s();
     const int64_t day = now_s / 86400;
     if (day != last_day && (now_s % 86400) / 60 >= options_.identify_at_minute) {
       last_day = day;
-      lock.unlock();
+      lock.Unlock();
       for (const std::string& line : RunNightlyFits()) {
         if (options_.log_info) options_.log_info("nightly fit: " + line);
       }
-      lock.lock();
+      lock.Lock();
       continue;
     }
-    nightly_wake_.wait_for(lock, std::chrono::seconds(30));
+    lock.WaitUntil(nightly_wake_, std::chrono::steady_clock::now() + std::chrono::seconds(30));
   }
 }
 

@@ -10,7 +10,7 @@ WorkerPool::WorkerPool(int threads) {
 
 WorkerPool::~WorkerPool() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     stopping_ = true;
   }
   ready_.notify_all();
@@ -21,7 +21,7 @@ void WorkerPool::Run(const std::function<void()>& task) {
   std::promise<void> done;
   std::future<void> finished = done.get_future();
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     // An exception leaves the worker with the task: it is handed to the caller, so a
     // throwing task neither ends the worker thread (std::terminate) nor leaves Run waiting.
     tasks_.push_back([&task, &done] {
@@ -38,12 +38,12 @@ void WorkerPool::Run(const std::function<void()>& task) {
 }
 
 int WorkerPool::queued() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return static_cast<int>(tasks_.size());
 }
 
 bool WorkerPool::WouldWaitBeyond(int max_waiting) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   const int waiting_after =
       running_ + static_cast<int>(tasks_.size()) + 1 - static_cast<int>(threads_.size());
   return waiting_after > max_waiting;
@@ -53,15 +53,15 @@ void WorkerPool::Loop() {
   for (;;) {
     std::function<void()> task;
     {
-      std::unique_lock<std::mutex> lock(mutex_);
-      ready_.wait(lock, [this] { return stopping_ || !tasks_.empty(); });
+      MutexLock lock(mutex_);
+      while (!stopping_ && tasks_.empty()) lock.Wait(ready_);
       if (tasks_.empty()) return;
       task = std::move(tasks_.front());
       tasks_.pop_front();
       ++running_;
     }
     task();  // never throws: Run's wrapper hands exceptions to the caller
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     --running_;
   }
 }

@@ -8,9 +8,10 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
-#include <mutex>
 #include <thread>
 #include <vector>
+
+#include "service/thread_annotations.h"
 
 namespace heatmpc::service {
 
@@ -31,11 +32,11 @@ class WorkerPool {
 
  private:
   void Loop();
-  mutable std::mutex mutex_;
+  mutable Mutex mutex_;
   std::condition_variable ready_;
-  std::deque<std::function<void()>> tasks_;  // GUARDED_BY(mutex_)
-  bool stopping_ = false;                    // GUARDED_BY(mutex_)
-  int running_ = 0;                          // GUARDED_BY(mutex_): tasks on a worker now
+  std::deque<std::function<void()>> tasks_ GUARDED_BY(mutex_);
+  bool stopping_ GUARDED_BY(mutex_) = false;
+  int running_ GUARDED_BY(mutex_) = 0;  // tasks on a worker now
   std::vector<std::thread> threads_;
 };
 

@@ -40,3 +40,8 @@ endforeach()
 
 # The layering check passes on the tree and rejects wrong edges (cmake/check_layering.cmake).
 add_test(NAME layering.check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.sh)
+
+# The service's locks checked by clang's thread-safety analysis (service/thread_annotations.h).
+add_test(NAME layering.thread_safety
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/thread_safety.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(layering.thread_safety PROPERTIES TIMEOUT 900)
