@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "core/common/problems.h"
 #include "core/house/house.h"
 
 namespace heatmpc::service {
@@ -33,10 +34,11 @@ struct ApiOptions {
   // The house a sketched new house (POST /api/v1/houses with "sketch") takes its parameters
   // from, scaled by floor area (core/house/house_sketch.h); null: sketches are refused.
   std::shared_ptr<const HouseConfig> sketch_reference;
-  // Empty when valid, else "field: rule".
-  std::string Validate() const {
-    if (max_body_bytes < 1024) return "max_body_bytes: must be at least 1024";
-    return "";
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const {
+    FieldProblems problems;
+    if (max_body_bytes < 1024) problems.push_back({"max_body_bytes", "must be at least 1024"});
+    return problems;
   }
 };
 

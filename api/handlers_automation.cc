@@ -41,7 +41,7 @@ Response PutSources(const Context& c, Automation* a, const Request& request,
   StatusOr<json> body = service::ParseJsonBody(request.body);
   if (!body.ok()) return StatusResponse(body.status());
   ForecastSourcesConfig config;
-  std::vector<HouseProblem> problems = ParseForecastSourcesJson(request.body, &config);
+  FieldProblems problems = ParseForecastSourcesJson(request.body, &config);
   if (!problems.empty()) {
     return ErrorResponse({422, "invalid", problems.front().message, problems.front().path});
   }

@@ -178,7 +178,7 @@ Response CreateHouse(const Context& c, const Request& request) {
   }
   if (!parsed.ok()) {
     std::string message;
-    for (const HouseProblem& p : parsed.problems) {
+    for (const FieldProblem& p : parsed.problems) {
       message +=
           (message.empty() ? "" : "; ") + (p.path.empty() ? "(file)" : p.path) + ": " + p.message;
     }
@@ -217,7 +217,7 @@ Response PutHouse(const Context& c, const Request& request, const PathParams& pa
   HouseFileResult parsed = ParseHouseJson(body.dump());
   if (!parsed.ok()) {
     std::string message;
-    for (const HouseProblem& p : parsed.problems) {
+    for (const FieldProblem& p : parsed.problems) {
       message +=
           (message.empty() ? "" : "; ") + (p.path.empty() ? "(file)" : p.path) + ": " + p.message;
     }

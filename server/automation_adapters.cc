@@ -93,7 +93,7 @@ std::string AutomationAdapters::Start(service::Service* service, service::Automa
   } else if (const char* env = std::getenv("HEATMPC_MQTT_PASSWORD")) {
     mqtt.password = env;
   }
-  if (std::string invalid = mqtt.Validate(); !invalid.empty()) return invalid;
+  if (FieldProblems invalid = mqtt.Validate(); !invalid.empty()) return JoinProblems(invalid);
   bridge_ = std::make_unique<MqttBridge>(service, automation, mqtt, log);
   if (Status s = bridge_->Start(); !s.ok()) return s.message();
   return "";

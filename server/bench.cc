@@ -29,7 +29,7 @@ bool LoadHouseForCommand(const std::string& command, const std::string& path, Ho
   HouseFileResult loaded = LoadHouseFile(path);
   if (!loaded.ok()) {
     std::fprintf(stderr, "heatmpc %s: house file %s is invalid:\n", command.c_str(), path.c_str());
-    for (const HouseProblem& p : loaded.problems) {
+    for (const FieldProblem& p : loaded.problems) {
       std::fprintf(stderr, "  %s: %s\n", p.path.empty() ? "(file)" : p.path.c_str(),
                    p.message.c_str());
     }

@@ -594,7 +594,7 @@ int RunBenchMqtt(const BenchMqttOptions& o) {
   }
   // The commissioned profile, as `simulate --heat-pump-profile` builds it.
   house.actuation = CommissionedActuation(house, pump, valves);
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
     std::fprintf(stderr, "heatmpc %s: profile: %s: %s\n", kCommand, problems.front().path.c_str(),
                  problems.front().message.c_str());
     return 2;

@@ -215,8 +215,8 @@ int RunServe(const ServeOptions& o) {
     }
     api_options.read_token = *read_token;
   }
-  for (const std::string& invalid : {options.Validate(), api_options.Validate()}) {
-    if (!invalid.empty()) return UsageError(kCommand, invalid);
+  for (const FieldProblems& invalid : {options.Validate(), api_options.Validate()}) {
+    if (!invalid.empty()) return UsageError(kCommand, JoinProblems(invalid));
   }
   const std::string db_path = data_dir + "/heatmpc.sqlite";
   db::StoreOptions store_options;

@@ -91,7 +91,7 @@ bool ApplyProfileFlags(const SimulateOptions& o, HouseConfig* house) {
     if (o.valve_profile == ValveActuationName(v)) valves = v;
   }
   house->actuation = CommissionedActuation(*house, pump, valves);
-  if (std::vector<HouseProblem> problems = ValidateHouse(*house); !problems.empty()) {
+  if (FieldProblems problems = ValidateHouse(*house); !problems.empty()) {
     std::fprintf(stderr, "heatmpc simulate: profile: %s: %s\n", problems.front().path.c_str(),
                  problems.front().message.c_str());
     return false;

@@ -830,8 +830,14 @@ Status HouseRuntime::SetSchedule(const ReferenceSchedule& schedule) {
   ReferenceSchedule next = schedule;
   next.rooms.resize(house_.rooms.size());
   next.away = schedule_.away;
-  if (Status s = ValidateReferenceSchedule(next, static_cast<int>(house_.rooms.size())); !s.ok()) {
-    return InvalidArgument(s.message()).WithReason("invalid_schedule").WithField("/rooms");
+  // The REST parser (wire_schedule.cc) has checked the body field by field; this is the
+  // core's own guard. Its paths index rooms by house order, so the answer blames /rooms.
+  if (FieldProblems problems =
+          ValidateReferenceSchedule(next, static_cast<int>(house_.rooms.size()));
+      !problems.empty()) {
+    return InvalidArgument(JoinProblems(problems))
+        .WithReason("invalid_schedule")
+        .WithField("/rooms");
   }
   const int64_t house_time_s = HouseTimeLocked();
   const std::string body = ScheduleJson(next, house_).dump();

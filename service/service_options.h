@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 
+#include "core/common/problems.h"
 #include "core/identification/identification.h"
 #include "service/wire_input.h"
 
@@ -99,8 +100,8 @@ struct ServiceOptions {
                                                const IdentificationOptions&)>
       identify;
 
-  // Empty when valid, else "field: rule".
-  std::string Validate() const;
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const;
 };
 
 }  // namespace heatmpc::service

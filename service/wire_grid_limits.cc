@@ -80,7 +80,7 @@ Status ParseGridLimits(const json& body, const HouseConfig& house,
     }
     parsed.push_back(g);
   }
-  const std::vector<HouseProblem> problems =
+  const FieldProblems problems =
       ValidateGridLimitIntervals(parsed, house.grid_limits, "/intervals");
   if (!problems.empty()) return Bad(WireField(problems.front().path), problems.front().message);
   *intervals = std::move(parsed);

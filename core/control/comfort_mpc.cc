@@ -544,59 +544,66 @@ Eigen::VectorXd ComfortMpc::KnownStepTermK(const ComfortMpcInputs& in, int l) co
   return term;
 }
 
-Status ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
+FieldProblems ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
+  FieldProblems problems;
+  auto fail = [&](std::string field, std::string rule) {
+    problems.push_back({std::move(field), std::move(rule)});
+  };
   const int n = model_.room_count(), hp = horizon_steps();
   if (in.state_k.size() != 2 * n || !in.state_k.allFinite()) {
-    return InvalidArgument("state_k must hold " + std::to_string(2 * n) + " finite values");
+    fail("state_k", "must hold " + std::to_string(2 * n) + " finite values");
   }
   if (static_cast<int>(in.forecast.size()) < hp) {
-    return InvalidArgument("forecast must cover " + std::to_string(hp) + " steps");
-  }
-  for (int l = 0; l < hp; ++l) {
-    if (!in.forecast[l].AsVector().allFinite()) {
-      return InvalidArgument("forecast step " + std::to_string(l) + " is not finite");
+    fail("forecast", "must cover " + std::to_string(hp) + " steps");
+  } else {
+    for (int l = 0; l < hp; ++l) {
+      if (!in.forecast[l].AsVector().allFinite()) {
+        fail("forecast", "step " + std::to_string(l) + " is not finite");
+        break;
+      }
     }
   }
   if (in.room_reference_k.size() != n || !in.room_reference_k.allFinite()) {
-    return InvalidArgument("room_reference_k must hold " + std::to_string(n) + " finite values");
+    fail("room_reference_k", "must hold " + std::to_string(n) + " finite values");
   }
   if (in.room_reference_per_step_k.size() != 0 &&
       (in.room_reference_per_step_k.rows() != n || in.room_reference_per_step_k.cols() != hp ||
        !in.room_reference_per_step_k.allFinite())) {
-    return InvalidArgument("room_reference_per_step_k must be empty or N x Hp finite values");
+    fail("room_reference_per_step_k", "must be empty or N x Hp finite values");
   }
   if (in.heat_budget_w.size() != hp || !in.heat_budget_w.allFinite()) {
-    return InvalidArgument("heat_budget_w must hold " + std::to_string(hp) + " finite values");
+    fail("heat_budget_w", "must hold " + std::to_string(hp) + " finite values");
   }
   if (!in.valve_fixed.empty() && static_cast<int>(in.valve_fixed.size()) != n) {
-    return InvalidArgument("valve_fixed must be empty or hold " + std::to_string(n) + " entries");
+    fail("valve_fixed", "must be empty or hold " + std::to_string(n) + " entries");
   }
-  for (int8_t v : in.valve_fixed) {
-    if (v < -1 || v > 1) return InvalidArgument("valve_fixed entries are -1, 0 or 1");
+  if (std::any_of(in.valve_fixed.begin(), in.valve_fixed.end(),
+                  [](int8_t v) { return v < -1 || v > 1; })) {
+    fail("valve_fixed", "entries are -1, 0 or 1");
   }
   if ((in.room_heat_w.size() != 0 && in.room_heat_w.size() != n) || !in.room_heat_w.allFinite()) {
-    return InvalidArgument("room_heat_w must be empty or hold " + std::to_string(n) +
-                           " finite values");
+    fail("room_heat_w", "must be empty or hold " + std::to_string(n) + " finite values");
   }
   if (in.room_heat_per_step_w.size() != 0 &&
       (in.room_heat_per_step_w.rows() != n || in.room_heat_per_step_w.cols() < hp ||
        !in.room_heat_per_step_w.allFinite())) {
-    return InvalidArgument("room_heat_per_step_w must be empty or N x Hp finite values");
+    fail("room_heat_per_step_w", "must be empty or N x Hp finite values");
   }
   if (!std::isfinite(in.min_heat_w) || in.min_heat_w < 0.0) {
-    return InvalidArgument("min_heat_w must be finite and >= 0");
+    fail("min_heat_w", "must be finite and >= 0");
   }
   if (!std::isfinite(in.supply_lower_k) || !std::isfinite(in.supply_upper_k) ||
       in.supply_lower_k > in.supply_upper_k) {
-    return InvalidArgument("supply_lower_k and supply_upper_k must be finite, lower <= upper");
+    fail("supply_lower_k, supply_upper_k", "must be finite, lower <= upper");
   }
   for (size_t i = 0; i < in.first_supply_choices_k.size(); ++i) {
     if (!std::isfinite(in.first_supply_choices_k[i]) ||
         (i > 0 && in.first_supply_choices_k[i] < in.first_supply_choices_k[i - 1])) {
-      return InvalidArgument("first_supply_choices_k must be finite and sorted");
+      fail("first_supply_choices_k", "must be finite and sorted");
+      break;
     }
   }
-  return Status::Ok();
+  return problems;
 }
 
 ComfortMpcResult ComfortMpc::Evaluate(const ComfortMpcInputs& in,
@@ -656,7 +663,7 @@ ComfortMpcResult ComfortMpc::Evaluate(const ComfortMpcInputs& in,
 
 StatusOr<ComfortMpcResult> ComfortMpc::SolveForValves(const ComfortMpcInputs& in,
                                                       const std::vector<bool>& valves_open) const {
-  if (Status s = ValidateInputs(in); !s.ok()) return s;
+  if (Status s = ProblemsStatus("comfort MPC inputs", ValidateInputs(in)); !s.ok()) return s;
   if (static_cast<int>(valves_open.size()) != model_.room_count()) {
     return InvalidArgument("valves_open must hold one entry per room");
   }
@@ -727,7 +734,7 @@ ComfortSolveContext::Leaf ChooseFirstSupply(ComfortSolveContext& context,
 
 StatusOr<ComfortMpcResult> ComfortMpc::Solve(const ComfortMpcInputs& in,
                                              const ComfortMpcOptions& options) const {
-  if (Status s = ValidateInputs(in); !s.ok()) return s;
+  if (Status s = ProblemsStatus("comfort MPC inputs", ValidateInputs(in)); !s.ok()) return s;
   const auto start = Clock::now();
   const double budget_ms =
       options.time_budget_ms > 0.0 ? options.time_budget_ms : config_.time_budget_ms;

@@ -164,8 +164,8 @@ class ComfortMpc {
   ComfortMpcResult Evaluate(const ComfortMpcInputs& inputs, const std::vector<bool>& valves_open,
                             const Eigen::VectorXd& supply_temperature_k) const;
 
-  // Checks sizes and finiteness of the inputs.
-  Status ValidateInputs(const ComfortMpcInputs& inputs) const;
+  // Checks sizes and finiteness of the inputs: every problem, named by the input's field.
+  FieldProblems ValidateInputs(const ComfortMpcInputs& inputs) const;
 
   // The tracked heat is P_h,l = c sum_i q_i v_i w_i (T_out,l - r_i T_f,l,i) with
   // (w_i, r_i) = (b_i, 1) for kDeliveredToFloors (eq. 3.17) and (1, a_i) for

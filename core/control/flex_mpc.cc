@@ -15,8 +15,8 @@
 namespace heatmpc {
 
 StatusOr<FlexMpc> FlexMpc::Create(const HouseConfig& house) {
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
-    return InvalidArgument(DescribeHouseProblems(problems));
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument(JoinProblems(problems));
   }
   StatusOr<SingleZoneModel> model =
       SingleZoneModel::Create(house.single_zone, house.flex_mpc.sample_time_s);

@@ -138,10 +138,10 @@ ElectricCap ElectricCapOverlapping(const std::vector<GridLimitInterval>& limits,
   return cap;
 }
 
-std::vector<HouseProblem> ValidateGridLimitIntervals(const std::vector<GridLimitInterval>& pushed,
-                                                     const GridLimitsConfig& config,
-                                                     const std::string& prefix) {
-  std::vector<HouseProblem> problems;
+FieldProblems ValidateGridLimitIntervals(const std::vector<GridLimitInterval>& pushed,
+                                         const GridLimitsConfig& config,
+                                         const std::string& prefix) {
+  FieldProblems problems;
   std::vector<size_t> locks;  // valid pushed locks, by index
   for (size_t i = 0; i < pushed.size(); ++i) {
     const GridLimitInterval& g = pushed[i];

@@ -70,9 +70,8 @@ ElectricCap ElectricCapOverlapping(const std::vector<GridLimitInterval>& limits,
 // locks than config.max_locks_per_day, counting the house file's windows on that day and
 // the pushed ones, overlapping or touching locks as one (the first pushed lock beyond the
 // limit is blamed, at prefix + "/i"). A lock belongs to the local day it starts on.
-std::vector<HouseProblem> ValidateGridLimitIntervals(const std::vector<GridLimitInterval>& pushed,
-                                                     const GridLimitsConfig& config,
-                                                     const std::string& prefix);
+FieldProblems ValidateGridLimitIntervals(const std::vector<GridLimitInterval>& pushed,
+                                         const GridLimitsConfig& config, const std::string& prefix);
 
 // The time of day in Danish local time, "HH:MM" (for reasons such as "grid lock until 19:00").
 std::string DanishClockTime(int64_t time_s);

@@ -35,8 +35,8 @@ struct RoomPlanMpc::Layout {
 };
 
 StatusOr<RoomPlanMpc> RoomPlanMpc::Create(const HouseConfig& house) {
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
-    return InvalidArgument(DescribeHouseProblems(problems));
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument(JoinProblems(problems));
   }
   StatusOr<MultiZoneModel> model = MultiZoneModel::Create(house, house.flex_mpc.sample_time_s);
   if (!model.ok()) return model.status();

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "core/control/controller.h"
 #include "core/house/house.h"
 
@@ -43,8 +44,8 @@ struct RuleBasedOptions {
   double design_outdoor_temperature_c = -12.0;  // DS 418 design temperature for Denmark
   double period_s = 900.0;
 
-  // Empty when valid; else names the field and the rule.
-  std::string Validate() const;
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const;
   // Defaults with the heating-curve slope from the house's design heat loss.
   static RuleBasedOptions CommissionedFor(const HouseConfig& house);
 };

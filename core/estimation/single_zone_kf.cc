@@ -32,8 +32,8 @@ std::optional<double> AreaWeightedMeanK(const Eigen::VectorXd& temperature_k,
 }
 
 StatusOr<SingleZoneKf> SingleZoneKf::Create(const HouseConfig& house) {
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
-    return InvalidArgument("invalid house: " + DescribeHouseProblems(problems));
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument("invalid house: " + JoinProblems(problems));
   }
   StatusOr<SingleZoneModel> model =
       SingleZoneModel::Create(house.single_zone, house.kf.sample_time_s);

@@ -10,8 +10,8 @@ bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
 
-std::vector<HouseProblem> ValidateActuation(const HouseConfig& house, const std::string& prefix) {
-  std::vector<HouseProblem> problems;
+FieldProblems ValidateActuation(const HouseConfig& house, const std::string& prefix) {
+  FieldProblems problems;
   auto fail = [&](const std::string& path, const std::string& message) {
     problems.push_back({prefix + path, message});
   };

@@ -15,6 +15,6 @@ namespace heatmpc {
 // Problems of house.actuation, paths under prefix ("/actuation" in a house file). Needs the
 // house's heat pump (the curve's supplies must lie in its supply range) and comfort band
 // (a thermostat's shift must exceed band + deadband / 2).
-std::vector<HouseProblem> ValidateActuation(const HouseConfig& house, const std::string& prefix);
+FieldProblems ValidateActuation(const HouseConfig& house, const std::string& prefix);
 
 }  // namespace heatmpc

@@ -46,7 +46,7 @@ namespace {
 
 class Checker {
  public:
-  explicit Checker(std::vector<HouseProblem>* problems) : problems_(problems) {}
+  explicit Checker(FieldProblems* problems) : problems_(problems) {}
 
   void Fail(const std::string& path, const std::string& message) {
     problems_->push_back({path, message});
@@ -77,7 +77,7 @@ class Checker {
     if (!s.empty() && s.back() == '.') s.pop_back();
     return s;
   }
-  std::vector<HouseProblem>* problems_;
+  FieldProblems* problems_;
 };
 
 void CheckEstimator(Checker& c, const std::string& p, const EstimatorConfig& e) {
@@ -94,8 +94,8 @@ void CheckEstimator(Checker& c, const std::string& p, const EstimatorConfig& e) 
 
 }  // namespace
 
-std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
-  std::vector<HouseProblem> problems;
+FieldProblems ValidateHouse(const HouseConfig& h) {
+  FieldProblems problems;
   Checker c(&problems);
   if (h.id.empty()) c.Fail("/id", "must be a non-empty string");
   c.InRange("/water_specific_heat_j_per_kg_k", h.water_specific_heat_j_per_kg_k, 1000.0, 10000.0);
@@ -230,18 +230,18 @@ std::vector<HouseProblem> ValidateHouse(const HouseConfig& h) {
             1000.0);
   c.InRange("/flex_mpc/room_cold_dkk_per_k_h", fm.room_cold_dkk_per_k_h, 0.0, 1000.0);
   c.InRange("/flex_mpc/room_warm_dkk_per_k_h", fm.room_warm_dkk_per_k_h, 0.0, 1000.0);
-  for (HouseProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
+  for (FieldProblem& p : ValidateForecastSources(h.forecast_sources, "/forecast_sources")) {
     problems.push_back(std::move(p));
   }
-  for (HouseProblem& p : ValidateActuation(h, "/actuation")) problems.push_back(std::move(p));
-  for (HouseProblem& p : ValidateGridLimits(h.grid_limits, "/grid_limits")) {
+  for (FieldProblem& p : ValidateActuation(h, "/actuation")) problems.push_back(std::move(p));
+  for (FieldProblem& p : ValidateGridLimits(h.grid_limits, "/grid_limits")) {
     problems.push_back(std::move(p));
   }
   return problems;
 }
 
-std::vector<HouseProblem> ValidateGridLimits(const GridLimitsConfig& g, const std::string& prefix) {
-  std::vector<HouseProblem> problems;
+FieldProblems ValidateGridLimits(const GridLimitsConfig& g, const std::string& prefix) {
+  FieldProblems problems;
   Checker c(&problems);
   c.InRange(prefix + "/max_locks_per_day", g.max_locks_per_day, 0, 24);
   int locks_per_weekday[7] = {0, 0, 0, 0, 0, 0, 0};
@@ -281,9 +281,8 @@ std::vector<HouseProblem> ValidateGridLimits(const GridLimitsConfig& g, const st
   return problems;
 }
 
-std::vector<HouseProblem> ValidateForecastSources(const ForecastSourcesConfig& f,
-                                                  const std::string& prefix) {
-  std::vector<HouseProblem> problems;
+FieldProblems ValidateForecastSources(const ForecastSourcesConfig& f, const std::string& prefix) {
+  FieldProblems problems;
   Checker c(&problems);
   const std::string p = prefix + "/prices", w = prefix + "/weather", t = prefix + "/tariffs";
   if (f.prices.provider != "energi_data_service") {

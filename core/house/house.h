@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "core/house/actuation.h"
 #include "core/house/comfort_mpc_config.h"
 #include "core/house/flex_mpc_config.h"
@@ -192,28 +193,21 @@ struct HouseConfig {
   double TotalFloorAreaM2() const;
 };
 
-// One problem found in a house, with the JSON pointer of the field to blame
-// (e.g. "/rooms/3/floor_capacity_j_per_k").
-struct HouseProblem {
-  std::string path;
-  std::string message;
-};
-
 // Checks everything a model needs: positive capacities and conductances, walls joining
-// known distinct rooms, unique ids, ranges that make physical sense. Empty means valid.
-std::vector<HouseProblem> ValidateHouse(const HouseConfig& house);
+// known distinct rooms, unique ids, ranges that make physical sense. Each problem names
+// its field by JSON pointer ("/rooms/3/floor_capacity_j_per_k"); empty means valid.
+FieldProblems ValidateHouse(const HouseConfig& house);
 
 // The rules of the "forecast_sources" section; paths start with prefix
 // ("/forecast_sources" in a house file, "" for the body of PUT .../forecast-sources).
-std::vector<HouseProblem> ValidateForecastSources(const ForecastSourcesConfig& config,
-                                                  const std::string& prefix);
+FieldProblems ValidateForecastSources(const ForecastSourcesConfig& config,
+                                      const std::string& prefix);
 
 // The rules of the "grid_limits" section (docs/house-file.md): max_locks_per_day 0-24;
 // per window weekdays 0-6 without repeats, start and end minutes 0-1439 and different (an
 // end at or before the start runs past midnight), a cap's electric_power_max_w finite and
 // > 0 W, and on no weekday more lock windows than max_locks_per_day (the window that goes
 // over is blamed). Paths start with prefix ("/grid_limits" in a house file).
-std::vector<HouseProblem> ValidateGridLimits(const GridLimitsConfig& config,
-                                             const std::string& prefix);
+FieldProblems ValidateGridLimits(const GridLimitsConfig& config, const std::string& prefix);
 
 }  // namespace heatmpc

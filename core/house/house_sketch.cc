@@ -93,7 +93,7 @@ StatusOr<HouseConfig> HouseFromSketch(const HouseConfig& reference, const HouseS
     hp.supply_temperature_min_c = *sketch.supply_temperature_min_c;
   if (sketch.supply_temperature_max_c)
     hp.supply_temperature_max_c = *sketch.supply_temperature_max_c;
-  for (const HouseProblem& p : ValidateHouse(house)) {
+  for (const FieldProblem& p : ValidateHouse(house)) {
     // The only sketch fields a valid reference can make invalid are the heat pump's.
     std::string field = p.path;
     if (field.rfind("/heat_pump/", 0) == 0) field = "/sketch" + field;

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "core/common/status.h"
 #include "core/house/house.h"
 
@@ -134,8 +135,8 @@ struct IdentificationOptions {
   // empty.
   std::function<bool()> should_stop;
 
-  // Empty when valid; else names the field and the rule.
-  std::string Validate() const;
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const;
 };
 
 // One fitted parameter, named by its house-file JSON pointer.

@@ -158,49 +158,57 @@ Status HoldoutSeries(const HouseConfig& house, const IdentificationData& data, i
 
 }  // namespace
 
-std::string IdentificationOptions::Validate() const {
-  if (!(holdout_s > 0.0)) return "holdout_s: must be > 0";
-  if (!(min_fit_s > 0.0)) return "min_fit_s: must be > 0";
-  if (!(measurement_std_k > 0.0)) return "measurement_std_k: must be > 0";
-  if (!(prior_log_std > 0.0)) return "prior_log_std: must be > 0";
-  if (!(max_log_factor > 0.0)) return "max_log_factor: must be > 0";
-  if (!(floor_initial_std_k > 0.0)) return "floor_initial_std_k: must be > 0";
-  if (max_iterations < 1) return "max_iterations: must be >= 1";
-  if (!(relative_tolerance > 0.0)) return "relative_tolerance: must be > 0";
-  if (prediction.horizons_h.empty()) return "prediction.horizons_h: must not be empty";
+FieldProblems IdentificationOptions::Validate() const {
+  FieldProblems problems;
+  auto fail = [&](std::string field, std::string rule) {
+    problems.push_back({std::move(field), std::move(rule)});
+  };
+  if (!(holdout_s > 0.0)) fail("holdout_s", "must be > 0");
+  if (!(min_fit_s > 0.0)) fail("min_fit_s", "must be > 0");
+  if (!(measurement_std_k > 0.0)) fail("measurement_std_k", "must be > 0");
+  if (!(prior_log_std > 0.0)) fail("prior_log_std", "must be > 0");
+  if (!(max_log_factor > 0.0)) fail("max_log_factor", "must be > 0");
+  if (!(floor_initial_std_k > 0.0)) fail("floor_initial_std_k", "must be > 0");
+  if (max_iterations < 1) fail("max_iterations", "must be >= 1");
+  if (!(relative_tolerance > 0.0)) fail("relative_tolerance", "must be > 0");
+  if (prediction.horizons_h.empty()) fail("prediction.horizons_h", "must not be empty");
   for (double h : prediction.horizons_h) {
-    if (!(h > 0.0)) return "prediction.horizons_h: every horizon must be > 0";
+    if (!(h > 0.0)) {
+      fail("prediction.horizons_h", "every horizon must be > 0");
+      break;
+    }
   }
-  if (prediction.origin_stride < 1) return "prediction.origin_stride: must be >= 1";
+  if (prediction.origin_stride < 1) fail("prediction.origin_stride", "must be >= 1");
   if (!(prediction.measurement_variance_k2 > 0.0)) {
-    return "prediction.measurement_variance_k2: must be > 0";
+    fail("prediction.measurement_variance_k2", "must be > 0");
   }
   if (!(prediction.floor_process_variance_k2 > 0.0 && prediction.room_process_variance_k2 > 0.0)) {
-    return "prediction: process variances must be > 0";
+    fail("prediction.floor_process_variance_k2, prediction.room_process_variance_k2",
+         "must be > 0");
   }
   if (!(prediction.heat_disturbance_variance_w2 >= 0.0)) {
-    return "prediction.heat_disturbance_variance_w2: must be >= 0";
+    fail("prediction.heat_disturbance_variance_w2", "must be >= 0");
   }
   if (!(min_total_improvement_fraction >= 0.0 && min_total_improvement_fraction < 1.0)) {
-    return "min_total_improvement_fraction: must be in [0, 1)";
+    fail("min_total_improvement_fraction", "must be in [0, 1)");
   }
-  if (!(room_tolerance_k >= 0.0)) return "room_tolerance_k: must be >= 0";
+  if (!(room_tolerance_k >= 0.0)) fail("room_tolerance_k", "must be >= 0");
   if (!(min_heated_fraction >= 0.0 && min_heated_fraction <= 1.0)) {
-    return "min_heated_fraction: must be in [0, 1]";
+    fail("min_heated_fraction", "must be in [0, 1]");
   }
-  if (!(heat_std_w > 0.0)) return "heat_std_w: must be > 0";
-  if (!(return_factor_prior_std > 0.0)) return "return_factor_prior_std: must be > 0";
-  if (!(daily_gains_prior_std_w > 0.0)) return "daily_gains_prior_std_w: must be > 0";
+  if (!(heat_std_w > 0.0)) fail("heat_std_w", "must be > 0");
+  if (!(return_factor_prior_std > 0.0)) fail("return_factor_prior_std", "must be > 0");
+  if (!(daily_gains_prior_std_w > 0.0)) fail("daily_gains_prior_std_w", "must be > 0");
   if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
-    return "daily_gains_max_w: must be in (0, 10000]";
+    fail("daily_gains_max_w", "must be in (0, 10000]");
   }
   if (!(std::isfinite(max_wall_s) && max_wall_s >= 0.0)) {
-    return "max_wall_s: must be a finite number of seconds >= 0 (0: no budget)";
+    fail("max_wall_s", "must be a finite number of seconds >= 0 (0: no budget)");
   }
   if (!(single_zone_min_area_fraction > 0.0 && single_zone_min_area_fraction <= 1.0)) {
-    return "single_zone_min_area_fraction: must be in (0, 1]";
+    fail("single_zone_min_area_fraction", "must be in (0, 1]");
   }
-  return "";
+  return problems;
 }
 
 Status CheckIdentificationData(const HouseConfig& house, const IdentificationData& data,
@@ -298,9 +306,9 @@ Status CheckIdentificationData(const HouseConfig& house, const IdentificationDat
 
 StatusOr<IdentificationResult> Identify(const HouseConfig& house, const IdentificationData& data,
                                         const IdentificationOptions& options) {
-  if (std::string e = options.Validate(); !e.empty()) return InvalidArgument(e);
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
-    return InvalidArgument("house: " + DescribeHouseProblems(problems));
+  if (Status s = ProblemsStatus("", options.Validate()); !s.ok()) return s;
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument("house: " + JoinProblems(problems));
   }
   if (Status s = CheckIdentificationData(house, data, options); !s.ok()) return s;
   const auto start = std::chrono::steady_clock::now();

@@ -12,7 +12,7 @@ using nlohmann::json;
 // Reads one object's fields and reports unknown ones, like house_file.cc's Reader.
 class ObjectReader {
  public:
-  ObjectReader(const json& object, std::string path, std::vector<HouseProblem>* problems)
+  ObjectReader(const json& object, std::string path, FieldProblems* problems)
       : object_(object), path_(std::move(path)), problems_(problems) {}
 
   void Number(const char* key, double& value) {
@@ -88,7 +88,7 @@ class ObjectReader {
   }
   const json& object_;
   std::string path_;
-  std::vector<HouseProblem>* problems_;
+  FieldProblems* problems_;
   std::set<std::string> seen_;
 };
 
@@ -150,8 +150,7 @@ bool IsDefault(const ActuationConfig& a) {
 
 }  // namespace
 
-void ReadActuationSection(json* document, ActuationConfig* config,
-                          std::vector<HouseProblem>* problems) {
+void ReadActuationSection(json* document, ActuationConfig* config, FieldProblems* problems) {
   auto found = document->find("actuation");
   if (found == document->end()) return;
   const json section = std::move(*found);

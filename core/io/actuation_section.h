@@ -28,7 +28,7 @@ namespace heatmpc {
 // Reads document["actuation"] into *config when present and removes it from the document
 // (so the caller's unknown-field check does not see it); problems carry JSON pointers.
 void ReadActuationSection(nlohmann::json* document, ActuationConfig* config,
-                          std::vector<HouseProblem>* problems);
+                          FieldProblems* problems);
 
 // Writes config as document["actuation"], or nothing when it is all defaults (old files
 // stay as they were).

@@ -21,7 +21,7 @@ enum class Need { kRequired, kOptional };
 
 class Reader {
  public:
-  Reader(const json& object, std::string path, std::vector<HouseProblem>* problems)
+  Reader(const json& object, std::string path, FieldProblems* problems)
       : object_(object), path_(std::move(path)), problems_(problems) {}
 
   bool ok_object() const { return object_.is_object(); }
@@ -240,7 +240,7 @@ class Reader {
 
   const json& object_;
   std::string path_;
-  std::vector<HouseProblem>* problems_;
+  FieldProblems* problems_;
   std::set<std::string> seen_;
 };
 
@@ -541,9 +541,8 @@ HouseFileResult LoadHouseFile(const std::string& path) {
   return ParseHouseJson(buffer.str());
 }
 
-std::vector<HouseProblem> ParseForecastSourcesJson(const std::string& text,
-                                                   ForecastSourcesConfig* config) {
-  std::vector<HouseProblem> problems;
+FieldProblems ParseForecastSourcesJson(const std::string& text, ForecastSourcesConfig* config) {
+  FieldProblems problems;
   json document;
   try {
     document = json::parse(text);

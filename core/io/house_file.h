@@ -16,8 +16,8 @@
 namespace heatmpc {
 
 struct HouseFileResult {
-  HouseConfig house;                   // valid only when problems is empty
-  std::vector<HouseProblem> problems;  // syntax, type and validation problems
+  HouseConfig house;       // valid only when problems is empty
+  FieldProblems problems;  // syntax, type and validation problems
   bool ok() const { return problems.empty(); }
 };
 
@@ -30,8 +30,7 @@ HouseFileResult LoadHouseFile(const std::string& path);
 // The "forecast_sources" section alone (the body of PUT .../forecast-sources): parsed and
 // validated with the house file's rules, problems with pointers relative to the body.
 // *config is changed only when there is no problem.
-std::vector<HouseProblem> ParseForecastSourcesJson(const std::string& text,
-                                                   ForecastSourcesConfig* config);
+FieldProblems ParseForecastSourcesJson(const std::string& text, ForecastSourcesConfig* config);
 std::string ForecastSourcesToJson(const ForecastSourcesConfig& config);
 
 // Serialises a house back to house-file JSON (round-trips through ParseHouseJson).

@@ -4,18 +4,9 @@
 
 namespace heatmpc {
 
-std::string DescribeHouseProblems(const std::vector<HouseProblem>& problems) {
-  std::string text;
-  for (const HouseProblem& p : problems) {
-    if (!text.empty()) text += "; ";
-    text += p.path + ": " + p.message;
-  }
-  return text;
-}
-
 StatusOr<MultiZoneModel> MultiZoneModel::Create(const HouseConfig& house, double sample_time_s) {
-  if (std::vector<HouseProblem> problems = ValidateHouse(house); !problems.empty()) {
-    return InvalidArgument("invalid house: " + DescribeHouseProblems(problems));
+  if (FieldProblems problems = ValidateHouse(house); !problems.empty()) {
+    return InvalidArgument("invalid house: " + JoinProblems(problems));
   }
   if (!(sample_time_s > 0.0)) return InvalidArgument("sample_time_s must be > 0");
 

@@ -111,7 +111,4 @@ class MultiZoneModel {
   Eigen::MatrixXd daily_gains_w_;  // N x 24, or empty
 };
 
-// Formats a house's validation problems as one message ("path: message; ...").
-std::string DescribeHouseProblems(const std::vector<HouseProblem>& problems);
-
 }  // namespace heatmpc

@@ -325,7 +325,7 @@ Miqp BuildMld(const ComfortMpc& mpc, const ComfortMpcInputs& in, const Layout& L
 StatusOr<ComfortBonminResult> SolveComfortWithBonmin(const ComfortMpc& mpc,
                                                      const ComfortMpcInputs& in,
                                                      double time_limit_s) {
-  if (Status s = mpc.ValidateInputs(in); !s.ok()) return s;
+  if (Status s = ProblemsStatus("comfort MPC inputs", mpc.ValidateInputs(in)); !s.ok()) return s;
   const auto start = std::chrono::steady_clock::now();
   Layout L;
   L.n = mpc.model().room_count();

@@ -15,7 +15,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 StatusOr<double> SolveComfortValvesWithIpopt(const ComfortMpc& mpc, const ComfortMpcInputs& in,
                                              const std::vector<bool>& valves_open,
                                              Eigen::VectorXd* supply_temperature_k) {
-  if (Status s = mpc.ValidateInputs(in); !s.ok()) return s;
+  if (Status s = ProblemsStatus("comfort MPC inputs", mpc.ValidateInputs(in)); !s.ok()) return s;
   const MultiZoneModel& m = mpc.model();
   const ComfortWeights& w = mpc.weights();
   const int n = m.room_count(), ns = 2 * n, hp = mpc.horizon_steps();

@@ -11,55 +11,64 @@
 namespace heatmpc {
 namespace {
 
+// The series' problems, named by the scenario's field ("weather", "prices/12").
 template <typename Point>
-Status CheckSeries(const std::vector<Point>& points, const char* name, int64_t start_s,
-                   int64_t end_s, bool required) {
+void CheckSeries(const std::vector<Point>& points, const std::string& name, int64_t start_s,
+                 int64_t end_s, bool required, FieldProblems* problems) {
   if (points.empty()) {
-    return required ? InvalidArgument(std::string(name) + " series is empty") : Status::Ok();
+    if (required) problems->push_back({name, "is empty"});
+    return;
   }
   for (size_t i = 1; i < points.size(); ++i) {
     if (points[i].time_s <= points[i - 1].time_s) {
-      return InvalidArgument(std::string(name) + " series not strictly increasing at " +
-                             FormatTime(points[i].time_s));
+      problems->push_back({name + "/" + std::to_string(i),
+                           "not strictly increasing at " + FormatTime(points[i].time_s)});
+      return;
     }
   }
   if (points.front().time_s > start_s || points.back().time_s < end_s - 3600) {
-    return InvalidArgument(std::string(name) + " series covers " +
-                           FormatTime(points.front().time_s) + " .. " +
-                           FormatTime(points.back().time_s) + ", not the whole simulated period");
+    problems->push_back({name, "covers " + FormatTime(points.front().time_s) + " .. " +
+                                   FormatTime(points.back().time_s) +
+                                   ", not the whole simulated period"});
   }
-  return Status::Ok();
 }
 
 }  // namespace
 
-Status ValidateScenario(const Scenario& s, int room_count) {
-  if (s.end_time_s <= s.start_time_s) return InvalidArgument("scenario end is not after start");
-  if (Status st = CheckSeries(s.weather, "weather", s.start_time_s, s.end_time_s, true); !st.ok())
-    return st;
-  if (Status st = CheckSeries(s.prices, "prices", s.start_time_s, s.end_time_s, true); !st.ok())
-    return st;
-  if (Status st = CheckSeries(s.pv, "pv", s.start_time_s, s.end_time_s, false); !st.ok()) return st;
-  for (const WeatherPoint& w : s.weather) {
+FieldProblems ValidateScenario(const Scenario& s, int room_count) {
+  FieldProblems problems;
+  if (s.end_time_s <= s.start_time_s) problems.push_back({"end_time_s", "is not after start"});
+  CheckSeries(s.weather, "weather", s.start_time_s, s.end_time_s, true, &problems);
+  CheckSeries(s.prices, "prices", s.start_time_s, s.end_time_s, true, &problems);
+  CheckSeries(s.pv, "pv", s.start_time_s, s.end_time_s, false, &problems);
+  for (size_t i = 0; i < s.weather.size(); ++i) {
+    const WeatherPoint& w = s.weather[i];
     if (!std::isfinite(w.outdoor_temperature_k) || !std::isfinite(w.solar_irradiance_w_m2) ||
         w.solar_irradiance_w_m2 < 0.0) {
-      return InvalidArgument(std::string("weather value not finite or negative at ") +
-                             FormatTime(w.time_s));
+      problems.push_back({"weather/" + std::to_string(i),
+                          "value not finite or negative at " + FormatTime(w.time_s)});
+      break;
     }
   }
-  for (const PricePoint& p : s.prices) {
-    if (!std::isfinite(p.price_dkk_per_kwh)) return InvalidArgument("price not finite");
+  for (size_t i = 0; i < s.prices.size(); ++i) {
+    if (!std::isfinite(s.prices[i].price_dkk_per_kwh)) {
+      problems.push_back({"prices/" + std::to_string(i), "price not finite"});
+      break;
+    }
   }
   if (s.references.empty() || s.references.front().time_s > s.start_time_s) {
-    return InvalidArgument("no room references at the scenario start");
+    problems.push_back({"references", "no room references at the scenario start"});
   }
-  for (const ReferenceChange& r : s.references) {
+  for (size_t i = 0; i < s.references.size(); ++i) {
+    const ReferenceChange& r = s.references[i];
     if (static_cast<int>(r.references_k.size()) != room_count) {
-      return InvalidArgument("reference change has " + std::to_string(r.references_k.size()) +
-                             " rooms, the house has " + std::to_string(room_count));
+      problems.push_back({"references/" + std::to_string(i),
+                          "has " + std::to_string(r.references_k.size()) +
+                              " rooms, the house has " + std::to_string(room_count)});
+      break;
     }
   }
-  return Status::Ok();
+  return problems;
 }
 
 WeatherPoint WeatherAt(const std::vector<WeatherPoint>& weather, int64_t time_s) {
@@ -109,7 +118,10 @@ const std::vector<double>& ReferencesAt(const Scenario& scenario, int64_t time_s
 }
 
 Status ApplySchedule(const ReferenceSchedule& schedule, int room_count, Scenario* scenario) {
-  if (Status s = ValidateReferenceSchedule(schedule, room_count); !s.ok()) return s;
+  if (Status s = ProblemsStatus("schedule", ValidateReferenceSchedule(schedule, room_count));
+      !s.ok()) {
+    return s;
+  }
   if (scenario->references.empty()) return InvalidArgument("the scenario has no references");
   constexpr int64_t kEvaluateEveryS = 60;
   std::vector<ReferenceChange> scheduled;

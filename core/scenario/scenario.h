@@ -43,8 +43,9 @@ struct Scenario {
   double duration_s() const { return static_cast<double>(end_time_s - start_time_s); }
 };
 
-// Checks coverage, ordering and finiteness; the message names the series and time.
-Status ValidateScenario(const Scenario& scenario, int room_count);
+// Checks coverage, ordering and finiteness: every problem, each named by the scenario's
+// field ("weather", "prices/12", "references/3") with the time where one applies.
+FieldProblems ValidateScenario(const Scenario& scenario, int room_count);
 
 // Linear interpolation of the weather at time_s (clamped at the ends).
 WeatherPoint WeatherAt(const std::vector<WeatherPoint>& weather, int64_t time_s);

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "core/common/status.h"
 
 namespace heatmpc {
@@ -85,9 +86,10 @@ std::vector<std::vector<double>> ReferenceTrajectory(const ReferenceSchedule& sc
                                                      int64_t start_s, int64_t period_s, int count);
 
 // Structural checks (room count, weekdays, time of day, finite references, one switch
-// point per room, weekday and time); the message names the room index and entry. Ranges
-// of references are the caller's (the house's comfort range).
-Status ValidateReferenceSchedule(const ReferenceSchedule& schedule, int room_count);
+// point per room, weekday and time): every problem, each named by a pointer into the
+// struct with rooms by house-order index ("/rooms/0/1/minute_of_day", "/away/rooms").
+// Ranges of references are the caller's (the house's comfort range).
+FieldProblems ValidateReferenceSchedule(const ReferenceSchedule& schedule, int room_count);
 
 // "mon" ... "sun" <-> weekday index 0..6; -1 for anything else.
 int WeekdayFromName(const std::string& name);

@@ -51,7 +51,7 @@ StatusOr<std::vector<ProfileRun>> CompareActuationProfiles(const HouseConfig& ho
   for (const ProfileCase& c : cases) {
     HouseConfig with_profile = house;
     with_profile.actuation = c.actuation;
-    if (std::vector<HouseProblem> problems = ValidateHouse(with_profile); !problems.empty()) {
+    if (FieldProblems problems = ValidateHouse(with_profile); !problems.empty()) {
       return InvalidArgument("profile " + c.name + ": " + problems.front().path + ": " +
                              problems.front().message);
     }

@@ -15,7 +15,7 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
   const int n = static_cast<int>(house.rooms.size());
-  if (Status s = ValidateScenario(scenario, n); !s.ok()) return s;
+  if (Status s = ProblemsStatus("scenario", ValidateScenario(scenario, n)); !s.ok()) return s;
   if (!(controller.period_s() >= options.plant.step_s)) {
     return InvalidArgument("controller period shorter than the plant step");
   }

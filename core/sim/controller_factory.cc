@@ -8,9 +8,7 @@ namespace {
 
 StatusOr<std::unique_ptr<Controller>> MakeRuleBased(const HouseConfig& house) {
   RuleBasedOptions options = RuleBasedOptions::CommissionedFor(house);
-  if (std::string problem = options.Validate(); !problem.empty()) {
-    return InvalidArgument("rule-based controller: " + problem);
-  }
+  if (Status s = ProblemsStatus("rule-based controller", options.Validate()); !s.ok()) return s;
   return std::unique_ptr<Controller>(std::make_unique<RuleBasedController>(house, options));
 }
 

@@ -35,8 +35,8 @@
 // * Grid limits (SetGridLimits): in a step that overlaps a lock, or a cap below P_e,min,
 //   the compressor does not run whatever it is told (the utility's relay); a compressor a
 //   lock stops rests min_off_time_s from then. Minutes in a lock in which it was commanded
-//   on with open circuits are counted (compressor_blocked_by_lock). Under a cap the compressor is dimmed:
-//   P_e,max is the cap, and the supply settles where the circuits take P_h(cap), like at
+//   on with open circuits are counted (compressor_blocked_by_lock). Under a cap the compressor is
+//   dimmed: P_e,max is the cap, and the supply settles where the circuits take P_h(cap), like at
 //   P_e,max (dimmed_by_cap when the cap, not P_e,max, holds it).
 // * Exact integration: the state z = [T_fl(N); T_fu(N); T_r(N); E_heat; E_loss] is linear
 //   with the valves fixed and the inputs [T_sup; I_s; T_a; gains(N)] held over a step, so
@@ -61,6 +61,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "core/common/status.h"
 #include "core/house/house.h"
 #include "core/model/discretisation.h"
@@ -100,8 +101,8 @@ struct PlantOptions {
   // An SG-Ready pump that ignores its relays: state 2 (own curve) whatever it is told.
   bool ignores_sg_ready = false;
 
-  // Empty when valid; else names the field and the rule.
-  std::string Validate() const;
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const;
 };
 
 // The plant's inputs of one step besides the setpoints.

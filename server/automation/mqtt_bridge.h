@@ -34,6 +34,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/common/problems.h"
 #include "server/automation/mqtt_commands.h"
 #include "server/automation/mqtt_topics.h"
 #include "service/automation.h"
@@ -66,8 +67,8 @@ struct MqttOptions {
   size_t queue_limit = 10000;  // queued commands per worker before the network loop waits
   MqttCommandLimits limits;
   std::string version = "0";
-  // Empty when valid, else "field: rule".
-  std::string Validate() const;
+  // Every problem, each naming its field (the option's name) and the rule; empty: valid.
+  FieldProblems Validate() const;
 };
 
 class MqttBridge {

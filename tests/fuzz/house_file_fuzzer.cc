@@ -20,14 +20,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                              again.problems.front().path + ": " + again.problems.front().message);
     }
   } else {
-    for (const heatmpc::HouseProblem& p : house.problems) {
+    for (const heatmpc::FieldProblem& p : house.problems) {
       if (p.message.empty()) heatmpc::fuzz::Finding("a problem without a message at " + p.path);
     }
   }
   heatmpc::ForecastSourcesConfig sources;
   if (heatmpc::ParseForecastSourcesJson(text, &sources).empty()) {
     heatmpc::ForecastSourcesConfig again;
-    std::vector<heatmpc::HouseProblem> problems =
+    std::vector<heatmpc::FieldProblem> problems =
         heatmpc::ParseForecastSourcesJson(heatmpc::ForecastSourcesToJson(sources), &again);
     if (!problems.empty()) {
       heatmpc::fuzz::Finding("accepted forecast sources do not read back: " +

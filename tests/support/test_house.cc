@@ -19,7 +19,7 @@ const HouseConfig& DefaultHouse() {
   static const HouseConfig house = [] {
     HouseFileResult loaded = LoadHouseFile(SourcePath("houses/bk2020.json"));
     if (!loaded.ok()) {
-      for (const HouseProblem& p : loaded.problems) {
+      for (const FieldProblem& p : loaded.problems) {
         std::fprintf(stderr, "bk2020.json %s: %s\n", p.path.c_str(), p.message.c_str());
       }
       std::abort();

@@ -137,7 +137,7 @@ TEST(GridLimits, PushedIntervalsAreValidatedWithTheirField) {
       {d + 11 * 3600, d + 12 * 3600, false, std::nan("")},    // not a number
       {d + 12 * 3600, d + 12 * 3600 + 2 * 86400, true, 0.0},  // a two-day lock
   };
-  std::vector<HouseProblem> p = ValidateGridLimitIntervals(pushed, config, "/grid_limits");
+  FieldProblems p = ValidateGridLimitIntervals(pushed, config, "/grid_limits");
   ASSERT_EQ(p.size(), 4u);
   EXPECT_EQ(p[0].path, "/grid_limits/0/to_s");
   EXPECT_EQ(p[1].path, "/grid_limits/1/electric_power_max_w");

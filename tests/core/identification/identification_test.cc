@@ -307,14 +307,17 @@ TEST(Identification, BadDataGiveClearErrors) {
 
 TEST(Identification, OptionsNameTheBrokenField) {
   IdentificationOptions o;
-  EXPECT_EQ(o.Validate(), "");
+  EXPECT_TRUE(o.Validate().empty());
   o.prior_log_std = 0.0;
-  EXPECT_NE(o.Validate().find("prior_log_std"), std::string::npos);
+  ASSERT_EQ(o.Validate().size(), 1u);
+  EXPECT_EQ(o.Validate()[0].path, "prior_log_std");
   o = IdentificationOptions();
   o.max_wall_s = -1.0;
-  EXPECT_NE(o.Validate().find("max_wall_s"), std::string::npos);
+  ASSERT_EQ(o.Validate().size(), 1u);
+  EXPECT_EQ(o.Validate()[0].path, "max_wall_s");
   o.max_wall_s = NAN;
-  EXPECT_NE(o.Validate().find("max_wall_s"), std::string::npos);
+  ASSERT_EQ(o.Validate().size(), 1u);
+  EXPECT_EQ(o.Validate()[0].path, "max_wall_s");
 }
 
 // A cancel (the service's DELETE of a running fit job) ends the fit at the first check

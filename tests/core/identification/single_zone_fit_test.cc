@@ -204,11 +204,13 @@ TEST(SingleZoneFit, OffByDefaultLeavesTheSectionAndSaysSo) {
 TEST(SingleZoneFit, RejectsABadAreaFractionNamingIt) {
   IdentificationOptions o = ShortOptions();
   o.single_zone_min_area_fraction = 0.0;
-  EXPECT_NE(o.Validate().find("single_zone_min_area_fraction"), std::string::npos);
+  ASSERT_EQ(o.Validate().size(), 1u);
+  EXPECT_EQ(o.Validate()[0].path, "single_zone_min_area_fraction");
   o.single_zone_min_area_fraction = 1.5;
-  EXPECT_NE(o.Validate().find("single_zone_min_area_fraction"), std::string::npos);
+  ASSERT_EQ(o.Validate().size(), 1u);
+  EXPECT_EQ(o.Validate()[0].path, "single_zone_min_area_fraction");
   o.single_zone_min_area_fraction = 1.0;
-  EXPECT_EQ(o.Validate(), "");
+  EXPECT_TRUE(o.Validate().empty());
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-std::vector<HouseProblem> WithSection(const json& section) {
+FieldProblems WithSection(const json& section) {
   json house = json::parse(HouseToJson(testing::DefaultHouse()));
   house["forecast_sources"] = section;
   return ParseHouseJson(house.dump()).problems;
@@ -44,7 +44,7 @@ TEST(ForecastSources, OffByDefaultAndRoundTrips) {
 }
 
 TEST(ForecastSources, EveryProblemNamesItsField) {
-  auto first = [](const std::vector<HouseProblem>& p) { return p.empty() ? "" : p.front().path; };
+  auto first = [](const FieldProblems& p) { return p.empty() ? "" : p.front().path; };
   EXPECT_EQ(first(WithSection({{"prices", {{"area", "SE3"}}}})), "/forecast_sources/prices/area");
   EXPECT_EQ(first(WithSection({{"prices", {{"enabled", "yes"}}}})),
             "/forecast_sources/prices/enabled");

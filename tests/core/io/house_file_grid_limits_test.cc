@@ -16,12 +16,12 @@ json DefaultJson() { return json::parse(HouseToJson(testing::DefaultHouse())); }
 
 std::string Describe(const HouseFileResult& r) {
   std::string s;
-  for (const HouseProblem& p : r.problems) s += p.path + ": " + p.message + "\n";
+  for (const FieldProblem& p : r.problems) s += p.path + ": " + p.message + "\n";
   return s;
 }
 
 bool HasProblem(const HouseFileResult& r, const std::string& path) {
-  for (const HouseProblem& p : r.problems) {
+  for (const FieldProblem& p : r.problems) {
     if (p.path == path) return true;
   }
   return false;

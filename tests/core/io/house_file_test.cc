@@ -15,7 +15,7 @@ using nlohmann::json;
 json DefaultJson() { return json::parse(HouseToJson(testing::DefaultHouse())); }
 
 bool HasProblem(const HouseFileResult& r, const std::string& path) {
-  for (const HouseProblem& p : r.problems) {
+  for (const FieldProblem& p : r.problems) {
     if (p.path == path) return true;
   }
   return false;
@@ -23,7 +23,7 @@ bool HasProblem(const HouseFileResult& r, const std::string& path) {
 
 std::string Describe(const HouseFileResult& r) {
   std::string s;
-  for (const HouseProblem& p : r.problems) s += p.path + ": " + p.message + "\n";
+  for (const FieldProblem& p : r.problems) s += p.path + ": " + p.message + "\n";
   return s;
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/common/time.h"
 #include "core/common/units.h"
 
@@ -113,16 +115,23 @@ TEST(ReferenceTrajectory, SamplesTheReferencesInForceAtEachPeriodStart) {
 TEST(ValidateReferenceSchedule, NamesTheBadEntry) {
   ReferenceSchedule s;
   s.rooms = {{{kWeekdays, 6 * 60, K(21)}, {1, 6 * 60, K(19)}}};
-  Status st = ValidateReferenceSchedule(s, 1);
-  EXPECT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("room 0 entry 1"), std::string::npos) << st.message();
+  FieldProblems problems = ValidateReferenceSchedule(s, 1);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].path, "/rooms/0/1");
   s.rooms = {{{0, 6 * 60, K(21)}}};
-  EXPECT_FALSE(ValidateReferenceSchedule(s, 1).ok());
-  s.rooms = {{{1, 1440, K(21)}}};
-  EXPECT_FALSE(ValidateReferenceSchedule(s, 1).ok());
+  problems = ValidateReferenceSchedule(s, 1);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].path, "/rooms/0/0/weekdays");
+  s.rooms = {{{1, 1440, K(21)}, {0, 0, NAN}}};
+  problems = ValidateReferenceSchedule(s, 1);
+  ASSERT_EQ(problems.size(), 3u);  // every problem, not only the first
+  EXPECT_EQ(problems[0].path, "/rooms/0/0/minute_of_day");
+  EXPECT_EQ(problems[1].path, "/rooms/0/1/weekdays");
+  EXPECT_EQ(problems[2].path, "/rooms/0/1/reference_k");
   s.rooms = {{{1, 0, K(21)}}};
-  EXPECT_TRUE(ValidateReferenceSchedule(s, 1).ok());
-  EXPECT_FALSE(ValidateReferenceSchedule(s, 0).ok());
+  EXPECT_TRUE(ValidateReferenceSchedule(s, 1).empty());
+  ASSERT_FALSE(ValidateReferenceSchedule(s, 0).empty());
+  EXPECT_EQ(ValidateReferenceSchedule(s, 0)[0].path, "/rooms");
   EXPECT_EQ(WeekdayFromName("sun"), 6);
   EXPECT_EQ(WeekdayFromName("Sunday"), -1);
 }

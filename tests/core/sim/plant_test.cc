@@ -188,11 +188,19 @@ TEST(Plant, SensorsAreNoisyButUnbiasedOnAverage) {
   EXPECT_NEAR(std::sqrt(sum2 / 2000), options.room_sensor_noise_k, 0.01);
 }
 
-TEST(PlantOptions, ValidateNamesTheField) {
+TEST(PlantOptions, ValidateNamesEveryBrokenField) {
   PlantOptions o;
+  EXPECT_TRUE(o.Validate().empty());
   o.slab_coupling_ratio = 0.5;
-  EXPECT_NE(o.Validate().find("slab_coupling_ratio"), std::string::npos);
-  EXPECT_FALSE(Plant::Create(testing::DefaultHouse(), o, kStart, 1).ok());
+  o.step_s = 0.0;
+  const FieldProblems problems = o.Validate();
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_EQ(problems[0].path, "step_s");
+  EXPECT_EQ(problems[1].path, "slab_coupling_ratio");
+  StatusOr<Plant> plant = Plant::Create(testing::DefaultHouse(), o, kStart, 1);
+  ASSERT_FALSE(plant.ok());
+  EXPECT_EQ(plant.status().field(), "step_s");
+  EXPECT_NE(plant.status().message().find("slab_coupling_ratio: must be > 1"), std::string::npos);
 }
 
 }  // namespace
