@@ -3,6 +3,9 @@
 # (HEATMPC_FUZZ_BUILD_DIR) and runs each under ctest for HEATMPC_FUZZ_SECONDS (default
 # 20) from its seed corpus: the short form scripts/test.sh runs. Any crash, sanitizer
 # report, timeout or broken invariant fails it. Longer runs: docs/fuzzing.md.
+# HEATMPC_FUZZ_TARGETS (default heatmpc_fuzzers) names what to build: scripts/test.sh adds
+# heatmpc_tests, the unit tests built in the same tree with the same sanitizers, so the
+# libraries are compiled once for both stages. HEATMPC_FUZZ_RUN=0 builds without running.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${HEATMPC_FUZZ_BUILD_DIR:-build-fuzz}
@@ -16,6 +19,10 @@ fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++-15 \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-  -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=OFF "${launcher[@]}" "$@" >/dev/null
-cmake --build "$build_dir" -j "$(nproc)" --target heatmpc_fuzzers
-ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-$(nproc)}"
+  -DHEATMPC_FUZZ=ON -DHEATMPC_BUILD_TESTS=ON "${launcher[@]}" "$@" >/dev/null
+targets=()
+for t in ${HEATMPC_FUZZ_TARGETS:-heatmpc_fuzzers}; do targets+=(--target "$t"); done
+cmake --build "$build_dir" -j "$(nproc)" "${targets[@]}"
+if [ "${HEATMPC_FUZZ_RUN:-1}" != 0 ]; then
+  ctest --test-dir "$build_dir" --output-on-failure -L fuzz -j "${HEATMPC_FUZZ_PARALLEL:-$(nproc)}"
+fi

@@ -37,26 +37,38 @@ if [ -n "$exclude" ]; then args+=(-LE "$exclude"); fi
 ctest "${args[@]}"
 stage_done "ctest (unit, integration, browser)"
 
-if [ "${HEATMPC_TEST_SANITIZE:-1}" != 0 ]; then
+# Stages 1 and 2 share one clang-15 build with ASan and UBSan (scripts/fuzz.sh, -O1, in
+# build-fuzz/): the libraries are compiled once for the unit tests and the fuzz targets.
+sanitize=${HEATMPC_TEST_SANITIZE:-1}
+fuzz=${HEATMPC_TEST_FUZZ:-1}
+fuzz_dir=${HEATMPC_FUZZ_BUILD_DIR:-build-fuzz}
+if [ "$sanitize" != 0 ] || [ "$fuzz" != 0 ]; then
+  targets=""
+  [ "$sanitize" != 0 ] && targets+=" heatmpc_tests"
+  [ "$fuzz" != 0 ] && targets+=" heatmpc_fuzzers"
+  echo "test.sh: clang-15 build with AddressSanitizer and UndefinedBehaviorSanitizer:$targets"
+  HEATMPC_FUZZ_TARGETS=$targets HEATMPC_FUZZ_RUN=0 bash scripts/fuzz.sh
+  stage_done "sanitizer and fuzz build"
+fi
+
+if [ "$sanitize" != 0 ]; then
   echo "test.sh: unit tests under AddressSanitizer and UndefinedBehaviorSanitizer"
-  sanitize_dir=${HEATMPC_SANITIZE_BUILD_DIR:-build-sanitize}
-  HEATMPC_BUILD_DIR=$sanitize_dir HEATMPC_BUILD_TARGETS=heatmpc_tests \
-    bash scripts/build.sh -DHEATMPC_SANITIZE=ON
-  stage_done "sanitizer build"
   # Unit tests only: the integration, browser and Node-RED tests run the release binary
-  # above (the sanitized build makes no executable), the layering check builds nothing,
-  # and heatmpc_slow_tests is not built here (ctest lists it as *_NOT_BUILT).
-  # The Ipopt reference enumerations (thousands of third-party QP solves, minutes under
-  # ASan) check optimality, which the main run above already did; here they add no memory
-  # check of our input handling, so they are left out.
-  UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$sanitize_dir" --output-on-failure \
-    -j "$(nproc)" -LE "slow|integration" \
-    -E "^layering\\.|_NOT_BUILT$|Reference\\..*IpoptEnumeration"
+  # above (the sanitized build makes no executable), the layering checks build nothing,
+  # the fuzz targets run in the next stage, and heatmpc_slow_tests is not built here (ctest
+  # lists it as *_NOT_BUILT).
+  # Left out, as they ran in the main run above: the Ipopt reference enumerations
+  # (thousands of third-party QP solves) and the closed loops of several simulated days
+  # (the same control step thousands of times; the short loop tests run each path under the
+  # sanitizers). Under ASan at -O1 those few took 70-150 s each, 85 % of this stage's CPU.
+  UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$fuzz_dir" --output-on-failure \
+    -j "$(nproc)" -LE "slow|integration|fuzz" \
+    -E "^layering\\.|_NOT_BUILT$|Reference\\..*(IpoptEnumeration|EqualsEnumeration)|^(CompressorCare|ClosedLoopGridLimits|ActuationComparison)\\."
   stage_done "sanitizer tests"
 fi
 
-if [ "${HEATMPC_TEST_FUZZ:-1}" != 0 ]; then
+if [ "$fuzz" != 0 ]; then
   echo "test.sh: fuzz targets, ${HEATMPC_FUZZ_SECONDS:-20} s each"
-  bash scripts/fuzz.sh
+  HEATMPC_FUZZ_TARGETS=heatmpc_fuzzers bash scripts/fuzz.sh  # built above: runs them
   stage_done fuzz
 fi

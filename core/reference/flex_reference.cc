@@ -52,7 +52,7 @@ class FlexNlp {
  public:
   FlexNlp(const HouseConfig& house, const SingleZoneModel& model, const FlexMpcInput& input,
           const std::vector<int8_t>* fixed_schedule, bool switching_rows)
-      : house_(house), input_(input), h_(house.flex_mpc.horizon_steps) {
+      : input_(input), h_(house.flex_mpc.horizon_steps) {
     const HeatPumpConfig& hp = house.heat_pump;
     HeatPumpModel pump(hp);
     const double step_h = house.flex_mpc.sample_time_s / kSecondsPerHour;
@@ -292,7 +292,6 @@ class FlexNlp {
     }
   }
 
-  const HouseConfig& house_;
   const FlexMpcInput& input_;
   int h_;
   std::vector<double> cop_, heat_min_kw_, price_, step_e_max_;

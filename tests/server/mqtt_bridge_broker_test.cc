@@ -156,11 +156,14 @@ class MqttBridgeBroker : public ApiFixture {
 TEST_F(MqttBridgeBroker, ActuationTopicsAndModeSetOverTheBroker) {
   StartBridge();
   const std::string r0 = DefaultHouse().rooms[0].id;
-  ASSERT_TRUE(
-      watcher_->WaitFor([&] { return Holds("heatmpc/default/actuation/heat_pump/enable"); }));
-  EXPECT_TRUE(Holds("heatmpc/default/actuation/heat_pump/supply_temperature_c"));
-  EXPECT_TRUE(Holds("heatmpc/default/actuation/rooms/" + r0 + "/valve"));
-  EXPECT_TRUE(Holds("homeassistant/select/heatmpc_default/mode/config"));
+  // Each published by the bridge in its own time: wait for all of them.
+  for (const std::string& topic :
+       {std::string("heatmpc/default/actuation/heat_pump/enable"),
+        std::string("heatmpc/default/actuation/heat_pump/supply_temperature_c"),
+        "heatmpc/default/actuation/rooms/" + r0 + "/valve",
+        std::string("homeassistant/select/heatmpc_default/mode/config")}) {
+    EXPECT_TRUE(watcher_->WaitFor([&] { return Holds(topic); })) << topic;
+  }
   watcher_->Publish("heatmpc/default/mode/set", "shadow");
   ASSERT_TRUE(watcher_->WaitFor([&] { return Holds("heatmpc/default/result"); }));
   const auto result = nlohmann::json::parse(*watcher_->Last("heatmpc/default/result"));
@@ -246,27 +249,38 @@ TEST_F(MqttBridgeBroker, DeletedHousesAndRoomsLeaveHomeAssistant) {
   one.id = "two";
   std::vector<std::string> notes;
   ASSERT_TRUE(service_->ReplaceHouse(one, HouseToJson(one), &notes).ok());
-  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(climate1); }));
-  EXPECT_TRUE(Cleared("heatmpc/two/actuation/rooms/" + two.rooms[1].id + "/valve"));
+  // Both go, in whichever order the bridge publishes them (waiting for one and then
+  // reading the other at once failed under load).
+  const std::string valve1 = "heatmpc/two/actuation/rooms/" + two.rooms[1].id + "/valve";
+  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(climate1) && Cleared(valve1); }));
   EXPECT_TRUE(Holds("homeassistant/climate/heatmpc_two/" + cli::DiscoveryId(two.rooms[0].id) +
                     "_climate/config"));
 
   // The house deleted: every config it had and its retained topics are emptied.
   ASSERT_TRUE(service_->DeleteHouse("two").ok());
-  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(select); }));
-  for (const auto& [topic, payload] : watcher_->All()) {
-    if (topic.rfind("homeassistant/", 0) == 0 && topic.find("/heatmpc_two/") != std::string::npos) {
-      EXPECT_TRUE(payload.empty()) << topic;
+  auto of_house_two = [](const std::string& topic) {
+    return (topic.rfind("homeassistant/", 0) == 0 &&
+            topic.find("/heatmpc_two/") != std::string::npos) ||
+           topic.rfind("heatmpc/two/", 0) == 0;
+  };
+  auto all_cleared = [&] {
+    for (const auto& [topic, payload] : watcher_->All()) {
+      if (of_house_two(topic) && !payload.empty()) return false;
     }
-    if (topic.rfind("heatmpc/two/", 0) == 0) {
+    return true;
+  };
+  EXPECT_TRUE(watcher_->WaitFor([&] { return Cleared(select) && all_cleared(); }));
+  for (const auto& [topic, payload] : watcher_->All()) {
+    if (of_house_two(topic)) {
       EXPECT_TRUE(payload.empty()) << topic;
     }
   }
   // The same house again: announced and published anew, though its payloads are those the
   // bridge published before the deletion.
   ASSERT_TRUE(service_->AddHouse(one, HouseToJson(one)).ok());
-  EXPECT_TRUE(watcher_->WaitFor([&] { return Holds(select) && Holds("heatmpc/two/setpoints"); }));
-  EXPECT_TRUE(Holds("heatmpc/two/actuation/rooms/" + two.rooms[0].id + "/valve"));
+  const std::string valve0 = "heatmpc/two/actuation/rooms/" + two.rooms[0].id + "/valve";
+  EXPECT_TRUE(watcher_->WaitFor(
+      [&] { return Holds(select) && Holds("heatmpc/two/setpoints") && Holds(valve0); }));
   // The other house is untouched.
   EXPECT_TRUE(Holds("homeassistant/select/heatmpc_default/mode/config"));
   EXPECT_TRUE(Holds("heatmpc/default/setpoints"));
