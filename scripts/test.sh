@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, runs every test with ctest,
 # then the two checks of outside input (docs/fuzzing.md):
-#  1. the unit tests built with ASan and UBSan (-DHEATMPC_SANITIZE=ON, build-sanitize/),
-#     slow and integration tests excluded;
-#  2. the fuzz targets (tests/fuzz/, clang-15, build-fuzz/), each run for
-#     HEATMPC_FUZZ_SECONDS (default 20) from its seed corpus.
+#  1. the unit tests built with clang-15, ASan and UBSan (build-fuzz/, beside the fuzz
+#     targets), slow, integration and multi-day closed-loop tests excluded;
+#  2. the fuzz targets (tests/fuzz/, same build), each run for HEATMPC_FUZZ_SECONDS
+#     (default 20) from its seed corpus.
 # Any failure, crash or sanitizer report fails the script.
 # HEATMPC_TEST_LABEL_EXCLUDE (default "slow") names ctest labels to skip in the main run;
 # set it empty to run the slow reference comparisons too. HEATMPC_TEST_SANITIZE=0 and
@@ -60,7 +60,8 @@ if [ "$sanitize" != 0 ]; then
   # Left out, as they ran in the main run above: the Ipopt reference enumerations
   # (thousands of third-party QP solves) and the closed loops of several simulated days
   # (the same control step thousands of times; the short loop tests run each path under the
-  # sanitizers). Under ASan at -O1 those few took 70-150 s each, 85 % of this stage's CPU.
+  # sanitizers). Under ASan at -O1 those seven took 17-150 s each, 72 % of this stage's test
+  # time (docs/fuzzing.md, "CI time").
   UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir "$fuzz_dir" --output-on-failure \
     -j "$(nproc)" -LE "slow|integration|fuzz" \
     -E "^layering\\.|_NOT_BUILT$|Reference\\..*(IpoptEnumeration|EqualsEnumeration)|^(CompressorCare|ClosedLoopGridLimits|ActuationComparison)\\."
