@@ -26,8 +26,6 @@
 #define ACQUIRE_SHARED(...) HEATMPC_THREAD_ATTRIBUTE(acquire_shared_capability(__VA_ARGS__))
 #define RELEASE(...) HEATMPC_THREAD_ATTRIBUTE(release_capability(__VA_ARGS__))
 #define RELEASE_SHARED(...) HEATMPC_THREAD_ATTRIBUTE(release_shared_capability(__VA_ARGS__))
-#define RELEASE_GENERIC(...) HEATMPC_THREAD_ATTRIBUTE(release_generic_capability(__VA_ARGS__))
-#define EXCLUDES(...) HEATMPC_THREAD_ATTRIBUTE(locks_excluded(__VA_ARGS__))
 
 namespace heatmpc::service {
 

@@ -546,60 +546,58 @@ Eigen::VectorXd ComfortMpc::KnownStepTermK(const ComfortMpcInputs& in, int l) co
 
 FieldProblems ComfortMpc::ValidateInputs(const ComfortMpcInputs& in) const {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
   const int n = model_.room_count(), hp = horizon_steps();
   if (in.state_k.size() != 2 * n || !in.state_k.allFinite()) {
-    fail("state_k", "must hold " + std::to_string(2 * n) + " finite values");
+    problems.push_back({"state_k", "must hold " + std::to_string(2 * n) + " finite values"});
   }
   if (static_cast<int>(in.forecast.size()) < hp) {
-    fail("forecast", "must cover " + std::to_string(hp) + " steps");
+    problems.push_back({"forecast", "must cover " + std::to_string(hp) + " steps"});
   } else {
     for (int l = 0; l < hp; ++l) {
       if (!in.forecast[l].AsVector().allFinite()) {
-        fail("forecast", "step " + std::to_string(l) + " is not finite");
+        problems.push_back({"forecast", "step " + std::to_string(l) + " is not finite"});
         break;
       }
     }
   }
   if (in.room_reference_k.size() != n || !in.room_reference_k.allFinite()) {
-    fail("room_reference_k", "must hold " + std::to_string(n) + " finite values");
+    problems.push_back({"room_reference_k", "must hold " + std::to_string(n) + " finite values"});
   }
   if (in.room_reference_per_step_k.size() != 0 &&
       (in.room_reference_per_step_k.rows() != n || in.room_reference_per_step_k.cols() != hp ||
        !in.room_reference_per_step_k.allFinite())) {
-    fail("room_reference_per_step_k", "must be empty or N x Hp finite values");
+    problems.push_back({"room_reference_per_step_k", "must be empty or N x Hp finite values"});
   }
   if (in.heat_budget_w.size() != hp || !in.heat_budget_w.allFinite()) {
-    fail("heat_budget_w", "must hold " + std::to_string(hp) + " finite values");
+    problems.push_back({"heat_budget_w", "must hold " + std::to_string(hp) + " finite values"});
   }
   if (!in.valve_fixed.empty() && static_cast<int>(in.valve_fixed.size()) != n) {
-    fail("valve_fixed", "must be empty or hold " + std::to_string(n) + " entries");
+    problems.push_back({"valve_fixed", "must be empty or hold " + std::to_string(n) + " entries"});
   }
   if (std::any_of(in.valve_fixed.begin(), in.valve_fixed.end(),
                   [](int8_t v) { return v < -1 || v > 1; })) {
-    fail("valve_fixed", "entries are -1, 0 or 1");
+    problems.push_back({"valve_fixed", "entries are -1, 0 or 1"});
   }
   if ((in.room_heat_w.size() != 0 && in.room_heat_w.size() != n) || !in.room_heat_w.allFinite()) {
-    fail("room_heat_w", "must be empty or hold " + std::to_string(n) + " finite values");
+    problems.push_back(
+        {"room_heat_w", "must be empty or hold " + std::to_string(n) + " finite values"});
   }
   if (in.room_heat_per_step_w.size() != 0 &&
       (in.room_heat_per_step_w.rows() != n || in.room_heat_per_step_w.cols() < hp ||
        !in.room_heat_per_step_w.allFinite())) {
-    fail("room_heat_per_step_w", "must be empty or N x Hp finite values");
+    problems.push_back({"room_heat_per_step_w", "must be empty or N x Hp finite values"});
   }
   if (!std::isfinite(in.min_heat_w) || in.min_heat_w < 0.0) {
-    fail("min_heat_w", "must be finite and >= 0");
+    problems.push_back({"min_heat_w", "must be finite and >= 0"});
   }
   if (!std::isfinite(in.supply_lower_k) || !std::isfinite(in.supply_upper_k) ||
       in.supply_lower_k > in.supply_upper_k) {
-    fail("supply_lower_k, supply_upper_k", "must be finite, lower <= upper");
+    problems.push_back({"supply_lower_k, supply_upper_k", "must be finite, lower <= upper"});
   }
   for (size_t i = 0; i < in.first_supply_choices_k.size(); ++i) {
     if (!std::isfinite(in.first_supply_choices_k[i]) ||
         (i > 0 && in.first_supply_choices_k[i] < in.first_supply_choices_k[i - 1])) {
-      fail("first_supply_choices_k", "must be finite and sorted");
+      problems.push_back({"first_supply_choices_k", "must be finite and sorted"});
       break;
     }
   }

@@ -21,19 +21,18 @@ double HeatingCurveSupplyK(const RuleBasedOptions& o, const HeatPumpConfig& hp,
 
 FieldProblems RuleBasedOptions::Validate() const {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
-  if (!(deadband_k > 0.0 && deadband_k <= 3.0)) fail("deadband_k", "must be in (0, 3]");
-  if (!(curve_slope >= 0.0 && curve_slope <= 3.0)) fail("curve_slope", "must be in [0, 3]");
+  if (!(deadband_k > 0.0 && deadband_k <= 3.0))
+    problems.push_back({"deadband_k", "must be in (0, 3]"});
+  if (!(curve_slope >= 0.0 && curve_slope <= 3.0))
+    problems.push_back({"curve_slope", "must be in [0, 3]"});
   if (!(outdoor_filter_time_constant_s >= 0.0))
-    fail("outdoor_filter_time_constant_s", "must be >= 0");
-  if (!(room_influence_gain >= 0.0)) fail("room_influence_gain", "must be >= 0");
-  if (!(room_influence_max_k >= 0.0)) fail("room_influence_max_k", "must be >= 0");
+    problems.push_back({"outdoor_filter_time_constant_s", "must be >= 0"});
+  if (!(room_influence_gain >= 0.0)) problems.push_back({"room_influence_gain", "must be >= 0"});
+  if (!(room_influence_max_k >= 0.0)) problems.push_back({"room_influence_max_k", "must be >= 0"});
   if (!(min_demand_flow_share >= 0.0 && min_demand_flow_share <= 1.0))
-    fail("min_demand_flow_share", "must be in [0, 1]");
-  if (!(urgent_error_k > 0.0)) fail("urgent_error_k", "must be > 0");
-  if (!(period_s > 0.0)) fail("period_s", "must be > 0");
+    problems.push_back({"min_demand_flow_share", "must be in [0, 1]"});
+  if (!(urgent_error_k > 0.0)) problems.push_back({"urgent_error_k", "must be > 0"});
+  if (!(period_s > 0.0)) problems.push_back({"period_s", "must be > 0"});
   return problems;
 }
 

@@ -160,53 +160,54 @@ Status HoldoutSeries(const HouseConfig& house, const IdentificationData& data, i
 
 FieldProblems IdentificationOptions::Validate() const {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
-  if (!(holdout_s > 0.0)) fail("holdout_s", "must be > 0");
-  if (!(min_fit_s > 0.0)) fail("min_fit_s", "must be > 0");
-  if (!(measurement_std_k > 0.0)) fail("measurement_std_k", "must be > 0");
-  if (!(prior_log_std > 0.0)) fail("prior_log_std", "must be > 0");
-  if (!(max_log_factor > 0.0)) fail("max_log_factor", "must be > 0");
-  if (!(floor_initial_std_k > 0.0)) fail("floor_initial_std_k", "must be > 0");
-  if (max_iterations < 1) fail("max_iterations", "must be >= 1");
-  if (!(relative_tolerance > 0.0)) fail("relative_tolerance", "must be > 0");
-  if (prediction.horizons_h.empty()) fail("prediction.horizons_h", "must not be empty");
+  if (!(holdout_s > 0.0)) problems.push_back({"holdout_s", "must be > 0"});
+  if (!(min_fit_s > 0.0)) problems.push_back({"min_fit_s", "must be > 0"});
+  if (!(measurement_std_k > 0.0)) problems.push_back({"measurement_std_k", "must be > 0"});
+  if (!(prior_log_std > 0.0)) problems.push_back({"prior_log_std", "must be > 0"});
+  if (!(max_log_factor > 0.0)) problems.push_back({"max_log_factor", "must be > 0"});
+  if (!(floor_initial_std_k > 0.0)) problems.push_back({"floor_initial_std_k", "must be > 0"});
+  if (max_iterations < 1) problems.push_back({"max_iterations", "must be >= 1"});
+  if (!(relative_tolerance > 0.0)) problems.push_back({"relative_tolerance", "must be > 0"});
+  if (prediction.horizons_h.empty())
+    problems.push_back({"prediction.horizons_h", "must not be empty"});
   for (double h : prediction.horizons_h) {
     if (!(h > 0.0)) {
-      fail("prediction.horizons_h", "every horizon must be > 0");
+      problems.push_back({"prediction.horizons_h", "every horizon must be > 0"});
       break;
     }
   }
-  if (prediction.origin_stride < 1) fail("prediction.origin_stride", "must be >= 1");
+  if (prediction.origin_stride < 1)
+    problems.push_back({"prediction.origin_stride", "must be >= 1"});
   if (!(prediction.measurement_variance_k2 > 0.0)) {
-    fail("prediction.measurement_variance_k2", "must be > 0");
+    problems.push_back({"prediction.measurement_variance_k2", "must be > 0"});
   }
   if (!(prediction.floor_process_variance_k2 > 0.0 && prediction.room_process_variance_k2 > 0.0)) {
-    fail("prediction.floor_process_variance_k2, prediction.room_process_variance_k2",
-         "must be > 0");
+    problems.push_back({"prediction.floor_process_variance_k2, prediction.room_process_variance_k2",
+                        "must be > 0"});
   }
   if (!(prediction.heat_disturbance_variance_w2 >= 0.0)) {
-    fail("prediction.heat_disturbance_variance_w2", "must be >= 0");
+    problems.push_back({"prediction.heat_disturbance_variance_w2", "must be >= 0"});
   }
   if (!(min_total_improvement_fraction >= 0.0 && min_total_improvement_fraction < 1.0)) {
-    fail("min_total_improvement_fraction", "must be in [0, 1)");
+    problems.push_back({"min_total_improvement_fraction", "must be in [0, 1)"});
   }
-  if (!(room_tolerance_k >= 0.0)) fail("room_tolerance_k", "must be >= 0");
+  if (!(room_tolerance_k >= 0.0)) problems.push_back({"room_tolerance_k", "must be >= 0"});
   if (!(min_heated_fraction >= 0.0 && min_heated_fraction <= 1.0)) {
-    fail("min_heated_fraction", "must be in [0, 1]");
+    problems.push_back({"min_heated_fraction", "must be in [0, 1]"});
   }
-  if (!(heat_std_w > 0.0)) fail("heat_std_w", "must be > 0");
-  if (!(return_factor_prior_std > 0.0)) fail("return_factor_prior_std", "must be > 0");
-  if (!(daily_gains_prior_std_w > 0.0)) fail("daily_gains_prior_std_w", "must be > 0");
+  if (!(heat_std_w > 0.0)) problems.push_back({"heat_std_w", "must be > 0"});
+  if (!(return_factor_prior_std > 0.0))
+    problems.push_back({"return_factor_prior_std", "must be > 0"});
+  if (!(daily_gains_prior_std_w > 0.0))
+    problems.push_back({"daily_gains_prior_std_w", "must be > 0"});
   if (!(daily_gains_max_w > 0.0 && daily_gains_max_w <= 10000.0)) {
-    fail("daily_gains_max_w", "must be in (0, 10000]");
+    problems.push_back({"daily_gains_max_w", "must be in (0, 10000]"});
   }
   if (!(std::isfinite(max_wall_s) && max_wall_s >= 0.0)) {
-    fail("max_wall_s", "must be a finite number of seconds >= 0 (0: no budget)");
+    problems.push_back({"max_wall_s", "must be a finite number of seconds >= 0 (0: no budget)"});
   }
   if (!(single_zone_min_area_fraction > 0.0 && single_zone_min_area_fraction <= 1.0)) {
-    fail("single_zone_min_area_fraction", "must be in (0, 1]");
+    problems.push_back({"single_zone_min_area_fraction", "must be in (0, 1]"});
   }
   return problems;
 }

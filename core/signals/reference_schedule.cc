@@ -100,11 +100,9 @@ std::vector<std::vector<double>> ReferenceTrajectory(const ReferenceSchedule& sc
 
 FieldProblems ValidateReferenceSchedule(const ReferenceSchedule& schedule, int room_count) {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
   if (static_cast<int>(schedule.rooms.size()) > room_count) {
-    fail("/rooms", "has more rooms than the house (" + std::to_string(room_count) + ")");
+    problems.push_back(
+        {"/rooms", "has more rooms than the house (" + std::to_string(room_count) + ")"});
   }
   for (size_t i = 0; i < schedule.rooms.size(); ++i) {
     const std::vector<ScheduleSwitch>& points = schedule.rooms[i];
@@ -112,25 +110,28 @@ FieldProblems ValidateReferenceSchedule(const ReferenceSchedule& schedule, int r
       const ScheduleSwitch& p = points[j];
       const std::string entry = "/rooms/" + std::to_string(i) + "/" + std::to_string(j);
       if (p.weekdays <= 0 || p.weekdays > kEveryWeekday) {
-        fail(entry + "/weekdays", "must name at least one day");
+        problems.push_back({entry + "/weekdays", "must name at least one day"});
       }
       if (p.minute_of_day < 0 || p.minute_of_day >= kMinutesPerDay) {
-        fail(entry + "/minute_of_day", "must be a time of day 00:00..23:59");
+        problems.push_back({entry + "/minute_of_day", "must be a time of day 00:00..23:59"});
       }
-      if (!std::isfinite(p.reference_k)) fail(entry + "/reference_k", "must be finite");
+      if (!std::isfinite(p.reference_k))
+        problems.push_back({entry + "/reference_k", "must be finite"});
       for (size_t k = 0; k < j; ++k) {
         if ((points[k].weekdays & p.weekdays) != 0 && points[k].minute_of_day == p.minute_of_day) {
-          fail(entry, "entry " + std::to_string(k) + " switches at this day and time already");
+          problems.push_back(
+              {entry, "entry " + std::to_string(k) + " switches at this day and time already"});
           break;
         }
       }
     }
   }
   if (schedule.away) {
-    if (!std::isfinite(schedule.away->reference_k)) fail("/away/reference_k", "must be finite");
+    if (!std::isfinite(schedule.away->reference_k))
+      problems.push_back({"/away/reference_k", "must be finite"});
     for (int room : schedule.away->rooms) {
       if (room < 0 || room >= room_count) {
-        fail("/away/rooms", "room index " + std::to_string(room) + " out of range");
+        problems.push_back({"/away/rooms", "room index " + std::to_string(room) + " out of range"});
         break;
       }
     }

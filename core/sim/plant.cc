@@ -44,23 +44,23 @@ HouseConfig Perturb(const HouseConfig& house, double f, PerturbationDistribution
 
 FieldProblems PlantOptions::Validate() const {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
   if (!(parameter_perturbation >= 0.0 && parameter_perturbation < 0.9))
-    fail("parameter_perturbation", "must be in [0, 0.9)");
-  if (!(step_s > 0.0 && step_s <= 900.0)) fail("step_s", "must be in (0, 900]");
+    problems.push_back({"parameter_perturbation", "must be in [0, 0.9)"});
+  if (!(step_s > 0.0 && step_s <= 900.0)) problems.push_back({"step_s", "must be in (0, 900]"});
   if (!(lower_slab_fraction > 0.05 && lower_slab_fraction < 0.95))
-    fail("lower_slab_fraction", "must be in (0.05, 0.95)");
-  if (!(slab_coupling_ratio > 1.0)) fail("slab_coupling_ratio", "must be > 1");
-  if (!(supply_time_constant_s > 0.0)) fail("supply_time_constant_s", "must be > 0");
-  if (!(cycling_hysteresis_k > 0.0)) fail("cycling_hysteresis_k", "must be > 0");
-  if (!(internal_min_off_s >= 0.0)) fail("internal_min_off_s", "must be >= 0");
+    problems.push_back({"lower_slab_fraction", "must be in (0.05, 0.95)"});
+  if (!(slab_coupling_ratio > 1.0)) problems.push_back({"slab_coupling_ratio", "must be > 1"});
+  if (!(supply_time_constant_s > 0.0))
+    problems.push_back({"supply_time_constant_s", "must be > 0"});
+  if (!(cycling_hysteresis_k > 0.0)) problems.push_back({"cycling_hysteresis_k", "must be > 0"});
+  if (!(internal_min_off_s >= 0.0)) problems.push_back({"internal_min_off_s", "must be >= 0"});
   if (!(room_sensor_noise_k >= 0.0) || !(room_sensor_bias_k >= 0.0) ||
       !(outdoor_sensor_noise_k >= 0.0))
-    fail("room_sensor_noise_k, room_sensor_bias_k, outdoor_sensor_noise_k", "must be >= 0");
+    problems.push_back(
+        {"room_sensor_noise_k, room_sensor_bias_k, outdoor_sensor_noise_k", "must be >= 0"});
   for (const StuckValve& v : stuck_closed_valves) {
-    if (v.room < 0 || v.room > 30) fail("stuck_closed_valves", "room index out of range (0-30)");
+    if (v.room < 0 || v.room > 30)
+      problems.push_back({"stuck_closed_valves", "room index out of range (0-30)"});
   }
   return problems;
 }

@@ -49,27 +49,28 @@ json StepJson(const json& setpoints) {
 
 FieldProblems MqttOptions::Validate() const {
   FieldProblems problems;
-  auto fail = [&](std::string field, std::string rule) {
-    problems.push_back({std::move(field), std::move(rule)});
-  };
   if (host.empty()) return {};  // no bridge: nothing to check
-  if (port < 1 || port > 65535) fail("mqtt-port", "must be 1-65535");
-  if (client_id.empty() || client_id.size() > 23 * 10) fail("mqtt-client-id", "1-230 characters");
-  if (!IsTopicLevel(topic_prefix)) fail("mqtt-prefix", "one topic level, no '/', '+' or '#'");
+  if (port < 1 || port > 65535) problems.push_back({"mqtt-port", "must be 1-65535"});
+  if (client_id.empty() || client_id.size() > 23 * 10)
+    problems.push_back({"mqtt-client-id", "1-230 characters"});
+  if (!IsTopicLevel(topic_prefix))
+    problems.push_back({"mqtt-prefix", "one topic level, no '/', '+' or '#'"});
   if (!discovery_prefix.empty() && !IsTopicLevel(discovery_prefix)) {
-    fail("mqtt-discovery-prefix", "one topic level, no '/', '+' or '#'");
+    problems.push_back({"mqtt-discovery-prefix", "one topic level, no '/', '+' or '#'"});
   }
-  if (keepalive_s < 5 || keepalive_s > 3600) fail("mqtt-keepalive-s", "must be 5-3600");
+  if (keepalive_s < 5 || keepalive_s > 3600)
+    problems.push_back({"mqtt-keepalive-s", "must be 5-3600"});
   if (reconnect_min_s < 1 || reconnect_max_s < reconnect_min_s) {
-    fail("reconnect_min_s, reconnect_max_s", "1 <= min <= max");
+    problems.push_back({"reconnect_min_s, reconnect_max_s", "1 <= min <= max"});
   }
-  if (workers < 1 || workers > 64) fail("workers", "1-64");
+  if (workers < 1 || workers > 64) problems.push_back({"workers", "1-64"});
   if (!tls_cert_file.empty() != !tls_key_file.empty()) {
-    fail("mqtt-tls-cert, mqtt-tls-key", "give both or neither");
+    problems.push_back({"mqtt-tls-cert, mqtt-tls-key", "give both or neither"});
   }
   if (!tls_cert_file.empty() && tls_ca_file.empty())
-    fail("mqtt-tls-cert", "needs mqtt-tls-ca-file");
-  if (password.size() > 0 && username.empty()) fail("mqtt-password-file", "needs mqtt-username");
+    problems.push_back({"mqtt-tls-cert", "needs mqtt-tls-ca-file"});
+  if (password.size() > 0 && username.empty())
+    problems.push_back({"mqtt-password-file", "needs mqtt-username"});
   return problems;
 }
 
