@@ -418,7 +418,7 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   }
   req.time_budget_ms = house.flex_mpc.time_budget_ms;
   const bool have_rooms = static_cast<int>(st->ekf.mean.size()) >= 2 * rooms();
-  if (house.flex_mpc.upper_layer == UpperLayer::kPerRoom && have_rooms) {
+  if (ResolvedUpperLayer(house) == UpperLayer::kPerRoom && have_rooms) {
     // The per-room upper layer plans every room on the multi-zone model from the EKF's
     // estimate, with the references in force at the end of each hour.
     const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st->ekf, rooms());

@@ -249,7 +249,7 @@ class ComfortMpcPlanner : public ComfortPlanner {
 std::unique_ptr<FlexPlanner> MakeFlexPlanner(const HouseConfig& house) {
   StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
   if (!mpc.ok()) return nullptr;
-  if (house.flex_mpc.upper_layer == UpperLayer::kPerRoom) {
+  if (ResolvedUpperLayer(house) == UpperLayer::kPerRoom) {
     StatusOr<RoomPlanMpc> per_room = RoomPlanMpc::Create(house);
     if (!per_room.ok()) return nullptr;
     return std::make_unique<RoomPlanPlanner>(std::move(per_room).value(), std::move(mpc).value());

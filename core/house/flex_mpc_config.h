@@ -6,8 +6,13 @@ namespace heatmpc {
 
 // What the upper layer plans on: the thesis's single-zone model of the mean room (chapter
 // 9), or every room on the multi-zone model (core/control/room_plan_mpc.h,
-// docs/per-room-plan.md). House file: "upper_layer": "single_zone" or "per_room".
-enum class UpperLayer { kSingleZone, kPerRoom };
+// docs/per-room-plan.md). House file: "upper_layer": "auto" (the default), "single_zone" or
+// "per_room". Auto is the per-room plan for a heat pump that cannot modulate its supply
+// (actuation heat_pump "sg_ready" or "enable_relay": it runs on its own curve, so the
+// comfort layer cannot lower the supply to share the mean room's heat out, and the
+// single-zone plan's heat lands in the floors that take it most easily,
+// docs/installation-profiles.md) and the single-zone plan otherwise (ResolvedUpperLayer).
+enum class UpperLayer { kAuto, kSingleZone, kPerRoom };
 
 struct FlexMpcConfig {
   // Control period of the upper layer, s (thesis: 3600 s).
@@ -30,7 +35,7 @@ struct FlexMpcConfig {
   // the shortfall and the plan made once more. false: the thesis's single-zone plan alone.
   bool room_check = true;
   double room_check_margin_k = 0.3;
-  UpperLayer upper_layer = UpperLayer::kSingleZone;
+  UpperLayer upper_layer = UpperLayer::kAuto;
   // The per-room plan's comfort costs, DKK per K and hour of each room's temperature at the
   // end of a step: below its reference (tracking), below reference - comfort.band_cold_k
   // (on top of the first: the cold bound people feel), above reference + band_warm_k.

@@ -94,6 +94,19 @@ void CheckEstimator(Checker& c, const std::string& p, const EstimatorConfig& e) 
 
 }  // namespace
 
+UpperLayer ResolvedUpperLayer(const HouseConfig& house) {
+  if (house.flex_mpc.upper_layer != UpperLayer::kAuto) return house.flex_mpc.upper_layer;
+  switch (house.actuation.heat_pump) {
+    case HeatPumpActuation::kSgReady:
+    case HeatPumpActuation::kEnableRelay:
+      return UpperLayer::kPerRoom;
+    case HeatPumpActuation::kSupplySetpoint:
+    case HeatPumpActuation::kHeatingCurveOffset:
+      break;
+  }
+  return UpperLayer::kSingleZone;
+}
+
 FieldProblems ValidateHouse(const HouseConfig& h) {
   FieldProblems problems;
   Checker c(&problems);

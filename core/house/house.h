@@ -198,6 +198,10 @@ struct HouseConfig {
 // its field by JSON pointer ("/rooms/3/floor_capacity_j_per_k"); empty means valid.
 FieldProblems ValidateHouse(const HouseConfig& house);
 
+// The upper layer the house plans with: flex_mpc.upper_layer, with kAuto resolved by the
+// heat pump's actuation profile (see UpperLayer). Never kAuto.
+UpperLayer ResolvedUpperLayer(const HouseConfig& house);
+
 // The rules of the "forecast_sources" section; paths start with prefix
 // ("/forecast_sources" in a house file, "" for the body of PUT .../forecast-sources).
 FieldProblems ValidateForecastSources(const ForecastSourcesConfig& config,

@@ -87,12 +87,14 @@ class Reader {
     const json* item = Find(key, need);
     if (item == nullptr) return;
     const std::string text = item->is_string() ? item->get<std::string>() : std::string();
-    if (text == "single_zone") {
+    if (text == "auto") {
+      value = UpperLayer::kAuto;
+    } else if (text == "single_zone") {
       value = UpperLayer::kSingleZone;
     } else if (text == "per_room") {
       value = UpperLayer::kPerRoom;
     } else {
-      Fail(key, "must be \"single_zone\" or \"per_room\"");
+      Fail(key, "must be \"auto\", \"single_zone\" or \"per_room\"");
     }
   }
   // The comfort band: band_k is shorthand for a symmetric band, and band_cold_k /
@@ -255,7 +257,9 @@ class Writer {
     (*object_)[key] = value == HeatTracking::kDeliveredToFloors ? "delivered" : "eq_3_34";
   }
   void Field(const char* key, UpperLayer& value, Need = Need::kOptional) {
-    (*object_)[key] = value == UpperLayer::kPerRoom ? "per_room" : "single_zone";
+    (*object_)[key] = value == UpperLayer::kPerRoom      ? "per_room"
+                      : value == UpperLayer::kSingleZone ? "single_zone"
+                                                         : "auto";
   }
   void OptionalList(const char* key, std::vector<double>& values) {
     if (!values.empty()) (*object_)[key] = values;
