@@ -16,7 +16,8 @@ if(NOT ROOT)
 endif()
 
 set(core_all core/common core/house core/signals core/model core/estimation core/solvers
-             core/control core/kpis core/scenario core/sim core/io core/identification)
+             core/control core/kpis core/scenario core/sim core/io core/identification
+             core/forecast)
 set(allowed_core/common core/common)
 set(allowed_core/house core/house core/common)
 set(allowed_core/signals core/signals core/common)
@@ -34,6 +35,7 @@ set(allowed_core/sim core/sim core/control core/kpis core/scenario core/estimati
 set(allowed_core/identification core/identification core/estimation core/model core/house
                                 core/common)
 set(allowed_core/io core/io core/scenario core/house core/signals core/common)
+set(allowed_core/forecast core/forecast core/signals core/common)
 set(allowed_db db core/house core/signals core/common)
 set(allowed_service service db ${core_all})
 # api reaches the store only through service/ (README, "What is where").
@@ -48,7 +50,8 @@ set(third_coin core/solvers core/reference)
 
 set(violations "")
 foreach(folder core/common core/house core/signals core/model core/estimation core/solvers
-               core/control core/reference core/kpis core/scenario core/sim core/io core/identification db
+               core/control core/reference core/kpis core/scenario core/sim core/io core/identification
+               core/forecast db
                service
                api server)
   file(GLOB_RECURSE files "${ROOT}/${folder}/*.h" "${ROOT}/${folder}/*.cc")

@@ -16,6 +16,7 @@
 #   sim       plant twin, forecaster, closed loop        control scenario model kpis
 #   io        house files, EPW, price and CSV readers    scenario house signals, nlohmann-json
 #   identification grey-box fit of the multi-zone model   estimation model house common
+#   forecast  prices past the published day, baselines signals common
 
 # heatmpc_module(NAME folder [DEPS targets...] [PRIVATE_DEPS targets...])
 function(heatmpc_module name folder)
@@ -51,3 +52,4 @@ heatmpc_module(heatmpc_io io DEPS heatmpc_scenario heatmpc_house heatmpc_signals
                PRIVATE_DEPS nlohmann_json::nlohmann_json)
 heatmpc_module(heatmpc_identification identification
                DEPS heatmpc_estimation heatmpc_model heatmpc_house heatmpc_common)
+heatmpc_module(heatmpc_forecast forecast DEPS heatmpc_signals heatmpc_common)
