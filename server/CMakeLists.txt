@@ -24,5 +24,6 @@ add_executable(heatmpc ${HEATMPC_SERVER_SOURCES})
 target_compile_definitions(heatmpc PRIVATE HEATMPC_VERSION="${PROJECT_VERSION}")
 # heatmpc_reference only for `heatmpc bench ... --verify`; production control never calls it.
 target_link_libraries(heatmpc PRIVATE heatmpc_automation heatmpc_api heatmpc_sim heatmpc_identification heatmpc_reference
+                                      heatmpc_forecast
                                       spdlog::spdlog PkgConfig::HTTPLIB Threads::Threads)
 heatmpc_warnings(heatmpc)

@@ -49,6 +49,7 @@ void AddBenchCommand(CLI::App* parent, CommandRun* run) {
   AddBenchFleet(bench, run);
   AddBenchIdentify(bench, run);
   AddBenchMqtt(bench, run);
+  AddBenchPriceForecast(bench, run);
 }
 
 }  // namespace heatmpc::cli

@@ -25,8 +25,9 @@ void AddBenchEkf(CLI::App* bench, CommandRun* run);
 void AddBenchFlex(CLI::App* bench, CommandRun* run);
 void AddBenchComfort(CLI::App* bench, CommandRun* run);
 void AddBenchServer(CLI::App* bench, CommandRun* run);
-void AddBenchFleet(CLI::App* bench, CommandRun* run);     // server/bench_fleet.cc
-void AddBenchIdentify(CLI::App* bench, CommandRun* run);  // server/identify.cc
-void AddBenchMqtt(CLI::App* bench, CommandRun* run);      // server/bench_mqtt.cc
+void AddBenchFleet(CLI::App* bench, CommandRun* run);          // server/bench_fleet.cc
+void AddBenchIdentify(CLI::App* bench, CommandRun* run);       // server/identify.cc
+void AddBenchMqtt(CLI::App* bench, CommandRun* run);           // server/bench_mqtt.cc
+void AddBenchPriceForecast(CLI::App* bench, CommandRun* run);  // server/bench_price_forecast.cc
 
 }  // namespace heatmpc::cli
