@@ -15,6 +15,8 @@ heatmpc_warnings(heatmpc_test_support)
 add_executable(heatmpc_tests ${HEATMPC_UNIT_TESTS})
 target_link_libraries(heatmpc_tests PRIVATE heatmpc_test_support GTest::gtest_main
                                     SQLite::SQLite3)
+# tests/core/forecast/: the price forecaster (linked by nothing else the tests use).
+target_link_libraries(heatmpc_tests PRIVATE heatmpc_forecast)
 # tests/server/: the MQTT bridge's command handling, discovery, fetchers and tariffs.
 target_link_libraries(heatmpc_tests PRIVATE heatmpc_automation)
 heatmpc_warnings(heatmpc_tests)
