@@ -5,7 +5,8 @@
 # below both naive methods' in both areas; the PriceForecasterOptions defaults are still
 # the weights the bench fits on the training months; the table prints the data's limits.
 # It does not claim every single month: in January 2024 the forecaster loses to
-# same-hour-yesterday at 36-48 h in both areas (and at 24-36 h in DK2), and the table says so.
+# same-hour-yesterday at 24-48 h in both areas (DK1 at 24-36 h by 0.0003 DKK/kWh), and the
+# table says so (docs/prices.md).
 set -euo pipefail
 HEATMPC=${1:?usage: $0 path/to/heatmpc}
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/heatmpc-price-forecast.XXXXXX")
