@@ -110,8 +110,9 @@ StatusOr<std::vector<double>> ForecastPrices(const std::vector<PricePoint>& hist
 
 // Least-squares weights per lead band (options.band_s; as many bands as
 // options.band_weights has entries) from terms of forecast times and the prices that then
-// came, DKK/kWh. Known times are ignored. FailedPrecondition naming the band when a band has
-// too few or degenerate samples.
+// came, DKK/kWh. Known times are ignored. InvalidArgument when the two sizes differ or the
+// options are invalid; FailedPrecondition naming the band ("band_weights/2") when a band
+// has too few or degenerate samples.
 StatusOr<std::vector<PriceBlendWeights>> FitPriceBlendWeights(
     const std::vector<PriceForecastTerms>& terms, const std::vector<double>& actual_dkk_per_kwh,
     const PriceForecasterOptions& options = {});
