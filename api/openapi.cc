@@ -419,7 +419,7 @@ json Schemas() {
          {"nullable", true},
          {"description",
           "the planner: flex_mpc (the mean room, single-zone model) or room_plan (every room, "
-          "flex_mpc.upper_layer per_room)"}}},
+          "flex_mpc.upper_layer per_room, or auto with an sg_ready or enable_relay heat pump)"}}},
        {"note",
         {{"type", "string"},
          {"nullable", true},

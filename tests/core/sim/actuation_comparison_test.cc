@@ -33,7 +33,6 @@ ClosedLoopOptions SeededOptions() {
   return options;
 }
 
-
 TEST(ActuationComparison, CommissionedCurveIsValidAndFalling) {
   const HouseConfig& house = testing::DefaultHouse();
   const std::vector<HeatingCurvePoint> curve = CommissionedHeatingCurve(house);
