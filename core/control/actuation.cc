@@ -89,12 +89,12 @@ SupplyChoices AllowedSupply(const HouseConfig& house, double outdoor_k) {
   return out;
 }
 
-void RestrictToProfile(const HouseConfig& house, double outdoor_k, ComfortRequest* request) {
+void RestrictToProfile(const HouseConfig& house, double outdoor_k, ComfortMpcInputs* inputs) {
   const SupplyChoices allowed = AllowedSupply(house, outdoor_k);
   if (!allowed.restricted) return;
-  request->supply_lower_k = allowed.lower_k;
-  request->supply_upper_k = allowed.upper_k;
-  request->first_supply_choices_k = allowed.choices_k;
+  inputs->supply_lower_k = allowed.lower_k;
+  inputs->supply_upper_k = allowed.upper_k;
+  inputs->first_supply_choices_k = allowed.choices_k;
 }
 
 ActuationCommands TranslateSetpoints(const HouseConfig& house, const Setpoints& s, double outdoor_k,

@@ -32,7 +32,7 @@
 
 #include <vector>
 
-#include "core/control/planners.h"
+#include "core/control/comfort_mpc.h"
 #include "core/house/house.h"
 #include "core/signals/signals.h"
 
@@ -55,7 +55,7 @@ SupplyChoices AllowedSupply(const HouseConfig& house, double outdoor_temperature
 // Restricts the comfort MPC's supply temperatures to AllowedSupply(house, outdoor) (no
 // change for supply_setpoint).
 void RestrictToProfile(const HouseConfig& house, double outdoor_temperature_k,
-                       ComfortRequest* request);
+                       ComfortMpcInputs* inputs);
 
 // The commands of the house's profiles for setpoints s. reference_k: one per room, the
 // references in force (room thermostats' targets are built around them; a missing or

@@ -12,6 +12,7 @@
 #include "core/control/excitation_schedule.h"
 #include "core/control/grid_limits.h"
 #include "core/control/internal/fallback_rule.h"
+#include "core/control/internal/flex_problem.h"
 #include "core/control/internal/forecast_profile.h"
 #include "core/control/planners.h"
 #include "core/estimation/multizone_ekf.h"
@@ -94,7 +95,7 @@ struct ControlLoop::Impl {
   // The room check of the upper level's plan (docs/comfort-every-room.md, "The room
   // check"): per hour of the plan, how far the coldest room would fall below its reference
   // - band + margin on the multi-zone model, K (0 where every room stays above).
-  std::vector<double> RoomShortfallsK(const BudgetPlan& plan, const FlexRequest& req,
+  std::vector<double> RoomShortfallsK(const BudgetPlan& plan, const FlexMpcInput& req,
                                       const ControlStepInputs& in, const ControlLoopState& st,
                                       int* worst_room) const;
   double MeanReferenceK(const std::vector<double>& references_k) const {
@@ -356,9 +357,10 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   const int horizon = house.flex_mpc.horizon_steps;
   std::vector<int64_t> times(horizon);
   for (int h = 0; h < horizon; ++h) times[h] = hour + h * hour_s;
-  FlexRequest req;
-  req.hour_start_s = hour;
-  req.single_zone_state_k = st->kf.mean.head<2>();
+  FlexPlanRequest request;
+  request.hour_start_s = hour;
+  FlexMpcInput& req = request.input.flex;
+  req.state_k = st->kf.mean.head<2>();
   req.heat_disturbance_w = kf.HeatDisturbanceW(st->kf);
   const WeatherProfile w = SampleWeather(
       in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
@@ -396,39 +398,62 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   const double mean_ref = MeanReferenceK(in.references_k);
   // Eq. 9.15 compares y at the end of hour h with reference_k[h]: the one in force then.
   for (int h = 0; h < horizon; ++h) {
-    req.mean_reference_k.push_back(MeanReferenceK(ReferencesAt(in, hour + (h + 1) * hour_s)));
+    req.reference_k.push_back(MeanReferenceK(ReferencesAt(in, hour + (h + 1) * hour_s)));
+  }
+  // The learnt daily gains of all rooms, known ahead like the weather.
+  if (house.HasDailyGains()) {
+    for (int h = 0; h < horizon; ++h) req.heat_gains_w.push_back(house.TotalDailyGainW(times[h]));
   }
   req.supply_temperature_k = in.measurement.supply_temperature_k.value_or(
       st->last_setpoints.heat_pump_on
           ? st->last_setpoints.supply_temperature_k
           : HeatingCurveSupplyK(curve, house.heat_pump, mean_ref, req.ambient_temperature_k.front(),
                                 0.0));
-  req.heat_pump_on = st->heat_pump_on;
-  // Negative when the heat pump switched inside this hour (a replan after a reference
-  // change): FlexSwitchingHistoryFor turns that into decided leading steps.
-  req.seconds_in_state_s = st->heat_pump_switched_s
-                               ? static_cast<double>(hour - *st->heat_pump_switched_s)
-                               : std::numeric_limits<double>::infinity();
+  // Eqs. 9.24-9.25 need how long the heat pump has been in its present state; a switch
+  // inside this hour (a replan after a reference change: a negative time in state) decides
+  // the leading steps instead (FlexSwitchingHistoryFor).
+  const double seconds_in_state_s = st->heat_pump_switched_s
+                                        ? static_cast<double>(hour - *st->heat_pump_switched_s)
+                                        : std::numeric_limits<double>::infinity();
+  const HeatPumpConfig& hp = house.heat_pump;
+  const int min_on_steps = SwitchingRuleSteps(hp.min_on_time_s, house.flex_mpc.sample_time_s);
+  FlexSwitchingHistory history = FlexSwitchingHistoryFor(
+      min_on_steps, SwitchingRuleSteps(hp.min_off_time_s, house.flex_mpc.sample_time_s),
+      house.flex_mpc.sample_time_s, st->heat_pump_on, seconds_in_state_s);
   if (!in.grid_limits.empty()) {
     GridLimitSteps limits = GridLimitsForSteps(in.grid_limits, hour, hour_s, horizon);
     if (limits.any()) {
       req.heat_pump_locked = std::move(limits.locked);
       req.electric_power_max_w = std::move(limits.electric_power_max_w);
+      // The grid operator ends a run in progress at a lock, whatever its minimum on-time.
+      CutSwitchingHistoryAtLock(
+          min_on_steps,
+          FlexForcedOffSteps(hp, req.heat_pump_locked, req.electric_power_max_w, horizon),
+          &history);
     }
   }
-  req.time_budget_ms = house.flex_mpc.time_budget_ms;
+  req.heat_pump_on_history = std::move(history.on_history);
+  req.heat_pump_on_decided = std::move(history.decided);
+  request.options.time_budget_ms = house.flex_mpc.time_budget_ms;
   const bool have_rooms = static_cast<int>(st->ekf.mean.size()) >= 2 * rooms();
   if (ResolvedUpperLayer(house) == UpperLayer::kPerRoom && have_rooms) {
     // The per-room upper layer plans every room on the multi-zone model from the EKF's
     // estimate, with the references in force at the end of each hour.
-    const Eigen::VectorXd x = MultiZoneEkf::Temperatures(st->ekf, rooms());
-    req.multizone_state_k = x;
-    for (int h = 0; h < horizon; ++h)
-      req.room_reference_k.push_back(ReferencesAt(in, hour + (h + 1) * hour_s));
-    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st->ekf);
-    req.room_heat_disturbance_w.assign(w.data(), w.data() + w.size());
+    RoomPlanInput& per_room = request.input;
+    per_room.multizone_state_k = MultiZoneEkf::Temperatures(st->ekf, rooms());
+    per_room.room_reference_k.resize(rooms(), horizon);
+    for (int h = 0; h < horizon; ++h) {
+      const std::vector<double>& refs_k = ReferencesAt(in, hour + (h + 1) * hour_s);
+      per_room.room_reference_k.col(h) = Eigen::Map<const Eigen::VectorXd>(refs_k.data(), rooms());
+    }
+    per_room.room_heat_w = ekf.HeatDisturbanceW(st->ekf);
+    if (model().has_daily_gains()) {
+      per_room.room_gains_w.resize(rooms(), horizon);
+      for (int h = 0; h < horizon; ++h)
+        per_room.room_gains_w.col(h) = model().DailyGainsW(times[h]);
+    }
   }
-  StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(req); });
+  StatusOr<BudgetPlan> plan = Guarded("flex MPC", [&] { return flex->Plan(request); });
   if (!plan.ok()) {
     *plan_failure = "flex MPC failed: " + plan.status().message();
     out->notes.push_back(*plan_failure);
@@ -448,9 +473,10 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
     const double max_shortfall_k =
         shortfall_k.empty() ? 0.0 : *std::max_element(shortfall_k.begin(), shortfall_k.end());
     if (max_shortfall_k > kRoomCheckMinLiftK) {
-      FlexRequest lifted = req;
-      for (size_t h = 0; h < shortfall_k.size() && h < lifted.mean_reference_k.size(); ++h) {
-        lifted.mean_reference_k[h] += std::min(shortfall_k[h], kRoomCheckMaxLiftK);
+      FlexPlanRequest lifted = request;
+      std::vector<double>& lifted_k = lifted.input.flex.reference_k;
+      for (size_t h = 0; h < shortfall_k.size() && h < lifted_k.size(); ++h) {
+        lifted_k[h] += std::min(shortfall_k[h], kRoomCheckMaxLiftK);
       }
       StatusOr<BudgetPlan> replanned = Guarded("flex MPC", [&] { return flex->Plan(lifted); });
       char text[160];
@@ -476,7 +502,7 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
 }
 
 std::vector<double> ControlLoop::Impl::RoomShortfallsK(const BudgetPlan& plan,
-                                                       const FlexRequest& req,
+                                                       const FlexMpcInput& req,
                                                        const ControlStepInputs& in,
                                                        const ControlLoopState& st,
                                                        int* worst_room) const {
@@ -716,29 +742,33 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
     return s;
   }
   const int steps = house.comfort_mpc.horizon_steps;
-  ComfortRequest req;
-  req.multizone_state_k = MultiZoneEkf::Temperatures(st.ekf, rooms());
-  if (ekf.disturbance_count() > 0) {
-    const Eigen::VectorXd w = ekf.HeatDisturbanceW(st.ekf);
-    req.room_heat_disturbance_w.assign(w.data(), w.data() + w.size());
-  }
+  ComfortMpcInputs req;
+  req.state_k = MultiZoneEkf::Temperatures(st.ekf, rooms());
+  if (ekf.disturbance_count() > 0) req.room_heat_w = ekf.HeatDisturbanceW(st.ekf);
   if (house.comfort_mpc.min_heat_while_running) {
-    req.min_heat_w = MinimumHeatW(req.multizone_state_k, in, slot);
+    req.min_heat_w = MinimumHeatW(req.state_k, in, slot);
   }
   req.min_first_supply_k = LowestSupplyWhileRunningK(slot, in, st);
-  req.time_s = slot;
   std::vector<int64_t> times(steps);
   for (int j = 0; j < steps; ++j) times[j] = slot + j * slot_s;
   const WeatherProfile w = SampleWeather(
       in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
-  req.ambient_temperature_k = w.ambient_temperature_k.values;
-  for (double g : w.solar_irradiance_w_m2.values) {
-    req.solar_intensity.push_back(std::max(0.0, g) / house.solar.irradiance_full_scale_w_m2);
+  const std::vector<double>& ambient_k = w.ambient_temperature_k.values;
+  for (int j = 0; j < steps; ++j) {
+    req.forecast.push_back({std::max(0.0, w.solar_irradiance_w_m2.values[static_cast<size_t>(j)]) /
+                                house.solar.irradiance_full_scale_w_m2,
+                            ambient_k[static_cast<size_t>(j)]});
+  }
+  // The learnt daily gains per room, known ahead like the weather: one column per step.
+  if (model().has_daily_gains()) {
+    req.room_heat_per_step_w.resize(rooms(), steps);
+    for (int j = 0; j < steps; ++j) req.room_heat_per_step_w.col(j) = model().DailyGainsW(times[j]);
   }
   // Figure 10.1: each quarter-hour of the comfort horizon follows the plan's P_h for the
   // hour it lies in. The comfort MPC compares the heat delivered during quarter l (which,
   // with the input held, depends on the state at its start) with the budget for that same
   // quarter, so no extra offset is needed here (docs/comfort-mpc.md, "Timing").
+  std::vector<double> budgets_w;
   for (int j = 0; j < steps; ++j) {
     const BudgetPoint* p = st.plan->PointAt(slot + j * slot_s);
     double budget_w = p ? p->heat_power_w : 0.0;
@@ -752,17 +782,23 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
           budget_w, HeatUnderElectricCapW(
                         house.heat_pump,
                         ElectricCapOverlapping(in.grid_limits, t, t + slot_s).electric_power_max_w,
-                        req.ambient_temperature_k[j]));
+                        ambient_k[static_cast<size_t>(j)]));
     }
-    req.heat_budget_w.push_back(budget_w);
+    budgets_w.push_back(budget_w);
   }
-  req.references_k = in.references_k;
+  req.heat_budget_w = Eigen::Map<const Eigen::VectorXd>(budgets_w.data(), steps);
+  req.room_reference_k = Eigen::Map<const Eigen::VectorXd>(in.references_k.data(), rooms());
   if (!in.reference_trajectory_k.empty()) {
     // Step j's room errors are those of the state at its end (eq. 8.56).
-    for (int j = 0; j < steps; ++j)
-      req.step_references_k.push_back(ReferencesAt(in, times[j] + slot_s));
+    req.room_reference_per_step_k.resize(rooms(), steps);
+    for (int j = 0; j < steps; ++j) {
+      const std::vector<double>& refs_k = ReferencesAt(in, times[j] + slot_s);
+      req.room_reference_per_step_k.col(j) =
+          Eigen::Map<const Eigen::VectorXd>(refs_k.data(), rooms());
+    }
   }
-  req.time_budget_ms = house.comfort_mpc.time_budget_ms;
+  ComfortMpcOptions options;
+  options.time_budget_ms = house.comfort_mpc.time_budget_ms;
   RestrictToProfile(house, DisturbanceFor(in.measurement, in.forecasts, slot).ambient_temperature_k,
                     &req);
   // A valve that does not follow its command is planned as it is (core/control/following.h).
@@ -789,7 +825,8 @@ Setpoints ControlLoop::Impl::Decide(int64_t slot, const ControlStepInputs& in, b
       }
     }
   }
-  StatusOr<ComfortDecision> decision = Guarded("comfort MPC", [&] { return comfort->Decide(req); });
+  StatusOr<ComfortDecision> decision =
+      Guarded("comfort MPC", [&] { return comfort->Decide(req, options); });
   if (!decision.ok()) {
     return Fallback(slot, in, st, in.references_k,
                     "comfort MPC failed: " + decision.status().message());

@@ -5,54 +5,12 @@
 
 #include "core/control/comfort_mpc.h"
 #include "core/control/flex_mpc.h"
-#include "core/control/internal/flex_problem.h"
 #include "core/control/planners.h"
 #include "core/control/room_plan_mpc.h"
 #include "core/house/house.h"
 
 namespace heatmpc {
 namespace {
-
-// The flex MPC's input for a request (the single-zone fields, the switching history
-// from how long the heat pump has been in its state, the grid limits).
-FlexMpcInput FlexInputFor(const HouseConfig& house, const FlexRequest& r) {
-  FlexMpcInput in;
-  in.state_k = r.single_zone_state_k;
-  in.ambient_temperature_k = r.ambient_temperature_k;
-  in.solar_intensity = r.solar_intensity;
-  in.price_dkk_per_kwh = r.price_dkk_per_kwh;
-  in.pv_power_w = r.pv_power_w;
-  in.reference_k = r.mean_reference_k;
-  in.heat_disturbance_w = r.heat_disturbance_w;
-  if (house.HasDailyGains()) {
-    const auto hour_s = static_cast<int64_t>(std::llround(house.flex_mpc.sample_time_s));
-    for (size_t j = 0; j < r.ambient_temperature_k.size(); ++j) {
-      in.heat_gains_w.push_back(
-          house.TotalDailyGainW(r.hour_start_s + static_cast<int64_t>(j) * hour_s));
-    }
-  }
-  in.supply_temperature_k = r.supply_temperature_k;
-  // eqs. 9.24-9.25 need how long the heat pump has been in its present state; a switch
-  // inside the first hour (a replan within the hour) decides the leading steps instead.
-  const double step_s = house.flex_mpc.sample_time_s;
-  const HeatPumpConfig& hp = house.heat_pump;
-  const int min_on_steps = SwitchingRuleSteps(hp.min_on_time_s, step_s);
-  FlexSwitchingHistory history =
-      FlexSwitchingHistoryFor(min_on_steps, SwitchingRuleSteps(hp.min_off_time_s, step_s), step_s,
-                              r.heat_pump_on, r.seconds_in_state_s);
-  in.heat_pump_locked = r.heat_pump_locked;
-  in.electric_power_max_w = r.electric_power_max_w;
-  if (!in.heat_pump_locked.empty() || !in.electric_power_max_w.empty()) {
-    // The grid operator ends a run in progress at a lock, whatever its minimum on-time.
-    CutSwitchingHistoryAtLock(min_on_steps,
-                              FlexForcedOffSteps(hp, in.heat_pump_locked, in.electric_power_max_w,
-                                                 static_cast<int>(r.ambient_temperature_k.size())),
-                              &history);
-  }
-  in.heat_pump_on_history = history.on_history;
-  in.heat_pump_on_decided = history.decided;
-  return in;
-}
 
 // A plan for the API and the comfort layer from the MPC's hours.
 BudgetPlan PlanFromResult(const FlexMpcResult& result, int64_t hour_start_s, double step_s) {
@@ -85,11 +43,8 @@ class FlexMpcPlanner : public FlexPlanner {
  public:
   explicit FlexMpcPlanner(FlexMpc mpc) : mpc_(std::move(mpc)) {}
 
-  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
-    FlexMpcInput in = FlexInputFor(mpc_.house(), r);
-    FlexMpcSolveOptions options;
-    options.time_budget_ms = r.time_budget_ms;
-    StatusOr<FlexMpcResult> result = mpc_.Solve(in, options);
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest& r) const override {
+    StatusOr<FlexMpcResult> result = mpc_.Solve(r.input.flex, r.options);
     if (!result.ok()) return result.status();
 
     BudgetPlan plan = PlanFromResult(*result, r.hour_start_s, mpc_.house().flex_mpc.sample_time_s);
@@ -109,40 +64,17 @@ class RoomPlanPlanner : public FlexPlanner {
   RoomPlanPlanner(RoomPlanMpc mpc, FlexMpc fallback)
       : mpc_(std::move(mpc)), fallback_(std::move(fallback)) {}
 
-  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest& r) const override {
     const HouseConfig& house = mpc_.house();
     const int n = mpc_.model().room_count();
-    const int horizon = static_cast<int>(r.ambient_temperature_k.size());
+    const auto horizon = static_cast<Eigen::Index>(r.input.flex.ambient_temperature_k.size());
     std::string why_not;
-    if (r.multizone_state_k.size() != 2 * n) {
+    if (r.input.multizone_state_k.size() != 2 * n) {
       why_not = "no multi-zone estimate yet";
-    } else if (static_cast<int>(r.room_reference_k.size()) != horizon) {
+    } else if (r.input.room_reference_k.cols() != horizon) {
       why_not = "no per-room references";
     } else {
-      RoomPlanInput in;
-      in.flex = FlexInputFor(house, r);
-      in.multizone_state_k = r.multizone_state_k;
-      in.room_reference_k.resize(n, horizon);
-      for (int j = 0; j < horizon; ++j) {
-        if (static_cast<int>(r.room_reference_k[j].size()) != n) {
-          return InvalidArgument("room_reference_k needs one value per room at every hour");
-        }
-        for (int i = 0; i < n; ++i) in.room_reference_k(i, j) = r.room_reference_k[j][i];
-      }
-      if (!r.room_heat_disturbance_w.empty()) {
-        in.room_heat_w = Eigen::Map<const Eigen::VectorXd>(r.room_heat_disturbance_w.data(),
-                                                           r.room_heat_disturbance_w.size());
-      }
-      if (mpc_.model().has_daily_gains()) {
-        in.room_gains_w.resize(n, horizon);
-        const auto hour_s = static_cast<int64_t>(std::llround(house.flex_mpc.sample_time_s));
-        for (int j = 0; j < horizon; ++j) {
-          in.room_gains_w.col(j) = mpc_.model().DailyGainsW(r.hour_start_s + j * hour_s);
-        }
-      }
-      FlexMpcSolveOptions options;
-      options.time_budget_ms = r.time_budget_ms;
-      StatusOr<RoomPlanResult> result = mpc_.Solve(in, options);
+      StatusOr<RoomPlanResult> result = mpc_.Solve(r.input, r.options);
       if (result.ok()) {
         BudgetPlan plan =
             PlanFromResult(result->plan, r.hour_start_s, house.flex_mpc.sample_time_s);
@@ -156,10 +88,7 @@ class RoomPlanPlanner : public FlexPlanner {
       if (result.status().code() == StatusCode::kInvalidArgument) return result.status();
       why_not = result.status().message();
     }
-    FlexMpcInput in = FlexInputFor(house, r);
-    FlexMpcSolveOptions options;
-    options.time_budget_ms = r.time_budget_ms;
-    StatusOr<FlexMpcResult> result = fallback_.Solve(in, options);
+    StatusOr<FlexMpcResult> result = fallback_.Solve(r.input.flex, r.options);
     if (!result.ok()) return result.status();
     BudgetPlan plan = PlanFromResult(*result, r.hour_start_s, house.flex_mpc.sample_time_s);
     plan.source = "flex_mpc";
@@ -176,52 +105,8 @@ class ComfortMpcPlanner : public ComfortPlanner {
  public:
   explicit ComfortMpcPlanner(ComfortMpc mpc) : mpc_(std::move(mpc)) {}
 
-  StatusOr<ComfortDecision> Decide(const ComfortRequest& r) const override {
-    ComfortMpcInputs in;
-    in.state_k = r.multizone_state_k;
-    for (size_t l = 0; l < r.ambient_temperature_k.size(); ++l) {
-      in.forecast.push_back({r.solar_intensity[l], r.ambient_temperature_k[l]});
-    }
-    in.room_reference_k =
-        Eigen::Map<const Eigen::VectorXd>(r.references_k.data(), r.references_k.size());
-    if (!r.step_references_k.empty()) {
-      in.room_reference_per_step_k.resize(in.room_reference_k.size(),
-                                          static_cast<Eigen::Index>(r.step_references_k.size()));
-      for (size_t l = 0; l < r.step_references_k.size(); ++l) {
-        if (r.step_references_k[l].size() != r.references_k.size()) {
-          return InvalidArgument("step_references_k needs one value per room at every step");
-        }
-        in.room_reference_per_step_k.col(static_cast<Eigen::Index>(l)) =
-            Eigen::Map<const Eigen::VectorXd>(r.step_references_k[l].data(),
-                                              r.step_references_k[l].size());
-      }
-    }
-    in.heat_budget_w =
-        Eigen::Map<const Eigen::VectorXd>(r.heat_budget_w.data(), r.heat_budget_w.size());
-    if (!r.room_heat_disturbance_w.empty()) {
-      in.room_heat_w = Eigen::Map<const Eigen::VectorXd>(r.room_heat_disturbance_w.data(),
-                                                         r.room_heat_disturbance_w.size());
-    }
-    const MultiZoneModel& model = mpc_.model();
-    if (model.has_daily_gains()) {
-      // The learnt routine is known ahead like the weather: one column per step.
-      const int steps = static_cast<int>(r.heat_budget_w.size());
-      const auto step_s = static_cast<int64_t>(std::llround(model.sample_time_s()));
-      in.room_heat_per_step_w.resize(model.room_count(), steps);
-      for (int l = 0; l < steps; ++l) {
-        in.room_heat_per_step_w.col(l) = model.DailyGainsW(r.time_s + l * step_s);
-      }
-    }
-    in.min_heat_w = r.min_heat_w;
-    in.min_first_supply_k = r.min_first_supply_k;
-    in.supply_lower_k = r.supply_lower_k;
-    in.supply_upper_k = r.supply_upper_k;
-    in.first_supply_choices_k = r.first_supply_choices_k;
-    if (std::any_of(r.valve_fixed.begin(), r.valve_fixed.end(), [](int8_t v) { return v >= 0; })) {
-      in.valve_fixed = r.valve_fixed;
-    }
-    ComfortMpcOptions options;
-    options.time_budget_ms = r.time_budget_ms;
+  StatusOr<ComfortDecision> Decide(const ComfortMpcInputs& in,
+                                   const ComfortMpcOptions& options) const override {
     StatusOr<ComfortMpcResult> result = mpc_.Solve(in, options);
     if (!result.ok()) return result.status();
     ComfortDecision d;

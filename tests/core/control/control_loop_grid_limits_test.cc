@@ -48,9 +48,9 @@ GridLimitInterval LockFrom(int64_t from_s, int64_t to_s) { return {from_s, to_s,
 // Plans the heat pump on at 2 kW for every hour: the comfort layer always runs.
 class AlwaysOnFlexPlanner : public FlexPlanner {
  public:
-  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest& r) const override {
     BudgetPlan plan;
-    for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
+    for (size_t h = 0; h < r.input.flex.price_dkk_per_kwh.size(); ++h) {
       BudgetPoint p;
       p.time_s = r.hour_start_s + static_cast<int64_t>(h) * kHour;
       p.heat_power_w = 2000.0;

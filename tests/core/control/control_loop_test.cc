@@ -239,22 +239,23 @@ TEST(ControlLoop, ReplanAfterASwitchInsideTheHourKeepsTheMinimumOnTime) {
 
 class ThrowingFlexPlanner : public FlexPlanner {
  public:
-  StatusOr<BudgetPlan> Plan(const FlexRequest&) const override {
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest&) const override {
     throw std::length_error("vector<bool>::_M_fill_insert");
   }
 };
 class ThrowingComfortPlanner : public ComfortPlanner {
  public:
-  StatusOr<ComfortDecision> Decide(const ComfortRequest&) const override {
+  StatusOr<ComfortDecision> Decide(const ComfortMpcInputs&,
+                                   const ComfortMpcOptions&) const override {
     throw std::runtime_error("comfort solver defect");
   }
 };
 // Plans the heat pump on at 2 kW for every hour: the comfort layer always runs.
 class AlwaysOnFlexPlanner : public FlexPlanner {
  public:
-  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest& r) const override {
     BudgetPlan plan;
-    for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
+    for (size_t h = 0; h < r.input.flex.price_dkk_per_kwh.size(); ++h) {
       BudgetPoint p;
       p.time_s = r.hour_start_s + static_cast<int64_t>(h) * 3600;
       p.heat_power_w = 2000.0;
@@ -545,11 +546,11 @@ TEST(ControlLoop, AssumedInputsAreNamedInTheNotes) {
 class RecordingFlexPlanner : public FlexPlanner {
  public:
   explicit RecordingFlexPlanner(std::vector<double> heat_w) : heat_w_(std::move(heat_w)) {}
-  StatusOr<BudgetPlan> Plan(const FlexRequest& r) const override {
+  StatusOr<BudgetPlan> Plan(const FlexPlanRequest& r) const override {
     ++calls;
     last = r;
     BudgetPlan plan;
-    for (size_t h = 0; h < r.price_dkk_per_kwh.size(); ++h) {
+    for (size_t h = 0; h < r.input.flex.price_dkk_per_kwh.size(); ++h) {
       BudgetPoint p;
       p.time_s = r.hour_start_s + static_cast<int64_t>(h) * 3600;
       p.heat_power_w = heat_w_[std::min(h, heat_w_.size() - 1)];
@@ -559,21 +560,23 @@ class RecordingFlexPlanner : public FlexPlanner {
     return plan;
   }
   mutable int calls = 0;
-  mutable FlexRequest last;
+  mutable FlexPlanRequest last;
 
  private:
   std::vector<double> heat_w_;
 };
 class RecordingComfortPlanner : public ComfortPlanner {
  public:
-  StatusOr<ComfortDecision> Decide(const ComfortRequest& r) const override {
+  StatusOr<ComfortDecision> Decide(const ComfortMpcInputs& r,
+                                   const ComfortMpcOptions&) const override {
     last = r;
     ComfortDecision d;
-    d.valves_open.assign(r.references_k.size(), true);
-    d.supply_temperature_k.assign(r.heat_budget_w.size(), KelvinFromCelsius(28.0));
+    d.valves_open.assign(static_cast<size_t>(r.room_reference_k.size()), true);
+    d.supply_temperature_k.assign(static_cast<size_t>(r.heat_budget_w.size()),
+                                  KelvinFromCelsius(28.0));
     return d;
   }
-  mutable ComfortRequest last;
+  mutable ComfortMpcInputs last;
 };
 
 // Figure 10.1: each quarter-hour of the comfort horizon tracks the plan's heat for the hour
@@ -589,8 +592,9 @@ TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
     EXPECT_EQ(r->setpoints.source, SetpointSource::kComfortMpc);
   }
   // At 00:30 the horizon is 00:30, 00:45, 01:00, 01:15.
-  EXPECT_EQ(comfort->last.heat_budget_w, (std::vector<double>{1000.0, 1000.0, 3000.0, 3000.0}));
-  EXPECT_EQ(comfort->last.references_k.size(), testing::DefaultHouse().rooms.size());
+  EXPECT_EQ(comfort->last.heat_budget_w, Eigen::Vector4d(1000.0, 1000.0, 3000.0, 3000.0));
+  EXPECT_EQ(static_cast<size_t>(comfort->last.room_reference_k.size()),
+            testing::DefaultHouse().rooms.size());
   EXPECT_EQ(state.last_setpoints.planned_heat_power_w, 1000.0);
 }
 
@@ -620,24 +624,28 @@ TEST(ControlLoop, PlansWithTheScheduledReferencesOverBothHorizons) {
   const double morning_mean_k =
       KelvinFromCelsius(21.0) - 3.0 * house.rooms[0].floor_area_m2 / area_m2;
   // Hours from 02:00: the first ends at 03:00 (18 C), the others after 03:15.
-  const std::vector<double>& mean = flex->last.mean_reference_k;
+  const std::vector<double>& mean = flex->last.input.flex.reference_k;
   ASSERT_EQ(mean.size(), static_cast<size_t>(house.flex_mpc.horizon_steps));
   EXPECT_NEAR(mean[0], KelvinFromCelsius(18.0), 1e-9);
   for (size_t h = 1; h < mean.size(); ++h) EXPECT_NEAR(mean[h], morning_mean_k, 1e-9) << h;
   // Comfort steps end at 02:45, 03:00, 03:15, 03:30.
-  const auto& steps = comfort->last.step_references_k;
-  ASSERT_EQ(steps.size(), 4u);
-  EXPECT_EQ(steps[0], in.references_k);
-  EXPECT_EQ(steps[1], in.references_k);
-  EXPECT_EQ(steps[2], morning);
-  EXPECT_EQ(steps[3], morning);
-  EXPECT_EQ(comfort->last.references_k, in.references_k);  // the ones in force now
+  auto column = [](const Eigen::MatrixXd& m, int j) {
+    return std::vector<double>(m.col(j).data(), m.col(j).data() + m.rows());
+  };
+  const Eigen::MatrixXd& steps = comfort->last.room_reference_per_step_k;
+  ASSERT_EQ(steps.cols(), 4);
+  EXPECT_EQ(column(steps, 0), in.references_k);
+  EXPECT_EQ(column(steps, 1), in.references_k);
+  EXPECT_EQ(column(steps, 2), morning);
+  EXPECT_EQ(column(steps, 3), morning);
+  const Eigen::VectorXd& now_k = comfort->last.room_reference_k;  // the ones in force now
+  EXPECT_EQ(std::vector<double>(now_k.data(), now_k.data() + now_k.size()), in.references_k);
 
   // Without a trajectory both hold the current references, as before schedules.
   ControlLoopState plain = loop->InitialState(t);
   ASSERT_TRUE(loop->Step(Inputs(t, 18.0, 18.0), &plain).ok());
-  EXPECT_TRUE(comfort->last.step_references_k.empty());
-  for (double m : flex->last.mean_reference_k) EXPECT_NEAR(m, KelvinFromCelsius(18.0), 1e-9);
+  EXPECT_EQ(comfort->last.room_reference_per_step_k.size(), 0);
+  for (double m : flex->last.input.flex.reference_k) EXPECT_NEAR(m, KelvinFromCelsius(18.0), 1e-9);
 }
 
 TEST(ControlLoop, RefusesATrajectoryEntryWithoutOneFiniteReferencePerRoom) {
