@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/common/units.h"
+#include "core/control/actuation.h"
 
 namespace heatmpc {
 namespace {
@@ -153,11 +154,32 @@ void UpdateFollowing(const HouseConfig& house, const Setpoints& commanded, const
     ActuatorFollowing* a = &state->actuators[rooms];
     const bool judged = *running && commanded.heat_pump_on && !own_decision;
     const double error_k = *m.supply_temperature_k - commanded.supply_temperature_k;
-    const bool mismatch = judged && std::abs(error_k) > cfg.supply_tolerance_k;
+    double tolerance_k = cfg.supply_tolerance_k;
+    std::string why = error_k < 0.0
+                          ? "the pump may be making hot water, defrosting or at its power limit"
+                          : "the pump may not take the command (check the actuation profile)";
+    // SG-Ready's states 3 and 4 raise the pump's own curve by their boost, which may be no
+    // more than the tolerance (3 K by default): a pump that ignores the relays and stays on
+    // its curve would then never be judged. A supply nearer the plain curve than the
+    // boosted one is not following; below kDiscerningBoostK of boost the two cannot be
+    // told apart from sensor noise and the tolerance alone decides.
+    constexpr double kDiscerningBoostK = 1.0;
+    const int sg_state = commanded.actuation.sg_ready_state.value_or(0);
+    if (house.actuation.heat_pump == HeatPumpActuation::kSgReady &&
+        (sg_state == 3 || sg_state == 4) && m.outdoor_temperature_k) {
+      const double curve_k = SgReadySupplyK(house, 2, *m.outdoor_temperature_k);
+      const double boost_k = commanded.supply_temperature_k - curve_k;
+      if (boost_k >= kDiscerningBoostK) {
+        tolerance_k = std::min(tolerance_k, 0.5 * boost_k);
+        if (error_k < 0.0) {
+          why = "the pump may ignore its SG-Ready relays (its own curve gives " + Celsius(curve_k) +
+                ") or be making hot water or defrosting";
+        }
+      }
+    }
+    const bool mismatch = judged && std::abs(error_k) > tolerance_k;
     Judge(a, mismatch, t, cfg.not_following_after_s, "supply " + Celsius(*m.supply_temperature_k),
-          Celsius(commanded.supply_temperature_k),
-          error_k < 0.0 ? "the pump may be making hot water, defrosting or at its power limit"
-                        : "the pump may not take the command (check the actuation profile)");
+          Celsius(commanded.supply_temperature_k), why);
   }
 }
 

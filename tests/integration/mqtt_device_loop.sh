@@ -6,7 +6,7 @@
 # simulated hours: every slot's commands came from the actuation topics, the MPC made them,
 # the plant ran the heat pump because it was told to, every room stayed in its band and
 # nothing was reported not following. Two days with a stuck valve and a pump that ignores
-# SG-Ready (on the single-zone plan): both reported, in time, on the setpoints topic. One
+# SG-Ready: both reported, in time, on the setpoints topic. One
 # day of SG-Ready through MQTT costs and heats what `simulate` in one process does.
 source "$(dirname "$0")/common.bash"
 source "$(dirname "$0")/mqtt_common.bash"
@@ -48,15 +48,7 @@ done
 # (what Home Assistant's not_following sensor reads) once the house has been told otherwise
 # for not_following_after_s (plus the quarter that samples it; a valve's time adds up over
 # its openings), and nothing else may be reported before the faults began.
-# The single-zone plan: a pump that ignores SG-Ready shows only against a command it
-# contradicts (state 1 for not_following_after_s, or a boost it does not give), which the
-# single-zone plan gives within these two days and SG-Ready's default per-room plan did not
-# in a week (docs/installation-profiles.md, "Did the house follow?").
-single_zone="$WORK/single-zone.json"
-jq '.flex_mpc.upper_layer = "single_zone"' "$(dirname "$0")/../../houses/bk2020.json" \
-  > "$single_zone" || fail "cannot write the single-zone house"
-bench --days 2 --house "$single_zone" --heat-pump-profile sg_ready --stuck-valve 0.4 \
-  --fault-after-h 6 --ignores-sg-ready
+bench --days 2 --heat-pump-profile sg_ready --stuck-valve 0.4 --fault-after-h 6 --ignores-sg-ready
 out=$(cat "$WORK/bench.json")
 jq -e '.following.missed == [] and .following.false_alarms == 0' <<<"$out" >/dev/null ||
   fail "faults not reported: $(jq -c '.following' <<<"$out")"

@@ -214,5 +214,40 @@ TEST(Following, ASupplyBelowItsSetpointBeyondTheToleranceIsReportedAndALagIsNot)
             "defrosting or at its power limit");
 }
 
+// SG-Ready's state 3 raises the pump's curve by 3 K, no more than the supply tolerance: a
+// pump that ignores its relays and stays on its curve is told apart by being nearer the
+// curve than the boosted supply; a healthy pump a little below the boost is not reported.
+TEST(Following, APumpThatIgnoresItsSgReadyBoostIsReported) {
+  HouseConfig h = DefaultHouse();
+  h.actuation.heat_pump = HeatPumpActuation::kSgReady;
+  h.actuation.heating_curve = {{-10.0, 34.0}, {10.0, 26.0}};
+  h.actuation.sg_ready.state3_boost_k = 3.0;
+  h.actuation.following.not_following_after_s = 5400;
+  h.actuation.following.supply_tolerance_k = 3.0;
+  const double outdoor_k = kZeroCelsiusInKelvin;  // curve 30 C, state 3 33 C
+  Setpoints boost = Commanded(h, true, 33.0, true);
+  boost.actuation.sg_ready_state = 3;
+  auto run = [&](double supply_c, int samples) {
+    FollowingState state;
+    for (int k = 0; k < samples; ++k) {
+      Measurement m = Sample(h, kT0 + k * 900);
+      m.heat_pump_electric_power_w = 900.0;
+      m.outdoor_temperature_k = outdoor_k;
+      m.supply_temperature_k = supply_c + kZeroCelsiusInKelvin;
+      UpdateFollowing(h, boost, m, &state);
+    }
+    return state;
+  };
+  const FollowingState healthy = run(32.2, 13);  // 0.8 K short of the boost for 3 h
+  EXPECT_TRUE(AllFollowing(healthy));
+  const FollowingState ignoring = run(30.1, 7);  // on its own curve for 90 min
+  const ActuatorFollowing& supply = ignoring.actuators[h.rooms.size()];
+  EXPECT_TRUE(supply.not_following);
+  EXPECT_EQ(supply.reason,
+            "supply 30.1 C for 90 min, commanded 33.0 C: the pump may ignore its SG-Ready relays "
+            "(its own curve gives 30.0 C) or be making hot water or defrosting");
+  EXPECT_FALSE(run(30.1, 6).actuators[h.rooms.size()].not_following);  // 75 min: not yet
+}
+
 }  // namespace
 }  // namespace heatmpc

@@ -113,13 +113,7 @@ TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
 // ignores SG-Ready are reported not following within not_following_after_s of the fault
 // (plus the quarter that samples it).
 TEST(ActuationComparison, InjectedFaultsAreReportedNotFollowingInTimeAndHealthyRunsNever) {
-  // A pump that ignores SG-Ready shows only against a command it contradicts: state 1 for
-  // longer than not_following_after_s, or a boost it does not give. The single-zone plan
-  // gives both within these two days; the per-room plan (SG-Ready's default upper layer)
-  // locks less often and may not, which leaves nothing to detect. The detection does not
-  // depend on the plan, so it is checked on the plan that makes it observable.
-  HouseConfig house = testing::DefaultHouse();
-  house.flex_mpc.upper_layer = UpperLayer::kSingleZone;
+  const HouseConfig& house = testing::DefaultHouse();
   const Scenario scenario = TwoDays(house);
   const ClosedLoopOptions options = SeededOptions();
   const std::vector<ProfileCase> all = StandardProfileCases(house);
