@@ -3,8 +3,8 @@
 # and 25). A fenced block right after a line
 #   <!-- example: NAME [server] [mqtt] [days=N] -->
 # is extracted and run by bash under `set -euo pipefail`, from a folder that looks like the
-# repository's (build/bin/heatmpc is the binary under test; examples/, houses/, data/ are the
-# repository's; docs/results/ is empty, so a block that writes figures there leaves the
+# repository's (build/bin/heatmpc is the binary under test; examples/, houses/, data/,
+# scripts/ are the repository's; docs/results/ is empty, so a block that writes figures there leaves the
 # repository alone). What is changed, and only this:
 #  - port 8080 becomes a free one (a developer's demo may hold 8080);
 #  - `server`: a server with the default house runs on that port before the block (no
@@ -70,7 +70,7 @@ grep -q ' README.md:' "$WORK/blocks/manifest" || fail "README.md has no example 
 TREE=$WORK/tree
 mkdir -p "$TREE/build/bin" "$TREE/docs/results"
 ln -s "$HEATMPC" "$TREE/build/bin/heatmpc"
-for d in examples houses data web-static; do ln -s "$ROOT/$d" "$TREE/$d"; done
+for d in examples houses data scripts web-static; do ln -s "$ROOT/$d" "$TREE/$d"; done
 cat > "$WORK/bin/curl" <<'EOF'
 #!/usr/bin/env bash
 exec /usr/bin/curl --fail-with-body "$@"
