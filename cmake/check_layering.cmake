@@ -25,7 +25,7 @@ set(allowed_core/model core/model core/house core/common)
 set(allowed_core/estimation core/estimation core/model core/house core/common)
 set(allowed_core/solvers core/solvers core/common)
 set(allowed_core/control core/control core/estimation core/model core/solvers core/house
-                         core/signals core/common)
+                         core/signals core/common core/forecast)
 set(allowed_core/reference core/reference core/control core/estimation core/model core/solvers
                            core/house core/signals core/common)
 set(allowed_core/scenario core/scenario core/signals core/common)

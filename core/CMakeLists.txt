@@ -9,6 +9,7 @@
 #   estimation EKF and KF                                model house common
 #   solvers   dense QP, Ipopt adapter and its lock, MILP common, Eigen, Ipopt and Clp (private)
 #   control   both MPCs, the loop, rule-based baseline   estimation model solvers house signals
+#                                                        forecast
 #   reference Ipopt/Bonmin references, instances         control solvers, Ipopt+Bonmin (private)
 #             (tests and `heatmpc bench` only)
 #   scenario  scenario data and the synthetic winter     signals common
@@ -41,8 +42,10 @@ heatmpc_module(heatmpc_model model DEPS heatmpc_house heatmpc_common Eigen3::Eig
 heatmpc_module(heatmpc_estimation estimation DEPS heatmpc_model)
 heatmpc_module(heatmpc_solvers solvers DEPS heatmpc_common Eigen3::Eigen Threads::Threads
                PRIVATE_DEPS PkgConfig::IPOPT PkgConfig::CLP)
+heatmpc_module(heatmpc_forecast forecast DEPS heatmpc_signals heatmpc_common)
 heatmpc_module(heatmpc_control control
-               DEPS heatmpc_estimation heatmpc_model heatmpc_solvers heatmpc_house heatmpc_signals)
+               DEPS heatmpc_estimation heatmpc_model heatmpc_solvers heatmpc_house heatmpc_signals
+                    heatmpc_forecast)
 heatmpc_module(heatmpc_reference reference DEPS heatmpc_control heatmpc_solvers
                PRIVATE_DEPS PkgConfig::IPOPT PkgConfig::BONMIN)
 heatmpc_module(heatmpc_scenario scenario DEPS heatmpc_signals heatmpc_common)
@@ -52,4 +55,3 @@ heatmpc_module(heatmpc_io io DEPS heatmpc_scenario heatmpc_house heatmpc_signals
                PRIVATE_DEPS nlohmann_json::nlohmann_json)
 heatmpc_module(heatmpc_identification identification
                DEPS heatmpc_estimation heatmpc_model heatmpc_house heatmpc_common)
-heatmpc_module(heatmpc_forecast forecast DEPS heatmpc_signals heatmpc_common)

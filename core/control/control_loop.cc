@@ -364,7 +364,10 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   req.heat_disturbance_w = kf.HeatDisturbanceW(st->kf);
   const WeatherProfile w = SampleWeather(
       in.forecasts, times, in.measurement.outdoor_temperature_k.value_or(kZeroCelsiusInKelvin));
-  const Profile prices = SamplePrices(in.forecasts, times, hour_s);
+  const bool forecast_prices =
+      house.flex_mpc.prices_beyond_published == PriceBeyondPublished::kForecast;
+  const Profile prices = forecast_prices ? SamplePricesForecast(in.forecasts, times, hour_s)
+                                         : SamplePrices(in.forecasts, times, hour_s);
   const Profile pv = SamplePv(in.forecasts, times, w.solar_irradiance_w_m2.values,
                               house.solar.pv_area_m2, house.solar.pv_efficiency);
   auto note = [&](const char* what, const Profile& p) {
@@ -385,6 +388,11 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
     std::snprintf(text, sizeof text, "no price forecast: a flat %.2f DKK/kWh assumed",
                   kFlatPriceDkkPerKwh);
     out->notes.push_back(text);
+  } else if (forecast_prices && prices.extended > 0) {
+    out->notes.push_back(
+        "prices past the published ones forecast (hour of week and recent "
+        "level) over " +
+        std::to_string(prices.extended) + " of " + std::to_string(horizon) + " hours");
   } else {
     note("price", prices);
   }

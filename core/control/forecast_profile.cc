@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <climits>
 
+#include "core/forecast/price_forecaster.h"
+
 namespace heatmpc {
 namespace {
 
@@ -88,6 +90,35 @@ Profile SamplePrices(const Forecasts& f, const std::vector<int64_t>& times_s, in
     out.values.push_back(sum / static_cast<double>(subs));
     // A step counts as extended when any part of it lies beyond the prices known.
     if (times_s[j] + step_s > covered_until) ++out.extended;
+  }
+  return out;
+}
+
+Profile SamplePricesForecast(const Forecasts& f, const std::vector<int64_t>& times_s,
+                             int64_t step_s) {
+  Profile out = SamplePrices(f, times_s, step_s);
+  if (out.extended == 0 || f.prices.empty()) return out;
+  // The steps that reach past the known prices, sampled as SamplePrices does (5 minutes);
+  // the forecaster gives the known price for a time inside the history.
+  const int64_t known_until_s = KnownUntilS(f.prices);
+  constexpr int64_t kSubS = 300;
+  const int64_t subs = std::max<int64_t>(1, step_s / kSubS);
+  std::vector<size_t> steps;
+  std::vector<int64_t> fine;
+  for (size_t j = 0; j < times_s.size(); ++j) {
+    if (times_s[j] + step_s <= known_until_s || times_s[j] < f.prices.front().time_s) continue;
+    steps.push_back(j);
+    for (int64_t k = 0; k < subs; ++k) fine.push_back(times_s[j] + k * kSubS);
+  }
+  StatusOr<std::vector<double>> forecast = ForecastPrices(f.prices, fine);
+  // Prices the forecaster refuses (not ascending, not finite) keep the same hour a day
+  // earlier, as without it.
+  if (!forecast.ok()) return out;
+  for (size_t s = 0; s < steps.size(); ++s) {
+    double sum = 0.0;
+    for (int64_t k = 0; k < subs; ++k)
+      sum += (*forecast)[static_cast<size_t>(static_cast<int64_t>(s) * subs + k)];
+    out.values[steps[s]] = sum / static_cast<double>(subs);
   }
   return out;
 }

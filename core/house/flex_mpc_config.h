@@ -14,6 +14,12 @@ namespace heatmpc {
 // docs/installation-profiles.md) and the single-zone plan otherwise (ResolvedUpperLayer).
 enum class UpperLayer { kAuto, kSingleZone, kPerRoom };
 
+// What the upper layer assumes for the hours past the published day-ahead prices (at most
+// 12-36 h are published). House file "prices_beyond_published": "same_hour_yesterday" (the
+// default: the last published day repeated) or "forecast" (core/forecast/price_forecaster.h:
+// hour of week and recent level, fitted on DK2 winters, docs/prices.md).
+enum class PriceBeyondPublished { kSameHourYesterday, kForecast };
+
 struct FlexMpcConfig {
   // Control period of the upper layer, s (thesis: 3600 s).
   double sample_time_s = 3600.0;
@@ -36,6 +42,7 @@ struct FlexMpcConfig {
   bool room_check = true;
   double room_check_margin_k = 0.3;
   UpperLayer upper_layer = UpperLayer::kAuto;
+  PriceBeyondPublished prices_beyond_published = PriceBeyondPublished::kSameHourYesterday;
   // The per-room plan's comfort costs, DKK per K and hour of each room's temperature at the
   // end of a step: below its reference (tracking), below reference - comfort.band_cold_k
   // (on top of the first: the cold bound people feel), above reference + band_warm_k.

@@ -97,6 +97,18 @@ class Reader {
       Fail(key, "must be \"auto\", \"single_zone\" or \"per_room\"");
     }
   }
+  void Field(const char* key, PriceBeyondPublished& value, Need need = Need::kOptional) {
+    const json* item = Find(key, need);
+    if (item == nullptr) return;
+    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
+    if (text == "same_hour_yesterday") {
+      value = PriceBeyondPublished::kSameHourYesterday;
+    } else if (text == "forecast") {
+      value = PriceBeyondPublished::kForecast;
+    } else {
+      Fail(key, "must be \"same_hour_yesterday\" or \"forecast\"");
+    }
+  }
   // The comfort band: band_k is shorthand for a symmetric band, and band_cold_k /
   // band_warm_k, when given, override their side (docs/house-file.md).
   void ComfortBand(ComfortConfig& c) {
@@ -260,6 +272,9 @@ class Writer {
     (*object_)[key] = value == UpperLayer::kPerRoom      ? "per_room"
                       : value == UpperLayer::kSingleZone ? "single_zone"
                                                          : "auto";
+  }
+  void Field(const char* key, PriceBeyondPublished& value, Need = Need::kOptional) {
+    (*object_)[key] = value == PriceBeyondPublished::kForecast ? "forecast" : "same_hour_yesterday";
   }
   void OptionalList(const char* key, std::vector<double>& values) {
     if (!values.empty()) (*object_)[key] = values;
@@ -430,6 +445,7 @@ void VisitFlexMpc(V& v, FlexMpcConfig& f) {
   v.Field("room_check", f.room_check);
   v.Field("room_check_margin_k", f.room_check_margin_k);
   v.Field("upper_layer", f.upper_layer);
+  v.Field("prices_beyond_published", f.prices_beyond_published);
   v.Field("room_below_reference_dkk_per_k_h", f.room_below_reference_dkk_per_k_h);
   v.Field("room_cold_dkk_per_k_h", f.room_cold_dkk_per_k_h);
   v.Field("room_warm_dkk_per_k_h", f.room_warm_dkk_per_k_h);

@@ -38,6 +38,12 @@ inline constexpr double kFlatPriceDkkPerKwh = 1.0;
 // quarter-hourly points both work).
 Profile SamplePrices(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                      int64_t step_s);
+// SamplePrices with the hours past the published prices from the price forecaster
+// (core/forecast/price_forecaster.h) instead of the same hour a day earlier; `extended`
+// counts the same steps. The forecaster's inputs are the prices the client sent, which
+// may reach back weeks (the hour-of-week profile) or only cover today and tomorrow.
+Profile SamplePricesForecast(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
+                             int64_t step_s);
 // PV power; without a PV forecast, P_pv = eta * A * G from the irradiance (docs/model-notes.md).
 Profile SamplePv(const Forecasts& forecasts, const std::vector<int64_t>& times_s,
                  const std::vector<double>& irradiance_w_m2, double pv_area_m2,

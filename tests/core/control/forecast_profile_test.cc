@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/forecast/price_forecaster.h"
+
 namespace heatmpc {
 namespace {
 
@@ -50,6 +52,44 @@ TEST(ForecastProfile, QuarterHourPricesAverageOverEachHourlyStep) {
   EXPECT_DOUBLE_EQ(h.values[0], 0.25);
   EXPECT_DOUBLE_EQ(h.values[1], 0.75);
   EXPECT_EQ(h.extended, 0);
+}
+
+// flex_mpc.prices_beyond_published "forecast": the hours past the published prices come
+// from the price forecaster; the published hours are unchanged, and the same steps count
+// as extended.
+TEST(ForecastProfile, PricesPastThePublishedOnesComeFromTheForecasterWhenAsked) {
+  Forecasts f;
+  const int64_t start_s = 1704067200;  // 2024-01-01T00:00Z
+  const int hours = 5 * 7 * 24;        // five weeks, a daily and a weekly pattern
+  for (int h = 0; h < hours; ++h) {
+    const double price = 0.5 + 0.3 * ((h % 24) >= 16 && (h % 24) < 20) + 0.1 * ((h / 24) % 7 == 5);
+    f.prices.push_back({start_s + h * 3600, price});
+  }
+  const int64_t known_until_s = start_s + hours * 3600;
+  std::vector<int64_t> times;
+  for (int h = -3; h < 21; ++h) times.push_back(known_until_s + h * 3600);
+  const Profile yesterday = SamplePrices(f, times, 3600);
+  const Profile forecast = SamplePricesForecast(f, times, 3600);
+  EXPECT_EQ(forecast.extended, 21);
+  EXPECT_EQ(forecast.extended, yesterday.extended);
+  std::vector<int64_t> beyond(times.begin() + 3, times.end());
+  const StatusOr<std::vector<double>> expected = ForecastPrices(f.prices, beyond);
+  ASSERT_TRUE(expected.ok()) << expected.status().message();
+  bool differs = false;
+  for (size_t j = 0; j < times.size(); ++j) {
+    if (j < 3) {
+      EXPECT_DOUBLE_EQ(forecast.values[j], yesterday.values[j]) << "published hour " << j;
+    } else {
+      EXPECT_NEAR(forecast.values[j], (*expected)[j - 3], 1e-12) << j;
+      differs = differs || std::abs(forecast.values[j] - yesterday.values[j]) > 1e-6;
+    }
+  }
+  EXPECT_TRUE(differs) << "the forecast repeated yesterday exactly";
+  // Prices the forecaster refuses (out of order) keep the same hour a day earlier.
+  Forecasts unordered = f;
+  std::swap(unordered.prices[10], unordered.prices[11]);
+  const Profile kept = SamplePricesForecast(unordered, times, 3600);
+  EXPECT_EQ(kept.values, SamplePrices(unordered, times, 3600).values);
 }
 
 TEST(ForecastProfile, PvFromIrradianceWithoutPvForecast) {
