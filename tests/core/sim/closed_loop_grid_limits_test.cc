@@ -11,6 +11,7 @@
 #include "core/common/units.h"
 #include "core/control/grid_limits.h"
 #include "core/scenario/synthetic_winter.h"
+#include "core/sim/actuation_comparison.h"
 #include "core/sim/closed_loop.h"
 #include "core/sim/controller_factory.h"
 #include "core/sim/plant.h"
@@ -125,7 +126,8 @@ TEST(PlantGridLimits, ALockKeepsTheCompressorOffAndACapDimsIt) {
                                KelvinFromCelsius(-5.0));
   const int64_t lock_from = kMonday + 1800, lock_to = kMonday + 3600;
   const int64_t cap_from = kMonday + 5 * 3600;
-  plant->SetGridLimits({{lock_from, lock_to, true, 0.0}, {cap_from, cap_from + 3600, false, 600.0}});
+  plant->SetGridLimits(
+      {{lock_from, lock_to, true, 0.0}, {cap_from, cap_from + 3600, false, 600.0}});
   Setpoints heat;
   heat.heat_pump_on = true;
   heat.valves_open.assign(n, true);
@@ -154,6 +156,39 @@ TEST(PlantGridLimits, ALockKeepsTheCompressorOffAndACapDimsIt) {
   EXPECT_EQ(blocked_s, 1800);
   EXPECT_EQ(first_run_after_lock, lock_from + static_cast<int64_t>(house.heat_pump.min_off_time_s))
       << "the compressor the lock stopped rests its minimum off-time";
+}
+
+// The same limits with an SG-Ready pump and with an enable relay, which plan per room
+// (flex_mpc.upper_layer "auto"): the per-room plan takes the locks and the cap as exact
+// constraints too. One plant, about 30 s.
+TEST(ClosedLoopGridLimits, ThePerRoomPlanOfTheOnOffProfilesRunsNoCompressorMinuteInALock) {
+  for (HeatPumpActuation pump : {HeatPumpActuation::kSgReady, HeatPumpActuation::kEnableRelay}) {
+    SCOPED_TRACE(HeatPumpActuationName(pump));
+    HouseConfig house = HouseWithGridLimits();
+    house.actuation = CommissionedActuation(house, pump, ValveActuation::kRelays);
+    ASSERT_EQ(ResolvedUpperLayer(house), UpperLayer::kPerRoom);
+    const ClosedLoopResult mpc = RunWinter(house, "mpc", 5);
+    EXPECT_EQ(mpc.kpis.compressor_minutes_in_locks, 0.0);
+    EXPECT_EQ(mpc.kpis.fallback_steps, 0);
+    const std::vector<GridLimitInterval> limits =
+        ExpandGridLimitWindows(house.grid_limits, kMonday, kMonday + kDays * 86400);
+    int locked_rows = 0;
+    for (const TimeSeriesRow& row : mpc.rows) {
+      if (LockOverlapping(limits, row.time_s, row.time_s + 900)) {
+        ++locked_rows;
+        EXPECT_EQ(row.compressor_on_fraction, 0.0) << FormatTime(row.time_s);
+      }
+    }
+    EXPECT_EQ(locked_rows, kDays * 8);
+    for (size_t i = 0; i < mpc.kpis.discomfort_cold_kh_per_room.size(); ++i) {
+      EXPECT_LT(mpc.kpis.discomfort_cold_kh_per_room[i], 0.25) << "room " << house.rooms[i].id;
+    }
+    std::printf(
+        "[ grid ] %s per room: discomfort %.2f K h (cold %.2f), cost %.2f DKK, "
+        "dimmed %.0f min\n",
+        HeatPumpActuationName(pump), mpc.kpis.discomfort_kh, mpc.kpis.discomfort_cold_kh,
+        mpc.kpis.cost_dkk, mpc.kpis.dimmed_minutes);
+  }
 }
 
 }  // namespace
