@@ -4,8 +4,8 @@
 #   <!-- example: NAME [server] [mqtt] [days=N] -->
 # is extracted and run by bash under `set -euo pipefail`, from a folder that looks like the
 # repository's (build/bin/heatmpc is the binary under test; examples/, houses/, data/,
-# scripts/ are the repository's; docs/results/ is empty, so a block that writes figures there leaves the
-# repository alone). What is changed, and only this:
+# scripts/ are the repository's; docs/results/ is empty, so a block that writes figures
+# there leaves the repository alone). What is changed, and only this:
 #  - port 8080 becomes a free one (a developer's demo may hold 8080);
 #  - `server`: a server with the default house runs on that port before the block (no
 #    --replay: a house's clock is the wall clock, as for a new user), with HEATMPC_TOKEN set;
