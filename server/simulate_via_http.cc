@@ -15,6 +15,19 @@ namespace heatmpc::cli {
 int SimulateViaHttp(const std::string& url, const std::string& token, const std::string& house_id,
                     const HouseConfig& house, int days, uint64_t seed,
                     double reference_change_probability, const std::string& start) {
+  // The driver applies the setpoints' plain fields (heat pump on, supply, valves), not the
+  // profile's commands: a plant with another installation profile would never run its pump.
+  // Such a house is driven end to end through MQTT (heatmpc bench mqtt) instead.
+  if (house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
+      house.actuation.valves != ValveActuation::kRelays) {
+    return UsageError("simulate",
+                      std::string("--via-http drives the plain setpoints only, and the house's "
+                                  "/actuation is heat pump '") +
+                          HeatPumpActuationName(house.actuation.heat_pump) + "', valves '" +
+                          ValveActuationName(house.actuation.valves) +
+                          "': drive an installation profile with heatmpc bench mqtt "
+                          "(docs/home-automation.md)");
+  }
   // Only plain http://host:port is accepted: the server binds loopback by default.
   const std::string prefix = "http://";
   std::string rest = url.rfind(prefix, 0) == 0 ? url.substr(prefix.size()) : "";

@@ -30,6 +30,8 @@ expect_usage "heatmpc bench flex: --instances: Value 0 not in range 1 to 100000"
 expect_usage "heatmpc serve: --log-format: " serve --log-format xml
 expect_usage "heatmpc serve: --listen: 'abc' is not a port (0-65535)" serve --listen 127.0.0.1:abc \
   --data-dir "$WORK/d"
+expect_usage "heatmpc simulate: --via-http drives the plain setpoints only, and the house's /actuation is heat pump 'enable_relay', valves 'relays'" \
+  simulate --via-http http://127.0.0.1:9 --token t --heat-pump-profile enable_relay
 expect_usage "A subcommand is required" 
 
 for args in "-h" "--help" "serve -h" "simulate --help" "bench -h" "bench flex -h"; do
