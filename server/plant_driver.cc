@@ -80,6 +80,17 @@ StoredTimeResult NewestStoredTime(const DriveOptions& o) {
 
 DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) {
   DriveResult result;
+  // Only the setpoints' plain fields are applied (below), which a plant with another
+  // installation profile ignores: it would never run its pump.
+  if (house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
+      house.actuation.valves != ValveActuation::kRelays) {
+    result.error = std::string("the plant driver applies the plain setpoints only, and house '") +
+                   house.id + "' has the installation profile heat pump '" +
+                   HeatPumpActuationName(house.actuation.heat_pump) + "', valves '" +
+                   ValveActuationName(house.actuation.valves) +
+                   "': drive it through MQTT with heatmpc bench mqtt";
+    return result;
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   SyntheticWinterOptions winter;
   winter.seed = o.seed;
