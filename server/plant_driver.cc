@@ -82,8 +82,7 @@ DriveResult DriveHouseOverHttp(const HouseConfig& house, const DriveOptions& o) 
   DriveResult result;
   // Only the setpoints' plain fields are applied (below), which a plant with another
   // installation profile ignores: it would never run its pump.
-  if (house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
-      house.actuation.valves != ValveActuation::kRelays) {
+  if (house.actuation.HasInstallationProfile()) {
     result.error = std::string("the plant driver applies the plain setpoints only, and house '") +
                    house.id + "' has the installation profile heat pump '" +
                    HeatPumpActuationName(house.actuation.heat_pump) + "', valves '" +

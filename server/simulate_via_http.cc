@@ -18,8 +18,7 @@ int SimulateViaHttp(const std::string& url, const std::string& token, const std:
   // The driver applies the setpoints' plain fields (heat pump on, supply, valves), not the
   // profile's commands: a plant with another installation profile would never run its pump.
   // Such a house is driven end to end through MQTT (heatmpc bench mqtt) instead.
-  if (house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
-      house.actuation.valves != ValveActuation::kRelays) {
+  if (house.actuation.HasInstallationProfile()) {
     return UsageError("simulate",
                       std::string("--via-http drives the plain setpoints only, and the house's "
                                   "/actuation is heat pump '") +

@@ -77,6 +77,11 @@ struct ActuationConfig {
   HeatingCurveOffsetConfig curve_offset;
   SgReadyConfig sg_ready;
   FollowingConfig following;
+  // Whether the hardware takes anything but the plain setpoints (a supply setpoint and a
+  // relay per circuit): then only the profile's commands (Setpoints::actuation) drive it.
+  bool HasInstallationProfile() const {
+    return heat_pump != HeatPumpActuation::kSupplySetpoint || valves != ValveActuation::kRelays;
+  }
 };
 
 // The pump's own curve at an outdoor temperature, C (linear between points, flat beyond).

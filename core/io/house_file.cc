@@ -19,6 +19,32 @@ using nlohmann::json;
 // function names every field once, and a Reader or a Writer walks it.
 enum class Need { kRequired, kOptional };
 
+// The house file's names of each enum-valued setting, read and written from one table.
+template <typename E>
+struct EnumName {
+  const char* name;
+  E value;
+};
+constexpr EnumName<HeatTracking> kHeatTrackingNames[] = {
+    {"delivered", HeatTracking::kDeliveredToFloors}, {"eq_3_34", HeatTracking::kConsumptionEq334}};
+constexpr EnumName<UpperLayer> kUpperLayerNames[] = {{"auto", UpperLayer::kAuto},
+                                                     {"single_zone", UpperLayer::kSingleZone},
+                                                     {"per_room", UpperLayer::kPerRoom}};
+constexpr EnumName<PriceBeyondPublished> kPriceBeyondPublishedNames[] = {
+    {"same_hour_yesterday", PriceBeyondPublished::kSameHourYesterday},
+    {"forecast", PriceBeyondPublished::kForecast}};
+
+// "must be \"a\", \"b\" or \"c\"".
+template <typename E, size_t N>
+std::string MustBeOneOf(const EnumName<E> (&names)[N]) {
+  std::string text = "must be ";
+  for (size_t i = 0; i < N; ++i) {
+    if (i > 0) text += i + 1 == N ? " or " : ", ";
+    text += std::string("\"") + names[i].name + "\"";
+  }
+  return text;
+}
+
 class Reader {
  public:
   Reader(const json& object, std::string path, FieldProblems* problems)
@@ -72,42 +98,26 @@ class Reader {
     value = item->get<std::string>();
   }
   void Field(const char* key, HeatTracking& value, Need need = Need::kOptional) {
-    const json* item = Find(key, need);
-    if (item == nullptr) return;
-    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
-    if (text == "delivered") {
-      value = HeatTracking::kDeliveredToFloors;
-    } else if (text == "eq_3_34") {
-      value = HeatTracking::kConsumptionEq334;
-    } else {
-      Fail(key, "must be \"delivered\" or \"eq_3_34\"");
-    }
+    EnumField(key, value, kHeatTrackingNames, need);
   }
   void Field(const char* key, UpperLayer& value, Need need = Need::kOptional) {
-    const json* item = Find(key, need);
-    if (item == nullptr) return;
-    const std::string text = item->is_string() ? item->get<std::string>() : std::string();
-    if (text == "auto") {
-      value = UpperLayer::kAuto;
-    } else if (text == "single_zone") {
-      value = UpperLayer::kSingleZone;
-    } else if (text == "per_room") {
-      value = UpperLayer::kPerRoom;
-    } else {
-      Fail(key, "must be \"auto\", \"single_zone\" or \"per_room\"");
-    }
+    EnumField(key, value, kUpperLayerNames, need);
   }
   void Field(const char* key, PriceBeyondPublished& value, Need need = Need::kOptional) {
+    EnumField(key, value, kPriceBeyondPublishedNames, need);
+  }
+  template <typename E, size_t N>
+  void EnumField(const char* key, E& value, const EnumName<E> (&names)[N], Need need) {
     const json* item = Find(key, need);
     if (item == nullptr) return;
     const std::string text = item->is_string() ? item->get<std::string>() : std::string();
-    if (text == "same_hour_yesterday") {
-      value = PriceBeyondPublished::kSameHourYesterday;
-    } else if (text == "forecast") {
-      value = PriceBeyondPublished::kForecast;
-    } else {
-      Fail(key, "must be \"same_hour_yesterday\" or \"forecast\"");
+    for (const EnumName<E>& n : names) {
+      if (text == n.name) {
+        value = n.value;
+        return;
+      }
     }
+    Fail(key, MustBeOneOf(names));
   }
   // The comfort band: band_k is shorthand for a symmetric band, and band_cold_k /
   // band_warm_k, when given, override their side (docs/house-file.md).
@@ -266,15 +276,19 @@ class Writer {
     (*object_)[key] = value;
   }
   void Field(const char* key, HeatTracking& value, Need = Need::kOptional) {
-    (*object_)[key] = value == HeatTracking::kDeliveredToFloors ? "delivered" : "eq_3_34";
+    EnumField(key, value, kHeatTrackingNames);
   }
   void Field(const char* key, UpperLayer& value, Need = Need::kOptional) {
-    (*object_)[key] = value == UpperLayer::kPerRoom      ? "per_room"
-                      : value == UpperLayer::kSingleZone ? "single_zone"
-                                                         : "auto";
+    EnumField(key, value, kUpperLayerNames);
   }
   void Field(const char* key, PriceBeyondPublished& value, Need = Need::kOptional) {
-    (*object_)[key] = value == PriceBeyondPublished::kForecast ? "forecast" : "same_hour_yesterday";
+    EnumField(key, value, kPriceBeyondPublishedNames);
+  }
+  template <typename E, size_t N>
+  void EnumField(const char* key, E value, const EnumName<E> (&names)[N]) {
+    for (const EnumName<E>& n : names) {
+      if (value == n.value) (*object_)[key] = n.name;
+    }
   }
   void OptionalList(const char* key, std::vector<double>& values) {
     if (!values.empty()) (*object_)[key] = values;

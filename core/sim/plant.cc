@@ -144,8 +144,7 @@ StatusOr<Plant> Plant::Create(const HouseConfig& house, const PlantOptions& opti
       KelvinFromCelsius(0.0));
   plant.last_valves_.assign(n, false);
   plant.thermostat_open_.assign(n, false);
-  plant.executes_actuation_ = house.actuation.heat_pump != HeatPumpActuation::kSupplySetpoint ||
-                              house.actuation.valves != ValveActuation::kRelays;
+  plant.executes_actuation_ = house.actuation.HasInstallationProfile();
   return plant;
 }
 
