@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "core/common/units.h"
+#include "core/control/thermostat_estimate.h"
 
 namespace heatmpc::service {
 namespace {
@@ -79,7 +81,34 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
     if (!s.ok()) return s.status();
     *p.out = std::move(*s);
   }
-  KpiAccumulator accumulator(weights, KpiOptions{.band_k = comfort_band_k});
+  // The weather for the thermostat estimate: measured where the house reports it, else the
+  // stored forecast; irradiance as the model's solar intensity.
+  struct Weather {
+    const char* name;
+    HeldSeries* out;
+    bool kelvin;
+    double scale;
+  };
+  const double full_scale_w_m2 = house.solar.irradiance_full_scale_w_m2;
+  for (Weather w : {Weather{series::kOutdoorTemperature, &h.ambient_temperature_k, true, 1.0},
+                    Weather{series::kForecastOutdoor, &h.forecast_ambient_temperature_k, true, 1.0},
+                    Weather{series::kSolarIrradiance, &h.solar_intensity, false, full_scale_w_m2},
+                    Weather{series::kForecastIrradiance, &h.forecast_solar_intensity, false,
+                            full_scale_w_m2}}) {
+    auto s = Held(store, house, w.name, back_s, to_s, w.kelvin);
+    if (!s.ok()) return s.status();
+    if (w.scale > 0.0 && w.scale != 1.0) {
+      for (double& v : s->value) v /= w.scale;
+    }
+    *w.out = std::move(*s);
+  }
+  const auto thermostat = std::make_shared<const SteadyThermostatEstimate>(house);
+  KpiOptions options{.band_k = comfort_band_k};
+  options.thermostat_electric_w = [thermostat](int64_t t, double reference_k, double ambient_k,
+                                               double solar) {
+    return thermostat->ElectricPowerW(t, reference_k, ambient_k, solar);
+  };
+  KpiAccumulator accumulator(weights, options);
   AccumulateHistory(h, from_s, to_s, &accumulator);
   // Counted from the step series, not the events: past the retention window the per-step
   // events are gone and a thinned quarter hour stands for count steps (its value the mean).

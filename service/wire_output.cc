@@ -173,6 +173,18 @@ json KpisJson(const Kpis& k, const HouseConfig& house) {
   }
   const bool has_worst =
       rooms_known && k.worst_room >= 0 && k.worst_room < static_cast<int>(house.rooms.size());
+  // What the commissioned thermostat would have cost over the hours it could be estimated
+  // (docs/kpis.md, "The thermostat estimate"); null when no hour was.
+  json thermostat = nullptr;
+  if (k.thermostat_estimate_known_hours > 0.0) {
+    thermostat = {{"method", "steady_state"},
+                  {"energy_kwh", k.thermostat_estimate_energy_kwh},
+                  {"grid_energy_kwh", k.thermostat_estimate_grid_energy_kwh},
+                  {"cost_dkk", k.thermostat_estimate_cost_dkk},
+                  {"known_hours", k.thermostat_estimate_known_hours},
+                  {"cost_same_hours_dkk", k.cost_while_estimated_dkk},
+                  {"savings_dkk", k.thermostat_estimate_cost_dkk - k.cost_while_estimated_dkk}};
+  }
   return {{"comfort_rms_k", room_figure(k.comfort_rms_k)},
           {"comfort_rms_mean_k", room_figure(k.comfort_rms_mean_k)},
           {"discomfort_kh", room_figure(k.discomfort_kh)},
@@ -197,6 +209,7 @@ json KpisJson(const Kpis& k, const HouseConfig& house) {
           {"energy_known_hours", k.energy_known_hours},
           {"heat_known_hours", k.heat_known_hours},
           {"pv_known_hours", k.pv_known_hours},
+          {"thermostat_estimate", thermostat},
           {"comfort_band_k", k.band_k}};
 }
 

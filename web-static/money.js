@@ -1,11 +1,12 @@
 // Money: what heating cost day by day (yesterday, this week, this month) as bars, each
 // from GET .../kpis over that day in the house's local time (cost_dkk: grid electricity
-// at the price in force, docs/kpis.md), against what the same grid electricity would have
-// cost at the day's average price (GET .../history of the price): the difference is
-// what heating at the cheaper hours saved. The KPIs hold no thermostat estimate for past
-// days (only the plan ahead has one, GET .../budget baseline_estimate, in the summary).
-// Completed days are asked for once and kept; today's figure is asked again at most
-// once a minute.
+// at the price in force, docs/kpis.md), against what a thermostat would have cost that day
+// (the KPIs' thermostat_estimate: the house file's steady heat loss at the heating curve's
+// COP, at the same prices; docs/kpis.md, "The thermostat estimate"). A house whose KPIs
+// have no estimate (no outdoor temperature, measured or forecast) is compared with what
+// the same grid electricity would have cost at the day's average price (GET .../history
+// of the price) instead, and the page says which. Completed days are asked for once and
+// kept; today's figure is asked again at most once a minute.
 import * as fmt from './format.js';
 import { isoUtc } from './api.js';
 import { themeColor } from './theme.js';
@@ -105,11 +106,16 @@ export class MoneyView {
       const k = (this.cache.get(isoUtc(d.from)) || {}).kpis || {};
       const mean = meanPrice(this.prices || [], d.from, d.to);
       const grid = k.grid_energy_kwh;
+      const t = k.thermostat_estimate;
       return {
-        from: d.from, to: d.to, partial: d.to - d.from < DAY - 3600 * 1000,
+        from: d.from, to: d.to, partial: d.to - d.from < DAY - 3600 * 1000, running: +d.to === +now,
         cost: Number.isFinite(k.cost_dkk) ? k.cost_dkk : null,
         energy: Number.isFinite(k.energy_kwh) ? k.energy_kwh : null,
         flat: Number.isFinite(grid) && mean !== null ? grid * mean : null,
+        // The thermostat's estimate and the cost of the same hours (a day whose weather is
+        // known only in part is compared over those hours).
+        thermostat: t && Number.isFinite(t.cost_dkk) ? t.cost_dkk : null,
+        paidSameHours: t && Number.isFinite(t.cost_same_hours_dkk) ? t.cost_same_hours_dkk : null,
       };
     });
     this.render();
@@ -128,9 +134,25 @@ export class MoneyView {
       const flat = flatDays.reduce((a, d) => a + d.flat, 0);
       const paidFlat = flatDays.reduce((a, d) => a + d.cost, 0);
       const saved = flat - paidFlat;
+      // Finished days only where there are any: a day still running has bought its heat for
+      // the evening already (the plan stores heat in cheap hours) and would read as dear.
+      const withEstimate = known.filter((d) => d.thermostat !== null);
+      const finished = withEstimate.filter((d) => !d.running);
+      const estimated = finished.length ? finished : withEstimate;
+      const thermostat = estimated.reduce((a, d) => a + d.thermostat, 0);
+      const paidEstimated = estimated.reduce((a, d) => a + d.paidSameHours, 0);
       let text = `${label}: heating cost ${fmt.dkk(cost)} for ${fmt.kwh(energy)} of electricity` +
         `${known.length > 1 ? ` over ${fmt.integer(known.length)} days` : ''}.`;
-      if (flatDays.length) {
+      if (estimated.length) {
+        const diff = thermostat - paidEstimated;
+        const some = estimated.length === known.length ? ''
+          : finished.length && finished.length === estimated.length && withEstimate.length > finished.length
+            ? (estimated.length === 1 ? ' on the finished day' : ` on the ${fmt.integer(estimated.length)} finished days`)
+            : ` on the ${fmt.integer(estimated.length)} days with weather data`;
+        text += diff >= 0
+          ? ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc saved about ${fmt.dkk(diff)}.`
+          : ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc cost ${fmt.dkk(-diff)} more.`;
+      } else if (flatDays.length) {
         text += saved >= 0
           ? ` At each day's average price it would have cost ${fmt.dkk(flat)}: heating at cheaper hours saved ${fmt.dkk(saved)}.`
           : ` At each day's average price it would have cost ${fmt.dkk(flat)}: ${fmt.dkk(-saved)} more was paid by heating at dearer hours.`;
@@ -146,7 +168,12 @@ export class MoneyView {
     const el = $('money-chart');
     if (typeof uPlot === 'undefined' || !this.days.length) return;
     const xs = this.days.map((d) => (+d.from + DAY / 2) / 1000);
-    const data = [xs, this.days.map((d) => d.flat), this.days.map((d) => d.cost)];
+    // The outlined bar: the thermostat estimate where the days have one, else the flat price.
+    this.compared = this.days.some((d) => d.thermostat !== null) ? 'thermostat' : 'flat';
+    const other = this.days.map((d) => (this.compared === 'thermostat' ? d.thermostat : d.flat));
+    const data = [xs, other, this.days.map((d) => d.cost)];
+    const note = $('money-note');
+    if (note) note.dataset.compared = this.compared;
     if (this.plot) this.plot.destroy();
     el.textContent = '';
     const ink = themeColor('--chart-ink', '#444'); const grid = themeColor('--chart-grid', '#e6e6e6');
@@ -163,7 +190,8 @@ export class MoneyView {
       ],
       series: [
         { value: (_u, v) => (v === null ? '–' : fmt.day(v)) },
-        { label: 'At the day\'s average price', stroke: flat, width: 2, fill: 'transparent',
+        { label: this.compared === 'thermostat' ? 'A thermostat (estimate)' : 'At the day\'s average price',
+          stroke: flat, width: 2, fill: 'transparent',
           paths: uPlot.paths.bars({ size: [0.75, 90] }), points: { show: false }, value: (_u, v) => fmt.dkk(v) },
         { label: 'Paid', stroke: bar, fill: bar, width: 0, paths: uPlot.paths.bars({ size: [0.5, 60] }),
           points: { show: false }, value: (_u, v) => fmt.dkk(v) },

@@ -93,6 +93,33 @@ void KpiAccumulator::AddInterval(const KpiInterval& in) {
       kpis_.cost_dkk += in.price_dkk_per_kwh * KilowattHoursFromWattSeconds(grid_w * dt);
     }
   }
+  if (options_.thermostat_electric_w && Known(in.electric_power_w) &&
+      Known(in.ambient_temperature_k)) {
+    double mean_reference_k = 0.0;
+    bool references_known = !weights_.empty();
+    for (size_t i = 0; i < weights_.size(); ++i) {
+      references_known = references_known && Known(r[i]);
+      if (Known(r[i])) mean_reference_k += weights_[i] * r[i];
+    }
+    if (references_known) {
+      const double electric_w = options_.thermostat_electric_w(
+          in.start_time_s, mean_reference_k, in.ambient_temperature_k,
+          Known(in.solar_intensity) ? in.solar_intensity : 0.0);
+      const double pv_w = Known(in.pv_power_w) ? in.pv_power_w : 0.0;
+      const double estimate_grid_w = std::max(0.0, electric_w - pv_w);  // eq. 9.28
+      const double grid_w = std::max(0.0, in.electric_power_w - pv_w);
+      estimate_known_s_ += dt;
+      kpis_.thermostat_estimate_energy_kwh += KilowattHoursFromWattSeconds(electric_w * dt);
+      kpis_.thermostat_estimate_grid_energy_kwh +=
+          KilowattHoursFromWattSeconds(estimate_grid_w * dt);
+      if (Known(in.price_dkk_per_kwh)) {
+        kpis_.thermostat_estimate_cost_dkk +=
+            in.price_dkk_per_kwh * KilowattHoursFromWattSeconds(estimate_grid_w * dt);
+        kpis_.cost_while_estimated_dkk +=
+            in.price_dkk_per_kwh * KilowattHoursFromWattSeconds(grid_w * dt);
+      }
+    }
+  }
   if (Known(in.pv_power_w)) {
     kpis_.pv_kwh += KilowattHoursFromWattSeconds(in.pv_power_w * dt);
     pv_known_s_ += dt;
@@ -140,6 +167,7 @@ Kpis KpiAccumulator::Finish() const {
   k.energy_known_hours = energy_known_s_ / kSecondsPerHour;
   k.heat_known_hours = heat_known_s_ / kSecondsPerHour;
   k.pv_known_hours = pv_known_s_ / kSecondsPerHour;
+  k.thermostat_estimate_known_hours = estimate_known_s_ / kSecondsPerHour;
   k.step_ms_median = NearestRankPercentile(step_ms_, 0.5);
   k.step_ms_p99 = NearestRankPercentile(step_ms_, 0.99);
   k.step_ms_max = step_ms_.empty() ? 0.0 : *std::max_element(step_ms_.begin(), step_ms_.end());
@@ -159,6 +187,12 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
     AddChangePoints(*s, h.hold_max_s, from_s, to_s, &cuts);
   }
   AddChangePoints(h.price_dkk_per_kwh, h.price_hold_max_s, from_s, to_s, &cuts);
+  for (const HeldSeries* s : {&h.ambient_temperature_k, &h.solar_intensity}) {
+    AddChangePoints(*s, h.hold_max_s, from_s, to_s, &cuts);
+  }
+  for (const HeldSeries* s : {&h.forecast_ambient_temperature_k, &h.forecast_solar_intensity}) {
+    AddChangePoints(*s, h.weather_forecast_hold_max_s, from_s, to_s, &cuts);
+  }
   std::sort(cuts.begin(), cuts.end());
   cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
 
@@ -176,6 +210,15 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
   }
   HeldCursor electric(h.electric_power_w, h.hold_max_s), pv(h.pv_power_w, h.hold_max_s),
       heat(h.heat_power_w, h.hold_max_s), price(h.price_dkk_per_kwh, h.price_hold_max_s);
+  HeldCursor ambient(h.ambient_temperature_k, h.hold_max_s),
+      ambient_forecast(h.forecast_ambient_temperature_k, h.weather_forecast_hold_max_s),
+      solar(h.solar_intensity, h.hold_max_s),
+      solar_forecast(h.forecast_solar_intensity, h.weather_forecast_hold_max_s);
+  // The measured value where there is one, else the forecast's.
+  auto measured_or_forecast = [](HeldCursor& measured, HeldCursor& forecast, int64_t t) {
+    const double v = measured.At(t);
+    return Known(v) ? v : forecast.At(t);
+  };
   std::vector<double> t_k(rooms), r_k(rooms);
   for (size_t c = 0; c + 1 < cuts.size(); ++c) {
     const int64_t t = cuts[c];
@@ -183,8 +226,14 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
       t_k[i] = temperature[i].At(t);
       r_k[i] = reference[i].At(t);
     }
-    accumulator->AddInterval({static_cast<double>(cuts[c + 1] - t), &t_k, &r_k, electric.At(t),
-                              pv.At(t), heat.At(t), price.At(t)});
+    KpiInterval in{static_cast<double>(cuts[c + 1] - t), &t_k, &r_k, electric.At(t),
+                   pv.At(t),
+                   heat.At(t),
+                   price.At(t)};
+    in.start_time_s = t;
+    in.ambient_temperature_k = measured_or_forecast(ambient, ambient_forecast, t);
+    in.solar_intensity = measured_or_forecast(solar, solar_forecast, t);
+    accumulator->AddInterval(in);
   }
 }
 

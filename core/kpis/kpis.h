@@ -13,6 +13,10 @@
 //   is known).
 // * Energies, kWh: heat into the floors, heat-pump electricity, grid import
 //   (max(P_e - P_pv, 0)), PV; cost_dkk: the integral of price times grid import.
+// * thermostat_estimate_*: what the commissioned thermostat would have drawn and cost over
+//   the same hours (KpiOptions::thermostat_electric_w, a steady-state estimate from the
+//   house file: core/control/thermostat_estimate.h), where the ambient temperature, every
+//   reference and the electric power are known; grid import and money as above.
 // * Counts: control steps, fallback steps, compressor starts, low-load stops (the compressor
 //   stopping on its own at low load), and, from simulations, commanded starts and restarts
 //   the plant refused inside its minimum off-time.
@@ -22,6 +26,8 @@
 // Thread-safety: a KpiAccumulator is used by one thread at a time.
 
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,6 +42,10 @@ struct KpiOptions {
   double band_warm_k = -1.0;
   double ColdK() const { return band_cold_k >= 0.0 ? band_cold_k : band_k; }
   double WarmK() const { return band_warm_k >= 0.0 ? band_warm_k : band_k; }
+  // The thermostat estimate's mean electric power over an interval, W, from its start time
+  // (s), the area-weighted mean reference (K), the ambient temperature (K) and the solar
+  // intensity (G / full scale). Empty: no estimate.
+  std::function<double(int64_t, double, double, double)> thermostat_electric_w = nullptr;
 };
 
 struct Kpis {
@@ -61,6 +71,15 @@ struct Kpis {
   double grid_energy_kwh = 0.0;
   double pv_kwh = 0.0;
   double cost_dkk = 0.0;
+  // The thermostat estimate over the hours it was known (thermostat_estimate_known_hours,
+  // always inside energy_known_hours): electricity, grid import and money at the same
+  // prices. Savings = thermostat_estimate_cost_dkk - cost_dkk over those hours.
+  double thermostat_estimate_energy_kwh = 0.0;
+  double thermostat_estimate_grid_energy_kwh = 0.0;
+  double thermostat_estimate_cost_dkk = 0.0;
+  double thermostat_estimate_known_hours = 0.0;
+  // The measured cost over the same hours as the estimate (the comparison's other side).
+  double cost_while_estimated_dkk = 0.0;
   int64_t control_steps = 0;
   int64_t fallback_steps = 0;
   int64_t compressor_starts = 0;
@@ -95,6 +114,10 @@ struct KpiInterval {
   double pv_power_w = 0.0;  // NaN: taken as 0 (no PV reported)
   double heat_power_w = 0.0;
   double price_dkk_per_kwh = 0.0;  // NaN: no cost for the interval
+  // For the thermostat estimate (NaN: unknown, no estimate; solar unknown counts as 0).
+  int64_t start_time_s = 0;
+  double ambient_temperature_k = std::numeric_limits<double>::quiet_NaN();
+  double solar_intensity = std::numeric_limits<double>::quiet_NaN();
 };
 
 class KpiAccumulator {
@@ -121,6 +144,7 @@ class KpiAccumulator {
   double room_squared_k2s_ = 0.0, room_known_s_ = 0.0;
   double mean_squared_k2s_ = 0.0, mean_known_s_ = 0.0;
   double time_s_ = 0.0, energy_known_s_ = 0.0, heat_known_s_ = 0.0, pv_known_s_ = 0.0;
+  double estimate_known_s_ = 0.0;
   std::vector<double> step_ms_;
 };
 
@@ -136,7 +160,12 @@ struct KpiHistory {
   std::vector<HeldSeries> room_temperature_k;  // one per room
   std::vector<HeldSeries> reference_k;         // one per room
   HeldSeries electric_power_w, pv_power_w, heat_power_w, price_dkk_per_kwh;
+  // For the thermostat estimate: the measured outdoor temperature (K) and solar intensity
+  // where known, else the weather forecast's (held weather_forecast_hold_max_s).
+  HeldSeries ambient_temperature_k, forecast_ambient_temperature_k;
+  HeldSeries solar_intensity, forecast_solar_intensity;
   double hold_max_s = 1800.0;  // measured and derived samples
+  double weather_forecast_hold_max_s = 3 * 3600.0;
   // A reference and a price are in force until the next one (a day or two of data
   // without a new point still counts).
   double reference_hold_max_s = 2 * 86400.0;

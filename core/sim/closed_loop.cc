@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "core/common/time.h"
 #include "core/common/units.h"
 #include "core/control/grid_limits.h"
+#include "core/control/thermostat_estimate.h"
 
 namespace heatmpc {
 
@@ -37,7 +39,17 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     controller.SetGridLimits(grid_limits);
   }
   Forecaster forecaster(scenario, house.solar, options.forecast);
-  KpiAccumulator kpis(plant.area_weights(), options.kpis);
+  // The thermostat estimate from the house file the controller has (not the plant's truth),
+  // as the server computes it from stored history: the simulation measures its error.
+  KpiOptions kpi_options = options.kpis;
+  if (!kpi_options.thermostat_electric_w) {
+    const auto thermostat = std::make_shared<const SteadyThermostatEstimate>(house);
+    kpi_options.thermostat_electric_w = [thermostat](int64_t t, double reference_k,
+                                                     double ambient_k, double solar) {
+      return thermostat->ElectricPowerW(t, reference_k, ambient_k, solar);
+    };
+  }
+  KpiAccumulator kpis(plant.area_weights(), kpi_options);
   kpis.CountLowLoadStops();  // the plant knows them
 
   ClosedLoopResult result;
@@ -102,7 +114,11 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     for (int i = 0; i < n; ++i) room_k[i] = rooms(i);
     ref_k = ReferencesAt(scenario, t);
     const double price = PriceAt(scenario.prices, t);
-    kpis.AddInterval({r.step_s, &room_k, &ref_k, r.electric_w, r.pv_w, r.heat_w, price});
+    KpiInterval interval{r.step_s, &room_k, &ref_k, r.electric_w, r.pv_w, r.heat_w, price};
+    interval.start_time_s = t;
+    interval.ambient_temperature_k = w.outdoor_temperature_k;
+    interval.solar_intensity = w.solar_irradiance_w_m2 / house.solar.irradiance_full_scale_w_m2;
+    kpis.AddInterval(interval);
     if (r.compressor_started) kpis.AddCompressorStart();
     if (r.low_load_stop) kpis.AddLowLoadStop();
     if (r.restart_refused) kpis.AddRefusedRestart();

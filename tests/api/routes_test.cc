@@ -5,6 +5,8 @@
 #include <map>
 
 #include "api/openapi.h"
+#include "core/common/units.h"
+#include "core/control/thermostat_estimate.h"
 #include "tests/api/api_fixture.h"
 
 namespace heatmpc::testing {
@@ -220,12 +222,43 @@ TEST_F(ApiRoutes, HistoryJsonCsvAndKpis) {
   EXPECT_TRUE(k["pv_kwh"].is_null()) << "no PV reported";
   EXPECT_TRUE(k["low_load_stops"].is_null()) << "measured data cannot tell them";
   EXPECT_EQ(k["heat_known_hours"], 0.0);
+  EXPECT_TRUE(k["thermostat_estimate"].is_null()) << "no outdoor temperature, measured or forecast";
   // A window with no data at all knows no energy and no starts either.
   const nlohmann::json empty =
       Json(Call("GET", kH + "/kpis?from=2021-01-05T00:00:00Z&to=2021-01-05T01:00:00Z"));
   EXPECT_TRUE(empty["energy_kwh"].is_null());
   EXPECT_TRUE(empty["compressor_starts"].is_null());
   EXPECT_TRUE(empty["comfort_rms_k"].is_null());
+}
+
+// The money view compares each past day with what the thermostat would have cost: the
+// estimate (core/control/thermostat_estimate.h) over the hours the outdoor temperature, the
+// references and the electric power are known, at the same prices.
+TEST_F(ApiRoutes, KpisCompareThePastWithTheThermostatEstimateAtTheSamePrices) {
+  ASSERT_EQ(Call("PUT", kH + "/forecasts/weather",
+                 R"({"points":[{"time":"2021-01-04T00:00:00Z","outdoor_temperature_c":-5}]})")
+                .status,
+            200);
+  ASSERT_EQ(Call("PUT", kH + "/forecasts/prices",
+                 R"({"points":[{"time":"2021-01-04T00:00:00Z","price_dkk_per_kwh":2.0}]})")
+                .status,
+            200);
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0, 21.0)).status, 200);
+  ASSERT_EQ(Call("POST", kH + "/measurements", Sample(kT0 + 900, 21.0)).status, 200);
+  const nlohmann::json k =
+      Json(Call("GET", kH + "/kpis?from=2021-01-04T00:00:00Z&to=2021-01-04T00:30:00Z"));
+  ASSERT_TRUE(k["thermostat_estimate"].is_object()) << k.dump();
+  const nlohmann::json& t = k["thermostat_estimate"];
+  EXPECT_EQ(t["method"], "steady_state");
+  EXPECT_NEAR(t["known_hours"].get<double>(), 0.5, 1e-9);
+  const HouseConfig& house = DefaultHouse();
+  const double electric_w = SteadyThermostatEstimate(house).ElectricPowerW(
+      kT0, KelvinFromCelsius(house.comfort.default_reference_c), KelvinFromCelsius(-5.0), 0.0);
+  EXPECT_NEAR(t["energy_kwh"].get<double>(), electric_w / 1000.0 * 0.5, 1e-9);
+  EXPECT_NEAR(t["cost_dkk"].get<double>(), 2.0 * electric_w / 1000.0 * 0.5, 1e-9);
+  EXPECT_NEAR(t["cost_same_hours_dkk"].get<double>(), 2.0 * 1.0 * 0.5, 1e-9) << "1000 W";
+  EXPECT_NEAR(t["savings_dkk"].get<double>(),
+              t["cost_dkk"].get<double>() - t["cost_same_hours_dkk"].get<double>(), 1e-12);
 }
 
 // The catalogue says how long a point counts for: the dashboard breaks lines where the

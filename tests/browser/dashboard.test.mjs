@@ -929,14 +929,21 @@ try {
       }
       return { kind: m.kind, painted, summary: document.getElementById('money-summary').textContent,
         bars: m.plot ? m.plot.data[2].length : 0,
-        days: m.days.map((d) => ({ from: d.from.toISOString().replace('.000Z', 'Z'), to: d.to.toISOString().replace('.000Z', 'Z'), cost: d.cost })) };
+        compared: m.compared,
+        days: m.days.map((d) => ({ from: d.from.toISOString().replace('.000Z', 'Z'), to: d.to.toISOString().replace('.000Z', 'Z'), cost: d.cost, thermostat: d.thermostat })) };
     });
     const week = await until(async () => { const m = await moneyDays(); return m.days.some((d) => d.cost !== null) && m.painted > 100 ? m : null; }, 30000, 500) || await moneyDays();
     const mismatch = [];
     for (const d of week.days) {
       const k = (await api('GET', `${hp}/kpis?from=${d.from}&to=${d.to}`)).json;
       if ((k?.cost_dkk ?? null) === null ? d.cost !== null : Math.abs(k.cost_dkk - d.cost) > 1e-6) mismatch.push(`${d.from}: ${d.cost} vs ${k?.cost_dkk}`);
+      const t = k?.thermostat_estimate?.cost_dkk ?? null;
+      if (t === null ? d.thermostat !== null : Math.abs(t - d.thermostat) > 1e-6) mismatch.push(`${d.from}: thermostat ${d.thermostat} vs ${t}`);
     }
+    // The demo house reports its outdoor temperature: every day with power has an estimate.
+    check(week.compared === 'thermostat' && week.days.filter((d) => d.cost !== null).every((d) => d.thermostat !== null) &&
+        /A thermostat would have cost about/.test(week.summary),
+      'money: each day is compared with the thermostat estimate of GET .../kpis', `${week.compared}; ${week.summary}`);
     check(week.days.length >= 1 && week.days.length <= 7 && week.bars === week.days.length && week.painted > 100 && mismatch.length === 0 &&
         /cost/.test(week.summary),
       'money: this week\'s daily bars are drawn from GET .../kpis of each day', `${week.days.length} days, ${week.painted} px; ${mismatch.join('; ') || week.summary}`);

@@ -41,6 +41,45 @@ TEST(Kpis, DiscomfortIntegratesDistanceOutsideTheBand) {
   EXPECT_NEAR(k.hours, 2.5, 1e-12);
 }
 
+TEST(Kpis, TheThermostatEstimateCountsTheHoursWithWeatherReferencesAndPowerAtTheSamePrices) {
+  KpiOptions options;
+  std::vector<int64_t> asked_at;
+  options.thermostat_electric_w = [&](int64_t t, double reference_k, double ambient_k,
+                                      double solar) {
+    asked_at.push_back(t);
+    EXPECT_NEAR(reference_k, 294.15, 1e-12) << "the area-weighted mean reference";
+    EXPECT_EQ(solar, 0.0) << "unknown sun counts as none";
+    return 10.0 * (reference_k - ambient_k);  // 1000 W at 100 K below
+  };
+  KpiAccumulator acc({0.25, 0.75}, options);
+  const std::vector<double> rooms = {294.15, 294.15}, refs = {294.15, 294.15};
+  KpiInterval known{3600.0, &rooms, &refs, 500.0, 200.0, kNaN, 2.0};
+  known.start_time_s = 1000;
+  known.ambient_temperature_k = 194.15;
+  acc.AddInterval(known);  // estimate 1000 W, grid 800 W: 1.6 DKK; measured 300 W: 0.6 DKK
+  KpiInterval no_weather = known;
+  no_weather.start_time_s = 4600;
+  no_weather.ambient_temperature_k = kNaN;
+  acc.AddInterval(no_weather);
+  KpiInterval no_power = known;
+  no_power.start_time_s = 8200;
+  no_power.electric_power_w = kNaN;
+  acc.AddInterval(no_power);
+  const std::vector<double> one_reference_unknown = {294.15, kNaN};
+  KpiInterval no_reference = known;
+  no_reference.start_time_s = 11800;
+  no_reference.reference_k = &one_reference_unknown;
+  acc.AddInterval(no_reference);
+  const Kpis k = acc.Finish();
+  EXPECT_EQ(asked_at, std::vector<int64_t>({1000}));
+  EXPECT_NEAR(k.thermostat_estimate_known_hours, 1.0, 1e-12);
+  EXPECT_NEAR(k.thermostat_estimate_energy_kwh, 1.0, 1e-12);
+  EXPECT_NEAR(k.thermostat_estimate_grid_energy_kwh, 0.8, 1e-12);
+  EXPECT_NEAR(k.thermostat_estimate_cost_dkk, 1.6, 1e-12);
+  EXPECT_NEAR(k.cost_while_estimated_dkk, 0.6, 1e-12) << "the measured cost of the same hour";
+  EXPECT_NEAR(k.cost_dkk, 1.8, 1e-12) << "three hours with power known";
+}
+
 TEST(Kpis, AnAsymmetricBandCountsColdAndWarmFromTheirOwnSidesAndEachRoomsMeanError) {
   // Cold below reference - 0.5 K, warm above reference + 1.5 K.
   KpiAccumulator acc({0.5, 0.5}, KpiOptions{.band_cold_k = 0.5, .band_warm_k = 1.5});
