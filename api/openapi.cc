@@ -528,18 +528,18 @@ json Schemas() {
        {"heat_known_hours", Num("hours with the delivered heat known")},
        {"pv_known_hours", Num("hours with the PV power known")},
        {"thermostat_estimate",
-        nullable(Obj(
-            {{"method", Str("steady_state: the heat the house file needs to hold the mean "
-                            "reference, at the commissioned heating curve's COP "
-                            "(docs/kpis.md, \"The thermostat estimate\")")},
-             {"energy_kwh", Num("electricity the thermostat would have drawn, kWh")},
-             {"grid_energy_kwh", Num("its grid import, max(0, electric - PV), kWh")},
-             {"cost_dkk", Num("its grid import times the price in force, DKK")},
-             {"known_hours", Num("hours estimated: the outdoor temperature (measured or "
-                                 "forecast), every reference and the electric power known")},
-             {"cost_same_hours_dkk", Num("the measured cost over the same hours, DKK")},
-             {"savings_dkk", Num("cost_dkk - cost_same_hours_dkk: what heatmpc saved "
-                                 "against the estimate, DKK (negative: it cost more)")}}))},
+        nullable(
+            Obj({{"method", Str("steady_state: the heat the house file needs to hold the mean "
+                                "reference, at the commissioned heating curve's COP "
+                                "(docs/kpis.md, \"The thermostat estimate\")")},
+                 {"energy_kwh", Num("electricity the thermostat would have drawn, kWh")},
+                 {"grid_energy_kwh", Num("its grid import, max(0, electric - PV), kWh")},
+                 {"cost_dkk", Num("its grid import times the price in force, DKK")},
+                 {"known_hours", Num("hours estimated: the outdoor temperature (measured or "
+                                     "forecast), every reference and the electric power known")},
+                 {"cost_same_hours_dkk", Num("the measured cost over the same hours, DKK")},
+                 {"savings_dkk", Num("cost_dkk - cost_same_hours_dkk: what heatmpc saved "
+                                     "against the estimate, DKK (negative: it cost more)")}}))},
        {"comfort_band_k", Num("half-width of the comfort band, K")}});
   return s;
 }

@@ -36,8 +36,7 @@ double SteadyThermostatEstimate::ElectricPowerW(int64_t time_s, double mean_refe
   }
   if (heat_w >= heat_pump_.MaxHeatPowerW(*cop)) return hp.electric_power_max_w;
   StatusOr<double> electric_w = heat_pump_.ElectricPowerForHeatW(heat_w, *cop);
-  return electric_w.ok() ? std::clamp(*electric_w, hp.electric_power_min_w,
-                                      hp.electric_power_max_w)
+  return electric_w.ok() ? std::clamp(*electric_w, hp.electric_power_min_w, hp.electric_power_max_w)
                          : hp.electric_power_max_w;
 }
 

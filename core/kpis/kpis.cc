@@ -226,7 +226,10 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
       t_k[i] = temperature[i].At(t);
       r_k[i] = reference[i].At(t);
     }
-    KpiInterval in{static_cast<double>(cuts[c + 1] - t), &t_k, &r_k, electric.At(t),
+    KpiInterval in{static_cast<double>(cuts[c + 1] - t),
+                   &t_k,
+                   &r_k,
+                   electric.At(t),
                    pv.At(t),
                    heat.At(t),
                    price.At(t)};

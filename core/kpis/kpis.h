@@ -84,8 +84,8 @@ struct Kpis {
   int64_t fallback_steps = 0;
   int64_t compressor_starts = 0;
   int64_t low_load_stops = 0;
-  int64_t commanded_starts = 0;     // simulations: off -> on commands
-  int64_t refused_restarts = 0;     // simulations: on-commands refused inside the lockout
+  int64_t commanded_starts = 0;  // simulations: off -> on commands
+  int64_t refused_restarts = 0;  // simulations: on-commands refused inside the lockout
   // Simulations with grid limits: minutes inside lock windows in which the heat pump was
   // commanded on with open circuits (the plant keeps the compressor off; 0 for a controller
   // that obeys locks), and minutes the plant held the compressor at a cap below what it

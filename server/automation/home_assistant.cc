@@ -167,6 +167,12 @@ class Builder {
            "DKK", "total");
     Sensor("discomfort_today", "Discomfort today", "kpis", "{{ value_json.discomfort_kh }}",
            nullptr, "K·h", "total_increasing");
+    // Against the thermostat estimate (docs/kpis.md, "The thermostat estimate"): None while
+    // the day has no hour with weather data.
+    Sensor("savings_today", "Saved against a thermostat today (estimate)", "kpis",
+           "{{ value_json.thermostat_estimate.savings_dkk if value_json.thermostat_estimate "
+           "else None }}",
+           "monetary", "DKK", "total");
     Sensor("step_source", "Control step source", "step", "{{ value_json.source }}", nullptr,
            nullptr, nullptr, true);
     // A Home Assistant state holds at most 255 characters.

@@ -38,6 +38,21 @@ TEST(HomeAssistant, OneDevicePerHouseAClimateEntityPerRoomAndUniqueIds) {
             "None }}");
 }
 
+// Today's savings against the thermostat estimate, None (unknown) while the KPIs have none.
+TEST(HomeAssistant, TodaysSavingsReadTheThermostatEstimateOfTheKpis) {
+  const auto messages =
+      HomeAssistantDiscovery(testing::DefaultHouse(), MqttTopics{}, "homeassistant", "0.1.0");
+  const auto savings = std::find_if(messages.begin(), messages.end(), [](const auto& m) {
+    return m.topic.find("savings_today") != std::string::npos;
+  });
+  ASSERT_NE(savings, messages.end());
+  EXPECT_EQ(savings->payload["state_topic"], "heatmpc/default/kpis");
+  EXPECT_EQ(savings->payload["device_class"], "monetary");
+  EXPECT_EQ(savings->payload["value_template"],
+            "{{ value_json.thermostat_estimate.savings_dkk if value_json.thermostat_estimate "
+            "else None }}");
+}
+
 TEST(HomeAssistant, IdsAreSafeForTopics) {
   EXPECT_EQ(DiscoveryId("0.1"), "0_1");
   EXPECT_EQ(DiscoveryId("my house/2"), "my_house_2");

@@ -20,8 +20,8 @@ TEST(SteadyThermostatEstimate, NeedsNothingWhenTheSunAndTheOutsideHoldTheReferen
   const double reference_k = KelvinFromCelsius(21.0);
   EXPECT_EQ(estimate.ElectricPowerW(kMidnight, reference_k, KelvinFromCelsius(22.0), 0.0), 0.0);
   // The sun alone: U_a (T_ref - T_a) = s I at I = U_a * 2 K / s.
-  const double solar = house.single_zone.ambient_conductance_w_per_k * 2.0 /
-                       house.single_zone.solar_gain_w;
+  const double solar =
+      house.single_zone.ambient_conductance_w_per_k * 2.0 / house.single_zone.solar_gain_w;
   EXPECT_EQ(estimate.HeatPowerW(kMidnight, reference_k, reference_k - 2.0, solar * 1.01), 0.0);
 }
 
