@@ -173,12 +173,14 @@ const modelPanel = new ModelPanel({ getApi: () => app.api, onChanged: () => refr
 const ROOM_MEASURED = (room) => `room_temperature_c.${room}`;
 const ROOM_REFERENCE = (room) => `reference_c.${room}`;
 const HEAT_PUMP_ON = { name: 'setpoint_heat_pump_on', color: '#e8590c', what: 'heat pump on/off' };
+// One message per chart, one unit per chart (the heat pump's on/off is shading, not an
+// axis): how warm the water was, how much heat went in, how much electricity the pump
+// drew, and whether that was in the cheap hours.
 const HISTORY_CHARTS = {
   supply: [
     { name: 'supply_temperature_c', color: '#d62728', what: 'supply temperature' },
     { name: 'return_temperature_c', color: '#1f77b4', what: 'return temperature' },
     { name: 'setpoint_supply_temperature_c', color: '#ff7f0e', dash: [5, 4], what: 'supply setpoint' },
-    { name: 'setpoint_open_valves', color: '#2ca02c', what: 'open valves' },
     HEAT_PUMP_ON,
   ],
   heat: [
@@ -187,10 +189,13 @@ const HISTORY_CHARTS = {
     HEAT_PUMP_ON,
   ],
   grid: [
-    { name: 'forecast.price_dkk_per_kwh', color: '#9467bd', width: 2, what: 'price' },
+    { name: 'heat_pump_electric_power_w', color: '#e8590c', width: 2, what: 'heat pump electric power' },
     { name: 'grid_power_w', color: '#2ca02c', what: 'grid power' },
-    { name: 'heat_pump_electric_power_w', color: '#e8590c', what: 'heat pump electric power' },
     { name: 'pv_power_w', color: '#bcbd22', what: 'PV power' },
+  ],
+  price: [
+    { name: 'forecast.price_dkk_per_kwh', color: '#9467bd', width: 2, what: 'price' },
+    HEAT_PUMP_ON,
   ],
 };
 
@@ -440,8 +445,8 @@ async function refreshWindow() {
 const charts = {};
 function setUpCharts() {
   charts.rooms = new Chart('rooms', $('chart-rooms'), { height: 280, readout: roomReadout });
-  for (const name of ['supply', 'heat', 'grid', 'other', 'planPower', 'planPrice']) {
-    const id = { planPower: 'chart-plan-power', planPrice: 'chart-plan-price' }[name] || `chart-${name}`;
+  for (const name of ['supply', 'heat', 'grid', 'price', 'other', 'planPower', 'planPrice', 'planTemperature']) {
+    const id = { planPower: 'chart-plan-power', planPrice: 'chart-plan-price', planTemperature: 'chart-plan-temperature' }[name] || `chart-${name}`;
     charts[name] = new Chart(name, $(id));
   }
 }

@@ -1,4 +1,4 @@
-// The flex MPC's plan (GET .../budget): its label, totals, two charts, and the sentence
+// The flex MPC's plan (GET .../budget): its label, totals, three charts, and the sentence
 // that sets its cost against the planner's own estimate of a thermostat over the same
 // hours (`baseline_estimate`, an estimate and said to be one).
 import * as fmt from './format.js';
@@ -25,9 +25,14 @@ const PLAN_POWER = [
   { field: 'grid_power_w', label: 'From the grid', unit: 'W', color: '#2ca02c', dash: [4, 3] },
   { field: 'heat_pump_on', label: 'Heat pump on', unit: 'on/off', color: '#ff7f0e' },
 ];
+// One message each: when it heats against the price (the on/off as shading), and how
+// warm the house will be.
 const PLAN_PRICE = [
   { field: 'price_dkk_per_kwh', label: 'Price', unit: 'DKK/kWh', color: '#9467bd', width: 2 },
-  { field: 'mean_room_temperature_c', label: 'Predicted mean room temperature', unit: 'C', color: '#1f77b4', held: false },
+  { field: 'heat_pump_on', label: 'Heat pump on', unit: 'on/off', color: '#ff7f0e' },
+];
+const PLAN_TEMPERATURE = [
+  { field: 'mean_room_temperature_c', label: 'Predicted mean room temperature', unit: 'C', color: '#1f77b4', held: false, width: 2 },
 ];
 
 function drawPlan(chart, specs, b, range) {
@@ -44,7 +49,7 @@ function drawPlan(chart, specs, b, range) {
   chart.update(lines, { range });
 }
 
-// Fills the plan section; charts: {planPower, planPrice} (Chart).
+// Fills the plan section; charts: {planPower, planPrice, planTemperature} (Chart).
 export function renderPlan(b, charts) {
   const points = (b && b.points) || [];
   const totals = $('plan-totals');
@@ -53,6 +58,7 @@ export function renderPlan(b, charts) {
     $('plan-label').textContent = 'The planner has not made a plan yet.';
     charts.planPower.update([], { note: 'No plan yet.' });
     charts.planPrice.update([], { note: 'No plan yet.' });
+    charts.planTemperature.update([], { note: 'No plan yet.' });
     return;
   }
   const dtS = planStep(b);
@@ -80,6 +86,7 @@ export function renderPlan(b, charts) {
   const range = [from, to];
   drawPlan(charts.planPower, PLAN_POWER, b, range);
   drawPlan(charts.planPrice, PLAN_PRICE, b, range);
+  drawPlan(charts.planTemperature, PLAN_TEMPERATURE, b, range);
 }
 
 // What the plan costs against the planner's estimate of a thermostat, in one sentence.

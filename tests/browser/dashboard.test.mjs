@@ -220,7 +220,7 @@ try {
 
   // --- charts draw data -----------------------------------------------------------------
   // The demo's simulator needs a little while to post history and for the flex MPC to plan.
-  const required = ['rooms', 'supply', 'heat', 'grid', 'planPower', 'planPrice'];
+  const required = ['rooms', 'supply', 'heat', 'grid', 'price', 'planPower', 'planPrice', 'planTemperature'];
   const charts = await until(async () => {
     await selectWindow(page, '24h');
     const s = await chartState(page);
@@ -231,6 +231,15 @@ try {
     const c = charts[name] || {};
     check(c.values > 0 && c.painted > 200, `chart '${name}' draws data`,
       `${c.points} times, ${c.values} values, ${c.painted} painted pixels${c.note ? `, note "${c.note}"` : ''}`);
+  }
+  // Issue 26: one message per chart: one unit (one value axis) each; the heat pump's
+  // on/off is shading, never a second axis.
+  {
+    const units = Object.fromEntries(Object.entries(charts).map(([n, c]) =>
+      [n, [...new Set((c.lines || []).filter((l) => !l.state).map((l) => l.unit))]]));
+    const many = Object.entries(units).filter(([, u]) => u.length > 1);
+    check(many.length === 0, 'every chart draws one unit on one value axis (on/off as shading)',
+      many.map(([n, u]) => `${n}: ${u.join(', ')}`).join('; ') || Object.entries(units).map(([n, u]) => `${n} ${u.join('')}`).join(', '));
   }
   const rooms = charts.rooms || {};
   check(rooms.min > 5 && rooms.max < 40, 'room chart temperatures are plausible degrees Celsius', `${rooms.min} to ${rooms.max}`);
@@ -378,12 +387,12 @@ try {
   // Hourly prices among 15-minute series read the price in force at every hover position.
   const priceLabel = catalogueBy['forecast.price_dkk_per_kwh'].label;
   const priceReads = [];
-  for (let f = 0.05; f < 1; f += 0.09) priceReads.push(await hover(page, 'chart-grid', f, 'forecast.price_dkk_per_kwh'));
+  for (let f = 0.05; f < 1; f += 0.09) priceReads.push(await hover(page, 'chart-price', f, 'forecast.price_dkk_per_kwh'));
   const firstPrice = (r) => (r.points.length ? Date.parse(r.points[0][0]) / 1000 : Infinity);
   const priced = priceReads.filter((r) => r.t !== null && r.t >= firstPrice(r));
   const badPrices = priced.filter((r) => !(Math.abs(firstNumber(r.legend[priceLabel]) - inForce(r.points, r.t)) <= 0.0051));
   check(priced.length >= 5 && badPrices.length === 0,
-    'hovering the electricity chart reads the hourly price in force at every position (never "–")',
+    'hovering the price chart reads the hourly price in force at every position (never "–")',
     `${priceReads.map((r) => r.legend[priceLabel]).join(', ')}` +
     `${badPrices.length ? `; wrong at ${badPrices.map((r) => `${new Date(r.t * 1000).toISOString()} (${inForce(r.points, r.t)})`).join(', ')}` : ''}`);
 
@@ -470,7 +479,7 @@ try {
     const month = new Intl.DateTimeFormat(undefined, { month: 'short' });
     const date = new Intl.DateTimeFormat(undefined, { day: 'numeric' });
     const out = {};
-    for (const name of ['rooms', 'supply', 'heat', 'grid', 'other']) {
+    for (const name of ['rooms', 'supply', 'heat', 'grid', 'price', 'other']) {
       const c = state[name];
       if (!c.ticks.length) { out[name] = 'no plot'; continue; }
       const x = c.ticks[0];
