@@ -160,10 +160,11 @@ async function refreshAll() {
   await refreshCatalogue();
   await refreshNow({ all: true });
   await Promise.all([refreshWindow(), refreshPlan(), modelPanel.refresh(), money.refresh(), schedules.refresh()]);
+  money.render(); // the mode may have arrived after the days: the sentence names who heated
 }
 
 // The model panel (versions, validation, accept/rollback, mode).
-const modelPanel = new ModelPanel({ getApi: () => app.api, onChanged: () => refreshNow() });
+const modelPanel = new ModelPanel({ getApi: () => app.api, onChanged: () => { money.render(); return refreshNow(); } });
 
 // --- series catalogue and the charts' series --------------------------------------------
 
@@ -548,7 +549,7 @@ const schedules = new ScheduleEditor({
   onSaved: () => { refreshNow(); },
 });
 
-const money = new MoneyView({ getApi: () => app.api, getHouseTime: () => app.houseTime });
+const money = new MoneyView({ getApi: () => app.api, getHouseTime: () => app.houseTime, getMode: () => modelPanel.mode });
 window.heatmpcDashboard.money = money;
 
 function setUpControls() {

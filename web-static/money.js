@@ -47,9 +47,10 @@ export function meanPrice(points, from, to) {
 }
 
 export class MoneyView {
-  constructor({ getApi, getHouseTime }) {
+  constructor({ getApi, getHouseTime, getMode = () => undefined }) {
     this.getApi = getApi;
     this.getHouseTime = getHouseTime;
+    this.getMode = getMode; // 'shadow': the house's own thermostats heat, heatmpc advises
     this.kind = 'week';
     this.cache = new Map(); // completed day's from (ISO) -> kpis
     this.todayAt = 0;       // when today's figure was last asked for (wall clock)
@@ -122,6 +123,7 @@ export class MoneyView {
   }
 
   render() {
+    if (!this.days.length) return;
     const known = this.days.filter((d) => d.cost !== null);
     const summary = $('money-summary');
     const label = { yesterday: 'Yesterday', week: 'This week', month: 'This month' }[this.kind];
@@ -149,9 +151,16 @@ export class MoneyView {
           : finished.length && finished.length === estimated.length && withEstimate.length > finished.length
             ? (estimated.length === 1 ? ' on the finished day' : ` on the ${fmt.integer(estimated.length)} finished days`)
             : ` on the ${fmt.integer(estimated.length)} days with weather data`;
-        text += diff >= 0
-          ? ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc saved about ${fmt.dkk(diff)}.`
-          : ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc cost ${fmt.dkk(-diff)} more.`;
+        if (this.getMode() === 'shadow') {
+          // Advice only: a house in shadow mode heats on its own thermostats, so what was
+          // paid is theirs and the difference is the estimate's error, not a saving.
+          text += ` heatmpc gives advice only, so this is no saving of heatmpc's: the estimate of a thermostat was about ${fmt.dkk(thermostat)}${some},` +
+            ` ${fmt.integer(100 * Math.abs(thermostat - paidEstimated) / Math.max(paidEstimated, 1e-9))} % ${thermostat >= paidEstimated ? 'above' : 'below'} what was paid.`;
+        } else {
+          text += diff >= 0
+            ? ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc saved about ${fmt.dkk(diff)}.`
+            : ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc cost ${fmt.dkk(-diff)} more.`;
+        }
       } else if (flatDays.length) {
         text += saved >= 0
           ? ` At each day's average price it would have cost ${fmt.dkk(flat)}: heating at cheaper hours saved ${fmt.dkk(saved)}.`

@@ -950,8 +950,10 @@ try {
       if (t === null ? d.thermostat !== null : Math.abs(t - d.thermostat) > 1e-6) mismatch.push(`${d.from}: thermostat ${d.thermostat} vs ${t}`);
     }
     // The demo house reports its outdoor temperature: every day with power has an estimate.
+    // In shadow mode the sentence claims no saving (the house's own thermostats heat).
+    const shadow = await page.evaluate(() => !document.getElementById('mode-badge').hidden);
     check(week.compared === 'thermostat' && week.days.filter((d) => d.cost !== null).every((d) => d.thermostat !== null) &&
-        /A thermostat would have cost about/.test(week.summary),
+        (shadow ? /advice only, so this is no saving.*estimate of a thermostat was about/ : /A thermostat would have cost about/).test(week.summary),
       'money: each day is compared with the thermostat estimate of GET .../kpis', `${week.compared}; ${week.summary}`);
     check(week.days.length >= 1 && week.days.length <= 7 && week.bars === week.days.length && week.painted > 100 && mismatch.length === 0 &&
         /cost/.test(week.summary),
