@@ -48,6 +48,7 @@ Response PutSources(const Context& c, Automation* a, const Request& request,
   if (Status s = a->Put(house->house().id, config, c.service->options().now_s()); !s.ok()) {
     return StatusResponse(s);
   }
+  house->SetTariffs(config.tariffs);  // uploads, the plan's export prices and the KPIs
   return JsonResponse(SourcesJson(*a, house->house()).dump());
 }
 

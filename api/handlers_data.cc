@@ -92,9 +92,14 @@ Response PutForecast(const Context& c, const Request& request, const PathParams&
     return StatusResponse(s);
   }
   if (Status s = house->PutForecast(kind, forecast); !s.ok()) return StatusResponse(s);
-  return JsonResponse(
-      json{{"accepted", forecast.size()}, {"replaced_from", FormatTime(forecast.first_time_s())}}
-          .dump());
+  json answer = {{"accepted", forecast.size()},
+                 {"replaced_from", FormatTime(forecast.first_time_s())}};
+  // Where the stored price came from: the bill's price as uploaded, or spot plus tariffs.
+  if (kind == ForecastKind::kPrices) {
+    answer["stored_as"] =
+        house->tariffs().uploaded_prices_are_spot ? "spot_plus_tariffs" : "as_given";
+  }
+  return JsonResponse(answer.dump());
 }
 
 Response GetForecast(const Context& c, const Request& request, const PathParams& params,

@@ -3,10 +3,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "service/automation.h"
 #include "api/handlers.h"
 #include "api/health.h"
 #include "api/openapi.h"
+#include "service/automation.h"
 
 namespace heatmpc::api::handlers {
 namespace {

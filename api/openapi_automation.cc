@@ -36,15 +36,34 @@ json SourcesSchema() {
   json tariffs = {
       {"type", "object"},
       {"description",
-       "a fetched price is stored as (spot + network_tariff_dkk_per_kwh[Danish local hour] + "
-       "other_dkk_per_kwh) * vat_factor, the bill's price; uploaded prices are taken as given"},
+       "a fetched price (and an uploaded one with uploaded_prices_are_spot) is stored as "
+       "(spot + network tariff[season][Danish local hour] + other_dkk_per_kwh) * vat_factor, the "
+       "bill's price; other uploaded prices are taken as given. PV sent to the grid earns the "
+       "export price of export_rule (docs/prices.md, \"The bill's price\")"},
       {"properties",
        {{"network_tariff_dkk_per_kwh",
          {{"type", "array"},
           {"items", {{"type", "number"}}},
-          {"description", "24 values by hour of the Danish local day (CET/CEST), or none"}}},
+          {"description",
+           "24 values by hour of the Danish local day (CET/CEST), or none; with a "
+           "summer tariff, the winter one (October to March)"}}},
+        {"network_tariff_summer_dkk_per_kwh",
+         {{"type", "array"},
+          {"items", {{"type", "number"}}},
+          {"description", "24 values for April to September (Tarifmodel 3.0), or none"}}},
         {"other_dkk_per_kwh", Number("electricity tax, system tariffs, supplier markup")},
-        {"vat_factor", Number("1-2 (1.25 in Denmark)")}}}};
+        {"vat_factor", Number("1-2 (1.25 in Denmark)")},
+        {"uploaded_prices_are_spot",
+         {{"type", "boolean"},
+          {"description", "uploaded prices are spot prices and get the tariffs (default false)"}}},
+        {"export_rule",
+         {{"type", "string"},
+          {"enum", {"none", "spot_minus_fee", "fixed"}},
+          {"description",
+           "what PV sent to the grid earns: nothing (default), the spot price "
+           "less export_fee_dkk_per_kwh, or export_price_dkk_per_kwh"}}},
+        {"export_fee_dkk_per_kwh", Number("spot_minus_fee: subtracted from the spot price")},
+        {"export_price_dkk_per_kwh", Number("fixed: the export price")}}}};
   return {{"type", "object"},
           {"description", "the house file's forecast_sources section (docs/house-file.md)"},
           {"properties", {{"prices", prices}, {"weather", weather}, {"tariffs", tariffs}}}};

@@ -20,7 +20,7 @@ set(core_all core/common core/house core/signals core/model core/estimation core
              core/forecast)
 set(allowed_core/common core/common)
 set(allowed_core/house core/house core/common)
-set(allowed_core/signals core/signals core/common)
+set(allowed_core/signals core/signals core/house core/common)
 set(allowed_core/model core/model core/house core/common)
 set(allowed_core/estimation core/estimation core/model core/house core/common)
 set(allowed_core/solvers core/solvers core/common)

@@ -4,7 +4,8 @@
 #
 #   common    status, units, time                        (nothing)
 #   house     the house file's in-memory form            common
-#   signals   measurements, forecasts, setpoints, plans  common
+#   signals   measurements, forecasts, setpoints, plans, house common
+#             the bill's and export prices (tariffs)
 #   model     multi-zone, single-zone, heat pump         house common, Eigen
 #   estimation EKF and KF                                model house common
 #   solvers   dense QP, Ipopt adapter and its lock, MILP common, Eigen, Ipopt and Clp (private)
@@ -37,7 +38,7 @@ endfunction()
 
 heatmpc_module(heatmpc_common common)
 heatmpc_module(heatmpc_house house DEPS heatmpc_common)
-heatmpc_module(heatmpc_signals signals DEPS heatmpc_common)
+heatmpc_module(heatmpc_signals signals DEPS heatmpc_house heatmpc_common)
 heatmpc_module(heatmpc_model model DEPS heatmpc_house heatmpc_common Eigen3::Eigen)
 heatmpc_module(heatmpc_estimation estimation DEPS heatmpc_model)
 heatmpc_module(heatmpc_solvers solvers DEPS heatmpc_common Eigen3::Eigen Threads::Threads

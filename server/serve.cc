@@ -292,6 +292,12 @@ int RunServe(const ServeOptions& o) {
   // Home automation: MQTT bridge and forecast fetchers share settings and reports with the API.
   auto automation = std::make_shared<service::Automation>(service.store());
   api_options.automation = automation;
+  // Tariffs set with PUT .../forecast-sources before a restart stay in force.
+  for (const auto& h : service.Houses()) {
+    if (automation->Origin(h->house().id) == "api") {
+      h->SetTariffs(automation->Effective(h->house()).tariffs);
+    }
+  }
   auto router = api::BuildRouter(&service, api_options);
   httplib::Server server;
   HttpOptions http;

@@ -12,6 +12,7 @@
 #include "core/control/excitation_schedule.h"
 #include "core/control/frost_safe.h"
 #include "core/control/grid_limits.h"
+#include "core/signals/tariffs.h"
 #include "service/series_catalogue.h"
 #include "service/stored_sample.h"
 #include "service/wire_grid_limits.h"
@@ -610,6 +611,22 @@ Status HouseRuntime::Rewind(int64_t to_s) {
   return Status::Ok();
 }
 
+TariffConfig HouseRuntime::tariffs() const {
+  MutexLock lock(tariffs_mutex_);
+  return tariffs_override_ ? *tariffs_override_ : house_.forecast_sources.tariffs;
+}
+
+void HouseRuntime::SetTariffs(std::optional<TariffConfig> tariffs) {
+  MutexLock lock(tariffs_mutex_);
+  tariffs_override_ = std::move(tariffs);
+}
+
+HouseConfig HouseRuntime::HouseWithTariffs() const {
+  HouseConfig house = house_;
+  house.forecast_sources.tariffs = tariffs();
+  return house;
+}
+
 ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
                                              std::vector<std::string>* left_out) const {
   ControlStepInputs in;
@@ -627,6 +644,7 @@ ControlStepInputs HouseRuntime::InputsLocked(int64_t time_s,
   // (without one the loop holds the current ones, as it always did).
   const int64_t slot_s = engine_->SlotStart(time_s);
   in.references_k = ReferencesInForce(schedule_, manual_, slot_s);
+  in.tariffs = tariffs();
   in.excitation_start_s = excitation_start_s_;
   // The grid operator's limits over the flex horizon from the slot's hour, and an hour more
   // (the loop needs the limits of every step it plans).
@@ -972,9 +990,17 @@ Status HouseRuntime::PutForecast(ForecastKind kind, const ParsedForecast& foreca
     if (Status s = check(i, p.time_s); !s.ok()) return s;
     points.push_back({p.time_s, p.outdoor_temperature_k, p.solar_irradiance_w_m2});
   }
+  // Uploaded spot prices get the house's tariffs as fetched ones do (docs/prices.md, "The
+  // bill's price"): what is stored is always the bill's price.
+  const TariffConfig tariffs = this->tariffs();
   for (size_t i = 0; i < forecast.prices.size(); ++i) {
     if (Status s = check(i, forecast.prices[i].time_s); !s.ok()) return s;
-    points.push_back({forecast.prices[i].time_s, forecast.prices[i].price_dkk_per_kwh, 0.0});
+    const double price = forecast.prices[i].price_dkk_per_kwh;
+    points.push_back({forecast.prices[i].time_s,
+                      tariffs.uploaded_prices_are_spot
+                          ? BillPriceDkkPerKwh(price, forecast.prices[i].time_s, tariffs)
+                          : price,
+                      0.0});
   }
   for (size_t i = 0; i < forecast.pv.size(); ++i) {
     if (Status s = check(i, forecast.pv[i].time_s); !s.ok()) return s;

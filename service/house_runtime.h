@@ -20,6 +20,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -99,6 +100,13 @@ class HouseRuntime {
                                                       Metrics* metrics, WorkerPool* pool);
 
   const HouseConfig& house() const { return house_; }
+  // The tariffs in force (docs/prices.md): those PUT .../forecast-sources set, else the
+  // house file's. Used for uploaded spot prices, the plan's export prices and the KPIs.
+  TariffConfig tariffs() const;
+  // Set by the forecast-sources resource (nullopt: back to the house file's).
+  void SetTariffs(std::optional<TariffConfig> tariffs);
+  // house() with the tariffs in force.
+  HouseConfig HouseWithTariffs() const;
   std::shared_ptr<const HouseSnapshot> snapshot() const;
 
   // Stores the samples, then runs the control step of each new slot a sample opens.
@@ -209,6 +217,8 @@ class HouseRuntime {
       GUARDED_BY(write_mutex_);  // house order, K, with the house time set
   ReferenceSchedule schedule_ GUARDED_BY(write_mutex_);
   std::vector<GridLimitInterval> grid_limits_pushed_ GUARDED_BY(write_mutex_);
+  mutable Mutex tariffs_mutex_;
+  std::optional<TariffConfig> tariffs_override_ GUARDED_BY(tariffs_mutex_);
   std::optional<int64_t> excitation_start_s_
       GUARDED_BY(write_mutex_);  // the stored request, if any
   ForecastBuffer forecasts_ GUARDED_BY(write_mutex_);

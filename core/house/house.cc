@@ -314,8 +314,22 @@ FieldProblems ValidateForecastSources(const ForecastSourcesConfig& f, const std:
   for (size_t i = 0; i < n.size(); ++i) {
     c.InRange(t + "/network_tariff_dkk_per_kwh/" + std::to_string(i), n[i], -5.0, 20.0);
   }
+  const std::vector<double>& summer = f.tariffs.network_tariff_summer_dkk_per_kwh;
+  if (!summer.empty() && summer.size() != 24) {
+    c.Fail(t + "/network_tariff_summer_dkk_per_kwh",
+           "must hold 24 values (one per local hour) or none");
+  }
+  for (size_t i = 0; i < summer.size(); ++i) {
+    c.InRange(t + "/network_tariff_summer_dkk_per_kwh/" + std::to_string(i), summer[i], -5.0, 20.0);
+  }
+  if (!summer.empty() && n.empty()) {
+    c.Fail(t + "/network_tariff_dkk_per_kwh",
+           "needed with a summer tariff: it is the winter tariff (October to March)");
+  }
   c.InRange(t + "/other_dkk_per_kwh", f.tariffs.other_dkk_per_kwh, -5.0, 20.0);
   c.InRange(t + "/vat_factor", f.tariffs.vat_factor, 1.0, 2.0);
+  c.InRange(t + "/export_fee_dkk_per_kwh", f.tariffs.export_fee_dkk_per_kwh, -5.0, 20.0);
+  c.InRange(t + "/export_price_dkk_per_kwh", f.tariffs.export_price_dkk_per_kwh, -5.0, 20.0);
   return problems;
 }
 

@@ -145,18 +145,41 @@ struct WeatherSourceConfig {
   double refresh_interval_s = 3600.0;   // 300-86400
 };
 
-// What the bill adds to the day-ahead price, so a fetched price is the price paid per kWh:
-//   (spot + network_tariff_dkk_per_kwh[Danish local hour] + other_dkk_per_kwh) * vat_factor.
-// An uploaded price (PUT .../forecasts/prices) is taken as given; tariffs apply only to
-// fetched prices.
+// How PV the heat pump does not use is paid for (docs/prices.md, "The bill's price"):
+// nothing (kNone: PV is free and surplus earns nothing, the behaviour before export
+// prices), the spot price less a fee (kSpotMinusFee), or a fixed price (kFixed).
+enum class ExportRule { kNone, kSpotMinusFee, kFixed };
+
+// What the bill adds to the day-ahead price, so a stored price is the price paid per kWh:
+//   import = (spot + network tariff[season][Danish local hour] + other_dkk_per_kwh) * vat_factor
+// (core/signals/tariffs.h). A fetched price is spot and gets it; an uploaded price
+// (PUT .../forecasts/prices) is taken as the bill's price unless uploaded_prices_are_spot.
+// The export price follows export_rule from the spot price, which is recovered from a
+// stored price by the inverse of the rule above.
 struct TariffConfig {
   // The grid company's tariff by hour of the Danish local day (CET/CEST), 24 values, or
-  // empty for none, DKK/kWh (e.g. 0.13 at night, 0.39 in the 17-21 peak).
+  // empty for none, DKK/kWh (e.g. 0.13 at night, 0.39 in the 17-21 peak). With a summer
+  // tariff this is the winter one (Tarifmodel 3.0: October to March).
   std::vector<double> network_tariff_dkk_per_kwh;
+  // The summer tariff (April to September, Danish local months), 24 values, or empty: the
+  // one above all year.
+  std::vector<double> network_tariff_summer_dkk_per_kwh;
   // Every per-kWh charge the same at all hours: electricity tax, the system operator's
   // tariffs, the supplier's markup, DKK/kWh.
   double other_dkk_per_kwh = 0.0;
   double vat_factor = 1.0;  // 1.25 in Denmark; 1-2
+  // Uploaded prices are spot prices: the tariffs above are added when they are stored, as
+  // for fetched ones. False: an uploaded price is the bill's price as it stands.
+  bool uploaded_prices_are_spot = false;
+  ExportRule export_rule = ExportRule::kNone;
+  double export_fee_dkk_per_kwh = 0.0;    // kSpotMinusFee: export = spot - this
+  double export_price_dkk_per_kwh = 0.0;  // kFixed: export = this
+  // Whether anything is set: a house without tariff settings plans on the stored price
+  // alone and says so in its notes.
+  bool Any() const {
+    return !network_tariff_dkk_per_kwh.empty() || !network_tariff_summer_dkk_per_kwh.empty() ||
+           other_dkk_per_kwh != 0.0 || vat_factor != 1.0 || export_rule != ExportRule::kNone;
+  }
 };
 
 struct ForecastSourcesConfig {

@@ -30,6 +30,9 @@ constexpr EnumName<HeatTracking> kHeatTrackingNames[] = {
 constexpr EnumName<UpperLayer> kUpperLayerNames[] = {{"auto", UpperLayer::kAuto},
                                                      {"single_zone", UpperLayer::kSingleZone},
                                                      {"per_room", UpperLayer::kPerRoom}};
+constexpr EnumName<ExportRule> kExportRuleNames[] = {{"none", ExportRule::kNone},
+                                                     {"spot_minus_fee", ExportRule::kSpotMinusFee},
+                                                     {"fixed", ExportRule::kFixed}};
 constexpr EnumName<PriceBeyondPublished> kPriceBeyondPublishedNames[] = {
     {"same_hour_yesterday", PriceBeyondPublished::kSameHourYesterday},
     {"forecast", PriceBeyondPublished::kForecast}};
@@ -99,6 +102,9 @@ class Reader {
   }
   void Field(const char* key, HeatTracking& value, Need need = Need::kOptional) {
     EnumField(key, value, kHeatTrackingNames, need);
+  }
+  void Field(const char* key, ExportRule& value, Need need = Need::kOptional) {
+    EnumField(key, value, kExportRuleNames, need);
   }
   void Field(const char* key, UpperLayer& value, Need need = Need::kOptional) {
     EnumField(key, value, kUpperLayerNames, need);
@@ -277,6 +283,9 @@ class Writer {
   }
   void Field(const char* key, HeatTracking& value, Need = Need::kOptional) {
     EnumField(key, value, kHeatTrackingNames);
+  }
+  void Field(const char* key, ExportRule& value, Need = Need::kOptional) {
+    EnumField(key, value, kExportRuleNames);
   }
   void Field(const char* key, UpperLayer& value, Need = Need::kOptional) {
     EnumField(key, value, kUpperLayerNames);
@@ -484,8 +493,13 @@ void VisitForecastSources(V& v, ForecastSourcesConfig& f) {
   });
   v.Section("tariffs", f.tariffs, [](auto& w, TariffConfig& t) {
     w.Field("network_tariff_dkk_per_kwh", t.network_tariff_dkk_per_kwh);
+    w.Field("network_tariff_summer_dkk_per_kwh", t.network_tariff_summer_dkk_per_kwh);
     w.Field("other_dkk_per_kwh", t.other_dkk_per_kwh);
     w.Field("vat_factor", t.vat_factor);
+    w.Field("uploaded_prices_are_spot", t.uploaded_prices_are_spot);
+    w.Field("export_rule", t.export_rule);
+    w.Field("export_fee_dkk_per_kwh", t.export_fee_dkk_per_kwh);
+    w.Field("export_price_dkk_per_kwh", t.export_price_dkk_per_kwh);
   });
 }
 

@@ -5,6 +5,7 @@
 #include "core/common/time.h"
 #include "core/io/time_series_files.h"
 #include "core/scenario/synthetic_winter.h"
+#include "core/signals/tariffs.h"
 
 namespace heatmpc {
 namespace {
@@ -67,7 +68,28 @@ StatusOr<Scenario> MeasuredMonth(const ScenarioRequest& r, const HouseConfig& ho
 
 }  // namespace
 
+namespace {
+StatusOr<Scenario> BuildScenarioFromData(const ScenarioRequest& request, const HouseConfig& house);
+}  // namespace
+
 StatusOr<Scenario> BuildScenario(const ScenarioRequest& request, const HouseConfig& house) {
+  StatusOr<Scenario> s = BuildScenarioFromData(request, house);
+  if (!s.ok()) return s;
+  // The data's prices are spot prices: a house with tariffs pays the bill's price, as the
+  // server stores a fetched one (docs/prices.md, "The bill's price").
+  const TariffConfig& tariffs = house.forecast_sources.tariffs;
+  if (tariffs.Any()) {
+    for (PricePoint& p : s->prices) {
+      p.price_dkk_per_kwh = BillPriceDkkPerKwh(p.price_dkk_per_kwh, p.time_s, tariffs);
+    }
+    s->description += "; prices with the house file's tariffs";
+  }
+  return s;
+}
+
+namespace {
+
+StatusOr<Scenario> BuildScenarioFromData(const ScenarioRequest& request, const HouseConfig& house) {
   const int rooms = static_cast<int>(house.rooms.size());
   const double default_c = house.comfort.default_reference_c;
   if (request.days < 0 || request.days > 60) return InvalidArgument("days must be in 1..60");
@@ -124,5 +146,7 @@ StatusOr<Scenario> BuildScenario(const ScenarioRequest& request, const HouseConf
   return InvalidArgument("unknown scenario '" + request.name +
                          "' (known: thesis, synthetic, dtu-2021-01, dtu-2024-12)");
 }
+
+}  // namespace
 
 }  // namespace heatmpc

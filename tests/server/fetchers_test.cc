@@ -6,7 +6,6 @@
 #include "core/common/time.h"
 #include "server/automation/fetchers/energi_data_service.h"
 #include "server/automation/fetchers/open_meteo.h"
-#include "server/automation/fetchers/tariffs.h"
 #include "tests/support/test_house.h"
 
 namespace heatmpc::cli {
@@ -21,30 +20,6 @@ std::string Fixture(const std::string& name) {
 }
 
 int64_t T(const char* iso) { return *ParseTime(iso); }
-
-TEST(Tariffs, DanishSummerTimeStartsAndEndsOnTheLastSundaysAtOneUtc) {
-  EXPECT_EQ(DanishUtcOffsetS(T("2025-03-30T00:59:59Z")), 3600);
-  EXPECT_EQ(DanishUtcOffsetS(T("2025-03-30T01:00:00Z")), 7200);
-  EXPECT_EQ(DanishUtcOffsetS(T("2025-10-26T00:59:59Z")), 7200);
-  EXPECT_EQ(DanishUtcOffsetS(T("2025-10-26T01:00:00Z")), 3600);
-  EXPECT_EQ(DanishUtcOffsetS(T("2021-01-04T12:00:00Z")), 3600);
-  EXPECT_EQ(DanishLocalHour(T("2025-10-01T15:00:00Z")), 17);
-  EXPECT_EQ(DanishLocalHour(T("2021-01-04T23:30:00Z")), 0);
-}
-
-TEST(Tariffs, BillPriceAddsTheLocalHoursTariffAndChargesThenVat) {
-  TariffConfig t;
-  t.network_tariff_dkk_per_kwh.assign(24, 0.10);
-  for (int h = 17; h < 21; ++h) t.network_tariff_dkk_per_kwh[h] = 0.40;
-  t.other_dkk_per_kwh = 0.80;
-  t.vat_factor = 1.25;
-  // 17:00 Danish summer time is 15:00 UTC: the peak tariff.
-  EXPECT_NEAR(BillPriceDkkPerKwh(0.50, T("2025-10-01T15:00:00Z"), t), (0.50 + 0.40 + 0.80) * 1.25,
-              1e-12);
-  EXPECT_NEAR(BillPriceDkkPerKwh(0.50, T("2025-10-01T14:45:00Z"), t), (0.50 + 0.10 + 0.80) * 1.25,
-              1e-12);
-  EXPECT_NEAR(BillPriceDkkPerKwh(0.50, 0, TariffConfig{}), 0.50, 1e-12);  // as given
-}
 
 TEST(EnergiDataService, QuarterHourPricesKeepTheirResolution) {
   auto prices = ParseDayAheadPrices(Fixture("eds_dayaheadprices_dk1_2025-10-01.json"), "DK1");

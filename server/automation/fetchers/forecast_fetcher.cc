@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/time.h"
+#include "core/signals/tariffs.h"
 #include "server/automation/fetchers/energi_data_service.h"
 #include "server/automation/fetchers/open_meteo.h"
-#include "server/automation/fetchers/tariffs.h"
 #include "service/wire_input.h"
 
 // Last: <resolv.h> (pulled in by httplib) defines _res, which Eigen uses as a name.

@@ -63,6 +63,41 @@ TEST(ForecastSources, EveryProblemNamesItsField) {
   EXPECT_EQ(first(WithSection({{"tariffs", {{"vat_factor", 0.5}}}})),
             "/forecast_sources/tariffs/vat_factor");
   EXPECT_EQ(first(WithSection({{"tarifs", json::object()}})), "/forecast_sources/tarifs");
+  EXPECT_EQ(first(WithSection({{"tariffs", {{"export_rule", "sell"}}}})),
+            "/forecast_sources/tariffs/export_rule");
+  EXPECT_EQ(first(WithSection({{"tariffs", {{"export_fee_dkk_per_kwh", 50}}}})),
+            "/forecast_sources/tariffs/export_fee_dkk_per_kwh");
+  EXPECT_EQ(
+      first(WithSection(
+          {{"tariffs", {{"network_tariff_summer_dkk_per_kwh", std::vector<double>(24, 0.1)}}}})),
+      "/forecast_sources/tariffs/network_tariff_dkk_per_kwh")
+      << "a summer tariff needs the winter one";
+  EXPECT_EQ(first(WithSection({{"tariffs", {{"uploaded_prices_are_spot", 1}}}})),
+            "/forecast_sources/tariffs/uploaded_prices_are_spot");
+}
+
+TEST(ForecastSources, TheSeasonalTariffAndTheExportRuleRoundTrip) {
+  json file = json::parse(HouseToJson(testing::DefaultHouse()));
+  file["forecast_sources"] = {{"tariffs",
+                               {{"network_tariff_dkk_per_kwh", std::vector<double>(24, 0.3)},
+                                {"network_tariff_summer_dkk_per_kwh", std::vector<double>(24, 0.1)},
+                                {"uploaded_prices_are_spot", true},
+                                {"export_rule", "spot_minus_fee"},
+                                {"export_fee_dkk_per_kwh", 0.05}}}};
+  HouseFileResult parsed = ParseHouseJson(file.dump());
+  ASSERT_TRUE(parsed.ok()) << parsed.problems.front().path;
+  const TariffConfig& t = parsed.house.forecast_sources.tariffs;
+  EXPECT_EQ(t.export_rule, ExportRule::kSpotMinusFee);
+  EXPECT_TRUE(t.uploaded_prices_are_spot);
+  EXPECT_TRUE(t.Any());
+  HouseFileResult again = ParseHouseJson(HouseToJson(parsed.house));
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again.house.forecast_sources.tariffs.network_tariff_summer_dkk_per_kwh,
+            std::vector<double>(24, 0.1));
+  EXPECT_EQ(again.house.forecast_sources.tariffs.export_fee_dkk_per_kwh, 0.05);
+  EXPECT_EQ(json::parse(HouseToJson(again.house))["forecast_sources"]["tariffs"]["export_rule"],
+            "spot_minus_fee");
+  EXPECT_FALSE(testing::DefaultHouse().forecast_sources.tariffs.Any()) << "no tariffs by default";
 }
 
 TEST(ForecastSources, TheSectionAloneParsesWithPointersIntoIt) {
