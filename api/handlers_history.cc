@@ -158,7 +158,7 @@ Response GetKpis(const Context& c, const Request& request, const PathParams& par
     from_s = to_s = 0;  // no history: an empty window
   }
   const double hold_max_s = 2.0 * house->house().comfort_mpc.sample_time_s;
-  auto kpis = service::ComputeKpis(c.service->store(), house->house(), from_s, to_s,
+  auto kpis = service::ComputeKpis(c.service->store(), house->HouseWithTariffs(), from_s, to_s,
                                    c.service->options().comfort_band_k, hold_max_s);
   if (!kpis.ok()) return StatusResponse(kpis.status());
   json body = service::KpisJson(*kpis, house->house());

@@ -380,6 +380,9 @@ json Schemas() {
                           {"pv_power_w", Num("PV used by the heat pump, W")},
                           {"heat_pump_on", Bool("planned on")},
                           {"price_dkk_per_kwh", Num("price, DKK/kWh")},
+                          {"export_power_w", Num("PV the heat pump leaves for the grid, W")},
+                          {"export_price_dkk_per_kwh",
+                           Num("what that earns, DKK/kWh (the house's export rule; 0 without)")},
                           {"mean_room_temperature_c", Num("predicted, C")},
                           {"mean_floor_temperature_c", Num("predicted, C")},
                           {"room_heat_power_w", [] {
@@ -396,6 +399,9 @@ json Schemas() {
        {"time_step_s", Num("s, 3600")},
        {"points", Array(Ref("BudgetPoint"))},
        {"expected_cost_dkk", Num("what the plan's grid energy costs at the forecast prices, DKK")},
+       {"export_income_dkk",
+        Num("what the plan's PV exports earn at the export prices, DKK (0 without an export "
+            "rule)")},
        {"total_cost_dkk", Num("the same as expected_cost_dkk (kept for older clients)")},
        {"tracking_cost_dkk", Num("the plan's comfort term in the flex MPC's objective, DKK")},
        {"energy_kwh", Num("planned heat-pump electric energy over the horizon, kWh")},
@@ -512,6 +518,11 @@ json Schemas() {
        {"energy_kwh", nullable(Num("heat-pump electric energy, kWh" + no_power))},
        {"grid_energy_kwh", nullable(Num("integral of max(0, electric - PV), kWh" + no_power))},
        {"cost_dkk", nullable(Num("grid energy times the price in force, DKK" + no_power))},
+       {"export_energy_kwh",
+        nullable(Num("PV sent to the grid, max(0, PV - electric), kWh; null without an export "
+                     "rule (tariffs.export_rule) or PV data"))},
+       {"export_income_dkk",
+        nullable(Num("what it earned at the export price in force, DKK; null as above"))},
        {"heat_kwh", nullable(Num("delivered heat (from supply, return and valves), kWh; null "
                                  "when the window has no delivered heat"))},
        {"pv_kwh", nullable(Num("PV energy reported, kWh; null when the window has no PV data"))},

@@ -6,6 +6,7 @@
 
 #include "core/common/units.h"
 #include "core/control/thermostat_estimate.h"
+#include "core/signals/tariffs.h"
 
 namespace heatmpc::service {
 namespace {
@@ -80,6 +81,15 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
     auto s = Held(store, house, p.name, back_s, to_s, false);
     if (!s.ok()) return s.status();
     *p.out = std::move(*s);
+  }
+  // The export price behind each stored (bill's) price, by the house's export rule.
+  const TariffConfig& tariffs = house.forecast_sources.tariffs;
+  if (tariffs.export_rule != ExportRule::kNone) {
+    h.export_price_dkk_per_kwh.time_s = h.price_dkk_per_kwh.time_s;
+    for (size_t i = 0; i < h.price_dkk_per_kwh.value.size(); ++i) {
+      h.export_price_dkk_per_kwh.value.push_back(ExportPriceForBillDkkPerKwh(
+          h.price_dkk_per_kwh.value[i], h.price_dkk_per_kwh.time_s[i], tariffs));
+    }
   }
   // The weather for the thermostat estimate: measured where the house reports it, else the
   // stored forecast; irradiance as the model's solar intensity.

@@ -96,6 +96,8 @@ json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) 
                   {"mean_room_temperature_c", CelsiusForOutput(p.mean_room_temperature_k)},
                   {"mean_floor_temperature_c", CelsiusForOutput(p.mean_floor_temperature_k)}};
     if (!p.room_heat_power_w.empty()) point["room_heat_power_w"] = p.room_heat_power_w;
+    point["export_power_w"] = p.export_power_w;
+    point["export_price_dkk_per_kwh"] = p.export_price_dkk_per_kwh;
     points.push_back(std::move(point));
   }
   // computed_at is the wall clock, as the setpoints' is; planned_at the house time.
@@ -105,6 +107,7 @@ json BudgetJson(const std::optional<BudgetPlan>& plan, int64_t computed_wall_s) 
           {"points", points},
           {"expected_cost_dkk", plan->energy_cost_dkk},
           {"total_cost_dkk", plan->energy_cost_dkk},
+          {"export_income_dkk", plan->export_income_dkk},
           {"tracking_cost_dkk", plan->tracking_cost_dkk},
           {"energy_kwh", energy_kwh},
           {"heat_kwh", heat_kwh},
@@ -185,32 +188,36 @@ json KpisJson(const Kpis& k, const HouseConfig& house) {
                   {"cost_same_hours_dkk", k.cost_while_estimated_dkk},
                   {"savings_dkk", k.thermostat_estimate_cost_dkk - k.cost_while_estimated_dkk}};
   }
-  return {{"comfort_rms_k", room_figure(k.comfort_rms_k)},
-          {"comfort_rms_mean_k", room_figure(k.comfort_rms_mean_k)},
-          {"discomfort_kh", room_figure(k.discomfort_kh)},
-          {"discomfort_cold_kh", room_figure(k.discomfort_cold_kh)},
-          {"discomfort_warm_kh", room_figure(k.discomfort_warm_kh)},
-          {"discomfort_kh_mean_room", room_figure(k.discomfort_kh_mean_room)},
-          {"discomfort_kh_worst_room", room_figure(k.discomfort_kh_worst_room)},
-          {"worst_room", has_worst ? json(house.rooms[k.worst_room].id) : json(nullptr)},
-          {"rooms", rooms},
-          {"energy_kwh", energy_figure(k.energy_kwh)},
-          {"grid_energy_kwh", energy_figure(k.grid_energy_kwh)},
-          {"cost_dkk", energy_figure(k.cost_dkk)},
-          {"heat_kwh", k.heat_known_hours > 0.0 ? json(k.heat_kwh) : json(nullptr)},
-          {"pv_kwh", k.pv_known_hours > 0.0 ? json(k.pv_kwh) : json(nullptr)},
-          {"control_steps", k.control_steps},
-          {"fallback_steps", k.fallback_steps},
-          // Starts are read off the electric power: unknown without it.
-          {"compressor_starts", energy_figure(static_cast<double>(k.compressor_starts))},
-          {"low_load_stops", k.low_load_stops_counted ? json(k.low_load_stops) : json(nullptr)},
-          {"hours", k.hours},
-          {"room_known_hours", k.room_known_hours},
-          {"energy_known_hours", k.energy_known_hours},
-          {"heat_known_hours", k.heat_known_hours},
-          {"pv_known_hours", k.pv_known_hours},
-          {"thermostat_estimate", thermostat},
-          {"comfort_band_k", k.band_k}};
+  return {
+      {"comfort_rms_k", room_figure(k.comfort_rms_k)},
+      {"comfort_rms_mean_k", room_figure(k.comfort_rms_mean_k)},
+      {"discomfort_kh", room_figure(k.discomfort_kh)},
+      {"discomfort_cold_kh", room_figure(k.discomfort_cold_kh)},
+      {"discomfort_warm_kh", room_figure(k.discomfort_warm_kh)},
+      {"discomfort_kh_mean_room", room_figure(k.discomfort_kh_mean_room)},
+      {"discomfort_kh_worst_room", room_figure(k.discomfort_kh_worst_room)},
+      {"worst_room", has_worst ? json(house.rooms[k.worst_room].id) : json(nullptr)},
+      {"rooms", rooms},
+      {"energy_kwh", energy_figure(k.energy_kwh)},
+      {"grid_energy_kwh", energy_figure(k.grid_energy_kwh)},
+      {"cost_dkk", energy_figure(k.cost_dkk)},
+      // PV sent to the grid and what it earned: null without an export rule or PV data.
+      {"export_energy_kwh", k.export_known_hours > 0.0 ? json(k.export_energy_kwh) : json(nullptr)},
+      {"export_income_dkk", k.export_known_hours > 0.0 ? json(k.export_income_dkk) : json(nullptr)},
+      {"heat_kwh", k.heat_known_hours > 0.0 ? json(k.heat_kwh) : json(nullptr)},
+      {"pv_kwh", k.pv_known_hours > 0.0 ? json(k.pv_kwh) : json(nullptr)},
+      {"control_steps", k.control_steps},
+      {"fallback_steps", k.fallback_steps},
+      // Starts are read off the electric power: unknown without it.
+      {"compressor_starts", energy_figure(static_cast<double>(k.compressor_starts))},
+      {"low_load_stops", k.low_load_stops_counted ? json(k.low_load_stops) : json(nullptr)},
+      {"hours", k.hours},
+      {"room_known_hours", k.room_known_hours},
+      {"energy_known_hours", k.energy_known_hours},
+      {"heat_known_hours", k.heat_known_hours},
+      {"pv_known_hours", k.pv_known_hours},
+      {"thermostat_estimate", thermostat},
+      {"comfort_band_k", k.band_k}};
 }
 
 json MeasurementToJson(const Measurement& m, const HouseConfig& house) {

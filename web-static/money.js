@@ -117,6 +117,7 @@ export class MoneyView {
         // known only in part is compared over those hours).
         thermostat: t && Number.isFinite(t.cost_dkk) ? t.cost_dkk : null,
         paidSameHours: t && Number.isFinite(t.cost_same_hours_dkk) ? t.cost_same_hours_dkk : null,
+        exportIncome: Number.isFinite(k.export_income_dkk) ? k.export_income_dkk : null,
       };
     });
     this.render();
@@ -166,6 +167,9 @@ export class MoneyView {
           ? ` At each day's average price it would have cost ${fmt.dkk(flat)}: heating at cheaper hours saved ${fmt.dkk(saved)}.`
           : ` At each day's average price it would have cost ${fmt.dkk(flat)}: ${fmt.dkk(-saved)} more was paid by heating at dearer hours.`;
       }
+      // PV sold apart from what heating cost (a house with an export rule, docs/prices.md).
+      const sold = known.filter((d) => d.exportIncome !== null);
+      if (sold.length) text += ` Solar power sent to the grid earned ${fmt.dkk(sold.reduce((a, d) => a + d.exportIncome, 0))}.`;
       summary.textContent = text;
     }
     this.draw();

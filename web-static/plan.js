@@ -83,6 +83,11 @@ export function renderPlan(b, charts) {
     kpiCard('From the grid', fmt.kwh(planSum(b, (p) => Math.max(0, p.grid_power_w))), { key: 'grid', title: 'Sum over the plan\'s hours' }),
     kpiCard('Heat pump on', `${fmt.integer(onHours)} h`, { key: 'on_hours' }),
   );
+  // PV the plan leaves for the grid earns the house's export price (docs/prices.md).
+  if (Number.isFinite(b.export_income_dkk) && b.export_income_dkk !== 0) {
+    totals.append(kpiCard('Solar power sold', fmt.dkk(b.export_income_dkk), {
+      key: 'export_income', title: 'PV the heat pump does not use, at the export price of the house\'s tariffs' }));
+  }
   const range = [from, to];
   drawPlan(charts.planPower, PLAN_POWER, b, range);
   drawPlan(charts.planPrice, PLAN_PRICE, b, range);

@@ -18,6 +18,7 @@
 #include "core/estimation/multizone_ekf.h"
 #include "core/estimation/single_zone_kf.h"
 #include "core/model/heat_pump_model.h"
+#include "core/signals/tariffs.h"
 
 namespace heatmpc {
 
@@ -403,6 +404,20 @@ void ControlLoop::Impl::Replan(int64_t hour, const ControlStepInputs& in, bool s
   }
   req.price_dkk_per_kwh = prices.values;
   req.pv_power_w = pv.values;
+  // Import and export apart (docs/flex-mpc.md): the stored price is the bill's; PV sent to
+  // the grid earns the house's export rule on the spot price behind it.
+  const TariffConfig& tariffs = in.tariffs ? *in.tariffs : house.forecast_sources.tariffs;
+  if (tariffs.export_rule != ExportRule::kNone) {
+    for (int h = 0; h < horizon; ++h) {
+      req.export_price_dkk_per_kwh.push_back(
+          ExportPriceForBillDkkPerKwh(req.price_dkk_per_kwh[h], times[h], tariffs));
+    }
+  }
+  if (!tariffs.Any()) {
+    out->notes.push_back(
+        "no tariffs in the house file: prices planned as stored, PV sent to the grid earns "
+        "nothing");
+  }
   const double mean_ref = MeanReferenceK(in.references_k);
   // Eq. 9.15 compares y at the end of hour h with reference_k[h]: the one in force then.
   for (int h = 0; h < horizon; ++h) {

@@ -87,6 +87,9 @@ struct ControlStepInputs {
   // a cap the supply is lowered until the heat pump model's electric power fits it (off
   // when the cap is below its minimum); the flex MPC plans with both. Empty: no limits.
   std::vector<GridLimitInterval> grid_limits;
+  // The tariffs in force (docs/prices.md, "The bill's price"): the export prices of the
+  // flex layer follow them. None: the house file's.
+  std::optional<TariffConfig> tariffs;
 };
 
 struct ControlStepResult {

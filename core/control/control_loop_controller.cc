@@ -15,7 +15,8 @@ Setpoints ControlLoopController::Step(int64_t time_s, const Measurement& latest,
                        .references_k = references_k,
                        .reference_trajectory_k = std::move(upcoming_k_),
                        .excitation_start_s = excitation_start_s_,
-                       .grid_limits = grid_limits_};
+                       .grid_limits = grid_limits_,
+                       .tariffs = std::nullopt};
   upcoming_k_.clear();
   StatusOr<ControlStepResult> result = loop_->Step(in, &state_);
   if (result.ok()) return result->setpoints;

@@ -1,5 +1,6 @@
 // Text form of ControlLoopState: one "key value..." line per field, doubles as C99 hex
 // floats so that decoding gives back the same bits, strings percent-escaped.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -106,6 +107,12 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
         << static_cast<int>(p.outcome) << " " << Hex(p.solve_time_ms) << " " << Escape(p.source)
         << " " << p.points.size() << " " << Hex(p.baseline_energy_kwh) << " "
         << Hex(p.baseline_cost_dkk) << "\n";
+    // Export (states written before export prices have none of these lines).
+    const bool exports = p.export_income_dkk != 0.0 ||
+                         std::any_of(p.points.begin(), p.points.end(), [](const BudgetPoint& b) {
+                           return b.export_price_dkk_per_kwh != 0.0 || b.export_power_w != 0.0;
+                         });
+    if (exports) out << "plan_export " << Hex(p.export_income_dkk) << "\n";
     for (const BudgetPoint& b : p.points) {
       out << "point " << b.time_s << " " << Hex(b.heat_power_w) << " " << Hex(b.electric_power_w)
           << " " << Hex(b.grid_power_w) << " " << Hex(b.pv_power_w) << " "
@@ -117,6 +124,10 @@ std::string EncodeControlLoopState(const ControlLoopState& s) {
         for (double q : b.room_heat_power_w) out << " " << Hex(q);
       }
       out << "\n";
+      if (exports) {
+        out << "point_export " << Hex(b.export_power_w) << " " << Hex(b.export_price_dkk_per_kwh)
+            << "\n";
+      }
     }
   }
   // Did the house follow (core/control/following.h): one line per actuator judged so far.
@@ -200,6 +211,14 @@ StatusOr<ControlLoopState> DecodeControlLoopState(const std::string& text) {
         return bad(key);
       }
       s.plan = std::move(p);
+    } else if (key == "plan_export") {
+      if (!s.plan || !ParseDouble(fields, &s.plan->export_income_dkk)) return bad(key);
+    } else if (key == "point_export") {
+      if (!s.plan || s.plan->points.empty() ||
+          !ParseDouble(fields, &s.plan->points.back().export_power_w) ||
+          !ParseDouble(fields, &s.plan->points.back().export_price_dkk_per_kwh)) {
+        return bad(key);
+      }
     } else if (key == "point") {
       if (!s.plan) return bad(key);
       BudgetPoint b;

@@ -25,7 +25,13 @@ struct FlexMpcInput {
   std::vector<double> solar_intensity;        // I_s = G / 1000 W/m2, dimensionless
   std::vector<double> price_dkk_per_kwh;      // may be negative (see docs/flex-mpc.md)
   std::vector<double> pv_power_w;             // P_pv forecast, W, >= 0
-  std::vector<double> reference_k;            // area-weighted mean room reference, K
+  // What a kWh of PV sent to the grid earns per step, DKK/kWh (the house's export rule,
+  // core/signals/tariffs.h). Empty: nothing, PV the heat pump does not use is lost (the
+  // behaviour before export prices). With it the grid balance has import and export apart
+  // (docs/flex-mpc.md, "Import and export"): a kWh of PV used for heating costs what it
+  // would have earned.
+  std::vector<double> export_price_dkk_per_kwh;
+  std::vector<double> reference_k;  // area-weighted mean room reference, K
   // Heat into the room air besides the modelled gains, W, held over the horizon: the KF's
   // disturbance estimate (offset-free MPC; 0 without one).
   double heat_disturbance_w = 0.0;
@@ -73,15 +79,17 @@ struct FlexMpcSolveOptions {
 
 // The plan for one step.
 struct FlexHourPlan {
-  bool heat_pump_on = false;             // delta_hp (eq. 9.4)
-  double heat_power_w = 0.0;             // P_h, heat into the floor
-  double electric_power_w = 0.0;         // P_e, the least that delivers P_h (eq. 4.22)
-  double grid_power_w = 0.0;             // P_grid = max(P_e - P_pv, 0) (eq. 9.28)
-  double pv_used_w = 0.0;                // min(P_e, P_pv)
-  double price_dkk_per_kwh = 0.0;        // the forecast price as given
-  double mean_room_temperature_k = 0.0;  // predicted T_r at the end of the step
-  double floor_temperature_k = 0.0;      // predicted T_f at the end of the step
-  double reference_k = 0.0;              // the reference it was tracked against
+  bool heat_pump_on = false;              // delta_hp (eq. 9.4)
+  double heat_power_w = 0.0;              // P_h, heat into the floor
+  double electric_power_w = 0.0;          // P_e, the least that delivers P_h (eq. 4.22)
+  double grid_power_w = 0.0;              // P_grid = max(P_e - P_pv, 0) (eq. 9.28)
+  double pv_used_w = 0.0;                 // min(P_e, P_pv)
+  double export_power_w = 0.0;            // max(P_pv - P_e, 0): PV sent to the grid
+  double export_price_dkk_per_kwh = 0.0;  // what it earns (0 without an export price)
+  double price_dkk_per_kwh = 0.0;         // the forecast price as given
+  double mean_room_temperature_k = 0.0;   // predicted T_r at the end of the step
+  double floor_temperature_k = 0.0;       // predicted T_f at the end of the step
+  double reference_k = 0.0;               // the reference it was tracked against
 };
 
 struct FlexMpcResult {
@@ -94,6 +102,8 @@ struct FlexMpcResult {
   double start_cost_dkk = 0.0;     // start_cost_dkk per compressor start planned
   double terminal_slack_k = 0.0;   // gamma = |y_H - r_H|
   double energy_cost_dkk = 0.0;    // money: sum price * P_grid * step at the given prices
+  // PV sent to the grid times its export price, summed over the plan, DKK (0 without one).
+  double export_income_dkk = 0.0;
   // The plan's estimate of a thermostat over the same horizon (EstimateSteadyThermostat):
   // electricity, kWh, and money at the given prices, DKK.
   double baseline_energy_kwh = 0.0;

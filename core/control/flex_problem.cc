@@ -276,6 +276,12 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
   for (double pv : input.pv_power_w) {
     if (pv < 0.0) return InvalidArgument("pv_power_w must be >= 0");
   }
+  if (!input.export_price_dkk_per_kwh.empty()) {
+    if (Status s = check_size(input.export_price_dkk_per_kwh, "export_price_dkk_per_kwh");
+        !s.ok()) {
+      return s;
+    }
+  }
   for (double t : input.ambient_temperature_k) {
     if (t <= 0.0) return InvalidArgument("ambient_temperature_k must be in kelvin (> 0)");
   }
@@ -313,7 +319,13 @@ StatusOr<FlexProblem> BuildFlexProblem(const HouseConfig& house, const SingleZon
     d.cop_carnot = supply_k / std::max(supply_k - input.ambient_temperature_k[j], kMinimumLiftK);
     d.pv_kw = input.pv_power_w[j] / 1000.0;
     d.price_dkk_per_kwh = input.price_dkk_per_kwh[j];
-    d.grid_cost_dkk_per_kw = std::max(d.price_dkk_per_kwh, 0.0) * p.step_h;
+    const double import_dkk_per_kwh = std::max(d.price_dkk_per_kwh, 0.0);
+    d.export_price_dkk_per_kwh =
+        input.export_price_dkk_per_kwh.empty()
+            ? 0.0
+            : std::clamp(input.export_price_dkk_per_kwh[j], 0.0, import_dkk_per_kwh);
+    d.grid_cost_dkk_per_kw = (import_dkk_per_kwh - d.export_price_dkk_per_kwh) * p.step_h;
+    d.electric_cost_dkk_per_kw = d.export_price_dkk_per_kwh * p.step_h;
     d.reference_k = input.reference_k[j];
   }
   const std::vector<bool> forced_off =
@@ -417,6 +429,8 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
     plan.electric_power_w = electric * 1000.0;
     plan.grid_power_w = grid * 1000.0;
     plan.pv_used_w = std::min(electric, d.pv_kw) * 1000.0;
+    plan.export_power_w = std::max(d.pv_kw - electric, 0.0) * 1000.0;
+    plan.export_price_dkk_per_kwh = d.export_price_dkk_per_kwh;
     plan.price_dkk_per_kwh = d.price_dkk_per_kwh;
     plan.reference_k = d.reference_k;
     x = model.Step(x, plan.heat_power_w,
@@ -429,7 +443,9 @@ FlexMpcResult EvaluateFlexPlan(const FlexProblem& problem, const SingleZoneModel
     r.tracking_cost_dkk += problem.tracking_weight_dkk_per_k2 * error * error;
     r.grid_energy_kwh += grid * problem.step_h;
     r.energy_cost_dkk += d.price_dkk_per_kwh * grid * problem.step_h;
-    r.objective_dkk += d.grid_cost_dkk_per_kw * grid;
+    r.export_income_dkk +=
+        d.export_price_dkk_per_kwh * std::max(d.pv_kw - electric, 0.0) * problem.step_h;
+    r.objective_dkk += d.grid_cost_dkk_per_kw * grid + d.electric_cost_dkk_per_kw * electric;
   }
   const double terminal_error =
       r.hours.back().mean_room_temperature_k - problem.hours.back().reference_k;

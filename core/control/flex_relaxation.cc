@@ -129,7 +129,10 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
   Eigen::LLT<Eigen::MatrixXd> schur_llt;
   auto objective = [&]() {
     double f = 0.5 * u.dot(q_aa * u) + q_a.dot(u) + p.constant_dkk;
-    for (const Step& st : steps) f += p.hours[st.hour].grid_cost_dkk_per_kw * st.z(2);
+    for (const Step& st : steps) {
+      f += p.hours[st.hour].grid_cost_dkk_per_kw * st.z(2) +
+           p.hours[st.hour].electric_cost_dkk_per_kw * st.z(1);
+    }
     return f;
   };
 
@@ -172,7 +175,8 @@ FlexRelaxationResult SolveFlexRelaxation(const FlexProblem& p, const std::vector
     for (int a = 0; a < n; ++a) {
       Step& st = steps[a];
       EvaluateConstraints(p, &st);
-      st.rd = Vec4(grad_u(a), 0.0, p.hours[st.hour].grid_cost_dkk_per_kw, 0.0);
+      st.rd = Vec4(grad_u(a), p.hours[st.hour].electric_cost_dkk_per_kw,
+                   p.hours[st.hour].grid_cost_dkk_per_kw, 0.0);
       for (int i = 0; i < st.m; ++i) {
         st.rd -= st.lambda[i] * st.grad[i];
         st.rp[i] = st.c[i] - st.s[i];

@@ -17,6 +17,7 @@ BudgetPlan PlanFromResult(const FlexMpcResult& result, int64_t hour_start_s, dou
   BudgetPlan plan;
   plan.time_step_s = step_s;
   plan.energy_cost_dkk = result.energy_cost_dkk;
+  plan.export_income_dkk = result.export_income_dkk;
   plan.tracking_cost_dkk = result.tracking_cost_dkk;
   plan.baseline_energy_kwh = result.baseline_energy_kwh;
   plan.baseline_cost_dkk = result.baseline_cost_dkk;
@@ -32,6 +33,8 @@ BudgetPlan PlanFromResult(const FlexMpcResult& result, int64_t hour_start_s, dou
     p.pv_power_w = h.pv_used_w;
     p.heat_pump_on = h.heat_pump_on;
     p.price_dkk_per_kwh = h.price_dkk_per_kwh;
+    p.export_power_w = h.export_power_w;
+    p.export_price_dkk_per_kwh = h.export_price_dkk_per_kwh;
     p.mean_room_temperature_k = h.mean_room_temperature_k;  // at the end of the hour
     p.mean_floor_temperature_k = h.floor_temperature_k;
     plan.points.push_back(p);

@@ -133,7 +133,8 @@ StatusOr<RoomPlanMpc::Built> RoomPlanMpc::BuildWithLayout(const RoomPlanInput& i
     const FlexHourData& hd = fp->hours[j];
     const double lo = feasible[j][0] ? 0.0 : 1.0, hi = feasible[j][1] ? 1.0 : 0.0;
     L->on[j] = p.AddColumn(lo, hi, 0.0, true);
-    L->electric[j] = p.AddColumn(0.0, std::max(0.0, hd.electric_max_kw), 0.0);
+    L->electric[j] =
+        p.AddColumn(0.0, std::max(0.0, hd.electric_max_kw), hd.electric_cost_dkk_per_kw);
     L->grid[j] = p.AddColumn(0.0, kMilpInfinity, hd.grid_cost_dkk_per_kw);
     if (fp->start_cost_dkk > 0.0) L->start[j] = p.AddColumn(0.0, 1.0, fp->start_cost_dkk);
     for (int i = 0; i < n; ++i) {
@@ -347,11 +348,14 @@ StatusOr<RoomPlanResult> RoomPlanMpc::Solve(const RoomPlanInput& input,
     h.electric_power_w = electric_kw * 1000.0;
     h.grid_power_w = std::max(0.0, electric_kw - fp.hours[j].pv_kw) * 1000.0;
     h.pv_used_w = std::min(electric_kw, fp.hours[j].pv_kw) * 1000.0;
+    h.export_power_w = std::max(fp.hours[j].pv_kw - electric_kw, 0.0) * 1000.0;
+    h.export_price_dkk_per_kwh = fp.hours[j].export_price_dkk_per_kwh;
     h.price_dkk_per_kwh = fp.hours[j].price_dkk_per_kwh;
     h.mean_room_temperature_k = model_.area_weights().dot(state.tail(n));
     h.floor_temperature_k = model_.area_weights().dot(state.head(n));
     h.reference_k = model_.area_weights().dot(input.room_reference_k.col(j));
     r.energy_cost_dkk += h.price_dkk_per_kwh * h.grid_power_w / 1000.0 * fp.step_h;
+    r.export_income_dkk += h.export_price_dkk_per_kwh * h.export_power_w / 1000.0 * fp.step_h;
     r.grid_energy_kwh += h.grid_power_w / 1000.0 * fp.step_h;
     r.hours.push_back(h);
   }

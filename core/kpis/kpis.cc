@@ -93,6 +93,13 @@ void KpiAccumulator::AddInterval(const KpiInterval& in) {
       kpis_.cost_dkk += in.price_dkk_per_kwh * KilowattHoursFromWattSeconds(grid_w * dt);
     }
   }
+  if (Known(in.electric_power_w) && Known(in.pv_power_w) && Known(in.export_price_dkk_per_kwh)) {
+    const double export_w = std::max(0.0, in.pv_power_w - in.electric_power_w);
+    export_known_s_ += dt;
+    kpis_.export_energy_kwh += KilowattHoursFromWattSeconds(export_w * dt);
+    kpis_.export_income_dkk +=
+        in.export_price_dkk_per_kwh * KilowattHoursFromWattSeconds(export_w * dt);
+  }
   if (options_.thermostat_electric_w && Known(in.electric_power_w) &&
       Known(in.ambient_temperature_k)) {
     double mean_reference_k = 0.0;
@@ -168,6 +175,7 @@ Kpis KpiAccumulator::Finish() const {
   k.heat_known_hours = heat_known_s_ / kSecondsPerHour;
   k.pv_known_hours = pv_known_s_ / kSecondsPerHour;
   k.thermostat_estimate_known_hours = estimate_known_s_ / kSecondsPerHour;
+  k.export_known_hours = export_known_s_ / kSecondsPerHour;
   k.step_ms_median = NearestRankPercentile(step_ms_, 0.5);
   k.step_ms_p99 = NearestRankPercentile(step_ms_, 0.99);
   k.step_ms_max = step_ms_.empty() ? 0.0 : *std::max_element(step_ms_.begin(), step_ms_.end());
@@ -187,6 +195,7 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
     AddChangePoints(*s, h.hold_max_s, from_s, to_s, &cuts);
   }
   AddChangePoints(h.price_dkk_per_kwh, h.price_hold_max_s, from_s, to_s, &cuts);
+  AddChangePoints(h.export_price_dkk_per_kwh, h.price_hold_max_s, from_s, to_s, &cuts);
   for (const HeldSeries* s : {&h.ambient_temperature_k, &h.solar_intensity}) {
     AddChangePoints(*s, h.hold_max_s, from_s, to_s, &cuts);
   }
@@ -209,7 +218,8 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
     }
   }
   HeldCursor electric(h.electric_power_w, h.hold_max_s), pv(h.pv_power_w, h.hold_max_s),
-      heat(h.heat_power_w, h.hold_max_s), price(h.price_dkk_per_kwh, h.price_hold_max_s);
+      heat(h.heat_power_w, h.hold_max_s), price(h.price_dkk_per_kwh, h.price_hold_max_s),
+      export_price(h.export_price_dkk_per_kwh, h.price_hold_max_s);
   HeldCursor ambient(h.ambient_temperature_k, h.hold_max_s),
       ambient_forecast(h.forecast_ambient_temperature_k, h.weather_forecast_hold_max_s),
       solar(h.solar_intensity, h.hold_max_s),
@@ -234,6 +244,7 @@ void AccumulateHistory(const KpiHistory& h, int64_t from_s, int64_t to_s,
                    heat.At(t),
                    price.At(t)};
     in.start_time_s = t;
+    in.export_price_dkk_per_kwh = export_price.At(t);
     in.ambient_temperature_k = measured_or_forecast(ambient, ambient_forecast, t);
     in.solar_intensity = measured_or_forecast(solar, solar_forecast, t);
     accumulator->AddInterval(in);

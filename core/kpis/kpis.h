@@ -17,6 +17,9 @@
 //   the same hours (KpiOptions::thermostat_electric_w, a steady-state estimate from the
 //   house file: core/control/thermostat_estimate.h), where the ambient temperature, every
 //   reference and the electric power are known; grid import and money as above.
+// * export_energy_kwh, export_income_dkk: PV sent to the grid, max(P_pv - P_e, 0), and
+//   what it earned at the export price in force (the house's export rule), where the
+//   electric power, the PV and an export price are known.
 // * Counts: control steps, fallback steps, compressor starts, low-load stops (the compressor
 //   stopping on its own at low load), and, from simulations, commanded starts and restarts
 //   the plant refused inside its minimum off-time.
@@ -71,6 +74,9 @@ struct Kpis {
   double grid_energy_kwh = 0.0;
   double pv_kwh = 0.0;
   double cost_dkk = 0.0;
+  double export_energy_kwh = 0.0;
+  double export_income_dkk = 0.0;
+  double export_known_hours = 0.0;  // hours with power, PV and an export price known
   // The thermostat estimate over the hours it was known (thermostat_estimate_known_hours,
   // always inside energy_known_hours): electricity, grid import and money at the same
   // prices. Savings = thermostat_estimate_cost_dkk - cost_dkk over those hours.
@@ -114,6 +120,8 @@ struct KpiInterval {
   double pv_power_w = 0.0;  // NaN: taken as 0 (no PV reported)
   double heat_power_w = 0.0;
   double price_dkk_per_kwh = 0.0;  // NaN: no cost for the interval
+  // What PV sent to the grid earns, DKK/kWh (NaN: no export price, no export figures).
+  double export_price_dkk_per_kwh = std::numeric_limits<double>::quiet_NaN();
   // For the thermostat estimate (NaN: unknown, no estimate; solar unknown counts as 0).
   int64_t start_time_s = 0;
   double ambient_temperature_k = std::numeric_limits<double>::quiet_NaN();
@@ -144,7 +152,7 @@ class KpiAccumulator {
   double room_squared_k2s_ = 0.0, room_known_s_ = 0.0;
   double mean_squared_k2s_ = 0.0, mean_known_s_ = 0.0;
   double time_s_ = 0.0, energy_known_s_ = 0.0, heat_known_s_ = 0.0, pv_known_s_ = 0.0;
-  double estimate_known_s_ = 0.0;
+  double estimate_known_s_ = 0.0, export_known_s_ = 0.0;
   std::vector<double> step_ms_;
 };
 
@@ -160,6 +168,9 @@ struct KpiHistory {
   std::vector<HeldSeries> room_temperature_k;  // one per room
   std::vector<HeldSeries> reference_k;         // one per room
   HeldSeries electric_power_w, pv_power_w, heat_power_w, price_dkk_per_kwh;
+  // The export price at each price point (empty: the house has no export rule), held as
+  // the price is.
+  HeldSeries export_price_dkk_per_kwh;
   // For the thermostat estimate: the measured outdoor temperature (K) and solar intensity
   // where known, else the weather forecast's (held weather_forecast_hold_max_s).
   HeldSeries ambient_temperature_k, forecast_ambient_temperature_k;

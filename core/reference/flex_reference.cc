@@ -64,7 +64,15 @@ class FlexNlp {
       const double ambient_k = std::min(input.ambient_temperature_k[j], supply_k - 5.0);
       cop_.push_back(*HeatPumpModel::CarnotCop(supply_k, ambient_k));
       heat_min_kw_.push_back(pump.MinHeatPowerW(cop_.back()) / 1000.0);
-      price_.push_back(std::max(input.price_dkk_per_kwh[j], 0.0) * step_h);
+      // Import and export apart (docs/flex-mpc.md): p_i g - p_x (P_pv - e + g) with the
+      // export price at most the import price, written here as the money on g and on e.
+      const double import_price = std::max(input.price_dkk_per_kwh[j], 0.0);
+      const double export_price =
+          input.export_price_dkk_per_kwh.empty()
+              ? 0.0
+              : std::clamp(input.export_price_dkk_per_kwh[j], 0.0, import_price);
+      price_.push_back((import_price - export_price) * step_h);
+      electric_price_.push_back(export_price * step_h);
     }
     k0_ = hp.k0_w / 1000.0;
     c0_ = hp.c0_w / 1000.0;
@@ -171,7 +179,7 @@ class FlexNlp {
     double f = 0.0;
     for (int j = 0; j < h_; ++j) {
       const double err = x[V(j, kTr)] - input_.reference_k[j];
-      f += w_track_ * err * err + price_[j] * x[V(j, kG)];
+      f += w_track_ * err * err + price_[j] * x[V(j, kG)] + electric_price_[j] * x[V(j, kE)];
     }
     const double err = x[V(h_ - 1, kTr)] - input_.reference_k[h_ - 1];
     return f + w_terminal_ * err * err;
@@ -181,6 +189,7 @@ class FlexNlp {
     for (int j = 0; j < h_; ++j) {
       g[V(j, kTr)] = 2.0 * w_track_ * (x[V(j, kTr)] - input_.reference_k[j]);
       g[V(j, kG)] = price_[j];
+      g[V(j, kE)] = electric_price_[j];
     }
     g[V(h_ - 1, kTr)] += 2.0 * w_terminal_ * (x[V(h_ - 1, kTr)] - input_.reference_k[h_ - 1]);
   }
@@ -294,7 +303,7 @@ class FlexNlp {
 
   const FlexMpcInput& input_;
   int h_;
-  std::vector<double> cop_, heat_min_kw_, price_, step_e_max_;
+  std::vector<double> cop_, heat_min_kw_, price_, electric_price_, step_e_max_;
   std::vector<bool> off_;
   double k0_ = 0, c0_ = 0, c1_ = 0, c2_ = 0, e_min_ = 0, e_max_ = 0, w_track_ = 0, w_terminal_ = 0;
   std::vector<int8_t> fixed_;

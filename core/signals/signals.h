@@ -128,6 +128,10 @@ struct BudgetPoint {
   // The per-room plan's heat into each room's floor, W, in house order (empty for a plan of
   // the mean room).
   std::vector<double> room_heat_power_w;
+  // PV the heat pump leaves for the grid, W, and what it earns, DKK/kWh (0 without an
+  // export price: the house's tariffs, core/signals/tariffs.h).
+  double export_power_w = 0.0;
+  double export_price_dkk_per_kwh = 0.0;
 };
 
 // The latest hourly plan: the heat budget the comfort MPC follows.
@@ -136,6 +140,7 @@ struct BudgetPlan {
   double time_step_s = 3600.0;
   std::vector<BudgetPoint> points;
   double energy_cost_dkk = 0.0;    // what the plan's grid energy costs at the given prices
+  double export_income_dkk = 0.0;  // what its PV exports earn (0 without an export price)
   double tracking_cost_dkk = 0.0;  // its comfort term (sum Q (y - r)^2), DKK
   // The planner's own estimate of a thermostat over the same horizon: electricity, kWh,
   // and what it would cost, DKK. An estimate for people comparing, not a measurement.

@@ -9,6 +9,7 @@
 #include "core/common/units.h"
 #include "core/control/grid_limits.h"
 #include "core/control/thermostat_estimate.h"
+#include "core/signals/tariffs.h"
 
 namespace heatmpc {
 
@@ -116,6 +117,10 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
     const double price = PriceAt(scenario.prices, t);
     KpiInterval interval{r.step_s, &room_k, &ref_k, r.electric_w, r.pv_w, r.heat_w, price};
     interval.start_time_s = t;
+    if (house.forecast_sources.tariffs.export_rule != ExportRule::kNone) {
+      interval.export_price_dkk_per_kwh =
+          ExportPriceForBillDkkPerKwh(price, t, house.forecast_sources.tariffs);
+    }
     interval.ambient_temperature_k = w.outdoor_temperature_k;
     interval.solar_intensity = w.solar_irradiance_w_m2 / house.solar.irradiance_full_scale_w_m2;
     kpis.AddInterval(interval);

@@ -466,7 +466,7 @@ void MqttBridge::PublishHouse(const std::shared_ptr<service::HouseRuntime>& runt
         step_s == 0 ? 0
                     : std::min(from_s + 86400,
                                step_s + static_cast<int64_t>(config.comfort_mpc.sample_time_s));
-    auto kpis = service::ComputeKpis(service_->store(), config, from_s, to_s,
+    auto kpis = service::ComputeKpis(service_->store(), house.HouseWithTariffs(), from_s, to_s,
                                      service_->options().comfort_band_k,
                                      2.0 * config.comfort_mpc.sample_time_s);
     if (kpis.ok()) {

@@ -223,6 +223,7 @@ TEST_F(ApiRoutes, HistoryJsonCsvAndKpis) {
   EXPECT_TRUE(k["low_load_stops"].is_null()) << "measured data cannot tell them";
   EXPECT_EQ(k["heat_known_hours"], 0.0);
   EXPECT_TRUE(k["thermostat_estimate"].is_null()) << "no outdoor temperature, measured or forecast";
+  EXPECT_TRUE(k["export_income_dkk"].is_null()) << "no export rule";
   // A window with no data at all knows no energy and no starts either.
   const nlohmann::json empty =
       Json(Call("GET", kH + "/kpis?from=2021-01-05T00:00:00Z&to=2021-01-05T01:00:00Z"));
@@ -259,6 +260,40 @@ TEST_F(ApiRoutes, KpisCompareThePastWithTheThermostatEstimateAtTheSamePrices) {
   EXPECT_NEAR(t["cost_same_hours_dkk"].get<double>(), 2.0 * 1.0 * 0.5, 1e-9) << "1000 W";
   EXPECT_NEAR(t["savings_dkk"].get<double>(),
               t["cost_dkk"].get<double>() - t["cost_same_hours_dkk"].get<double>(), 1e-12);
+}
+
+// The bill's price and export (docs/prices.md): with tariffs whose uploads are spot prices,
+// the stored price is the bill's, and PV the heat pump leaves for the grid earns the spot
+// price behind it less the fee, counted apart from the cost.
+TEST_F(ApiRoutes, SpotUploadsGetTheTariffsAndPvExportsEarnTheExportPrice) {
+  const nlohmann::json sources = {{"tariffs",
+                                   {{"network_tariff_dkk_per_kwh", std::vector<double>(24, 0.2)},
+                                    {"other_dkk_per_kwh", 0.9},
+                                    {"vat_factor", 1.25},
+                                    {"uploaded_prices_are_spot", true},
+                                    {"export_rule", "spot_minus_fee"},
+                                    {"export_fee_dkk_per_kwh", 0.1}}}};
+  ASSERT_EQ(Call("PUT", kH + "/forecast-sources", sources.dump()).status, 200);
+  api::Response put =
+      Call("PUT", kH + "/forecasts/prices",
+           R"({"points":[{"time":"2021-01-04T00:00:00Z","price_dkk_per_kwh":0.5}]})");
+  ASSERT_EQ(put.status, 200) << put.body;
+  EXPECT_EQ(Json(put)["stored_as"], "spot_plus_tariffs");
+  const nlohmann::json stored =
+      Json(Call("GET", kH + "/forecasts/prices?from=2021-01-04T00:00:00Z"));
+  ASSERT_EQ(stored["points"].size(), 1u);
+  EXPECT_NEAR(stored["points"][0]["price_dkk_per_kwh"].get<double>(), (0.5 + 0.2 + 0.9) * 1.25,
+              1e-12);
+  for (int64_t t : {kT0, kT0 + 900}) {
+    nlohmann::json sample = nlohmann::json::parse(Sample(t, 21.0));
+    sample["pv_power_w"] = 1500.0;  // 1000 W to the heat pump, 500 W to the grid
+    ASSERT_EQ(Call("POST", kH + "/measurements", sample.dump()).status, 200);
+  }
+  const nlohmann::json k =
+      Json(Call("GET", kH + "/kpis?from=2021-01-04T00:00:00Z&to=2021-01-04T00:30:00Z"));
+  EXPECT_NEAR(k["export_energy_kwh"].get<double>(), 0.25, 1e-9);
+  EXPECT_NEAR(k["export_income_dkk"].get<double>(), 0.25 * (0.5 - 0.1), 1e-9);
+  EXPECT_NEAR(k["cost_dkk"].get<double>(), 0.0, 1e-12) << "nothing bought";
 }
 
 // The catalogue says how long a point counts for: the dashboard breaks lines where the

@@ -96,8 +96,19 @@ struct FlexHourData {
   bool forced_off = false;
   double pv_kw = 0.0;
   double price_dkk_per_kwh = 0.0;  // as given
-  // What the optimiser charges per kW of grid power held one step: max(price, 0) * step_h.
+  // The export price the optimiser uses: the given one in [0, max(price, 0)] (a plan never
+  // buys to sell; a negative export price counts as 0, as a negative import price does, so
+  // the heat pump's electricity never has a negative cost and the relaxation stays a bound
+  // the evaluated plans attain), DKK/kWh; 0 without export prices.
+  double export_price_dkk_per_kwh = 0.0;
+  // What the optimiser charges per kW held one step (docs/flex-mpc.md, "Import and export"):
+  // with import g >= max(P_e - P_pv, 0) and export x = P_pv - P_e + g, the money
+  // p_i g - p_x x is (p_i - p_x) g + p_x P_e less the constant p_x P_pv, so
+  //   grid:     (max(price, 0) - export) * step_h
+  //   electric: export * step_h
+  // and p_i >= p_x makes the least import optimal: exact, export never above the PV.
   double grid_cost_dkk_per_kw = 0.0;
+  double electric_cost_dkk_per_kw = 0.0;
   double reference_k = 0.0;
 };
 

@@ -136,10 +136,21 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   BudgetPlan plan;
   plan.computed_at_s = kT0;
   // The second point as a per-room plan makes it: heat per room.
-  plan.points = {
-      {kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5, {}},
-      {kT0 + 3600, 900.0, 300.0, 300.0, 0.0, true, 0.7, 294.1, 296.4, {600.5, 0.0, 299.5}}};
+  plan.points = {{kT0, 2000.5, 600.25, 300.0, 300.25, true, 0.62, 294.0, 296.5, {}, 0.0, 0.55},
+                 {kT0 + 3600,
+                  900.0,
+                  300.0,
+                  300.0,
+                  0.0,
+                  true,
+                  0.7,
+                  294.1,
+                  296.4,
+                  {600.5, 0.0, 299.5},
+                  420.125,
+                  0.6}};
   plan.energy_cost_dkk = 12.5;
+  plan.export_income_dkk = 0.25;
   plan.tracking_cost_dkk = 3.25;
   plan.outcome = SolveOutcome::kBudgetReached;
   plan.solve_time_ms = 4.5;
@@ -163,6 +174,10 @@ TEST(ControlLoop, StateRoundTripsExactlyAndResumesIdentically) {
   auto restored = DecodeControlLoopState(text);
   ASSERT_TRUE(restored.ok()) << restored.status().message();
   EXPECT_EQ(EncodeControlLoopState(*restored), text);
+  ASSERT_TRUE(restored->plan.has_value());
+  EXPECT_EQ(restored->plan->export_income_dkk, 0.25);
+  EXPECT_EQ(restored->plan->points[1].export_power_w, 420.125);
+  EXPECT_EQ(restored->plan->points[0].export_price_dkk_per_kwh, 0.55);
   ASSERT_EQ(restored->following.actuators.size(), 2u);
   EXPECT_EQ(restored->following.actuators[0].reason, stuck.reason);
   EXPECT_EQ(restored->following.actuators[0].mismatch_since_s, kT0 + 900);
@@ -579,6 +594,42 @@ class RecordingComfortPlanner : public ComfortPlanner {
   mutable ComfortMpcInputs last;
 };
 
+// Import and export apart (docs/flex-mpc.md): with an export rule, the flex layer gets the
+// export price of the spot price behind each stored (bill's) price; a house without tariffs
+// gets none, and the notes say the prices are planned as stored.
+TEST(ControlLoop, TheFlexLayerGetsTheExportPriceBehindTheBillsPrice) {
+  auto run = [](const HouseConfig& house, std::vector<std::string>* notes) {
+    auto flex = std::make_shared<RecordingFlexPlanner>(std::vector<double>{1000.0});
+    auto comfort = std::make_shared<RecordingComfortPlanner>();
+    auto loop = MakeLoop({}, {flex, comfort}, house);
+    ControlLoopState state = loop->InitialState(kT0);
+    ControlStepInputs in = Inputs(kT0, 20.0);
+    for (int h = 0; h < 48; ++h) in.forecasts.prices.push_back({kT0 + h * 3600, 2.0});
+    auto r = loop->Step(in, &state);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    if (r.ok()) *notes = r->notes;
+    return flex->last.input.flex.export_price_dkk_per_kwh;
+  };
+  HouseConfig house = HouseWithoutRoomCheck();
+  std::vector<std::string> notes;
+  EXPECT_TRUE(run(house, &notes).empty());
+  auto said = [&](const char* text) {
+    return std::any_of(notes.begin(), notes.end(),
+                       [&](const std::string& n) { return n.find(text) != std::string::npos; });
+  };
+  EXPECT_TRUE(said("no tariffs in the house file")) << ::testing::PrintToString(notes);
+  TariffConfig& t = house.forecast_sources.tariffs;
+  t.network_tariff_dkk_per_kwh.assign(24, 0.2);
+  t.other_dkk_per_kwh = 0.9;
+  t.vat_factor = 1.25;
+  t.export_rule = ExportRule::kSpotMinusFee;
+  t.export_fee_dkk_per_kwh = 0.1;
+  const std::vector<double> exports = run(house, &notes);
+  ASSERT_FALSE(exports.empty());
+  for (double x : exports) EXPECT_NEAR(x, 2.0 / 1.25 - 0.2 - 0.9 - 0.1, 1e-12);  // spot 0.5
+  EXPECT_FALSE(said("no tariffs in the house file"));
+}
+
 // Figure 10.1: each quarter-hour of the comfort horizon tracks the plan's heat for the hour
 // it lies in.
 TEST(ControlLoop, TheComfortLayerTracksThePlansHeatOfEachQuarterHour) {
@@ -683,7 +734,7 @@ TEST(ControlLoop, StatesOfTheFirstReleaseStillDecode) {
   ASSERT_TRUE(loop->Step(Inputs(kT0, 20.0), &state).ok());
   BudgetPlan plan;
   plan.computed_at_s = kT0;
-  plan.points = {{kT0, 2000.0, 600.0, 300.0, 300.0, true, 0.62, 294.0, 296.5, {}}};
+  plan.points = {{kT0, 2000.0, 600.0, 300.0, 300.0, true, 0.62, 294.0, 296.5, {}, 0.0, 0.0}};
   plan.source = "flex_mpc";
   state.plan = plan;
   std::string text = EncodeControlLoopState(state);

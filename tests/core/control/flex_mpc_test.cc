@@ -212,6 +212,25 @@ TEST(FlexMpc, PvAtNoonLowersGridImport) {
   EXPECT_GT(HeatKwh(b, 10, 15), HeatKwh(a, 10, 15)) << "free PV heat is used";
 }
 
+// A kWh of PV used for heating costs what it would have earned (docs/flex-mpc.md, "Import
+// and export"): when PV sent to the grid earns the import price, the noon hours are no
+// cheaper than any other, so the plan heats less in them than when PV is free.
+TEST(FlexMpc, PvThatWouldEarnTheImportPriceIsNoCheaperThanTheGrid) {
+  const HouseConfig& house = DefaultHouse();
+  FlexMpcInput free_pv = FlatDay(24, -3.0, 2.0);
+  for (int j = 10; j < 15; ++j) free_pv.pv_power_w[j] = 1200.0;
+  FlexMpcInput paid_pv = free_pv;
+  paid_pv.export_price_dkk_per_kwh.assign(24, 2.0);
+  const FlexMpcResult a = MustSolve(house, free_pv), b = MustSolve(house, paid_pv);
+  ASSERT_TRUE(a.proven_optimal() && b.proven_optimal());
+  EXPECT_LT(HeatKwh(b, 10, 15), HeatKwh(a, 10, 15) - 0.5);
+  EXPECT_EQ(a.export_income_dkk, 0.0) << "without an export price PV earns nothing";
+  EXPECT_GT(b.export_income_dkk, 1.0);
+  // The money the plan sees: import less export income, never more than with free PV
+  // taken at the export price (the free-PV plan's exports would earn it too).
+  EXPECT_LE(b.energy_cost_dkk - b.export_income_dkk, a.energy_cost_dkk + 1e-9);
+}
+
 TEST(FlexMpc, KeepsTheHeatPumpOffOnAWarmSunnyDay) {
   const HouseConfig& house = DefaultHouse();
   FlexMpcInput warm = FlatDay(24, 17.0, 1.5, 21.5);

@@ -75,6 +75,47 @@ TEST(FlexReference, BranchAndBoundEqualsEnumerationOnRandomShortHorizons) {
   EXPECT_EQ(instances, 12);
 }
 
+// Import and export apart (docs/flex-mpc.md, "Import and export"): with PV and an export
+// price (some above the import price, some negative: both clamped the same way by the
+// reference, which writes the money on the grid and electric power of its own), the
+// proven optimum equals the best of all schedules enumerated with Ipopt.
+TEST(FlexReference, BranchAndBoundEqualsEnumerationWithExportPrices) {
+  int instances = 0, exported = 0;
+  for (int horizon : {6, 7}) {
+    const HouseConfig house = WithHorizon(DefaultHouse(), horizon);
+    StatusOr<FlexMpc> mpc = FlexMpc::Create(house);
+    ASSERT_TRUE(mpc.ok());
+    for (unsigned seed = 300; seed < 304; ++seed) {
+      FlexMpcInput in = RandomInstance(horizon, seed + 10 * horizon);
+      std::mt19937 rng(seed * 17 + horizon);
+      std::uniform_real_distribution<double> pv(0.0, 2500.0), share(-0.3, 1.3);
+      for (int j = 0; j < horizon; ++j) {
+        in.pv_power_w[j] = pv(rng);
+        in.export_price_dkk_per_kwh.push_back(share(rng) * in.price_dkk_per_kwh[j]);
+      }
+      StatusOr<FlexMpcResult> mine = mpc->Solve(in, {.time_budget_ms = 600000.0});
+      ASSERT_TRUE(mine.ok()) << mine.status().message();
+      EXPECT_TRUE(mine->proven_optimal()) << SolveOutcomeName(mine->outcome);
+      StatusOr<FlexReferenceResult> ref = SolveFlexByEnumeration(house, in);
+      ASSERT_TRUE(ref.ok()) << ref.status().message();
+      EXPECT_NEAR(mine->objective_dkk, ref->objective_dkk, Tolerance(ref->objective_dkk))
+          << "horizon " << horizon << " seed " << seed;
+      double income = 0.0;
+      for (int j = 0; j < horizon; ++j) {
+        const FlexHourPlan& p = mine->hours[j];
+        EXPECT_LE(p.export_power_w, in.pv_power_w[j] + 1e-9) << "export never above the PV";
+        EXPECT_NEAR(p.export_power_w, std::max(0.0, in.pv_power_w[j] - p.electric_power_w), 1e-9);
+        income += p.export_price_dkk_per_kwh * p.export_power_w / 1000.0;
+        exported += p.export_power_w > 1.0;
+      }
+      EXPECT_NEAR(mine->export_income_dkk, income, 1e-9);
+      ++instances;
+    }
+  }
+  EXPECT_EQ(instances, 8);
+  EXPECT_GT(exported, 0) << "some PV is exported, so the test sees the export term";
+}
+
 // The grid operator's limits are exact constraints of the branch and bound: with lock
 // windows (fixed off, off time for the minimum off-time) and caps (P_e <= cap; below
 // P_e,min off), the proven optimum equals the best of all schedules enumerated with Ipopt
