@@ -4,6 +4,7 @@
 #include <climits>
 
 #include "core/forecast/price_forecaster.h"
+#include "core/signals/reference_schedule.h"
 
 namespace heatmpc {
 namespace {
@@ -24,7 +25,14 @@ double Inside(const std::vector<std::pair<int64_t, double>>& s, int64_t t, bool 
 }  // namespace
 
 Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
-                     const std::vector<int64_t>& times_s, bool step_hold, double fallback) {
+                     const std::vector<int64_t>& times_s, bool step_hold, double fallback,
+                     DayBack day_back) {
+  // The same wall-clock time a day earlier: 24 h less the change of the clock's offset.
+  auto a_day_before = [day_back](int64_t t) {
+    const int64_t back = t - kDayS;
+    if (day_back == DayBack::kUtc) return back;
+    return back + (CopenhagenUtcOffsetS(t) - CopenhagenUtcOffsetS(back));
+  };
   Profile out;
   out.values.reserve(times_s.size());
   for (int64_t t : times_s) {
@@ -45,7 +53,7 @@ Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
     }
     ++out.extended;
     int64_t earlier = t;
-    while (earlier >= covered_until) earlier -= kDayS;
+    while (earlier >= covered_until) earlier = a_day_before(earlier);
     out.values.push_back(earlier >= series.front().first ? Inside(series, earlier, step_hold)
                                                          : series.back().second);
   }
@@ -76,7 +84,8 @@ Profile SamplePrices(const Forecasts& f, const std::vector<int64_t>& times_s, in
   for (int64_t t : times_s) {
     for (int64_t k = 0; k < subs; ++k) fine.push_back(t + k * kSubS);
   }
-  const Profile sampled = SampleSeries(prices, fine, true, kFlatPriceDkkPerKwh);
+  const Profile sampled =
+      SampleSeries(prices, fine, true, kFlatPriceDkkPerKwh, DayBack::kCopenhagen);
   // Known until the end of the last point's period (see SampleSeries).
   const int64_t covered_until =
       prices.empty()

@@ -22,9 +22,16 @@ struct Profile {
   int extended = 0;
 };
 
+// How a time past the data steps back to one that has it: a whole day of UTC (weather,
+// which follows the sun), or the same Copenhagen wall-clock time the day before (prices:
+// the market and the tariffs run by the Danish local hour, so on the days the clock
+// changes "the same hour yesterday" is 23 or 25 hours back).
+enum class DayBack { kUtc, kCopenhagen };
+
 // series: (time_s, value) sorted by time. step_hold: true for prices (piecewise constant).
 Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
-                     const std::vector<int64_t>& times_s, bool step_hold, double fallback);
+                     const std::vector<int64_t>& times_s, bool step_hold, double fallback,
+                     DayBack day_back = DayBack::kUtc);
 
 struct WeatherProfile {
   Profile ambient_temperature_k;

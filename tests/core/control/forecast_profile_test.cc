@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/time.h"
 #include "core/forecast/price_forecaster.h"
 
 namespace heatmpc {
@@ -26,6 +27,25 @@ TEST(ForecastProfile, PricesHoldForTheirHourAndRepeatYesterdayBeyondTheData) {
   EXPECT_DOUBLE_EQ(p.values[1], 2.3);
   EXPECT_DOUBLE_EQ(p.values[2], 0.5);  // the same hour a day earlier
   EXPECT_EQ(p.extended, 1);
+}
+
+// "The same hour yesterday" is the same Danish local hour: on the day summer time starts
+// (30 March 2025, a 23-hour day) noon CEST repeats noon CET of the day before, 23 h back,
+// not 11:00 CET.
+TEST(ForecastProfile, PricesRepeatTheSameLocalHourAcrossAClockChange) {
+  const int64_t local_midnight_s = *ParseTime("2025-03-28T23:00:00Z");  // 29 March, CET
+  std::vector<std::pair<int64_t, double>> prices;
+  for (int h = 0; h < 24; ++h) prices.emplace_back(local_midnight_s + h * 3600, 1.0 * h);
+  Forecasts f;
+  for (const auto& [t, v] : prices) f.prices.push_back({t, v});
+  const int64_t noon_cest_s = *ParseTime("2025-03-30T10:00:00Z");
+  const Profile p = SamplePrices(f, {noon_cest_s}, 3600);
+  ASSERT_EQ(p.values.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.values[0], 12.0);
+  EXPECT_EQ(p.extended, 1);
+  // Weather follows the sun: a whole day of UTC back.
+  const Profile w = SampleSeries(prices, {noon_cest_s}, true, -1.0);
+  EXPECT_DOUBLE_EQ(w.values[0], 11.0);
 }
 
 TEST(ForecastProfile, NoDataUsesTheFallbackAndSaysSo) {
