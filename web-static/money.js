@@ -155,8 +155,10 @@ export class MoneyView {
         if (this.getMode() === 'shadow') {
           // Advice only: a house in shadow mode heats on its own thermostats, so what was
           // paid is theirs and the difference is the estimate's error, not a saving.
-          text += ` heatmpc gives advice only, so this is no saving of heatmpc's: the estimate of a thermostat was about ${fmt.dkk(thermostat)}${some},` +
-            ` ${fmt.integer(100 * Math.abs(thermostat - paidEstimated) / Math.max(paidEstimated, 1e-9))} % ${thermostat >= paidEstimated ? 'above' : 'below'} what was paid.`;
+          const off = paidEstimated > 0.01
+            ? `, ${fmt.integer(100 * Math.abs(thermostat - paidEstimated) / paidEstimated)} % ${thermostat >= paidEstimated ? 'above' : 'below'} what was paid`
+            : '';
+          text += ` heatmpc gives advice only, so this is no saving of heatmpc's: the estimate of a thermostat was about ${fmt.dkk(thermostat)}${some}${off}.`;
         } else {
           text += diff >= 0
             ? ` A thermostat would have cost about ${fmt.dkk(thermostat)}${some}: heatmpc saved about ${fmt.dkk(diff)}.`
