@@ -76,43 +76,13 @@ TEST(ActuationComparison, EveryProfileKeepsCostAndComfortNearTheSupplySetpoint) 
   }
 }
 
-// The faults reach the closed loop: a valve stuck closed leaves its room cooler than
-// with the valve working; a pump that ignores SG-Ready never boosts its supply.
-TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoop) {
-  const HouseConfig& house = testing::DefaultHouse();
-  const Scenario scenario = TwoDays(house);
-  const ClosedLoopOptions options = SeededOptions();
-  const std::vector<ProfileCase> sg = {StandardProfileCases(house)[2]};
-  ASSERT_EQ(sg.front().name, "sg_ready");
-  const ClosedLoopResult healthy =
-      CompareActuationProfiles(house, scenario, sg, options)->front().result;
-  ClosedLoopOptions faulty = options;
-  faulty.plant.stuck_closed_valves = {{3, scenario.start_time_s + 6 * 3600}};
-  faulty.plant.ignores_sg_ready = true;
-  const ClosedLoopResult broken =
-      CompareActuationProfiles(house, scenario, sg, faulty)->front().result;
-  // The room over the last day: its slab has cooled by then.
-  auto mean_room = [](const ClosedLoopResult& r, int room) {
-    double sum = 0.0;
-    const size_t from = r.rows.size() / 2;
-    for (size_t k = from; k < r.rows.size(); ++k) sum += r.rows[k].room_temperature_k[room];
-    return sum / static_cast<double>(r.rows.size() - from);
-  };
-  auto max_supply = [](const ClosedLoopResult& r) {
-    double m = 0.0;
-    for (const TimeSeriesRow& row : r.rows) m = std::max(m, row.supply_temperature_k);
-    return m;
-  };
-  // Measured: 0.20 K cooler over the second day (the slab and the neighbours hold room 0.4
-  // up; the cold K h come later), and 2.3 K less at the warmest supply.
-  EXPECT_LT(mean_room(broken, 3), mean_room(healthy, 3) - 0.1);
-  EXPECT_LT(max_supply(broken), max_supply(healthy) - 1.0);
-}
-
-// Did the house follow? The healthy run raises no alarm; the stuck valve and the pump that
-// ignores SG-Ready are reported not following within not_following_after_s of the fault
-// (plus the quarter that samples it).
-TEST(ActuationComparison, InjectedFaultsAreReportedNotFollowingInTimeAndHealthyRunsNever) {
+// The faults reach the closed loop, and the house is told: a valve stuck closed leaves its
+// room cooler than with the valve working, a pump that ignores SG-Ready never boosts its
+// supply; the healthy runs raise no alarm, and the stuck valve and the pump that ignores
+// SG-Ready are reported not following within not_following_after_s of the fault (plus the
+// quarter that samples it). One faulty run serves both (it was two tests running the same
+// simulation).
+TEST(ActuationComparison, InjectedFaultsShowInTheClosedLoopAndAreReportedInTimeHealthyRunsNever) {
   const HouseConfig& house = testing::DefaultHouse();
   const Scenario scenario = TwoDays(house);
   const ClosedLoopOptions options = SeededOptions();
@@ -140,8 +110,29 @@ TEST(ActuationComparison, InjectedFaultsAreReportedNotFollowingInTimeAndHealthyR
   faulty.plant.ignores_sg_ready = true;
   const std::vector<ProfileCase> sg = {all[2]};
   ASSERT_EQ(sg.front().name, "sg_ready");
+  ASSERT_EQ((*healthy_runs)[2].name, "sg_ready");
+  const ClosedLoopResult& healthy = (*healthy_runs)[2].result;
   const ClosedLoopResult broken =
       CompareActuationProfiles(house, scenario, sg, faulty)->front().result;
+
+  // In the closed loop. The room over the last day: its slab has cooled by then.
+  auto mean_room = [](const ClosedLoopResult& r, int room) {
+    double sum = 0.0;
+    const size_t from = r.rows.size() / 2;
+    for (size_t k = from; k < r.rows.size(); ++k) sum += r.rows[k].room_temperature_k[room];
+    return sum / static_cast<double>(r.rows.size() - from);
+  };
+  auto max_supply = [](const ClosedLoopResult& r) {
+    double m = 0.0;
+    for (const TimeSeriesRow& row : r.rows) m = std::max(m, row.supply_temperature_k);
+    return m;
+  };
+  // Measured: 0.20 K cooler over the second day (the slab and the neighbours hold room 0.4
+  // up; the cold K h come later), and 2.3 K less at the warmest supply.
+  EXPECT_LT(mean_room(broken, 3), mean_room(healthy, 3) - 0.1);
+  EXPECT_LT(max_supply(broken), max_supply(healthy) - 1.0);
+
+  // Reported.
   const double after_s = house.actuation.following.not_following_after_s;
   const int64_t valve_alarm = first_alarm(broken, "valve:" + house.rooms[3].id);
   ASSERT_GE(valve_alarm, 0) << "the stuck valve was never reported";
