@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 
 #include "core/common/units.h"
 #include "core/control/thermostat_estimate.h"
@@ -112,12 +111,8 @@ StatusOr<Kpis> ComputeKpis(db::Store* store, const HouseConfig& house, int64_t f
     }
     *w.out = std::move(*s);
   }
-  const auto thermostat = std::make_shared<const SteadyThermostatEstimate>(house);
   KpiOptions options{.band_k = comfort_band_k};
-  options.thermostat_electric_w = [thermostat](int64_t t, double reference_k, double ambient_k,
-                                               double solar) {
-    return thermostat->ElectricPowerW(t, reference_k, ambient_k, solar);
-  };
+  options.thermostat_electric_w = ThermostatElectricPowerFunction(house);
   KpiAccumulator accumulator(weights, options);
   AccumulateHistory(h, from_s, to_s, &accumulator);
   // Counted from the step series, not the events: past the retention window the per-step

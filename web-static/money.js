@@ -148,10 +148,13 @@ export class MoneyView {
         `${known.length > 1 ? ` over ${fmt.integer(known.length)} days` : ''}.`;
       if (estimated.length) {
         const diff = thermostat - paidEstimated;
-        const some = estimated.length === known.length ? ''
-          : finished.length && finished.length === estimated.length && withEstimate.length > finished.length
-            ? (estimated.length === 1 ? ' on the finished day' : ` on the ${fmt.integer(estimated.length)} finished days`)
-            : ` on the ${fmt.integer(estimated.length)} days with weather data`;
+        // Which days the comparison covers, when not every day of the period.
+        let some = '';
+        if (estimated === finished && finished.length < withEstimate.length) {
+          some = finished.length === 1 ? ' on the finished day' : ` on the ${fmt.integer(finished.length)} finished days`;
+        } else if (estimated.length < known.length) {
+          some = ` on the ${fmt.integer(estimated.length)} days with weather data`;
+        }
         if (this.getMode() === 'shadow') {
           // Advice only: a house in shadow mode heats on its own thermostats, so what was
           // paid is theirs and the difference is the estimate's error, not a saving.

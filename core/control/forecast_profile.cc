@@ -27,11 +27,8 @@ double Inside(const std::vector<std::pair<int64_t, double>>& s, int64_t t, bool 
 Profile SampleSeries(const std::vector<std::pair<int64_t, double>>& series,
                      const std::vector<int64_t>& times_s, bool step_hold, double fallback,
                      DayBack day_back) {
-  // The same wall-clock time a day earlier: 24 h less the change of the clock's offset.
   auto a_day_before = [day_back](int64_t t) {
-    const int64_t back = t - kDayS;
-    if (day_back == DayBack::kUtc) return back;
-    return back + (CopenhagenUtcOffsetS(t) - CopenhagenUtcOffsetS(back));
+    return day_back == DayBack::kUtc ? t - kDayS : ShiftCopenhagenDays(t, -1);
   };
   Profile out;
   out.values.reserve(times_s.size());

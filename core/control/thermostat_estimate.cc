@@ -1,6 +1,7 @@
 #include "core/control/thermostat_estimate.h"
 
 #include <algorithm>
+#include <memory>
 
 namespace heatmpc {
 
@@ -38,6 +39,14 @@ double SteadyThermostatEstimate::ElectricPowerW(int64_t time_s, double mean_refe
   StatusOr<double> electric_w = heat_pump_.ElectricPowerForHeatW(heat_w, *cop);
   return electric_w.ok() ? std::clamp(*electric_w, hp.electric_power_min_w, hp.electric_power_max_w)
                          : hp.electric_power_max_w;
+}
+
+std::function<double(int64_t, double, double, double)> ThermostatElectricPowerFunction(
+    const HouseConfig& house) {
+  auto estimate = std::make_shared<const SteadyThermostatEstimate>(house);
+  return [estimate](int64_t t, double reference_k, double ambient_k, double solar) {
+    return estimate->ElectricPowerW(t, reference_k, ambient_k, solar);
+  };
 }
 
 }  // namespace heatmpc

@@ -22,6 +22,7 @@
 // Thread-safety: immutable after construction; share freely.
 
 #include <cstdint>
+#include <functional>
 
 #include "core/control/rule_based_controller.h"
 #include "core/house/house.h"
@@ -46,5 +47,10 @@ class SteadyThermostatEstimate {
   RuleBasedOptions curve_;
   HeatPumpModel heat_pump_;
 };
+
+// The estimate's ElectricPowerW as a function (KpiOptions::thermostat_electric_w takes one):
+// it holds its own estimate of the house.
+std::function<double(int64_t, double, double, double)> ThermostatElectricPowerFunction(
+    const HouseConfig& house);
 
 }  // namespace heatmpc

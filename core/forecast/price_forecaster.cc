@@ -50,19 +50,6 @@ std::optional<double> MeanOver(const std::vector<PricePoint>& history, int64_t k
   return sum / static_cast<double>(count);
 }
 
-// UTC instant of a Copenhagen wall-clock time (local_s: seconds as if local were UTC). The
-// first instant of an hour repeated in autumn; in the hour skipped in spring, an hour later.
-int64_t UtcFromCopenhagenS(int64_t local_s) {
-  const int64_t summer = local_s - 7200;
-  if (CopenhagenUtcOffsetS(summer) == 7200) return summer;
-  return local_s - 3600;
-}
-
-// The same Copenhagen wall-clock time `days` days from t (negative: earlier).
-int64_t ShiftLocalDays(int64_t t, int64_t days) {
-  return UtcFromCopenhagenS(t + CopenhagenUtcOffsetS(t) + days * kSecondsPerDay);
-}
-
 FieldProblems ValidateInputs(const std::vector<PricePoint>& history,
                              const std::vector<int64_t>& times_s) {
   FieldProblems problems;
@@ -94,7 +81,7 @@ FieldProblems ValidateInputs(const std::vector<PricePoint>& history,
 std::optional<double> LastDayValue(const std::vector<PricePoint>& history, int64_t known_until_s,
                                    int64_t t) {
   for (int64_t back = 1;; ++back) {
-    const int64_t ref = ShiftLocalDays(t, -back);
+    const int64_t ref = ShiftCopenhagenDays(t, -back);
     if (ref < history.front().time_s) return std::nullopt;
     if (std::optional<double> p = PriceAt(history, known_until_s, ref)) return p;
   }
@@ -157,7 +144,8 @@ StatusOr<std::vector<PriceForecastTerms>> PriceForecastTermsAt(
     double sum = 0.0;
     int weeks = 0;
     for (int j = 1; j <= options.profile_weeks; ++j) {
-      if (std::optional<double> p = PriceAt(history, known_until_s, ShiftLocalDays(t, -7 * j))) {
+      if (std::optional<double> p =
+              PriceAt(history, known_until_s, ShiftCopenhagenDays(t, -7 * j))) {
         sum += *p;
         ++weeks;
       }
@@ -281,7 +269,7 @@ StatusOr<std::vector<double>> SameHourLastWeekPrices(const std::vector<PricePoin
   for (int64_t t : times_s) {
     std::optional<double> value = PriceAt(history, known_until_s, t);
     for (int64_t back = 7; !value; back += 7) {
-      const int64_t ref = ShiftLocalDays(t, -back);
+      const int64_t ref = ShiftCopenhagenDays(t, -back);
       if (ref < history.front().time_s) break;
       value = PriceAt(history, known_until_s, ref);
     }

@@ -66,29 +66,6 @@ StatusOr<Scenario> MeasuredMonth(const ScenarioRequest& r, const HouseConfig& ho
   return s;
 }
 
-}  // namespace
-
-namespace {
-StatusOr<Scenario> BuildScenarioFromData(const ScenarioRequest& request, const HouseConfig& house);
-}  // namespace
-
-StatusOr<Scenario> BuildScenario(const ScenarioRequest& request, const HouseConfig& house) {
-  StatusOr<Scenario> s = BuildScenarioFromData(request, house);
-  if (!s.ok()) return s;
-  // The data's prices are spot prices: a house with tariffs pays the bill's price, as the
-  // server stores a fetched one (docs/prices.md, "The bill's price").
-  const TariffConfig& tariffs = house.forecast_sources.tariffs;
-  if (tariffs.Any()) {
-    for (PricePoint& p : s->prices) {
-      p.price_dkk_per_kwh = BillPriceDkkPerKwh(p.price_dkk_per_kwh, p.time_s, tariffs);
-    }
-    s->description += "; prices with the house file's tariffs";
-  }
-  return s;
-}
-
-namespace {
-
 StatusOr<Scenario> BuildScenarioFromData(const ScenarioRequest& request, const HouseConfig& house) {
   const int rooms = static_cast<int>(house.rooms.size());
   const double default_c = house.comfort.default_reference_c;
@@ -148,5 +125,20 @@ StatusOr<Scenario> BuildScenarioFromData(const ScenarioRequest& request, const H
 }
 
 }  // namespace
+
+StatusOr<Scenario> BuildScenario(const ScenarioRequest& request, const HouseConfig& house) {
+  StatusOr<Scenario> s = BuildScenarioFromData(request, house);
+  if (!s.ok()) return s;
+  // The data's prices are spot prices: a house with tariffs pays the bill's price, as the
+  // server stores a fetched one (docs/prices.md, "The bill's price").
+  const TariffConfig& tariffs = house.forecast_sources.tariffs;
+  if (tariffs.Any()) {
+    for (PricePoint& p : s->prices) {
+      p.price_dkk_per_kwh = BillPriceDkkPerKwh(p.price_dkk_per_kwh, p.time_s, tariffs);
+    }
+    s->description += "; prices with the house file's tariffs";
+  }
+  return s;
+}
 
 }  // namespace heatmpc

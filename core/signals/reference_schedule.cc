@@ -40,6 +40,12 @@ int64_t CopenhagenUtcOffsetS(int64_t utc_s) {
   return summer ? 7200 : 3600;
 }
 
+int64_t ShiftCopenhagenDays(int64_t utc_s, int64_t days) {
+  const int64_t local_s = utc_s + CopenhagenUtcOffsetS(utc_s) + days * kSecondsPerDay;
+  const int64_t summer = local_s - 7200;
+  return CopenhagenUtcOffsetS(summer) == 7200 ? summer : local_s - 3600;
+}
+
 std::optional<ScheduledReference> ScheduledReferenceAt(const std::vector<ScheduleSwitch>& points,
                                                        int64_t time_s) {
   if (points.empty()) return std::nullopt;

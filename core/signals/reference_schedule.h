@@ -65,6 +65,10 @@ struct ReferenceSchedule {
 
 // Copenhagen's offset from UTC at utc_s, s (3600 or 7200).
 int64_t CopenhagenUtcOffsetS(int64_t utc_s);
+// The same Copenhagen wall-clock time `days` days from utc_s (negative: earlier), UTC s:
+// 23 or 25 h a day across a clock change. A time in the hour repeated in autumn maps to its
+// first instance; one in the hour skipped in spring an hour later.
+int64_t ShiftCopenhagenDays(int64_t utc_s, int64_t days);
 
 // The switch point of one room's list in force at time_s: since when (UTC s, the latest
 // switch at or before time_s) and its reference. nullopt for an empty list.

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <memory>
 
 #include "core/common/time.h"
 #include "core/common/units.h"
@@ -44,11 +43,7 @@ StatusOr<ClosedLoopResult> RunClosedLoop(const HouseConfig& house, const Scenari
   // as the server computes it from stored history: the simulation measures its error.
   KpiOptions kpi_options = options.kpis;
   if (!kpi_options.thermostat_electric_w) {
-    const auto thermostat = std::make_shared<const SteadyThermostatEstimate>(house);
-    kpi_options.thermostat_electric_w = [thermostat](int64_t t, double reference_k,
-                                                     double ambient_k, double solar) {
-      return thermostat->ElectricPowerW(t, reference_k, ambient_k, solar);
-    };
+    kpi_options.thermostat_electric_w = ThermostatElectricPowerFunction(house);
   }
   KpiAccumulator kpis(plant.area_weights(), kpi_options);
   kpis.CountLowLoadStops();  // the plant knows them
